@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.20)
+project(surfmend VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SURFMEND_BUILD_APP   "GLFW/ImGui viewer"                   ON)
+option(SURFMEND_BUILD_TESTS "headless tests"                      ${PROJECT_IS_TOP_LEVEL})
+option(SURFMEND_WERROR      "treat warnings as errors"            OFF)
+option(SURFMEND_SANITIZE    "build with AddressSanitizer + UBSan" OFF)
+
+add_library(surfmend_warnings INTERFACE)
+target_compile_options(surfmend_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic
+                       $<$<BOOL:${SURFMEND_WERROR}>:-Werror>)
+if(SURFMEND_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)
+
+add_subdirectory(engine)
+add_subdirectory(app)
+if(SURFMEND_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

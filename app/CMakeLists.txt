@@ -1,0 +1,5 @@
+add_subdirectory(cli)
+if(SURFMEND_BUILD_APP)
+  add_subdirectory(viewer)
+endif()
+add_subdirectory(bench)

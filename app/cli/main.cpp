@@ -1,0 +1,230 @@
+// surfmend-cli: the headless front end. Exit status: 0 done (and clean), 1 done but the result
+// still has defects (the report says which), 2 bad input or usage. Never a signal.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "engine/core/report_json.h"
+#include "engine/io/read.h"
+#include "engine/io/write.h"
+#include "engine/pipeline.h"
+#include "engine/repair/diagnose.h"
+
+namespace {
+
+constexpr int exit_ok = 0, exit_defects = 1, exit_bad_input = 2;
+
+struct CommonOptions
+{
+    std::string model;
+    double tolerance = 0.0;
+    bool relative = false;
+    std::string json_path;
+    long max_ids = -1;
+};
+
+nlohmann::json diagnosis_json(const engine::Diagnosis& d)
+{
+    nlohmann::json j;
+    j["facets"] = d.facets;
+    j["vertices"] = d.vertices;
+    j["parts"] = d.parts;
+    j["edges"] = d.edges;
+    j["boundary_edges"] = d.boundary_edges;
+    j["nonmanifold_edges"] = d.nonmanifold_edges;
+    j["inconsistent_edges"] = d.inconsistent_edges;
+    j["shells"] = d.shells;
+    j["degenerate_facets"] = d.degenerate_facets;
+    j["duplicate_facets"] = d.duplicate_facets;
+    j["high_aspect_facets"] = d.high_aspect_facets;
+    j["slivers"] = d.slivers;
+    j["area"] = d.area;
+    j["signed_volume"] = d.signed_volume;
+    const bool has_box = !d.bbox.empty();
+    j["bbox_min"] = has_box ? nlohmann::json{d.bbox.min.x, d.bbox.min.y, d.bbox.min.z} : nlohmann::json::array();
+    j["bbox_max"] = has_box ? nlohmann::json{d.bbox.max.x, d.bbox.max.y, d.bbox.max.z} : nlohmann::json::array();
+    j["clean"] = d.topologically_clean() && d.shells <= 1;
+    return j;
+}
+
+// Writes JSON through a temporary file and a rename, like every export.
+void write_json(const std::string& path, const nlohmann::json& j, const std::string& input)
+{
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(path, ec) && fs::equivalent(path, input, ec))
+        throw engine::IoError(path + ": refusing to overwrite the input model with a report");
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary);
+        out << j.dump(1) << '\n';
+        if (!out)
+            throw engine::IoError(path + ": cannot write the report");
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw engine::IoError(path + ": cannot write the report");
+    }
+}
+
+void print_summary(const std::string& model, const engine::TriangleSoup& raw, const engine::Diagnosis& d,
+                   double eps)
+{
+    std::printf("%s: %s, %zu facets, %zu vertices, %zu part(s)\n", model.c_str(), raw.format.c_str(), d.facets,
+                d.vertices, d.parts);
+    if (!d.bbox.empty())
+        std::printf("  bbox            [%g %g %g] .. [%g %g %g], diagonal %g\n", d.bbox.min.x, d.bbox.min.y,
+                    d.bbox.min.z, d.bbox.max.x, d.bbox.max.y, d.bbox.max.z, d.bbox.diagonal());
+    std::printf("  weld tolerance  %g%s\n", eps, eps == 0.0 ? " (bit-exact)" : "");
+    std::printf("  shells          %zu\n", d.shells);
+    std::printf("  boundary edges  %zu\n", d.boundary_edges);
+    std::printf("  non-manifold    %zu edges\n", d.nonmanifold_edges);
+    std::printf("  inconsistent    %zu edges\n", d.inconsistent_edges);
+    std::printf("  degenerate      %zu facets\n", d.degenerate_facets);
+    std::printf("  duplicate       %zu facets\n", d.duplicate_facets);
+    std::printf("  high aspect     %zu facets (eq. 4, alpha 1.5 deg)\n", d.high_aspect_facets);
+    std::printf("  slivers         %zu facets\n", d.slivers);
+    std::printf("  area %.9g, signed volume %.9g\n", d.area, d.signed_volume);
+    for (const auto& w : raw.warnings)
+        std::printf("  warning: %s\n", w.c_str());
+    const bool clean = d.topologically_clean();
+    std::printf("  => %s\n", clean ? (d.shells > 1 ? "closed and manifold, several shells"
+                                                   : "closed, manifold, consistently oriented")
+                                   : "has defects");
+}
+
+int run_inspect(const CommonOptions& o)
+{
+    const engine::TriangleSoup raw = engine::read_model(o.model);
+    engine::RepairOptions ro;
+    ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
+    ro.until = "weld";
+    engine::RepairRun run = engine::run_repair(raw, ro);
+    const engine::Diagnosis d = engine::diagnose(run.surface);
+    const double eps = run.reports.back().count("epsilon");
+    print_summary(o.model, raw, d, eps);
+    if (!o.json_path.empty()) {
+        nlohmann::json j = diagnosis_json(d);
+        j["file"] = o.model;
+        j["format"] = raw.format;
+        j["tolerance"] = eps;
+        j["warnings"] = raw.warnings;
+        j["stages"] = nlohmann::json::array();
+        for (const auto& r : run.reports)
+            j["stages"].push_back(engine::to_json(r, o.max_ids));
+        j["stages"].push_back(engine::to_json(d.report, o.max_ids));
+        write_json(o.json_path, j, o.model);
+    }
+    return d.topologically_clean() ? exit_ok : exit_defects;
+}
+
+int run_repair_command(const CommonOptions& o, const std::string& out_path, const std::string& until,
+                       const std::string& report_path, bool force)
+{
+    const engine::TriangleSoup raw = engine::read_model(o.model);
+    engine::RepairOptions ro;
+    ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
+    ro.until = until;
+    engine::RepairRun run = engine::run_repair(raw, ro);
+    const engine::Diagnosis d = engine::diagnose(run.surface);
+    engine::WriteOptions wo;
+    wo.protected_paths = {o.model};
+    wo.force = force;
+    engine::write_model(run.surface, out_path, wo);
+    std::printf("%s -> %s: %zu facets, %zu vertices; stages run:", o.model.c_str(), out_path.c_str(), d.facets,
+                d.vertices);
+    for (std::size_t i = 1; i < run.reports.size(); ++i)
+        std::printf(" %s", run.reports[i].stage.c_str());
+    std::printf("\n  left: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets\n",
+                d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges, d.degenerate_facets);
+    if (!report_path.empty()) {
+        nlohmann::json j;
+        j["file"] = o.model;
+        j["output"] = out_path;
+        j["stages"] = nlohmann::json::array();
+        for (const auto& r : run.reports)
+            j["stages"].push_back(engine::to_json(r, o.max_ids));
+        j["result"] = diagnosis_json(d);
+        j["result"]["report"] = engine::to_json(d.report, o.max_ids);
+        write_json(report_path, j, o.model);
+    }
+    return d.topologically_clean() ? exit_ok : exit_defects;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"surfmend: repair broken CAD exports and mesh them (headless front end)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "surfmend 0.1.0");
+
+    CommonOptions common;
+    auto add_common = [&](CLI::App* sub) {
+        sub->add_option("MODEL", common.model, "input model (STL, OBJ, OFF, PLY, DXF, 3MF; .gz too)")
+            ->required();
+        sub->add_option("--tolerance", common.tolerance, "node identification epsilon (0 = bit-exact)")
+            ->check(CLI::NonNegativeNumber);
+        sub->add_flag("--relative", common.relative, "the tolerance is a fraction of the bounding-box diagonal");
+        sub->add_option("--max-ids", common.max_ids, "cut each id list in the JSON to this many ids");
+    };
+
+    auto* inspect = app.add_subcommand("inspect", "diagnose a model: counts of every defect kind");
+    add_common(inspect);
+    inspect->add_option("--json", common.json_path, "write the diagnosis as JSON");
+
+    std::string out_path, until, report_path;
+    bool force = false;
+    auto* repair = app.add_subcommand("repair", "run the repair stages and write the result");
+    add_common(repair);
+    repair->add_option("-o,--output", out_path, "output model (.stl, .obj, .ply, .off)")->required();
+    std::string stage_list;
+    for (const auto& s : engine::repair_stage_names())
+        stage_list += (stage_list.empty() ? "" : ", ") + s;
+    repair->add_option("--until", until, "last stage to run: " + stage_list);
+    repair->add_option("--report", report_path, "write the repair report as JSON");
+    repair->add_flag("--force", force, "allow the output to overwrite the input");
+
+    double size = 0.0, feature_angle = 0.0;
+    auto* mesh = app.add_subcommand("mesh", "repair, then mesh the surface (not in this build yet)");
+    add_common(mesh);
+    mesh->add_option("-o,--output", out_path, "output mesh")->required();
+    mesh->add_option("--size", size, "target edge length")->required();
+    mesh->add_option("--feature-angle", feature_angle, "feature angle in degrees");
+    mesh->add_option("--report", report_path, "write the report as JSON");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? exit_ok : exit_bad_input;
+    }
+
+    try {
+        if (*inspect)
+            return run_inspect(common);
+        if (*repair)
+            return run_repair_command(common, out_path, until, report_path, force);
+        if (*mesh) {
+            std::fprintf(stderr, "surfmend-cli mesh: the surface mesher is not part of this build yet\n");
+            return exit_bad_input;
+        }
+    } catch (const engine::Error& e) {
+        std::fprintf(stderr, "surfmend-cli: %s\n", e.what());
+        return exit_bad_input;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "surfmend-cli: %s: out of memory\n", common.model.c_str());
+        return exit_bad_input;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "surfmend-cli: %s: %s\n", common.model.c_str(), e.what());
+        return exit_bad_input;
+    }
+    return exit_bad_input;
+}

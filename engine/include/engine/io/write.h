@@ -1,0 +1,43 @@
+#pragma once
+//! \file write.h
+//! \brief Writers for STL (binary/ASCII), OBJ, PLY (binary/ASCII) and OFF. Every file is written
+//! to a temporary file beside the target and renamed over it, so a failed write never leaves a
+//! half file; a path that is (or is the same file as) a protected input is refused unless forced.
+#include <string>
+#include <vector>
+
+#include "engine/core/soup.h"
+
+namespace engine {
+
+enum class WriteFormat
+{
+    Auto, //!< from the extension: .stl -> binary STL, .obj, .ply -> binary PLY, .off
+    StlBinary,
+    StlAscii,
+    Obj,
+    PlyBinary,
+    PlyAscii,
+    Off,
+};
+
+struct WriteOptions
+{
+    WriteFormat format = WriteFormat::Auto;
+    //! Files that must never be overwritten (the input model); checked with filesystem::equivalent.
+    std::vector<std::string> protected_paths;
+    //! Overwrite a protected path anyway (the user said --force).
+    bool force = false;
+    //! Binary STL header text (at most 80 bytes; must not start with "solid").
+    std::string header = "surfmend";
+};
+
+//! The format for \p path with WriteFormat::Auto, or throws InvalidInput for an unknown extension.
+WriteFormat write_format_from_path(const std::string& path);
+
+//! \brief Writes \p surface to \p path (temporary file + rename).
+//! \throw IoError if the file cannot be written or the path is protected and not forced.
+//! \throw InvalidInput for an unknown format or a surface with out-of-range vertex ids.
+void write_model(const IndexedSoup& surface, const std::string& path, const WriteOptions& options = {});
+
+} // namespace engine

@@ -1,0 +1,40 @@
+#pragma once
+//! \file pipeline.h
+//! \brief The repair pipeline as the CLI and the viewer run it: stages in order, each yielding
+//! its output surface and its StageReport. Later stages are appended here as they land.
+#include <string>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+#include "engine/repair/weld.h"
+
+namespace engine {
+
+//! The stages `repair --until` accepts, in pipeline order (only the ones this build implements).
+const std::vector<std::string>& repair_stage_names();
+
+struct RepairOptions
+{
+    WeldOptions weld;
+    //! Last stage to run (one of repair_stage_names()); empty = all.
+    std::string until;
+};
+
+struct RepairRun
+{
+    IndexedSoup surface;              //!< output of the last stage run
+    std::vector<StageReport> reports; //!< "read" first, then one per stage run
+};
+
+//! What the reader found, as a report: counts (source_facets, triangles, points, parts,
+//! polygons_triangulated, normal_flips, normals_zero) and the reader's warnings.
+StageReport read_report(const TriangleSoup& raw);
+
+//! \brief Runs the repair stages on \p raw up to options.until.
+//! \throw InvalidInput for an unknown stage name; whatever the stages throw (Cancelled...).
+RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options = {},
+                     Progress& progress = no_progress());
+
+} // namespace engine

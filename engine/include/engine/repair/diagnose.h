@@ -1,0 +1,62 @@
+#pragma once
+//! \file diagnose.h
+//! \brief Diagnosis of an indexed surface: the defect counts of `surfmend-cli inspect`, with
+//! the definitions of ../shared/data/models/MANIFEST.md, and the elements behind each count.
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace engine {
+
+struct DiagnoseOptions
+{
+    //! α of the paper's high-aspect-ratio test (eq. 4), in degrees. See docs/algorithms.md for
+    //! how eq. 4 is read: a facet is high-aspect when (l2 + l3)·cos α < l1.
+    double alpha_degrees = 1.5;
+    //! A non-degenerate facet whose height is below this fraction of its longest edge is a sliver.
+    double sliver_ratio = 1e-4;
+};
+
+struct Diagnosis
+{
+    std::size_t facets = 0;
+    std::size_t vertices = 0; //!< vertices referenced by at least one facet
+    std::size_t parts = 0;
+    std::size_t edges = 0;
+    std::size_t boundary_edges = 0;     //!< used by exactly one facet
+    std::size_t nonmanifold_edges = 0;  //!< used by more than two facets
+    std::size_t inconsistent_edges = 0; //!< two facets traversing the edge in the same direction
+    std::size_t shells = 0;             //!< components of facets sharing a vertex
+    std::size_t degenerate_facets = 0;  //!< a repeated vertex or three exactly collinear corners
+    std::size_t duplicate_facets = 0;   //!< same three vertices as an earlier facet, any order
+    std::size_t high_aspect_facets = 0; //!< paper eq. 4, degenerate ones included
+    std::size_t slivers = 0;
+    double area = 0.0;
+    double signed_volume = 0.0; //!< meaningful for closed, oriented shells
+    Box3 bbox;
+    //! Shell id (0..shells-1, in order of first facet) of each facet.
+    std::vector<std::uint32_t> shell_of_facet;
+    //! flagged: boundary_edge, nonmanifold_edge, inconsistent_edge (vertex pairs),
+    //! degenerate_facet, duplicate_facet, high_aspect_facet, sliver_facet (facet ids).
+    StageReport report;
+
+    //! Closed, manifold, consistently oriented, nothing degenerate (self-intersection not tested).
+    bool topologically_clean() const
+    {
+        return boundary_edges == 0 && nonmanifold_edges == 0 && inconsistent_edges == 0 &&
+               degenerate_facets == 0;
+    }
+};
+
+//! \brief Diagnoses \p surface; pure. O(n) apart from the duplicate-facet sort (O(n log n)).
+//! \throw InvalidInput if a triangle refers to a vertex out of range. \throw Cancelled.
+Diagnosis diagnose(const IndexedSoup& surface, const DiagnoseOptions& options = {},
+                   Progress& progress = no_progress());
+
+//! The paper's eq. 4 on one facet's corners (see DiagnoseOptions::alpha_degrees).
+bool is_high_aspect(const Vec3& a, const Vec3& b, const Vec3& c, double cos_alpha);
+
+} // namespace engine

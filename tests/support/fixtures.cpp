@@ -1,0 +1,100 @@
+#include "fixtures.h"
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace fixtures {
+
+std::string corpus(const std::string& relative)
+{
+    return std::string(SURFMEND_SHARED_DIR) + "/data/models/" + relative;
+}
+
+std::string test_data(const std::string& relative)
+{
+    return std::string(SURFMEND_TEST_DATA_DIR) + "/" + relative;
+}
+
+namespace {
+struct TempRoot
+{
+    fs::path path;
+    TempRoot()
+    {
+        path = fs::temp_directory_path() / ("surfmend-test-" + std::to_string(::getpid()));
+        fs::create_directories(path);
+    }
+    ~TempRoot()
+    {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+};
+} // namespace
+
+std::string temp_dir()
+{
+    static TempRoot root;
+    static std::atomic<int> counter{0};
+    const fs::path dir = root.path / std::to_string(counter++);
+    fs::create_directories(dir);
+    return dir.string();
+}
+
+void write_file(const std::string& path, const std::string& bytes)
+{
+    std::ofstream out(path, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!out)
+        throw std::runtime_error("cannot write " + path);
+}
+
+std::string read_file(const std::string& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw std::runtime_error("cannot read " + path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+engine::IndexedSoup cube_surface(engine::Vec3 o, double s)
+{
+    engine::IndexedSoup m;
+    for (int i = 0; i < 8; ++i)
+        m.positions.push_back(o + s * engine::Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+    // Outward (counter-clockwise seen from outside) triangles.
+    m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                   {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+    m.part_names = {"cube"};
+    return m;
+}
+
+engine::TriangleSoup to_soup(const engine::IndexedSoup& surface)
+{
+    engine::TriangleSoup soup;
+    for (const auto& t : surface.triangles)
+        for (int c = 0; c < 3; ++c)
+            soup.points.push_back(surface.positions[t[static_cast<std::size_t>(c)]]);
+    soup.part_names = surface.part_names.empty() ? std::vector<std::string>{"part"} : surface.part_names;
+    if (!surface.part.empty())
+        soup.part = surface.part;
+    soup.format = "generated";
+    soup.source_facets = surface.triangles.size();
+    return soup;
+}
+
+engine::TriangleSoup cube_soup(engine::Vec3 offset, double size)
+{
+    return to_soup(cube_surface(offset, size));
+}
+
+} // namespace fixtures

@@ -1,0 +1,27 @@
+#pragma once
+// Generated fixtures and paths for the headless tests.
+#include <string>
+#include <vector>
+
+#include "engine/core/soup.h"
+
+namespace fixtures {
+
+//! Path of a corpus model, e.g. corpus("trimesh/box.STL") -> ../shared/data/models/trimesh/box.STL
+std::string corpus(const std::string& relative);
+//! Path of a file in tests/data/.
+std::string test_data(const std::string& relative);
+//! A fresh empty directory under the system temp dir, removed at process exit.
+std::string temp_dir();
+//! Writes bytes to a file (binary).
+void write_file(const std::string& path, const std::string& bytes);
+std::string read_file(const std::string& path);
+
+//! Unit cube [0,1]^3 as a soup of 12 outward facets, 3 points per facet (as an STL holds it).
+engine::TriangleSoup cube_soup(engine::Vec3 offset = {0, 0, 0}, double size = 1.0);
+//! Indexed unit cube, 8 vertices, 12 outward triangles.
+engine::IndexedSoup cube_surface(engine::Vec3 offset = {0, 0, 0}, double size = 1.0);
+//! Makes a raw soup from an indexed surface (3 points per facet).
+engine::TriangleSoup to_soup(const engine::IndexedSoup& surface);
+
+} // namespace fixtures
