@@ -1,0 +1,32 @@
+#pragma once
+//! \file capture_report.h
+//! \brief The JSON sidecar written next to each screenshot (PNG.json): what was drawn where, so
+//! tests can check pixels without guessing the layout. GL-free.
+#include <array>
+#include <cstddef>
+#include <string>
+
+#include "viewer/document.h"
+#include "viewer/draw_data.h"
+#include "viewer/view_options.h"
+
+namespace app {
+
+struct CaptureInfo
+{
+    std::string image;
+    int width = 0, height = 0; //!< image size in pixels
+    int view_x = 0;            //!< the 3D view is the columns [view_x, width) of the image
+    const Model* model = nullptr;
+    ViewOptions view;
+    //! Edges drawn per EdgeKind (0 for a hidden set).
+    std::array<std::size_t, edge_kind_count> drawn_edges{};
+};
+
+//! The sidecar as JSON text.
+std::string capture_report_json(const CaptureInfo& info);
+
+//! \brief Writes capture_report_json() to \p path. Returns an empty string, or a one-line error.
+std::string write_capture_report(const std::string& path, const CaptureInfo& info);
+
+} // namespace app

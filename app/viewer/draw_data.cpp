@@ -1,0 +1,174 @@
+#include "viewer/draw_data.h"
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "engine/core/edges.h"
+
+namespace app {
+
+namespace {
+
+glm::vec3 relative(const engine::Vec3& p, const glm::dvec3& origin)
+{
+    return glm::vec3(p - origin);
+}
+
+//! Appends the vertex pairs of an edge set; pairs naming a missing vertex are skipped.
+void append_edges(const engine::ElementSet* set, std::size_t vertex_count, DrawData& out)
+{
+    if (!set || set->type != engine::ElementType::Edge)
+        return;
+    const auto& ids = set->ids;
+    for (std::size_t i = 0; i + 1 < ids.size(); i += 2)
+    {
+        if (ids[i] >= vertex_count || ids[i + 1] >= vertex_count)
+        {
+            ++out.skipped_ids;
+            continue;
+        }
+        out.line_indices.push_back(ids[i]);
+        out.line_indices.push_back(ids[i + 1]);
+    }
+    out.skipped_ids += ids.size() % 2;
+}
+
+//! Appends the sides of the listed facets; sides between repeated vertices are left out.
+//! Facet ids out of range are skipped here and counted by flag_facets().
+void append_facet_sides(const engine::ElementSet* set, const std::vector<engine::Tri>& triangles,
+                        DrawData& out)
+{
+    if (!set || set->type != engine::ElementType::Facet)
+        return;
+    for (const auto f : set->ids)
+    {
+        if (f >= triangles.size())
+            continue;
+        const engine::Tri& t = triangles[f];
+        for (std::size_t c = 0; c < 3; ++c)
+        {
+            const std::uint32_t a = t[c], b = t[(c + 1) % 3];
+            if (a != b)
+            {
+                out.line_indices.push_back(a);
+                out.line_indices.push_back(b);
+            }
+        }
+    }
+}
+
+void flag_facets(const engine::ElementSet* set, std::uint32_t flag, DrawData& out)
+{
+    if (!set || set->type != engine::ElementType::Facet)
+        return;
+    const std::size_t facets = out.facet_count();
+    for (const auto f : set->ids)
+    {
+        if (f >= facets)
+        {
+            ++out.skipped_ids;
+            continue;
+        }
+        for (std::size_t c = 0; c < 3; ++c)
+            out.corner_flags[3 * std::size_t{f} + c] |= flag;
+    }
+}
+
+} // namespace
+
+std::size_t DrawData::edge_count(EdgeKind kind) const
+{
+    const auto k = static_cast<std::size_t>(kind);
+    return (line_offsets[k + 1] - line_offsets[k]) / 2;
+}
+
+const char* report_kind(EdgeKind kind)
+{
+    switch (kind)
+    {
+    case EdgeKind::Wire:
+        return nullptr;
+    case EdgeKind::Boundary:
+        return "boundary_edge";
+    case EdgeKind::NonManifold:
+        return "nonmanifold_edge";
+    case EdgeKind::Inconsistent:
+        return "inconsistent_edge";
+    case EdgeKind::Degenerate:
+        return "degenerate_facet";
+    }
+    return nullptr;
+}
+
+DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageReport* diagnosis)
+{
+    DrawData out;
+    const auto& positions = surface.positions;
+    const auto& triangles = surface.triangles;
+
+    // Box of the used vertices only: an unreferenced far-away vertex must not spoil the fit.
+    engine::Box3 box;
+    for (const auto& t : triangles)
+        for (const auto v : t)
+            box.add(positions[v]);
+    if (!box.empty())
+        out.origin = 0.5 * (box.min + box.max);
+
+    out.corner_positions.reserve(3 * triangles.size());
+    out.corner_normals.reserve(3 * triangles.size());
+    out.corner_flags.assign(3 * triangles.size(), 0u);
+    for (const auto& t : triangles)
+    {
+        const engine::Vec3& a = positions[t[0]];
+        const engine::Vec3& b = positions[t[1]];
+        const engine::Vec3& c = positions[t[2]];
+        // Normal in double: slivers of large CAD parts would lose it in float.
+        const engine::Vec3 n = glm::cross(b - a, c - a);
+        const double length = glm::length(n);
+        const glm::vec3 normal = (length > 0.0 && std::isfinite(length)) ? glm::vec3(n / length)
+                                                                           : glm::vec3(0.0f);
+        for (const auto v : t)
+        {
+            out.corner_positions.push_back(relative(positions[v], out.origin));
+            out.corner_normals.push_back(normal);
+        }
+    }
+    if (!box.empty())
+    {
+        out.bbox_min = relative(box.min, out.origin);
+        out.bbox_max = relative(box.max, out.origin);
+    }
+
+    out.vertex_positions.reserve(positions.size());
+    for (const auto& p : positions)
+        out.vertex_positions.push_back(relative(p, out.origin));
+
+    // Wireframe: each distinct edge once.
+    const engine::EdgeTable table = engine::build_edge_table(triangles, positions.size());
+    out.line_indices.reserve(2 * table.size());
+    for (const auto& e : table.edges)
+    {
+        out.line_indices.push_back(e.v0);
+        out.line_indices.push_back(e.v1);
+    }
+    out.line_offsets[1] = out.line_indices.size();
+    for (const EdgeKind kind : {EdgeKind::Boundary, EdgeKind::NonManifold, EdgeKind::Inconsistent})
+    {
+        if (diagnosis)
+            append_edges(diagnosis->find_flagged(report_kind(kind)), positions.size(), out);
+        out.line_offsets[static_cast<std::size_t>(kind) + 1] = out.line_indices.size();
+    }
+    if (diagnosis)
+        append_facet_sides(diagnosis->find_flagged(report_kind(EdgeKind::Degenerate)), triangles, out);
+    out.line_offsets[static_cast<std::size_t>(EdgeKind::Degenerate) + 1] = out.line_indices.size();
+
+    if (diagnosis)
+    {
+        flag_facets(diagnosis->find_flagged("degenerate_facet"), facet_degenerate, out);
+        flag_facets(diagnosis->find_flagged("duplicate_facet"), facet_duplicate, out);
+    }
+    return out;
+}
+
+} // namespace app

@@ -1,0 +1,80 @@
+#pragma once
+//! \file draw_data.h
+//! \brief GL-free conversion of an engine surface (+ its diagnosis) into the plain arrays the
+//! renderer uploads. Tested headlessly (tests/app); the render::MeshCache only copies these to
+//! the GPU.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace app {
+
+//! Edge sets drawn as GL_LINES, in draw order.
+enum class EdgeKind : std::uint8_t
+{
+    Wire,         //!< every distinct edge (wireframe overlay)
+    Boundary,     //!< report kind "boundary_edge"
+    NonManifold,  //!< report kind "nonmanifold_edge"
+    Inconsistent, //!< report kind "inconsistent_edge"
+    //! The sides of each "degenerate_facet": such a facet has no area to shade, so the tint
+    //! alone would not show it; its sides (zero-length ones left out) are drawn instead.
+    Degenerate,
+};
+inline constexpr std::size_t edge_kind_count = 5;
+
+//! Per-corner bits telling the surface shader to tint a facet.
+enum FacetFlag : std::uint32_t
+{
+    facet_degenerate = 1u, //!< report kind "degenerate_facet"
+    facet_duplicate = 2u,  //!< report kind "duplicate_facet"
+};
+
+struct DrawData
+{
+    //! Subtracted (in double) from every position before the conversion to float, so that CAD
+    //! coordinates far from the origin keep their precision. The centre of the bounding box.
+    glm::dvec3 origin{0.0};
+
+    //! Shaded surface, flat: corner c of facet f is element 3f+c of the three arrays.
+    std::vector<glm::vec3> corner_positions;
+    std::vector<glm::vec3> corner_normals; //!< unit facet normal; zero for a degenerate facet
+    std::vector<std::uint32_t> corner_flags; //!< FacetFlag bits of the corner's facet
+
+    //! Line vertices: the surface's (welded) vertices, relative to origin.
+    std::vector<glm::vec3> vertex_positions;
+    //! Vertex pairs into vertex_positions; the edges of kind k are the pairs in
+    //! line_indices[line_offsets[k] .. line_offsets[k+1]) (offsets count indices, not pairs).
+    std::vector<std::uint32_t> line_indices;
+    std::array<std::size_t, edge_kind_count + 1> line_offsets{};
+
+    //! Bounding box of the vertices the facets use, relative to origin (min > max when empty).
+    glm::vec3 bbox_min{1.0f};
+    glm::vec3 bbox_max{-1.0f};
+
+    //! Report ids that were out of range for the surface and were skipped (should stay 0).
+    std::size_t skipped_ids = 0;
+
+    std::size_t facet_count() const { return corner_positions.size() / 3; }
+    std::size_t edge_count(EdgeKind kind) const;
+    //! First index of kind's edges in line_indices.
+    std::size_t first_index(EdgeKind kind) const { return line_offsets[static_cast<std::size_t>(kind)]; }
+    bool empty() const { return corner_positions.empty(); }
+};
+
+//! Report kind behind an edge set ("boundary_edge"..., "degenerate_facet"), nullptr for Wire.
+const char* report_kind(EdgeKind kind);
+
+//! \brief Builds the draw arrays of \p surface. With \p diagnosis (the StageReport of
+//! engine::diagnose on the same surface), its flagged edge sets become line sets and its
+//! degenerate/duplicate facets are flagged. Ids out of range are skipped and counted.
+//! \pre every triangle of \p surface refers to an existing vertex.
+DrawData to_draw_data(const engine::IndexedSoup& surface,
+                      const engine::StageReport* diagnosis = nullptr);
+
+} // namespace app

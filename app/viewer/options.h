@@ -1,0 +1,28 @@
+#pragma once
+//! \file options.h
+//! \brief Command line of the viewer. Parsed in options.cpp, the only TU that includes CLI11.
+#include <optional>
+#include <string>
+
+namespace app {
+
+struct Options
+{
+    std::string model;      //!< MODEL, loaded at start (empty = none)
+    std::string screenshot; //!< --screenshot PNG: draw, write the PNG, exit
+    std::string script;     //!< --script FILE: run the commands of script.h, exit
+    int width = 1280;
+    int height = 800;
+    //! --frames N: frames drawn once loaded before each screenshot (default 3); without
+    //! --screenshot/--script, the window closes after N frames. 0 = the default.
+    int frames = 0;
+
+    //! True when the viewer runs unattended (errors go to stderr and end it with exit 2).
+    bool batch() const { return !screenshot.empty() || !script.empty() || frames > 0; }
+};
+
+//! \brief Parses argv into \p options. Returns an exit code when the program should stop now
+//! (0 after --help, 2 after a usage error, already reported on stderr), nullopt to go on.
+std::optional<int> parse_options(int argc, char** argv, Options& options);
+
+} // namespace app

@@ -1,0 +1,105 @@
+#include "viewer/render/mesh_cache.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace app::render {
+
+namespace {
+
+template <class T>
+void upload_array(GLenum target, const Buffer& buffer, const std::vector<T>& data)
+{
+    glBindBuffer(target, buffer.id());
+    glBufferData(target, static_cast<GLsizeiptr>(data.size() * sizeof(T)),
+                 data.empty() ? nullptr : data.data(), GL_STATIC_DRAW);
+}
+
+void float3_attribute(GLuint location, const Buffer& buffer)
+{
+    glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
+    glEnableVertexAttribArray(location);
+    glVertexAttribPointer(location, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+}
+
+} // namespace
+
+bool MeshCache::sync(const Document& document)
+{
+    if (document.revision() == revision_)
+        return false;
+    revision_ = document.revision();
+    const Model* model = document.model();
+    upload(model ? to_draw_data(model->surface, &model->diagnosis.report) : DrawData{});
+    return true;
+}
+
+void MeshCache::upload(const DrawData& data)
+{
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "tightly packed vertex arrays");
+    if (!surface_vao_)
+    {
+        surface_vao_ = VertexArray::create();
+        corner_positions_ = Buffer::create();
+        corner_normals_ = Buffer::create();
+        corner_flags_ = Buffer::create();
+        lines_vao_ = VertexArray::create();
+        vertex_positions_ = Buffer::create();
+        line_indices_ = Buffer::create();
+
+        glBindVertexArray(surface_vao_.id());
+        float3_attribute(0, corner_positions_);
+        float3_attribute(1, corner_normals_);
+        glBindBuffer(GL_ARRAY_BUFFER, corner_flags_.id());
+        glEnableVertexAttribArray(2);
+        glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(std::uint32_t), nullptr);
+
+        glBindVertexArray(lines_vao_.id());
+        float3_attribute(0, vertex_positions_);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, line_indices_.id()); // recorded in the VAO
+        glBindVertexArray(0);
+    }
+
+    // glBufferData on the same names re-specifies the storage; the VAOs keep pointing at them.
+    upload_array(GL_ARRAY_BUFFER, corner_positions_, data.corner_positions);
+    upload_array(GL_ARRAY_BUFFER, corner_normals_, data.corner_normals);
+    upload_array(GL_ARRAY_BUFFER, corner_flags_, data.corner_flags);
+    upload_array(GL_ARRAY_BUFFER, vertex_positions_, data.vertex_positions);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    glBindVertexArray(lines_vao_.id());
+    upload_array(GL_ELEMENT_ARRAY_BUFFER, line_indices_, data.line_indices);
+    glBindVertexArray(0);
+
+    corner_count_ = data.corner_positions.size();
+    for (std::size_t k = 0; k < edge_kind_count; ++k)
+    {
+        line_first_[k] = data.line_offsets[k];
+        line_counts_[k] = data.line_offsets[k + 1] - data.line_offsets[k];
+    }
+    bbox_min_ = data.bbox_min;
+    bbox_max_ = data.bbox_max;
+    origin_ = data.origin;
+}
+
+void MeshCache::draw_surface() const
+{
+    if (corner_count_ == 0)
+        return;
+    glBindVertexArray(surface_vao_.id());
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(corner_count_));
+    glBindVertexArray(0);
+}
+
+void MeshCache::draw_edges(EdgeKind kind) const
+{
+    const auto k = static_cast<std::size_t>(kind);
+    if (line_counts_[k] == 0)
+        return;
+    glBindVertexArray(lines_vao_.id());
+    const auto offset = static_cast<std::uintptr_t>(line_first_[k] * sizeof(std::uint32_t));
+    glDrawElements(GL_LINES, static_cast<GLsizei>(line_counts_[k]), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(offset));
+    glBindVertexArray(0);
+}
+
+} // namespace app::render

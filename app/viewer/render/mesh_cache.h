@@ -1,0 +1,51 @@
+#pragma once
+//! \file mesh_cache.h
+//! \brief GPU copy of the document: buffers built from app::to_draw_data() and the document
+//! revision they came from. sync() once a frame, after the panels (which may commit) and
+//! before drawing.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include <glm/vec3.hpp>
+
+#include "viewer/document.h"
+#include "viewer/draw_data.h"
+#include "viewer/render/gl.h"
+
+namespace app::render {
+
+class MeshCache
+{
+public:
+    //! Rebuilds the buffers if \p document changed since the last sync. Returns true if it did.
+    bool sync(const Document& document);
+
+    bool empty() const { return corner_count_ == 0; }
+    std::size_t facet_count() const { return corner_count_ / 3; }
+    std::size_t edge_count(EdgeKind kind) const { return line_counts_[static_cast<std::size_t>(kind)] / 2; }
+    //! Box of the drawn vertices, in the cache's coordinates (relative to origin()).
+    const glm::vec3& bbox_min() const { return bbox_min_; }
+    const glm::vec3& bbox_max() const { return bbox_max_; }
+    const glm::dvec3& origin() const { return origin_; }
+
+    //! Draws the facets with the bound program (attributes 0 position, 1 normal, 2 flags).
+    void draw_surface() const;
+    //! Draws one edge set as GL_LINES with the bound program (attribute 0 position).
+    void draw_edges(EdgeKind kind) const;
+
+private:
+    void upload(const DrawData& data);
+
+    std::uint64_t revision_ = ~std::uint64_t{0};
+    VertexArray surface_vao_;
+    Buffer corner_positions_, corner_normals_, corner_flags_;
+    VertexArray lines_vao_;
+    Buffer vertex_positions_, line_indices_;
+    std::size_t corner_count_ = 0;
+    std::array<std::size_t, edge_kind_count> line_first_{}, line_counts_{};
+    glm::vec3 bbox_min_{1.0f}, bbox_max_{-1.0f};
+    glm::dvec3 origin_{0.0};
+};
+
+} // namespace app::render

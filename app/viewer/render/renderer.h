@@ -1,0 +1,42 @@
+#pragma once
+//! \file renderer.h
+//! \brief Draws the 3D view: shaded surface, wireframe, flagged edges. Owns the GL programs.
+#include <string>
+
+#include "viewer/camera.h"
+#include "viewer/render/gl.h"
+#include "viewer/render/mesh_cache.h"
+#include "viewer/view_options.h"
+
+namespace app::render {
+
+class Renderer
+{
+public:
+    //! Builds the programs. \throw ShaderError. Needs a current GL 3.3 core context.
+    Renderer();
+
+    //! Rebuilds the programs from the current sources (SURFMEND_SHADER_DIR). On failure the old
+    //! programs stay and the error is returned; empty on success.
+    std::string reload();
+
+    //! Draws into the current viewport (the caller sets glViewport and clears).
+    void draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options) const;
+
+private:
+    struct Programs
+    {
+        Program mesh, lines;
+        GLint mesh_mvp = -1, mesh_view = -1, mesh_front = -1, mesh_back = -1;
+        GLint mesh_degenerate = -1, mesh_duplicate = -1;
+        GLint lines_mvp = -1, lines_color = -1, lines_depth_bias = -1;
+    };
+    static Programs build();
+    void draw_edge_set(const MeshCache& cache, EdgeKind kind, const glm::vec3& color,
+                       bool hidden_too) const;
+
+    Programs programs_;
+    float highlight_width_ = 1.0f; //!< line width for flagged edges, within the driver's range
+};
+
+} // namespace app::render

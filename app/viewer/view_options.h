@@ -1,0 +1,34 @@
+#pragma once
+//! \file view_options.h
+//! \brief What the 3D view shows and in which colours. GL-free: the renderer, the legend and
+//! the screenshot sidecar all read the same values.
+#include <glm/vec3.hpp>
+
+namespace app {
+
+struct ViewOptions
+{
+    bool wireframe = false;
+    bool boundary_edges = true;
+    bool nonmanifold_edges = true;
+    bool inconsistent_edges = true;
+    bool degenerate_facets = true; //!< drawn as their sides (they have no area)
+    //! Flagged edges behind the surface are drawn dimmed, so holes on the far side show too.
+    bool hidden_edges = true;
+};
+
+namespace palette {
+inline constexpr glm::vec3 background{0.13f, 0.14f, 0.17f};
+inline constexpr glm::vec3 front_face{0.66f, 0.72f, 0.82f}; //!< light grey-blue
+inline constexpr glm::vec3 back_face{0.80f, 0.42f, 0.22f};  //!< orange-brown: wrong side out
+inline constexpr glm::vec3 degenerate_facet{0.95f, 0.25f, 0.95f}; //!< magenta
+inline constexpr glm::vec3 duplicate_facet{0.20f, 0.75f, 0.35f};
+inline constexpr glm::vec3 wire{0.08f, 0.09f, 0.11f};
+inline constexpr glm::vec3 boundary_edge{1.00f, 0.80f, 0.00f}; //!< yellow-orange
+inline constexpr glm::vec3 nonmanifold_edge{1.00f, 0.10f, 0.10f}; //!< red
+inline constexpr glm::vec3 inconsistent_edge{0.20f, 0.90f, 1.00f}; //!< cyan
+inline constexpr float wire_alpha = 0.55f;
+inline constexpr float hidden_alpha = 0.30f;
+} // namespace palette
+
+} // namespace app

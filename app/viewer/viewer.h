@@ -1,0 +1,79 @@
+#pragma once
+//! \file viewer.h
+//! \brief The window, the frame loop and the batch runner (screenshots and scripts).
+//!
+//! Frame order (STYLE.md §2.4): events → finished jobs → ImGui panels (may change the document)
+//! → batch step → cache.sync(document) → 3D view → ImGui → (screenshot) → swap.
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "viewer/app_state.h"
+#include "viewer/options.h"
+#include "viewer/panels/side_panel.h"
+#include "viewer/script.h"
+
+struct GLFWwindow;
+
+namespace app {
+
+namespace render {
+class MeshCache;
+class Renderer;
+} // namespace render
+
+//! The commands the options ask for: open MODEL, the script, the final screenshot, or a
+//! frame count alone. Empty for an interactive session. \throw ScriptError.
+std::vector<Command> batch_commands(const Options& options);
+
+class Viewer
+{
+public:
+    //! \p commands non-empty (or options.batch()) = unattended run; see batch_commands().
+    Viewer(Options options, std::vector<Command> commands);
+    ~Viewer();
+    Viewer(const Viewer&) = delete;
+    Viewer& operator=(const Viewer&) = delete;
+
+    //! Opens the window and runs until closed, the batch ends or an error ends it.
+    //! Returns the exit code: 0 ok, 1 runtime failure (GL, writing a file), 2 bad input
+    //! (unreadable model in batch mode, no display).
+    int run();
+
+private:
+    int loop();
+    void start_load(const std::string& path);
+    void cancel_load();
+    void poll_load_job();
+    void handle_input();
+    void apply(const PanelActions& actions);
+    //! Advances the batch; returns the PNG path to write at the end of this frame, if any.
+    std::optional<std::string> step_batch();
+    void finish(int code);
+    bool capture(const std::string& path, int fb_width, int fb_height);
+    void update_title();
+    static void on_drop(GLFWwindow* window, int count, const char** paths);
+
+    Options options_;
+    std::vector<Command> commands_;
+    bool batch_ = false;
+    std::size_t next_command_ = 0;
+    int settle_frames_ = 0;
+    std::optional<std::string> pending_capture_;
+    std::optional<int> exit_code_;
+
+    AppState state_;
+    SidePanel panel_;
+    GLFWwindow* window_ = nullptr;
+    std::unique_ptr<render::MeshCache> cache_;
+    std::unique_ptr<render::Renderer> renderer_;
+    bool fit_pending_ = false;
+    std::optional<std::string> dropped_path_;
+    int redraw_frames_ = 2; //!< frames to draw without waiting for events (ImGui settles in 2)
+    float view_x_ = 0.0f;   //!< left edge of the 3D view, window coordinates
+    int view_x_pixels_ = 0; //!< the same in framebuffer pixels
+};
+
+} // namespace app

@@ -1,0 +1,19 @@
+# The GL-free half of the viewer (document, loading, draw arrays, camera, scripts, capture
+# report). Included from app/viewer/CMakeLists.txt and from tests/app/CMakeLists.txt, so the
+# headless tests build even with SURFMEND_BUILD_APP=OFF.
+include_guard(GLOBAL)
+
+set(_viewer_dir "${CMAKE_CURRENT_LIST_DIR}")
+add_library(surfmend_viewer_core STATIC
+  ${_viewer_dir}/camera.cpp
+  ${_viewer_dir}/capture_report.cpp
+  ${_viewer_dir}/document.cpp
+  ${_viewer_dir}/draw_data.cpp
+  ${_viewer_dir}/load.cpp
+  ${_viewer_dir}/script.cpp
+)
+# Sources include "viewer/<file>.h".
+target_include_directories(surfmend_viewer_core PUBLIC "${_viewer_dir}/..")
+target_link_libraries(surfmend_viewer_core
+  PUBLIC surfmend::engine glm::glm Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json surfmend_warnings)

@@ -1,0 +1,151 @@
+#include <catch2/catch.hpp>
+
+#include <glm/geometric.hpp>
+
+#include "engine/repair/diagnose.h"
+#include "fixtures.h"
+#include "viewer/draw_data.h"
+
+namespace {
+
+engine::IndexedSoup open_box()
+{
+    engine::IndexedSoup box = fixtures::cube_surface();
+    box.triangles.pop_back(); // one facet less: a triangular hole of 3 boundary edges
+    return box;
+}
+
+} // namespace
+
+TEST_CASE("to_draw_data: a cube gives flat corners, welded line vertices and each edge once",
+          "[app][draw_data]")
+{
+    const engine::IndexedSoup cube = fixtures::cube_surface();
+    const app::DrawData data = app::to_draw_data(cube);
+
+    CHECK(data.facet_count() == 12);
+    REQUIRE(data.corner_positions.size() == 36);
+    REQUIRE(data.corner_normals.size() == 36);
+    REQUIRE(data.corner_flags.size() == 36);
+    CHECK(data.vertex_positions.size() == 8);
+    CHECK(data.edge_count(app::EdgeKind::Wire) == 18); // 12 cube edges + 6 face diagonals
+    CHECK(data.edge_count(app::EdgeKind::Boundary) == 0);
+    CHECK(data.line_offsets.back() == data.line_indices.size());
+    CHECK(data.skipped_ids == 0);
+
+    // Positions are relative to the box centre.
+    CHECK(data.origin.x == Approx(0.5));
+    CHECK(data.origin.y == Approx(0.5));
+    CHECK(data.origin.z == Approx(0.5));
+    CHECK(data.bbox_min.x == Approx(-0.5f));
+    CHECK(data.bbox_max.z == Approx(0.5f));
+
+    for (std::size_t f = 0; f < 12; ++f)
+    {
+        const glm::vec3 n = data.corner_normals[3 * f];
+        CHECK(glm::length(n) == Approx(1.0f));
+        // Flat: the three corners share the facet normal.
+        CHECK(data.corner_normals[3 * f + 1] == n);
+        CHECK(data.corner_normals[3 * f + 2] == n);
+        // Outward cube: the normal points away from the centre (the origin of the draw data).
+        const glm::vec3 centroid = (data.corner_positions[3 * f] + data.corner_positions[3 * f + 1] +
+                                    data.corner_positions[3 * f + 2]) / 3.0f;
+        CHECK(glm::dot(n, centroid) > 0.0f);
+        // Corner c of facet f is vertex triangles[f][c].
+        for (std::size_t c = 0; c < 3; ++c)
+            CHECK(data.corner_positions[3 * f + c] == data.vertex_positions[cube.triangles[f][c]]);
+    }
+}
+
+TEST_CASE("to_draw_data: the diagnosis of an open box gives its boundary edges as lines",
+          "[app][draw_data]")
+{
+    const engine::IndexedSoup box = open_box();
+    const engine::Diagnosis diagnosis = engine::diagnose(box);
+    REQUIRE(diagnosis.boundary_edges == 3);
+
+    const app::DrawData data = app::to_draw_data(box, &diagnosis.report);
+    CHECK(data.facet_count() == 11);
+    CHECK(data.edge_count(app::EdgeKind::Boundary) == 3);
+    CHECK(data.edge_count(app::EdgeKind::NonManifold) == 0);
+    CHECK(data.skipped_ids == 0);
+
+    // The boundary pairs are exactly the report's, in the report's order.
+    const engine::ElementSet* boundary = diagnosis.report.find_flagged("boundary_edge");
+    REQUIRE(boundary != nullptr);
+    const std::size_t first = data.first_index(app::EdgeKind::Boundary);
+    for (std::size_t i = 0; i < boundary->ids.size(); ++i)
+        CHECK(data.line_indices[first + i] == boundary->ids[i]);
+}
+
+TEST_CASE("to_draw_data: report sets become line sets and facet flags; bad ids are skipped",
+          "[app][draw_data]")
+{
+    const engine::IndexedSoup cube = fixtures::cube_surface();
+    engine::StageReport report;
+    report.flagged.push_back({"nonmanifold_edge", engine::ElementType::Edge, "", {0, 1, 2, 99}, {}});
+    report.flagged.push_back({"inconsistent_edge", engine::ElementType::Edge, "", {4, 5}, {}});
+    report.flagged.push_back({"degenerate_facet", engine::ElementType::Facet, "", {3, 500}, {}});
+    report.flagged.push_back({"duplicate_facet", engine::ElementType::Facet, "", {3, 7}, {}});
+
+    const app::DrawData data = app::to_draw_data(cube, &report);
+    CHECK(data.edge_count(app::EdgeKind::NonManifold) == 1); // (2, 99) names a missing vertex
+    CHECK(data.edge_count(app::EdgeKind::Inconsistent) == 1);
+    CHECK(data.edge_count(app::EdgeKind::Boundary) == 0);
+    CHECK(data.edge_count(app::EdgeKind::Degenerate) == 3); // the sides of facet 3
+    CHECK(data.skipped_ids == 2); // the pair (2, 99) and facet 500
+    const std::size_t nm = data.first_index(app::EdgeKind::NonManifold);
+    CHECK(data.line_indices[nm] == 0);
+    CHECK(data.line_indices[nm + 1] == 1);
+
+    for (std::size_t c = 0; c < 3; ++c)
+    {
+        CHECK(data.corner_flags[3 * 3 + c] == (app::facet_degenerate | app::facet_duplicate));
+        CHECK(data.corner_flags[3 * 7 + c] == app::facet_duplicate);
+        CHECK(data.corner_flags[3 * 0 + c] == 0u);
+    }
+}
+
+TEST_CASE("to_draw_data: far-off CAD coordinates keep their precision", "[app][draw_data]")
+{
+    // In float, 1e7 + 0.001 cannot be told from 1e7; relative to the origin it can.
+    const engine::IndexedSoup cube = fixtures::cube_surface({1.0e7, -2.0e7, 3.0e7}, 0.001);
+    const app::DrawData data = app::to_draw_data(cube);
+    CHECK(data.origin.x == Approx(1.0e7 + 0.0005));
+    CHECK(data.bbox_min.x == Approx(-0.0005f).epsilon(1e-4));
+    CHECK(data.bbox_max.y == Approx(0.0005f).epsilon(1e-4));
+    for (std::size_t f = 0; f < data.facet_count(); ++f)
+        CHECK(glm::length(data.corner_normals[3 * f]) == Approx(1.0f));
+}
+
+TEST_CASE("to_draw_data: degenerate facets get a zero normal; unused vertices stay out of the box",
+          "[app][draw_data]")
+{
+    engine::IndexedSoup soup;
+    soup.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {2, 0, 0}, {100, 100, 100}};
+    soup.triangles = {{0, 1, 2}, {0, 1, 3}, {1, 1, 2}}; // a good one, a collinear one, a repeated vertex
+    const app::DrawData data = app::to_draw_data(soup);
+    CHECK(glm::length(data.corner_normals[0]) == Approx(1.0f));
+    CHECK(data.corner_normals[3] == glm::vec3(0.0f));
+    CHECK(data.corner_normals[6] == glm::vec3(0.0f));
+    // Vertex 4 is used by no facet: the box is [0,2]x[0,1]x[0,0].
+    CHECK(data.origin.x == Approx(1.0));
+    CHECK(data.bbox_max.x == Approx(1.0f));
+    CHECK(data.vertex_positions.size() == 5);
+
+    // With the diagnosis, the two degenerate facets are drawn by their sides (no area to shade).
+    const engine::Diagnosis diagnosis = engine::diagnose(soup);
+    REQUIRE(diagnosis.degenerate_facets == 2);
+    const app::DrawData flagged = app::to_draw_data(soup, &diagnosis.report);
+    CHECK(flagged.edge_count(app::EdgeKind::Degenerate) == 3 + 2); // (1,1) has no length
+    CHECK(flagged.corner_flags[3] == app::facet_degenerate);
+    CHECK(flagged.corner_flags[0] == 0u);
+}
+
+TEST_CASE("to_draw_data: an empty surface gives empty arrays", "[app][draw_data]")
+{
+    const app::DrawData data = app::to_draw_data(engine::IndexedSoup{});
+    CHECK(data.empty());
+    CHECK(data.line_indices.empty());
+    CHECK(data.bbox_min.x > data.bbox_max.x);
+}
