@@ -45,7 +45,9 @@ TEST_CASE("diagnose: exact-weld counts equal MANIFEST.json on the whole corpus",
             CHECK(raw.facet_count() == st["facets"].get<std::size_t>());
             if (raw.facet_count() != st["facets"].get<std::size_t>())
                 continue;
-            const RepairRun run = run_repair(raw, {.until = "weld"});
+            RepairOptions options;
+            options.until = "weld";
+            const RepairRun run = run_repair(raw, options);
             const Diagnosis d = diagnose(run.surface);
             CHECK(d.vertices == st["verts_welded"].get<std::size_t>());
             CHECK(d.boundary_edges == st["boundary_edges"].get<std::size_t>());

@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# End-to-end checks of surfmend-cli: exit codes, messages, JSON keys, export safety.
+# usage: cli_test.sh CLI SOURCE_DIR SHARED_DIR CASE
+set -u
+CLI=$1 SRC=$2 SHARED=$3 CASE=$4
+MODELS=$SHARED/data/models
+T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+# expect CODE CMD...: runs CMD, checks its exit code, keeps stderr in $T/err
+expect() {
+  local want=$1; shift
+  "$@" >"$T/out" 2>"$T/err"; local got=$?
+  [ "$got" -eq "$want" ] || { cat "$T/out" "$T/err"; fail "'$*' exited $got, expected $want"; }
+}
+
+case $CASE in
+inspect_json)
+  expect 1 "$CLI" inspect "$SRC/assets/octagonal_pocket.stl" --json "$T/r.json"
+  python3 - "$T/r.json" <<'PY' || fail "JSON keys"
+import json, sys
+j = json.load(open(sys.argv[1]))
+for k in ["facets", "vertices", "parts", "boundary_edges", "nonmanifold_edges", "inconsistent_edges",
+          "shells", "degenerate_facets", "duplicate_facets", "high_aspect_facets", "bbox_min", "bbox_max"]:
+    assert k in j, k
+assert j["facets"] == 3262 and j["vertices"] == 1658 and j["boundary_edges"] == 54 and j["shells"] == 2, j
+stages = [s["stage"] for s in j["stages"]]
+assert stages == ["read", "weld", "diagnose"], stages
+b = [s for s in j["stages"][2]["flagged"] if s["kind"] == "boundary_edge"][0]
+assert b["count"] == 54 and len(b["ids"]) == 108, b
+PY
+  ;;
+inspect_clean)
+  expect 0 "$CLI" inspect "$MODELS/trimesh/20mm-xyz-cube.stl"
+  grep -q "closed, manifold, consistently oriented" "$T/out" || fail "summary"
+  ;;
+tolerance)
+  # tolerance welding must merge at least as much as the exact one and report the epsilon
+  expect 1 "$CLI" inspect "$MODELS/thingi10k/42722.stl" --tolerance 1e-6 --relative --json "$T/r.json"
+  python3 -c "import json,sys; j=json.load(open('$T/r.json')); assert j['tolerance'] > 0 and j['vertices'] <= 195, j" \
+    || fail "tolerance"
+  expect 2 "$CLI" inspect "$MODELS/thingi10k/42722.stl" --tolerance -1
+  ;;
+bad_input)
+  expect 2 "$CLI" inspect "$T/missing.stl"
+  grep -q "missing.stl" "$T/err" || fail "message names the file"
+  [ "$(wc -l < "$T/err")" -eq 1 ] || fail "one line: $(cat "$T/err")"
+  expect 2 "$CLI" inspect "$T"
+  : > "$T/empty.stl"; expect 2 "$CLI" inspect "$T/empty.stl"
+  grep -q "empty.stl" "$T/err" || fail "message names the file"
+  head -c 5000 /dev/urandom > "$T/garbage.stl"; "$CLI" inspect "$T/garbage.stl" >/dev/null 2>&1
+  [ $? -le 2 ] || fail "garbage: signal"
+  expect 2 "$CLI" frobnicate
+  expect 2 "$CLI" inspect
+  ;;
+no_overwrite)
+  cp "$MODELS/trimesh/20mm-xyz-cube.stl" "$T/in.stl"
+  sum=$(sha256sum < "$T/in.stl")
+  expect 2 "$CLI" repair "$T/in.stl" -o "$T/in.stl"
+  [ "$(sha256sum < "$T/in.stl")" = "$sum" ] || fail "input was modified"
+  expect 2 "$CLI" inspect "$T/in.stl" --json "$T/in.stl"
+  [ "$(sha256sum < "$T/in.stl")" = "$sum" ] || fail "input was modified by --json"
+  expect 0 "$CLI" repair "$T/in.stl" -o "$T/out.stl" --report "$T/rep.json"
+  expect 0 "$CLI" inspect "$T/out.stl"
+  ls "$T" | grep -q tmp && fail "temporary file left behind"
+  expect 2 "$CLI" repair "$T/in.stl" -o "$T/out.stl" --until no-such-stage
+  ;;
+corpus)
+  # inspect on every corpus file: never a signal, never a hang; 0/1 unless the file is broken on purpose
+  n=0
+  while IFS= read -r -d '' f; do
+    case $f in *.md|*.json|*.txt|*/LICENSES/*) continue ;; esac
+    timeout 120 "$CLI" inspect "$f" >"$T/out" 2>"$T/err"; rc=$?
+    [ $rc -le 2 ] || { cat "$T/err"; fail "$f: exit $rc"; }
+    case $f in */stl-models/broken/*) ;; *) [ $rc -le 1 ] || { cat "$T/err"; fail "$f: exit $rc"; } ;; esac
+    n=$((n + 1))
+  done < <(find "$MODELS" -type f -print0 | sort -z)
+  [ $n -ge 200 ] || fail "only $n files"
+  echo "inspected $n files"
+  ;;
+*) fail "unknown case $CASE" ;;
+esac
+echo "ok: $CASE"
