@@ -34,7 +34,9 @@ struct ReadOptions
 //! \brief Reads a model file into a raw soup.
 //! Recoverable problems (an unterminated ASCII solid, a facet with 4 vertices, a binary facet
 //! count that disagrees with the file size, NaN/Inf coordinates whose facets are dropped...) are
-//! worked around and listed in TriangleSoup::warnings.
+//! worked around and listed in TriangleSoup::warnings. An out-of-range or invalid vertex index
+//! (OBJ/OFF/PLY/3MF) drops that whole polygon with a warning; only a file left with no facet at
+//! all is an IoError.
 //! \throw IoError with a one-line message naming the file and what is wrong: missing file,
 //!        directory, empty file, no facets, truncated/garbage content, unknown format, absurd
 //!        counts. \throw Cancelled on a stop request.
