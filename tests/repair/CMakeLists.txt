@@ -6,6 +6,8 @@ target_link_libraries(repair_tests PRIVATE test_support Catch2::Catch2WithMain s
 catch_discover_tests(repair_tests)
 
 # The whole corpus against MANIFEST.json (reads every model: a few seconds in Release).
+if(TARGET engine_io)
 add_executable(corpus_tests corpus_test.cpp)
 target_link_libraries(corpus_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(corpus_tests PROPERTIES TIMEOUT 900)
+endif()
