@@ -39,11 +39,24 @@ add_library(engine_repair STATIC
 )
 target_link_libraries(engine_repair PUBLIC engine_core PRIVATE engine_exact surfmend_warnings)
 
+add_library(engine_features STATIC src/features/detect_features.cpp)
+target_link_libraries(engine_features PUBLIC engine_core PRIVATE surfmend_warnings)
+
+# The advancing-front surface mesher (size field, fronts, improvement, quality report).
+add_library(engine_mesher STATIC
+  src/mesher/size_field.cpp
+  src/mesher/advancing_front.cpp
+  src/mesher/mesh_quality.cpp
+  src/mesher/detail/bvh.cpp
+)
+target_link_libraries(engine_mesher PUBLIC engine_features PRIVATE surfmend_warnings)
+
 add_library(engine_pipeline STATIC src/pipeline.cpp)
 target_link_libraries(engine_pipeline PUBLIC engine_repair PRIVATE surfmend_warnings)
 
 add_library(engine INTERFACE)
-target_link_libraries(engine INTERFACE engine_core engine_repair engine_pipeline)
+target_link_libraries(engine INTERFACE engine_core engine_repair engine_features engine_mesher
+                      engine_pipeline)
 if(TARGET engine_io)
   target_link_libraries(engine INTERFACE engine_io)
 endif()

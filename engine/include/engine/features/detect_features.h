@@ -1,0 +1,96 @@
+#pragma once
+//! \file detect_features.h
+//! \brief Geometric features of a repaired surface (paper §2, its ref. 3): ridge, boundary,
+//! non-manifold and part-boundary edges, corners, the feature graph (polyline curves between
+//! corners, as background vertex ids) and the patches they bound. The mesher's initial fronts.
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "engine/core/edges.h"
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace engine {
+
+struct FeatureOptions
+{
+    //! Start threshold: an edge whose facet normals differ by more than this is a ridge (deg).
+    //! 35° sits between the 30° dihedral of a 12-sided cylinder (not a feature) and the 45° of
+    //! an octagonal prism's edges (a feature).
+    double feature_angle_degrees = 35.0;
+    //! Continue threshold (hysteresis): an edge above this angle that prolongs a ridge (turns
+    //! by less than continue_turn_degrees) is a ridge too, so fading creases are not cut up.
+    double continue_angle_degrees = 20.0;
+    double continue_turn_degrees = 25.0;
+    //! A feature vertex with two feature edges turning by more than this is a corner (deg).
+    double corner_angle_degrees = 40.0;
+    //! Edges between facets of different `part` ids are features.
+    bool part_boundaries = true;
+};
+
+//! Why an edge is a feature (bit mask; 0 = not a feature).
+enum FeatureBits : std::uint8_t
+{
+    feature_ridge = 1,
+    feature_boundary = 2,       //!< one facet
+    feature_nonmanifold = 4,    //!< more than two facets
+    feature_part = 8,           //!< facets of different parts
+    feature_inconsistent = 16,  //!< two facets traversing it the same way
+    feature_user = 32,          //!< added by edit_features()
+};
+
+//! A polyline of feature edges from corner to corner (closed loops repeat their first vertex).
+struct FeatureCurve
+{
+    std::vector<std::uint32_t> vertices; //!< background vertex ids, >= 2
+    std::vector<std::uint32_t> edges;    //!< edge ids (into Features::edges), vertices.size()-1
+    bool closed = false;                 //!< a loop without a corner: front() == back()
+};
+
+struct Features
+{
+    EdgeTable edges;                      //!< edge table of the background surface
+    std::vector<std::uint8_t> feature;    //!< per edge: FeatureBits, 0 = smooth
+    std::vector<std::uint8_t> suppressed; //!< per edge: 1 = removed by the user, never a ridge
+    std::vector<float> dihedral_degrees;  //!< per edge: angle between facet normals (0 if n/a)
+    std::vector<std::uint8_t> corner;     //!< per vertex: 1 = corner of the feature graph
+    std::vector<FeatureCurve> curves;
+    std::vector<std::uint32_t> curve_of_edge; //!< per edge: curve id or invalid_id
+    std::vector<std::uint32_t> patch_of_facet;
+    std::size_t patch_count = 0;
+    //! flagged: ridge_edge, boundary_edge, nonmanifold_edge, part_boundary_edge (vertex pairs),
+    //! corner (vertices), feature_curve (vertex lists, one item per curve), patch (facet lists).
+    //! counts: feature_edges, ridges, corners, curves, closed_curves, patches, smooth_patches.
+    StageReport report;
+
+    bool is_feature(std::size_t edge) const { return feature[edge] != 0; }
+};
+
+//! \brief Detects the features of \p surface. Pure. Non-manifold, boundary and inconsistent
+//! edges are features (never an error); degenerate facets have no normal and add no ridge.
+//! \throw InvalidInput if a triangle refers to a vertex out of range. \throw Cancelled.
+Features detect_features(const IndexedSoup& surface, const FeatureOptions& options = {},
+                         Progress& progress = no_progress());
+
+//! A user edit of the feature set (the viewer's add/remove tools).
+struct FeatureEdit
+{
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> add_edges;    //!< vertex pairs
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> remove_edges; //!< vertex pairs
+    std::vector<std::uint32_t> remove_curves;                          //!< curve ids of \p before
+    std::vector<std::uint32_t> add_curves; //!< curve ids of \p before to re-add (undo)
+};
+
+//! \brief Applies \p edit to \p before and rebuilds corners, curves and patches. Pure.
+//! Boundary and non-manifold edges cannot be removed (the mesher needs them): they are kept
+//! and a warning says so; a pair that is no edge of the surface is a warning too.
+//! report.stage = "edit_features"; changed: added_feature_edge, removed_feature_edge.
+Features edit_features(const IndexedSoup& surface, const Features& before, const FeatureEdit& edit,
+                       const FeatureOptions& options = {});
+
+//! Id of the edge (v0, v1) in \p edges (either order), or invalid_id.
+std::uint32_t find_edge(const EdgeTable& edges, std::uint32_t v0, std::uint32_t v1);
+
+} // namespace engine

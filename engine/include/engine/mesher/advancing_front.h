@@ -1,0 +1,84 @@
+#pragma once
+//! \file advancing_front.h
+//! \brief Direct surface triangulation by the advancing-front method on the repaired STL as
+//! background grid (Ito & Nakahashi 2002 §2; Nakahashi & Sharov 1995): feature curves are
+//! discretised first (∫ds/h, shared nodes ⇒ conforming patches), then each patch is filled by
+//! a front whose new points are projected onto the background facets of that patch, then the
+//! mesh is improved by edge swaps and smoothing with re-projection. See docs/mesher.md.
+#include <cstdint>
+#include <mutex>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+#include "engine/features/detect_features.h"
+#include "engine/mesher/mesh_quality.h"
+#include "engine/mesher/size_field.h"
+
+namespace engine {
+
+//! A copy of the growing mesh that a viewer thread can draw while the mesher runs.
+class MeshSnapshot
+{
+public:
+    //! Called by the mesher (every few thousand triangles and at the end).
+    void publish(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles);
+    //! The latest copy; \p revision is bumped at each publish().
+    IndexedSoup take(std::uint64_t* revision = nullptr) const;
+    std::uint64_t revision() const;
+
+private:
+    mutable std::mutex mutex_;
+    IndexedSoup mesh_;
+    std::uint64_t revision_ = 0;
+};
+
+struct MeshOptions
+{
+    FeatureOptions features;
+    SizeOptions size;
+    //! Passes of edge swaps (max-min angle, never across a feature curve).
+    int swap_passes = 4;
+    //! Passes of smoothing with re-projection (nodes on curves slide along them, corners stay).
+    int smoothing_passes = 4;
+    //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
+    int max_recoveries = 6;
+    //! Compute the quality report (Hausdorff included) at the end.
+    bool quality = true;
+    bool hausdorff = true;
+    MeshSnapshot* snapshot = nullptr; //!< optional, not owned
+};
+
+struct MeshResult
+{
+    //! The new mesh: part per facet is the background part of its patch, source_facet the
+    //! background facet nearest to the facet's centroid at creation.
+    IndexedSoup surface;
+    std::vector<std::uint32_t> patch_of_facet;
+    std::vector<std::uint8_t> vertex_kind; //!< 0 inside a patch, 1 on a feature curve, 2 corner
+    std::vector<double> vertex_h;          //!< target size at each output vertex
+    //! Output edges that discretise feature curves (vertex pairs, v0 < v1).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> feature_edges;
+    Features features;
+    SizeField size;
+    MeshQuality quality;
+    //! stage "advancing_front". counts: triangles, vertices, per-phase seconds (seconds_*),
+    //! triangles_per_second, recoveries, fallback_fills, swaps, quality figures. flagged:
+    //! stuck_front (edges of the output where a front got stuck), fallback_fill (facets made by
+    //! the last-resort ear clipping), min_angle_below_15. warnings: one line per stuck patch.
+    StageReport report;
+};
+
+//! \brief Meshes \p background (closed or open, manifold or not: non-manifold edges become
+//! features). Detects features with options.features. Pure; works out of place.
+//! \throw InvalidInput on a triangle referring to a missing vertex or non-finite options.
+//! \throw Cancelled on a stop request (checked at least every few hundred front steps).
+MeshResult mesh_surface(const IndexedSoup& background, const MeshOptions& options = {},
+                        Progress& progress = no_progress());
+
+//! As above with features the caller has edited (edit_features()).
+MeshResult mesh_surface(const IndexedSoup& background, const Features& features,
+                        const MeshOptions& options = {}, Progress& progress = no_progress());
+
+} // namespace engine

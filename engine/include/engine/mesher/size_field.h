@@ -1,0 +1,66 @@
+#pragma once
+//! \file size_field.h
+//! \brief Target edge length h over the background surface, stored at its vertices and
+//! interpolated linearly over its facets: uniform h, surface curvature (from vertex normals
+//! inside patches, so long thin CAD facets add no noise and features add no false curvature),
+//! feature-curve curvature and length, min/max clamps and a gradation limit.
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+#include "engine/features/detect_features.h"
+
+namespace engine {
+
+struct SizeOptions
+{
+    //! Target edge length; <= 0 means 2 % of the bounding-box diagonal.
+    double h = 0.0;
+    //! Smallest size curvature may ask for; <= 0 means h / 10.
+    double h_min = 0.0;
+    //! Largest size; <= 0 means h.
+    double h_max = 0.0;
+    //! Curvature sizing: the chord of an arc of radius R deviates by h²/(8R) from it, so
+    //! h <= sqrt(8 R tol) keeps the deviation below tol. tol = chord_tolerance × diagonal;
+    //! 4e-4 keeps the two-sided Hausdorff distance under the 0.1 % with margin.
+    //! 0 = off.
+    double chord_tolerance = 4e-4;
+    //! Optional cap of h at R / elements_per_radian (Netgen's "curvature safety"); 0 = off.
+    double elements_per_radian = 0.0;
+    //! Apply the same rules to the curvature of the feature curves (hole rims on flat faces).
+    bool curve_curvature = true;
+    //! A feature curve gets at least this many segments (a small hole is not a triangle).
+    int min_segments_closed_curve = 6;
+    //! Narrow patches: h <= narrow_factor × the distance across the patch between facing
+    //! boundary edges (a gear tooth's flank, a slot). 0 = off.
+    double narrow_factor = 1.0;
+    //! Gradation: h(x) <= h(y) + gradation·|x − y| (Dijkstra over the background edges).
+    double gradation = 0.3;
+};
+
+struct SizeField
+{
+    std::vector<double> vertex_h; //!< per background vertex
+    double h = 0.0, h_min = 0.0, h_max = 0.0;
+    //! counts: h, h_min, h_max, vertex_h_min, vertex_h_mean, curvature_limited_vertices.
+    StageReport report;
+
+    //! h at the point with barycentric coordinates (u, v, w) in facet \p t.
+    double at(const Tri& t, double u, double v, double w) const
+    {
+        return u * vertex_h[t[0]] + v * vertex_h[t[1]] + w * vertex_h[t[2]];
+    }
+};
+
+//! \brief Computes the size field of \p surface with \p features. Pure.
+//! \throw InvalidInput if the features are not those of \p surface or options are not finite.
+//! \throw Cancelled.
+SizeField compute_size_field(const IndexedSoup& surface, const Features& features,
+                             const SizeOptions& options = {}, Progress& progress = no_progress());
+
+//! The uniform-sizing options: curvature and gradation off, h everywhere.
+SizeOptions uniform_size(double h);
+
+} // namespace engine

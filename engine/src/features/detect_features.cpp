@@ -1,0 +1,465 @@
+#include "engine/features/detect_features.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "engine/core/error.h"
+
+namespace engine {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+double angle_between(const Vec3& a, const Vec3& b)
+{
+    const double la = glm::length(a), lb = glm::length(b);
+    if (!(la > 0.0) || !(lb > 0.0))
+        return 0.0;
+    return std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0));
+}
+
+Vec3 facet_normal(const IndexedSoup& s, std::size_t f)
+{
+    const Tri& t = s.triangles[f];
+    const Vec3 n = glm::cross(s.positions[t[1]] - s.positions[t[0]],
+                              s.positions[t[2]] - s.positions[t[0]]);
+    const double l = glm::length(n);
+    return l > 0.0 ? n / l : Vec3(0.0);
+}
+
+// Vertex -> incident edges, CSR.
+struct VertexEdges
+{
+    std::vector<std::uint32_t> offsets, ids;
+    VertexEdges(const EdgeTable& edges, std::size_t vertex_count)
+    {
+        offsets.assign(vertex_count + 1, 0);
+        for (const auto& e : edges.edges)
+        {
+            ++offsets[e.v0 + 1];
+            ++offsets[e.v1 + 1];
+        }
+        for (std::size_t v = 0; v < vertex_count; ++v)
+            offsets[v + 1] += offsets[v];
+        ids.resize(offsets.back());
+        std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+        for (std::uint32_t e = 0; e < edges.edges.size(); ++e)
+        {
+            ids[fill[edges.edges[e].v0]++] = e;
+            ids[fill[edges.edges[e].v1]++] = e;
+        }
+    }
+};
+
+std::uint32_t other_end(const EdgeTable& edges, std::uint32_t e, std::uint32_t v)
+{
+    return edges.edges[e].v0 == v ? edges.edges[e].v1 : edges.edges[e].v0;
+}
+
+// Turning angle at v of the path u -> v -> w.
+double turning(const IndexedSoup& s, std::uint32_t u, std::uint32_t v, std::uint32_t w)
+{
+    return angle_between(s.positions[v] - s.positions[u], s.positions[w] - s.positions[v]);
+}
+
+void add_pair(ElementSet& set, const EdgeTable& edges, std::uint32_t e)
+{
+    set.ids.push_back(edges.edges[e].v0);
+    set.ids.push_back(edges.edges[e].v1);
+}
+
+// Corners, curves and patches from the per-edge feature flags (the part an edit redoes).
+void build_graph(const IndexedSoup& s, Features& out, const FeatureOptions& options,
+                 Progress& progress)
+{
+    const EdgeTable& edges = out.edges;
+    const std::size_t nv = s.vertex_count();
+    const VertexEdges ve(edges, nv);
+    const double corner_angle = options.corner_angle_degrees * pi / 180.0;
+
+    // Corners: feature valence other than 2, or a sharp turn between the two feature edges.
+    std::vector<std::uint32_t> valence(nv, 0);
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+        if (out.feature[e])
+        {
+            ++valence[edges.edges[e].v0];
+            ++valence[edges.edges[e].v1];
+        }
+    out.corner.assign(nv, 0);
+    for (std::uint32_t v = 0; v < nv; ++v)
+    {
+        if (valence[v] == 0)
+            continue;
+        if (valence[v] != 2)
+        {
+            out.corner[v] = 1;
+            continue;
+        }
+        std::uint32_t ends[2], k = 0;
+        for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+            if (out.feature[ve.ids[i]] && k < 2)
+                ends[k++] = other_end(edges, ve.ids[i], v);
+        if (turning(s, ends[0], v, ends[1]) > corner_angle)
+            out.corner[v] = 1;
+    }
+    progress.throw_if_stopped();
+
+    // Curves: walk from every corner along unvisited feature edges to the next corner; what is
+    // left are loops without a corner.
+    out.curves.clear();
+    out.curve_of_edge.assign(edges.size(), invalid_id);
+    auto walk = [&](std::uint32_t start, std::uint32_t first_edge)
+    {
+        FeatureCurve c;
+        c.vertices.push_back(start);
+        std::uint32_t v = start, e = first_edge;
+        const std::uint32_t id = static_cast<std::uint32_t>(out.curves.size());
+        for (std::size_t guard = 0; guard <= edges.size(); ++guard)
+        {
+            out.curve_of_edge[e] = id;
+            c.edges.push_back(e);
+            v = other_end(edges, e, v);
+            c.vertices.push_back(v);
+            if (out.corner[v] || v == start)
+                break;
+            std::uint32_t next = invalid_id;
+            for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+            {
+                const std::uint32_t f = ve.ids[i];
+                if (out.feature[f] && out.curve_of_edge[f] == invalid_id)
+                {
+                    next = f;
+                    break;
+                }
+            }
+            if (next == invalid_id)
+                break;
+            e = next;
+        }
+        c.closed = !out.corner[start] && c.vertices.back() == start;
+        out.curves.push_back(std::move(c));
+    };
+    for (std::uint32_t v = 0; v < nv; ++v)
+    {
+        if (!out.corner[v])
+            continue;
+        for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+        {
+            const std::uint32_t e = ve.ids[i];
+            if (out.feature[e] && out.curve_of_edge[e] == invalid_id)
+                walk(v, e);
+        }
+    }
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+        if (out.feature[e] && out.curve_of_edge[e] == invalid_id)
+            walk(edges.edges[e].v0, e);
+    progress.throw_if_stopped();
+
+    // Patches: facets joined across smooth two-facet edges (union-find, smaller root wins).
+    const std::size_t nf = s.facet_count();
+    std::vector<std::uint32_t> parent(nf);
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t x)
+    {
+        while (parent[x] != x)
+        {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        return x;
+    };
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (out.feature[e] || edges.use_count(e) != 2)
+            continue;
+        const std::uint32_t a = find(EdgeTable::facet(edges.uses[edges.offsets[e]]));
+        const std::uint32_t b = find(EdgeTable::facet(edges.uses[edges.offsets[e] + 1]));
+        if (a != b)
+            parent[std::max(a, b)] = std::min(a, b);
+    }
+    out.patch_of_facet.assign(nf, invalid_id);
+    std::vector<std::uint32_t> label(nf, invalid_id);
+    out.patch_count = 0;
+    for (std::uint32_t f = 0; f < nf; ++f)
+    {
+        const std::uint32_t r = find(f);
+        if (label[r] == invalid_id)
+            label[r] = static_cast<std::uint32_t>(out.patch_count++);
+        out.patch_of_facet[f] = label[r];
+    }
+
+    // Report.
+    StageReport& rep = out.report;
+    rep.flagged.clear();
+    ElementSet ridge{"ridge_edge", ElementType::Edge, "edges whose dihedral angle makes a ridge", {}, {}};
+    ElementSet boundary{"boundary_edge", ElementType::Edge, "edges used by one facet (feature)", {}, {}};
+    ElementSet nonmanifold{"nonmanifold_edge", ElementType::Edge,
+                           "edges used by more than two facets (feature)", {}, {}};
+    ElementSet partb{"part_boundary_edge", ElementType::Edge, "edges between two parts (feature)", {}, {}};
+    std::size_t nfeat = 0;
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        const std::uint8_t b = out.feature[e];
+        if (!b)
+            continue;
+        ++nfeat;
+        if (b & (feature_ridge | feature_user))
+            add_pair(ridge, edges, e);
+        if (b & feature_boundary)
+            add_pair(boundary, edges, e);
+        if (b & (feature_nonmanifold | feature_inconsistent))
+            add_pair(nonmanifold, edges, e);
+        if (b & feature_part)
+            add_pair(partb, edges, e);
+    }
+    ElementSet corners{"corner", ElementType::Vertex, "corners of the feature graph", {}, {}};
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (out.corner[v])
+            corners.ids.push_back(v);
+    ElementSet curves{"feature_curve", ElementType::Vertex, "feature curves, corner to corner", {}, {0}};
+    std::size_t closed = 0;
+    for (const auto& c : out.curves)
+    {
+        curves.ids.insert(curves.ids.end(), c.vertices.begin(), c.vertices.end());
+        curves.offsets.push_back(static_cast<std::uint32_t>(curves.ids.size()));
+        closed += c.closed ? 1 : 0;
+    }
+    ElementSet patches{"patch", ElementType::Facet, "facet regions bounded by feature curves", {}, {}};
+    {
+        std::vector<std::uint32_t> count(out.patch_count + 1, 0);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            ++count[out.patch_of_facet[f] + 1];
+        for (std::size_t p = 0; p < out.patch_count; ++p)
+            count[p + 1] += count[p];
+        patches.offsets = count;
+        patches.ids.resize(nf);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            patches.ids[count[out.patch_of_facet[f]]++] = f;
+    }
+    rep.set_count("feature_edges", static_cast<double>(nfeat));
+    rep.set_count("ridges", static_cast<double>(ridge.ids.size() / 2));
+    rep.set_count("corners", static_cast<double>(corners.ids.size()));
+    rep.set_count("curves", static_cast<double>(out.curves.size()));
+    rep.set_count("closed_curves", static_cast<double>(closed));
+    rep.set_count("patches", static_cast<double>(out.patch_count));
+    for (ElementSet* set : {&ridge, &boundary, &nonmanifold, &partb, &corners, &curves, &patches})
+        rep.flagged.push_back(std::move(*set));
+}
+
+void check_surface(const IndexedSoup& s)
+{
+    for (const Tri& t : s.triangles)
+        for (const std::uint32_t v : t)
+            if (v >= s.positions.size())
+                throw InvalidInput("detect_features: a triangle refers to vertex " +
+                                   std::to_string(v) + " of " + std::to_string(s.positions.size()));
+    if (!s.part.empty() && s.part.size() != s.triangles.size())
+        throw InvalidInput("detect_features: part has the wrong size");
+}
+
+} // namespace
+
+std::uint32_t find_edge(const EdgeTable& edges, std::uint32_t v0, std::uint32_t v1)
+{
+    if (v0 > v1)
+        std::swap(v0, v1);
+    const auto it = std::lower_bound(edges.edges.begin(), edges.edges.end(), v0,
+                                     [&](const EdgeTable::Edge& e, std::uint32_t)
+                                     { return e.v0 < v0 || (e.v0 == v0 && e.v1 < v1); });
+    if (it == edges.edges.end() || it->v0 != v0 || it->v1 != v1)
+        return invalid_id;
+    return static_cast<std::uint32_t>(it - edges.edges.begin());
+}
+
+Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Progress& progress)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    check_surface(s);
+    progress.begin_phase("features", 3);
+    Features out;
+    out.report.stage = "detect_features";
+    out.edges = build_edge_table(s.triangles, s.vertex_count());
+    const EdgeTable& edges = out.edges;
+    const std::size_t ne = edges.size();
+    std::vector<Vec3> normal(s.facet_count());
+    for (std::size_t f = 0; f < s.facet_count(); ++f)
+        normal[f] = facet_normal(s, f);
+    progress.advance();
+    progress.throw_if_stopped();
+
+    out.feature.assign(ne, 0);
+    out.suppressed.assign(ne, 0);
+    out.dihedral_degrees.assign(ne, 0.0f);
+    const double start = options.feature_angle_degrees * pi / 180.0;
+    const double cont = options.continue_angle_degrees * pi / 180.0;
+    for (std::uint32_t e = 0; e < ne; ++e)
+    {
+        const std::uint32_t n = edges.use_count(e);
+        if (n == 1)
+        {
+            out.feature[e] = feature_boundary;
+            continue;
+        }
+        if (n > 2)
+        {
+            out.feature[e] = feature_nonmanifold;
+            continue;
+        }
+        const std::uint32_t u0 = edges.uses[edges.offsets[e]], u1 = edges.uses[edges.offsets[e] + 1];
+        const std::uint32_t f0 = EdgeTable::facet(u0), f1 = EdgeTable::facet(u1);
+        if (traverses_forward(s.triangles, u0) == traverses_forward(s.triangles, u1))
+            out.feature[e] |= feature_inconsistent;
+        if (options.part_boundaries && s.part_of(f0) != s.part_of(f1))
+            out.feature[e] |= feature_part;
+        const double a = angle_between(normal[f0], normal[f1]);
+        out.dihedral_degrees[e] = static_cast<float>(a * 180.0 / pi);
+        if (a > start)
+            out.feature[e] |= feature_ridge;
+    }
+    progress.advance();
+    progress.throw_if_stopped();
+
+    // Hysteresis: prolong open ridge chains through edges above the continue threshold that go
+    // on in nearly the same direction (a crease that fades out is not cut into pieces).
+    if (cont < start)
+    {
+        const VertexEdges ve(edges, s.vertex_count());
+        const double max_turn = options.continue_turn_degrees * pi / 180.0;
+        std::vector<std::uint32_t> todo;
+        for (std::uint32_t e = 0; e < ne; ++e)
+            if (out.feature[e] & feature_ridge)
+                todo.push_back(e);
+        auto ridge_valence = [&](std::uint32_t v)
+        {
+            std::uint32_t k = 0;
+            for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+                k += out.feature[ve.ids[i]] ? 1 : 0;
+            return k;
+        };
+        while (!todo.empty())
+        {
+            const std::uint32_t e = todo.back();
+            todo.pop_back();
+            for (int end = 0; end < 2; ++end)
+            {
+                const std::uint32_t v = end ? edges.edges[e].v1 : edges.edges[e].v0;
+                const std::uint32_t u = other_end(edges, e, v);
+                if (ridge_valence(v) != 1)
+                    continue;
+                std::uint32_t best = invalid_id;
+                double best_turn = max_turn;
+                for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+                {
+                    const std::uint32_t c = ve.ids[i];
+                    if (out.feature[c] || edges.use_count(c) != 2 ||
+                        out.dihedral_degrees[c] * pi / 180.0 <= cont)
+                        continue;
+                    const double t = turning(s, u, v, other_end(edges, c, v));
+                    if (t < best_turn)
+                    {
+                        best_turn = t;
+                        best = c;
+                    }
+                }
+                if (best != invalid_id)
+                {
+                    out.feature[best] |= feature_ridge;
+                    todo.push_back(best);
+                }
+            }
+        }
+    }
+    progress.advance();
+    build_graph(s, out, options, progress);
+    out.report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+Features edit_features(const IndexedSoup& s, const Features& before, const FeatureEdit& edit,
+                       const FeatureOptions& options)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    check_surface(s);
+    if (before.feature.size() != before.edges.size() || before.edges.size() == 0)
+        throw InvalidInput("edit_features: the features do not belong to this surface");
+    Features out;
+    out.edges = before.edges;
+    out.feature = before.feature;
+    out.suppressed = before.suppressed;
+    out.dihedral_degrees = before.dihedral_degrees;
+    out.report.stage = "edit_features";
+    ElementSet added{"added_feature_edge", ElementType::Edge, "edges made features by the user", {}, {}};
+    ElementSet removed{"removed_feature_edge", ElementType::Edge, "features removed by the user", {}, {}};
+    const std::uint8_t structural = feature_boundary | feature_nonmanifold | feature_inconsistent;
+
+    auto add = [&](std::uint32_t e)
+    {
+        if (out.feature[e] == 0)
+            add_pair(added, out.edges, e);
+        out.feature[e] |= feature_user;
+        out.suppressed[e] = 0;
+    };
+    auto remove = [&](std::uint32_t e)
+    {
+        if (out.feature[e] & structural)
+        {
+            out.report.warnings.push_back(
+                "edge " + std::to_string(out.edges.edges[e].v0) + "-" +
+                std::to_string(out.edges.edges[e].v1) +
+                " is a boundary or non-manifold edge and stays a feature");
+            return;
+        }
+        if (out.feature[e] != 0)
+            add_pair(removed, out.edges, e);
+        out.feature[e] = 0;
+        out.suppressed[e] = 1;
+    };
+    auto lookup = [&](std::uint32_t a, std::uint32_t b)
+    {
+        const std::uint32_t e =
+            (a < s.vertex_count() && b < s.vertex_count()) ? find_edge(out.edges, a, b) : invalid_id;
+        if (e == invalid_id)
+            out.report.warnings.push_back("no edge " + std::to_string(a) + "-" +
+                                          std::to_string(b) + " in the surface");
+        return e;
+    };
+    for (const auto& [a, b] : edit.add_edges)
+        if (const std::uint32_t e = lookup(a, b); e != invalid_id)
+            add(e);
+    for (const auto& [a, b] : edit.remove_edges)
+        if (const std::uint32_t e = lookup(a, b); e != invalid_id)
+            remove(e);
+    for (const std::uint32_t c : edit.remove_curves)
+    {
+        if (c >= before.curves.size())
+        {
+            out.report.warnings.push_back("no curve " + std::to_string(c));
+            continue;
+        }
+        for (const std::uint32_t e : before.curves[c].edges)
+            remove(e);
+    }
+    for (const std::uint32_t c : edit.add_curves)
+    {
+        if (c >= before.curves.size())
+        {
+            out.report.warnings.push_back("no curve " + std::to_string(c));
+            continue;
+        }
+        for (const std::uint32_t e : before.curves[c].edges)
+            add(e);
+    }
+    build_graph(s, out, options, no_progress());
+    out.report.changed.push_back(std::move(added));
+    out.report.changed.push_back(std::move(removed));
+    out.report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+} // namespace engine

@@ -1,0 +1,1472 @@
+#include "engine/mesher/advancing_front.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numeric>
+#include <queue>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "detail/bvh.h"
+#include "engine/core/error.h"
+
+namespace engine {
+
+void MeshSnapshot::publish(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles)
+{
+    std::lock_guard<std::mutex> lock(mutex_);
+    mesh_.positions = positions;
+    mesh_.triangles = triangles;
+    ++revision_;
+}
+
+IndexedSoup MeshSnapshot::take(std::uint64_t* revision) const
+{
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (revision)
+        *revision = revision_;
+    return mesh_;
+}
+
+std::uint64_t MeshSnapshot::revision() const
+{
+    std::lock_guard<std::mutex> lock(mutex_);
+    return revision_;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+inline std::uint64_t dkey(std::uint32_t a, std::uint32_t b)
+{
+    return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+inline std::uint64_t ukey(std::uint32_t a, std::uint32_t b) { return a < b ? dkey(a, b) : dkey(b, a); }
+
+struct P2
+{
+    double x, y;
+};
+inline double cross2(const P2& o, const P2& a, const P2& b)
+{
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+}
+
+//! Shape measure 4√3·area / Σ l² (1 = equilateral, 0 = degenerate).
+double shape_quality(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const double s = glm::dot(b - a, b - a) + glm::dot(c - b, c - b) + glm::dot(a - c, a - c);
+    if (!(s > 0.0))
+        return 0.0;
+    return 2.0 * std::sqrt(3.0) * glm::length(glm::cross(b - a, c - a)) / s;
+}
+
+//! Smallest angle of a triangle, in radians.
+double min_angle(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const double la = glm::length(b - c), lb = glm::length(c - a), lc = glm::length(a - b);
+    if (!(la > 0) || !(lb > 0) || !(lc > 0))
+        return 0.0;
+    // Smallest angle is opposite the shortest edge.
+    double s0 = la, s1 = lb, s2 = lc;
+    if (s1 < s0)
+        std::swap(s0, s1);
+    if (s2 < s0)
+        std::swap(s0, s2);
+    const double cosv = (s1 * s1 + s2 * s2 - s0 * s0) / (2.0 * s1 * s2);
+    return std::acos(std::clamp(cosv, -1.0, 1.0));
+}
+
+Vec3 unit_normal(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const Vec3 n = glm::cross(b - a, c - a);
+    const double l = glm::length(n);
+    return l > 0.0 ? n / l : Vec3(0.0);
+}
+
+struct Curve
+{
+    std::vector<std::uint32_t> nodes; // output vertex ids in curve order (ends included)
+    std::vector<std::uint32_t> seg;   // background segment index of each node
+    std::vector<double> arc;          // arc length of each node
+    std::vector<double> cum;          // arc length at each background vertex of the polyline
+};
+
+struct Side
+{
+    std::uint32_t curve;
+    bool forward;
+};
+
+class Mesher
+{
+public:
+    Mesher(const IndexedSoup& bg, const Features& f, const SizeField& sf, const MeshOptions& o,
+           Progress& p, StageReport& report)
+        : bg_(bg), feat_(f), size_(sf), opt_(o), prog_(p), report_(report)
+    {
+    }
+
+    void setup();
+    void discretize_curves();
+    void mesh_patches();
+    void improve();
+    void finish(MeshResult& out);
+
+private:
+    // ---- background
+    const IndexedSoup& bg_;
+    const Features& feat_;
+    const SizeField& size_;
+    const MeshOptions& opt_;
+    Progress& prog_;
+    StageReport& report_;
+    std::vector<Vec3> bg_normal_;
+    std::vector<std::uint32_t> vf_off_, vf_; // background vertex -> facets
+    std::vector<std::uint32_t> pf_off_, pf_; // patch -> facets
+    std::vector<detail::TriangleBvh> bvh_;   // per patch
+    std::vector<std::vector<Side>> sides_;   // per patch: the curves bounding it
+
+    // ---- output mesh
+    std::vector<Vec3> pos_, nrm_;
+    std::vector<double> vh_;
+    std::vector<std::uint8_t> kind_;
+    std::vector<std::uint32_t> vpatch_, vcurve_, vindex_;
+    std::vector<Tri> tris_;
+    std::vector<std::uint32_t> tpatch_, tsrc_;
+    std::vector<Vec3> tref_;
+    std::vector<std::uint8_t> talive_;
+    std::vector<Curve> curves_;
+    std::vector<std::uint32_t> node_of_bg_vertex_;
+    std::unordered_set<std::uint64_t> feature_edges_;
+
+    // ---- front of the current patch
+    struct FrontEdge
+    {
+        std::uint32_t a, b, fails, gen, cell, next, prev;
+        bool alive;
+    };
+    std::vector<FrontEdge> fe_;
+    std::vector<std::uint32_t> fe_free_;
+    std::unordered_map<std::uint64_t, std::uint32_t> fmap_;
+    std::unordered_map<std::uint64_t, std::uint32_t> ecount_; // mesh edge -> triangles
+    struct QItem
+    {
+        std::uint32_t fails;
+        float length;
+        std::uint32_t id, gen;
+        bool operator<(const QItem& o) const
+        {
+            return fails != o.fails ? fails > o.fails : length > o.length;
+        }
+    };
+    std::priority_queue<QItem> queue_;
+    std::size_t front_alive_ = 0;
+    // dense grid of front-edge midpoints
+    Vec3 glo_{0.0};
+    double cell_ = 1.0;
+    int gdim_[3] = {1, 1, 1};
+    std::vector<std::uint32_t> ghead_;
+    double max_len_ = 0.0;
+    std::uint32_t patch_ = 0;
+    struct Shrink
+    {
+        Vec3 c;
+        double r2, factor;
+    };
+    std::vector<Shrink> shrink_;
+    std::vector<std::uint32_t> patch_tris_;
+    std::uint64_t stamp_ = 0;
+    std::vector<std::uint64_t> vmark_;
+    std::uint64_t made_ = 0, next_publish_ = 4096;
+    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0;
+    ElementSet stuck_{"stuck_front", ElementType::Edge, "front edges that got stuck (before recovery)", {}, {}};
+    ElementSet fallback_{"fallback_fill", ElementType::Facet, "facets made by the last-resort ear clipping", {}, {}};
+
+    // scratch for one front step
+    struct NearEdge
+    {
+        std::uint32_t u, v;
+        P2 pu, pv;
+    };
+    std::vector<NearEdge> near_;
+    struct NearVertex
+    {
+        std::uint32_t v;
+        P2 p;
+    };
+    std::vector<NearVertex> nearv_;
+
+    std::uint32_t add_vertex(const Vec3& p, const Vec3& n, double h, std::uint8_t kind)
+    {
+        pos_.push_back(p);
+        nrm_.push_back(n);
+        vh_.push_back(h);
+        kind_.push_back(kind);
+        vpatch_.push_back(invalid_id);
+        vcurve_.push_back(invalid_id);
+        vindex_.push_back(0);
+        vmark_.push_back(0);
+        return static_cast<std::uint32_t>(pos_.size() - 1);
+    }
+    double local_factor(const Vec3& p) const
+    {
+        double f = 1.0;
+        for (const Shrink& s : shrink_)
+            if (glm::dot(p - s.c, p - s.c) < s.r2)
+                f = std::min(f, s.factor);
+        return f;
+    }
+    double h_at(const detail::ClosestHit& hit) const
+    {
+        const Tri& t = bg_.triangles[hit.facet];
+        return size_.at(t, hit.u, hit.v, hit.w) * local_factor(hit.point);
+    }
+    Vec3 corner_normal(std::uint32_t bv, std::uint32_t patch) const
+    {
+        Vec3 n(0.0);
+        for (std::uint32_t i = vf_off_[bv]; i < vf_off_[bv + 1]; ++i)
+        {
+            const std::uint32_t f = vf_[i];
+            if (feat_.patch_of_facet[f] != patch)
+                continue;
+            const Tri& t = bg_.triangles[f];
+            int c = 0;
+            while (c < 2 && t[c] != bv)
+                ++c;
+            const Vec3 e1 = bg_.positions[t[(c + 1) % 3]] - bg_.positions[bv];
+            const Vec3 e2 = bg_.positions[t[(c + 2) % 3]] - bg_.positions[bv];
+            const double l1 = glm::length(e1), l2 = glm::length(e2);
+            if (l1 > 0 && l2 > 0)
+                n += std::acos(std::clamp(glm::dot(e1, e2) / (l1 * l2), -1.0, 1.0)) * bg_normal_[f];
+        }
+        const double l = glm::length(n);
+        return l > 0.0 ? n / l : Vec3(0.0);
+    }
+
+    // grid
+    std::uint32_t cell_of(const Vec3& p) const
+    {
+        int i[3];
+        for (int k = 0; k < 3; ++k)
+            i[k] = std::clamp(static_cast<int>((p[k] - glo_[k]) / cell_), 0, gdim_[k] - 1);
+        return static_cast<std::uint32_t>((i[2] * gdim_[1] + i[1]) * gdim_[0] + i[0]);
+    }
+    void setup_grid(std::uint32_t patch);
+    std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
+    void front_remove(std::uint32_t id);
+    std::uint32_t front_find(std::uint32_t a, std::uint32_t b) const
+    {
+        const auto it = fmap_.find(dkey(a, b));
+        return it == fmap_.end() ? invalid_id : it->second;
+    }
+    void push(std::uint32_t id)
+    {
+        const FrontEdge& e = fe_[id];
+        queue_.push({e.fails, static_cast<float>(glm::length(pos_[e.b] - pos_[e.a])), id, e.gen});
+    }
+    bool edge_used(std::uint32_t a, std::uint32_t b) const
+    {
+        const auto it = ecount_.find(ukey(a, b));
+        return it != ecount_.end() && it->second > 0;
+    }
+    void add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& ref,
+                      std::uint32_t src);
+    void remove_triangle(std::uint32_t t);
+    void gather(const Vec3& m, double radius, const Vec3& o, const Vec3& e1, const Vec3& e2,
+                const Vec3& n);
+    bool valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& pa, const P2& pb,
+               const P2& pc, bool is_new, const Vec3& cpos, const Vec3& n) const;
+    bool advance(std::uint32_t id);
+    void mesh_patch(std::uint32_t patch);
+    void recover(std::uint32_t patch, int round);
+    void fallback_fill();
+    void publish();
+    void compact();
+    void swap_pass(int pass);
+    void smooth_pass();
+    Vec3 curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const;
+};
+
+// ------------------------------------------------------------------------------ setup
+void Mesher::setup()
+{
+    const std::size_t nf = bg_.facet_count(), nv = bg_.vertex_count();
+    bg_normal_.resize(nf);
+    for (std::size_t f = 0; f < nf; ++f)
+    {
+        const Tri& t = bg_.triangles[f];
+        bg_normal_[f] = unit_normal(bg_.positions[t[0]], bg_.positions[t[1]], bg_.positions[t[2]]);
+    }
+    vf_off_.assign(nv + 1, 0);
+    for (const Tri& t : bg_.triangles)
+        for (const std::uint32_t v : t)
+            ++vf_off_[v + 1];
+    for (std::size_t v = 0; v < nv; ++v)
+        vf_off_[v + 1] += vf_off_[v];
+    vf_.resize(vf_off_.back());
+    {
+        std::vector<std::uint32_t> fill(vf_off_.begin(), vf_off_.end() - 1);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            for (const std::uint32_t v : bg_.triangles[f])
+                vf_[fill[v]++] = f;
+    }
+    const std::size_t np = feat_.patch_count;
+    pf_off_.assign(np + 1, 0);
+    for (std::uint32_t f = 0; f < nf; ++f)
+        ++pf_off_[feat_.patch_of_facet[f] + 1];
+    for (std::size_t p = 0; p < np; ++p)
+        pf_off_[p + 1] += pf_off_[p];
+    pf_.resize(nf);
+    {
+        std::vector<std::uint32_t> fill(pf_off_.begin(), pf_off_.end() - 1);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            pf_[fill[feat_.patch_of_facet[f]]++] = f;
+    }
+    bvh_.resize(np);
+    for (std::size_t p = 0; p < np; ++p)
+    {
+        bvh_[p].build(bg_.positions, bg_.triangles,
+                      std::vector<std::uint32_t>(pf_.begin() + pf_off_[p], pf_.begin() + pf_off_[p + 1]));
+        if ((p & 63u) == 0)
+            prog_.throw_if_stopped();
+    }
+    sides_.assign(np, {});
+    node_of_bg_vertex_.assign(nv, invalid_id);
+}
+
+// ------------------------------------------------------------------------------ curves
+void Mesher::discretize_curves()
+{
+    const auto& P = bg_.positions;
+    const auto& H = size_.vertex_h;
+    prog_.begin_phase("curves", feat_.curves.size());
+    // Curves sharing both end nodes need >= 2 segments each, or they would give one edge twice.
+    std::unordered_map<std::uint64_t, int> ends;
+    for (const FeatureCurve& c : feat_.curves)
+        ++ends[ukey(c.vertices.front(), c.vertices.back())];
+    curves_.resize(feat_.curves.size());
+    auto end_node = [&](std::uint32_t bv)
+    {
+        if (node_of_bg_vertex_[bv] == invalid_id)
+            node_of_bg_vertex_[bv] = add_vertex(P[bv], Vec3(0.0), H[bv], 2);
+        return node_of_bg_vertex_[bv];
+    };
+    for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
+    {
+        const FeatureCurve& fc = feat_.curves[ci];
+        Curve& c = curves_[ci];
+        const std::size_t m = fc.vertices.size();
+        c.cum.assign(m, 0.0);
+        std::vector<double> integral(m, 0.0);
+        for (std::size_t i = 0; i + 1 < m; ++i)
+        {
+            const double len = glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
+            c.cum[i + 1] = c.cum[i] + len;
+            integral[i + 1] =
+                integral[i] + 0.5 * len * (1.0 / H[fc.vertices[i]] + 1.0 / H[fc.vertices[i + 1]]);
+        }
+        const bool loop = fc.vertices.front() == fc.vertices.back();
+        int n = static_cast<int>(std::lround(integral.back()));
+        int nmin = loop ? 3 : (ends[ukey(fc.vertices.front(), fc.vertices.back())] > 1 ? 2 : 1);
+        n = std::max(n, nmin);
+        n = std::min(n, 1 << 24);
+        c.nodes.push_back(end_node(fc.vertices.front()));
+        c.seg.push_back(0);
+        c.arc.push_back(0.0);
+        std::size_t i = 0;
+        for (int k = 1; k < n; ++k)
+        {
+            const double target = integral.back() * k / n;
+            while (i + 2 < m && integral[i + 1] < target)
+                ++i;
+            const double span = integral[i + 1] - integral[i];
+            const double t = span > 0.0 ? std::clamp((target - integral[i]) / span, 0.0, 1.0) : 0.5;
+            const Vec3 p = glm::mix(P[fc.vertices[i]], P[fc.vertices[i + 1]], t);
+            const double h = (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]];
+            const std::uint32_t v = add_vertex(p, Vec3(0.0), h, 1);
+            vcurve_[v] = ci;
+            vindex_[v] = static_cast<std::uint32_t>(c.nodes.size());
+            c.nodes.push_back(v);
+            c.seg.push_back(static_cast<std::uint32_t>(i));
+            c.arc.push_back(c.cum[i] + t * (c.cum[i + 1] - c.cum[i]));
+        }
+        c.nodes.push_back(end_node(fc.vertices.back()));
+        c.seg.push_back(static_cast<std::uint32_t>(m - 2));
+        c.arc.push_back(c.cum.back());
+        for (std::size_t k = 0; k + 1 < c.nodes.size(); ++k)
+            feature_edges_.insert(ukey(c.nodes[k], c.nodes[k + 1]));
+        // Which patches the curve bounds, and in which direction their fronts run.
+        const std::uint32_t e = fc.edges.front();
+        const EdgeTable& et = feat_.edges;
+        for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
+        {
+            const std::uint32_t use = et.uses[u];
+            const std::uint32_t f = EdgeTable::facet(use);
+            const bool fwd = bg_.triangles[f][EdgeTable::corner(use)] == fc.vertices[0];
+            auto& list = sides_[feat_.patch_of_facet[f]];
+            const bool dup = std::any_of(list.begin(), list.end(), [&](const Side& s)
+                                         { return s.curve == ci && s.forward == fwd; });
+            if (!dup)
+                list.push_back({ci, fwd});
+        }
+        prog_.advance();
+        if ((ci & 255u) == 0)
+            prog_.throw_if_stopped();
+    }
+    report_.set_count("curve_nodes", static_cast<double>(pos_.size()));
+}
+
+// ------------------------------------------------------------------------------ front
+void Mesher::setup_grid(std::uint32_t patch)
+{
+    Vec3 lo(1e300), hi(-1e300);
+    double hsum = 0.0;
+    std::size_t hn = 0;
+    for (std::uint32_t i = pf_off_[patch]; i < pf_off_[patch + 1]; ++i)
+        for (const std::uint32_t v : bg_.triangles[pf_[i]])
+        {
+            lo = glm::min(lo, bg_.positions[v]);
+            hi = glm::max(hi, bg_.positions[v]);
+            hsum += size_.vertex_h[v];
+            ++hn;
+        }
+    const double havg = hn ? hsum / static_cast<double>(hn) : size_.h;
+    const Vec3 ext = hi - lo;
+    cell_ = std::max(1.5 * havg, 1e-12);
+    // At most ~2 M cells: coarser cells on huge patches, never an unbounded allocation.
+    for (;;)
+    {
+        double cells = 1.0;
+        for (int k = 0; k < 3; ++k)
+            cells *= std::floor(ext[k] / cell_) + 1.0;
+        if (cells <= 2e6)
+            break;
+        cell_ *= 1.26;
+    }
+    const double pad = 0.5 * cell_;
+    glo_ = lo - Vec3(pad);
+    for (int k = 0; k < 3; ++k)
+        gdim_[k] = static_cast<int>(std::floor((ext[k] + 2 * pad) / cell_)) + 1;
+    ghead_.assign(static_cast<std::size_t>(gdim_[0]) * gdim_[1] * gdim_[2], invalid_id);
+    max_len_ = 0.0;
+}
+
+std::uint32_t Mesher::front_add(std::uint32_t a, std::uint32_t b)
+{
+    std::uint32_t id;
+    if (!fe_free_.empty())
+    {
+        id = fe_free_.back();
+        fe_free_.pop_back();
+        fe_[id].gen++;
+    }
+    else
+    {
+        id = static_cast<std::uint32_t>(fe_.size());
+        fe_.push_back({});
+        fe_[id].gen = 0;
+    }
+    FrontEdge& e = fe_[id];
+    e.a = a;
+    e.b = b;
+    e.fails = 0;
+    e.alive = true;
+    const Vec3 m = 0.5 * (pos_[a] + pos_[b]);
+    max_len_ = std::max(max_len_, glm::length(pos_[b] - pos_[a]));
+    e.cell = cell_of(m);
+    e.prev = invalid_id;
+    e.next = ghead_[e.cell];
+    if (e.next != invalid_id)
+        fe_[e.next].prev = id;
+    ghead_[e.cell] = id;
+    fmap_[dkey(a, b)] = id;
+    ++front_alive_;
+    return id;
+}
+
+void Mesher::front_remove(std::uint32_t id)
+{
+    FrontEdge& e = fe_[id];
+    if (!e.alive)
+        return;
+    e.alive = false;
+    if (e.prev != invalid_id)
+        fe_[e.prev].next = e.next;
+    else
+        ghead_[e.cell] = e.next;
+    if (e.next != invalid_id)
+        fe_[e.next].prev = e.prev;
+    fmap_.erase(dkey(e.a, e.b));
+    fe_free_.push_back(id);
+    --front_alive_;
+}
+
+void Mesher::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& ref,
+                          std::uint32_t src)
+{
+    const std::uint32_t t = static_cast<std::uint32_t>(tris_.size());
+    tris_.push_back({a, b, c});
+    tpatch_.push_back(patch_);
+    tsrc_.push_back(src);
+    tref_.push_back(ref);
+    talive_.push_back(1);
+    patch_tris_.push_back(t);
+    const std::uint32_t v[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k)
+    {
+        const std::uint32_t x = v[k], y = v[(k + 1) % 3];
+        ++ecount_[ukey(x, y)];
+        const std::uint32_t id = front_find(x, y);
+        if (id != invalid_id)
+            front_remove(id);
+        else
+            push(front_add(y, x));
+    }
+    ++made_;
+}
+
+void Mesher::remove_triangle(std::uint32_t t)
+{
+    if (!talive_[t])
+        return;
+    talive_[t] = 0;
+    const Tri& v = tris_[t];
+    for (int k = 0; k < 3; ++k)
+    {
+        const std::uint32_t x = v[k], y = v[(k + 1) % 3];
+        auto it = ecount_.find(ukey(x, y));
+        if (it != ecount_.end() && --it->second == 0)
+            ecount_.erase(it);
+        const std::uint32_t id = front_find(y, x);
+        if (id != invalid_id)
+            front_remove(id);
+        else
+            push(front_add(x, y));
+    }
+}
+
+void Mesher::gather(const Vec3& m, double radius, const Vec3& o, const Vec3& e1, const Vec3& e2,
+                    const Vec3& n)
+{
+    near_.clear();
+    nearv_.clear();
+    ++stamp_;
+    const double r = radius + 0.5 * max_len_;
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+    {
+        lo[k] = std::clamp(static_cast<int>((m[k] - r - glo_[k]) / cell_), 0, gdim_[k] - 1);
+        hi[k] = std::clamp(static_cast<int>((m[k] + r - glo_[k]) / cell_), 0, gdim_[k] - 1);
+    }
+    const double zlim = std::max(radius, 1e-300);
+    auto to2 = [&](const Vec3& p) { return P2{glm::dot(p - o, e1), glm::dot(p - o, e2)}; };
+    for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y)
+            for (int x = lo[0]; x <= hi[0]; ++x)
+            {
+                const std::size_t cell = (static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x;
+                for (std::uint32_t id = ghead_[cell]; id != invalid_id; id = fe_[id].next)
+                {
+                    const FrontEdge& e = fe_[id];
+                    const Vec3& pu = pos_[e.a];
+                    const Vec3& pv = pos_[e.b];
+                    // Another sheet (the far side of a thin wall) is not part of this front.
+                    const double zu = glm::dot(pu - o, n), zv = glm::dot(pv - o, n);
+                    if (std::abs(zu) > zlim && std::abs(zv) > zlim)
+                        continue;
+                    if (glm::dot(nrm_[e.a], n) < 0.0 && glm::dot(nrm_[e.b], n) < 0.0)
+                        continue;
+                    const P2 qu = to2(pu), qv = to2(pv);
+                    near_.push_back({e.a, e.b, qu, qv});
+                    for (const auto& [w, q] : {std::pair{e.a, qu}, std::pair{e.b, qv}})
+                        if (vmark_[w] != stamp_)
+                        {
+                            vmark_[w] = stamp_;
+                            nearv_.push_back({w, q});
+                        }
+                }
+            }
+}
+
+namespace {
+bool segments_cross(const P2& p1, const P2& p2, const P2& q1, const P2& q2, double eps)
+{
+    const double d1 = cross2(q1, q2, p1), d2 = cross2(q1, q2, p2);
+    const double d3 = cross2(p1, p2, q1), d4 = cross2(p1, p2, q2);
+    return ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps)) &&
+           ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps));
+}
+// True if direction d lies in the angle swept counter-clockwise from u to v (< 180°).
+bool in_wedge(const P2& u, const P2& v, const P2& d, double eps)
+{
+    const P2 o{0, 0};
+    return cross2(o, u, d) > eps && cross2(o, d, v) > eps;
+}
+} // namespace
+
+bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& pa, const P2& pb,
+                   const P2& pc, bool is_new, const Vec3& cpos, const Vec3& n) const
+{
+    const double area2 = cross2(pa, pb, pc);
+    const double l2 = (pb.x - pa.x) * (pb.x - pa.x) + (pb.y - pa.y) * (pb.y - pa.y);
+    if (!(area2 > 1e-3 * l2))
+        return false;
+    const Vec3 nt = unit_normal(pos_[a], pos_[b], cpos);
+    if (glm::dot(nt, n) < 0.3)
+        return false;
+    if (!is_new)
+    {
+        if (glm::dot(nt, nrm_[c]) < 0.0)
+            return false;
+        // Topology: each new edge either closes a front edge or is new to the mesh.
+        const std::uint32_t e[2][2] = {{b, c}, {c, a}};
+        for (const auto& xy : e)
+        {
+            if (front_find(xy[0], xy[1]) != invalid_id)
+                continue;
+            if (front_find(xy[1], xy[0]) != invalid_id || edge_used(xy[0], xy[1]))
+                return false;
+        }
+    }
+    const double eps = 1e-9 * l2;
+    const double cin = -1e-7 * l2; // containment tolerance (a vertex on an edge blocks it)
+    for (const NearEdge& e : near_)
+    {
+        if (!(e.u == b || e.v == b || e.u == c || e.v == c) && segments_cross(pb, pc, e.pu, e.pv, eps))
+            return false;
+        if (!(e.u == c || e.v == c || e.u == a || e.v == a) && segments_cross(pc, pa, e.pu, e.pv, eps))
+            return false;
+        // Front edges leaving a corner of the triangle must not point into it.
+        const std::uint32_t ends[2] = {e.u, e.v};
+        const P2 pe[2] = {e.pu, e.pv};
+        for (int k = 0; k < 2; ++k)
+        {
+            const std::uint32_t o = ends[k], w = ends[1 - k];
+            if (w == a || w == b || w == c)
+                continue;
+            const P2& po = pe[k];
+            const P2 d{pe[1 - k].x - po.x, pe[1 - k].y - po.y};
+            if (o == a && in_wedge({pb.x - pa.x, pb.y - pa.y}, {pc.x - pa.x, pc.y - pa.y}, d, 0.0))
+                return false;
+            if (o == b && in_wedge({pc.x - pb.x, pc.y - pb.y}, {pa.x - pb.x, pa.y - pb.y}, d, 0.0))
+                return false;
+            if (o == c && in_wedge({pa.x - pc.x, pa.y - pc.y}, {pb.x - pc.x, pb.y - pc.y}, d, 0.0))
+                return false;
+        }
+    }
+    for (const NearVertex& w : nearv_)
+    {
+        if (w.v == a || w.v == b || w.v == c)
+            continue;
+        if (cross2(pa, pb, w.p) >= cin && cross2(pb, pc, w.p) >= cin && cross2(pc, pa, w.p) >= cin)
+            return false;
+    }
+    return true;
+}
+
+bool Mesher::advance(std::uint32_t id)
+{
+    const std::uint32_t a = fe_[id].a, b = fe_[id].b;
+    const Vec3 A = pos_[a], B = pos_[b];
+    const Vec3 m = 0.5 * (A + B);
+    const double L = glm::length(B - A);
+    if (!(L > 0.0))
+        return false;
+    Vec3 n = nrm_[a] + nrm_[b];
+    if (glm::dot(n, n) < 1e-12)
+        n = nrm_[a];
+    n = glm::normalize(n);
+    Vec3 e1 = (B - A) - glm::dot(B - A, n) * n;
+    if (glm::dot(e1, e1) < 1e-24 * L * L)
+        return false;
+    e1 = glm::normalize(e1);
+    Vec3 e2 = glm::cross(n, e1);
+
+    // Ideal point at the target size, then onto the background facets of this patch.
+    double h = 0.5 * (vh_[a] + vh_[b]) * local_factor(m);
+    const detail::TriangleBvh& bvh = bvh_[patch_];
+    detail::ClosestHit hit;
+    Vec3 ideal{0.0};
+    double s = 0.0;
+    for (int iter = 0; iter < 2; ++iter)
+    {
+        s = std::clamp(h, 0.6 * L, 1.6 * L);
+        const double d = std::sqrt(std::max(s * s - 0.25 * L * L, 0.01 * L * L));
+        ideal = m + d * e2;
+        hit = bvh.closest(ideal);
+        if (hit.facet == invalid_id)
+            return false;
+        const double hh = h_at(hit);
+        if (iter == 0 && std::abs(hh - h) > 0.15 * h)
+            h = 0.5 * (h + hh);
+        else
+            break;
+    }
+    // Use the background normal there to refine the frame (curved patches).
+    const Vec3 nf = bg_normal_[hit.facet];
+    if (glm::dot(nf, n) > 0.5)
+    {
+        n = glm::normalize(n + nf);
+        e1 = glm::normalize((B - A) - glm::dot(B - A, n) * n);
+        e2 = glm::cross(n, e1);
+    }
+    const Vec3 newp = hit.point;
+    const double reach = std::max(1.8 * s, 1.2 * L);
+    gather(m, reach, m, e1, e2, n);
+    auto to2 = [&](const Vec3& p) { return P2{glm::dot(p - m, e1), glm::dot(p - m, e2)}; };
+    const P2 pa = to2(A), pb = to2(B), pnew = to2(newp);
+
+    // The new point is usable if it is on the right sheet and not too close to the front.
+    bool new_ok = glm::dot(nf, n) > 0.3 && pnew.y > 0.2 * L;
+    if (new_ok)
+    {
+        const double close2 = 0.25 * s * s; // 0.5 s
+        for (const NearVertex& w : nearv_)
+            if (w.v != a && w.v != b && glm::dot(pos_[w.v] - newp, pos_[w.v] - newp) < close2)
+            {
+                new_ok = false;
+                break;
+            }
+    }
+    if (new_ok)
+    {
+        const double close = 0.3 * s;
+        for (const NearEdge& e : near_)
+        {
+            if (e.u == a || e.u == b || e.v == a || e.v == b)
+                continue;
+            const P2 d{e.pv.x - e.pu.x, e.pv.y - e.pu.y};
+            const double dd = d.x * d.x + d.y * d.y;
+            double t = dd > 0 ? ((pnew.x - e.pu.x) * d.x + (pnew.y - e.pu.y) * d.y) / dd : 0.0;
+            t = std::clamp(t, 0.0, 1.0);
+            const double dx = e.pu.x + t * d.x - pnew.x, dy = e.pu.y + t * d.y - pnew.y;
+            if (dx * dx + dy * dy < close * close)
+            {
+                new_ok = false;
+                break;
+            }
+        }
+    }
+    const double q_new = new_ok ? shape_quality(A, B, newp) : 0.0;
+
+    // Existing front nodes near the ideal point (or front neighbours of a and b).
+    struct Cand
+    {
+        std::uint32_t v;
+        P2 p;
+        double q;
+    };
+    Cand cands[64];
+    int nc = 0;
+    const double r2 = 0.8 * 0.8 * s * s;
+    for (const NearVertex& w : nearv_)
+    {
+        if (w.v == a || w.v == b || w.p.y <= 0.05 * L)
+            continue;
+        const Vec3& pw = pos_[w.v];
+        const bool neighbour = front_find(w.v, a) != invalid_id || front_find(b, w.v) != invalid_id;
+        if (!neighbour && glm::dot(pw - newp, pw - newp) > r2)
+            continue;
+        if (neighbour && glm::dot(pw - m, pw - m) > 4.0 * s * s)
+            continue;
+        const double q = shape_quality(A, B, pw);
+        if (q < 0.2 || nc == 64)
+            continue;
+        cands[nc++] = {w.v, w.p, neighbour ? q * 1.15 : q};
+    }
+    std::sort(cands, cands + nc, [](const Cand& x, const Cand& y) { return x.q > y.q; });
+    const Vec3 ref = n;
+    bool new_tried = false;
+    for (int i = 0; i <= nc; ++i)
+    {
+        if (new_ok && !new_tried && (i == nc || cands[i].q < 0.8 * q_new))
+        {
+            new_tried = true;
+            if (valid(a, b, invalid_id, pa, pb, pnew, true, newp, n))
+            {
+                if (std::getenv("SURFMEND_MESHER_TRACE"))
+                    std::fprintf(stderr, "new a %u (%g %g %g) b %u (%g %g %g) c (%g %g %g) n (%g %g %g) L %g s %g near %zu\n", a, A.x, A.y, A.z, b, B.x, B.y, B.z, newp.x, newp.y, newp.z, n.x, n.y, n.z, L, s, near_.size());
+                const std::uint32_t v = add_vertex(newp, bg_normal_[hit.facet], h_at(hit), 0);
+                vpatch_[v] = patch_;
+                add_triangle(a, b, v, ref, hit.facet);
+                return true;
+            }
+        }
+        if (i == nc)
+            break;
+        const Cand& c = cands[i];
+        if (valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n))
+        {
+            add_triangle(a, b, c.v, ref, hit.facet);
+            return true;
+        }
+    }
+    return false;
+}
+
+void Mesher::publish()
+{
+    if (!opt_.snapshot || made_ < next_publish_)
+        return;
+    next_publish_ *= 2;
+    std::vector<Tri> alive;
+    alive.reserve(tris_.size());
+    for (std::size_t t = 0; t < tris_.size(); ++t)
+        if (talive_[t])
+            alive.push_back(tris_[t]);
+    opt_.snapshot->publish(pos_, alive);
+}
+
+void Mesher::recover(std::uint32_t, int round)
+{
+    // Remove the triangles around each stuck front edge and make h smaller there, then retry.
+    std::vector<std::pair<Vec3, double>> spots;
+    for (std::uint32_t id = 0; id < fe_.size() && spots.size() < 64; ++id)
+        if (fe_[id].alive)
+        {
+            const Vec3 m = 0.5 * (pos_[fe_[id].a] + pos_[fe_[id].b]);
+            const double r = 1.5 * std::max(glm::length(pos_[fe_[id].b] - pos_[fe_[id].a]),
+                                            0.5 * (vh_[fe_[id].a] + vh_[fe_[id].b]));
+            bool covered = false;
+            for (const auto& [c, rr] : spots)
+                covered = covered || glm::dot(c - m, c - m) < 0.25 * rr * rr;
+            if (!covered)
+                spots.push_back({m, r});
+            stuck_.ids.push_back(fe_[id].a);
+            stuck_.ids.push_back(fe_[id].b);
+        }
+    for (const auto& [c, r] : spots)
+    {
+        for (const std::uint32_t t : patch_tris_)
+        {
+            if (!talive_[t])
+                continue;
+            for (const std::uint32_t v : tris_[t])
+                if (glm::dot(pos_[v] - c, pos_[v] - c) < r * r)
+                {
+                    remove_triangle(t);
+                    break;
+                }
+        }
+        // Overlapping spots do not compound: each round lowers h there to 0.8^round.
+        if (shrink_.size() < 1024)
+            shrink_.push_back({c, r * r, std::pow(0.8, static_cast<double>(round + 1))});
+    }
+    ++recoveries_;
+    // Everything on the front gets a fresh start.
+    while (!queue_.empty())
+        queue_.pop();
+    for (std::uint32_t id = 0; id < fe_.size(); ++id)
+        if (fe_[id].alive)
+        {
+            fe_[id].fails = 0;
+            fe_[id].gen++;
+            push(id);
+        }
+}
+
+void Mesher::fallback_fill()
+{
+    // Last resort: ear clipping of each remaining front loop (best shape first), so the patch
+    // is closed even where the front could not finish. Every facet made here is reported.
+    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> out;
+    for (std::uint32_t id = 0; id < fe_.size(); ++id)
+        if (fe_[id].alive)
+            out[fe_[id].a].push_back(id);
+    std::size_t guard = 0;
+    const std::size_t max_guard = 4 * front_alive_ + 16;
+    for (std::uint32_t start = 0; start < fe_.size() && guard < max_guard; ++start)
+    {
+        if (!fe_[start].alive)
+            continue;
+        // Walk one loop.
+        std::vector<std::uint32_t> loop;
+        std::uint32_t id = start;
+        std::unordered_set<std::uint32_t> seen;
+        while (id != invalid_id && seen.insert(id).second && loop.size() < front_alive_ + 1)
+        {
+            loop.push_back(fe_[id].a);
+            const std::uint32_t nb = fe_[id].b;
+            std::uint32_t next = invalid_id;
+            auto it = out.find(nb);
+            if (it != out.end())
+                for (const std::uint32_t cand : it->second)
+                    if (fe_[cand].alive && !seen.count(cand))
+                    {
+                        next = cand;
+                        break;
+                    }
+            if (nb == fe_[start].a)
+                break;
+            id = next;
+        }
+        ++fallback_loops_;
+        if (loop.size() == 2)
+        {
+            // A two-edge loop encloses nothing: both sides are meshed.
+            const std::uint32_t x = front_find(loop[0], loop[1]), y = front_find(loop[1], loop[0]);
+            if (x != invalid_id && y != invalid_id)
+            {
+                front_remove(x);
+                front_remove(y);
+                continue;
+            }
+        }
+        Vec3 nsum(0.0);
+        for (const std::uint32_t v : loop)
+            nsum += nrm_[v];
+        const Vec3 ln = glm::length(nsum) > 0 ? glm::normalize(nsum) : Vec3(0, 0, 1);
+        while (loop.size() >= 3 && guard < max_guard)
+        {
+            ++guard;
+            const std::size_t k = loop.size();
+            int best = -1;
+            double bestq = -1.0;
+            for (int pass = 0; pass < 2 && best < 0; ++pass)
+                for (std::size_t i = 0; i < k; ++i)
+                {
+                    const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
+                    if (p == nx || front_find(p, v) == invalid_id || front_find(v, nx) == invalid_id)
+                        continue;
+                    if (k > 3 && (edge_used(p, nx) && front_find(p, nx) == invalid_id &&
+                                  front_find(nx, p) == invalid_id))
+                        continue;
+                    const Vec3 nt = unit_normal(pos_[p], pos_[v], pos_[nx]);
+                    if (pass == 0 && glm::dot(nt, ln) <= 0.0)
+                        continue;
+                    bool blocked = false;
+                    if (pass == 0)
+                        for (std::size_t j = 0; j < k && !blocked; ++j)
+                        {
+                            const std::uint32_t w = loop[j];
+                            if (w == p || w == v || w == nx)
+                                continue;
+                            const Vec3 x = pos_[w];
+                            blocked = glm::dot(glm::cross(pos_[v] - pos_[p], x - pos_[p]), ln) > 0 &&
+                                      glm::dot(glm::cross(pos_[nx] - pos_[v], x - pos_[v]), ln) > 0 &&
+                                      glm::dot(glm::cross(pos_[p] - pos_[nx], x - pos_[nx]), ln) > 0;
+                        }
+                    if (blocked)
+                        continue;
+                    const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
+                    if (q > bestq)
+                    {
+                        bestq = q;
+                        best = static_cast<int>(i);
+                    }
+                }
+            if (best < 0)
+                break;
+            const std::size_t i = static_cast<std::size_t>(best);
+            const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
+            fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
+            add_triangle(p, v, nx, ln, pf_[pf_off_[patch_]]);
+            loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(i));
+            if (loop.size() == 2)
+                break;
+        }
+    }
+    // Whatever is left cannot be closed: drop it from the front and say so.
+    std::size_t left = 0;
+    for (std::uint32_t id = 0; id < fe_.size(); ++id)
+        if (fe_[id].alive)
+        {
+            ++left;
+            front_remove(id);
+        }
+    if (left)
+        report_.warnings.push_back("patch " + std::to_string(patch_) + ": " + std::to_string(left) +
+                                   " front edges could not be closed (the mesh has a hole there)");
+}
+
+void Mesher::mesh_patch(std::uint32_t patch)
+{
+    patch_ = patch;
+    setup_grid(patch);
+    fe_.clear();
+    fe_free_.clear();
+    fmap_.clear();
+    front_alive_ = 0;
+    shrink_.clear();
+    patch_tris_.clear();
+    while (!queue_.empty())
+        queue_.pop();
+
+    // Per-patch normals of the curve nodes: from the facet of this patch along their segment.
+    const EdgeTable& et = feat_.edges;
+    for (const Side& side : sides_[patch])
+    {
+        const Curve& c = curves_[side.curve];
+        const FeatureCurve& fc = feat_.curves[side.curve];
+        for (std::size_t k = 0; k < c.nodes.size(); ++k)
+        {
+            const std::uint32_t v = c.nodes[k];
+            if (kind_[v] == 2)
+            {
+                nrm_[v] = corner_normal(fc.vertices[k == 0 ? 0 : fc.vertices.size() - 1], patch);
+                continue;
+            }
+            const std::uint32_t e = fc.edges[c.seg[k]];
+            for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
+            {
+                const std::uint32_t f = EdgeTable::facet(et.uses[u]);
+                if (feat_.patch_of_facet[f] == patch)
+                {
+                    nrm_[v] = bg_normal_[f];
+                    break;
+                }
+            }
+        }
+    }
+    std::size_t initial = 0;
+    for (const Side& side : sides_[patch])
+    {
+        const Curve& c = curves_[side.curve];
+        for (std::size_t k = 0; k + 1 < c.nodes.size(); ++k)
+        {
+            std::uint32_t a = c.nodes[k], b = c.nodes[k + 1];
+            if (!side.forward)
+                std::swap(a, b);
+            if (a == b || front_find(a, b) != invalid_id)
+                continue;
+            push(front_add(a, b));
+            ++initial;
+        }
+    }
+    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+        std::fprintf(stderr, "patch %u start: facets %u initial %zu sides %zu\n", patch,
+                     pf_off_[patch + 1] - pf_off_[patch], initial, sides_[patch].size());
+    double area = 0.0;
+    for (std::uint32_t i = pf_off_[patch]; i < pf_off_[patch + 1]; ++i)
+    {
+        const Tri& t = bg_.triangles[pf_[i]];
+        area += 0.5 * glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
+                                             bg_.positions[t[2]] - bg_.positions[t[0]]));
+    }
+    if (initial == 0)
+    {
+        // A closed smooth patch (sphere, torus): seed it with one triangle of the target size
+        // on its largest facet.
+        std::uint32_t best = pf_[pf_off_[patch]];
+        double best_area = -1.0;
+        for (std::uint32_t i = pf_off_[patch]; i < pf_off_[patch + 1]; ++i)
+        {
+            const Tri& t = bg_.triangles[pf_[i]];
+            const double ar = glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
+                                                     bg_.positions[t[2]] - bg_.positions[t[0]]));
+            if (ar > best_area)
+                best_area = ar, best = pf_[i];
+        }
+        if (!(best_area > 0.0))
+            return;
+        const Tri& t = bg_.triangles[best];
+        const Vec3 g = (bg_.positions[t[0]] + bg_.positions[t[1]] + bg_.positions[t[2]]) / 3.0;
+        const Vec3 n = bg_normal_[best];
+        const Vec3 e1 = glm::normalize(bg_.positions[t[1]] - bg_.positions[t[0]]);
+        const Vec3 e2 = glm::cross(n, e1);
+        const double h = size_.at(t, 1.0 / 3, 1.0 / 3, 1.0 / 3);
+        std::uint32_t v[3];
+        for (int k = 0; k < 3; ++k)
+        {
+            const double ang = 2.0 * 3.14159265358979323846 * k / 3.0;
+            const Vec3 p = g + (h / std::sqrt(3.0)) * (std::cos(ang) * e1 + std::sin(ang) * e2);
+            const detail::ClosestHit hit = bvh_[patch].closest(p);
+            v[k] = add_vertex(hit.point, bg_normal_[hit.facet], h_at(hit), 0);
+            vpatch_[v[k]] = patch;
+        }
+        add_triangle(v[0], v[1], v[2], n, best);
+    }
+    const double hmin = std::max(size_.h_min * 0.5, 1e-300);
+    const std::uint64_t limit =
+        static_cast<std::uint64_t>(std::min(1e9, 20.0 * area / (0.433 * hmin * hmin))) +
+        20 * initial + 1000;
+    std::uint64_t iterations = 0;
+    int rounds = 0;
+    for (;;)
+    {
+        while (!queue_.empty())
+        {
+            const QItem item = queue_.top();
+            queue_.pop();
+            FrontEdge& e = fe_[item.id];
+            if (!e.alive || e.gen != item.gen || e.fails != item.fails)
+                continue;
+            if ((++iterations & 255u) == 0)
+            {
+                prog_.throw_if_stopped();
+                prog_.advance(256);
+                publish();
+            }
+            if (iterations > limit)
+                break;
+            if (std::getenv("SURFMEND_MESHER_DEBUG") && (iterations % 20000) == 0)
+                std::fprintf(stderr, "  it %llu tris %zu front %zu near %zu maxlen %g cell %g\n",
+                             static_cast<unsigned long long>(iterations), patch_tris_.size(),
+                             front_alive_, near_.size(), max_len_, cell_);
+            if (!advance(item.id))
+            {
+                if (++fe_[item.id].fails <= 3)
+                    push(item.id);
+            }
+        }
+        if (front_alive_ == 0 || iterations > limit)
+            break;
+        if (rounds++ >= opt_.max_recoveries)
+            break;
+        recover(patch, rounds - 1);
+    }
+    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+        std::fprintf(stderr, "patch %u: facets %u front %zu iterations %llu limit %llu tris %zu rounds %d left %zu\n",
+                     patch, pf_off_[patch + 1] - pf_off_[patch], initial,
+                     static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(limit),
+                     patch_tris_.size(), rounds, front_alive_);
+    if (iterations > limit)
+        report_.warnings.push_back("patch " + std::to_string(patch) +
+                                   ": iteration bound reached, front closed by ear clipping");
+    if (front_alive_ > 0)
+        fallback_fill();
+}
+
+void Mesher::mesh_patches()
+{
+    prog_.begin_phase("fronts", 0);
+    ecount_.reserve(4 * pos_.size() + 1024);
+    for (std::uint32_t p = 0; p < feat_.patch_count; ++p)
+    {
+        prog_.throw_if_stopped();
+        mesh_patch(p);
+    }
+}
+
+// ------------------------------------------------------------------------------ improvement
+void Mesher::compact()
+{
+    std::vector<std::uint32_t> keep;
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+        if (talive_[t])
+            keep.push_back(t);
+    std::vector<std::uint32_t> fb_new;
+    {
+        std::vector<std::uint32_t> remap(tris_.size(), invalid_id);
+        for (std::uint32_t i = 0; i < keep.size(); ++i)
+            remap[keep[i]] = i;
+        for (const std::uint32_t t : fallback_.ids)
+            if (remap[t] != invalid_id)
+                fb_new.push_back(remap[t]);
+    }
+    fallback_.ids = fb_new;
+    std::vector<Tri> t2;
+    std::vector<std::uint32_t> p2, s2;
+    std::vector<Vec3> r2;
+    for (const std::uint32_t t : keep)
+    {
+        t2.push_back(tris_[t]);
+        p2.push_back(tpatch_[t]);
+        s2.push_back(tsrc_[t]);
+        r2.push_back(tref_[t]);
+    }
+    tris_.swap(t2);
+    tpatch_.swap(p2);
+    tsrc_.swap(s2);
+    tref_.swap(r2);
+    talive_.assign(tris_.size(), 1);
+}
+
+void Mesher::swap_pass(int)
+{
+    const EdgeTable et = build_edge_table(tris_, pos_.size());
+    std::vector<std::uint8_t> touched(tris_.size(), 0);
+    std::unordered_set<std::uint64_t> created;
+    for (std::uint32_t e = 0; e < et.size(); ++e)
+    {
+        if ((e & 4095u) == 0)
+            prog_.throw_if_stopped();
+        if (et.use_count(e) != 2)
+            continue;
+        const std::uint32_t u0 = et.uses[et.offsets[e]], u1 = et.uses[et.offsets[e] + 1];
+        const std::uint32_t t0 = EdgeTable::facet(u0), t1 = EdgeTable::facet(u1);
+        if (touched[t0] || touched[t1] || tpatch_[t0] != tpatch_[t1])
+            continue;
+        const std::uint32_t va = et.edges[e].v0, vb = et.edges[e].v1;
+        if (feature_edges_.count(ukey(va, vb)))
+            continue;
+        // Orient: t0 = (a, b, c), t1 = (b, a, d).
+        const Tri& T0 = tris_[t0];
+        const int k0 = EdgeTable::corner(u0);
+        const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
+        const Tri& T1 = tris_[t1];
+        const int k1 = EdgeTable::corner(u1);
+        if (T1[k1] != b || T1[(k1 + 1) % 3] != a)
+            continue; // inconsistent pair: leave it
+        const std::uint32_t d = T1[(k1 + 2) % 3];
+        if (c == d || created.count(ukey(c, d)) || find_edge(et, c, d) != invalid_id)
+            continue;
+        const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
+        const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
+        const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
+        if (after <= before + 1e-3)
+            continue;
+        const Vec3 ref = glm::normalize(tref_[t0] + tref_[t1]);
+        const Vec3 n0 = unit_normal(A, D, C), n1 = unit_normal(D, B, C);
+        if (glm::dot(n0, ref) < 0.5 || glm::dot(n1, ref) < 0.5)
+            continue;
+        const double dot_before = glm::dot(unit_normal(A, B, C), unit_normal(B, A, D));
+        if (glm::dot(n0, n1) < std::min(dot_before, 0.9))
+            continue;
+        tris_[t0] = {a, d, c};
+        tris_[t1] = {d, b, c};
+        touched[t0] = touched[t1] = 1;
+        created.insert(ukey(c, d));
+        ++swaps_;
+    }
+}
+
+Vec3 Mesher::curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const
+{
+    const FeatureCurve& fc = feat_.curves[curve_id];
+    const auto it = std::upper_bound(c.cum.begin(), c.cum.end(), arc);
+    std::size_t i = it == c.cum.begin() ? 0 : static_cast<std::size_t>(it - c.cum.begin()) - 1;
+    i = std::min(i, c.cum.size() - 2);
+    const double span = c.cum[i + 1] - c.cum[i];
+    const double t = span > 0 ? std::clamp((arc - c.cum[i]) / span, 0.0, 1.0) : 0.0;
+    seg = static_cast<std::uint32_t>(i);
+    return glm::mix(bg_.positions[fc.vertices[i]], bg_.positions[fc.vertices[i + 1]], t);
+}
+
+void Mesher::smooth_pass()
+{
+    const std::size_t nv = pos_.size();
+    std::vector<std::uint32_t> off(nv + 1, 0), inc;
+    for (const Tri& t : tris_)
+        for (const std::uint32_t v : t)
+            ++off[v + 1];
+    for (std::size_t v = 0; v < nv; ++v)
+        off[v + 1] += off[v];
+    inc.resize(off.back());
+    {
+        std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+        for (std::uint32_t t = 0; t < tris_.size(); ++t)
+            for (const std::uint32_t v : tris_[t])
+                inc[fill[v]++] = t;
+    }
+    auto worst = [&](std::uint32_t v, const Vec3& p, bool check_normals)
+    {
+        double q = 1e9;
+        for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
+        {
+            const Tri& t = tris_[inc[i]];
+            Vec3 c[3];
+            for (int k = 0; k < 3; ++k)
+                c[k] = t[k] == v ? p : pos_[t[k]];
+            if (check_normals && glm::dot(unit_normal(c[0], c[1], c[2]), tref_[inc[i]]) < 0.5)
+                return -1.0;
+            q = std::min(q, min_angle(c[0], c[1], c[2]));
+        }
+        return q;
+    };
+    for (std::uint32_t v = 0; v < nv; ++v)
+    {
+        if ((v & 4095u) == 0)
+            prog_.throw_if_stopped();
+        if (off[v] == off[v + 1] || kind_[v] == 2)
+            continue;
+        Vec3 target(0.0);
+        if (kind_[v] == 0)
+        {
+            // Area-weighted centroid of the surrounding triangles' centroids.
+            Vec3 sum(0.0);
+            double w = 0.0;
+            for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
+            {
+                const Tri& t = tris_[inc[i]];
+                const double ar = glm::length(glm::cross(pos_[t[1]] - pos_[t[0]], pos_[t[2]] - pos_[t[0]]));
+                sum += ar * (pos_[t[0]] + pos_[t[1]] + pos_[t[2]]) / 3.0;
+                w += ar;
+            }
+            if (!(w > 0.0))
+                continue;
+            const Vec3 g = sum / w;
+            const detail::ClosestHit hit = bvh_[vpatch_[v]].closest(g);
+            if (hit.facet == invalid_id)
+                continue;
+            target = hit.point;
+            const double before = worst(v, pos_[v], false);
+            const double after = worst(v, target, true);
+            if (after > before)
+            {
+                pos_[v] = target;
+                vh_[v] = size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w);
+                ++smoothed_;
+            }
+        }
+        else
+        {
+            // Slide along the curve towards the middle of its two neighbours.
+            Curve& c = curves_[vcurve_[v]];
+            const std::uint32_t k = vindex_[v];
+            if (k == 0 || k + 1 >= c.nodes.size())
+                continue;
+            const double mid = 0.5 * (c.arc[k - 1] + c.arc[k + 1]);
+            const double arc = 0.5 * (c.arc[k] + mid);
+            std::uint32_t seg;
+            target = curve_point(c, vcurve_[v], arc, seg);
+            const double before = worst(v, pos_[v], false);
+            const double after = worst(v, target, true);
+            if (after > before)
+            {
+                pos_[v] = target;
+                c.arc[k] = arc;
+                c.seg[k] = seg;
+                ++smoothed_;
+            }
+        }
+    }
+}
+
+void Mesher::improve()
+{
+    compact();
+    prog_.begin_phase("improvement", static_cast<std::uint64_t>(opt_.swap_passes + opt_.smoothing_passes));
+    const int passes = std::max(opt_.swap_passes, opt_.smoothing_passes);
+    for (int i = 0; i < passes; ++i)
+    {
+        if (i < opt_.swap_passes)
+        {
+            swap_pass(i);
+            prog_.advance();
+        }
+        if (i < opt_.smoothing_passes)
+        {
+            smooth_pass();
+            prog_.advance();
+        }
+    }
+    if (opt_.swap_passes > 0)
+        swap_pass(passes);
+}
+
+void Mesher::finish(MeshResult& out)
+{
+    // Drop unreferenced vertices (removed during recovery).
+    std::vector<std::uint32_t> remap(pos_.size(), invalid_id);
+    IndexedSoup& s = out.surface;
+    for (Tri& t : tris_)
+        for (std::uint32_t& v : t)
+        {
+            if (remap[v] == invalid_id)
+            {
+                remap[v] = static_cast<std::uint32_t>(s.positions.size());
+                s.positions.push_back(pos_[v]);
+                out.vertex_kind.push_back(kind_[v]);
+                out.vertex_h.push_back(vh_[v]);
+            }
+            v = remap[v];
+        }
+    s.triangles = tris_;
+    s.part.resize(tris_.size());
+    s.source_facet = tsrc_;
+    s.part_names = bg_.part_names;
+    for (std::size_t t = 0; t < tris_.size(); ++t)
+        s.part[t] = bg_.part_of(pf_[pf_off_[tpatch_[t]]]);
+    out.patch_of_facet = tpatch_;
+    for (const std::uint64_t k : feature_edges_)
+    {
+        const std::uint32_t a = remap[static_cast<std::uint32_t>(k >> 32)];
+        const std::uint32_t b = remap[static_cast<std::uint32_t>(k & 0xffffffffu)];
+        if (a != invalid_id && b != invalid_id)
+            out.feature_edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+    std::sort(out.feature_edges.begin(), out.feature_edges.end());
+    for (std::uint32_t& v : stuck_.ids)
+        v = remap[v];
+    stuck_.ids.erase(std::remove(stuck_.ids.begin(), stuck_.ids.end(), invalid_id), stuck_.ids.end());
+    if (stuck_.ids.size() % 2)
+        stuck_.ids.clear();
+    report_.flagged.push_back(std::move(stuck_));
+    report_.flagged.push_back(std::move(fallback_));
+    report_.set_count("recoveries", static_cast<double>(recoveries_));
+    report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
+    report_.set_count("swaps", static_cast<double>(swaps_));
+    report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
+    if (opt_.snapshot)
+        opt_.snapshot->publish(s.positions, s.triangles);
+}
+
+MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& options,
+               Progress& progress)
+{
+    const auto t_all = Clock::now();
+    for (const Tri& t : bg.triangles)
+        for (const std::uint32_t v : t)
+            if (v >= bg.positions.size())
+                throw InvalidInput("mesh_surface: a triangle refers to a missing vertex");
+    MeshResult out;
+    out.report.stage = "advancing_front";
+    out.features = std::move(features);
+    out.report.set_count("seconds_features", out.features.report.seconds);
+    auto t = Clock::now();
+    out.size = compute_size_field(bg, out.features, options.size, progress);
+    out.report.set_count("seconds_size_field", since(t));
+    if (bg.facet_count() == 0)
+        return out;
+    t = Clock::now();
+    Mesher m(bg, out.features, out.size, options, progress, out.report);
+    m.setup();
+    m.discretize_curves();
+    out.report.set_count("seconds_curves", since(t));
+    t = Clock::now();
+    m.mesh_patches();
+    const double front_seconds = since(t);
+    out.report.set_count("seconds_fronts", front_seconds);
+    t = Clock::now();
+    m.improve();
+    out.report.set_count("seconds_improvement", since(t));
+    m.finish(out);
+    const double total = since(t_all) + out.features.report.seconds;
+    out.report.set_count("triangles", static_cast<double>(out.surface.facet_count()));
+    out.report.set_count("vertices", static_cast<double>(out.surface.vertex_count()));
+    out.report.set_count("seconds_meshing", total);
+    out.report.set_count("triangles_per_second",
+                         total > 0 ? static_cast<double>(out.surface.facet_count()) / total : 0.0);
+    if (options.quality)
+    {
+        t = Clock::now();
+        progress.begin_phase("quality", 0);
+        QualityOptions q;
+        q.vertex_h = &out.vertex_h;
+        q.hausdorff = options.hausdorff;
+        out.quality = evaluate_quality(out.surface, bg, q, progress);
+        for (const auto& [name, value] : out.quality.report.counts)
+            out.report.set_count("quality_" + name, value);
+        for (const ElementSet& set : out.quality.report.flagged)
+            out.report.flagged.push_back(set);
+        out.report.set_count("seconds_quality", since(t));
+    }
+    out.report.seconds = since(t_all) + out.features.report.seconds;
+    return out;
+}
+
+} // namespace
+
+MeshResult mesh_surface(const IndexedSoup& background, const MeshOptions& options, Progress& progress)
+{
+    Features f = detect_features(background, options.features, progress);
+    return run(background, std::move(f), options, progress);
+}
+
+MeshResult mesh_surface(const IndexedSoup& background, const Features& features,
+                        const MeshOptions& options, Progress& progress)
+{
+    if (features.patch_of_facet.size() != background.facet_count())
+        throw InvalidInput("mesh_surface: the features do not belong to this surface");
+    return run(background, features, options, progress);
+}
+
+} // namespace engine

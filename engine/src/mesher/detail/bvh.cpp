@@ -1,0 +1,190 @@
+#include "bvh.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace engine::detail {
+
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u,
+                         double& v, double& w)
+{
+    const Vec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0.0 && d2 <= 0.0)
+    {
+        u = 1, v = 0, w = 0;
+        return a;
+    }
+    const Vec3 bp = p - b;
+    const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0.0 && d4 <= d3)
+    {
+        u = 0, v = 1, w = 0;
+        return b;
+    }
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+    {
+        const double t = d1 / (d1 - d3);
+        u = 1 - t, v = t, w = 0;
+        return a + t * ab;
+    }
+    const Vec3 cp = p - c;
+    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0.0 && d5 <= d6)
+    {
+        u = 0, v = 0, w = 1;
+        return c;
+    }
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+    {
+        const double t = d2 / (d2 - d6);
+        u = 1 - t, v = 0, w = t;
+        return a + t * ac;
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    {
+        const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        u = 0, v = 1 - t, w = t;
+        return b + t * (c - b);
+    }
+    const double sum = va + vb + vc;
+    if (!(sum > 0.0)) // degenerate facet: fall back to its first corner
+    {
+        u = 1, v = 0, w = 0;
+        return a;
+    }
+    const double den = 1.0 / sum;
+    v = vb * den;
+    w = vc * den;
+    u = 1.0 - v - w;
+    return a + ab * v + ac * w;
+}
+
+void TriangleBvh::build(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles,
+                        std::vector<std::uint32_t> facets)
+{
+    positions_ = &positions;
+    triangles_ = &triangles;
+    facets_ = std::move(facets);
+    if (facets_.empty())
+    {
+        facets_.resize(triangles.size());
+        std::iota(facets_.begin(), facets_.end(), 0u);
+    }
+    nodes_.clear();
+    if (facets_.empty())
+        return;
+    std::vector<Vec3> centroid(triangles.size());
+    for (const std::uint32_t f : facets_)
+    {
+        const Tri& t = triangles[f];
+        centroid[f] = (positions[t[0]] + positions[t[1]] + positions[t[2]]) / 3.0;
+    }
+    nodes_.reserve(2 * facets_.size() / 2 + 1);
+    build_node(0, static_cast<std::uint32_t>(facets_.size()), centroid);
+}
+
+std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count,
+                                      std::vector<Vec3>& centroid)
+{
+    const std::uint32_t id = static_cast<std::uint32_t>(nodes_.size());
+    nodes_.push_back({});
+    Vec3 lo(1e300), hi(-1e300), clo(1e300), chi(-1e300);
+    for (std::uint32_t i = first; i < first + count; ++i)
+    {
+        const Tri& t = (*triangles_)[facets_[i]];
+        for (int c = 0; c < 3; ++c)
+        {
+            lo = glm::min(lo, (*positions_)[t[c]]);
+            hi = glm::max(hi, (*positions_)[t[c]]);
+        }
+        clo = glm::min(clo, centroid[facets_[i]]);
+        chi = glm::max(chi, centroid[facets_[i]]);
+    }
+    nodes_[id].lo = lo;
+    nodes_[id].hi = hi;
+    if (count <= 4)
+    {
+        nodes_[id].first = first;
+        nodes_[id].count = count;
+        return id;
+    }
+    // Median split on the longest axis of the centroid box: balanced whatever the facet shapes.
+    const Vec3 ext = chi - clo;
+    const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    const std::uint32_t mid = first + count / 2;
+    std::nth_element(facets_.begin() + first, facets_.begin() + mid, facets_.begin() + first + count,
+                     [&](std::uint32_t a, std::uint32_t b)
+                     { return centroid[a][axis] < centroid[b][axis]; });
+    const std::uint32_t l = build_node(first, mid - first, centroid);
+    const std::uint32_t r = build_node(mid, first + count - mid, centroid);
+    nodes_[id].first = 0;
+    nodes_[id].count = 0;
+    nodes_[id].left = l;
+    nodes_[id].right = r;
+    return id;
+}
+
+namespace {
+inline double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi)
+{
+    const Vec3 d = glm::max(glm::max(lo - p, p - hi), Vec3(0.0));
+    return glm::dot(d, d);
+}
+} // namespace
+
+ClosestHit TriangleBvh::closest(const Vec3& p, double max_distance2) const
+{
+    ClosestHit best;
+    best.distance2 = max_distance2;
+    if (nodes_.empty())
+        return best;
+    std::uint32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0)
+    {
+        const Node& n = nodes_[stack[--top]];
+        if (box_distance2(p, n.lo, n.hi) >= best.distance2)
+            continue;
+        if (n.count > 0)
+        {
+            for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
+            {
+                const std::uint32_t f = facets_[i];
+                const Tri& t = (*triangles_)[f];
+                double u, v, w;
+                const Vec3 q = closest_on_triangle(p, (*positions_)[t[0]], (*positions_)[t[1]],
+                                                   (*positions_)[t[2]], u, v, w);
+                const Vec3 d = q - p;
+                const double d2 = glm::dot(d, d);
+                if (d2 < best.distance2)
+                {
+                    best = {q, f, d2, u, v, w};
+                }
+            }
+            continue;
+        }
+        // Visit the nearer child first so the bound shrinks quickly.
+        const double dl = box_distance2(p, nodes_[n.left].lo, nodes_[n.left].hi);
+        const double dr = box_distance2(p, nodes_[n.right].lo, nodes_[n.right].hi);
+        if (top + 2 > 128)
+            continue; // cannot happen with a median split (depth ~ log2 n)
+        if (dl < dr)
+        {
+            stack[top++] = n.right;
+            stack[top++] = n.left;
+        }
+        else
+        {
+            stack[top++] = n.left;
+            stack[top++] = n.right;
+        }
+    }
+    return best;
+}
+
+} // namespace engine::detail

@@ -1,0 +1,50 @@
+#pragma once
+// Internal: a bounding-volume hierarchy over a subset of a triangle list, for closest-point
+// queries (projection onto the background facets of one patch, Hausdorff sampling).
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/soup.h"
+
+namespace engine::detail {
+
+struct ClosestHit
+{
+    Vec3 point{0.0};
+    std::uint32_t facet = invalid_id;
+    double distance2 = 1e300;
+    double u = 0.0, v = 0.0, w = 0.0; //!< barycentric coordinates of point in facet
+};
+
+//! Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision Detection 5.1.5),
+//! with its barycentric coordinates.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double& u,
+                         double& v, double& w);
+
+class TriangleBvh
+{
+public:
+    TriangleBvh() = default;
+    //! Builds over the listed facets (empty list = all facets). The vectors must outlive this.
+    void build(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles,
+               std::vector<std::uint32_t> facets = {});
+    bool empty() const { return nodes_.empty(); }
+    //! Closest point on the indexed facets; only hits closer than sqrt(max_distance2) are
+    //! returned (facet stays invalid_id otherwise).
+    ClosestHit closest(const Vec3& p, double max_distance2 = 1e300) const;
+
+private:
+    struct Node
+    {
+        Vec3 lo, hi;
+        std::uint32_t first, count; // leaf: facets_[first, first+count); inner: count = 0
+        std::uint32_t left, right;
+    };
+    std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroid);
+    const std::vector<Vec3>* positions_ = nullptr;
+    const std::vector<Tri>* triangles_ = nullptr;
+    std::vector<std::uint32_t> facets_;
+    std::vector<Node> nodes_;
+};
+
+} // namespace engine::detail

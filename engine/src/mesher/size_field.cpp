@@ -1,0 +1,392 @@
+#include "engine/mesher/size_field.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+#include <unordered_map>
+
+#include "engine/core/error.h"
+
+namespace engine {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+// Size allowed by a curvature radius R under the options (chord deviation, elements/radian).
+double curvature_size(double radius, double tol, double per_radian)
+{
+    double h = 1e300;
+    if (tol > 0.0)
+        h = std::min(h, std::sqrt(8.0 * radius * tol));
+    if (per_radian > 0.0)
+        h = std::min(h, radius / per_radian);
+    return h;
+}
+
+double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b, Vec3& q)
+{
+    const Vec3 d = b - a;
+    const double dd = glm::dot(d, d);
+    const double t = dd > 0.0 ? std::clamp(glm::dot(p - a, d) / dd, 0.0, 1.0) : 0.0;
+    q = a + t * d;
+    return glm::length(p - q);
+}
+
+// Width of each patch at its boundary vertices: the distance from a boundary vertex to the
+// nearest boundary edge of the same patch that faces it across the patch (both in-plane inward
+// normals point at each other within 60°). Only distances below h_max / factor matter, so a
+// hashed grid of edge midpoints with that cell size bounds the work. Returns vertices limited.
+std::size_t narrow_patches(const IndexedSoup& s, const Features& features, double factor,
+                           double h_max, std::vector<double>& h, Progress& progress)
+{
+    const EdgeTable& edges = features.edges;
+    struct BEdge
+    {
+        std::uint32_t a, b, patch;
+        Vec3 inward;
+    };
+    std::vector<BEdge> be;
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (!features.feature[e])
+            continue;
+        for (std::uint32_t u = edges.offsets[e]; u < edges.offsets[e + 1]; ++u)
+        {
+            const std::uint32_t f = EdgeTable::facet(edges.uses[u]);
+            const int c = EdgeTable::corner(edges.uses[u]);
+            const Tri& t = s.triangles[f];
+            const Vec3 n = glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]);
+            const Vec3 d = s.positions[t[(c + 1) % 3]] - s.positions[t[c]];
+            Vec3 in = glm::cross(n, d);
+            const double l = glm::length(in);
+            if (!(l > 0.0))
+                continue;
+            be.push_back({t[c], t[(c + 1) % 3], features.patch_of_facet[f], in / l});
+        }
+    }
+    if (be.empty())
+        return 0;
+    const double reach = h_max / factor;
+    const double cell = std::max(reach, 1e-300);
+    auto key = [&](const Vec3& p)
+    {
+        const auto i = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / cell)) & 0x1fffff); };
+        return (i(p.x) << 42) | (i(p.y) << 21) | i(p.z);
+    };
+    // Each edge goes into every cell it passes through (sampled at cell/2), so a query looks
+    // at the 27 cells around the vertex only.
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+    for (std::uint32_t i = 0; i < be.size(); ++i)
+    {
+        const Vec3 a = s.positions[be[i].a], b = s.positions[be[i].b];
+        const int n = static_cast<int>(std::min(1e6, std::ceil(2.0 * glm::length(b - a) / cell))) + 1;
+        std::uint64_t last = ~0ull;
+        for (int k = 0; k <= n; ++k)
+        {
+            const std::uint64_t c = key(glm::mix(a, b, static_cast<double>(k) / n));
+            if (c != last)
+                grid[c].push_back(i);
+            last = c;
+        }
+    }
+    std::vector<std::uint32_t> seen(be.size(), 0);
+    std::uint32_t stamp = 0;
+    // Inward direction at each (vertex, patch): sum over its boundary edges in that patch.
+    std::unordered_map<std::uint64_t, Vec3> vin;
+    for (const BEdge& e : be)
+        for (const std::uint32_t v : {e.a, e.b})
+            vin[(static_cast<std::uint64_t>(v) << 32) | e.patch] += e.inward;
+    std::size_t limited = 0;
+    std::size_t step = 0;
+    const int span = 1;
+    for (const auto& [k, inv] : vin)
+    {
+        if ((++step & 1023u) == 0)
+            progress.throw_if_stopped();
+        const std::uint32_t v = static_cast<std::uint32_t>(k >> 32);
+        const std::uint32_t patch = static_cast<std::uint32_t>(k & 0xffffffffu);
+        const double il = glm::length(inv);
+        if (!(il > 0.0))
+            continue;
+        ++stamp;
+        const Vec3 dir = inv / il;
+        const Vec3& p = s.positions[v];
+        double best = reach;
+        for (int dz = -span; dz <= span; ++dz)
+            for (int dy = -span; dy <= span; ++dy)
+                for (int dx = -span; dx <= span; ++dx)
+                {
+                    const auto it = grid.find(key(p + cell * Vec3(dx, dy, dz)));
+                    if (it == grid.end())
+                        continue;
+                    for (const std::uint32_t i : it->second)
+                    {
+                        if (seen[i] == stamp)
+                            continue;
+                        seen[i] = stamp;
+                        const BEdge& e = be[i];
+                        if (e.patch != patch || e.a == v || e.b == v)
+                            continue;
+                        Vec3 q;
+                        const double d = point_segment_distance(p, s.positions[e.a], s.positions[e.b], q);
+                        if (!(d > 0.0) || d >= best)
+                            continue;
+                        const Vec3 u = (q - p) / d;
+                        if (glm::dot(u, dir) > 0.5 && glm::dot(-u, e.inward) > 0.5)
+                            best = d;
+                    }
+                }
+        if (best < reach && factor * best < h[v])
+        {
+            h[v] = factor * best;
+            ++limited;
+        }
+    }
+    return limited;
+}
+
+} // namespace
+
+SizeOptions uniform_size(double h)
+{
+    SizeOptions o;
+    o.h = h;
+    o.h_max = h;
+    o.chord_tolerance = 0.0;
+    o.elements_per_radian = 0.0;
+    o.curve_curvature = false;
+    o.min_segments_closed_curve = 3;
+    o.gradation = 0.0;
+    return o;
+}
+
+SizeField compute_size_field(const IndexedSoup& s, const Features& features,
+                             const SizeOptions& options, Progress& progress)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    if (features.patch_of_facet.size() != s.facet_count())
+        throw InvalidInput("compute_size_field: the features do not belong to this surface");
+    for (const double x : {options.h, options.h_min, options.h_max, options.chord_tolerance,
+                           options.elements_per_radian, options.gradation})
+        if (!std::isfinite(x))
+            throw InvalidInput("compute_size_field: options must be finite");
+    progress.begin_phase("size field", 4);
+    const Box3 box = bounding_box(s.positions);
+    const double diag = box.empty() ? 1.0 : std::max(box.diagonal(), 1e-300);
+    SizeField out;
+    out.report.stage = "size_field";
+    out.h = options.h > 0.0 ? options.h : 0.02 * diag;
+    out.h_max = options.h_max > 0.0 ? std::max(options.h_max, out.h) : out.h;
+    out.h_min = options.h_min > 0.0 ? std::min(options.h_min, out.h) : out.h / 10.0;
+    const double tol = options.chord_tolerance * diag;
+    const std::size_t nv = s.vertex_count(), nf = s.facet_count();
+    out.vertex_h.assign(nv, out.h);
+    std::vector<double>& h = out.vertex_h;
+    std::size_t limited = 0;
+
+    if (tol > 0.0 || options.elements_per_radian > 0.0)
+    {
+        // Angle-weighted normal of each facet corner, averaged over the facets of the same
+        // patch around the vertex: smooth inside a patch, never across a feature.
+        std::vector<std::uint32_t> off(nv + 1, 0), inc;
+        for (const Tri& t : s.triangles)
+            for (const std::uint32_t v : t)
+                ++off[v + 1];
+        for (std::size_t v = 0; v < nv; ++v)
+            off[v + 1] += off[v];
+        inc.resize(off.back());
+        {
+            std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+            for (std::uint32_t f = 0; f < nf; ++f)
+                for (int c = 0; c < 3; ++c)
+                    inc[fill[s.triangles[f][c]]++] = f * 3 + static_cast<std::uint32_t>(c);
+        }
+        std::vector<Vec3> corner_normal(3 * nf, Vec3(0.0));
+        std::vector<Vec3> weighted(3 * nf);
+        for (std::uint32_t f = 0; f < nf; ++f)
+        {
+            const Tri& t = s.triangles[f];
+            Vec3 n = glm::cross(s.positions[t[1]] - s.positions[t[0]],
+                                s.positions[t[2]] - s.positions[t[0]]);
+            const double l = glm::length(n);
+            n = l > 0.0 ? n / l : Vec3(0.0);
+            for (int c = 0; c < 3; ++c)
+            {
+                const Vec3 e1 = s.positions[t[(c + 1) % 3]] - s.positions[t[c]];
+                const Vec3 e2 = s.positions[t[(c + 2) % 3]] - s.positions[t[c]];
+                const double l1 = glm::length(e1), l2 = glm::length(e2);
+                const double ang = (l1 > 0 && l2 > 0)
+                                       ? std::acos(std::clamp(glm::dot(e1, e2) / (l1 * l2), -1.0, 1.0))
+                                       : 0.0;
+                weighted[3 * f + static_cast<std::uint32_t>(c)] = ang * n;
+            }
+        }
+        for (std::uint32_t v = 0; v < nv; ++v)
+        {
+            const auto b = inc.begin() + off[v], e = inc.begin() + off[v + 1];
+            std::sort(b, e, [&](std::uint32_t x, std::uint32_t y)
+                      { return features.patch_of_facet[x / 3] < features.patch_of_facet[y / 3]; });
+            for (auto i = b; i != e;)
+            {
+                auto j = i;
+                Vec3 sum(0.0);
+                const std::uint32_t p = features.patch_of_facet[*i / 3];
+                while (j != e && features.patch_of_facet[*j / 3] == p)
+                    sum += weighted[*j++];
+                const double l = glm::length(sum);
+                const Vec3 n = l > 0.0 ? sum / l : Vec3(0.0);
+                for (auto k = i; k != j; ++k)
+                    corner_normal[*k] = n;
+                i = j;
+            }
+        }
+        progress.advance();
+        progress.throw_if_stopped();
+        // Curvature across each smooth edge from the change of the patch normal along it:
+        // κ ≈ 2 sin(θ/2) / |x_v − x_w|. Along the long edges of thin CAD facets the normals
+        // agree and κ ≈ 0; across them the short edges see the true curvature.
+        const EdgeTable& edges = features.edges;
+        for (std::uint32_t e = 0; e < edges.size(); ++e)
+        {
+            if (features.feature[e] || edges.use_count(e) != 2)
+                continue;
+            const std::uint32_t use = edges.uses[edges.offsets[e]];
+            const std::uint32_t f = EdgeTable::facet(use);
+            const int c = EdgeTable::corner(use);
+            const Vec3& n0 = corner_normal[3 * f + static_cast<std::uint32_t>(c)];
+            const Vec3& n1 = corner_normal[3 * f + static_cast<std::uint32_t>((c + 1) % 3)];
+            const std::uint32_t a = s.triangles[f][c], b = s.triangles[f][(c + 1) % 3];
+            const double len = glm::length(s.positions[a] - s.positions[b]);
+            const double dn = glm::length(n0 - n1);
+            if (!(len > 0.0) || !(dn > 1e-9) || glm::dot(n0, n0) == 0.0 || glm::dot(n1, n1) == 0.0)
+                continue;
+            const double kappa = dn / len;
+            const double hc = curvature_size(1.0 / kappa, tol, options.elements_per_radian);
+            for (const std::uint32_t v : {a, b})
+                if (hc < h[v])
+                {
+                    h[v] = hc;
+                }
+        }
+        progress.advance();
+        progress.throw_if_stopped();
+    }
+
+    // Feature curves: their own curvature (turning angle over the adjacent segment lengths)
+    // and a minimum number of segments on closed curves.
+    for (const FeatureCurve& c : features.curves)
+    {
+        const std::size_t n = c.vertices.size();
+        double length = 0.0;
+        for (std::size_t i = 0; i + 1 < n; ++i)
+            length += glm::length(s.positions[c.vertices[i + 1]] - s.positions[c.vertices[i]]);
+        const bool loop = c.vertices.front() == c.vertices.back();
+        if (loop && options.min_segments_closed_curve > 0)
+        {
+            const double cap = length / options.min_segments_closed_curve;
+            for (const std::uint32_t v : c.vertices)
+                h[v] = std::min(h[v], cap);
+        }
+        if (!options.curve_curvature || (tol <= 0.0 && options.elements_per_radian <= 0.0))
+            continue;
+        for (std::size_t i = 0; i < n; ++i)
+        {
+            std::uint32_t u, w;
+            if (i > 0 && i + 1 < n)
+                u = c.vertices[i - 1], w = c.vertices[i + 1];
+            else if (loop && n > 3)
+                u = c.vertices[n - 2], w = c.vertices[1];
+            else
+                continue;
+            const std::uint32_t v = c.vertices[i];
+            const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
+            const double l0 = glm::length(d0), l1 = glm::length(d1);
+            if (!(l0 > 0.0) || !(l1 > 0.0))
+                continue;
+            const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
+            if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
+                continue;
+            const double radius = 0.5 * (l0 + l1) / turn;
+            h[v] = std::min(h[v], curvature_size(radius, tol, options.elements_per_radian));
+        }
+    }
+    if (options.narrow_factor > 0.0)
+        limited += narrow_patches(s, features, options.narrow_factor, out.h_max, h, progress);
+    for (std::uint32_t v = 0; v < nv; ++v)
+    {
+        if (h[v] < out.h)
+            ++limited;
+        h[v] = std::clamp(h[v], out.h_min, out.h_max);
+    }
+    progress.advance();
+    progress.throw_if_stopped();
+
+    // Gradation: Dijkstra from every vertex at once, relaxing h(w) <= h(v) + g·|v − w| along
+    // background edges (graph distance >= Euclidean, so this is slightly permissive).
+    if (options.gradation > 0.0)
+    {
+        const EdgeTable& edges = features.edges;
+        std::vector<std::uint32_t> off(nv + 1, 0), adj;
+        for (const auto& e : edges.edges)
+        {
+            ++off[e.v0 + 1];
+            ++off[e.v1 + 1];
+        }
+        for (std::size_t v = 0; v < nv; ++v)
+            off[v + 1] += off[v];
+        adj.resize(off.back());
+        std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
+        for (const auto& e : edges.edges)
+        {
+            adj[fill[e.v0]++] = e.v1;
+            adj[fill[e.v1]++] = e.v0;
+        }
+        using Item = std::pair<double, std::uint32_t>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+        for (std::uint32_t v = 0; v < nv; ++v)
+            if (h[v] < out.h_max)
+                queue.push({h[v], v});
+        std::size_t steps = 0;
+        while (!queue.empty())
+        {
+            const auto [hv, v] = queue.top();
+            queue.pop();
+            if (hv > h[v])
+                continue;
+            if ((++steps & 4095u) == 0)
+                progress.throw_if_stopped();
+            for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
+            {
+                const std::uint32_t w = adj[i];
+                const double cand = hv + options.gradation * glm::length(s.positions[w] - s.positions[v]);
+                if (cand < h[w])
+                {
+                    h[w] = cand;
+                    queue.push({cand, w});
+                }
+            }
+        }
+    }
+    progress.advance();
+
+    double hmin = 1e300, hsum = 0.0;
+    for (const double x : h)
+    {
+        hmin = std::min(hmin, x);
+        hsum += x;
+    }
+    out.report.set_count("h", out.h);
+    out.report.set_count("h_min", out.h_min);
+    out.report.set_count("h_max", out.h_max);
+    out.report.set_count("chord_tolerance", tol);
+    out.report.set_count("vertex_h_min", nv ? hmin : 0.0);
+    out.report.set_count("vertex_h_mean", nv ? hsum / static_cast<double>(nv) : 0.0);
+    out.report.set_count("curvature_limited_vertices", static_cast<double>(limited));
+    out.report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+} // namespace engine
