@@ -581,7 +581,7 @@ void Mesher::gather(const Vec3& m, double radius, const Vec3& o, const Vec3& e1,
                     const double zu = glm::dot(pu - o, n), zv = glm::dot(pv - o, n);
                     if (std::abs(zu) > zlim && std::abs(zv) > zlim)
                         continue;
-                    if (glm::dot(nrm_[e.a], n) < 0.0 && glm::dot(nrm_[e.b], n) < 0.0)
+                    if (glm::dot(nrm_[e.a], n) < 0.3 && glm::dot(nrm_[e.b], n) < 0.3)
                         continue;
                     const P2 qu = to2(pu), qv = to2(pv);
                     near_.push_back({e.a, e.b, qu, qv});
@@ -718,7 +718,7 @@ bool Mesher::advance(std::uint32_t id)
         e2 = glm::cross(n, e1);
     }
     const Vec3 newp = hit.point;
-    const double reach = std::max(1.8 * s, 1.2 * L);
+    const double reach = std::max(2.3 * s, 1.2 * L);
     gather(m, reach, m, e1, e2, n);
     auto to2 = [&](const Vec3& p) { return P2{glm::dot(p - m, e1), glm::dot(p - m, e2)}; };
     const P2 pa = to2(A), pb = to2(B), pnew = to2(newp);
@@ -774,7 +774,9 @@ bool Mesher::advance(std::uint32_t id)
         const bool neighbour = front_find(w.v, a) != invalid_id || front_find(b, w.v) != invalid_id;
         if (!neighbour && glm::dot(pw - newp, pw - newp) > r2)
             continue;
-        if (neighbour && glm::dot(pw - m, pw - m) > 4.0 * s * s)
+        // Everything the validity test must see lies within `reach` of m: keep candidates
+        // well inside it (a far candidate could cross front edges that were not gathered).
+        if (glm::dot(pw - m, pw - m) > 2.0 * 2.0 * s * s)
             continue;
         const double q = shape_quality(A, B, pw);
         if (q < 0.2 || nc == 64)
@@ -1118,6 +1120,16 @@ void Mesher::mesh_patch(std::uint32_t patch)
         }
         if (front_alive_ == 0 || iterations > limit)
             break;
+        if (std::getenv("SURFMEND_MESHER_DEBUG"))
+        {
+            std::fprintf(stderr, "  stuck round %d: tris %zu front %zu\n", rounds, patch_tris_.size(), front_alive_);
+            int shown = 0;
+            for (std::uint32_t id = 0; id < fe_.size() && shown < 6; ++id)
+                if (fe_[id].alive && ++shown)
+                    std::fprintf(stderr, "    %u(%d) (%g %g %g) - %u(%d) (%g %g %g) h %g %g\n", fe_[id].a, kind_[fe_[id].a],
+                                 pos_[fe_[id].a].x, pos_[fe_[id].a].y, pos_[fe_[id].a].z, fe_[id].b, kind_[fe_[id].b],
+                                 pos_[fe_[id].b].x, pos_[fe_[id].b].y, pos_[fe_[id].b].z, vh_[fe_[id].a], vh_[fe_[id].b]);
+        }
         if (rounds++ >= opt_.max_recoveries)
             break;
         recover(patch, rounds - 1);

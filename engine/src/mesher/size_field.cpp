@@ -94,10 +94,10 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
     std::vector<std::uint32_t> seen(be.size(), 0);
     std::uint32_t stamp = 0;
     // Inward direction at each (vertex, patch): sum over its boundary edges in that patch.
-    std::unordered_map<std::uint64_t, Vec3> vin;
+    std::unordered_map<std::uint64_t, std::vector<Vec3>> vin;
     for (const BEdge& e : be)
         for (const std::uint32_t v : {e.a, e.b})
-            vin[(static_cast<std::uint64_t>(v) << 32) | e.patch] += e.inward;
+            vin[(static_cast<std::uint64_t>(v) << 32) | e.patch].push_back(e.inward);
     std::size_t limited = 0;
     std::size_t step = 0;
     const int span = 1;
@@ -107,11 +107,7 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
             progress.throw_if_stopped();
         const std::uint32_t v = static_cast<std::uint32_t>(k >> 32);
         const std::uint32_t patch = static_cast<std::uint32_t>(k & 0xffffffffu);
-        const double il = glm::length(inv);
-        if (!(il > 0.0))
-            continue;
         ++stamp;
-        const Vec3 dir = inv / il;
         const Vec3& p = s.positions[v];
         double best = reach;
         for (int dz = -span; dz <= span; ++dz)
@@ -133,9 +129,18 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
                         const double d = point_segment_distance(p, s.positions[e.a], s.positions[e.b], q);
                         if (!(d > 0.0) || d >= best)
                             continue;
+                        // Facing: the two sides' inward normals nearly opposite (so a concave
+                        // corner, whose sides meet at ~90°, is not a narrow region) and each
+                        // pointing at the other side.
                         const Vec3 u = (q - p) / d;
-                        if (glm::dot(u, dir) > 0.5 && glm::dot(-u, e.inward) > 0.5)
-                            best = d;
+                        if (glm::dot(-u, e.inward) <= 0.5)
+                            continue;
+                        for (const Vec3& in : inv)
+                            if (glm::dot(u, in) > 0.5 && glm::dot(in, e.inward) < -0.7)
+                            {
+                                best = d;
+                                break;
+                            }
                     }
                 }
         if (best < reach && factor * best < h[v])
@@ -155,10 +160,10 @@ SizeOptions uniform_size(double h)
     o.h = h;
     o.h_max = h;
     o.chord_tolerance = 0.0;
-    o.elements_per_radian = 0.0;
-    o.curve_curvature = false;
+    o.elements_per_radian = 1.5;
+    o.curve_curvature = true;
     o.min_segments_closed_curve = 3;
-    o.gradation = 0.0;
+    o.gradation = 0.3;
     return o;
 }
 

@@ -60,7 +60,9 @@ struct SizeField
 SizeField compute_size_field(const IndexedSoup& surface, const Features& features,
                              const SizeOptions& options = {}, Progress& progress = no_progress());
 
-//! The uniform-sizing options: curvature and gradation off, h everywhere.
+//! "Uniform" sizing: h everywhere except where the geometry cannot be meshed at h at all:
+//! radii below 1.5 h (at least ~9 elements around a hole, elements_per_radian = 1.5) and
+//! patches narrower than h, graded from there (0.3). Chord tolerance is off.
 SizeOptions uniform_size(double h);
 
 } // namespace engine
