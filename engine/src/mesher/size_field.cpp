@@ -19,7 +19,7 @@ double curvature_size(double radius, double tol, double per_radian)
 {
     double h = 1e300;
     if (tol > 0.0)
-        h = std::min(h, std::sqrt(8.0 * radius * tol));
+        h = std::min(h, std::sqrt(6.0 * radius * tol)); // triangle centre: ~h²/(6R)
     if (per_radian > 0.0)
         h = std::min(h, radius / per_radian);
     return h;

@@ -22,8 +22,8 @@ struct SizeOptions
     double h_min = 0.0;
     //! Largest size; <= 0 means h.
     double h_max = 0.0;
-    //! Curvature sizing: the chord of an arc of radius R deviates by h²/(8R) from it, so
-    //! h <= sqrt(8 R tol) keeps the deviation below tol. tol = chord_tolerance × diagonal;
+    //! Curvature sizing: the centre of a triangle of size h on a sphere of radius R lies about
+    //! h²/(6R) below it, so h <= sqrt(6 R tol) keeps the deviation below tol. tol = chord_tolerance × diagonal;
     //! 4e-4 keeps the two-sided Hausdorff distance under the 0.1 % with margin.
     //! 0 = off.
     double chord_tolerance = 4e-4;

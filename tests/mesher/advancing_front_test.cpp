@@ -1,0 +1,177 @@
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <filesystem>
+
+#include "engine/mesher/advancing_front.h"
+#include "engine/repair/diagnose.h"
+#include "shapes.h"
+
+using namespace engine;
+
+namespace {
+
+struct StopAlways final : Progress
+{
+    void begin_phase(std::string_view, std::uint64_t) override {}
+    void advance(std::uint64_t) override {}
+    bool stop_requested() const noexcept override { return true; }
+};
+
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b)
+{
+    const Vec3 d = b - a;
+    const double t = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0, 1.0);
+    return glm::length(p - (a + t * d));
+}
+
+// Every feature edge of the input is followed by output feature edges: its end points and
+// midpoint lie on the output's feature polyline.
+std::size_t unfollowed_feature_edges(const IndexedSoup& in, const MeshResult& r, double tol)
+{
+    std::size_t bad = 0;
+    const Features& f = r.features;
+    for (std::uint32_t e = 0; e < f.edges.size(); ++e)
+    {
+        if (!f.is_feature(e))
+            continue;
+        const Vec3 a = in.positions[f.edges.edges[e].v0], b = in.positions[f.edges.edges[e].v1];
+        for (const Vec3& p : {a, b, 0.5 * (a + b)})
+        {
+            double best = 1e300;
+            for (const auto& [u, v] : r.feature_edges)
+                best = std::min(best, segment_distance(p, r.surface.positions[u], r.surface.positions[v]));
+            if (best > tol)
+            {
+                ++bad;
+                break;
+            }
+        }
+    }
+    return bad;
+}
+
+void check_closed_output(const MeshResult& r)
+{
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(d.signed_volume > 0.0);
+}
+
+double fraction_ge_30(const MeshResult& r)
+{
+    return 1.0 - double(r.quality.min_angle_below_30) / double(r.quality.triangles);
+}
+
+} // namespace
+
+TEST_CASE("mesh_surface: cube at h = 0.1", "[mesher]")
+{
+    const IndexedSoup in = shapes::cube();
+    MeshOptions o;
+    o.size = uniform_size(0.1);
+    const MeshResult r = mesh_surface(in, o);
+    REQUIRE(r.surface.facet_count() > 1000);
+    check_closed_output(r);
+    CHECK(unfollowed_feature_edges(in, r, 1e-9) == 0);
+    CHECK(fraction_ge_30(r) >= 0.99);
+    CHECK(r.quality.min_angle_below_15 == 0);
+    CHECK(r.quality.radius_ratio_mean >= 0.95);
+    CHECK(r.quality.edge_ratio_in_range >= 0.95);
+    CHECK(r.quality.hausdorff_relative <= 1e-6); // planar faces: exact
+    CHECK(r.report.count("triangles") == double(r.surface.facet_count()));
+}
+
+TEST_CASE("mesh_surface: cylinder with long thin CAD facets and caps", "[mesher]")
+{
+    const IndexedSoup in = shapes::cylinder(1.0, 3.0, 96);
+    MeshOptions o;
+    o.size.h = 0.15;
+    const MeshResult r = mesh_surface(in, o);
+    check_closed_output(r);
+    CHECK(unfollowed_feature_edges(in, r, 0.01) == 0);
+    CHECK(fraction_ge_30(r) >= 0.99);
+    CHECK(r.quality.min_angle_below_15 == 0);
+    CHECK(r.quality.hausdorff_relative <= 1e-3);
+}
+
+TEST_CASE("mesh_surface: sphere (one patch without a boundary is seeded)", "[mesher]")
+{
+    const IndexedSoup in = shapes::sphere(1.0, 4);
+    MeshOptions o;
+    o.size.h = 0.1;
+    const MeshResult r = mesh_surface(in, o);
+    REQUIRE(r.features.patch_count == 1);
+    check_closed_output(r);
+    CHECK(fraction_ge_30(r) >= 0.99);
+    CHECK(r.quality.min_angle_below_15 == 0);
+    CHECK(r.quality.hausdorff_relative <= 1e-3);
+}
+
+TEST_CASE("mesh_surface: plate with a hole", "[mesher]")
+{
+    const IndexedSoup in = shapes::plate_with_hole(0.4, 0.2, 64);
+    MeshOptions o;
+    o.size.h = 0.08;
+    const MeshResult r = mesh_surface(in, o);
+    check_closed_output(r);
+    CHECK(unfollowed_feature_edges(in, r, 0.01) == 0);
+    CHECK(fraction_ge_30(r) >= 0.99);
+    CHECK(r.quality.min_angle_below_15 == 0);
+    CHECK(r.quality.hausdorff_relative <= 1e-3);
+}
+
+TEST_CASE("mesh_surface: stops when asked", "[mesher]")
+{
+    const IndexedSoup in = shapes::cube();
+    StopAlways stop;
+    MeshOptions o;
+    o.size = uniform_size(0.05);
+    CHECK_THROWS_AS(mesh_surface(in, o, stop), Cancelled);
+}
+
+TEST_CASE("mesh_surface: a non-manifold fin and a sliver give a report, not a hang", "[mesher]")
+{
+    IndexedSoup in = shapes::cube();
+    // A fin on the edge (0,1) makes it non-manifold; a sliver facet hangs off vertex 2.
+    in.positions.push_back({0.5, -0.5, -0.5});
+    in.triangles.push_back({0, 1, 8});
+    in.positions.push_back({0.0, 1.0 + 1e-9, 0.5});
+    in.triangles.push_back({2, 6, 9});
+    const auto t0 = std::chrono::steady_clock::now();
+    MeshOptions o;
+    o.size = uniform_size(0.1);
+    const MeshResult r = mesh_surface(in, o);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    CHECK(sec < 20.0);
+    CHECK(r.surface.facet_count() > 0);
+    CHECK(r.features.report.find_flagged("nonmanifold_edge")->item_count() >= 1);
+}
+
+TEST_CASE("mesh_surface: corpus models", "[mesher][corpus]")
+{
+    struct Case
+    {
+        const char* file;
+        double h;
+    };
+    for (const Case c : {Case{"openfoam/flange.stl.stl", 0.002}, Case{"trimesh/20mm-xyz-cube.stl", 0.5},
+                         Case{"trimesh/plate_holes.STL", 4.0}})
+    {
+        const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
+        if (!std::filesystem::exists(path))
+            continue;
+        IndexedSoup in;
+        REQUIRE(shapes::read_binary_stl(path, in));
+        MeshOptions o;
+        o.size.h = c.h;
+        const MeshResult r = mesh_surface(in, o);
+        INFO(c.file);
+        check_closed_output(r);
+        CHECK(fraction_ge_30(r) >= 0.99);
+        CHECK(r.quality.min_angle_below_15 == 0);
+    }
+}
