@@ -793,8 +793,6 @@ bool Mesher::advance(std::uint32_t id)
             new_tried = true;
             if (valid(a, b, invalid_id, pa, pb, pnew, true, newp, n))
             {
-                if (std::getenv("SURFMEND_MESHER_TRACE"))
-                    std::fprintf(stderr, "new a %u (%g %g %g) b %u (%g %g %g) c (%g %g %g) n (%g %g %g) L %g s %g near %zu\n", a, A.x, A.y, A.z, b, B.x, B.y, B.z, newp.x, newp.y, newp.z, n.x, n.y, n.z, L, s, near_.size());
                 const std::uint32_t v = add_vertex(newp, bg_normal_[hit.facet], h_at(hit), 0);
                 vpatch_[v] = patch_;
                 add_triangle(a, b, v, ref, hit.facet);
@@ -1042,9 +1040,6 @@ void Mesher::mesh_patch(std::uint32_t patch)
             ++initial;
         }
     }
-    if (std::getenv("SURFMEND_MESHER_DEBUG"))
-        std::fprintf(stderr, "patch %u start: facets %u initial %zu sides %zu\n", patch,
-                     pf_off_[patch + 1] - pf_off_[patch], initial, sides_[patch].size());
     double area = 0.0;
     for (std::uint32_t i = pf_off_[patch]; i < pf_off_[patch + 1]; ++i)
     {
@@ -1108,10 +1103,6 @@ void Mesher::mesh_patch(std::uint32_t patch)
             }
             if (iterations > limit)
                 break;
-            if (std::getenv("SURFMEND_MESHER_DEBUG") && (iterations % 20000) == 0)
-                std::fprintf(stderr, "  it %llu tris %zu front %zu near %zu maxlen %g cell %g\n",
-                             static_cast<unsigned long long>(iterations), patch_tris_.size(),
-                             front_alive_, near_.size(), max_len_, cell_);
             if (!advance(item.id))
             {
                 if (++fe_[item.id].fails <= 3)
@@ -1120,25 +1111,10 @@ void Mesher::mesh_patch(std::uint32_t patch)
         }
         if (front_alive_ == 0 || iterations > limit)
             break;
-        if (std::getenv("SURFMEND_MESHER_DEBUG"))
-        {
-            std::fprintf(stderr, "  stuck round %d: tris %zu front %zu\n", rounds, patch_tris_.size(), front_alive_);
-            int shown = 0;
-            for (std::uint32_t id = 0; id < fe_.size() && shown < 6; ++id)
-                if (fe_[id].alive && ++shown)
-                    std::fprintf(stderr, "    %u(%d) (%g %g %g) - %u(%d) (%g %g %g) h %g %g\n", fe_[id].a, kind_[fe_[id].a],
-                                 pos_[fe_[id].a].x, pos_[fe_[id].a].y, pos_[fe_[id].a].z, fe_[id].b, kind_[fe_[id].b],
-                                 pos_[fe_[id].b].x, pos_[fe_[id].b].y, pos_[fe_[id].b].z, vh_[fe_[id].a], vh_[fe_[id].b]);
-        }
         if (rounds++ >= opt_.max_recoveries)
             break;
         recover(patch, rounds - 1);
     }
-    if (std::getenv("SURFMEND_MESHER_DEBUG"))
-        std::fprintf(stderr, "patch %u: facets %u front %zu iterations %llu limit %llu tris %zu rounds %d left %zu\n",
-                     patch, pf_off_[patch + 1] - pf_off_[patch], initial,
-                     static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(limit),
-                     patch_tris_.size(), rounds, front_alive_);
     if (iterations > limit)
         report_.warnings.push_back("patch " + std::to_string(patch) +
                                    ": iteration bound reached, front closed by ear clipping");
