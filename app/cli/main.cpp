@@ -14,6 +14,7 @@
 #include "engine/core/report_json.h"
 #include "engine/io/read.h"
 #include "engine/io/write.h"
+#include "engine/mesher/advancing_front.h"
 #include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 
@@ -158,6 +159,76 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
     return d.topologically_clean() ? exit_ok : exit_defects;
 }
 
+struct MeshCommandOptions
+{
+    std::string out_path, report_path;
+    double size = 0.0;
+    double feature_angle = 35.0;
+    double h_min = 0.0, h_max = 0.0, gradation = 0.3;
+    bool uniform = false, no_repair = false, force = false;
+};
+
+int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
+{
+    const engine::TriangleSoup raw = engine::read_model(o.model);
+    engine::RepairOptions ro;
+    ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
+    if (m.no_repair)
+        ro.until = engine::repair_stage_names().front();
+    engine::RepairRun run = engine::run_repair(raw, ro);
+    const engine::Diagnosis before = engine::diagnose(run.surface);
+
+    engine::MeshOptions mo;
+    mo.size.h = m.size;
+    mo.size.h_min = m.h_min;
+    mo.size.h_max = m.h_max;
+    mo.size.gradation = m.gradation;
+    if (m.uniform) {
+        mo.size.chord_tolerance = 0.0;
+        mo.size.curve_curvature = false;
+    }
+    mo.features.feature_angle_degrees = m.feature_angle;
+    const engine::MeshResult mesh = engine::mesh_surface(run.surface, mo);
+    const engine::Diagnosis after = engine::diagnose(mesh.surface);
+
+    engine::WriteOptions wo;
+    wo.protected_paths = {o.model};
+    wo.force = m.force;
+    engine::write_model(mesh.surface, m.out_path, wo);
+
+    const auto& q = mesh.quality;
+    std::printf("%s -> %s: %zu triangles, %zu vertices in %.3f s\n", o.model.c_str(), m.out_path.c_str(),
+                mesh.surface.facet_count(), mesh.surface.vertex_count(), mesh.report.seconds);
+    std::printf("  min angle %.2f deg, %zu below 30, %zu below 15; radius ratio mean %.3f; "
+                "edges in [0.7,1.4]h %.1f %%; Hausdorff %.3g %% of the diagonal\n",
+                q.min_angle, q.min_angle_below_30, q.min_angle_below_15, q.radius_ratio_mean,
+                100.0 * q.edge_ratio_in_range, 100.0 * q.hausdorff_relative);
+    std::printf("  output: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets\n",
+                after.boundary_edges, after.nonmanifold_edges, after.inconsistent_edges, after.degenerate_facets);
+    for (const auto& w : mesh.report.warnings)
+        std::printf("  warning: %s\n", w.c_str());
+    if (!m.report_path.empty()) {
+        nlohmann::json j;
+        j["file"] = o.model;
+        j["output"] = m.out_path;
+        j["stages"] = nlohmann::json::array();
+        for (const auto& r : run.reports)
+            j["stages"].push_back(engine::to_json(r, o.max_ids));
+        j["stages"].push_back(engine::to_json(mesh.features.report, o.max_ids));
+        j["stages"].push_back(engine::to_json(mesh.size.report, o.max_ids));
+        j["stages"].push_back(engine::to_json(mesh.report, o.max_ids));
+        j["quality"] = engine::to_json(q.report, o.max_ids);
+        j["input"] = diagnosis_json(before);
+        j["result"] = diagnosis_json(after);
+        write_json(m.report_path, j, o.model);
+    }
+    // An open input gives an open mesh; anything else the mesh did not close is a defect.
+    const bool defects = after.nonmanifold_edges > 0 || after.inconsistent_edges > 0 ||
+                         after.degenerate_facets > 0 ||
+                         (after.boundary_edges > 0 && before.boundary_edges == 0) || !mesh.report.warnings.empty();
+    return defects ? exit_defects : exit_ok;
+}
+
 } // namespace
 
 int main(int argc, char** argv)
@@ -192,13 +263,21 @@ int main(int argc, char** argv)
     repair->add_option("--report", report_path, "write the repair report as JSON");
     repair->add_flag("--force", force, "allow the output to overwrite the input");
 
-    double size = 0.0, feature_angle = 0.0;
-    auto* mesh = app.add_subcommand("mesh", "repair, then mesh the surface (not in this build yet)");
+    MeshCommandOptions mesh_options;
+    auto* mesh = app.add_subcommand("mesh", "repair, then mesh the surface with the advancing-front mesher");
     add_common(mesh);
-    mesh->add_option("-o,--output", out_path, "output mesh")->required();
-    mesh->add_option("--size", size, "target edge length")->required();
-    mesh->add_option("--feature-angle", feature_angle, "feature angle in degrees");
-    mesh->add_option("--report", report_path, "write the report as JSON");
+    mesh->add_option("-o,--output", mesh_options.out_path, "output mesh (.stl, .obj, .ply, .off)")->required();
+    mesh->add_option("--size", mesh_options.size, "target edge length")->required()->check(CLI::PositiveNumber);
+    mesh->add_option("--feature-angle", mesh_options.feature_angle, "ridge angle in degrees (default 35)")
+        ->check(CLI::Range(0.0, 180.0));
+    mesh->add_option("--h-min", mesh_options.h_min, "smallest edge length (default size/10)");
+    mesh->add_option("--h-max", mesh_options.h_max, "largest edge length (default size)");
+    mesh->add_option("--gradation", mesh_options.gradation, "size gradation (default 0.3)")
+        ->check(CLI::NonNegativeNumber);
+    mesh->add_flag("--uniform", mesh_options.uniform, "no curvature refinement");
+    mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");
+    mesh->add_option("--report", mesh_options.report_path, "write the report as JSON");
+    mesh->add_flag("--force", mesh_options.force, "allow the output to overwrite the input");
 
     try {
         app.parse(argc, argv);
@@ -212,10 +291,8 @@ int main(int argc, char** argv)
             return run_inspect(common);
         if (*repair)
             return run_repair_command(common, out_path, until, report_path, force);
-        if (*mesh) {
-            std::fprintf(stderr, "surfmend-cli mesh: the surface mesher is not part of this build yet\n");
-            return exit_bad_input;
-        }
+        if (*mesh)
+            return run_mesh_command(common, mesh_options);
     } catch (const engine::Error& e) {
         std::fprintf(stderr, "surfmend-cli: %s\n", e.what());
         return exit_bad_input;

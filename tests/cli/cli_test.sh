@@ -65,6 +65,21 @@ no_overwrite)
   ls "$T" | grep -q tmp && fail "temporary file left behind"
   expect 2 "$CLI" repair "$T/in.stl" -o "$T/out.stl" --until no-such-stage
   ;;
+mesh)
+  # a clean CAD part meshes into a closed, manifold, oriented surface that inspect calls clean
+  expect 0 "$CLI" mesh "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/m.stl" --size 1 --report "$T/m.json"
+  expect 0 "$CLI" inspect "$T/m.stl"
+  python3 - "$T/m.json" <<'PY' || fail "mesh report"
+import json, sys
+j = json.load(open(sys.argv[1]))
+stages = [s["stage"] for s in j["stages"]]
+assert stages[-1] == "advancing_front", stages
+q = j["quality"]["counts"]
+assert q["triangles"] > 5000 and q["min_angle_below_15"] == 0, q
+assert j["result"]["boundary_edges"] == 0 and j["result"]["nonmanifold_edges"] == 0, j["result"]
+PY
+  expect 2 "$CLI" mesh "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/m.stl" --size -1
+  ;;
 corpus)
   # inspect on every corpus file: never a signal, never a hang; 0/1 unless the file is broken on purpose
   n=0
