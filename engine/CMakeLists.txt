@@ -17,7 +17,8 @@ target_link_libraries(engine_core PUBLIC glm::glm nlohmann_json::nlohmann_json T
 add_library(engine_exact STATIC src/core/predicates.cpp)
 target_link_libraries(engine_exact PUBLIC engine_core PRIVATE CGAL::CGAL surfmend_warnings)
 
-add_library(engine_io STATIC
+# The readers/writers land from main; in a branch without them only the placeholders exist.
+set(_engine_io_sources
   src/io/read.cpp
   src/io/read_stl.cpp
   src/io/read_obj.cpp
@@ -28,6 +29,13 @@ add_library(engine_io STATIC
   src/io/detail/read_common.cpp
   src/io/write.cpp
 )
+set(_engine_io_present)
+foreach(_src IN LISTS _engine_io_sources)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_src}")
+    list(APPEND _engine_io_present ${_src})
+  endif()
+endforeach()
+add_library(engine_io STATIC ${_engine_io_present})
 target_link_libraries(engine_io PUBLIC engine_core PRIVATE ZLIB::ZLIB surfmend_warnings)
 
 add_library(engine_repair STATIC

@@ -13,6 +13,8 @@ target_compile_definitions(test_support PUBLIC
 target_link_libraries(test_support PUBLIC surfmend::engine Catch2::Catch2)
 
 add_subdirectory(core)
-add_subdirectory(io)
-add_subdirectory(repair)
-add_subdirectory(app)
+foreach(_dir io repair app)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt")
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
