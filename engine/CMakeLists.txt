@@ -41,7 +41,15 @@ target_link_libraries(engine_io PUBLIC engine_core PRIVATE ZLIB::ZLIB surfmend_w
 add_library(engine_repair STATIC
   src/repair/weld.cpp
   src/repair/diagnose.cpp
+  src/repair/aspect.cpp
+  src/repair/sticking.cpp
+  src/repair/overlap.cpp
+  src/repair/gaps.cpp
+  src/repair/orient.cpp
+  src/repair/detail/surface_ops.cpp
+  src/repair/detail/mutable_surface.cpp
 )
+target_include_directories(engine_repair PRIVATE src/repair)
 target_link_libraries(engine_repair PUBLIC engine_core PRIVATE engine_exact surfmend_warnings)
 
 add_library(engine_pipeline STATIC src/pipeline.cpp)

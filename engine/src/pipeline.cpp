@@ -6,7 +6,7 @@ namespace engine {
 
 const std::vector<std::string>& repair_stage_names()
 {
-    static const std::vector<std::string> names = {"weld"};
+    static const std::vector<std::string> names = {"weld", "aspect", "sticking", "overlap", "gaps", "orient"};
     return names;
 }
 
@@ -35,6 +35,21 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     WeldResult weld = weld_vertices(raw, options.weld, progress);
     run.surface = std::move(weld.surface);
     run.reports.push_back(std::move(weld.report));
+    const std::string last = options.until.empty() ? names.back() : options.until;
+    // Each stage is pure: it takes the previous output and yields a new surface and its report.
+    auto step = [&](const std::string& name, auto&& stage) {
+        if (std::find(names.begin(), names.end(), last) - names.begin() <
+            std::find(names.begin(), names.end(), name) - names.begin())
+            return;
+        auto result = stage(run.surface);
+        run.surface = std::move(result.surface);
+        run.reports.push_back(std::move(result.report));
+    };
+    step("aspect", [&](const IndexedSoup& s) { return revise_high_aspect(s, options.aspect, progress); });
+    step("sticking", [&](const IndexedSoup& s) { return revise_sticking(s, options.sticking, progress); });
+    step("overlap", [&](const IndexedSoup& s) { return remove_overlaps(s, options.overlap, progress); });
+    step("gaps", [&](const IndexedSoup& s) { return fill_gaps(s, options.gaps, progress); });
+    step("orient", [&](const IndexedSoup& s) { return orient_surface(s, options.orient, progress); });
     return run;
 }
 

@@ -11,3 +11,7 @@ add_executable(corpus_tests corpus_test.cpp)
 target_link_libraries(corpus_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(corpus_tests PROPERTIES TIMEOUT 900)
 endif()
+
+# The repair branch's developer tool (reads STL with the test-only reader): corpus script, bench.
+add_executable(repair_tool repair_tool.cpp)
+target_link_libraries(repair_tool PRIVATE test_support surfmend_warnings)

@@ -1,6 +1,7 @@
 #include "fixtures.h"
 
 #include <atomic>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +96,75 @@ engine::TriangleSoup to_soup(const engine::IndexedSoup& surface)
 engine::TriangleSoup cube_soup(engine::Vec3 offset, double size)
 {
     return to_soup(cube_surface(offset, size));
+}
+
+} // namespace fixtures
+
+namespace fixtures {
+
+engine::TriangleSoup read_stl(const std::string& path)
+{
+    const std::string bytes = read_file(path);
+    engine::TriangleSoup soup;
+    soup.part_names = {"stl"};
+    bool binary = false;
+    std::uint32_t n = 0;
+    if (bytes.size() >= 84) {
+        std::memcpy(&n, bytes.data() + 80, 4);
+        binary = bytes.size() == 84 + 50ull * n;
+    }
+    if (binary) {
+        soup.format = "stl-binary";
+        soup.points.reserve(3ull * n);
+        for (std::uint32_t f = 0; f < n; ++f) {
+            const char* rec = bytes.data() + 84 + 50ull * f + 12;
+            for (int c = 0; c < 3; ++c) {
+                float xyz[3];
+                std::memcpy(xyz, rec + 12 * c, 12);
+                soup.points.push_back({xyz[0], xyz[1], xyz[2]});
+            }
+        }
+    } else {
+        soup.format = "stl-ascii";
+        std::istringstream in(bytes);
+        std::string word;
+        while (in >> word)
+            if (word == "vertex") {
+                double x, y, z;
+                in >> x >> y >> z;
+                soup.points.push_back({x, y, z});
+            }
+        soup.points.resize(soup.points.size() / 3 * 3);
+    }
+    soup.source_facets = soup.points.size() / 3;
+    if (soup.points.empty())
+        throw std::runtime_error(path + ": no facets");
+    return soup;
+}
+
+void write_stl(const engine::IndexedSoup& s, const std::string& path)
+{
+    std::string out(84, '\0');
+    const std::string header = "surfmend repair test output";
+    std::memcpy(out.data(), header.data(), header.size());
+    const auto n = static_cast<std::uint32_t>(s.triangles.size());
+    std::memcpy(out.data() + 80, &n, 4);
+    out.reserve(84 + 50ull * n);
+    for (const auto& t : s.triangles) {
+        const engine::Vec3 nn = glm::cross(s.positions[t[1]] - s.positions[t[0]],
+                                           s.positions[t[2]] - s.positions[t[0]]);
+        const double l = glm::length(nn);
+        float rec[12];
+        for (int k = 0; k < 3; ++k)
+            rec[k] = l > 0 ? static_cast<float>(nn[k] / l) : 0.0f;
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k)
+                rec[3 + 3 * c + k] = static_cast<float>(s.positions[t[static_cast<std::size_t>(c)]][k]);
+        char buf[50] = {};
+        std::memcpy(buf, rec, 48);
+        out.append(buf, 50);
+    }
+    write_file(path, out);
 }
 
 } // namespace fixtures

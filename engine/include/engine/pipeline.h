@@ -8,16 +8,27 @@
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
+#include "engine/repair/aspect.h"
+#include "engine/repair/gaps.h"
+#include "engine/repair/orient.h"
+#include "engine/repair/overlap.h"
+#include "engine/repair/sticking.h"
 #include "engine/repair/weld.h"
 
 namespace engine {
 
-//! The stages `repair --until` accepts, in pipeline order (only the ones this build implements).
+//! The stages `repair --until` accepts, in pipeline order (only the ones this build implements):
+//! weld, aspect, sticking, overlap, gaps, orient.
 const std::vector<std::string>& repair_stage_names();
 
 struct RepairOptions
 {
     WeldOptions weld;
+    AspectOptions aspect;     //!< §4.1.1
+    StickingOptions sticking; //!< §4.1.2
+    OverlapOptions overlap;   //!< §4.2.1
+    GapOptions gaps;          //!< §4.2.2
+    OrientOptions orient;     //!< §4.2.3
     //! Last stage to run (one of repair_stage_names()); empty = all.
     std::string until;
 };

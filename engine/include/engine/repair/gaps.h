@@ -1,0 +1,65 @@
+#pragma once
+//! \file gaps.h
+//! \brief Filling gaps (paper §4.2.2): holes are covered with new facets, cracks are closed by
+//! dividing the neighbouring facets so the two sides meet (Fig. 14). See docs/repair.md for the
+//! classification rule.
+//!
+//! 1. One-facet edges (after the pairing of remove_overlaps, orientation propagated internally)
+//!    are linked into loops in the direction new facets would traverse them.
+//! 2. The edges of each loop are grouped by folding (turning) angle; nodes of different groups
+//!    closer than max(l_s, merge_relative · r) (l_s: the loop's shortest edge, r: the bounding-box
+//!    diagonal) are merged, and the loops are rebuilt (Fig. 12).
+//! 3. Each loop of perimeter P, vector area A and mean edge ē is a **crack** when its width
+//!    2A/P is below crack_ratio · ē (filling it would make slivers), else a **hole**.
+//! 4. A crack is zipped from its sharpest tip t (neighbours a, b on the loop): a and b are merged
+//!    when closer than the crack tolerance, else the nearer one is inserted into the facet edge
+//!    on the other side (a T-junction split), each move checked against the tolerance
+//!    max(2 · width, merge distance). A zip that cannot go on leaves the rest to the hole filler.
+//! 5. A hole of at most max_dp_nodes nodes is triangulated by dynamic programming (Liepa 2003):
+//!    least area plus a shape term, folds against the neighbouring facets and diagonals that
+//!    already exist penalised; bigger loops by ear clipping in their best-fit plane. New facets
+//!    are then refined (centroid splits and Delaunay flips) to the size of the loop's edges.
+#include <cstddef>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace engine {
+
+struct GapOptions
+{
+    //! r factor of the paper's merge distance max(l_s, 1e-7 r).
+    double merge_relative = 1e-7;
+    //! Consecutive gap edges turning by more than this start a new group (Fig. 12b), degrees.
+    double fold_angle_degrees = 30.0;
+    //! A gap is a crack when 2·area/perimeter < crack_ratio · mean edge length.
+    double crack_ratio = 0.25;
+    bool merge_nodes = true;
+    bool close_cracks = true;
+    bool fill_holes = true;
+    //! Refine hole fills to the size of the loop's edges.
+    bool refine = true;
+    //! Loops up to this many nodes use the O(n³) triangulation, bigger ones ear clipping.
+    std::size_t max_dp_nodes = 200;
+};
+
+struct GapResult
+{
+    IndexedSoup surface;
+    //! flagged: "hole" and "crack" (loop vertices, grouped, as found after merging),
+    //! "open_chain" (one-facet edges that could not be linked into a loop), "boundary_edge_left".
+    //! changed: "merged_node" (per merge: kept vertex, then the ones merged into it, grouped),
+    //! "hole_fill" (new facets, grouped per hole), "crack_split" (facets divided or added to close
+    //! cracks, grouped per crack). counts: gaps, holes, cracks, cracks_closed, cracks_filled,
+    //! nodes_merged, facets_added, facets_removed, boundary_edges_left, area_before, area_after.
+    StageReport report;
+};
+
+//! \brief Fills holes and closes cracks. Pure. New facets take the part and source_facet of a
+//! facet beside them.
+//! \throw InvalidInput for out-of-range vertex ids or bad options. \throw Cancelled.
+GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options = {},
+                    Progress& progress = no_progress());
+
+} // namespace engine

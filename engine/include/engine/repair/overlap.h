@@ -1,0 +1,57 @@
+#pragma once
+//! \file overlap.h
+//! \brief Removing overlap (paper §4.2.1), plus what real files add to it: duplicate facets,
+//! non-manifold edges and vertices pinched between two fans.
+//!
+//! 1. Facets on the same three vertices: copies in the same orientation are removed (one is
+//!    kept). A pair in opposite orientations (a two-sided sheet, Fig. 7's completely overlapping
+//!    facets) is removed when every edge has an even number of other facets (an internal double
+//!    wall), or reduced to the facet that agrees with its neighbours when every edge has an odd
+//!    number; otherwise both are kept and flagged.
+//! 2. The paper's edge table: an edge has one or two facets, two only when they traverse it in
+//!    opposite directions (Fig. 10); edges with more facets are split into pairs by the radial
+//!    order of the facets around them. Zones = facets connected through two-facet edges (Fig. 11).
+//! 3. Where a one-facet edge has the same two nodes as an edge of another zone (three or more
+//!    facets on the node pair), the zones are candidates. The zone with the largest area is kept;
+//!    a smaller zone is removed **only if every vertex and facet centroid of it lies within
+//!    `tolerance` of the kept zone**. Candidates that fail the test are kept and flagged.
+//! 4. Non-manifold splitting: every vertex gets one copy per fan of facets connected through its
+//!    paired edges, so non-manifold edges and pinched vertices become manifold (same positions:
+//!    a file format that welds by coordinates will show them again).
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace engine {
+
+struct OverlapOptions
+{
+    //! Distance (× bounding-box diagonal) within which a removed zone must lie on the kept one.
+    double tolerance = 1e-6;
+    //! Remove duplicate facets (same vertices) as described above.
+    bool remove_duplicates = true;
+    //! Remove zones covered by a larger zone (paper step 3).
+    bool remove_covered_zones = true;
+    //! Duplicate vertices so that every fan is its own vertex (non-manifold edges and vertices).
+    bool split_nonmanifold = true;
+};
+
+struct OverlapResult
+{
+    IndexedSoup surface;
+    //! changed: "duplicate_kept" (facets whose copies were removed), "removed_zone" (vertices of
+    //! each removed zone, grouped), "split_vertex" (per split vertex: the original id then its
+    //! new copies, grouped). flagged: "opposed_duplicate" (facet pairs kept), "overlap_kept"
+    //! (zones that share node pairs with a larger zone but do not lie on it, facets grouped),
+    //! "nonmanifold_edge_left" (edges that still have an unpaired use after splitting).
+    //! counts: zones_before, zones_after, duplicates_removed, opposed_pairs_removed,
+    //! zones_removed, facets_removed, vertices_split, area_before, area_after.
+    StageReport report;
+};
+
+//! \brief Removes overlapping facets. Pure.
+//! \throw InvalidInput for out-of-range vertex ids or a negative tolerance. \throw Cancelled.
+OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& options = {},
+                              Progress& progress = no_progress());
+
+} // namespace engine

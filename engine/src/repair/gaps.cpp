@@ -1,0 +1,770 @@
+#include "engine/repair/gaps.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "detail/surface_ops.h"
+#include "engine/core/edges.h"
+
+namespace engine {
+
+namespace {
+
+using detail::edge_key;
+
+// A gap: gap edge i runs v[i] -> v[i+1] (the direction a new facet would traverse it) and is
+// an edge of facet[i].
+struct Loop
+{
+    std::vector<std::uint32_t> v, facet;
+};
+
+struct LoopSet
+{
+    std::vector<Loop> loops;
+    std::vector<std::uint32_t> open_edges; // vertex pairs of edges in no closed loop
+    std::vector<std::uint8_t> flip;        // internal orientation parity per facet
+};
+
+LoopSet find_loops(const IndexedSoup& s)
+{
+    const auto& T = s.triangles;
+    const EdgeTable table = build_edge_table(T, s.positions.size());
+    const detail::Adjacency adj = detail::pair_edges(s, table, false);
+    LoopSet out;
+    out.flip = detail::propagate_parity(s, adj);
+    struct Half
+    {
+        std::uint32_t from, to, facet;
+    };
+    std::vector<Half> half;
+    for (std::uint32_t f = 0; f < T.size(); ++f) {
+        if (detail::has_repeated_vertex(T[f]))
+            continue;
+        for (std::uint32_t c = 0; c < 3; ++c)
+            if (adj.across[3 * f + c] == invalid_id) {
+                std::uint32_t x = T[f][c], y = T[f][(c + 1) % 3];
+                if (out.flip[f])
+                    std::swap(x, y);
+                half.push_back({y, x, f}); // the gap runs against its facet
+            }
+    }
+    std::sort(half.begin(), half.end(), [](const Half& a, const Half& b) {
+        return a.from < b.from || (a.from == b.from && a.facet < b.facet);
+    });
+    std::vector<char> used(half.size(), 0);
+    auto outgoing = [&](std::uint32_t v) -> std::size_t {
+        auto it = std::lower_bound(half.begin(), half.end(), v,
+                                   [](const Half& h, std::uint32_t x) { return h.from < x; });
+        for (; it != half.end() && it->from == v; ++it)
+            if (!used[static_cast<std::size_t>(it - half.begin())])
+                return static_cast<std::size_t>(it - half.begin());
+        return half.size();
+    };
+    for (std::size_t h0 = 0; h0 < half.size(); ++h0) {
+        if (used[h0])
+            continue;
+        Loop loop;
+        std::size_t h = h0;
+        bool closed = false;
+        while (true) {
+            used[h] = 1;
+            loop.v.push_back(half[h].from);
+            loop.facet.push_back(half[h].facet);
+            const std::uint32_t next_v = half[h].to;
+            if (next_v == half[h0].from) {
+                closed = true;
+                break;
+            }
+            h = outgoing(next_v);
+            if (h == half.size())
+                break;
+        }
+        if (closed && loop.v.size() >= 3)
+            out.loops.push_back(std::move(loop));
+        else {
+            for (std::size_t i = 0; i < loop.v.size(); ++i) {
+                out.open_edges.push_back(loop.v[i]);
+                out.open_edges.push_back(i + 1 < loop.v.size() ? loop.v[i + 1] : loop.v[i]);
+            }
+        }
+    }
+    return out;
+}
+
+double angle_between(const Vec3& a, const Vec3& b)
+{
+    const double la = glm::length(a), lb = glm::length(b);
+    if (!(la > 0.0) || !(lb > 0.0))
+        return 0.0;
+    return std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0, 1.0));
+}
+
+struct LoopShape
+{
+    double perimeter = 0.0, area = 0.0, mean_edge = 0.0, shortest = 0.0;
+    double width() const { return perimeter > 0.0 ? 2.0 * area / perimeter : 0.0; }
+};
+
+LoopShape shape_of(const std::vector<Vec3>& P, const std::vector<std::uint32_t>& v)
+{
+    LoopShape sh;
+    sh.shortest = std::numeric_limits<double>::max();
+    Vec3 vec(0.0);
+    const Vec3 o = P[v[0]];
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const Vec3& a = P[v[i]];
+        const Vec3& b = P[v[(i + 1) % v.size()]];
+        const double l = glm::length(b - a);
+        sh.perimeter += l;
+        sh.shortest = std::min(sh.shortest, l);
+        vec += glm::cross(a - o, b - o);
+    }
+    sh.area = 0.5 * glm::length(vec);
+    sh.mean_edge = sh.perimeter / static_cast<double>(v.size());
+    return sh;
+}
+
+// The working surface of the stage: triangles that grow, and a vertex union-find for merges.
+struct Work
+{
+    IndexedSoup s;
+    detail::UnionFind uf{0};
+    std::vector<std::uint8_t> flip; // internal orientation of each facet (new facets: 0)
+    std::unordered_set<std::uint64_t> edges;
+    bool edges_built = false;
+
+    std::uint32_t rep(std::uint32_t v) { return uf.find(v); }
+    Vec3 oriented_normal(std::uint32_t f) const
+    {
+        const Vec3 n = detail::unit_or_zero(detail::facet_cross(s.positions, s.triangles[f]));
+        return f < flip.size() && flip[f] ? -n : n;
+    }
+    std::uint32_t add_facet(const Tri& t, std::uint32_t like)
+    {
+        s.triangles.push_back(t);
+        s.part.push_back(s.part[like]);
+        s.source_facet.push_back(s.source_facet[like]);
+        flip.push_back(like < flip.size() ? flip[like] : 0);
+        if (edges_built)
+            for (int c = 0; c < 3; ++c)
+                edges.insert(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+        return static_cast<std::uint32_t>(s.triangles.size() - 1);
+    }
+    bool has_edge(std::uint32_t a, std::uint32_t b)
+    {
+        if (!edges_built) {
+            for (const auto& t : s.triangles)
+                for (int c = 0; c < 3; ++c)
+                    edges.insert(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+            edges_built = true;
+        }
+        return edges.count(edge_key(a, b)) != 0;
+    }
+};
+
+// Fill triangles (loop-local indices, in loop order) by Liepa-style dynamic programming.
+std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& loop)
+{
+    const auto& P = w.s.positions;
+    const std::size_t m = loop.v.size();
+    std::vector<Vec3> adj_normal(m);
+    for (std::size_t i = 0; i < m; ++i)
+        adj_normal[i] = w.oriented_normal(loop.facet[i]);
+    const LoopShape sh = shape_of(P, loop.v);
+    const double big = 1e3 * sh.perimeter * sh.perimeter + 1.0;
+    auto weight = [&](std::size_t i, std::size_t k, std::size_t j) {
+        const std::uint32_t a = loop.v[i], b = loop.v[k], c = loop.v[j];
+        if (a == b || b == c || a == c)
+            return big * 10.0;
+        const Vec3 n = glm::cross(P[b] - P[a], P[c] - P[a]);
+        const double area = 0.5 * glm::length(n);
+        const double l2 = glm::dot(P[b] - P[a], P[b] - P[a]) + glm::dot(P[c] - P[b], P[c] - P[b]) +
+                          glm::dot(P[a] - P[c], P[a] - P[c]);
+        double cost = area + 0.1 * l2;
+        if (!(area > 1e-12 * l2))
+            cost += big;
+        const Vec3 nu = detail::unit_or_zero(n);
+        if (k == i + 1 && glm::dot(nu, adj_normal[i]) < -0.2)
+            cost += big;
+        if (j == k + 1 && glm::dot(nu, adj_normal[k]) < -0.2)
+            cost += big;
+        if (i == 0 && j == m - 1 && glm::dot(nu, adj_normal[m - 1]) < -0.2)
+            cost += big;
+        return cost;
+    };
+    auto diagonal_cost = [&](std::size_t i, std::size_t j) {
+        if (j == i + 1 || (i == 0 && j == m - 1))
+            return 0.0;
+        if (loop.v[i] == loop.v[j] || w.has_edge(loop.v[i], loop.v[j]))
+            return big; // an edge that exists already would become non-manifold
+        return 0.0;
+    };
+    std::vector<double> W(m * m, 0.0);
+    std::vector<std::uint32_t> K(m * m, 0);
+    for (std::size_t len = 2; len < m; ++len)
+        for (std::size_t i = 0; i + len < m; ++i) {
+            const std::size_t j = i + len;
+            double best = std::numeric_limits<double>::max();
+            std::uint32_t bk = static_cast<std::uint32_t>(i + 1);
+            for (std::size_t k = i + 1; k < j; ++k) {
+                const double c = W[i * m + k] + W[k * m + j] + weight(i, k, j);
+                if (c < best) {
+                    best = c;
+                    bk = static_cast<std::uint32_t>(k);
+                }
+            }
+            W[i * m + j] = best + diagonal_cost(i, j);
+            K[i * m + j] = bk;
+        }
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    std::vector<std::pair<std::size_t, std::size_t>> stack{{0, m - 1}};
+    while (!stack.empty()) {
+        const auto [i, j] = stack.back();
+        stack.pop_back();
+        if (j < i + 2)
+            continue;
+        const std::size_t k = K[i * m + j];
+        tris.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(k),
+                        static_cast<std::uint32_t>(j)});
+        stack.push_back({i, k});
+        stack.push_back({k, j});
+    }
+    return tris;
+}
+
+// Ear clipping in the loop's best-fit (Newell) plane, for big loops.
+std::vector<std::array<std::uint32_t, 3>> triangulate_ears(const Work& w, const Loop& loop)
+{
+    const auto& P = w.s.positions;
+    const std::size_t m = loop.v.size();
+    Vec3 n(0.0);
+    for (std::size_t i = 0; i < m; ++i) {
+        const Vec3& a = P[loop.v[i]];
+        const Vec3& b = P[loop.v[(i + 1) % m]];
+        n += glm::cross(a, b);
+    }
+    n = detail::unit_or_zero(n);
+    Vec3 u = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    u = detail::unit_or_zero(u - n * glm::dot(u, n));
+    const Vec3 v2 = glm::cross(n, u);
+    std::vector<double> x(m), y(m);
+    for (std::size_t i = 0; i < m; ++i) {
+        x[i] = glm::dot(P[loop.v[i]], u);
+        y[i] = glm::dot(P[loop.v[i]], v2);
+    }
+    auto cross2 = [&](std::size_t a, std::size_t b, std::size_t c) {
+        return (x[b] - x[a]) * (y[c] - y[a]) - (y[b] - y[a]) * (x[c] - x[a]);
+    };
+    std::vector<std::size_t> idx(m);
+    for (std::size_t i = 0; i < m; ++i)
+        idx[i] = i;
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    while (idx.size() > 3) {
+        const std::size_t k = idx.size();
+        std::size_t best = k;
+        double best_score = -std::numeric_limits<double>::max();
+        for (std::size_t e = 0; e < k; ++e) {
+            const std::size_t a = idx[(e + k - 1) % k], b = idx[e], c = idx[(e + 1) % k];
+            const double cr = cross2(a, b, c);
+            double score = cr;
+            bool ear = cr > 0.0;
+            for (std::size_t q = 0; q < k && ear; ++q) {
+                const std::size_t p = idx[q];
+                if (p == a || p == b || p == c)
+                    continue;
+                if (cross2(a, b, p) >= 0 && cross2(b, c, p) >= 0 && cross2(c, a, p) >= 0)
+                    ear = false;
+            }
+            if (ear)
+                score += 1e300;
+            if (score > best_score) {
+                best_score = score;
+                best = e;
+            }
+            if (ear)
+                break;
+        }
+        const std::size_t a = idx[(best + k - 1) % k], b = idx[best], c = idx[(best + 1) % k];
+        tris.push_back({static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b),
+                        static_cast<std::uint32_t>(c)});
+        idx.erase(idx.begin() + static_cast<std::ptrdiff_t>(best));
+    }
+    tris.push_back({static_cast<std::uint32_t>(idx[0]), static_cast<std::uint32_t>(idx[1]),
+                    static_cast<std::uint32_t>(idx[2])});
+    return tris;
+}
+
+// Liepa's refinement: split fill facets by their centroid where the centroid is farther from
+// each corner than the local edge size, then flip patch edges towards Delaunay.
+void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double>& sigma,
+                  std::size_t max_facets)
+{
+    auto& P = w.s.positions;
+    auto& T = w.s.triangles;
+    auto sig = [&](std::uint32_t v) { return sigma[v]; };
+    for (int round = 0; round < 12 && patch.size() < max_facets; ++round) {
+        bool split = false;
+        const std::size_t n0 = patch.size();
+        for (std::size_t i = 0; i < n0 && patch.size() < max_facets; ++i) {
+            const std::uint32_t f = patch[i];
+            const Tri t = T[f];
+            const Vec3 c = (P[t[0]] + P[t[1]] + P[t[2]]) / 3.0;
+            const double sc = (sig(t[0]) + sig(t[1]) + sig(t[2])) / 3.0;
+            bool ok = true;
+            for (const auto v : t)
+                if (!(std::sqrt(2.0) * glm::length(c - P[v]) > std::max(sc, sig(v))))
+                    ok = false;
+            if (!ok)
+                continue;
+            const auto nv = static_cast<std::uint32_t>(P.size());
+            P.push_back(c);
+            sigma.push_back(sc);
+            w.uf.parent.push_back(nv);
+            T[f] = {t[0], t[1], nv};
+            patch.push_back(w.add_facet({t[1], t[2], nv}, f));
+            patch.push_back(w.add_facet({t[2], t[0], nv}, f));
+            split = true;
+        }
+        // Delaunay flips inside the patch.
+        for (int pass = 0; pass < 3; ++pass) {
+            std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> at;
+            for (const auto f : patch)
+                for (int c = 0; c < 3; ++c)
+                    at[edge_key(T[f][static_cast<std::size_t>(c)], T[f][static_cast<std::size_t>((c + 1) % 3)])]
+                        .push_back(f);
+            bool flipped = false;
+            for (auto& [key, fs] : at) {
+                if (fs.size() != 2)
+                    continue;
+                const std::uint32_t f1 = fs[0], f2 = fs[1];
+                const auto x = static_cast<std::uint32_t>(key >> 32), y = static_cast<std::uint32_t>(key & 0xffffffffu);
+                auto third = [&](std::uint32_t f) {
+                    for (const auto v : T[f])
+                        if (v != x && v != y)
+                            return v;
+                    return invalid_id;
+                };
+                const std::uint32_t p = third(f1), q = third(f2);
+                if (p == invalid_id || q == invalid_id || p == q)
+                    continue;
+                const double ap = angle_between(P[x] - P[p], P[y] - P[p]);
+                const double aq = angle_between(P[x] - P[q], P[y] - P[q]);
+                if (ap + aq <= std::numbers::pi + 1e-9)
+                    continue;
+                if (w.has_edge(p, q))
+                    continue;
+                // Orientation: f1 runs a -> b -> p for its edge (a, b) in {x, y}.
+                std::uint32_t a = x, b = y;
+                for (int c = 0; c < 3; ++c)
+                    if (T[f1][static_cast<std::size_t>(c)] == y && T[f1][static_cast<std::size_t>((c + 1) % 3)] == x) {
+                        a = y;
+                        b = x;
+                    }
+                const Tri n1 = {p, a, q}, n2 = {q, b, p};
+                const Vec3 old_n = detail::unit_or_zero(detail::facet_cross(P, T[f1]) + detail::facet_cross(P, T[f2]));
+                if (glm::dot(detail::facet_cross(P, n1), old_n) <= 0.0 ||
+                    glm::dot(detail::facet_cross(P, n2), old_n) <= 0.0)
+                    continue;
+                T[f1] = n1;
+                T[f2] = n2;
+                w.edges.insert(edge_key(p, q));
+                flipped = true;
+                break; // the edge map is stale now
+            }
+            if (!flipped)
+                break;
+        }
+        if (!split)
+            break;
+    }
+}
+
+} // namespace
+
+GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progress& progress)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    detail::check_vertex_ids(surface, "fill_gaps");
+    if (!(options.crack_ratio >= 0.0) || !(options.merge_relative >= 0.0) ||
+        !(options.fold_angle_degrees >= 0.0))
+        throw InvalidInput("fill_gaps: options must be non-negative");
+    GapResult result;
+    StageReport& report = result.report;
+    report.stage = "gaps";
+    const double r = bounding_box(surface.positions).diagonal();
+    const double fold = options.fold_angle_degrees * std::numbers::pi / 180.0;
+
+    // 1-5: loops, node merging, loops again.
+    progress.begin_phase("gaps: loops", 0);
+    IndexedSoup s = surface;
+    s.materialize();
+    std::size_t merged = 0, collapsed = 0;
+    std::vector<std::uint32_t> merge_ids, merge_offsets{0};
+    if (options.merge_nodes) {
+        const LoopSet first = find_loops(s);
+        detail::UnionFind uf(s.positions.size());
+        for (const auto& loop : first.loops) {
+            const std::size_t m = loop.v.size();
+            if (m > 4000)
+                continue;
+            const LoopShape sh = shape_of(s.positions, loop.v);
+            const double thr = std::max(sh.shortest, options.merge_relative * r);
+            std::vector<int> group(m, 0);
+            int g = 0;
+            auto dir = [&](std::size_t i) {
+                return s.positions[loop.v[(i + 1) % m]] - s.positions[loop.v[i]];
+            };
+            for (std::size_t i = 1; i < m; ++i) {
+                if (angle_between(dir(i - 1), dir(i)) > fold)
+                    ++g;
+                group[i] = g;
+            }
+            if (g > 0 && angle_between(dir(m - 1), dir(0)) <= fold)
+                for (std::size_t i = 0; i < m; ++i)
+                    if (group[i] == g)
+                        group[i] = 0;
+            for (std::size_t i = 0; i < m; ++i)
+                for (std::size_t j = i + 2; j < m; ++j) {
+                    if (i == 0 && j == m - 1)
+                        continue;
+                    const int gi0 = group[(i + m - 1) % m], gi1 = group[i];
+                    const int gj0 = group[(j + m - 1) % m], gj1 = group[j];
+                    if (gi0 == gj0 || gi0 == gj1 || gi1 == gj0 || gi1 == gj1)
+                        continue;
+                    if (loop.v[i] != loop.v[j] &&
+                        glm::length(s.positions[loop.v[i]] - s.positions[loop.v[j]]) < thr)
+                        uf.unite(loop.v[i], loop.v[j]);
+                }
+        }
+        std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> clusters;
+        for (std::uint32_t v = 0; v < s.positions.size(); ++v)
+            if (uf.find(v) != v)
+                clusters[uf.find(v)].push_back(v);
+        for (auto& [root, members] : clusters) {
+            merge_ids.push_back(root);
+            merge_ids.insert(merge_ids.end(), members.begin(), members.end());
+            merge_offsets.push_back(static_cast<std::uint32_t>(merge_ids.size()));
+            merged += members.size();
+        }
+        if (merged > 0) {
+            std::vector<char> keep(s.facet_count(), 1);
+            for (std::size_t f = 0; f < s.facet_count(); ++f) {
+                for (auto& v : s.triangles[f])
+                    v = uf.find(v);
+                if (detail::has_repeated_vertex(s.triangles[f])) {
+                    keep[f] = 0;
+                    ++collapsed;
+                }
+            }
+            s = detail::keep_facets(s, keep);
+        }
+    }
+    progress.throw_if_stopped();
+
+    // 6. Classify and close.
+    const LoopSet loops = find_loops(s);
+    Work w;
+    w.s = std::move(s);
+    w.uf = detail::UnionFind(w.s.positions.size());
+    w.flip = loops.flip;
+    const std::size_t facets_before = w.s.facet_count();
+    std::vector<std::uint32_t> hole_v, hole_o{0}, crack_v, crack_o{0};
+    std::vector<std::uint32_t> fill_ids, fill_o{0}, crack_ids, crack_ids_o{0};
+    std::size_t cracks_closed = 0, cracks_filled = 0, holes = 0, cracks = 0;
+    progress.begin_phase("gaps: fill", loops.loops.size());
+
+    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) {
+        const auto& P = w.s.positions;
+        auto tris = loop.v.size() <= options.max_dp_nodes ? triangulate_dp(w, loop) : triangulate_ears(w, loop);
+        std::vector<std::uint32_t> patch;
+        for (const auto& t : tris) {
+            const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
+            // New facets follow the internal orientation of the facets around the loop.
+            const std::uint32_t like = loop.facet[t[0]];
+            Tri stored = tri;
+            if (w.flip[like])
+                std::swap(stored[1], stored[2]);
+            patch.push_back(w.add_facet(stored, like));
+        }
+        if (options.refine && loop.v.size() > 3) {
+            std::vector<double> sigma(P.size(), 0.0);
+            const std::size_t m = loop.v.size();
+            for (std::size_t i = 0; i < m; ++i) {
+                const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
+                const double l1 = glm::length(P[loop.v[i]] - P[loop.v[(i + m - 1) % m]]);
+                sigma[loop.v[i]] = 0.5 * (l0 + l1);
+            }
+            refine_patch(w, patch, sigma, 64 * m + 64);
+        }
+        out_ids.insert(out_ids.end(), patch.begin(), patch.end());
+    };
+
+    for (const auto& loop0 : loops.loops) {
+        progress.advance(1);
+        const LoopShape sh = shape_of(w.s.positions, loop0.v);
+        const bool crack = sh.width() < options.crack_ratio * sh.mean_edge;
+        auto& vv = crack ? crack_v : hole_v;
+        vv.insert(vv.end(), loop0.v.begin(), loop0.v.end());
+        (crack ? crack_o : hole_o).push_back(static_cast<std::uint32_t>(vv.size()));
+        (crack ? cracks : holes)++;
+        if (!crack) {
+            if (options.fill_holes) {
+                fill_loop(loop0, fill_ids);
+                fill_o.push_back(static_cast<std::uint32_t>(fill_ids.size()));
+            }
+            continue;
+        }
+        if (!options.close_cracks)
+            continue;
+        // Zip the crack.
+        const double tol = std::max(2.0 * sh.width(), std::max(sh.shortest * 1e-3, options.merge_relative * r));
+        std::vector<std::uint32_t> L = loop0.v;
+        std::unordered_map<std::uint64_t, std::uint32_t> owner;
+        for (std::size_t i = 0; i < L.size(); ++i)
+            owner[edge_key(L[i], L[(i + 1) % L.size()])] = loop0.facet[i];
+        std::vector<std::uint32_t> touched;
+        auto& P = w.s.positions;
+        auto& T = w.s.triangles;
+        // Divide facet f along its edge {x, y} (current reps) at vertex a. Returns false if
+        // that would fold or degenerate a facet.
+        auto split_edge = [&](std::uint32_t x, std::uint32_t y, std::uint32_t a) -> bool {
+            auto it = owner.find(edge_key(x, y));
+            if (it == owner.end())
+                return false;
+            const std::uint32_t f = it->second;
+            int c = -1;
+            for (int k = 0; k < 3; ++k) {
+                const auto p = w.rep(T[f][static_cast<std::size_t>(k)]);
+                const auto q = w.rep(T[f][static_cast<std::size_t>((k + 1) % 3)]);
+                if ((p == x && q == y) || (p == y && q == x))
+                    c = k;
+            }
+            if (c < 0)
+                return false;
+            const Tri old = T[f];
+            const auto c0 = static_cast<std::size_t>(c), c1 = static_cast<std::size_t>((c + 1) % 3),
+                       c2 = static_cast<std::size_t>((c + 2) % 3);
+            if (w.rep(old[c2]) == a)
+                return false;
+            Tri t1 = old, t2 = old;
+            t1[c1] = a;
+            t2[c0] = a;
+            const Vec3 n = detail::facet_cross(P, old);
+            const Vec3 n1 = detail::facet_cross(P, t1), n2 = detail::facet_cross(P, t2);
+            if (glm::dot(n1, n) <= 0.0 || glm::dot(n2, n) <= 0.0)
+                return false;
+            T[f] = t1;
+            const std::uint32_t g = w.add_facet(t2, f);
+            touched.push_back(f);
+            touched.push_back(g);
+            owner.erase(it);
+            const std::uint32_t first = w.rep(old[c0]);
+            const std::uint32_t second = w.rep(old[c1]);
+            owner[edge_key(first, a)] = f;
+            owner[edge_key(a, second)] = g;
+            return true;
+        };
+        bool ok = true;
+        for (std::size_t guard = 0; L.size() > 2 && guard < 4 * loop0.v.size() + 8; ++guard) {
+            const std::size_t m = L.size();
+            if (m == 3) {
+                // A T-junction: the corner with the largest angle lies on the opposite edge.
+                std::size_t best = 0;
+                double best_angle = -1.0;
+                for (std::size_t i = 0; i < 3; ++i) {
+                    const double a = angle_between(P[L[(i + 2) % 3]] - P[L[i]], P[L[(i + 1) % 3]] - P[L[i]]);
+                    if (a > best_angle) {
+                        best_angle = a;
+                        best = i;
+                    }
+                }
+                const std::uint32_t v = L[best], x = L[(best + 1) % 3], y = L[(best + 2) % 3];
+                const Vec3 d = P[y] - P[x];
+                const double u = glm::dot(P[v] - P[x], d) / std::max(1e-300, glm::dot(d, d));
+                const double h = glm::length(P[v] - (P[x] + d * u));
+                if (u > 0.0 && u < 1.0 && h <= tol && split_edge(y, x, v)) {
+                    owner.erase(edge_key(v, x));
+                    owner.erase(edge_key(y, v));
+                    L.clear();
+                } else
+                    ok = false;
+                break;
+            }
+            // The sharpest tip.
+            std::size_t ti = 0;
+            double sharpest = 10.0;
+            for (std::size_t i = 0; i < m; ++i) {
+                const Vec3& pt = P[L[i]];
+                const double a = angle_between(P[L[(i + m - 1) % m]] - pt, P[L[(i + 1) % m]] - pt);
+                if (a < sharpest) {
+                    sharpest = a;
+                    ti = i;
+                }
+            }
+            const std::size_t ai = (ti + m - 1) % m, bi = (ti + 1) % m;
+            const std::uint32_t a = L[ai], t = L[ti], b = L[bi];
+            const double dab = glm::length(P[a] - P[b]);
+            const double da = glm::length(P[a] - P[t]), db = glm::length(P[b] - P[t]);
+            auto on_segment = [&](std::uint32_t q, std::uint32_t s0, std::uint32_t s1, double& h) {
+                const Vec3 d = P[s1] - P[s0];
+                const double u = glm::dot(P[q] - P[s0], d) / std::max(1e-300, glm::dot(d, d));
+                h = glm::length(P[q] - (P[s0] + d * std::clamp(u, 0.0, 1.0)));
+                return u > 0.0 && u < 1.0;
+            };
+            double h = 0.0;
+            if (a != b && dab <= tol && !w.has_edge(a, b)) {
+                // Merge b into a: both gap edges at t become one edge.
+                const std::size_t nbi = (bi + 1) % m;
+                const std::uint32_t nb = L[nbi];
+                const auto it = owner.find(edge_key(b, nb));
+                if (it == owner.end()) {
+                    ok = false;
+                    break;
+                }
+                const std::uint32_t fb = it->second;
+                owner.erase(it);
+                owner.erase(edge_key(a, t));
+                owner.erase(edge_key(t, b));
+                w.uf.unite(a, b);
+                const std::uint32_t ra = w.rep(a);
+                const std::size_t pai = (ai + m - 1) % m;
+                const std::uint32_t pa = L[pai];
+                if (ra != a) {
+                    const auto ip = owner.find(edge_key(pa, a));
+                    if (ip != owner.end()) {
+                        const auto fp = ip->second;
+                        owner.erase(ip);
+                        owner[edge_key(pa, ra)] = fp;
+                    }
+                }
+                owner[edge_key(ra, nb)] = fb;
+                touched.push_back(fb);
+                std::vector<std::uint32_t> next;
+                for (std::size_t i = 0; i < m; ++i)
+                    if (i != ti && i != bi)
+                        next.push_back(i == ai ? ra : L[i]);
+                L.swap(next);
+                if (ra == nb || ra == pa) {
+                    ok = false;
+                    break;
+                }
+            } else if (da <= db && on_segment(a, t, b, h) && h <= tol && split_edge(t, b, a)) {
+                owner.erase(edge_key(a, t));
+                owner.erase(edge_key(t, a));
+                L.erase(L.begin() + static_cast<std::ptrdiff_t>(ti));
+            } else if (db < da && on_segment(b, a, t, h) && h <= tol && split_edge(a, t, b)) {
+                owner.erase(edge_key(t, b));
+                owner.erase(edge_key(b, t));
+                L.erase(L.begin() + static_cast<std::ptrdiff_t>(ti));
+            } else {
+                ok = false;
+                break;
+            }
+        }
+        if (!ok && L.size() > 2) {
+            // Fill what is left as a hole (the zip could not go on within tolerance).
+            Loop rest;
+            for (std::size_t i = 0; i < L.size(); ++i) {
+                rest.v.push_back(L[i]);
+                const auto it = owner.find(edge_key(L[i], L[(i + 1) % L.size()]));
+                rest.facet.push_back(it == owner.end() ? loop0.facet[0] : it->second);
+            }
+            fill_loop(rest, touched);
+            ++cracks_filled;
+        } else
+            ++cracks_closed;
+        crack_ids.insert(crack_ids.end(), touched.begin(), touched.end());
+        crack_ids_o.push_back(static_cast<std::uint32_t>(crack_ids.size()));
+        progress.throw_if_stopped();
+    }
+
+    // Apply crack merges; drop facets they collapsed.
+    std::vector<char> keep(w.s.facet_count(), 1);
+    std::size_t zip_collapsed = 0;
+    for (std::size_t f = 0; f < w.s.facet_count(); ++f) {
+        for (auto& v : w.s.triangles[f])
+            v = w.uf.find(v);
+        if (detail::has_repeated_vertex(w.s.triangles[f])) {
+            keep[f] = 0;
+            ++zip_collapsed;
+        }
+    }
+    const std::size_t added = w.s.facet_count() - facets_before;
+    std::vector<std::uint32_t> new_id;
+    IndexedSoup out = detail::keep_facets(w.s, keep, &new_id);
+    for (auto* ids : {&fill_ids, &crack_ids})
+        for (auto& id : *ids)
+            id = new_id[id] == invalid_id ? id : new_id[id];
+    // (Facets collapsed by a zip merge are rare; their ids are dropped from the groups below.)
+    auto regroup = [&](std::vector<std::uint32_t>& ids, std::vector<std::uint32_t>& off,
+                       const std::vector<std::uint32_t>& raw_ids) {
+        (void)raw_ids;
+        std::vector<std::uint32_t> out_ids, out_off{0};
+        for (std::size_t g = 0; g + 1 < off.size(); ++g) {
+            for (std::uint32_t k = off[g]; k < off[g + 1]; ++k)
+                if (ids[k] < out.facet_count())
+                    out_ids.push_back(ids[k]);
+            out_off.push_back(static_cast<std::uint32_t>(out_ids.size()));
+        }
+        ids.swap(out_ids);
+        off.swap(out_off);
+    };
+    regroup(fill_ids, fill_o, fill_ids);
+    regroup(crack_ids, crack_ids_o, crack_ids);
+
+    const LoopSet after = find_loops(out);
+    std::size_t left = after.open_edges.size() / 2;
+    std::vector<std::uint32_t> left_edges = after.open_edges;
+    for (const auto& l : after.loops) {
+        left += l.v.size();
+        for (std::size_t i = 0; i < l.v.size(); ++i) {
+            left_edges.push_back(l.v[i]);
+            left_edges.push_back(l.v[(i + 1) % l.v.size()]);
+        }
+    }
+    auto grouped = [&](std::vector<ElementSet>& sets, const char* kind, ElementType type,
+                       const char* desc, std::vector<std::uint32_t>& ids,
+                       std::vector<std::uint32_t>& off) {
+        if (off.size() < 2)
+            return;
+        auto& es = detail::element_set(sets, kind, type, desc);
+        es.ids = ids;
+        es.offsets = off;
+    };
+    grouped(report.flagged, "hole", ElementType::Vertex, "gap loops classified as holes", hole_v, hole_o);
+    grouped(report.flagged, "crack", ElementType::Vertex, "gap loops classified as cracks", crack_v, crack_o);
+    if (!loops.open_edges.empty())
+        detail::element_set(report.flagged, "open_chain", ElementType::Edge,
+                            "one-facet edges that do not close into a loop")
+            .ids = loops.open_edges;
+    if (!left_edges.empty())
+        detail::element_set(report.flagged, "boundary_edge_left", ElementType::Edge,
+                            "one-facet edges still open after the stage")
+            .ids = left_edges;
+    grouped(report.changed, "merged_node", ElementType::Vertex,
+            "kept vertex, then the gap nodes merged into it (paper step 4)", merge_ids, merge_offsets);
+    grouped(report.changed, "hole_fill", ElementType::Facet, "new facets covering each hole", fill_ids, fill_o);
+    grouped(report.changed, "crack_split", ElementType::Facet,
+            "facets divided (or added) to close each crack", crack_ids, crack_ids_o);
+    report.set_count("gaps", static_cast<double>(loops.loops.size()));
+    report.set_count("holes", static_cast<double>(holes));
+    report.set_count("cracks", static_cast<double>(cracks));
+    report.set_count("cracks_closed", static_cast<double>(cracks_closed));
+    report.set_count("cracks_filled", static_cast<double>(cracks_filled));
+    report.set_count("nodes_merged", static_cast<double>(merged));
+    report.set_count("facets_collapsed_by_merge", static_cast<double>(collapsed + zip_collapsed));
+    report.set_count("boundary_edges_left", static_cast<double>(left));
+    detail::report_totals(report, surface, out, collapsed + zip_collapsed, added);
+    result.surface = std::move(out);
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+} // namespace engine

@@ -1,0 +1,365 @@
+#include "engine/repair/overlap.h"
+
+#include <algorithm>
+#include <array>
+#include <memory>
+#include <chrono>
+#include <cmath>
+
+#include "detail/surface_ops.h"
+#include "engine/core/edges.h"
+
+namespace engine {
+
+namespace {
+
+using detail::element_set;
+
+// Step 1: facets on the same vertex set. Returns the keep mask.
+std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
+                                    std::vector<std::uint32_t>& kept_dups,
+                                    std::vector<std::uint32_t>& opposed_flagged,
+                                    std::size_t& dup_removed, std::size_t& opposed_removed)
+{
+    const auto& T = s.triangles;
+    const std::size_t nf = T.size();
+    std::vector<char> keep(nf, 1);
+    struct Key
+    {
+        std::array<std::uint32_t, 3> v;
+        std::uint32_t f;
+    };
+    std::vector<Key> keys;
+    keys.reserve(nf);
+    for (std::size_t f = 0; f < nf; ++f) {
+        auto v = T[f];
+        if (detail::has_repeated_vertex(v))
+            continue;
+        std::sort(v.begin(), v.end());
+        keys.push_back({v, static_cast<std::uint32_t>(f)});
+    }
+    std::sort(keys.begin(), keys.end(),
+              [](const Key& a, const Key& b) { return a.v < b.v || (a.v == b.v && a.f < b.f); });
+    // Orientation of a facet relative to its sorted vertex triple: even permutation = +.
+    auto positive = [&](std::uint32_t f) {
+        const auto& t = T[f];
+        const std::uint32_t m = std::min({t[0], t[1], t[2]});
+        const int c = t[0] == m ? 0 : (t[1] == m ? 1 : 2);
+        return t[static_cast<std::size_t>((c + 1) % 3)] < t[static_cast<std::size_t>((c + 2) % 3)];
+    };
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> opposed; // (positive, negative) kept
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i + 1;
+        while (j < keys.size() && keys[j].v == keys[i].v)
+            ++j;
+        if (j - i > 1) {
+            std::uint32_t first_pos = invalid_id, first_neg = invalid_id;
+            for (std::size_t k = i; k < j; ++k) {
+                const std::uint32_t f = keys[k].f;
+                std::uint32_t& first = positive(f) ? first_pos : first_neg;
+                if (first == invalid_id)
+                    first = f;
+                else {
+                    keep[f] = 0; // an exact copy of `first`: same vertices, same orientation
+                    ++dup_removed;
+                    kept_dups.push_back(first);
+                }
+            }
+            if (first_pos != invalid_id && first_neg != invalid_id)
+                opposed.push_back({first_pos, first_neg});
+        }
+        i = j;
+    }
+    if (opposed.empty())
+        return keep;
+    // Opposed pairs: decide from the other facets on their edges.
+    const EdgeTable table = build_edge_table(T, s.positions.size());
+    std::vector<std::uint32_t> slot_edge(3 * nf, invalid_id);
+    for (std::size_t e = 0; e < table.size(); ++e)
+        for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
+            const auto u = table.uses[k];
+            slot_edge[3 * EdgeTable::facet(u) + static_cast<std::uint32_t>(EdgeTable::corner(u))] =
+                static_cast<std::uint32_t>(e);
+        }
+    for (const auto& [fp, fn] : opposed) {
+        int even = 0, odd = 0, agree_p = 0, agree_n = 0;
+        for (int c = 0; c < 3; ++c) {
+            const auto e = slot_edge[3 * fp + static_cast<std::uint32_t>(c)];
+            const bool fp_forward = traverses_forward(T, fp * 4 + static_cast<std::uint32_t>(c));
+            int others = 0;
+            for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
+                const auto u = table.uses[k];
+                const auto g = EdgeTable::facet(u);
+                if (g == fp || g == fn || !keep[g])
+                    continue;
+                ++others;
+                (traverses_forward(T, u) != fp_forward ? agree_p : agree_n)++;
+            }
+            (others % 2 == 0 ? even : odd)++;
+        }
+        if (even == 3) {
+            keep[fp] = keep[fn] = 0; // an internal two-sided wall: both sides go
+            opposed_removed += 2;
+        } else if (odd == 3 && agree_p != agree_n) {
+            keep[agree_p > agree_n ? fn : fp] = 0;
+            opposed_removed += 1;
+        } else {
+            opposed_flagged.push_back(fp);
+            opposed_flagged.push_back(fn);
+        }
+    }
+    (void)report;
+    return keep;
+}
+
+} // namespace
+
+OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& options,
+                              Progress& progress)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    detail::check_vertex_ids(surface, "remove_overlaps");
+    if (!(options.tolerance >= 0.0) || !std::isfinite(options.tolerance))
+        throw InvalidInput("remove_overlaps: tolerance must be finite and >= 0");
+    OverlapResult result;
+    StageReport& report = result.report;
+    report.stage = "overlap";
+
+    // 1. Duplicates.
+    progress.begin_phase("overlap: duplicate facets", 0);
+    std::vector<std::uint32_t> kept_dups, opposed_flagged;
+    std::size_t dup_removed = 0, opposed_removed = 0;
+    std::vector<char> keep(surface.facet_count(), 1);
+    if (options.remove_duplicates)
+        keep = remove_duplicates(surface, report, kept_dups, opposed_flagged, dup_removed,
+                                 opposed_removed);
+    std::vector<std::uint32_t> id1;
+    IndexedSoup s1 = detail::keep_facets(surface, keep, &id1);
+    detail::remap_ids(kept_dups, id1);
+    std::sort(kept_dups.begin(), kept_dups.end());
+    kept_dups.erase(std::unique(kept_dups.begin(), kept_dups.end()), kept_dups.end());
+    detail::remap_ids(opposed_flagged, id1);
+    progress.throw_if_stopped();
+
+    // 2. Zones through the paper's edges.
+    progress.begin_phase("overlap: zones", s1.facet_count());
+    const auto& P = s1.positions;
+    const EdgeTable table = build_edge_table(s1.triangles, P.size());
+    const detail::Adjacency adj = detail::pair_edges(s1, table, true);
+    std::size_t zone_count = 0;
+    const auto zone = detail::facet_components(adj, s1.facet_count(), zone_count);
+    std::vector<double> zone_area(zone_count, 0.0);
+    for (std::size_t f = 0; f < s1.facet_count(); ++f)
+        zone_area[zone[f]] += detail::facet_area(P, s1.triangles[f]);
+    report.set_count("zones_before", static_cast<double>(zone_count));
+
+    // 3. Zones that share a node pair where one of them has a one-facet edge.
+    detail::UnionFind zone_groups(zone_count);
+    std::vector<char> candidate(zone_count, 0);
+    for (std::size_t e = 0; e < table.size(); ++e) {
+        const std::uint32_t n = table.use_count(e);
+        if (n < 3)
+            continue; // two uses the same way is an orientation problem (Fig. 10b), not overlap
+        bool open = false;
+        for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
+            const auto u = table.uses[k];
+            if (adj.across[3 * EdgeTable::facet(u) + static_cast<std::uint32_t>(EdgeTable::corner(u))] ==
+                invalid_id)
+                open = true;
+        }
+        if (!open)
+            continue;
+        const auto z0 = zone[EdgeTable::facet(table.uses[table.offsets[e]])];
+        for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
+            const auto z = zone[EdgeTable::facet(table.uses[k])];
+            if (z != z0) {
+                zone_groups.unite(z0, z);
+                candidate[z0] = candidate[z] = 1;
+            }
+        }
+    }
+    std::vector<char> keep2(s1.facet_count(), 1);
+    std::vector<std::uint32_t> removed_zone_vertices, removed_zone_offsets{0};
+    std::vector<std::uint32_t> kept_overlap_facets, kept_overlap_offsets{0};
+    std::size_t zones_removed = 0;
+    if (options.remove_covered_zones) {
+        std::vector<std::vector<std::uint32_t>> zone_facets(zone_count);
+        for (std::size_t f = 0; f < s1.facet_count(); ++f)
+            if (candidate[zone[f]])
+                zone_facets[zone[f]].push_back(static_cast<std::uint32_t>(f));
+        std::vector<std::vector<std::uint32_t>> groups(zone_count);
+        for (std::uint32_t z = 0; z < zone_count; ++z)
+            if (candidate[z])
+                groups[zone_groups.find(z)].push_back(z);
+        const double tol = options.tolerance * bounding_box(P).diagonal();
+        for (auto& g : groups) {
+            if (g.size() < 2)
+                continue;
+            progress.throw_if_stopped();
+            std::sort(g.begin(), g.end(), [&](std::uint32_t a, std::uint32_t b) {
+                return zone_area[a] > zone_area[b] || (zone_area[a] == zone_area[b] && a < b);
+            });
+            std::vector<std::uint32_t> kept_facets = zone_facets[g[0]];
+            double edge_sum = 0.0;
+            for (const auto f : kept_facets)
+                edge_sum += std::sqrt(2.0 * detail::facet_area(P, s1.triangles[f]));
+            const double cell = std::max(tol, 2.0 * edge_sum / std::max<std::size_t>(1, kept_facets.size()));
+            auto grid = std::make_unique<detail::FacetGrid>(s1, kept_facets, cell);
+            for (std::size_t i = 1; i < g.size(); ++i) {
+                const auto& zf = zone_facets[g[i]];
+                bool covered = true;
+                for (std::size_t k = 0; k < zf.size() && covered; ++k) {
+                    const auto& t = s1.triangles[zf[k]];
+                    const Vec3 centroid = (P[t[0]] + P[t[1]] + P[t[2]]) / 3.0;
+                    covered = grid->near(centroid, tol) && grid->near(P[t[0]], tol) &&
+                              grid->near(P[t[1]], tol) && grid->near(P[t[2]], tol);
+                }
+                if (covered) {
+                    ++zones_removed;
+                    std::vector<std::uint32_t> verts;
+                    for (const auto f : zf) {
+                        keep2[f] = 0;
+                        for (const auto v : s1.triangles[f])
+                            verts.push_back(v);
+                    }
+                    std::sort(verts.begin(), verts.end());
+                    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+                    removed_zone_vertices.insert(removed_zone_vertices.end(), verts.begin(), verts.end());
+                    removed_zone_offsets.push_back(static_cast<std::uint32_t>(removed_zone_vertices.size()));
+                } else {
+                    // Not on the kept zone: keep it, and let it count as kept geometry too.
+                    kept_overlap_facets.insert(kept_overlap_facets.end(), zf.begin(), zf.end());
+                    kept_overlap_offsets.push_back(static_cast<std::uint32_t>(kept_overlap_facets.size()));
+                    kept_facets.insert(kept_facets.end(), zf.begin(), zf.end());
+                    grid = std::make_unique<detail::FacetGrid>(s1, kept_facets, cell);
+                }
+            }
+        }
+    }
+    std::vector<std::uint32_t> id2;
+    IndexedSoup s2 = detail::keep_facets(s1, keep2, &id2);
+    detail::remap_ids(kept_dups, id2);
+    detail::remap_ids(opposed_flagged, id2);
+    {
+        // Remap grouped facet ids (kept zones are never removed, so no group shrinks).
+        for (auto& f : kept_overlap_facets)
+            f = id2[f];
+    }
+    progress.throw_if_stopped();
+
+    // 4. Split vertices into one copy per fan.
+    std::vector<std::uint32_t> split_ids, split_offsets{0};
+    std::vector<std::uint32_t> left_edges;
+    if (options.split_nonmanifold) {
+        progress.begin_phase("overlap: non-manifold split", s2.facet_count());
+        auto& T = s2.triangles;
+        const EdgeTable t2 = build_edge_table(T, s2.positions.size());
+        const detail::Adjacency a2 = detail::pair_edges(s2, t2, false);
+        for (std::size_t e = 0; e < t2.size(); ++e) {
+            if (t2.use_count(e) < 3)
+                continue;
+            for (std::uint32_t k = t2.offsets[e]; k < t2.offsets[e + 1]; ++k) {
+                const auto u = t2.uses[k];
+                if (a2.across[3 * EdgeTable::facet(u) + static_cast<std::uint32_t>(EdgeTable::corner(u))] ==
+                    invalid_id) {
+                    left_edges.push_back(t2.edges[e].v0);
+                    left_edges.push_back(t2.edges[e].v1);
+                    break;
+                }
+            }
+        }
+        detail::UnionFind corners(3 * T.size());
+        auto corner_at = [&](std::uint32_t slot, std::uint32_t v) -> std::uint32_t {
+            const auto g = slot / 3, d = slot % 3;
+            return T[g][d] == v ? slot : 3 * g + (d + 1) % 3;
+        };
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+            for (std::uint32_t c = 0; c < 3; ++c) {
+                const std::uint32_t v = T[f][c];
+                for (std::uint32_t c2 = c + 1; c2 < 3; ++c2)
+                    if (T[f][c2] == v)
+                        corners.unite(3 * f + c, 3 * f + c2);
+                const std::uint32_t out = a2.across[3 * f + c];             // edge v -> next
+                const std::uint32_t in = a2.across[3 * f + (c + 2) % 3];    // edge prev -> v
+                if (out != invalid_id)
+                    corners.unite(3 * f + c, corner_at(out, v));
+                if (in != invalid_id)
+                    corners.unite(3 * f + c, corner_at(in, v));
+            }
+        std::vector<std::uint32_t> vertex_of_root(3 * T.size(), invalid_id);
+        std::vector<char> used(s2.positions.size(), 0);
+        std::vector<std::vector<std::uint32_t>> copies_of; // indexed by split order
+        std::vector<std::uint32_t> split_index(s2.positions.size(), invalid_id);
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+            for (std::uint32_t c = 0; c < 3; ++c) {
+                const std::uint32_t r = corners.find(3 * f + c);
+                const std::uint32_t v = T[f][c];
+                if (vertex_of_root[r] == invalid_id) {
+                    if (!used[v]) {
+                        used[v] = 1;
+                        vertex_of_root[r] = v;
+                    } else {
+                        const auto nv = static_cast<std::uint32_t>(s2.positions.size());
+                        s2.positions.push_back(s2.positions[v]);
+                        vertex_of_root[r] = nv;
+                        if (split_index[v] == invalid_id) {
+                            split_index[v] = static_cast<std::uint32_t>(copies_of.size());
+                            copies_of.push_back({v});
+                        }
+                        copies_of[split_index[v]].push_back(nv);
+                    }
+                }
+            }
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+            for (std::uint32_t c = 0; c < 3; ++c)
+                T[f][c] = vertex_of_root[corners.find(3 * f + c)];
+        for (const auto& group : copies_of) {
+            split_ids.insert(split_ids.end(), group.begin(), group.end());
+            split_offsets.push_back(static_cast<std::uint32_t>(split_ids.size()));
+        }
+        report.set_count("vertices_split", static_cast<double>(copies_of.size()));
+    }
+
+    // Report.
+    if (!kept_dups.empty())
+        element_set(report.changed, "duplicate_kept", ElementType::Facet,
+                    "facets whose exact copies (same vertices, same orientation) were removed")
+            .ids = kept_dups;
+    if (!removed_zone_offsets.empty() && removed_zone_offsets.size() > 1) {
+        auto& es = element_set(report.changed, "removed_zone", ElementType::Vertex,
+                               "vertices of each removed zone, which lay on a larger zone");
+        es.ids = removed_zone_vertices;
+        es.offsets = removed_zone_offsets;
+    }
+    if (split_offsets.size() > 1) {
+        auto& es = element_set(report.changed, "split_vertex", ElementType::Vertex,
+                               "a non-manifold vertex, then the copies made for its other fans");
+        es.ids = split_ids;
+        es.offsets = split_offsets;
+    }
+    if (!opposed_flagged.empty())
+        element_set(report.flagged, "opposed_duplicate", ElementType::Facet,
+                    "pairs of facets on the same vertices in opposite orientations, kept")
+            .ids = opposed_flagged;
+    if (kept_overlap_offsets.size() > 1) {
+        auto& es = element_set(report.flagged, "overlap_kept", ElementType::Facet,
+                               "zones sharing node pairs with a larger zone but not lying on it");
+        es.ids = kept_overlap_facets;
+        es.offsets = kept_overlap_offsets;
+    }
+    if (!left_edges.empty())
+        element_set(report.flagged, "nonmanifold_edge_left", ElementType::Edge,
+                    "edges of more than two facets where a facet stayed unpaired (now open)")
+            .ids = left_edges;
+    report.set_count("zones_after", static_cast<double>(zone_count - zones_removed));
+    report.set_count("duplicates_removed", static_cast<double>(dup_removed));
+    report.set_count("opposed_facets_removed", static_cast<double>(opposed_removed));
+    report.set_count("zones_removed", static_cast<double>(zones_removed));
+    const std::size_t removed = surface.facet_count() - s2.facet_count();
+    detail::report_totals(report, surface, s2, removed, 0);
+    result.surface = std::move(s2);
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+} // namespace engine
