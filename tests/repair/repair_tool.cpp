@@ -47,8 +47,17 @@ int main(int argc, char** argv)
     const std::string in = argv[1], out = argv[2];
     std::string until, report_path;
     int subdivisions = 0, bench = 0;
-    for (int i = 3; i + 1 < argc; i += 2) {
-        const std::string k = argv[i], v = argv[i + 1];
+    bool no_refine = false;
+    for (int i = 3; i < argc; i += 2) {
+        const std::string k = argv[i];
+        if (k == "--no-refine") {
+            no_refine = true;
+            --i;
+            continue;
+        }
+        if (i + 1 >= argc)
+            break;
+        const std::string v = argv[i + 1];
         if (k == "--until")
             until = v;
         else if (k == "--report")
@@ -64,6 +73,7 @@ int main(int argc, char** argv)
             raw = subdivide(raw);
         RepairOptions ro;
         ro.until = until;
+        ro.gaps.refine = !no_refine;
         if (bench > 0) {
             std::map<std::string, double> best;
             std::vector<std::string> order;
@@ -88,11 +98,22 @@ int main(int argc, char** argv)
             return 0;
         }
         const RepairRun run = run_repair(raw, ro);
-        fixtures::write_stl(run.surface, out);
+        fixtures::write_stl(run.surface, out, raw.format == "stl-ascii");
         const Diagnosis d = diagnose(run.surface);
         std::printf("%s: facets %zu -> %zu, boundary %zu, nonmanifold %zu, inconsistent %zu, degenerate %zu\n",
                     in.c_str(), raw.facet_count(), d.facets, d.boundary_edges, d.nonmanifold_edges,
                     d.inconsistent_edges, d.degenerate_facets);
+        // Area figures: the input with exact duplicates counted once, and the hole fills.
+        double dup_area = 0.0, fill_area = 0.0;
+        for (const auto& r : run.reports) {
+            if (r.stage == "overlap")
+                dup_area = r.count("area_before") - r.count("area_after");
+            if (r.stage == "gaps")
+                fill_area = r.count("hole_fill_area");
+        }
+        std::printf("areas: in %.10g  removed_by_overlap %.10g  hole_fill %.10g  out %.10g\n",
+                    run.reports.size() > 1 ? diagnose(weld_vertices(raw).surface).area : 0.0,
+                    dup_area, fill_area, d.area);
         if (!report_path.empty()) {
             nlohmann::json j;
             j["input"] = in;

@@ -1,6 +1,8 @@
 #include "fixtures.h"
 
 #include <atomic>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
@@ -142,8 +144,29 @@ engine::TriangleSoup read_stl(const std::string& path)
     return soup;
 }
 
-void write_stl(const engine::IndexedSoup& s, const std::string& path)
+void write_stl(const engine::IndexedSoup& s, const std::string& path, bool ascii)
 {
+    if (ascii) {
+        std::string out = "solid surfmend\n";
+        char buf[256];
+        for (const auto& t : s.triangles) {
+            const engine::Vec3 nn = glm::normalize(glm::cross(s.positions[t[1]] - s.positions[t[0]],
+                                                              s.positions[t[2]] - s.positions[t[0]]));
+            std::snprintf(buf, sizeof buf, "facet normal %.9g %.9g %.9g\nouter loop\n",
+                          std::isfinite(nn.x) ? nn.x : 0.0, std::isfinite(nn.y) ? nn.y : 0.0,
+                          std::isfinite(nn.z) ? nn.z : 0.0);
+            out += buf;
+            for (const auto v : t) {
+                const auto& p = s.positions[v];
+                std::snprintf(buf, sizeof buf, "vertex %.17g %.17g %.17g\n", p.x, p.y, p.z);
+                out += buf;
+            }
+            out += "endloop\nendfacet\n";
+        }
+        out += "endsolid surfmend\n";
+        write_file(path, out);
+        return;
+    }
     std::string out(84, '\0');
     const std::string header = "surfmend repair test output";
     std::memcpy(out.data(), header.data(), header.size());

@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "detail/surface_ops.h"
+#include "engine/core/predicates.h"
 #include "engine/core/edges.h"
 
 namespace engine {
@@ -31,6 +32,42 @@ struct LoopSet
     std::vector<std::uint32_t> open_edges; // vertex pairs of edges in no closed loop
     std::vector<std::uint8_t> flip;        // internal orientation parity per facet
 };
+
+// A loop through the same vertex twice (a figure 8) becomes two loops there, recursively.
+void split_simple(Loop loop, std::vector<Loop>& out)
+{
+    std::vector<Loop> work{std::move(loop)};
+    while (!work.empty()) {
+        Loop l = std::move(work.back());
+        work.pop_back();
+        const std::size_t m = l.v.size();
+        std::size_t i0 = m, j0 = m;
+        std::unordered_map<std::uint32_t, std::size_t> seen;
+        for (std::size_t i = 0; i < m && i0 == m; ++i) {
+            const auto [it, fresh] = seen.insert({l.v[i], i});
+            if (!fresh) {
+                i0 = it->second;
+                j0 = i;
+            }
+        }
+        if (i0 == m) {
+            if (m >= 3)
+                out.push_back(std::move(l));
+            continue;
+        }
+        Loop a, b;
+        for (std::size_t k = i0; k < j0; ++k) {
+            a.v.push_back(l.v[k]);
+            a.facet.push_back(l.facet[k]);
+        }
+        for (std::size_t k = j0; k < m + i0; ++k) {
+            b.v.push_back(l.v[k % m]);
+            b.facet.push_back(l.facet[k % m]);
+        }
+        work.push_back(std::move(a));
+        work.push_back(std::move(b));
+    }
+}
 
 LoopSet find_loops(const IndexedSoup& s)
 {
@@ -87,7 +124,7 @@ LoopSet find_loops(const IndexedSoup& s)
                 break;
         }
         if (closed && loop.v.size() >= 3)
-            out.loops.push_back(std::move(loop));
+            split_simple(std::move(loop), out.loops);
         else {
             for (std::size_t i = 0; i < loop.v.size(); ++i) {
                 out.open_edges.push_back(loop.v[i]);
@@ -188,8 +225,10 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& lo
         const double l2 = glm::dot(P[b] - P[a], P[b] - P[a]) + glm::dot(P[c] - P[b], P[c] - P[b]) +
                           glm::dot(P[a] - P[c], P[a] - P[c]);
         double cost = area + 0.1 * l2;
-        if (!(area > 1e-12 * l2))
+        if (!(area > 1e-12 * l2) || collinear_exact(P[a], P[b], P[c]))
             cost += big;
+        else if (area < 1e-6 * l2)
+            cost += 0.1 * big; // a sliver only if nothing else fits
         const Vec3 nu = detail::unit_or_zero(n);
         if (k == i + 1 && glm::dot(nu, adj_normal[i]) < -0.2)
             cost += big;
@@ -360,13 +399,18 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
                     continue;
                 if (w.has_edge(p, q))
                     continue;
-                // Orientation: f1 runs a -> b -> p for its edge (a, b) in {x, y}.
-                std::uint32_t a = x, b = y;
-                for (int c = 0; c < 3; ++c)
-                    if (T[f1][static_cast<std::size_t>(c)] == y && T[f1][static_cast<std::size_t>((c + 1) % 3)] == x) {
-                        a = y;
-                        b = x;
-                    }
+                // Orientation: f1 runs a -> b -> p for its edge (a, b) in {x, y}; f2 must run
+                // b -> a (a consistent pair), or the flip is not made.
+                auto runs = [&](std::uint32_t f, std::uint32_t from, std::uint32_t to) {
+                    for (int c = 0; c < 3; ++c)
+                        if (T[f][static_cast<std::size_t>(c)] == from &&
+                            T[f][static_cast<std::size_t>((c + 1) % 3)] == to)
+                            return true;
+                    return false;
+                };
+                const std::uint32_t a = runs(f1, x, y) ? x : y, b = a == x ? y : x;
+                if (!runs(f1, a, b) || !runs(f2, b, a))
+                    continue;
                 const Tri n1 = {p, a, q}, n2 = {q, b, p};
                 const Vec3 old_n = detail::unit_or_zero(detail::facet_cross(P, T[f1]) + detail::facet_cross(P, T[f2]));
                 if (glm::dot(detail::facet_cross(P, n1), old_n) <= 0.0 ||
@@ -478,6 +522,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     std::vector<std::uint32_t> hole_v, hole_o{0}, crack_v, crack_o{0};
     std::vector<std::uint32_t> fill_ids, fill_o{0}, crack_ids, crack_ids_o{0};
     std::size_t cracks_closed = 0, cracks_filled = 0, holes = 0, cracks = 0;
+    double hole_fill_area = 0.0;
     progress.begin_phase("gaps: fill", loops.loops.size());
 
     auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) {
@@ -516,7 +561,10 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         (crack ? cracks : holes)++;
         if (!crack) {
             if (options.fill_holes) {
+                const std::size_t first_new = fill_ids.size();
                 fill_loop(loop0, fill_ids);
+                for (std::size_t k = first_new; k < fill_ids.size(); ++k)
+                    hole_fill_area += detail::facet_area(w.s.positions, w.s.triangles[fill_ids[k]]);
                 fill_o.push_back(static_cast<std::uint32_t>(fill_ids.size()));
             }
             continue;
@@ -755,6 +803,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             "facets divided (or added) to close each crack", crack_ids, crack_ids_o);
     report.set_count("gaps", static_cast<double>(loops.loops.size()));
     report.set_count("holes", static_cast<double>(holes));
+    report.set_count("hole_fill_area", hole_fill_area);
     report.set_count("cracks", static_cast<double>(cracks));
     report.set_count("cracks_closed", static_cast<double>(cracks_closed));
     report.set_count("cracks_filled", static_cast<double>(cracks_filled));

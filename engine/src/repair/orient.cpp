@@ -91,6 +91,23 @@ OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& opt
     for (std::size_t f = 0; f < nf; ++f)
         if (area_flip[shell[f]] > area_keep[shell[f]])
             flip[f] ^= 1;
+    // Never worse than the input: a shell whose propagated orientation leaves more edges
+    // inconsistent than it had (a non-orientable pairing) keeps its own orientation.
+    {
+        std::vector<long> before(shells, 0), after(shells, 0);
+        for (std::uint32_t f = 0; f < nf; ++f)
+            for (std::uint32_t c = 0; c < 3; ++c) {
+                const std::uint32_t o = adj.across[3 * f + c];
+                if (o == invalid_id || o / 3 <= f)
+                    continue;
+                const bool alike = T[f][c] == T[o / 3][o % 3];
+                before[shell[f]] += alike ? 1 : 0;
+                after[shell[f]] += (alike != ((flip[f] ^ flip[o / 3]) != 0)) ? 1 : 0;
+            }
+        for (std::uint32_t f = 0; f < nf; ++f)
+            if (after[shell[f]] > before[shell[f]])
+                flip[f] = 0;
+    }
     auto oriented = [&](std::size_t f) {
         Tri t = T[f];
         if (flip[f])

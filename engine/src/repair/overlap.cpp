@@ -81,6 +81,7 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             slot_edge[3 * EdgeTable::facet(u) + static_cast<std::uint32_t>(EdgeTable::corner(u))] =
                 static_cast<std::uint32_t>(e);
         }
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> wall_candidates;
     for (const auto& [fp, fn] : opposed) {
         int even = 0, odd = 0, agree_p = 0, agree_n = 0;
         for (int c = 0; c < 3; ++c) {
@@ -98,8 +99,7 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             (others % 2 == 0 ? even : odd)++;
         }
         if (even == 3) {
-            keep[fp] = keep[fn] = 0; // an internal two-sided wall: both sides go
-            opposed_removed += 2;
+            wall_candidates.push_back({fp, fn}); // decided below, once all candidates are known
         } else if (odd == 3 && agree_p != agree_n) {
             keep[agree_p > agree_n ? fn : fp] = 0;
             opposed_removed += 1;
@@ -107,6 +107,31 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             opposed_flagged.push_back(fp);
             opposed_flagged.push_back(fn);
         }
+    }
+    // A candidate is an internal wall (both sides go) only if, with every candidate removed,
+    // each of its edges still has at least two facets: two solids glued face to face. A
+    // double-sided sheet fails this (its edges would be left bare) and keeps one side.
+    for (const auto& [fp, fn] : wall_candidates)
+        keep[fp] = keep[fn] = 0;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> restore;
+    for (const auto& [fp, fn] : wall_candidates) {
+        bool bare = false;
+        for (int c = 0; c < 3 && !bare; ++c) {
+            const auto e = slot_edge[3 * fp + static_cast<std::uint32_t>(c)];
+            int left = 0;
+            for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k)
+                left += keep[EdgeTable::facet(table.uses[k])] ? 1 : 0;
+            bare = left < 2;
+        }
+        if (bare)
+            restore.push_back({fp, fn});
+        else
+            opposed_removed += 2;
+    }
+    for (const auto& [fp, fn] : restore) {
+        keep[fp] = 1; // one side of the sheet stays; orient_surface settles which way it faces
+        (void)fn;
+        opposed_removed += 1;
     }
     (void)report;
     return keep;

@@ -5,7 +5,8 @@
 //! classification rule.
 //!
 //! 1. One-facet edges (after the pairing of remove_overlaps, orientation propagated internally)
-//!    are linked into loops in the direction new facets would traverse them.
+//!    are linked into loops in the direction new facets would traverse them; a loop through
+//!    one vertex twice is split there into simple loops.
 //! 2. The edges of each loop are grouped by folding (turning) angle; nodes of different groups
 //!    closer than max(l_s, merge_relative · r) (l_s: the loop's shortest edge, r: the bounding-box
 //!    diagonal) are merged, and the loops are rebuilt (Fig. 12).
@@ -52,7 +53,8 @@ struct GapResult
     //! changed: "merged_node" (per merge: kept vertex, then the ones merged into it, grouped),
     //! "hole_fill" (new facets, grouped per hole), "crack_split" (facets divided or added to close
     //! cracks, grouped per crack). counts: gaps, holes, cracks, cracks_closed, cracks_filled,
-    //! nodes_merged, facets_added, facets_removed, boundary_edges_left, area_before, area_after.
+    //! nodes_merged, facets_added, facets_removed, boundary_edges_left, hole_fill_area (area of the
+    //! new hole facets), area_before, area_after.
     StageReport report;
 };
 

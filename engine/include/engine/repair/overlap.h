@@ -5,9 +5,11 @@
 //!
 //! 1. Facets on the same three vertices: copies in the same orientation are removed (one is
 //!    kept). A pair in opposite orientations (a two-sided sheet, Fig. 7's completely overlapping
-//!    facets) is removed when every edge has an even number of other facets (an internal double
-//!    wall), or reduced to the facet that agrees with its neighbours when every edge has an odd
-//!    number; otherwise both are kept and flagged.
+//!    facets) is removed when every edge has an even number of other facets and still has two
+//!    once all such pairs are gone (an internal wall between solids glued face to face); a
+//!    double-sided sheet, whose edges would be left bare, keeps one side. A pair whose edges all
+//!    have an odd number of other facets is reduced to the facet that agrees with them;
+//!    otherwise both are kept and flagged.
 //! 2. The paper's edge table: an edge has one or two facets, two only when they traverse it in
 //!    opposite directions (Fig. 10); edges with more facets are split into pairs by the radial
 //!    order of the facets around them. Zones = facets connected through two-facet edges (Fig. 11).
