@@ -1,6 +1,7 @@
 add_executable(repair_tests
   weld_test.cpp
   diagnose_test.cpp
+  stages_test.cpp
 )
 target_link_libraries(repair_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(repair_tests)

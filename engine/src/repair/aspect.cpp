@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "detail/mutable_surface.h"
+#include "engine/core/predicates.h"
 #include "engine/repair/diagnose.h"
 
 namespace engine {
@@ -46,7 +47,8 @@ AspectResult revise_high_aspect(const IndexedSoup& surface, const AspectOptions&
     detail::MutableSurface m(surface);
     auto& P = m.s.positions;
     auto& T = m.s.triangles;
-    std::vector<std::uint32_t> swap_pairs, collapse_vertices;
+    std::vector<std::uint32_t> swap_pairs, collapse_vertices, pair_vertices;
+    std::size_t collinear_pairs = 0;
     std::vector<char> counted(T.size(), 0);
     std::vector<std::uint32_t> todo = flagged;
     for (int pass = 0; pass < options.max_passes && !todo.empty(); ++pass) {
@@ -87,6 +89,23 @@ AspectResult revise_high_aspect(const IndexedSoup& surface, const AspectOptions&
                         ++swapped;
                         swap_pairs.push_back(f);
                         swap_pairs.push_back(g);
+                    } else if (pass + 1 == options.max_passes || todo.size() == 1) {
+                        // Two zero-area facets on one line across their longest edge: no swap can
+                        // help. Both go (no area is lost); the zero-width crack they leave is
+                        // closed by fill_gaps with T-junction splits.
+                        const Tri tg = T[g];
+                        if (collinear_exact(P[t[0]], P[t[1]], P[t[2]]) &&
+                            collinear_exact(P[tg[0]], P[tg[1]], P[tg[2]])) {
+                            m.alive[f] = m.alive[g] = 0;
+                            removed += 2;
+                            ++collinear_pairs;
+                            for (const auto x : t)
+                                pair_vertices.push_back(x);
+                            for (const auto x : tg)
+                                if (x != a && x != b)
+                                    pair_vertices.push_back(x);
+                            done = true;
+                        }
                     }
                 }
             } else {
@@ -171,6 +190,11 @@ AspectResult revise_high_aspect(const IndexedSoup& surface, const AspectOptions&
         detail::element_set(report.changed, "collapsed_edge", ElementType::Vertex,
                             "the kept vertex of each collapsed short edge (Fig. 5)")
             .ids = collapse_vertices;
+    if (!pair_vertices.empty())
+        detail::element_set(report.changed, "removed_collinear_pair", ElementType::Vertex,
+                            "the 4 vertices of each pair of zero-area facets on one line, removed")
+            .ids = pair_vertices;
+    report.set_count("collinear_pairs_removed", static_cast<double>(collinear_pairs));
     if (!unrevised.empty())
         detail::element_set(report.flagged, "unrevised_high_aspect", ElementType::Facet,
                             "high-aspect facets no fix could revise without a fold or worse facet")

@@ -454,10 +454,17 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     if (options.merge_nodes) {
         const LoopSet first = find_loops(s);
         detail::UnionFind uf(s.positions.size());
-        for (const auto& loop : first.loops) {
+        // Every node of every loop, with its loop, position along it, groups and threshold.
+        struct Node
+        {
+            std::uint32_t v, loop, index;
+            int g0, g1;
+            double thr;
+        };
+        std::vector<Node> nodes;
+        for (std::uint32_t li = 0; li < first.loops.size(); ++li) {
+            const auto& loop = first.loops[li];
             const std::size_t m = loop.v.size();
-            if (m > 4000)
-                continue;
             const LoopShape sh = shape_of(s.positions, loop.v);
             const double thr = std::max(sh.shortest, options.merge_relative * r);
             std::vector<int> group(m, 0);
@@ -475,17 +482,51 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                     if (group[i] == g)
                         group[i] = 0;
             for (std::size_t i = 0; i < m; ++i)
-                for (std::size_t j = i + 2; j < m; ++j) {
-                    if (i == 0 && j == m - 1)
-                        continue;
-                    const int gi0 = group[(i + m - 1) % m], gi1 = group[i];
-                    const int gj0 = group[(j + m - 1) % m], gj1 = group[j];
-                    if (gi0 == gj0 || gi0 == gj1 || gi1 == gj0 || gi1 == gj1)
-                        continue;
-                    if (loop.v[i] != loop.v[j] &&
-                        glm::length(s.positions[loop.v[i]] - s.positions[loop.v[j]]) < thr)
-                        uf.unite(loop.v[i], loop.v[j]);
+                nodes.push_back({loop.v[i], li, static_cast<std::uint32_t>(i), group[(i + m - 1) % m],
+                                 group[i], thr});
+        }
+        // Each node is merged with its nearest admissible node only (no chains across a loop):
+        // one of another loop, or of the same loop, not adjacent and of a different group.
+        std::sort(nodes.begin(), nodes.end(), [&](const Node& a, const Node& b) {
+            return s.positions[a.v].x < s.positions[b.v].x;
+        });
+        std::unordered_set<std::uint64_t> mesh_edges;
+        for (const auto& t : s.triangles)
+            for (int c = 0; c < 3; ++c)
+                mesh_edges.insert(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            const Node& a = nodes[i];
+            const Vec3& pa = s.positions[a.v];
+            double best = std::numeric_limits<double>::max();
+            std::size_t best_j = nodes.size();
+            auto consider = [&](std::size_t j) {
+                const Node& b = nodes[j];
+                if (b.v == a.v)
+                    return;
+                const double thr = std::min(a.thr, b.thr);
+                const double d = glm::length(s.positions[b.v] - pa);
+                if (!(d < thr) || d >= best)
+                    return;
+                if (a.loop == b.loop) {
+                    const std::size_t m = first.loops[a.loop].v.size();
+                    const std::size_t gap = (a.index + m - b.index) % m;
+                    if (gap == 1 || gap == m - 1)
+                        return;
+                    if (a.g0 == b.g0 || a.g0 == b.g1 || a.g1 == b.g0 || a.g1 == b.g1)
+                        return;
                 }
+                if (mesh_edges.count(edge_key(a.v, b.v)))
+                    return; // merging would collapse a facet edge
+                best = d;
+                best_j = j;
+            };
+            for (std::size_t j = i + 1, k = 0; j < nodes.size() && k < 64 &&
+                                               s.positions[nodes[j].v].x - pa.x < a.thr; ++j, ++k)
+                consider(j);
+            for (std::size_t j = i, k = 0; j-- > 0 && k < 64 && pa.x - s.positions[nodes[j].v].x < a.thr; ++k)
+                consider(j);
+            if (best_j < nodes.size())
+                uf.unite(a.v, nodes[best_j].v);
         }
         std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> clusters;
         for (std::uint32_t v = 0; v < s.positions.size(); ++v)

@@ -36,6 +36,7 @@ OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& opt
     auto& T = s.triangles;
     const std::size_t nf = T.size();
     progress.begin_phase("orient: zones", nf);
+    progress.throw_if_stopped();
 
     const EdgeTable table = build_edge_table(T, P.size());
     {

@@ -181,6 +181,7 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     // 3. Zones that share a node pair where one of them has a one-facet edge.
     detail::UnionFind zone_groups(zone_count);
     std::vector<char> candidate(zone_count, 0);
+    std::vector<std::uint32_t> within_zone; // vertex pairs, ids of s1 (same vertices as output)
     for (std::size_t e = 0; e < table.size(); ++e) {
         const std::uint32_t n = table.use_count(e);
         if (n < 3)
@@ -195,12 +196,20 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
         if (!open)
             continue;
         const auto z0 = zone[EdgeTable::facet(table.uses[table.offsets[e]])];
+        bool several = false;
         for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
             const auto z = zone[EdgeTable::facet(table.uses[k])];
             if (z != z0) {
                 zone_groups.unite(z0, z);
                 candidate[z0] = candidate[z] = 1;
+                several = true;
             }
+        }
+        if (!several) {
+            // The overlapping facets ended up in one zone (coincident facets paired across):
+            // the zone test cannot separate them. Reported, not touched.
+            within_zone.push_back(table.edges[e].v0);
+            within_zone.push_back(table.edges[e].v1);
         }
     }
     std::vector<char> keep2(s1.facet_count(), 1);
@@ -372,6 +381,10 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
         es.ids = kept_overlap_facets;
         es.offsets = kept_overlap_offsets;
     }
+    if (!within_zone.empty())
+        element_set(report.flagged, "overlap_within_zone", ElementType::Edge,
+                    "node pairs with an unpaired facet whose facets all fell in one zone (kept)")
+            .ids = within_zone;
     if (!left_edges.empty())
         element_set(report.flagged, "nonmanifold_edge_left", ElementType::Edge,
                     "edges of more than two facets where a facet stayed unpaired (now open)")

@@ -107,9 +107,12 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
                 return t;
             };
             if (sorted(e.f) == sorted(e.g)) {
-                ++kind_b;
-                overlapping.push_back(e.f);
-                overlapping.push_back(e.g);
+                // Flagged on all three edges: count the pair once.
+                if (std::find(overlapping.begin(), overlapping.end(), std::min(e.f, e.g)) == overlapping.end()) {
+                    ++kind_b;
+                    overlapping.push_back(std::min(e.f, e.g));
+                    overlapping.push_back(std::max(e.f, e.g));
+                }
             } else if (nflag[e.f] == 3 || nflag[e.g] == 3)
                 (nflag[e.f] == 3 && nflag[e.g] == 3 ? kind_a : kind_c)++;
             else
@@ -124,12 +127,14 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
         for (const auto& e : flags) {
             if (!m.alive[e.f] || !m.alive[e.g] || !flagged_pair(e.f, e.g))
                 continue;
-            const int c = m.edge_corner(e.f, T[e.g][0], T[e.g][1]) >= 0 &&
-                                  m.facets_on_edge(T[e.f][static_cast<std::size_t>(e.c)],
-                                                   T[e.f][static_cast<std::size_t>((e.c + 1) % 3)], e.f)
-                                          .size() == 1
-                              ? e.c
-                              : -1;
+            // The edge is still f's corner e.c edge if f was not changed; look it up again.
+            int c = -1;
+            for (int k = 0; k < 3; ++k) {
+                const auto x = T[e.f][static_cast<std::size_t>(k)], y = T[e.f][static_cast<std::size_t>((k + 1) % 3)];
+                const auto nb = m.facets_on_edge(x, y, e.f);
+                if (nb.size() == 1 && nb[0] == e.g)
+                    c = k;
+            }
             // (a) a node in the wrong place: try moving each corner of the facet with three
             // flagged neighbours onto the plane of its other neighbours.
             for (const auto f : {e.f, e.g}) {

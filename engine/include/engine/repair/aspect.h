@@ -10,7 +10,9 @@
 //! Every change is checked before it is made: the new facets must face like the neighbour
 //! (no fold), may not be high-aspect themselves (no worse facet), a swap may not create an edge
 //! that exists and a collapse must keep the neighbourhood a disk (link condition). What fails
-//! the checks is left as it is and reported.
+//! the checks is left as it is and reported. One exception: two exactly zero-area facets on one
+//! line across their longest edge (no swap can help) are both removed — no area is lost and the
+//! zero-width crack they leave is closed by fill_gaps.
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -28,7 +30,8 @@ struct AspectResult
 {
     IndexedSoup surface;
     //! changed: "swapped_diagonal" (the two facets of each swap, in pairs), "collapsed_edge"
-    //! (the kept vertex of each collapsed short edge). flagged: "unrevised_high_aspect" (facets
+    //! (the kept vertex of each collapsed short edge), "removed_collinear_pair" (the vertices of
+    //! each removed pair of zero-area facets). flagged: "unrevised_high_aspect" (facets
     //! left as they are because every fix failed its checks). counts: found_isolated,
     //! found_connecting, found_repeated_vertex, swapped, collapsed, facets_removed, unrevised,
     //! area_before, area_after.

@@ -7,9 +7,11 @@
 //! 1. One-facet edges (after the pairing of remove_overlaps, orientation propagated internally)
 //!    are linked into loops in the direction new facets would traverse them; a loop through
 //!    one vertex twice is split there into simple loops.
-//! 2. The edges of each loop are grouped by folding (turning) angle; nodes of different groups
-//!    closer than max(l_s, merge_relative · r) (l_s: the loop's shortest edge, r: the bounding-box
-//!    diagonal) are merged, and the loops are rebuilt (Fig. 12).
+//! 2. The edges of each loop are grouped by folding (turning) angle; a node is merged with its
+//!    nearest node of a different group (of its own loop, not adjacent, or of another loop) when
+//!    closer than max(l_s, merge_relative · r) (l_s: the loop's shortest edge, r: the
+//!    bounding-box diagonal) and not joined to it by an edge; then the loops are rebuilt
+//!    (Fig. 12). Nearest-only keeps a large l_s from chaining a whole loop into one node.
 //! 3. Each loop of perimeter P, vector area A and mean edge ē is a **crack** when its width
 //!    2A/P is below crack_ratio · ē (filling it would make slivers), else a **hole**.
 //! 4. A crack is zipped from its sharpest tip t (neighbours a, b on the loop): a and b are merged

@@ -45,7 +45,9 @@ struct OverlapResult
     //! each removed zone, grouped), "split_vertex" (per split vertex: the original id then its
     //! new copies, grouped). flagged: "opposed_duplicate" (facet pairs kept), "overlap_kept"
     //! (zones that share node pairs with a larger zone but do not lie on it, facets grouped),
-    //! "nonmanifold_edge_left" (edges that still have an unpaired use after splitting).
+    //! "nonmanifold_edge_left" (edges that still have an unpaired use after splitting),
+    //! "overlap_within_zone" (node pairs where coincident facets fell into one zone, so the
+    //! zone test could not separate them: kept; vertex ids before the split).
     //! counts: zones_before, zones_after, duplicates_removed, opposed_pairs_removed,
     //! zones_removed, facets_removed, vertices_split, area_before, area_after.
     StageReport report;

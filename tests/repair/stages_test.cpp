@@ -1,0 +1,493 @@
+// Per-stage tests on small fixtures built for the figures of Ito & Nakahashi 2002 (§4.1-4.2).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "engine/core/error.h"
+#include "engine/pipeline.h"
+#include "engine/repair/aspect.h"
+#include "engine/repair/diagnose.h"
+#include "engine/repair/gaps.h"
+#include "engine/repair/orient.h"
+#include "engine/repair/overlap.h"
+#include "engine/repair/sticking.h"
+#include "fixtures.h"
+
+using namespace engine;
+
+namespace {
+
+double area_of(const IndexedSoup& s)
+{
+    return diagnose(s).area;
+}
+
+IndexedSoup make(std::vector<Vec3> p, std::vector<Tri> t)
+{
+    IndexedSoup s;
+    s.positions = std::move(p);
+    s.triangles = std::move(t);
+    return s;
+}
+
+// The unit cube split into 2x2 quads per face would be nicer; a closed box of 12 facets is
+// enough for most cases.
+IndexedSoup cube()
+{
+    return fixtures::cube_surface();
+}
+
+IndexedSoup without(IndexedSoup s, std::vector<std::size_t> drop)
+{
+    std::sort(drop.rbegin(), drop.rend());
+    for (const auto f : drop)
+        s.triangles.erase(s.triangles.begin() + static_cast<std::ptrdiff_t>(f));
+    return s;
+}
+
+struct StopNow final : Progress
+{
+    void begin_phase(std::string_view, std::uint64_t) override {}
+    void advance(std::uint64_t) override {}
+    bool stop_requested() const noexcept override { return true; }
+};
+
+// An octahedron-based sphere (subdivided twice), closed and outward.
+IndexedSoup sphere(int levels, double radius = 1.0, Vec3 centre = {0, 0, 0})
+{
+    IndexedSoup s = make({{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}},
+                         {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}});
+    for (int l = 0; l < levels; ++l) {
+        std::vector<Tri> next;
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+        auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
+            const auto key = std::minmax(a, b);
+            auto it = mid.find(key);
+            if (it != mid.end())
+                return it->second;
+            s.positions.push_back(glm::normalize((s.positions[a] + s.positions[b]) * 0.5));
+            const auto id = static_cast<std::uint32_t>(s.positions.size() - 1);
+            mid[key] = id;
+            return id;
+        };
+        for (const auto& t : s.triangles) {
+            const auto ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
+            next.push_back({t[0], ab, ca});
+            next.push_back({ab, t[1], bc});
+            next.push_back({ca, bc, t[2]});
+            next.push_back({ab, bc, ca});
+        }
+        s.triangles = next;
+    }
+    for (auto& p : s.positions)
+        p = centre + p * radius;
+    return s;
+}
+
+} // namespace
+
+// ---- §4.1.1 high aspect ratio -------------------------------------------------------------
+
+TEST_CASE("revise_high_aspect: Fig. 4 isolated flat facet is swapped with its neighbour", "[repair][aspect]")
+{
+    // a-b is the long edge, c sits 0.01 above it (angle at c ~ 179°), d below, e above.
+    const IndexedSoup s = make({{0, 0, 0}, {2, 0, 0}, {1, 0.01, 0}, {1, -1, 0}, {1, 1, 0}},
+                               {{0, 1, 2}, {1, 0, 3}, {0, 2, 4}, {2, 1, 4}});
+    const auto r = revise_high_aspect(s);
+    CHECK(r.report.count("found_isolated") == 1);
+    CHECK(r.report.count("swapped") == 1);
+    CHECK(diagnose(r.surface).high_aspect_facets == 0);
+    CHECK(r.surface.facet_count() == 4);
+    CHECK(area_of(r.surface) == Approx(area_of(s)));
+    REQUIRE(r.report.find_changed("swapped_diagonal"));
+}
+
+TEST_CASE("revise_high_aspect: Fig. 5 connecting needles are removed with their short edge", "[repair][aspect]")
+{
+    const IndexedSoup s = make({{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, {1, 1, 0}, {1.0001, 1, 0}},
+                               {{0, 1, 5}, {1, 2, 5}, {2, 3, 4}, {3, 0, 4}, {0, 5, 4}, {2, 4, 5}});
+    REQUIRE(diagnose(s).high_aspect_facets == 2);
+    const auto r = revise_high_aspect(s);
+    CHECK(r.report.count("found_connecting") >= 1);
+    CHECK(r.report.count("collapsed") == 1);
+    CHECK(r.surface.facet_count() == 4);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.high_aspect_facets == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.area == Approx(4.0));
+}
+
+TEST_CASE("revise_high_aspect: a change that would fold is not made, and is reported", "[repair][aspect]")
+{
+    // The quad a-d-b-c is not convex: the new diagonal c-d would miss a-b and fold a facet.
+    const IndexedSoup s = make({{0, 0, 0}, {2, 0, 0}, {1.9, 0.01, 0}, {4, -0.1, 0}},
+                               {{0, 1, 2}, {1, 0, 3}});
+    REQUIRE(diagnose(s).high_aspect_facets >= 1);
+    const auto r = revise_high_aspect(s);
+    CHECK(r.report.count("swapped") == 0);
+    CHECK(r.surface.triangles == s.triangles);
+    REQUIRE(r.report.find_flagged("unrevised_high_aspect"));
+}
+
+TEST_CASE("revise_high_aspect: zero-area facet with a repeated vertex is removed", "[repair][aspect]")
+{
+    IndexedSoup s = cube();
+    s.triangles.push_back({0, 0, 1});
+    const auto r = revise_high_aspect(s);
+    CHECK(r.report.count("found_repeated_vertex") == 1);
+    CHECK(r.surface.facet_count() == 12);
+    CHECK(diagnose(r.surface).topologically_clean());
+}
+
+// ---- §4.1.2 sticking ----------------------------------------------------------------------
+
+TEST_CASE("revise_sticking: Fig. 9 inside protruding pair is swapped away", "[repair][sticking]")
+{
+    // (a, b, c) faces +z; (b, a, d) has d folded back over it: they face each other.
+    const IndexedSoup s = make({{0, 0, 0}, {2, 0, 0}, {1, 1, 0}, {1, 0.5, 0.01}}, {{0, 1, 2}, {1, 0, 3}});
+    const auto r = revise_sticking(s);
+    CHECK(r.report.count("flagged_edges_before") == 1);
+    CHECK(r.report.count("kind_inside_protruding") == 1);
+    CHECK(r.report.count("edges_swapped") == 1);
+    CHECK(r.report.count("flagged_edges_after") == 0);
+    REQUIRE(r.report.find_changed("swapped_edge"));
+}
+
+TEST_CASE("revise_sticking: Fig. 7 completely overlapping pair is classified, left to overlap", "[repair][sticking]")
+{
+    IndexedSoup s = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+                         {{0, 1, 2}, {0, 2, 1}});
+    const auto r = revise_sticking(s);
+    CHECK(r.report.count("kind_overlapping") == 1);
+    REQUIRE(r.report.find_flagged("overlapping_pair"));
+}
+
+TEST_CASE("revise_sticking: a clean sphere flags nothing", "[repair][sticking]")
+{
+    const auto r = revise_sticking(sphere(2));
+    CHECK(r.report.count("flagged_edges_before") == 0);
+    CHECK(r.surface.triangles == sphere(2).triangles);
+}
+
+// ---- §4.2.1 overlap -----------------------------------------------------------------------
+
+TEST_CASE("remove_overlaps: exact duplicate facets go, the cube stays closed", "[repair][overlap]")
+{
+    IndexedSoup s = cube();
+    s.triangles.push_back(s.triangles[3]);
+    s.triangles.push_back(s.triangles[7]);
+    const auto r = remove_overlaps(s);
+    CHECK(r.report.count("duplicates_removed") == 2);
+    CHECK(r.surface.facet_count() == 12);
+    CHECK(diagnose(r.surface).topologically_clean());
+}
+
+TEST_CASE("remove_overlaps: an opposite copy on a closed cube is removed", "[repair][overlap]")
+{
+    IndexedSoup s = cube();
+    const Tri t = s.triangles[0];
+    s.triangles.push_back({t[0], t[2], t[1]});
+    const auto r = remove_overlaps(s);
+    CHECK(r.surface.facet_count() == 12);
+    CHECK(diagnose(r.surface).topologically_clean());
+}
+
+TEST_CASE("remove_overlaps: a double-sided sheet keeps one side (never deletes everything)", "[repair][overlap]")
+{
+    IndexedSoup s = make({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
+    s.triangles.push_back({0, 2, 1});
+    s.triangles.push_back({0, 3, 2});
+    const auto r = remove_overlaps(s);
+    CHECK(r.surface.facet_count() == 2);
+    CHECK(area_of(r.surface) == Approx(1.0));
+}
+
+TEST_CASE("remove_overlaps: Fig. 11 a zone lying on the kept zone is removed", "[repair][overlap]")
+{
+    // The cube's bottom face covered a second time, triangulated with the other diagonal, as a
+    // separate open zone of two facets. Either it is removed (it lies on the cube) or, if the
+    // pairing mixes the coincident facets, whatever is not removed is flagged: never silent.
+    IndexedSoup s = cube();
+    const auto& P = s.positions;
+    auto at = [&](double x, double y) {
+        for (std::uint32_t v = 0; v < P.size(); ++v)
+            if (P[v].x == x && P[v].y == y && P[v].z == 0.0)
+                return v;
+        return invalid_id;
+    };
+    const auto a = at(0, 0), b = at(1, 0), c = at(1, 1), d = at(0, 1);
+    bool uses_ac = false;
+    for (const auto& t : s.triangles)
+        for (int k = 0; k < 3; ++k)
+            if ((t[static_cast<std::size_t>(k)] == a && t[static_cast<std::size_t>((k + 1) % 3)] == c) ||
+                (t[static_cast<std::size_t>(k)] == c && t[static_cast<std::size_t>((k + 1) % 3)] == a))
+                uses_ac = true;
+    if (uses_ac) {
+        s.triangles.push_back({a, d, b});
+        s.triangles.push_back({b, d, c});
+    } else {
+        s.triangles.push_back({a, c, b});
+        s.triangles.push_back({a, d, c});
+    }
+    const auto r = remove_overlaps(s);
+    if (r.surface.facet_count() == 12) {
+        CHECK(r.report.count("zones_removed") == 1);
+        CHECK(diagnose(r.surface).topologically_clean());
+        CHECK(area_of(r.surface) == Approx(6.0));
+    } else {
+        CHECK(r.surface.facet_count() == 14);
+        CHECK((r.report.find_flagged("overlap_kept") != nullptr ||
+               r.report.find_flagged("overlap_within_zone") != nullptr));
+    }
+}
+
+TEST_CASE("remove_overlaps: a zone that shares nodes but does not lie on the kept one stays", "[repair][overlap]")
+{
+    // A tent over the bottom face: shares the edge nodes, but bulges 0.3 out.
+    IndexedSoup s = cube();
+    std::vector<std::uint32_t> bottom;
+    for (std::uint32_t v = 0; v < s.positions.size(); ++v)
+        if (s.positions[v].z == 0.0)
+            bottom.push_back(v);
+    auto at = [&](double x, double y) {
+        for (const auto v : bottom)
+            if (s.positions[v].x == x && s.positions[v].y == y)
+                return v;
+        return invalid_id;
+    };
+    const auto a = at(0, 0), b = at(1, 0), c = at(1, 1), d = at(0, 1);
+    s.positions.push_back({0.5, 0.5, -0.3});
+    const auto e = static_cast<std::uint32_t>(s.positions.size() - 1);
+    s.triangles.push_back({a, b, e});
+    s.triangles.push_back({b, c, e});
+    s.triangles.push_back({c, d, e});
+    s.triangles.push_back({d, a, e});
+    const double before = area_of(s);
+    const auto r = remove_overlaps(s);
+    CHECK(r.report.count("zones_removed") == 0);
+    CHECK(r.surface.facet_count() == 16);
+    CHECK(area_of(r.surface) == Approx(before));
+    CHECK(r.report.find_flagged("overlap_kept") != nullptr);
+}
+
+TEST_CASE("remove_overlaps: Fig. 10 two solids on one edge are split into manifold fans", "[repair][overlap]")
+{
+    IndexedSoup a = cube();
+    const IndexedSoup b = fixtures::cube_surface({1, 1, 0});
+    // Weld b's vertices onto a's where they coincide (the shared edge x = y = 1).
+    const auto base = static_cast<std::uint32_t>(a.positions.size());
+    std::vector<std::uint32_t> map(b.positions.size());
+    for (std::uint32_t v = 0; v < b.positions.size(); ++v) {
+        map[v] = invalid_id;
+        for (std::uint32_t u = 0; u < base; ++u)
+            if (a.positions[u] == b.positions[v])
+                map[v] = u;
+        if (map[v] == invalid_id) {
+            map[v] = static_cast<std::uint32_t>(a.positions.size());
+            a.positions.push_back(b.positions[v]);
+        }
+    }
+    for (const auto& t : b.triangles)
+        a.triangles.push_back({map[t[0]], map[t[1]], map[t[2]]});
+    REQUIRE(diagnose(a).nonmanifold_edges == 1);
+    const auto r = remove_overlaps(a);
+    CHECK(r.report.count("vertices_split") == 2);
+    CHECK(diagnose(r.surface).topologically_clean());
+    CHECK(r.surface.facet_count() == 24);
+}
+
+// ---- §4.2.2 gaps --------------------------------------------------------------------------
+
+TEST_CASE("fill_gaps: Fig. 13a/14a a hole in a sphere is covered, sized like its neighbours", "[repair][gaps]")
+{
+    IndexedSoup s = sphere(3);
+    // Remove the cap around +z (a non-planar loop).
+    std::vector<std::size_t> cap;
+    for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+        const auto& t = s.triangles[f];
+        if (s.positions[t[0]].z > 0.8 && s.positions[t[1]].z > 0.8 && s.positions[t[2]].z > 0.8)
+            cap.push_back(f);
+    }
+    REQUIRE(cap.size() > 10);
+    const IndexedSoup open = without(s, cap);
+    REQUIRE(diagnose(open).boundary_edges > 8);
+    const auto r = fill_gaps(open);
+    CHECK(r.report.count("holes") == 1);
+    CHECK(r.report.count("cracks") == 0);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.topologically_clean());
+    CHECK(d.area == Approx(area_of(s)).epsilon(0.05));
+    // Sized like the neighbours: no new facet much bigger than the removed ones.
+    double max_removed = 0.0;
+    for (const auto f : cap) {
+        const auto& t = s.triangles[f];
+        max_removed = std::max(max_removed, 0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]],
+                                                                          s.positions[t[2]] - s.positions[t[0]])));
+    }
+    const auto* fill = r.report.find_changed("hole_fill");
+    REQUIRE(fill);
+    for (const auto f : fill->ids) {
+        const auto& t = r.surface.triangles[f];
+        const double a = 0.5 * glm::length(glm::cross(r.surface.positions[t[1]] - r.surface.positions[t[0]],
+                                                      r.surface.positions[t[2]] - r.surface.positions[t[0]]));
+        CHECK(a < 4.0 * max_removed);
+    }
+}
+
+TEST_CASE("fill_gaps: a missing cube face is a hole and is covered", "[repair][gaps]")
+{
+    const IndexedSoup s = without(cube(), {0, 1});
+    const auto r = fill_gaps(s);
+    CHECK(r.report.count("holes") >= 1);
+    CHECK(diagnose(r.surface).topologically_clean());
+    CHECK(area_of(r.surface) == Approx(6.0));
+}
+
+// A cube whose facet edge u-v carries extra nodes on one side only (T-junctions).
+IndexedSoup cube_with_t_junction(int extra)
+{
+    IndexedSoup s = cube();
+    // Find two facets sharing an edge.
+    const Tri t0 = s.triangles[0];
+    const std::uint32_t u = t0[0], v = t0[1], w = t0[2];
+    std::vector<std::uint32_t> mids;
+    for (int i = 1; i <= extra; ++i) {
+        const double f = static_cast<double>(i) / (extra + 1);
+        s.positions.push_back(s.positions[u] * (1 - f) + s.positions[v] * f);
+        mids.push_back(static_cast<std::uint32_t>(s.positions.size() - 1));
+    }
+    // Facet 0 (u, v, w) becomes a fan (u, m1, w), (m1, m2, w), ..., (mk, v, w).
+    std::vector<std::uint32_t> chain{u};
+    chain.insert(chain.end(), mids.begin(), mids.end());
+    chain.push_back(v);
+    s.triangles.erase(s.triangles.begin());
+    for (std::size_t i = 0; i + 1 < chain.size(); ++i)
+        s.triangles.push_back({chain[i], chain[i + 1], w});
+    return s;
+}
+
+TEST_CASE("fill_gaps: Fig. 13b/14b a crack with T-junctions (more nodes on one side) is closed", "[repair][gaps]")
+{
+    for (int extra : {1, 3}) {
+        INFO("extra nodes " << extra);
+        const IndexedSoup s = cube_with_t_junction(extra);
+        REQUIRE(diagnose(s).boundary_edges == static_cast<std::size_t>(extra + 2));
+        const auto r = fill_gaps(s);
+        CHECK(r.report.count("cracks") == 1);
+        CHECK(r.report.count("holes") == 0);
+        CHECK(r.report.count("cracks_closed") == 1);
+        const Diagnosis d = diagnose(r.surface);
+        CHECK(d.topologically_clean());
+        CHECK(d.area == Approx(6.0));
+        CHECK(r.surface.facet_count() == s.facet_count() + static_cast<std::size_t>(extra));
+    }
+}
+
+TEST_CASE("fill_gaps: Fig. 12 nodes across a tiny gap are merged", "[repair][gaps]")
+{
+    // A cube whose top face is shifted by 1e-9 (not welded): the seams are closed by merging.
+    IndexedSoup s = cube();
+    const auto n = static_cast<std::uint32_t>(s.positions.size());
+    std::vector<std::uint32_t> copy(n, invalid_id);
+    for (auto& t : s.triangles) {
+        const bool top = s.positions[t[0]].z == 1.0 && s.positions[t[1]].z == 1.0 && s.positions[t[2]].z == 1.0;
+        if (!top)
+            continue;
+        for (auto& v : t) {
+            if (copy[v] == invalid_id) {
+                copy[v] = static_cast<std::uint32_t>(s.positions.size());
+                s.positions.push_back(s.positions[v] + Vec3(1e-9, 0, 0));
+            }
+            v = copy[v];
+        }
+    }
+    REQUIRE(diagnose(s).boundary_edges == 8);
+    const auto r = fill_gaps(s);
+    CHECK(r.report.count("nodes_merged") == 4);
+    CHECK(r.report.count("facets_added") == 0);
+    CHECK(diagnose(r.surface).topologically_clean());
+}
+
+// ---- §4.2.3 orientation -------------------------------------------------------------------
+
+TEST_CASE("orient_surface: Fig. 15 flipped facets and an inside-out cube are made outward", "[repair][orient]")
+{
+    IndexedSoup s = cube();
+    std::swap(s.triangles[2][1], s.triangles[2][2]);
+    std::swap(s.triangles[5][1], s.triangles[5][2]);
+    REQUIRE(diagnose(s).inconsistent_edges > 0);
+    auto r = orient_surface(s);
+    CHECK(diagnose(r.surface).topologically_clean());
+    CHECK(diagnose(r.surface).signed_volume == Approx(1.0));
+    IndexedSoup inside_out = cube();
+    for (auto& t : inside_out.triangles)
+        std::swap(t[1], t[2]);
+    r = orient_surface(inside_out);
+    CHECK(diagnose(r.surface).signed_volume == Approx(1.0));
+    CHECK(r.report.count("shells_turned") == 1);
+}
+
+TEST_CASE("orient_surface: an enclosed cavity shell faces inward", "[repair][orient]")
+{
+    IndexedSoup s = sphere(2, 2.0);
+    const IndexedSoup inner = sphere(2, 0.5);
+    const auto base = static_cast<std::uint32_t>(s.positions.size());
+    s.positions.insert(s.positions.end(), inner.positions.begin(), inner.positions.end());
+    for (const auto& t : inner.triangles)
+        s.triangles.push_back({t[0] + base, t[1] + base, t[2] + base}); // outward: wrong for a cavity
+    const auto r = orient_surface(s);
+    CHECK(r.report.count("cavities") == 1);
+    const double v_outer = diagnose(sphere(2, 2.0)).signed_volume;
+    const double v_inner = diagnose(inner).signed_volume;
+    CHECK(diagnose(r.surface).signed_volume == Approx(v_outer - v_inner));
+}
+
+// ---- contracts ----------------------------------------------------------------------------
+
+TEST_CASE("repair stages: stop when asked, input untouched", "[repair][contract]")
+{
+    const IndexedSoup s = without(cube(), {0});
+    StopNow stop;
+    CHECK_THROWS_AS(fill_gaps(s, {}, stop), Cancelled);
+    CHECK_THROWS_AS(remove_overlaps(s, {}, stop), Cancelled);
+    CHECK_THROWS_AS(orient_surface(s, {}, stop), Cancelled);
+    CHECK(s.facet_count() == 11);
+}
+
+TEST_CASE("repair stages: bad ids are InvalidInput, bad data is reported", "[repair][contract]")
+{
+    IndexedSoup s = cube();
+    s.triangles.push_back({0, 1, 99});
+    CHECK_THROWS_AS(revise_high_aspect(s), InvalidInput);
+    CHECK_THROWS_AS(revise_sticking(s), InvalidInput);
+    CHECK_THROWS_AS(remove_overlaps(s), InvalidInput);
+    CHECK_THROWS_AS(fill_gaps(s), InvalidInput);
+    CHECK_THROWS_AS(orient_surface(s), InvalidInput);
+    IndexedSoup empty;
+    CHECK_NOTHROW(run_repair(fixtures::to_soup(empty)));
+}
+
+TEST_CASE("run_repair: runs the stages in order and honours --until", "[repair][pipeline]")
+{
+    const auto& names = repair_stage_names();
+    REQUIRE(names == std::vector<std::string>{"weld", "aspect", "sticking", "overlap", "gaps", "orient"});
+    TriangleSoup raw = fixtures::cube_soup();
+    raw.points.resize(raw.points.size() - 3); // one facet missing
+    const RepairRun all = run_repair(raw);
+    REQUIRE(all.reports.size() == 7);
+    CHECK(all.reports.back().stage == "orient");
+    CHECK(diagnose(all.surface).topologically_clean());
+    RepairOptions ro;
+    ro.until = "overlap";
+    const RepairRun part = run_repair(raw, ro);
+    CHECK(part.reports.back().stage == "overlap");
+    for (const auto& r : all.reports)
+        if (r.stage != "read" && r.stage != "weld") {
+            CHECK(r.counts.size() > 0);
+            CHECK(r.count("facets_in", -1) >= 0);
+            CHECK(r.count("area_after", -1) >= 0);
+        }
+}
