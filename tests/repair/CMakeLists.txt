@@ -13,6 +13,11 @@ target_link_libraries(corpus_tests PRIVATE test_support Catch2::Catch2WithMain s
 catch_discover_tests(corpus_tests PROPERTIES TIMEOUT 900)
 endif()
 
+# The issue's corpus set, repaired and diagnosed (needs ../shared; about 10 s in Release).
+add_executable(repair_corpus_tests repair_corpus_test.cpp)
+target_link_libraries(repair_corpus_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair_corpus_tests PROPERTIES TIMEOUT 600)
+
 # The repair branch's developer tool (reads STL with the test-only reader): corpus script, bench.
 add_executable(repair_tool repair_tool.cpp)
 target_link_libraries(repair_tool PRIVATE test_support surfmend_warnings)

@@ -174,8 +174,14 @@ struct Work
     IndexedSoup s;
     detail::UnionFind uf{0};
     std::vector<std::uint8_t> flip; // internal orientation of each facet (new facets: 0)
-    std::unordered_set<std::uint64_t> edges;
+    std::vector<std::uint64_t> sorted_edges;     // edges of the input surface, sorted
+    std::unordered_set<std::uint64_t> new_edges; // edges made since
     bool edges_built = false;
+    void add_edge(std::uint32_t a, std::uint32_t b)
+    {
+        if (edges_built)
+            new_edges.insert(edge_key(a, b));
+    }
 
     std::uint32_t rep(std::uint32_t v) { return uf.find(v); }
     Vec3 oriented_normal(std::uint32_t f) const
@@ -189,20 +195,22 @@ struct Work
         s.part.push_back(s.part[like]);
         s.source_facet.push_back(s.source_facet[like]);
         flip.push_back(like < flip.size() ? flip[like] : 0);
-        if (edges_built)
-            for (int c = 0; c < 3; ++c)
-                edges.insert(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+        for (int c = 0; c < 3; ++c)
+            add_edge(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]);
         return static_cast<std::uint32_t>(s.triangles.size() - 1);
     }
     bool has_edge(std::uint32_t a, std::uint32_t b)
     {
         if (!edges_built) {
+            sorted_edges.reserve(3 * s.triangles.size());
             for (const auto& t : s.triangles)
                 for (int c = 0; c < 3; ++c)
-                    edges.insert(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+                    sorted_edges.push_back(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+            std::sort(sorted_edges.begin(), sorted_edges.end());
             edges_built = true;
         }
-        return edges.count(edge_key(a, b)) != 0;
+        const auto k = edge_key(a, b);
+        return std::binary_search(sorted_edges.begin(), sorted_edges.end(), k) || new_edges.count(k) != 0;
     }
 };
 
@@ -372,8 +380,9 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
             split = true;
         }
         // Delaunay flips inside the patch.
-        for (int pass = 0; pass < 3; ++pass) {
+        for (int pass = 0; pass < 8; ++pass) {
             std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> at;
+            std::unordered_set<std::uint32_t> touched; // facets flipped in this pass
             for (const auto f : patch)
                 for (int c = 0; c < 3; ++c)
                     at[edge_key(T[f][static_cast<std::size_t>(c)], T[f][static_cast<std::size_t>((c + 1) % 3)])]
@@ -383,6 +392,8 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
                 if (fs.size() != 2)
                     continue;
                 const std::uint32_t f1 = fs[0], f2 = fs[1];
+                if (touched.count(f1) || touched.count(f2))
+                    continue; // its entry in the map is stale until the next pass
                 const auto x = static_cast<std::uint32_t>(key >> 32), y = static_cast<std::uint32_t>(key & 0xffffffffu);
                 auto third = [&](std::uint32_t f) {
                     for (const auto v : T[f])
@@ -418,9 +429,10 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
                     continue;
                 T[f1] = n1;
                 T[f2] = n2;
-                w.edges.insert(edge_key(p, q));
+                w.add_edge(p, q);
+                touched.insert(f1);
+                touched.insert(f2);
                 flipped = true;
-                break; // the edge map is stale now
             }
             if (!flipped)
                 break;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <memory>
+#include <unordered_map>
 #include <chrono>
 #include <cmath>
 
@@ -226,6 +227,19 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
             if (candidate[z])
                 groups[zone_groups.find(z)].push_back(z);
         const double tol = options.tolerance * bounding_box(P).diagonal();
+        std::unordered_map<std::uint32_t, std::unique_ptr<detail::FacetGrid>> grids;
+        auto grid_of = [&](std::uint32_t z) -> const detail::FacetGrid& {
+            auto& gptr = grids[z];
+            if (!gptr) {
+                double edge_sum = 0.0;
+                for (const auto f : zone_facets[z])
+                    edge_sum += std::sqrt(2.0 * detail::facet_area(P, s1.triangles[f]));
+                const double cell =
+                    std::max(tol, 2.0 * edge_sum / std::max<std::size_t>(1, zone_facets[z].size()));
+                gptr = std::make_unique<detail::FacetGrid>(s1, zone_facets[z], cell);
+            }
+            return *gptr;
+        };
         for (auto& g : groups) {
             if (g.size() < 2)
                 continue;
@@ -233,20 +247,23 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
             std::sort(g.begin(), g.end(), [&](std::uint32_t a, std::uint32_t b) {
                 return zone_area[a] > zone_area[b] || (zone_area[a] == zone_area[b] && a < b);
             });
-            std::vector<std::uint32_t> kept_facets = zone_facets[g[0]];
-            double edge_sum = 0.0;
-            for (const auto f : kept_facets)
-                edge_sum += std::sqrt(2.0 * detail::facet_area(P, s1.triangles[f]));
-            const double cell = std::max(tol, 2.0 * edge_sum / std::max<std::size_t>(1, kept_facets.size()));
-            auto grid = std::make_unique<detail::FacetGrid>(s1, kept_facets, cell);
+            // Kept zones of this group; a zone's grid is built once and shared by every group
+            // it is kept in (a big zone meets many small ones).
+            std::vector<std::uint32_t> kept_zones{g[0]};
+            auto near_kept = [&](const Vec3& p) {
+                for (const auto z : kept_zones)
+                    if (grid_of(z).near(p, tol))
+                        return true;
+                return false;
+            };
             for (std::size_t i = 1; i < g.size(); ++i) {
                 const auto& zf = zone_facets[g[i]];
                 bool covered = true;
                 for (std::size_t k = 0; k < zf.size() && covered; ++k) {
                     const auto& t = s1.triangles[zf[k]];
                     const Vec3 centroid = (P[t[0]] + P[t[1]] + P[t[2]]) / 3.0;
-                    covered = grid->near(centroid, tol) && grid->near(P[t[0]], tol) &&
-                              grid->near(P[t[1]], tol) && grid->near(P[t[2]], tol);
+                    covered = near_kept(centroid) && near_kept(P[t[0]]) && near_kept(P[t[1]]) &&
+                              near_kept(P[t[2]]);
                 }
                 if (covered) {
                     ++zones_removed;
@@ -264,8 +281,7 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
                     // Not on the kept zone: keep it, and let it count as kept geometry too.
                     kept_overlap_facets.insert(kept_overlap_facets.end(), zf.begin(), zf.end());
                     kept_overlap_offsets.push_back(static_cast<std::uint32_t>(kept_overlap_facets.size()));
-                    kept_facets.insert(kept_facets.end(), zf.begin(), zf.end());
-                    grid = std::make_unique<detail::FacetGrid>(s1, kept_facets, cell);
+                    kept_zones.push_back(g[i]);
                 }
             }
         }

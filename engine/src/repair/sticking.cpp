@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <unordered_set>
 
 #include "detail/mutable_surface.h"
 #include "engine/core/edges.h"
@@ -94,6 +95,7 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
     // Classification (on the input).
     std::size_t kind_a = 0, kind_b = 0, kind_c = 0, kind_d = 0;
     std::vector<std::uint32_t> overlapping;
+    std::unordered_set<std::uint32_t> pair_seen;
     {
         std::vector<int> nflag(T.size(), 0);
         for (const auto& e : flags) {
@@ -108,7 +110,7 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
             };
             if (sorted(e.f) == sorted(e.g)) {
                 // Flagged on all three edges: count the pair once.
-                if (std::find(overlapping.begin(), overlapping.end(), std::min(e.f, e.g)) == overlapping.end()) {
+                if (pair_seen.insert(std::min(e.f, e.g)).second) {
                     ++kind_b;
                     overlapping.push_back(std::min(e.f, e.g));
                     overlapping.push_back(std::max(e.f, e.g));
@@ -127,6 +129,14 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
         for (const auto& e : flags) {
             if (!m.alive[e.f] || !m.alive[e.g] || !flagged_pair(e.f, e.g))
                 continue;
+            {
+                // Kind (b) is left to remove_overlaps: no swap or move separates such a pair.
+                Tri a = T[e.f], b = T[e.g];
+                std::sort(a.begin(), a.end());
+                std::sort(b.begin(), b.end());
+                if (a == b)
+                    continue;
+            }
             // The edge is still f's corner e.c edge if f was not changed; look it up again.
             int c = -1;
             for (int k = 0; k < 3; ++k) {
