@@ -463,8 +463,11 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     s.materialize();
     std::size_t merged = 0, collapsed = 0;
     std::vector<std::uint32_t> merge_ids, merge_offsets{0};
+    LoopSet first_loops;
+    bool have_loops = false;
     if (options.merge_nodes) {
-        const LoopSet first = find_loops(s);
+        first_loops = find_loops(s);
+        const LoopSet& first = first_loops;
         detail::UnionFind uf(s.positions.size());
         // Every node of every loop, with its loop, position along it, groups and threshold.
         struct Node
@@ -502,10 +505,18 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         std::sort(nodes.begin(), nodes.end(), [&](const Node& a, const Node& b) {
             return s.positions[a.v].x < s.positions[b.v].x;
         });
-        std::unordered_set<std::uint64_t> mesh_edges;
+        // Edges of the mesh touching a loop node (sorted keys), to refuse merges along an edge.
+        std::vector<char> on_loop(s.positions.size(), 0);
+        for (const auto& nd : nodes)
+            on_loop[nd.v] = 1;
+        std::vector<std::uint64_t> mesh_edges;
         for (const auto& t : s.triangles)
-            for (int c = 0; c < 3; ++c)
-                mesh_edges.insert(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+            for (int c = 0; c < 3; ++c) {
+                const auto x = t[static_cast<std::size_t>(c)], y = t[static_cast<std::size_t>((c + 1) % 3)];
+                if (on_loop[x] && on_loop[y])
+                    mesh_edges.push_back(edge_key(x, y));
+            }
+        std::sort(mesh_edges.begin(), mesh_edges.end());
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             const Node& a = nodes[i];
             const Vec3& pa = s.positions[a.v];
@@ -527,7 +538,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                     if (a.g0 == b.g0 || a.g0 == b.g1 || a.g1 == b.g0 || a.g1 == b.g1)
                         return;
                 }
-                if (mesh_edges.count(edge_key(a.v, b.v)))
+                if (std::binary_search(mesh_edges.begin(), mesh_edges.end(), edge_key(a.v, b.v)))
                     return; // merging would collapse a facet edge
                 best = d;
                 best_j = j;
@@ -550,6 +561,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             merge_offsets.push_back(static_cast<std::uint32_t>(merge_ids.size()));
             merged += members.size();
         }
+        have_loops = merged == 0; // nothing merged: the loops found are still the loops
         if (merged > 0) {
             std::vector<char> keep(s.facet_count(), 1);
             for (std::size_t f = 0; f < s.facet_count(); ++f) {
@@ -566,7 +578,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     progress.throw_if_stopped();
 
     // 6. Classify and close.
-    const LoopSet loops = find_loops(s);
+    const LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s);
     Work w;
     w.s = std::move(s);
     w.uf = detail::UnionFind(w.s.positions.size());

@@ -210,13 +210,14 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
             }
         }
         progress.throw_if_stopped();
-        flags = find_flags(m.s, cos_limit);
         if (!changed)
-            break;
+            break; // nothing changed: `flags` still describe m.s
+        flags = find_flags(m.s, cos_limit);
     }
     std::vector<std::uint32_t> new_id;
     IndexedSoup out = m.compact(new_id);
-    const auto left = find_flags(out, cos_limit);
+    // No facet dies in this stage, so output ids are m.s ids and `flags` is current.
+    const auto left = flags;
     std::vector<std::uint32_t> left_edges;
     for (const auto& e : left) {
         left_edges.push_back(out.triangles[e.f][static_cast<std::size_t>(e.c)]);
