@@ -1,6 +1,7 @@
 add_executable(repair_tests
   weld_test.cpp
   diagnose_test.cpp
+  stages_test.cpp
 )
 target_link_libraries(repair_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(repair_tests)
@@ -9,3 +10,12 @@ catch_discover_tests(repair_tests)
 add_executable(corpus_tests corpus_test.cpp)
 target_link_libraries(corpus_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(corpus_tests PROPERTIES TIMEOUT 900)
+
+# The issue's corpus set, repaired and diagnosed (needs ../shared; about 10 s in Release).
+add_executable(repair_corpus_tests repair_corpus_test.cpp)
+target_link_libraries(repair_corpus_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair_corpus_tests PROPERTIES TIMEOUT 600)
+
+# The repair branch's developer tool (reads STL with the test-only reader): corpus script, bench.
+add_executable(repair_tool repair_tool.cpp)
+target_link_libraries(repair_tool PRIVATE test_support surfmend_warnings)
