@@ -17,6 +17,8 @@ target_link_libraries(engine_core PUBLIC glm::glm nlohmann_json::nlohmann_json T
 add_library(engine_exact STATIC src/core/predicates.cpp)
 target_link_libraries(engine_exact PUBLIC engine_core PRIVATE CGAL::CGAL surfmend_warnings)
 
+# The readers/writers land from another branch; until then this branch builds without them.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/io/read.cpp)
 add_library(engine_io STATIC
   src/io/read.cpp
   src/io/read_stl.cpp
@@ -29,6 +31,7 @@ add_library(engine_io STATIC
   src/io/write.cpp
 )
 target_link_libraries(engine_io PUBLIC engine_core PRIVATE ZLIB::ZLIB surfmend_warnings)
+endif()
 
 add_library(engine_repair STATIC
   src/repair/weld.cpp
@@ -40,5 +43,6 @@ add_library(engine_pipeline STATIC src/pipeline.cpp)
 target_link_libraries(engine_pipeline PUBLIC engine_repair PRIVATE surfmend_warnings)
 
 add_library(engine INTERFACE)
-target_link_libraries(engine INTERFACE engine_core engine_io engine_repair engine_pipeline)
+target_link_libraries(engine INTERFACE engine_core $<TARGET_NAME_IF_EXISTS:engine_io> engine_repair
+                      engine_pipeline)
 add_library(surfmend::engine ALIAS engine)

@@ -13,6 +13,10 @@ target_compile_definitions(test_support PUBLIC
 target_link_libraries(test_support PUBLIC surfmend::engine Catch2::Catch2)
 
 add_subdirectory(core)
-add_subdirectory(io)
+if(TARGET engine_io)
+  add_subdirectory(io)
+endif()
 add_subdirectory(repair)
-add_subdirectory(app)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app)
+  add_subdirectory(app)
+endif()
