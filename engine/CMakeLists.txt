@@ -39,10 +39,14 @@ add_library(engine_repair STATIC
 )
 target_link_libraries(engine_repair PUBLIC engine_core PRIVATE engine_exact surfmend_warnings)
 
+# Repair II (union of intersecting parts): all of its CGAL in one translation unit.
+add_library(engine_intersect STATIC src/repair/intersections.cpp)
+target_link_libraries(engine_intersect PUBLIC engine_core PRIVATE CGAL::CGAL surfmend_warnings)
+
 add_library(engine_pipeline STATIC src/pipeline.cpp)
-target_link_libraries(engine_pipeline PUBLIC engine_repair PRIVATE surfmend_warnings)
+target_link_libraries(engine_pipeline PUBLIC engine_repair engine_intersect PRIVATE surfmend_warnings)
 
 add_library(engine INTERFACE)
 target_link_libraries(engine INTERFACE engine_core $<TARGET_NAME_IF_EXISTS:engine_io> engine_repair
-                      engine_pipeline)
+                      engine_intersect engine_pipeline)
 add_library(surfmend::engine ALIAS engine)

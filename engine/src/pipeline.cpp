@@ -6,7 +6,7 @@ namespace engine {
 
 const std::vector<std::string>& repair_stage_names()
 {
-    static const std::vector<std::string> names = {"weld"};
+    static const std::vector<std::string> names = {"weld", "intersections"};
     return names;
 }
 
@@ -35,6 +35,12 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     WeldResult weld = weld_vertices(raw, options.weld, progress);
     run.surface = std::move(weld.surface);
     run.reports.push_back(std::move(weld.report));
+    if (options.until == "weld")
+        return run;
+    // Repair I (§4.1-4.2) lands between weld and intersections from its own branch.
+    IntersectionResult inter = remove_intersections(run.surface, options.intersections, progress);
+    run.surface = std::move(inter.surface);
+    run.reports.push_back(std::move(inter.report));
     return run;
 }
 

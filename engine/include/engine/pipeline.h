@@ -8,6 +8,7 @@
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
+#include "engine/repair/intersections.h"
 #include "engine/repair/weld.h"
 
 namespace engine {
@@ -18,6 +19,7 @@ const std::vector<std::string>& repair_stage_names();
 struct RepairOptions
 {
     WeldOptions weld;
+    IntersectionOptions intersections;
     //! Last stage to run (one of repair_stage_names()); empty = all.
     std::string until;
 };

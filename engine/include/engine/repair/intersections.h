@@ -1,0 +1,60 @@
+#pragma once
+//! \file intersections.h
+//! \brief Repair II (paper §4.3): remove the intersections between parts — a union that keeps
+//! every piece of surface lying outside all other parts and drops the pieces inside.
+//!
+//! Parts are the input's `part` ids; with a single part, its closed shells (components of facets
+//! sharing a vertex). Every facet is intersected with every other (CGAL corefinement machinery:
+//! box-intersection broad phase, exact predicates, exact constructions for intersection points,
+//! coplanar overlaps and touching faces included), cut facets are re-triangulated with the
+//! intersection segments as constraints, the patches between intersection curves are classified
+//! inside/outside and the inside ones removed, and the rest is stitched along the curves. Shells
+//! that no curve touches are classified by an exact generalized winding number (signed ray parity
+//! against every other shell). See docs/intersections.md.
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace engine {
+
+struct IntersectionOptions
+{
+    //! Remove the stretched facets the cut created where it is safe (paper step 6), by edge flips
+    //! that keep the intersection curves and never move a vertex.
+    bool improve_cut_facets = true;
+    //! When true, a single-part input is split into its closed shells (paper: parts may be
+    //! shells); when false, shells of one part are only intersected if they cross.
+    bool shells_as_parts = true;
+};
+
+struct IntersectionResult
+{
+    //! One closed, oriented surface per connected solid; `part` = the input part each facet came
+    //! from, `source_facet` = the input facet it is a piece of.
+    IndexedSoup surface;
+    //! Flagged: "intersection_curve" (vertex polylines in the output, via offsets; closed loops
+    //! repeat their first vertex), "part_pair" (Part ids, two per pair: the parts that met),
+    //! "unresolved_facet" (output facets the union could not settle; empty when all fixed).
+    //! Changed: "cut_facet" (output facets that are pieces of a cut input facet).
+    //! Counts: input_facets, degenerate_dropped, parts, shells, intersecting_pairs,
+    //! facets_cut, intersection_edges, curves, pieces_removed_inside, shells_removed_inside,
+    //! flips, output_facets, all_fixed (1/0).
+    StageReport report;
+    //! Input facet id per output facet (same as surface.source_facet, before source_of()).
+    std::vector<std::uint32_t> input_facet;
+    bool all_fixed = true; //!< false if some self-intersections could not be removed
+};
+
+//! \brief Computes the union of the parts of \p input. Pure: \p input is not modified.
+//! \pre \p input is closed (or nearly) and consistently oriented, outward. Degenerate facets
+//! (zero area) are dropped first and counted; nothing else is removed unless it is inside.
+//! \throw InvalidInput if a triangle refers to a vertex out of range.
+//! \throw Cancelled on a stop request (checked between phases and while cutting).
+IntersectionResult remove_intersections(const IndexedSoup& input,
+                                        const IntersectionOptions& options = {},
+                                        Progress& progress = no_progress());
+
+} // namespace engine
