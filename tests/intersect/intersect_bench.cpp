@@ -73,6 +73,20 @@ void write_binary_stl(const engine::IndexedSoup& s, const std::string& path)
     }
 }
 
+// OFF with full double precision: binary STL rounds to float32, which moves intersection points.
+void write_off(const engine::IndexedSoup& s, const std::string& path)
+{
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f)
+        throw std::runtime_error("cannot write " + path);
+    std::fprintf(f, "OFF\n%zu %zu 0\n", s.positions.size(), s.triangles.size());
+    for (const auto& p : s.positions)
+        std::fprintf(f, "%.17g %.17g %.17g\n", p.x, p.y, p.z);
+    for (const auto& t : s.triangles)
+        std::fprintf(f, "3 %u %u %u\n", t[0], t[1], t[2]);
+    std::fclose(f);
+}
+
 SMesh to_mesh(const engine::IndexedSoup& s, const std::vector<std::uint32_t>* shell = nullptr,
               std::uint32_t which = 0)
 {
@@ -131,8 +145,13 @@ int main(int argc, char** argv)
                 "degenerate %zu, volume %.12g\n",
                 out_diag.facets, out_diag.shells, out_diag.boundary_edges, out_diag.nonmanifold_edges,
                 out_diag.inconsistent_edges, out_diag.degenerate_facets, out_diag.signed_volume);
-    if (argc > 2 && std::strlen(argv[2]) > 0)
-        write_binary_stl(r.surface, argv[2]);
+    if (argc > 2 && std::strlen(argv[2]) > 0) {
+        const std::string out = argv[2];
+        if (out.size() > 4 && out.substr(out.size() - 4) == ".off")
+            write_off(r.surface, out);
+        else
+            write_binary_stl(r.surface, out);
+    }
 
     // CGAL's corefinement union of the same shells, where CGAL accepts them.
     std::vector<SMesh> shells;
@@ -190,6 +209,17 @@ int main(int argc, char** argv)
                     worst, worst / in_diag.bbox.diagonal());
     } else {
         std::printf("input not a polygon mesh: distance check skipped\n");
+    }
+
+    // Exact self-intersection test of the output in double precision (before any float32 file).
+    {
+        SMesh m = to_mesh(r.surface);
+        if (!m.is_empty()) {
+            std::vector<std::pair<SMesh::Face_index, SMesh::Face_index>> pairs;
+            PMP::self_intersections(m, std::back_inserter(pairs));
+            std::printf("output self-intersecting facet pairs (double coordinates, exact): %zu\n",
+                        pairs.size());
+        }
     }
 
     // Membership sampling: inside the output <=> inside some input shell.

@@ -17,6 +17,7 @@
 #include <memory>
 #include <numeric>
 #include <set>
+#include <tuple>
 
 namespace engine {
 
@@ -99,6 +100,20 @@ struct TrackingVisitor : PMP::Corefinement::Default_visitor<SMesh>
     void intersection_of_coplanar_faces_step() const { state->tick(); }
     void edge_face_intersections_step() const { state->tick(); }
 };
+
+// Solid angle of triangle (a, b, c) seen from p, signed by orientation (Van Oosterom and
+// Strackee); the sum over a closed outward surface / 4 pi is its winding number at p.
+double solid_angle(const Vec3& p, const Vec3& a0, const Vec3& b0, const Vec3& c0)
+{
+    const Vec3 a = a0 - p, b = b0 - p, c = c0 - p;
+    const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+    const double num = glm::dot(a, glm::cross(b, c));
+    const double den = la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb;
+    // p (nearly) in the triangle's plane and inside it: the winding number jumps here
+    if (std::abs(num) <= 1e-12 * la * lb * lc && den <= 0.0)
+        return std::nan("");
+    return 2.0 * std::atan2(num, den);
+}
 
 // Angle at corner a of triangle (a, b, c), floating point: only used to choose between two
 // valid triangulations, never for validity.
@@ -211,6 +226,53 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
             order.push_back(static_cast<std::uint32_t>(f));
     }
     report.set_count("degenerate_dropped", static_cast<double>(degenerate));
+    // Facets on the same three vertices (within a part): what bounds volume is their net
+    // orientation, so an opposite pair (a zero-thickness double wall) goes and same-oriented
+    // copies are kept once. CGAL's intersection code crashes on such pairs.
+    {
+        auto key = [&](std::uint32_t f) {
+            auto t = T[f];
+            std::sort(t.begin(), t.end());
+            return std::make_tuple(group[f], t[0], t[1], t[2]);
+        };
+        std::vector<std::uint32_t> sorted = order;
+        std::sort(sorted.begin(), sorted.end(),
+                  [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+        std::vector<char> drop(T.size(), 0);
+        std::size_t dropped = 0;
+        for (std::size_t i = 0; i < sorted.size();) {
+            std::size_t j = i + 1;
+            while (j < sorted.size() && key(sorted[j]) == key(sorted[i]))
+                ++j;
+            if (j - i > 1) {
+                // orientation relative to the first: an even permutation of its corners
+                const auto& first = T[sorted[i]];
+                std::vector<std::uint32_t> same, other;
+                for (std::size_t k = i; k < j; ++k) {
+                    const auto& t = T[sorted[k]];
+                    const bool even = (t[0] == first[0] && t[1] == first[1]) ||
+                                      (t[0] == first[1] && t[1] == first[2]) ||
+                                      (t[0] == first[2] && t[1] == first[0]);
+                    (even ? same : other).push_back(sorted[k]);
+                }
+                auto& keep = same.size() >= other.size() ? same : other;
+                const bool keep_one = same.size() != other.size();
+                for (const auto f : same)
+                    drop[f] = 1;
+                for (const auto f : other)
+                    drop[f] = 1;
+                if (keep_one)
+                    drop[keep.front()] = 0;
+                dropped += (j - i) - (keep_one ? 1 : 0);
+            }
+            i = j;
+        }
+        if (dropped > 0)
+            order.erase(std::remove_if(order.begin(), order.end(),
+                                       [&](std::uint32_t f) { return drop[f] != 0; }),
+                        order.end());
+        report.set_count("duplicate_facets_dropped", static_cast<double>(dropped));
+    }
     std::stable_sort(order.begin(), order.end(),
                      [&](std::uint32_t a, std::uint32_t b) { return group[a] < group[b]; });
     std::vector<Point> points;
@@ -234,6 +296,22 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
     }
     // Non-manifold vertices/edges inside a part: let CGAL duplicate them. Polygons keep their
     // order (they may be reversed only where the input orientation was inconsistent).
+    // A part that is not a manifold closed surface breaks the precondition (Repair I makes it
+    // one); CGAL 5.5's intersection code can crash on such parts, so they are joined uncut.
+    std::vector<char> group_unresolved(group_count, 0);
+    for (std::size_t i = 0; i < polygons.size();) {
+        std::size_t j = i;
+        while (j < polygons.size() && group[order[j]] == group[order[i]])
+            ++j;
+        const std::vector<std::array<std::size_t, 3>> sub(polygons.begin() + static_cast<std::ptrdiff_t>(i),
+                                                          polygons.begin() + static_cast<std::ptrdiff_t>(j));
+        if (!PMP::is_polygon_soup_a_polygon_mesh(sub)) {
+            group_unresolved[group[order[i]]] = 1;
+            report.warnings.push_back("part " + std::to_string(group[order[i]]) +
+                                      " is not a manifold surface: left uncut");
+        }
+        i = j;
+    }
     if (!PMP::is_polygon_soup_a_polygon_mesh(polygons)) {
         const std::size_t before = points.size();
         PMP::orient_polygon_soup(points, polygons);
@@ -315,6 +393,12 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         }
     }
     progress.advance(T.size());
+    auto lap = [&, last = t0](const char* name) mutable {
+        const auto now = std::chrono::steady_clock::now();
+        report.set_count(name, std::chrono::duration<double>(now - last).count());
+        last = now;
+    };
+    lap("seconds_prepare");
 
     // Intersect, re-triangulate, classify and stitch (CGAL's autorefinement: exact predicates
     // with exact constructions of the intersection points, rounded to double at the end).
@@ -335,10 +419,10 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         m.collect_garbage();
         return fixed;
     };
-    std::vector<char> group_unresolved(group_count, 0);
     SMesh mesh = empty_mesh();
-    for (const auto& m : group_mesh)
-        mesh.join(m);
+    for (std::size_t g = 0; g < group_count; ++g)
+        if (!group_unresolved[g])
+            mesh.join(group_mesh[g]);
     try {
         result.all_fixed = refine(mesh);
     } catch (const Cancelled&) {
@@ -356,6 +440,8 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         mesh = empty_mesh();
         for (std::size_t g = 0; g < group_count; ++g) {
             progress.throw_if_stopped();
+            if (group_unresolved[g])
+                continue;
             SMesh backup = mesh;
             const auto cut_backup = state->cut;
             const auto removed_backup = removed_pieces;
@@ -365,9 +451,9 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
             } catch (const Cancelled&) {
                 throw;
             } catch (const std::exception& e2) {
-                // Keep the part as it is (nothing lost) and say so.
+                // Set the part aside and join it uncut at the end (nothing lost), so the parts
+                // after it can still be merged; say so.
                 mesh = std::move(backup);
-                mesh.join(group_mesh[g]);
                 state->cut = cut_backup;
                 removed_pieces = removed_backup;
                 group_unresolved[g] = 1;
@@ -376,7 +462,13 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
             }
         }
     }
+    for (std::size_t g = 0; g < group_count; ++g)
+        if (group_unresolved[g])
+            mesh.join(group_mesh[g]);
+    if (std::count(group_unresolved.begin(), group_unresolved.end(), 1) > 0)
+        result.all_fixed = false;
     progress.throw_if_stopped();
+    lap("seconds_refine");
     auto source = mesh.property_map<FD, std::uint32_t>("f:source").first;
     auto constrained = mesh.property_map<ED, bool>("e:constrained").first;
     report.set_count("facets_cut", static_cast<double>(state->cut.size()));
@@ -453,6 +545,81 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
     report.set_count("shells_removed_inside", static_cast<double>(shells_removed));
     report.set_count("pieces_removed_inside", static_cast<double>(removed_pieces));
 
+    // Independent check of the classification: at the centroid of sampled input facets that no
+    // curve cut, the generalized winding number of all other input facets says whether the
+    // facet bounds the union (winding 0 in front, 1 behind). If CGAL's patch classification
+    // disagrees anywhere (seen on folded self-intersecting shells), nothing is removed: the
+    // input is returned as it is and the report says the intersections are unresolved.
+    {
+        std::vector<char> kept(T.size(), 0);
+        for (FD f : mesh.faces())
+            if (comp_keep[comp_of_face[f.idx()]])
+                kept[source[f]] = 1;
+        std::vector<std::uint32_t> cand[2];
+        for (const auto f : order)
+            if (!state->cut.count(f) && !group_unresolved[group[f]])
+                cand[kept[f] != 0 ? 1 : 0].push_back(f);
+        std::vector<std::uint32_t> mismatched;
+        std::size_t checked = 0;
+        for (const auto& list : cand) {
+            const std::size_t n = std::min<std::size_t>(list.size(), options.verify_samples / 2);
+            for (std::size_t k = 0; k < n; ++k) {
+                const auto f = list[k * list.size() / n];
+                const Vec3 q = (P[T[f][0]] + P[T[f][1]] + P[T[f][2]]) / 3.0;
+                double w = 0.0;
+                // the surface CGAL saw: parts left uncut do not count
+                for (const auto g : order)
+                    if (g != f && !group_unresolved[group[g]])
+                        w += solid_angle(q, P[T[g][0]], P[T[g][1]], P[T[g][2]]);
+                const double front = w / (4.0 * M_PI) - 0.5;
+                if (!std::isfinite(front) || std::abs(front - std::round(front)) > 0.25)
+                    continue; // too close to another surface to tell: not evidence
+                ++checked;
+                if ((std::lround(front) == 0) != (kept[f] != 0))
+                    mismatched.push_back(f);
+            }
+            progress.throw_if_stopped();
+        }
+        report.set_count("verified_samples", static_cast<double>(checked));
+        report.set_count("verify_mismatches", static_cast<double>(mismatched.size()));
+        if (!mismatched.empty()) {
+            IndexedSoup& out = result.surface;
+            out.part_names = input.part_names;
+            std::vector<std::uint32_t> vid(P.size(), invalid_id), fid(T.size(), invalid_id);
+            for (const auto f : order) {
+                Tri t{};
+                for (int c = 0; c < 3; ++c) {
+                    auto& v = vid[T[f][static_cast<std::size_t>(c)]];
+                    if (v == invalid_id) {
+                        v = static_cast<std::uint32_t>(out.positions.size());
+                        out.positions.push_back(P[T[f][static_cast<std::size_t>(c)]]);
+                    }
+                    t[static_cast<std::size_t>(c)] = v;
+                }
+                fid[f] = static_cast<std::uint32_t>(out.triangles.size());
+                out.triangles.push_back(t);
+                out.part.push_back(input.part_of(f));
+                out.source_facet.push_back(input.source_of(f));
+                result.input_facet.push_back(f);
+            }
+            ElementSet unresolved{"unresolved_facet", ElementType::Facet,
+                                  "facets whose inside/outside classification failed the winding "
+                                  "check; the intersections were left in place", {}, {}};
+            for (const auto f : mismatched)
+                unresolved.ids.push_back(fid[f]);
+            report.flagged.push_back(std::move(unresolved));
+            report.warnings.push_back(
+                std::to_string(mismatched.size()) + " of " + std::to_string(checked) +
+                " sampled facets were classified against their winding number; the input is "
+                "returned with its intersections (nothing removed)");
+            result.all_fixed = false;
+            report.set_count("output_facets", static_cast<double>(out.triangles.size()));
+            report.set_count("all_fixed", 0.0);
+            report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            return result;
+        }
+    }
+    lap("seconds_classify");
     if (options.improve_cut_facets) {
         progress.begin_phase("intersections: improve", 0);
         report.set_count("flips", static_cast<double>(improve_cut_facets(
@@ -507,7 +674,8 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
             adjacency[b].push_back(a);
             ++curve_edges;
             if (k1 && k2) {
-                auto p1 = input.part_of(source[f1]), p2 = input.part_of(source[f2]);
+                // pairs of the parts as this stage sees them (shells for a single-part input)
+                auto p1 = group[source[f1]], p2 = group[source[f2]];
                 if (p1 != p2)
                     pairs.insert({std::min(p1, p2), std::max(p1, p2)});
             }
@@ -544,7 +712,8 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         report.set_count("curves", static_cast<double>(curves.offsets.size() - 1));
         report.flagged.push_back(std::move(curves));
         ElementSet part_pairs{"part_pair", ElementType::Part,
-                              "pairs of parts whose surfaces intersect or touch", {}, {}};
+                              "pairs of parts whose surfaces intersect or touch (shell ids when the "
+                              "input has one part)", {}, {}};
         for (const auto& [p1, p2] : pairs) {
             part_pairs.ids.push_back(p1);
             part_pairs.ids.push_back(p2);
@@ -576,6 +745,7 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         report.warnings.push_back("some intersections could not be resolved (" +
                                   std::to_string(ids.size()) + " facets still intersect)");
     }
+    lap("seconds_output");
     report.set_count("all_fixed", result.all_fixed ? 1.0 : 0.0);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

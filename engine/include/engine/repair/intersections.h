@@ -28,6 +28,10 @@ struct IntersectionOptions
     //! When true, a single-part input is split into its closed shells (paper: parts may be
     //! shells); when false, shells of one part are only intersected if they cross.
     bool shells_as_parts = true;
+    //! Uncut input facets (half kept, half removed) whose inside/outside decision is checked
+    //! against the generalized winding number of the input; any disagreement and the stage
+    //! returns its input unchanged, flagged unresolved. 0 = no check.
+    std::size_t verify_samples = 64;
 };
 
 struct IntersectionResult
@@ -36,12 +40,14 @@ struct IntersectionResult
     //! from, `source_facet` = the input facet it is a piece of.
     IndexedSoup surface;
     //! Flagged: "intersection_curve" (vertex polylines in the output, via offsets; closed loops
-    //! repeat their first vertex), "part_pair" (Part ids, two per pair: the parts that met),
-    //! "unresolved_facet" (output facets the union could not settle; empty when all fixed).
+    //! repeat their first vertex), "part_pair" (Part ids, two per pair: the parts that met;
+    //! shell ids when a single-part input was split into shells), "unresolved_facet" (output
+    //! facets that still intersect; only when some intersection could not be removed).
     //! Changed: "cut_facet" (output facets that are pieces of a cut input facet).
     //! Counts: input_facets, degenerate_dropped, parts, shells, intersecting_pairs,
     //! facets_cut, intersection_edges, curves, pieces_removed_inside, shells_removed_inside,
-    //! flips, output_facets, all_fixed (1/0).
+    //! flips, output_facets, all_fixed (1/0), part_by_part (1 when the fallback ran),
+    //! verified_samples, verify_mismatches, seconds_prepare/refine/classify/output.
     StageReport report;
     //! Input facet id per output facet (same as surface.source_facet, before source_of()).
     std::vector<std::uint32_t> input_facet;
