@@ -68,6 +68,25 @@ std::vector<std::uint32_t> components(const std::vector<std::array<std::size_t, 
     return comp;
 }
 
+// Renumbers the vertices of \p polys (global ids into \p points) locally, appending their points
+// to \p pts. \p local is scratch of points.size() entries, all invalid_id on entry and on exit.
+void localize(std::vector<std::array<std::size_t, 3>>& polys, const std::vector<Point>& points,
+              std::vector<Point>& pts, std::vector<std::uint32_t>& local)
+{
+    std::vector<std::size_t> touched;
+    for (auto& poly : polys)
+        for (auto& v : poly) {
+            if (local[v] == invalid_id) {
+                local[v] = static_cast<std::uint32_t>(pts.size());
+                pts.push_back(points[v]);
+                touched.push_back(v);
+            }
+            v = local[v];
+        }
+    for (const auto v : touched)
+        local[v] = invalid_id;
+}
+
 // What the corefinement visitor records; shared because CGAL copies visitors by value.
 struct VisitorState
 {
@@ -338,16 +357,10 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
             polys[group[order[i]]].push_back(polygons[i]);
             sources[group[order[i]]].push_back(order[i]);
         }
+        std::vector<std::uint32_t> local(points.size(), invalid_id);
         for (std::size_t g = 0; g < group_count; ++g) {
-            std::map<std::size_t, std::size_t> remap;
             std::vector<Point> pts;
-            for (auto& poly : polys[g])
-                for (auto& v : poly) {
-                    auto it = remap.try_emplace(v, pts.size()).first;
-                    if (it->second == pts.size())
-                        pts.push_back(points[v]);
-                    v = it->second;
-                }
+            localize(polys[g], points, pts, local);
             SMesh& m = group_mesh[g];
             PMP::polygon_soup_to_polygon_mesh(pts, polys[g], m);
             auto src = m.add_property_map<FD, std::uint32_t>("f:source", invalid_id).first;
@@ -364,34 +377,38 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         return m;
     };
 
+    // Box and orientation of every input shell now; its mesh (for the exact ray test) only when
+    // a shell that no curve touches needs it.
     std::vector<SMesh> shell_mesh(shell_count);
     std::vector<CGAL::Bbox_3> shell_box(shell_count);
     std::vector<int> shell_sign(shell_count, 1);
+    std::vector<std::vector<std::size_t>> shell_polys(shell_count);
     {
-        std::vector<std::vector<std::array<std::size_t, 3>>> polys(shell_count);
-        for (std::size_t i = 0; i < polygons.size(); ++i)
-            polys[shell_of_poly[i]].push_back(polygons[i]);
-        for (std::uint32_t s = 0; s < shell_count; ++s) {
-            std::map<std::size_t, std::size_t> remap;
-            std::vector<Point> pts;
-            for (auto& poly : polys[s])
-                for (auto& v : poly) {
-                    auto it = remap.try_emplace(v, pts.size()).first;
-                    if (it->second == pts.size())
-                        pts.push_back(points[v]);
-                    v = it->second;
-                }
-            double volume = 0.0;
-            for (const auto& poly : polys[s]) {
-                const auto &a = pts[poly[0]], &b = pts[poly[1]], &c = pts[poly[2]];
-                volume += CGAL::scalar_product(a - CGAL::ORIGIN,
-                                               CGAL::cross_product(b - CGAL::ORIGIN, c - CGAL::ORIGIN));
-                shell_box[s] += a.bbox() + b.bbox() + c.bbox();
-            }
-            shell_sign[s] = volume < 0.0 ? -1 : 1;
-            PMP::polygon_soup_to_polygon_mesh(pts, polys[s], shell_mesh[s]);
+        std::vector<double> volume(shell_count, 0.0);
+        for (std::size_t i = 0; i < polygons.size(); ++i) {
+            const auto s = shell_of_poly[i];
+            shell_polys[s].push_back(i);
+            const auto &a = points[polygons[i][0]], &b = points[polygons[i][1]],
+                       &c = points[polygons[i][2]];
+            volume[s] += CGAL::scalar_product(a - CGAL::ORIGIN,
+                                              CGAL::cross_product(b - CGAL::ORIGIN, c - CGAL::ORIGIN));
+            shell_box[s] += a.bbox() + b.bbox() + c.bbox();
         }
+        for (std::uint32_t s = 0; s < shell_count; ++s)
+            shell_sign[s] = volume[s] < 0.0 ? -1 : 1;
     }
+    auto make_shell_mesh = [&](std::uint32_t s) -> const SMesh& {
+        if (shell_mesh[s].is_empty()) {
+            std::vector<std::array<std::size_t, 3>> polys;
+            for (const auto i : shell_polys[s])
+                polys.push_back(polygons[i]);
+            std::vector<Point> pts;
+            std::vector<std::uint32_t> local(points.size(), invalid_id);
+            localize(polys, points, pts, local);
+            PMP::polygon_soup_to_polygon_mesh(pts, polys, shell_mesh[s]);
+        }
+        return shell_mesh[s];
+    };
     progress.advance(T.size());
     auto lap = [&, last = t0](const char* name) mutable {
         const auto now = std::chrono::steady_clock::now();
@@ -521,7 +538,7 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
             for (std::uint32_t s = 0; s < shell_count; ++s) {
                 if (s == own || !CGAL::do_overlap(shell_box[s], q.bbox()))
                     continue;
-                if (!CGAL::is_closed(shell_mesh[s]))
+                if (!CGAL::is_closed(make_shell_mesh(s)))
                     continue;
                 if (!side[s])
                     side[s] = std::make_unique<CGAL::Side_of_triangle_mesh<SMesh, K>>(shell_mesh[s]);
@@ -633,6 +650,7 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
     std::vector<std::uint32_t> out_vertex(mesh.number_of_vertices() + mesh.number_of_removed_vertices(),
                                           invalid_id);
     std::vector<std::uint32_t> out_face(comp_of_face.size(), invalid_id);
+    std::map<std::array<double, 3>, std::uint32_t> vertex_of_point;
     for (FD f : mesh.faces()) {
         if (!comp_keep[comp_of_face[f.idx()]])
             continue;
@@ -640,9 +658,15 @@ IntersectionResult remove_intersections(const IndexedSoup& input, const Intersec
         int c = 0;
         for (VD v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
             if (out_vertex[v.idx()] == invalid_id) {
-                out_vertex[v.idx()] = static_cast<std::uint32_t>(out.positions.size());
+                // identical exact points are one vertex (parts left uncut, split non-manifold
+                // vertices); +0.0 keeps -0.0 and 0.0 together
                 const Point& p = mesh.point(v);
-                out.positions.push_back({p.x(), p.y(), p.z()});
+                const std::array<double, 3> key{p.x() + 0.0, p.y() + 0.0, p.z() + 0.0};
+                auto [it, fresh] = vertex_of_point.try_emplace(
+                    key, static_cast<std::uint32_t>(out.positions.size()));
+                if (fresh)
+                    out.positions.push_back({p.x(), p.y(), p.z()});
+                out_vertex[v.idx()] = it->second;
             }
             t[static_cast<std::size_t>(c++)] = out_vertex[v.idx()];
         }
