@@ -56,10 +56,14 @@ add_library(engine_mesher STATIC
 )
 target_link_libraries(engine_mesher PUBLIC engine_features PRIVATE surfmend_warnings)
 
+# Repair II (union of intersecting parts): all of its CGAL in one translation unit.
+add_library(engine_intersect STATIC src/repair/intersections.cpp)
+target_link_libraries(engine_intersect PUBLIC engine_core PRIVATE engine_repair CGAL::CGAL surfmend_warnings)
+
 add_library(engine_pipeline STATIC src/pipeline.cpp)
-target_link_libraries(engine_pipeline PUBLIC engine_repair PRIVATE surfmend_warnings)
+target_link_libraries(engine_pipeline PUBLIC engine_repair engine_intersect PRIVATE surfmend_warnings)
 
 add_library(engine INTERFACE)
-target_link_libraries(engine INTERFACE engine_core engine_io engine_repair engine_features
-                      engine_mesher engine_pipeline)
+target_link_libraries(engine INTERFACE engine_core engine_io engine_repair engine_intersect
+                      engine_features engine_mesher engine_pipeline)
 add_library(surfmend::engine ALIAS engine)

@@ -1,12 +1,25 @@
 #include "engine/pipeline.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "engine/core/report_json.h"
+#include "engine/repair/diagnose.h"
 
 namespace engine {
 
 const std::vector<std::string>& repair_stage_names()
 {
-    static const std::vector<std::string> names = {"weld", "aspect", "sticking", "overlap", "gaps", "orient"};
+    static const std::vector<std::string> names = {"weld",    "aspect", "sticking", "overlap",
+                                                   "gaps",    "orient", "intersections"};
     return names;
 }
 
@@ -24,6 +37,158 @@ StageReport read_report(const TriangleSoup& raw)
     r.warnings = raw.warnings;
     return r;
 }
+
+namespace {
+
+// --- the intersection stage in a child process -------------------------------------------------
+// CGAL's autorefinement can crash (a signal, not an exception) on inputs that no cheap check
+// rules out (openfoam/buildings.obj.gz does it). A repair tool must never go down with its
+// input, so the stage runs in a forked child that writes its result to a temporary file; if
+// the child dies, the surface passes through unchanged and the report says so.
+
+template <class T>
+bool put(std::FILE* f, const std::vector<T>& v)
+{
+    const std::uint64_t n = v.size();
+    return std::fwrite(&n, sizeof n, 1, f) == 1 && (n == 0 || std::fwrite(v.data(), sizeof(T), n, f) == n);
+}
+
+template <class T>
+bool get(std::FILE* f, std::vector<T>& v)
+{
+    std::uint64_t n = 0;
+    if (std::fread(&n, sizeof n, 1, f) != 1 || n > (std::uint64_t{1} << 34) / sizeof(T))
+        return false;
+    v.resize(n);
+    return n == 0 || std::fread(v.data(), sizeof(T), n, f) == n;
+}
+
+bool write_result(const std::string& path, const IntersectionResult& r)
+{
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f)
+        return false;
+    const std::string json = to_json(r.report).dump();
+    const std::vector<char> report(json.begin(), json.end());
+    const std::vector<std::uint8_t> fixed = {static_cast<std::uint8_t>(r.all_fixed ? 1 : 0)};
+    bool ok = put(f, r.surface.positions) && put(f, r.surface.triangles) && put(f, r.surface.part) &&
+              put(f, r.surface.source_facet) && put(f, r.input_facet) && put(f, fixed) && put(f, report);
+    ok = std::fclose(f) == 0 && ok;
+    return ok;
+}
+
+bool read_result(const std::string& path, IntersectionResult& r, const IndexedSoup& input)
+{
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f)
+        return false;
+    std::vector<std::uint8_t> fixed;
+    std::vector<char> report;
+    const bool ok = get(f, r.surface.positions) && get(f, r.surface.triangles) && get(f, r.surface.part) &&
+                    get(f, r.surface.source_facet) && get(f, r.input_facet) && get(f, fixed) && get(f, report) &&
+                    fixed.size() == 1;
+    std::fclose(f);
+    if (!ok)
+        return false;
+    r.all_fixed = fixed[0] != 0;
+    r.report = report_from_json(nlohmann::json::parse(std::string(report.begin(), report.end())));
+    r.surface.part_names = input.part_names;
+    return true;
+}
+
+IntersectionResult passed_through(const IndexedSoup& input, const std::string& why)
+{
+    IntersectionResult r;
+    r.surface = input;
+    r.all_fixed = false;
+    r.report.stage = "intersections";
+    r.report.set_count("failed", 1);
+    r.report.set_count("output_facets", static_cast<double>(input.facet_count()));
+    r.report.warnings.push_back("intersections: " + why + "; the surface is passed through unchanged");
+    return r;
+}
+
+IntersectionResult remove_intersections_isolated(const IndexedSoup& input, const IntersectionOptions& options,
+                                                 Progress& progress)
+{
+    char name[] = "/tmp/surfmend-intersections-XXXXXX";
+    const int fd = ::mkstemp(name);
+    if (fd < 0)
+        return remove_intersections(input, options, progress); // no temp dir: run in process
+    ::close(fd);
+    const std::string path = name;
+    progress.begin_phase("intersections", 0);
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+        std::remove(path.c_str());
+        return remove_intersections(input, options, progress);
+    }
+    if (pid == 0) {
+        int code = 0;
+        try {
+            code = write_result(path, remove_intersections(input, options, no_progress())) ? 0 : 3;
+        } catch (const InvalidInput& e) {
+            std::FILE* f = std::fopen(path.c_str(), "wb");
+            if (f) {
+                std::fputs(e.what(), f);
+                std::fclose(f);
+            }
+            code = 4;
+        } catch (...) {
+            code = 3;
+        }
+        ::_exit(code);
+    }
+    int status = 0;
+    while (true) {
+        const pid_t w = ::waitpid(pid, &status, WNOHANG);
+        if (w == pid || (w < 0 && errno != EINTR))
+            break;
+        if (progress.stop_requested()) {
+            ::kill(pid, SIGKILL);
+            ::waitpid(pid, &status, 0);
+            std::remove(path.c_str());
+            throw Cancelled();
+        }
+        ::usleep(2000);
+    }
+    IntersectionResult result;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && read_result(path, result, input)) {
+        std::remove(path.c_str());
+        // Never worse than the input: where the union leaves more open, non-manifold or flipped
+        // edges than it was given (solids touching along an edge are non-manifold once united),
+        // the split-vertex surface of Repair I is the better result.
+        const auto defects = [](const Diagnosis& d) {
+            return d.boundary_edges + d.nonmanifold_edges + d.inconsistent_edges + d.degenerate_facets;
+        };
+        const std::size_t before = defects(diagnose(input)), after = defects(diagnose(result.surface));
+        if (after > before)
+            return passed_through(input, "the union has " + std::to_string(after) + " defective edges and facets where its input had " +
+                                             std::to_string(before));
+        return result;
+    }
+    std::string why;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 4) {
+        std::FILE* f = std::fopen(path.c_str(), "rb");
+        char buf[512] = {};
+        if (f) {
+            const auto n = std::fread(buf, 1, sizeof buf - 1, f);
+            buf[n] = 0;
+            std::fclose(f);
+        }
+        std::remove(path.c_str());
+        throw InvalidInput(buf);
+    }
+    if (WIFSIGNALED(status))
+        why = "the union failed inside CGAL (signal " + std::to_string(WTERMSIG(status)) + ")";
+    else
+        why = "the union failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")";
+    std::remove(path.c_str());
+    return passed_through(input, why);
+}
+
+} // namespace
 
 RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Progress& progress)
 {
@@ -50,6 +215,9 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     step("overlap", [&](const IndexedSoup& s) { return remove_overlaps(s, options.overlap, progress); });
     step("gaps", [&](const IndexedSoup& s) { return fill_gaps(s, options.gaps, progress); });
     step("orient", [&](const IndexedSoup& s) { return orient_surface(s, options.orient, progress); });
+    step("intersections", [&](const IndexedSoup& s) {
+        return remove_intersections_isolated(s, options.intersections, progress);
+    });
     return run;
 }
 

@@ -93,6 +93,17 @@ corpus)
   [ $n -ge 200 ] || fail "only $n files"
   echo "inspected $n files"
   ;;
+repair_corpus)
+  # repair (every stage) on every corpus file: exit 0, 1 or 2, never a signal or a hang
+  n=0
+  while IFS= read -r -d '' f; do
+    case $f in *.md|*.json|*.txt|*/LICENSES/*) continue ;; esac
+    timeout 300 "$CLI" repair "$f" -o "$T/out.stl" >"$T/out" 2>"$T/err"; rc=$?
+    [ $rc -le 2 ] || { cat "$T/err"; fail "$f: exit $rc"; }
+    n=$((n + 1))
+  done < <(find "$MODELS" -type f -print0 | sort -z)
+  echo "repaired $n files"
+  ;;
 *) fail "unknown case $CASE" ;;
 esac
 echo "ok: $CASE"

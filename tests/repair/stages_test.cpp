@@ -473,19 +473,21 @@ TEST_CASE("repair stages: bad ids are InvalidInput, bad data is reported", "[rep
 TEST_CASE("run_repair: runs the stages in order and honours --until", "[repair][pipeline]")
 {
     const auto& names = repair_stage_names();
-    REQUIRE(names == std::vector<std::string>{"weld", "aspect", "sticking", "overlap", "gaps", "orient"});
+    REQUIRE(names == std::vector<std::string>{"weld", "aspect", "sticking", "overlap", "gaps", "orient",
+                                              "intersections"});
     TriangleSoup raw = fixtures::cube_soup();
     raw.points.resize(raw.points.size() - 3); // one facet missing
     const RepairRun all = run_repair(raw);
-    REQUIRE(all.reports.size() == 7);
-    CHECK(all.reports.back().stage == "orient");
+    REQUIRE(all.reports.size() == 8);
+    CHECK(all.reports[6].stage == "orient");
+    CHECK(all.reports.back().stage == "intersections");
     CHECK(diagnose(all.surface).topologically_clean());
     RepairOptions ro;
     ro.until = "overlap";
     const RepairRun part = run_repair(raw, ro);
     CHECK(part.reports.back().stage == "overlap");
     for (const auto& r : all.reports)
-        if (r.stage != "read" && r.stage != "weld") {
+        if (r.stage != "read" && r.stage != "weld" && r.stage != "intersections") {
             CHECK(r.counts.size() > 0);
             CHECK(r.count("facets_in", -1) >= 0);
             CHECK(r.count("area_after", -1) >= 0);

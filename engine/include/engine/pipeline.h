@@ -13,6 +13,7 @@
 #include "engine/repair/orient.h"
 #include "engine/repair/overlap.h"
 #include "engine/repair/sticking.h"
+#include "engine/repair/intersections.h"
 #include "engine/repair/weld.h"
 
 namespace engine {
@@ -29,6 +30,7 @@ struct RepairOptions
     OverlapOptions overlap;   //!< §4.2.1
     GapOptions gaps;          //!< §4.2.2
     OrientOptions orient;     //!< §4.2.3
+    IntersectionOptions intersections;
     //! Last stage to run (one of repair_stage_names()); empty = all.
     std::string until;
 };

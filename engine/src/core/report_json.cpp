@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "engine/core/error.h"
+
 namespace engine {
 
 namespace {
@@ -47,6 +49,58 @@ nlohmann::json to_json(const StageReport& report, long max_ids)
     for (const auto& s : report.changed)
         j["changed"].push_back(set_to_json(s, max_ids));
     return j;
+}
+
+} // namespace engine
+
+namespace engine {
+
+namespace {
+ElementType type_from_string(const std::string& s)
+{
+    if (s == "vertex")
+        return ElementType::Vertex;
+    if (s == "edge")
+        return ElementType::Edge;
+    if (s == "facet")
+        return ElementType::Facet;
+    if (s == "part")
+        return ElementType::Part;
+    throw InvalidInput("report_from_json: unknown element type '" + s + "'");
+}
+
+std::vector<ElementSet> sets_from_json(const nlohmann::json& a)
+{
+    std::vector<ElementSet> out;
+    for (const auto& s : a) {
+        ElementSet set;
+        set.kind = s.at("kind").get<std::string>();
+        set.type = type_from_string(s.at("type").get<std::string>());
+        set.description = s.value("description", "");
+        set.ids = s.at("ids").get<std::vector<std::uint32_t>>();
+        if (s.contains("offsets"))
+            set.offsets = s.at("offsets").get<std::vector<std::uint32_t>>();
+        out.push_back(std::move(set));
+    }
+    return out;
+}
+} // namespace
+
+StageReport report_from_json(const nlohmann::json& j)
+{
+    try {
+        StageReport r;
+        r.stage = j.at("stage").get<std::string>();
+        r.seconds = j.value("seconds", 0.0);
+        for (const auto& [name, value] : j.at("counts").items())
+            r.counts.emplace_back(name, value.get<double>());
+        r.warnings = j.value("warnings", std::vector<std::string>{});
+        r.flagged = sets_from_json(j.at("flagged"));
+        r.changed = sets_from_json(j.at("changed"));
+        return r;
+    } catch (const nlohmann::json::exception& e) {
+        throw InvalidInput(std::string("report_from_json: ") + e.what());
+    }
 }
 
 } // namespace engine

@@ -159,30 +159,50 @@ OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& opt
             if (volume[sh] < 0.0)
                 turn[sh] = 1;
         }
-        // Nesting depth among closed shells, by the winding number of a probe point.
+        // Nesting depth among closed shells. A shell counts as inside another only if its box
+        // lies within the other's box and every probe (its largest facet's centre plus centres
+        // spread over its facets) has winding number above 1/2: shells that merely intersect
+        // disagree between probes and stay outward (the intersections stage unites them).
+        constexpr std::size_t probes_per_shell = 8;
         for (std::uint32_t sh = 0; sh < shells; ++sh) {
             if (shell_open[sh] || probe[sh] == invalid_id)
                 continue;
             progress.throw_if_stopped();
-            const Tri pt = T[probe[sh]];
-            const Vec3 q = (P[pt[0]] + P[pt[1]] + P[pt[2]]) / 3.0;
+            std::vector<Vec3> qs;
+            auto add_probe = [&](std::uint32_t f) {
+                const Tri pt = T[f];
+                qs.push_back((P[pt[0]] + P[pt[1]] + P[pt[2]]) / 3.0);
+            };
+            add_probe(probe[sh]);
+            const auto& mine = facets_of[sh];
+            const std::size_t stride = std::max<std::size_t>(1, mine.size() / probes_per_shell);
+            for (std::size_t i = stride / 2; i < mine.size() && qs.size() <= probes_per_shell; i += stride)
+                add_probe(mine[i]);
             int depth = 0;
             for (std::uint32_t other = 0; other < shells; ++other) {
                 if (other == sh || shell_open[other])
                     continue;
                 const Box3& b = box[other];
-                if (q.x < b.min.x || q.y < b.min.y || q.z < b.min.z || q.x > b.max.x ||
-                    q.y > b.max.y || q.z > b.max.z)
+                const Box3& a = box[sh];
+                if (a.min.x < b.min.x || a.min.y < b.min.y || a.min.z < b.min.z || a.max.x > b.max.x ||
+                    a.max.y > b.max.y || a.max.z > b.max.z)
                     continue;
-                double w = 0.0;
-                for (const auto f : facets_of[other]) {
-                    const Tri t = oriented(f);
-                    w += solid_angle(P[t[0]] - q, P[t[1]] - q, P[t[2]] - q);
+                bool all_inside = true;
+                for (const Vec3& q : qs) {
+                    double w = 0.0;
+                    for (const auto f : facets_of[other]) {
+                        const Tri t = oriented(f);
+                        w += solid_angle(P[t[0]] - q, P[t[1]] - q, P[t[2]] - q);
+                    }
+                    w /= 4.0 * std::numbers::pi;
+                    if (volume[other] < 0.0)
+                        w = -w; // as it will be once turned outward
+                    if (!(w > 0.5)) {
+                        all_inside = false;
+                        break;
+                    }
                 }
-                w /= 4.0 * std::numbers::pi;
-                if (volume[other] < 0.0)
-                    w = -w; // as it will be once turned outward
-                if (w > 0.5)
+                if (all_inside)
                     ++depth;
             }
             if (depth % 2 == 1) {

@@ -13,3 +13,11 @@ namespace engine {
 nlohmann::json to_json(const StageReport& report, long max_ids = -1);
 
 } // namespace engine
+
+namespace engine {
+
+//! The inverse of to_json (for reports that cross a process boundary).
+//! \throw InvalidInput on JSON that is not a report.
+StageReport report_from_json(const nlohmann::json& j);
+
+} // namespace engine
