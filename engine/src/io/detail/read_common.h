@@ -9,6 +9,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/progress.h"
+#include "engine/core/memory.h"
 #include "engine/core/soup.h"
 #include "engine/io/read.h"
 
@@ -183,20 +184,8 @@ private:
     std::size_t peek_line_ = 1;
 };
 
-//! Hints the kernel to back [p, p + bytes) with transparent huge pages before it is first
-//! touched: fresh memory otherwise faults in one 4 KB page at a time, and on this project's VMs
-//! those faults cost more than parsing (perf, 2 M-facet binary STL: 80 % of the time).
-void advise_huge_pages(const void* p, std::size_t bytes);
-
-//! reserve() plus advise_huge_pages() for an empty vector about to be filled.
-template <class T>
-void reserve_huge(std::vector<T>& v, std::size_t n)
-{
-    if (!v.empty() || n <= v.capacity())
-        return;
-    v.reserve(n);
-    advise_huge_pages(v.data(), n * sizeof(T));
-}
+using engine::advise_huge_pages; // engine/core/memory.h
+using engine::reserve_huge;
 
 //! An uninitialised byte buffer: std::string would zero it first, a wasted pass over the file.
 class ByteBuffer
