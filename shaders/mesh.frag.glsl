@@ -1,6 +1,6 @@
 #version 330 core
 // Two-sided lighting: back faces get their own colour so a wrongly oriented facet stands out.
-// Flags (see app::FacetFlag): 1 = degenerate facet, 2 = duplicate facet.
+// Flags (see app::FacetFlag): 1 = degenerate facet, 2 = duplicate facet, 4 = selected.
 
 in vec3 v_position_view;
 in vec3 v_normal_view;
@@ -10,6 +10,7 @@ uniform vec3 u_front_color;
 uniform vec3 u_back_color;
 uniform vec3 u_degenerate_color;
 uniform vec3 u_duplicate_color;
+uniform vec3 u_selected_color;
 
 out vec4 frag_color;
 
@@ -29,6 +30,8 @@ void main()
         base = u_degenerate_color;
     else if ((v_flags & 2u) != 0u)
         base = mix(base, u_duplicate_color, 0.65);
+    if ((v_flags & 4u) != 0u)
+        base = mix(base, u_selected_color, 0.75);
 
     // Headlight slightly above and left of the eye, plus a weak fill from the eye itself.
     vec3 light = normalize(vec3(-0.35, 0.45, 1.0));

@@ -14,6 +14,8 @@ set(SURFMEND_SHADERS
   ${PROJECT_SOURCE_DIR}/shaders/mesh.frag.glsl
   ${PROJECT_SOURCE_DIR}/shaders/lines.vert.glsl
   ${PROJECT_SOURCE_DIR}/shaders/lines.frag.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/pick.vert.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/pick.frag.glsl
 )
 set(_generated_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(_shader_header ${_generated_dir}/viewer/embedded_shaders.h)
@@ -30,8 +32,11 @@ add_executable(surfmend
   main.cpp
   options.cpp
   viewer.cpp
+  panels/file_browser.cpp
   panels/side_panel.cpp
+  panels/tools_panel.cpp
   render/mesh_cache.cpp
+  render/picker.cpp
   render/renderer.cpp
   render/screenshot.cpp
   render/shaders.cpp

@@ -6,19 +6,32 @@
 #include <string>
 
 #include "viewer/camera.h"
-#include "viewer/document.h"
+#include "viewer/files.h"
 #include "viewer/job.h"
+#include "viewer/session.h"
 #include "viewer/view_options.h"
 
 namespace app {
 
+//! What a left click in the 3D view does.
+enum class PickMode
+{
+    Facet,  //!< select the facet (shift adds), with its nearest corner and side
+    Box,    //!< drag a box: the visible facets inside (also: hold B and drag)
+};
+
 struct AppState
 {
-    Document document;
+    //! The document, its history (undo/redo), the selection and the edit/stage/export job.
+    Session session;
     ViewOptions view;
     Camera camera;
+    PickMode pick_mode = PickMode::Facet;
+    double grow_angle_degrees = 20.0;
+    RecentFiles recent;
+    bool persist_recent = false; //!< false in script/screenshot runs
     //! The running load, if any (read + weld + diagnose on a worker thread).
-    std::unique_ptr<Job<ModelPtr>> load_job;
+    std::unique_ptr<Job<WorkResult>> load_job;
     std::string loading_path;
     std::string error;  //!< last failure, shown in the panel until the next load
     std::string status; //!< last notice ("loading cancelled"...)

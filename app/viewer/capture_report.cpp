@@ -23,7 +23,11 @@ std::string capture_report_json(const CaptureInfo& info)
     j["width"] = info.width;
     j["height"] = info.height;
     // x, y, w, h in image pixels, origin top-left (as image tools count).
-    j["view_rect"] = {info.view_x, 0, info.width - info.view_x, info.height};
+    j["view_rect"] = {info.view_x, 0, info.view_width >= 0 ? info.view_width : info.width - info.view_x,
+                      info.height};
+    j["selected_facets"] = info.selected_facets;
+    j["highlighted_edges"] = info.highlighted_edges;
+    j["max_frame_ms"] = info.max_frame_ms;
     j["colors"] = {
         {"background", rgb(palette::background)},
         {"front_face", rgb(palette::front_face)},
@@ -32,6 +36,7 @@ std::string capture_report_json(const CaptureInfo& info)
         {"nonmanifold_edge", rgb(palette::nonmanifold_edge)},
         {"inconsistent_edge", rgb(palette::inconsistent_edge)},
         {"degenerate_facet", rgb(palette::degenerate_facet)},
+        {"selection", rgb(palette::selection)},
     };
     j["wireframe"] = info.view.wireframe;
     nlohmann::json drawn = nlohmann::json::object();
@@ -44,6 +49,8 @@ std::string capture_report_json(const CaptureInfo& info)
         const engine::Diagnosis& d = info.model->diagnosis;
         j["model"] = {
             {"path", info.model->path},
+            {"step", info.model->step},
+            {"holes", info.model->boundary_loops.size()},
             {"format", info.model->format},
             {"facets", d.facets},
             {"vertices", d.vertices},

@@ -16,7 +16,11 @@ struct CaptureInfo
 {
     std::string image;
     int width = 0, height = 0; //!< image size in pixels
-    int view_x = 0;            //!< the 3D view is the columns [view_x, width) of the image
+    int view_x = 0;            //!< the 3D view is the columns [view_x, view_x + view_width)
+    int view_width = -1;       //!< -1 = up to the right edge
+    std::size_t selected_facets = 0; //!< drawn highlighted
+    std::size_t highlighted_edges = 0;
+    double max_frame_ms = 0.0; //!< slowest frame since the previous screenshot
     const Model* model = nullptr;
     ViewOptions view;
     //! Edges drawn per EdgeKind (0 for a hidden set).

@@ -1,6 +1,9 @@
 #include "viewer/document.h"
 
+#include <chrono>
 #include <filesystem>
+
+#include "viewer/edits.h"
 
 namespace app {
 
@@ -9,15 +12,64 @@ std::string Model::file_name() const
     return std::filesystem::path(path).filename().string();
 }
 
-void Document::set_model(ModelPtr model)
+namespace {
+
+std::size_t report_bytes(const engine::StageReport& report)
+{
+    std::size_t bytes = sizeof report;
+    for (const auto* sets : {&report.flagged, &report.changed})
+        for (const auto& set : *sets)
+            bytes += sizeof set + 4 * (set.ids.capacity() + set.offsets.capacity());
+    return bytes;
+}
+
+} // namespace
+
+std::size_t Model::byte_size() const
+{
+    std::size_t bytes = sizeof *this;
+    bytes += sizeof(engine::Vec3) * surface.positions.capacity();
+    bytes += sizeof(engine::Tri) * surface.triangles.capacity();
+    bytes += 4 * (surface.part.capacity() + surface.source_facet.capacity());
+    bytes += 4 * diagnosis.shell_of_facet.capacity() + report_bytes(diagnosis.report);
+    bytes += report_bytes(weld_report);
+    for (const auto& r : stage_reports)
+        bytes += report_bytes(r);
+    for (const auto& loop : boundary_loops)
+        bytes += 4 * loop.capacity() + sizeof loop;
+    return bytes;
+}
+
+std::shared_ptr<Model> derive_model(const Model& base, engine::IndexedSoup surface, std::string step,
+                      engine::Progress& progress)
+{
+    const auto start = std::chrono::steady_clock::now();
+    auto model = std::make_shared<Model>();
+    model->path = base.path;
+    model->format = base.format;
+    model->source_facets = base.source_facets;
+    model->warnings = base.warnings;
+    model->weld_report = base.weld_report;
+    model->load_seconds = base.load_seconds;
+    model->surface = std::move(surface);
+    model->diagnosis = engine::diagnose(model->surface, {}, progress);
+    model->boundary_loops = boundary_loops(model->surface);
+    model->step = std::move(step);
+    model->step_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return model;
+}
+
+void Document::set_model(ModelPtr model, std::shared_ptr<const DrawData> draw)
 {
     model_ = std::move(model);
+    draw_ = std::move(draw);
     ++revision_;
 }
 
 void Document::clear()
 {
     model_.reset();
+    draw_.reset();
     ++revision_;
 }
 

@@ -11,9 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
 #include "engine/repair/diagnose.h"
+#include "viewer/draw_data.h"
 
 namespace app {
 
@@ -27,26 +29,45 @@ struct Model
     engine::StageReport weld_report;
     engine::Diagnosis diagnosis;       //!< of surface
     double load_seconds = 0.0;
+    //! What made this model: "load", an edit's label, "stage weld"...
+    std::string step = "load";
+    //! Reports of the stage run that made this model ("read" and one per stage); empty otherwise.
+    std::vector<engine::StageReport> stage_reports;
+    double step_seconds = 0.0; //!< wall time of that step (stage run or edit, diagnosis included)
+    //! The holes of surface (app::boundary_loops), in fill order; `fill-hole N` indexes these.
+    std::vector<std::vector<std::uint32_t>> boundary_loops;
 
     //! The file name without its folder.
     std::string file_name() const;
+    //! Approximate heap bytes (for the history's memory budget).
+    std::size_t byte_size() const;
 };
 
 using ModelPtr = std::shared_ptr<const Model>;
+
+//! \brief A model like \p base (path, format, warnings) holding \p surface, diagnosed and with
+//! its boundary loops. GL-free and pure: runs on a worker for large surfaces.
+//! \throw engine::Cancelled on a stop request.
+std::shared_ptr<Model> derive_model(const Model& base, engine::IndexedSoup surface, std::string step,
+                                     engine::Progress& progress);
 
 class Document
 {
 public:
     const Model* model() const { return model_.get(); }
     const ModelPtr& share_model() const { return model_; }
+    //! The draw arrays of model(), when the job that made it built them (off the UI thread);
+    //! null = the render cache builds them.
+    const std::shared_ptr<const DrawData>& draw_data() const { return draw_; }
     //! Changes every time the content changes (0 = never set).
     std::uint64_t revision() const { return revision_; }
 
-    void set_model(ModelPtr model);
+    void set_model(ModelPtr model, std::shared_ptr<const DrawData> draw = nullptr);
     void clear();
 
 private:
     ModelPtr model_;
+    std::shared_ptr<const DrawData> draw_;
     std::uint64_t revision_ = 0;
 };
 

@@ -33,6 +33,7 @@ enum FacetFlag : std::uint32_t
 {
     facet_degenerate = 1u, //!< report kind "degenerate_facet"
     facet_duplicate = 2u,  //!< report kind "duplicate_facet"
+    facet_selected = 4u,   //!< in the selection (set by the render cache, not by to_draw_data)
 };
 
 struct DrawData

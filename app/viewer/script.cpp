@@ -1,8 +1,12 @@
 #include "viewer/script.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
+
+#include "engine/pipeline.h"
 
 namespace app {
 
@@ -15,6 +19,199 @@ std::string_view trim(std::string_view s)
         return {};
     const auto last = s.find_last_not_of(" \t\r");
     return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string> words(std::string_view text)
+{
+    std::istringstream in{std::string(text)};
+    std::vector<std::string> out;
+    std::string w;
+    while (in >> w)
+        out.push_back(w);
+    return out;
+}
+
+bool parse_id(const std::string& w, std::uint32_t& id)
+{
+    if (w.empty() || w.find_first_not_of("0123456789") != std::string::npos || w.size() > 10)
+        return false;
+    const unsigned long long v = std::stoull(w);
+    if (v >= 0xffffffffull)
+        return false;
+    id = static_cast<std::uint32_t>(v);
+    return true;
+}
+
+bool parse_number(const std::string& w, double& value)
+{
+    try
+    {
+        std::size_t used = 0;
+        value = std::stod(w, &used);
+        return used == w.size();
+    }
+    catch (const std::exception&)
+    {
+        return false;
+    }
+}
+
+template <class Fail>
+bool parse_edit_line(std::string_view word, std::string_view argument, Command& command, const Fail& fail)
+{
+    using Op = Command::Op;
+    const std::vector<std::string> args = words(argument);
+    const std::string name(word);
+    auto ids = [&](std::size_t first, std::size_t count, const char* usage) {
+        if (args.size() < first + count || (count > 0 && args.size() != first + count))
+            throw fail("usage: " + std::string(usage));
+        for (std::size_t i = first; i < args.size(); ++i)
+        {
+            std::uint32_t id = 0;
+            if (!parse_id(args[i], id))
+                throw fail("'" + args[i] + "' is not an id (usage: " + usage + ")");
+            command.ids.push_back(id);
+        }
+    };
+    auto numbers = [&](std::size_t first, std::size_t count, const char* usage) {
+        if (args.size() < first + count)
+            throw fail("usage: " + std::string(usage));
+        for (std::size_t i = first; i < first + count; ++i)
+        {
+            double value = 0.0;
+            if (!parse_number(args[i], value))
+                throw fail("'" + args[i] + "' is not a number (usage: " + usage + ")");
+            command.numbers.push_back(value);
+        }
+    };
+    auto no_argument = [&]() {
+        if (!args.empty())
+            throw fail("'" + name + "' takes no argument");
+    };
+    auto optional_add = [&](std::size_t at, const char* usage) {
+        if (args.size() == at + 1 && args[at] == "add")
+            command.on = true;
+        else if (args.size() != at)
+            throw fail("usage: " + std::string(usage));
+    };
+    if (name == "select")
+    {
+        const char* usage = "select facets ID... | select add ID... | select none | select zone | select angle DEG";
+        if (args.empty())
+            throw fail(std::string("usage: ") + usage);
+        if (args[0] == "facets" || args[0] == "add")
+        {
+            command.op = Op::SelectFacets;
+            command.on = args[0] == "add";
+            if (args.size() < 2)
+                throw fail(std::string("usage: ") + usage);
+            ids(1, 0, usage);
+        }
+        else if (args[0] == "none" && args.size() == 1)
+            command.op = Op::SelectNone;
+        else if (args[0] == "zone" && args.size() == 1)
+            command.op = Op::SelectZone;
+        else if (args[0] == "angle" && args.size() == 2)
+        {
+            command.op = Op::SelectAngle;
+            numbers(1, 1, usage);
+        }
+        else
+            throw fail(std::string("usage: ") + usage);
+    }
+    else if (name == "pick")
+    {
+        command.op = Op::Pick;
+        numbers(0, 2, "pick X Y [add]");
+        optional_add(2, "pick X Y [add]");
+    }
+    else if (name == "box")
+    {
+        command.op = Op::Box;
+        numbers(0, 4, "box X0 Y0 X1 Y1 [add]");
+        optional_add(4, "box X0 Y0 X1 Y1 [add]");
+    }
+    else if (name == "delete" || name == "flip" || name == "undo" || name == "redo" || name == "run-all" ||
+             name == "step-back" || name == "step-forward")
+    {
+        no_argument();
+        command.op = name == "delete" ? Op::Delete
+                     : name == "flip" ? Op::Flip
+                     : name == "undo" ? Op::Undo
+                     : name == "redo" ? Op::Redo
+                     : name == "run-all" ? Op::RunAll
+                     : name == "step-back" ? Op::StepBack
+                                           : Op::StepForward;
+    }
+    else if (name == "merge" || name == "collapse" || name == "swap" || name == "split-edge")
+    {
+        command.op = name == "merge" ? Op::Merge
+                     : name == "collapse" ? Op::Collapse
+                     : name == "swap" ? Op::Swap
+                                      : Op::SplitEdge;
+        const std::string usage = name + " V1 V2";
+        ids(0, 2, usage.c_str());
+    }
+    else if (name == "split-facet" || name == "fill-hole" || name == "expect-facets")
+    {
+        command.op = name == "split-facet" ? Op::SplitFacet : name == "fill-hole" ? Op::FillHole : Op::ExpectFacets;
+        const std::string usage = name + (name == "split-facet" ? " F" : name == "fill-hole" ? " LOOP" : " N");
+        ids(0, 1, usage.c_str());
+    }
+    else if (name == "show")
+    {
+        command.op = Op::Show;
+        if (args.size() != 2)
+            throw fail("usage: show KIND ITEM");
+        command.text = args[0];
+        std::uint32_t id = 0;
+        if (!parse_id(args[1], id))
+            throw fail("'" + args[1] + "' is not an item index (usage: show KIND ITEM)");
+        command.ids.push_back(id);
+    }
+    else if (name == "move")
+    {
+        command.op = Op::Move;
+        if (args.size() != 4)
+            throw fail("usage: move V X Y Z");
+        std::uint32_t id = 0;
+        if (!parse_id(args[0], id))
+            throw fail("'" + args[0] + "' is not an id (usage: move V X Y Z)");
+        command.ids.push_back(id);
+        numbers(1, 3, "move V X Y Z");
+    }
+    else if (name == "run")
+    {
+        command.op = Op::Run;
+        if (args.size() != 1)
+            throw fail("usage: run STAGE");
+        std::vector<std::string> stages = engine::repair_stage_names();
+        stages.push_back("diagnose");
+        if (std::find(stages.begin(), stages.end(), args[0]) == stages.end())
+        {
+            std::string known;
+            for (const auto& s : stages)
+                {
+                if (!known.empty())
+                    known += ", ";
+                known += s;
+            }
+            throw fail("unknown stage '" + args[0] + "' (" + known + ")");
+        }
+        command.text = args[0];
+    }
+    else if (name == "export" || name == "export-report")
+    {
+        if (argument.empty())
+            throw fail("usage: " + name + " PATH");
+        command.op = name == "export" ? Op::Export : Op::ExportReport;
+        command.text = std::string(argument);
+    }
+    else
+    {
+        return false;
+    }
+    return true;
 }
 
 Command parse_line(std::string_view line, const std::string& where)
@@ -61,7 +258,7 @@ Command parse_line(std::string_view line, const std::string& where)
             throw fail("quit takes no argument");
         command.op = Command::Op::Quit;
     }
-    else
+    else if (!parse_edit_line(word, argument, command, fail))
     {
         throw fail("unknown command '" + std::string(word) + "'");
     }

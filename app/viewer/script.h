@@ -9,6 +9,21 @@
 //!   view iso|x|y|z       standard view, fitted
 //!   wireframe on|off     wireframe overlay
 //!   quit                 exit 0 (the end of the script does the same)
+//! Selection and edits (ids are those of the current surface; see app_state / viewer README):
+//!   select facets ID...  select these facets (select add ID... adds to the selection)
+//!   select none | select zone | select angle DEG   clear / grow the selection
+//!   pick X Y [add]       ID-buffer pick at view pixel (X, Y), origin top-left of the 3D view
+//!   box X0 Y0 X1 Y1 [add] box select (visible facets) in view pixels
+//!   delete | flip        delete / flip the selected facets
+//!   merge V1 V2 | collapse V1 V2 | swap V1 V2 | split-edge V1 V2
+//!   split-facet F | move V X Y Z | fill-hole LOOP   (LOOP indexes the current boundary loops)
+//!   undo | redo | run STAGE | run-all | step-back | step-forward
+//!   export PATH          the surface (format from the extension: .stl .obj .ply .off)
+//!   export-report PATH   the reports as JSON
+//!   show KIND ITEM       frame + highlight item ITEM of the report set KIND (as a click in the
+//!                        diagnostics list); KIND "hole" = the boundary loops
+//!   expect-facets N      fail (exit 2) unless the surface has N facets (checks in scripts)
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -28,12 +43,39 @@ struct Command
         Wireframe,  //!< on
         Wait,       //!< frames (not a script word: what --frames means without --screenshot)
         Quit,
+        SelectFacets, //!< ids; on = add
+        SelectNone,
+        SelectZone,
+        SelectAngle,  //!< numbers[0] = degrees
+        Pick,         //!< numbers = x, y; on = add
+        Box,          //!< numbers = x0, y0, x1, y1; on = add
+        Delete,
+        Flip,
+        Merge,        //!< ids = v1, v2
+        Collapse,
+        Swap,
+        SplitEdge,
+        SplitFacet,   //!< ids[0]
+        Move,         //!< ids[0], numbers = x, y, z
+        FillHole,     //!< ids[0] = loop index
+        Undo,
+        Redo,
+        Run,          //!< text = stage
+        RunAll,
+        StepBack,
+        StepForward,
+        Export,       //!< text = path
+        ExportReport, //!< text = path
+        ExpectFacets, //!< ids[0]
+        Show,         //!< text = kind, ids[0] = item
     };
     Op op = Op::Quit;
     std::string text;
     ViewAxis view = ViewAxis::Iso;
     bool on = false;
     int frames = 0;
+    std::vector<std::uint32_t> ids;
+    std::vector<double> numbers;
     std::string where; //!< "file:line" for messages; empty for commands from the command line
 };
 

@@ -27,6 +27,7 @@ inline constexpr glm::vec3 wire{0.08f, 0.09f, 0.11f};
 inline constexpr glm::vec3 boundary_edge{1.00f, 0.80f, 0.00f}; //!< yellow-orange
 inline constexpr glm::vec3 nonmanifold_edge{1.00f, 0.10f, 0.10f}; //!< red
 inline constexpr glm::vec3 inconsistent_edge{0.20f, 0.90f, 1.00f}; //!< cyan
+inline constexpr glm::vec3 selection{0.35f, 0.30f, 1.00f}; //!< violet-blue: selected facets, highlighted items
 inline constexpr float wire_alpha = 0.55f;
 inline constexpr float hidden_alpha = 0.30f;
 } // namespace palette

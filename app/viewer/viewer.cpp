@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <chrono>
+#include <cmath>
 #include <exception>
+#include <filesystem>
 #include <utility>
 
 #include "viewer/render/gl.h" // epoxy before GLFW
@@ -13,10 +16,13 @@
 #include "backends/imgui_impl_opengl3.h"
 #include "imgui.h"
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "engine/core/error.h"
 #include "viewer/capture_report.h"
 #include "viewer/load.h"
 #include "viewer/render/mesh_cache.h"
+#include "viewer/render/picker.h"
 #include "viewer/render/renderer.h"
 #include "viewer/render/screenshot.h"
 #include "viewer/render/shaders.h"
@@ -145,13 +151,16 @@ int Viewer::run()
     // Our GL objects go while the context still exists; the worker is joined first.
     ScopeExit gl_objects([this] {
         state_.load_job.reset();
+        state_.session.close();
         cache_.reset();
+        picker_.reset();
         renderer_.reset();
     });
 
     try
     {
         renderer_ = std::make_unique<render::Renderer>();
+        picker_ = std::make_unique<render::Picker>();
     }
     catch (const render::ShaderError& e)
     {
@@ -160,6 +169,10 @@ int Viewer::run()
     }
     cache_ = std::make_unique<render::MeshCache>();
 
+    // Recent files persist only in interactive sessions (never from a script or a screenshot).
+    state_.persist_recent = !batch_ && !recent_files_path().empty();
+    if (state_.persist_recent)
+        state_.recent.load(recent_files_path());
     if (!batch_ && !options_.model.empty())
         start_load(options_.model);
     return loop();
@@ -169,7 +182,7 @@ int Viewer::loop()
 {
     while (!exit_code_)
     {
-        if (state_.load_job)
+        if (state_.load_job || state_.session.busy())
         {
             // The bar moves without taking a core from the worker (batch runs included).
             glfwWaitEventsTimeout(0.05);
@@ -195,9 +208,17 @@ int Viewer::loop()
             dropped_path_.reset();
         }
         poll_load_job();
+        {
+            const std::string failure = state_.session.poll();
+            if (!failure.empty())
+                report_failure("", failure);
+            if (state_.session.document().revision() != cache_->revision())
+                redraw_frames_ = 2;
+        }
         if (exit_code_)
             break;
 
+        const auto frame_start = std::chrono::steady_clock::now();
         int fb_width = 0, fb_height = 0, win_width = 0, win_height = 0;
         glfwGetFramebufferSize(window_, &fb_width, &fb_height);
         glfwGetWindowSize(window_, &win_width, &win_height);
@@ -208,29 +229,41 @@ int Viewer::loop()
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
         view_x_ = std::min(panel_.width, static_cast<float>(win_width) - 1.0f);
-        state_.camera.set_viewport(static_cast<float>(win_width) - view_x_, static_cast<float>(win_height));
+        view_w_ = std::max(static_cast<float>(win_width) - view_x_ - tools_.width, 1.0f);
+        state_.camera.set_viewport(view_w_, static_cast<float>(win_height));
+        draw_menu();
         handle_input();
         apply(panel_.draw(state_, !render::shader_dir().empty()));
+        apply(tools_.draw(state_));
+        if (const auto choice = browser_.draw(state_.session))
+            handle_file_choice(*choice);
         const std::optional<std::string> capture_path = step_batch();
         ImGui::Render();
 
-        if (cache_->sync(state_.document) && fit_pending_)
+        if (cache_->sync(state_.session.document()) && fit_pending_)
         {
             state_.camera.fit(cache_->bbox_min(), cache_->bbox_max());
             fit_pending_ = false;
         }
+        cache_->sync_selection(state_.session.selection(), state_.session.document().revision());
         const float scale = static_cast<float>(fb_width) / static_cast<float>(win_width);
         view_x_pixels_ = static_cast<int>(view_x_ * scale + 0.5f);
+        view_w_pixels_ = std::max(static_cast<int>(view_w_ * scale + 0.5f), 1);
+        if (pick_request_)
+            do_pick(fb_width, fb_height);
         glViewport(0, 0, fb_width, fb_height);
         glDisable(GL_SCISSOR_TEST);
         glClearColor(palette::background.r, palette::background.g, palette::background.b, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        glViewport(view_x_pixels_, 0, fb_width - view_x_pixels_, fb_height);
+        glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
         renderer_->draw(*cache_, state_.camera, state_.view);
+        glViewport(0, 0, fb_width, fb_height);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (capture_path && !capture(*capture_path, fb_width, fb_height))
             finish(1);
         glfwSwapBuffers(window_);
+        max_frame_ms_ = std::max(
+            max_frame_ms_, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count());
     }
     return *exit_code_;
 }
@@ -247,8 +280,12 @@ void Viewer::start_load(const std::string& path)
     state_.error.clear();
     state_.status.clear();
     state_.loading_path = path;
-    state_.load_job = std::make_unique<Job<ModelPtr>>(
-        [path](engine::Progress& progress) { return load_model(path, progress); });
+    state_.load_job = std::make_unique<Job<WorkResult>>([path](engine::Progress& progress) {
+        WorkResult result;
+        result.model = load_model(path, progress);
+        add_draw_data(result); // on the worker: a large model's arrays never block a frame
+        return result;
+    });
     redraw_frames_ = 2;
 }
 
@@ -262,7 +299,7 @@ void Viewer::poll_load_job()
 {
     if (!state_.load_job || !state_.load_job->is_ready())
         return;
-    const std::unique_ptr<Job<ModelPtr>> job = std::move(state_.load_job);
+    const std::unique_ptr<Job<WorkResult>> job = std::move(state_.load_job);
     redraw_frames_ = 2;
     auto fail = [this](const std::string& message, int code) {
         if (batch_)
@@ -274,9 +311,11 @@ void Viewer::poll_load_job()
     };
     try
     {
-        state_.document.set_model(job->take());
+        WorkResult loaded = job->take();
+        state_.session.loaded(std::move(loaded.model), std::move(loaded.draw));
         fit_pending_ = true;
         update_title();
+        remember_recent(state_.loading_path);
     }
     catch (const engine::Cancelled&)
     {
@@ -298,24 +337,65 @@ void Viewer::handle_input()
 {
     const ImGuiIO& io = ImGui::GetIO();
     Camera& camera = state_.camera;
+    const bool in_view = ImGui::IsMousePosValid() && io.MousePos.x >= view_x_ && io.MousePos.x < view_x_ + view_w_;
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left))
+    {
+        view_press_ = !io.WantCaptureMouse && in_view;
+        box_drag_ = view_press_ && (state_.pick_mode == PickMode::Box || ImGui::IsKeyDown(GLFW_KEY_B));
+    }
+    if (view_press_ && box_drag_ && ImGui::IsMouseDown(ImGuiMouseButton_Left))
+    {
+        // The box being dragged, drawn over everything.
+        const ImVec2 a = io.MouseClickedPos[0];
+        ImGui::GetForegroundDrawList()->AddRect(a, io.MousePos, IM_COL32(120, 110, 255, 255), 0.0f, 0, 1.5f);
+    }
+    if (view_press_ && ImGui::IsMouseReleased(ImGuiMouseButton_Left))
+    {
+        const ImVec2 a = io.MouseClickedPos[0];
+        const ImVec2 b = io.MousePos;
+        const bool moved = io.MouseDragMaxDistanceSqr[0] > 16.0f;
+        if (box_drag_ || !moved)
+        {
+            PickRequest request;
+            request.x0 = a.x - view_x_;
+            request.y0 = a.y;
+            request.x1 = b.x - view_x_;
+            request.y1 = b.y;
+            request.box = box_drag_ && moved;
+            request.add = io.KeyShift;
+            pick_request_ = request;
+        }
+        view_press_ = false;
+        box_drag_ = false;
+    }
     if (!io.WantCaptureMouse && ImGui::IsMousePosValid())
     {
         const glm::vec2 pos(io.MousePos.x - view_x_, io.MousePos.y);
         const glm::vec2 delta(io.MouseDelta.x, io.MouseDelta.y);
         if (delta != glm::vec2(0.0f))
         {
-            if (ImGui::IsMouseDown(ImGuiMouseButton_Left))
+            if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && view_press_ && !box_drag_)
                 camera.rotate(pos - delta, pos);
             else if (ImGui::IsMouseDown(ImGuiMouseButton_Right) || ImGui::IsMouseDown(ImGuiMouseButton_Middle))
                 camera.pan(delta);
         }
-        if (io.MouseWheel != 0.0f)
+        if (io.MouseWheel != 0.0f && in_view)
             camera.zoom(io.MouseWheel);
     }
     if (!io.WantCaptureKeyboard)
     {
         // ImGui 1.86 indexes keys by the GLFW key codes.
         PanelActions keys;
+        if (io.KeyCtrl)
+        {
+            if (ImGui::IsKeyPressed(GLFW_KEY_Z, false))
+                tools_.report(io.KeyShift ? state_.session.redo() : state_.session.undo(), state_);
+            if (ImGui::IsKeyPressed(GLFW_KEY_Y, false))
+                tools_.report(state_.session.redo(), state_);
+            return;
+        }
+        if (ImGui::IsKeyPressed(GLFW_KEY_DELETE, false) && !state_.session.selection().facets.empty())
+            tools_.report(state_.session.edit(delete_facets(state_.session.selection().facets)), state_);
         keys.fit = ImGui::IsKeyPressed(GLFW_KEY_F, false);
         if (ImGui::IsKeyPressed(GLFW_KEY_I, false))
             keys.view = ViewAxis::Iso;
@@ -353,8 +433,9 @@ void Viewer::apply(const PanelActions& actions)
 
 std::optional<std::string> Viewer::step_batch()
 {
-    if (!batch_ || exit_code_ || state_.load_job)
-        return std::nullopt; // a load in progress: wait for it
+    if (!batch_ || exit_code_ || state_.load_job || state_.session.busy() || pick_request_ ||
+        cache_->revision() != state_.session.document().revision())
+        return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
     if (settle_frames_ > 0)
     {
         if (--settle_frames_ == 0 && pending_capture_)
@@ -386,6 +467,11 @@ std::optional<std::string> Viewer::step_batch()
         case Command::Op::Quit:
             finish(0);
             return std::nullopt;
+        default:
+            if (!run_edit_command(command))
+                return std::nullopt;
+            // Let the result show (and a job or a pick run) before the next command.
+            return std::nullopt;
         }
     }
     finish(0);
@@ -405,7 +491,12 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.width = fb_width;
     info.height = fb_height;
     info.view_x = view_x_pixels_;
-    info.model = state_.document.model();
+    info.view_width = view_w_pixels_;
+    info.max_frame_ms = max_frame_ms_;
+    max_frame_ms_ = 0.0;
+    info.selected_facets = cache_->selected_facet_count();
+    info.highlighted_edges = cache_->highlight_edge_count();
+    info.model = state_.session.model();
     info.view = state_.view;
     const ViewOptions& v = state_.view;
     const bool shown[edge_kind_count] = {v.wireframe, v.boundary_edges, v.nonmanifold_edges,
@@ -423,7 +514,7 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
 
 void Viewer::update_title()
 {
-    const Model* model = state_.document.model();
+    const Model* model = state_.session.model();
     const std::string title = model ? "surfmend - " + model->file_name() : std::string("surfmend");
     glfwSetWindowTitle(window_, title.c_str());
 }
@@ -433,6 +524,302 @@ void Viewer::on_drop(GLFWwindow* window, int count, const char** paths)
     auto* viewer = static_cast<Viewer*>(glfwGetWindowUserPointer(window));
     if (viewer && count > 0)
         viewer->dropped_path_ = std::string(paths[0]);
+}
+
+} // namespace app
+
+namespace app {
+
+void Viewer::apply(const ToolActions& actions)
+{
+    if (!actions.frame || cache_->empty())
+        return;
+    // A lone vertex or a tiny loop still gets some context around it.
+    const float pad = 0.04f * glm::length(cache_->bbox_max() - cache_->bbox_min());
+    const glm::vec3 lo = glm::vec3(actions.frame->min - cache_->origin()) - glm::vec3(pad);
+    const glm::vec3 hi = glm::vec3(actions.frame->max - cache_->origin()) + glm::vec3(pad);
+    state_.camera.fit(lo, hi);
+}
+
+void Viewer::draw_menu()
+{
+    if (!ImGui::BeginMainMenuBar())
+        return;
+    Session& session = state_.session;
+    const Model* model = session.model();
+    std::string dir;
+    if (model)
+        dir = std::filesystem::path(model->path).parent_path().string();
+    if (ImGui::BeginMenu("File"))
+    {
+        if (ImGui::MenuItem("Open..."))
+            browser_.show(FileChoice::Mode::Open, dir);
+        if (ImGui::MenuItem("Export...", nullptr, false, model != nullptr && !session.busy()))
+            browser_.show(FileChoice::Mode::Export, dir);
+        if (ImGui::MenuItem("Export report...", nullptr, false, model != nullptr))
+            browser_.show(FileChoice::Mode::ExportReport, dir);
+        if (ImGui::BeginMenu("Recent files", !state_.recent.paths().empty()))
+        {
+            std::optional<std::string> chosen;
+            for (const auto& path : state_.recent.paths())
+                if (ImGui::MenuItem(path.c_str()))
+                    chosen = path;
+            ImGui::EndMenu();
+            if (chosen)
+                start_load(*chosen);
+        }
+        ImGui::Separator();
+        if (ImGui::MenuItem("Quit"))
+            glfwSetWindowShouldClose(window_, GLFW_TRUE);
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Edit"))
+    {
+        if (ImGui::MenuItem("Undo", "Ctrl+Z", false, session.history().can_undo() && !session.busy()))
+            tools_.report(session.undo(), state_);
+        if (ImGui::MenuItem("Redo", "Ctrl+Shift+Z", false, session.history().can_redo() && !session.busy()))
+            tools_.report(session.redo(), state_);
+        if (ImGui::MenuItem("Select none"))
+            session.selection().clear();
+        ImGui::EndMenu();
+    }
+    ImGui::EndMainMenuBar();
+}
+
+void Viewer::handle_file_choice(const FileChoice& choice)
+{
+    switch (choice.mode)
+    {
+    case FileChoice::Mode::Open:
+        start_load(choice.path);
+        break;
+    case FileChoice::Mode::Export:
+        tools_.report(state_.session.export_model(choice.path, choice.format, choice.force), state_);
+        break;
+    case FileChoice::Mode::ExportReport:
+        tools_.report(state_.session.export_report(choice.path), state_);
+        break;
+    }
+}
+
+void Viewer::remember_recent(const std::string& path)
+{
+    state_.recent.add(path);
+    if (state_.persist_recent)
+    {
+        const std::string error = state_.recent.save(recent_files_path());
+        if (!error.empty())
+            state_.status = error;
+    }
+}
+
+void Viewer::report_failure(const std::string& where, const std::string& message)
+{
+    if (batch_)
+    {
+        std::fprintf(stderr, "surfmend: %s%s\n", where.empty() ? "" : (where + ": ").c_str(), message.c_str());
+        finish(2);
+        return;
+    }
+    tools_.message = message;
+}
+
+void Viewer::do_pick(int fb_width, int fb_height)
+{
+    const PickRequest request = *pick_request_;
+    pick_request_.reset();
+    (void)fb_width;
+    const float scale = static_cast<float>(view_w_pixels_) / view_w_;
+    auto to_gl = [&](float x, float y) {
+        return glm::ivec2(static_cast<int>(std::floor(x * scale)),
+                          fb_height - 1 - static_cast<int>(std::floor(y * scale)));
+    };
+    const glm::ivec2 a = to_gl(request.x0, request.y0);
+    const glm::ivec2 b = to_gl(request.x1, request.y1);
+    const glm::mat4 view = state_.camera.view();
+    const glm::mat4 projection = state_.camera.projection();
+    Selection& selection = state_.session.selection();
+    const Model* model = state_.session.model();
+    if (!model || cache_->revision() != state_.session.document().revision())
+        return;
+    if (request.box)
+    {
+        const glm::ivec2 lo = glm::min(a, b), hi = glm::max(a, b);
+        const render::PickResult result =
+            picker_->pick(*cache_, projection * view, view_w_pixels_, fb_height, lo.x, lo.y, hi.x + 1, hi.y + 1);
+        if (!request.add)
+            selection.clear();
+        selection.set_facets(result.facets, request.add);
+        return;
+    }
+    const render::PickResult result =
+        picker_->pick(*cache_, projection * view, view_w_pixels_, fb_height, a.x, a.y, a.x + 1, a.y + 1);
+    if (!result.hit)
+    {
+        if (!request.add)
+            selection.clear();
+        return;
+    }
+    const std::uint32_t facet = result.facets.front();
+    const glm::vec3 relative =
+        glm::unProject(glm::vec3(static_cast<float>(a.x) + 0.5f, static_cast<float>(a.y) + 0.5f, result.depth), view,
+                       projection, glm::vec4(0.0f, 0.0f, static_cast<float>(view_w_pixels_), static_cast<float>(fb_height)));
+    const engine::Vec3 point = engine::Vec3(relative) + cache_->origin();
+    if (!request.add)
+        selection.clear();
+    selection.set_facets({facet}, request.add);
+    selection.vertex = nearest_corner(model->surface, facet, point);
+    selection.edge = nearest_edge(model->surface, facet, point);
+}
+
+bool Viewer::run_edit_command(const Command& c)
+{
+    using Op = Command::Op;
+    Session& session = state_.session;
+    Selection& selection = session.selection();
+    const Model* model = session.model();
+    if (!model)
+    {
+        report_failure(c.where, "no model loaded");
+        return false;
+    }
+    std::string error;
+    switch (c.op)
+    {
+    case Op::SelectFacets:
+        for (const auto id : c.ids)
+            if (id >= model->surface.facet_count())
+                error = "facet " + std::to_string(id) + " does not exist (" +
+                        std::to_string(model->surface.facet_count()) + " facets)";
+        if (error.empty())
+        {
+            if (!c.on)
+                selection.clear();
+            selection.set_facets(c.ids, c.on);
+        }
+        break;
+    case Op::SelectNone:
+        selection.clear();
+        break;
+    case Op::SelectZone:
+        selection.set_facets(grow_by_zone(model->surface, selection.facets), false);
+        break;
+    case Op::SelectAngle:
+        selection.set_facets(grow_by_angle(model->surface, selection.facets, c.numbers[0]), false);
+        break;
+    case Op::Pick:
+    case Op::Box:
+    {
+        PickRequest request;
+        request.x0 = static_cast<float>(c.numbers[0]);
+        request.y0 = static_cast<float>(c.numbers[1]);
+        request.x1 = static_cast<float>(c.op == Op::Box ? c.numbers[2] : c.numbers[0]);
+        request.y1 = static_cast<float>(c.op == Op::Box ? c.numbers[3] : c.numbers[1]);
+        request.box = c.op == Op::Box;
+        request.add = c.on;
+        pick_request_ = request;
+        break;
+    }
+    case Op::Delete:
+    case Op::Flip:
+        if (selection.facets.empty())
+            error = std::string(c.op == Op::Delete ? "delete" : "flip") + ": no facet selected";
+        else
+            error = session.edit(c.op == Op::Delete ? delete_facets(selection.facets) : flip_facets(selection.facets));
+        break;
+    case Op::Merge:
+        error = session.edit(merge_vertices(c.ids[0], c.ids[1]));
+        break;
+    case Op::Collapse:
+        error = session.edit(collapse_edge(c.ids[0], c.ids[1]));
+        break;
+    case Op::Swap:
+        error = session.edit(swap_edge(c.ids[0], c.ids[1]));
+        break;
+    case Op::SplitEdge:
+        error = session.edit(split_edge(c.ids[0], c.ids[1]));
+        break;
+    case Op::SplitFacet:
+        error = session.edit(split_facet(c.ids[0]));
+        break;
+    case Op::Move:
+        error = session.edit(move_vertex(c.ids[0], {c.numbers[0], c.numbers[1], c.numbers[2]}));
+        break;
+    case Op::FillHole:
+        if (c.ids[0] >= model->boundary_loops.size())
+            error = "fill-hole: no hole " + std::to_string(c.ids[0]) + " (the surface has " +
+                    std::to_string(model->boundary_loops.size()) + ")";
+        else
+            error = session.edit(fill_hole(model->boundary_loops[c.ids[0]]));
+        break;
+    case Op::Undo:
+        error = session.undo();
+        break;
+    case Op::Redo:
+        error = session.redo();
+        break;
+    case Op::Run:
+        error = session.run_stage(c.text);
+        break;
+    case Op::RunAll:
+        error = session.run_stage("");
+        break;
+    case Op::StepBack:
+        error = session.step_back();
+        break;
+    case Op::StepForward:
+        error = session.step_forward();
+        break;
+    case Op::Export:
+        if (session.is_input_file(c.text))
+            error = c.text + " is the input file: a script never overwrites it";
+        else
+            error = session.export_model(c.text, engine::WriteFormat::Auto, false);
+        break;
+    case Op::ExportReport:
+        error = session.export_report(c.text);
+        break;
+    case Op::Show:
+    {
+        std::vector<const engine::StageReport*> reports;
+        for (const auto& r : model->stage_reports)
+            reports.push_back(&r);
+        reports.push_back(&model->diagnosis.report);
+        engine::ElementSet hole;
+        const engine::ElementSet* set = nullptr;
+        if (c.text == "hole" && c.ids[0] < model->boundary_loops.size())
+        {
+            hole = loop_as_set(model->boundary_loops[c.ids[0]]);
+            set = &hole;
+        }
+        else if (c.text != "hole")
+            set = find_set(reports, c.text);
+        if (!set || c.ids[0] >= set->item_count())
+        {
+            error = "show: no item " + std::to_string(c.ids[0]) + " of '" + c.text + "'";
+            break;
+        }
+        ToolActions actions;
+        const engine::Box3 box = highlight_item(model->surface, *set, c.ids[0], selection);
+        if (!box.empty())
+            actions.frame = box;
+        apply(actions);
+        break;
+    }
+    case Op::ExpectFacets:
+        if (model->surface.facet_count() != c.ids[0])
+            error = "expected " + std::to_string(c.ids[0]) + " facets, the surface has " +
+                    std::to_string(model->surface.facet_count());
+        break;
+    default:
+        break;
+    }
+    if (!error.empty())
+    {
+        report_failure(c.where, error);
+        return false;
+    }
+    return true;
 }
 
 } // namespace app

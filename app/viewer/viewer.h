@@ -12,7 +12,9 @@
 
 #include "viewer/app_state.h"
 #include "viewer/options.h"
+#include "viewer/panels/file_browser.h"
 #include "viewer/panels/side_panel.h"
+#include "viewer/panels/tools_panel.h"
 #include "viewer/script.h"
 
 struct GLFWwindow;
@@ -21,6 +23,7 @@ namespace app {
 
 namespace render {
 class MeshCache;
+class Picker;
 class Renderer;
 } // namespace render
 
@@ -49,6 +52,15 @@ private:
     void poll_load_job();
     void handle_input();
     void apply(const PanelActions& actions);
+    void apply(const ToolActions& actions);
+    void draw_menu();
+    void handle_file_choice(const FileChoice& choice);
+    //! Runs one batch command that edits, selects or exports; false = stop the batch (exit set).
+    bool run_edit_command(const Command& command);
+    //! Reports a failed operation: stderr + exit 2 in batch mode, the panel otherwise.
+    void report_failure(const std::string& where, const std::string& message);
+    void do_pick(int fb_width, int fb_height);
+    void remember_recent(const std::string& path);
     //! Advances the batch; returns the PNG path to write at the end of this frame, if any.
     std::optional<std::string> step_batch();
     void finish(int code);
@@ -64,8 +76,22 @@ private:
     std::optional<std::string> pending_capture_;
     std::optional<int> exit_code_;
 
+    //! A pick waiting for the next render (view coordinates, window units, origin top-left).
+    struct PickRequest
+    {
+        float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+        bool box = false;
+        bool add = false;
+    };
+
     AppState state_;
     SidePanel panel_;
+    ToolsPanel tools_;
+    FileBrowser browser_;
+    std::optional<PickRequest> pick_request_;
+    bool view_press_ = false; //!< the left button went down over the 3D view
+    bool box_drag_ = false;   //!< that press is a box selection
+    std::unique_ptr<render::Picker> picker_;
     GLFWwindow* window_ = nullptr;
     std::unique_ptr<render::MeshCache> cache_;
     std::unique_ptr<render::Renderer> renderer_;
@@ -73,7 +99,10 @@ private:
     std::optional<std::string> dropped_path_;
     int redraw_frames_ = 2; //!< frames to draw without waiting for events (ImGui settles in 2)
     float view_x_ = 0.0f;   //!< left edge of the 3D view, window coordinates
+    float view_w_ = 1.0f;   //!< width of the 3D view, window coordinates
     int view_x_pixels_ = 0; //!< the same in framebuffer pixels
+    int view_w_pixels_ = 1;
+    double max_frame_ms_ = 0.0; //!< slowest frame (events to swap) since the last screenshot
 };
 
 } // namespace app

@@ -9,8 +9,13 @@ add_library(surfmend_viewer_core STATIC
   ${_viewer_dir}/capture_report.cpp
   ${_viewer_dir}/document.cpp
   ${_viewer_dir}/draw_data.cpp
+  ${_viewer_dir}/edits.cpp
+  ${_viewer_dir}/files.cpp
+  ${_viewer_dir}/history.cpp
   ${_viewer_dir}/load.cpp
   ${_viewer_dir}/script.cpp
+  ${_viewer_dir}/selection.cpp
+  ${_viewer_dir}/session.cpp
 )
 # Sources include "viewer/<file>.h".
 target_include_directories(surfmend_viewer_core PUBLIC "${_viewer_dir}/..")

@@ -5,9 +5,12 @@ include(${PROJECT_SOURCE_DIR}/app/viewer/viewer_core.cmake)
 add_executable(app_tests
   camera_test.cpp
   draw_data_test.cpp
+  edits_test.cpp
+  history_test.cpp
   job_test.cpp
   load_test.cpp
   script_test.cpp
+  selection_test.cpp
 )
 target_link_libraries(app_tests PRIVATE surfmend_viewer_core test_support Catch2::Catch2WithMain
                       surfmend_warnings)
@@ -105,3 +108,119 @@ add_test(NAME viewer_no_display
                  env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:surfmend> ${VIEWER_TEST_MODEL}
                  --screenshot ${CMAKE_CURRENT_BINARY_DIR}/viewer_no_display.png)
 set_tests_properties(viewer_no_display PROPERTIES LABELS gui TIMEOUT 120)
+
+# --- Edits, undo/redo, picking, stages and export, end to end (issue 6, slice 2) ------------
+# A corpus model with one hole of 7 boundary edges (MANIFEST.md: thingi10k/36075.stl).
+set(EDIT_MODEL ${SURFMEND_SHARED_DIR}/data/models/thingi10k/36075.stl)
+# meshstats.py needs numpy: prefer Debian's python3 (a pyenv python may lack it).
+find_program(MESHSTATS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MESHSTATS_PYTHON)
+  set(MESHSTATS_PYTHON ${Python3_EXECUTABLE})
+endif()
+set(MESHSTATS ${SURFMEND_SHARED_DIR}/tools/meshstats.py)
+set(CHECK_SESSION ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_session.py
+    --meshstats ${MESHSTATS} --python ${MESHSTATS_PYTHON} --convert ${IMAGEMAGICK_CONVERT})
+set(edit_dir ${CMAKE_CURRENT_BINARY_DIR}/edit_session)
+file(MAKE_DIRECTORY ${edit_dir})
+file(WRITE ${edit_dir}/session.txt
+"# written by tests/app/CMakeLists.txt: hand-fix a hole, with undo and redo
+open ${EDIT_MODEL}
+export ${edit_dir}/before.stl
+expect-facets 165
+fill-hole 0
+expect-facets 170
+undo
+expect-facets 165
+redo
+expect-facets 170
+select facets 10 11
+flip
+select facets 10 11
+flip
+select facets 3
+delete
+expect-facets 169
+undo
+undo
+undo
+expect-facets 170
+redo
+redo
+undo
+undo
+run weld
+run diagnose
+step-back
+step-forward
+expect-facets 170
+pick 315 400
+screenshot ${edit_dir}/picked.png
+select none
+export ${edit_dir}/fixed.stl
+export ${edit_dir}/fixed.obj
+export-report ${edit_dir}/fixed.json
+# diagnose, weld, fill: back to the load
+undo
+undo
+undo
+expect-facets 165
+export ${edit_dir}/after_undo.stl
+quit
+")
+add_test(NAME viewer_edit_session
+         COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${edit_dir}/session.txt)
+set_tests_properties(viewer_edit_session PROPERTIES LABELS gui TIMEOUT 120
+                     FIXTURES_SETUP viewer_edit_session_files)
+if(can_check_pixels AND MESHSTATS_PYTHON)
+  add_test(NAME viewer_edit_exported_closed
+           COMMAND ${CHECK_SESSION} stats ${edit_dir}/fixed.stl --expect boundary_edges=0
+                   --expect nonmanifold_edges=0 --expect inconsistent_edges=0 --expect facets=170)
+  add_test(NAME viewer_edit_exported_obj_closed
+           COMMAND ${CHECK_SESSION} stats ${edit_dir}/fixed.obj --expect boundary_edges=0 --expect facets=170)
+  add_test(NAME viewer_edit_undo_restores_facets
+           COMMAND ${CHECK_SESSION} same-facets ${edit_dir}/before.stl ${edit_dir}/after_undo.stl)
+  add_test(NAME viewer_edit_pick_pixels
+           COMMAND ${CHECK_SESSION} selection ${edit_dir}/picked.png --expect-selected 1)
+  add_test(NAME viewer_edit_report_json
+           COMMAND ${Python3_EXECUTABLE} -c
+                   "import json,sys; j=json.load(open(sys.argv[1])); r=j['reports'][-1]; sys.exit(0 if r['stage']=='diagnose' and r['counts']['boundary_edges']==0 else 1)"
+                   ${edit_dir}/fixed.json)
+  set_tests_properties(viewer_edit_exported_closed viewer_edit_exported_obj_closed
+                       viewer_edit_undo_restores_facets viewer_edit_pick_pixels viewer_edit_report_json
+                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_session_files)
+endif()
+
+# Box select and grow by zone select the whole (single-shell) model; the count is in the sidecar.
+set(box_script ${edit_dir}/box.txt)
+file(WRITE ${box_script} "open ${EDIT_MODEL}\nbox 5 5 625 795\nselect zone\nscreenshot ${edit_dir}/box.png\nquit\n")
+add_test(NAME viewer_box_select COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${box_script})
+set_tests_properties(viewer_box_select PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_SETUP viewer_box_png)
+if(can_check_pixels)
+  add_test(NAME viewer_box_select_pixels
+           COMMAND ${CHECK_SESSION} selection ${edit_dir}/box.png --expect-selected 165 --min-pixels 2000)
+  set_tests_properties(viewer_box_select_pixels PROPERTIES LABELS gui TIMEOUT 120
+                       FIXTURES_REQUIRED viewer_box_png)
+endif()
+
+# Never over the input file: a script that exports onto its model stops with exit 2.
+configure_file(${EDIT_MODEL} ${edit_dir}/input_copy.stl COPYONLY)
+file(WRITE ${edit_dir}/overwrite.txt "open ${edit_dir}/input_copy.stl\nexport ${edit_dir}/input_copy.stl\n")
+add_test(NAME viewer_export_refuses_input
+         COMMAND ${EXPECT_EXIT} 2 "overwrite\\.txt:2: .*input_copy\\.stl is the input file"
+                 ${XVFB} $<TARGET_FILE:surfmend> --script ${edit_dir}/overwrite.txt)
+# An edit that does not apply: exit 2 naming the line.
+file(WRITE ${edit_dir}/bad_edit.txt "open ${EDIT_MODEL}\nmerge 1 999999\n")
+add_test(NAME viewer_script_bad_edit
+         COMMAND ${EXPECT_EXIT} 2 "bad_edit\\.txt:2: merge vertices 1 999999: vertex 999999 does not exist"
+                 ${XVFB} $<TARGET_FILE:surfmend> --script ${edit_dir}/bad_edit.txt)
+set_tests_properties(viewer_export_refuses_input viewer_script_bad_edit PROPERTIES LABELS gui TIMEOUT 120)
+
+# A click in the diagnostics list, by script: frame the hole and highlight it.
+file(WRITE ${edit_dir}/show.txt "open ${EDIT_MODEL}\nshow hole 0\nscreenshot ${edit_dir}/show_hole.png\nshow sliver_facet 0\nscreenshot ${edit_dir}/show_sliver.png\nquit\n")
+add_test(NAME viewer_show_item COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${edit_dir}/show.txt)
+set_tests_properties(viewer_show_item PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_SETUP viewer_show_png)
+if(can_check_pixels)
+  add_test(NAME viewer_show_item_pixels
+           COMMAND ${CHECK_SESSION} selection ${edit_dir}/show_hole.png --min-pixels 100)
+  set_tests_properties(viewer_show_item_pixels PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_show_png)
+endif()

@@ -77,7 +77,7 @@ TEST_CASE("Camera: a horizontal drag turns the model's front to the right", "[ap
     CHECK(glm::length(camera.eye() - camera.target()) == Approx(camera.distance()));
 }
 
-TEST_CASE("Camera: pan moves the target with the mouse; zoom moves closer", "[app][camera]")
+TEST_CASE("Camera: pan moves the target with the mouse, zoom moves closer", "[app][camera]")
 {
     app::Camera camera;
     camera.set_viewport(800, 600);

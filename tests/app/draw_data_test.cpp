@@ -78,7 +78,7 @@ TEST_CASE("to_draw_data: the diagnosis of an open box gives its boundary edges a
         CHECK(data.line_indices[first + i] == boundary->ids[i]);
 }
 
-TEST_CASE("to_draw_data: report sets become line sets and facet flags; bad ids are skipped",
+TEST_CASE("to_draw_data: report sets become line sets and facet flags, bad ids are skipped",
           "[app][draw_data]")
 {
     const engine::IndexedSoup cube = fixtures::cube_surface();
@@ -118,7 +118,7 @@ TEST_CASE("to_draw_data: far-off CAD coordinates keep their precision", "[app][d
         CHECK(glm::length(data.corner_normals[3 * f]) == Approx(1.0f));
 }
 
-TEST_CASE("to_draw_data: degenerate facets get a zero normal; unused vertices stay out of the box",
+TEST_CASE("to_draw_data: degenerate facets get a zero normal, unused vertices stay out of the box",
           "[app][draw_data]")
 {
     engine::IndexedSoup soup;

@@ -51,3 +51,44 @@ TEST_CASE("read_script: a missing file is a ScriptError", "[app][script]")
     CHECK(app::read_script(path).size() == 1);
     CHECK(app::read_script(path)[0].where == path + ":1");
 }
+
+TEST_CASE("parse_script: the edit, selection, stage and export commands", "[app][script]")
+{
+    const auto c = app::parse_script("select facets 1 2 3\n"
+                                     "select add 9\n"
+                                     "select none\nselect zone\nselect angle 30\n"
+                                     "pick 10 20 add\nbox 1 2 3 4\n"
+                                     "delete\nflip\nmerge 1 2\ncollapse 3 4\nswap 5 6\nsplit-edge 7 8\n"
+                                     "split-facet 9\nmove 1 0.5 -2 1e3\nfill-hole 0\nundo\nredo\n"
+                                     "run weld\nrun diagnose\nrun-all\nstep-back\nstep-forward\n"
+                                     "export /tmp/out file.stl\nexport-report r.json\nexpect-facets 12\n",
+                                     "e.txt");
+    REQUIRE(c.size() == 26);
+    CHECK(c[0].op == Command::Op::SelectFacets);
+    CHECK(c[0].ids == std::vector<std::uint32_t>{1, 2, 3});
+    CHECK_FALSE(c[0].on);
+    CHECK(c[1].on);
+    CHECK(c[4].numbers == std::vector<double>{30.0});
+    CHECK(c[5].op == Command::Op::Pick);
+    CHECK(c[5].on);
+    CHECK(c[6].numbers.size() == 4);
+    CHECK(c[9].ids == std::vector<std::uint32_t>{1, 2});
+    CHECK(c[14].op == Command::Op::Move);
+    CHECK(c[14].numbers == std::vector<double>{0.5, -2.0, 1000.0});
+    CHECK(c[15].op == Command::Op::FillHole);
+    CHECK(c[18].text == "weld");
+    CHECK(c[23].text == "/tmp/out file.stl");
+    CHECK(c[25].ids == std::vector<std::uint32_t>{12});
+}
+
+TEST_CASE("parse_script: bad edit commands name the line", "[app][script]")
+{
+    CHECK_THROWS_WITH(app::parse_script("merge 1\n", "e.txt"), Catch::Matchers::StartsWith("e.txt:1: usage: merge V1 V2"));
+    CHECK_THROWS_WITH(app::parse_script("split-facet x\n", "e.txt"), Catch::Matchers::Contains("'x' is not an id"));
+    CHECK_THROWS_WITH(app::parse_script("move 1 2 3\n", "e.txt"), Catch::Matchers::Contains("usage: move V X Y Z"));
+    CHECK_THROWS_WITH(app::parse_script("run frobnicate\n", "e.txt"),
+                      Catch::Matchers::StartsWith("e.txt:1: unknown stage 'frobnicate'"));
+    CHECK_THROWS_WITH(app::parse_script("\ndelete now\n", "e.txt"), Catch::Matchers::StartsWith("e.txt:2:"));
+    CHECK_THROWS_AS(app::parse_script("select\n", "e.txt"), app::ScriptError);
+    CHECK_THROWS_AS(app::parse_script("pick 1\n", "e.txt"), app::ScriptError);
+}

@@ -77,7 +77,7 @@ void draw_open(SidePanel& panel, AppState& state, PanelActions& actions)
 
 void draw_model(const AppState& state)
 {
-    const Model* model = state.document.model();
+    const Model* model = state.session.model();
     if (!model)
     {
         ImGui::TextDisabled("No model loaded.");
@@ -199,12 +199,16 @@ void draw_legend()
     ImGui::TextUnformatted("inconsistent orientation");
     swatch_line(palette::degenerate_facet);
     ImGui::TextUnformatted("degenerate facet (zero area)");
+    swatch_square(palette::selection);
+    ImGui::TextUnformatted("selection / highlighted item");
 }
 
 void draw_help()
 {
     ImGui::TextDisabled("Left drag: rotate   Right/middle drag: pan");
     ImGui::TextDisabled("Wheel: zoom   F: fit   I, X, Y, Z: views");
+    ImGui::TextDisabled("Click: pick (shift adds)   B+drag: box");
+    ImGui::TextDisabled("Ctrl+Z / Ctrl+Shift+Z: undo/redo   Del: delete");
 }
 
 } // namespace

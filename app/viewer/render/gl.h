@@ -75,7 +75,31 @@ struct ProgramTraits
     static void destroy(GLuint id) { glDeleteProgram(id); }
 };
 
+struct FramebufferTraits
+{
+    static GLuint create()
+    {
+        GLuint id = 0;
+        glGenFramebuffers(1, &id);
+        return id;
+    }
+    static void destroy(GLuint id) { glDeleteFramebuffers(1, &id); }
+};
+
+struct RenderbufferTraits
+{
+    static GLuint create()
+    {
+        GLuint id = 0;
+        glGenRenderbuffers(1, &id);
+        return id;
+    }
+    static void destroy(GLuint id) { glDeleteRenderbuffers(1, &id); }
+};
+
 using Buffer = Handle<BufferTraits>;
+using Framebuffer = Handle<FramebufferTraits>;
+using Renderbuffer = Handle<RenderbufferTraits>;
 using VertexArray = Handle<VertexArrayTraits>;
 using Program = Handle<ProgramTraits>;
 

@@ -30,7 +30,11 @@ bool MeshCache::sync(const Document& document)
         return false;
     revision_ = document.revision();
     const Model* model = document.model();
-    upload(model ? to_draw_data(model->surface, &model->diagnosis.report) : DrawData{});
+    // Vertex ids of the highlight must stay within the vertex buffer: to_draw_data() uploads all.
+    if (document.draw_data())
+        upload(*document.draw_data());
+    else
+        upload(model ? to_draw_data(model->surface, &model->diagnosis.report) : DrawData{});
     return true;
 }
 
@@ -57,6 +61,12 @@ void MeshCache::upload(const DrawData& data)
         glBindVertexArray(lines_vao_.id());
         float3_attribute(0, vertex_positions_);
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, line_indices_.id()); // recorded in the VAO
+
+        highlight_vao_ = VertexArray::create();
+        highlight_indices_ = Buffer::create();
+        glBindVertexArray(highlight_vao_.id());
+        float3_attribute(0, vertex_positions_);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, highlight_indices_.id());
         glBindVertexArray(0);
     }
 
@@ -71,6 +81,10 @@ void MeshCache::upload(const DrawData& data)
     glBindVertexArray(0);
 
     corner_count_ = data.corner_positions.size();
+    base_flags_ = data.corner_flags;
+    vertex_count_ = data.vertex_positions.size();
+    selection_change_ = ~std::uint64_t{0}; // the next sync_selection() re-uploads
+    highlight_edges_ = highlight_points_ = selected_facets_ = 0;
     for (std::size_t k = 0; k < edge_kind_count; ++k)
     {
         line_first_[k] = data.line_offsets[k];
@@ -79,6 +93,73 @@ void MeshCache::upload(const DrawData& data)
     bbox_min_ = data.bbox_min;
     bbox_max_ = data.bbox_max;
     origin_ = data.origin;
+}
+
+void MeshCache::sync_selection(const Selection& selection, std::uint64_t document_revision)
+{
+    if (!surface_vao_ || selection.change == selection_change_)
+        return;
+    selection_change_ = selection.change;
+    const bool current = selection.revision == document_revision && document_revision == revision_;
+    std::vector<std::uint32_t> flags = base_flags_;
+    selected_facets_ = 0;
+    std::vector<std::uint32_t> indices;
+    if (current)
+    {
+        const std::size_t facets = flags.size() / 3;
+        for (const auto f : selection.facets)
+            if (f < facets)
+            {
+                ++selected_facets_;
+                for (std::size_t c = 0; c < 3; ++c)
+                    flags[3 * std::size_t{f} + c] |= facet_selected;
+            }
+        indices = selection.edge_pairs;
+        if (selection.edge)
+        {
+            indices.push_back(selection.edge->first);
+            indices.push_back(selection.edge->second);
+        }
+        indices.resize(indices.size() & ~std::size_t{1});
+        for (std::size_t i = 0; i < indices.size(); i += 2)
+            if (indices[i] >= vertex_count_ || indices[i + 1] >= vertex_count_)
+                indices[i] = indices[i + 1] = 0; // out of range: drawn as nothing (zero length)
+    }
+    highlight_edges_ = indices.size();
+    if (current)
+    {
+        for (const auto v : selection.vertices)
+            if (v < vertex_count_)
+                indices.push_back(v);
+        if (selection.vertex && *selection.vertex < vertex_count_)
+            indices.push_back(*selection.vertex);
+    }
+    highlight_points_ = indices.size() - highlight_edges_;
+    upload_array(GL_ARRAY_BUFFER, corner_flags_, flags);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    glBindVertexArray(highlight_vao_.id());
+    upload_array(GL_ELEMENT_ARRAY_BUFFER, highlight_indices_, indices);
+    glBindVertexArray(0);
+}
+
+void MeshCache::draw_highlight_edges() const
+{
+    if (highlight_edges_ == 0)
+        return;
+    glBindVertexArray(highlight_vao_.id());
+    glDrawElements(GL_LINES, static_cast<GLsizei>(highlight_edges_), GL_UNSIGNED_INT, nullptr);
+    glBindVertexArray(0);
+}
+
+void MeshCache::draw_highlight_points() const
+{
+    if (highlight_points_ == 0)
+        return;
+    glBindVertexArray(highlight_vao_.id());
+    const auto offset = static_cast<std::uintptr_t>(highlight_edges_ * sizeof(std::uint32_t));
+    glDrawElements(GL_POINTS, static_cast<GLsizei>(highlight_points_), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(offset));
+    glBindVertexArray(0);
 }
 
 void MeshCache::draw_surface() const

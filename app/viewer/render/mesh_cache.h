@@ -6,11 +6,13 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
 #include "viewer/document.h"
 #include "viewer/draw_data.h"
+#include "viewer/selection.h"
 #include "viewer/render/gl.h"
 
 namespace app::render {
@@ -20,6 +22,11 @@ class MeshCache
 public:
     //! Rebuilds the buffers if \p document changed since the last sync. Returns true if it did.
     bool sync(const Document& document);
+
+    //! Re-uploads the facet flags (selection bit) and the highlighted edges/vertices when
+    //! \p selection changed since the last call; ignores a selection of another revision.
+    void sync_selection(const Selection& selection, std::uint64_t document_revision);
+    std::uint64_t revision() const { return revision_; }
 
     bool empty() const { return corner_count_ == 0; }
     std::size_t facet_count() const { return corner_count_ / 3; }
@@ -33,6 +40,11 @@ public:
     void draw_surface() const;
     //! Draws one edge set as GL_LINES with the bound program (attribute 0 position).
     void draw_edges(EdgeKind kind) const;
+    //! The highlighted edges (GL_LINES) and vertices (GL_POINTS) of the selection.
+    void draw_highlight_edges() const;
+    void draw_highlight_points() const;
+    std::size_t highlight_edge_count() const { return highlight_edges_ / 2; }
+    std::size_t selected_facet_count() const { return selected_facets_; }
 
 private:
     void upload(const DrawData& data);
@@ -46,6 +58,13 @@ private:
     std::array<std::size_t, edge_kind_count> line_first_{}, line_counts_{};
     glm::vec3 bbox_min_{1.0f}, bbox_max_{-1.0f};
     glm::dvec3 origin_{0.0};
+    std::vector<std::uint32_t> base_flags_; //!< corner flags without the selection bit
+    VertexArray highlight_vao_;
+    Buffer highlight_indices_;
+    std::size_t highlight_edges_ = 0, highlight_points_ = 0; //!< index counts
+    std::size_t selected_facets_ = 0;
+    std::size_t vertex_count_ = 0;
+    std::uint64_t selection_change_ = ~std::uint64_t{0};
 };
 
 } // namespace app::render

@@ -22,7 +22,10 @@ Renderer::Renderer() : programs_(build())
     GLfloat range[2] = {1.0f, 1.0f};
     glGetFloatv(GL_ALIASED_LINE_WIDTH_RANGE, range);
     if ((flags & GL_CONTEXT_FLAG_FORWARD_COMPATIBLE_BIT) == 0)
+    {
         highlight_width_ = std::clamp(2.0f, 1.0f, std::max(range[1], 1.0f));
+        max_line_width_ = std::max(range[1], 1.0f);
+    }
 }
 
 Renderer::Programs Renderer::build()
@@ -37,6 +40,7 @@ Renderer::Programs Renderer::build()
     p.mesh_back = glGetUniformLocation(mesh, "u_back_color");
     p.mesh_degenerate = glGetUniformLocation(mesh, "u_degenerate_color");
     p.mesh_duplicate = glGetUniformLocation(mesh, "u_duplicate_color");
+    p.mesh_selected = glGetUniformLocation(mesh, "u_selected_color");
     p.lines_mvp = glGetUniformLocation(p.lines.id(), "u_mvp");
     p.lines_color = glGetUniformLocation(p.lines.id(), "u_color");
     p.lines_depth_bias = glGetUniformLocation(p.lines.id(), "u_depth_bias");
@@ -77,6 +81,7 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
     glUniform3fv(programs_.mesh_back, 1, glm::value_ptr(palette::back_face));
     glUniform3fv(programs_.mesh_degenerate, 1, glm::value_ptr(palette::degenerate_facet));
     glUniform3fv(programs_.mesh_duplicate, 1, glm::value_ptr(palette::duplicate_facet));
+    glUniform3fv(programs_.mesh_selected, 1, glm::value_ptr(palette::selection));
     cache.draw_surface();
 
     glUseProgram(programs_.lines.id());
@@ -101,6 +106,16 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
         draw_edge_set(cache, EdgeKind::NonManifold, palette::nonmanifold_edge, options.hidden_edges);
     if (options.degenerate_facets)
         draw_edge_set(cache, EdgeKind::Degenerate, palette::degenerate_facet, options.hidden_edges);
+
+    // The selection's edges and vertices on top of everything (always visible).
+    glDepthFunc(GL_ALWAYS);
+    const glm::vec4 selected(palette::selection, 1.0f);
+    glUniform4fv(programs_.lines_color, 1, glm::value_ptr(selected));
+    glLineWidth(std::max(highlight_width_, std::min(3.0f, max_line_width_)));
+    cache.draw_highlight_edges();
+    glPointSize(7.0f);
+    cache.draw_highlight_points();
+    glPointSize(1.0f);
 
     glLineWidth(1.0f);
     glDepthMask(GL_TRUE);

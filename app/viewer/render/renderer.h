@@ -28,7 +28,7 @@ private:
     {
         Program mesh, lines;
         GLint mesh_mvp = -1, mesh_view = -1, mesh_front = -1, mesh_back = -1;
-        GLint mesh_degenerate = -1, mesh_duplicate = -1;
+        GLint mesh_degenerate = -1, mesh_duplicate = -1, mesh_selected = -1;
         GLint lines_mvp = -1, lines_color = -1, lines_depth_bias = -1;
     };
     static Programs build();
@@ -37,6 +37,7 @@ private:
 
     Programs programs_;
     float highlight_width_ = 1.0f; //!< line width for flagged edges, within the driver's range
+    float max_line_width_ = 1.0f;
 };
 
 } // namespace app::render

@@ -1,0 +1,341 @@
+#include "viewer/session.h"
+
+#include <chrono>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/core/error.h"
+#include "engine/core/report_json.h"
+#include "engine/pipeline.h"
+
+namespace app {
+
+namespace {
+
+const char* const diagnose_stage = "diagnose";
+
+engine::TriangleSoup to_raw(const Model& model)
+{
+    // The current surface as a "raw" soup for run_repair: its vertices are the points.
+    engine::TriangleSoup raw;
+    raw.points = model.surface.positions;
+    raw.triangles = model.surface.triangles;
+    raw.part = model.surface.part;
+    raw.source_facet = model.surface.source_facet;
+    raw.part_names = model.surface.part_names;
+    if (raw.part_names.empty())
+        raw.part_names.push_back("");
+    raw.format = model.format;
+    raw.source_facets = model.source_facets;
+    return raw;
+}
+
+} // namespace
+
+void add_draw_data(WorkResult& result)
+{
+    if (result.model)
+        result.draw = std::make_shared<const DrawData>(
+            to_draw_data(result.model->surface, &result.model->diagnosis.report));
+}
+
+Session::Session(std::size_t history_budget) : history_(history_budget) {}
+
+Session::~Session()
+{
+    job_.reset(); // stop and join before the document goes
+}
+
+void Session::loaded(ModelPtr model, std::shared_ptr<const DrawData> draw)
+{
+    job_.reset();
+    history_.reset(model);
+    document_.set_model(std::move(model), std::move(draw));
+    selection_.clear();
+    selection_.revision = document_.revision();
+    status.clear();
+}
+
+void Session::close()
+{
+    job_.reset();
+    history_.clear();
+    document_.clear();
+    selection_.clear();
+}
+
+std::vector<std::string> Session::stage_names()
+{
+    std::vector<std::string> names = engine::repair_stage_names();
+    names.push_back(diagnose_stage);
+    return names;
+}
+
+int Session::current_stage() const
+{
+    const Model* m = model();
+    if (!m)
+        return -1;
+    const auto names = stage_names();
+    if (m->step == "run all")
+        return static_cast<int>(names.size()) - 1;
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (m->step == "stage " + names[i])
+            return static_cast<int>(i);
+    return -1;
+}
+
+std::string Session::start(Work work, Pending pending)
+{
+    if (busy())
+        return "busy: " + job_label_ + " is running";
+    if (!model())
+        return "no model loaded";
+    if (model()->surface.facet_count() <= sync_limit)
+    {
+        try
+        {
+            finish(work(engine::no_progress()), pending);
+            return {};
+        }
+        catch (const std::exception& e)
+        {
+            return e.what();
+        }
+    }
+    pending_ = std::move(pending);
+    job_label_ = pending_.label;
+    job_ = std::make_unique<Job<WorkResult>>(std::move(work));
+    return {};
+}
+
+void Session::finish(WorkResult result, const Pending& pending)
+{
+    switch (pending.kind)
+    {
+    case Pending::Kind::Edit:
+        history_.push_edit(std::move(*result.edit), result.model);
+        break;
+    case Pending::Kind::Stage:
+        history_.push_checkpoint(pending.label, result.model);
+        break;
+    case Pending::Kind::Restore:
+        history_.move_to(pending.index, result.model);
+        break;
+    case Pending::Kind::Export:
+        status = result.message;
+        return;
+    }
+    document_.set_model(std::move(result.model), std::move(result.draw));
+    selection_.clear();
+    selection_.revision = document_.revision();
+    status = pending.label;
+}
+
+std::string Session::poll()
+{
+    if (!job_ || !job_->is_ready())
+        return {};
+    const std::unique_ptr<Job<WorkResult>> job = std::move(job_);
+    try
+    {
+        finish(job->take(), pending_);
+        return {};
+    }
+    catch (const engine::Cancelled&)
+    {
+        status = job_label_ + " cancelled";
+        return {};
+    }
+    catch (const std::exception& e)
+    {
+        return e.what();
+    }
+}
+
+std::string Session::wait()
+{
+    while (job_ && !job_->is_ready())
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return poll();
+}
+
+void Session::cancel()
+{
+    if (job_)
+        job_->request_stop();
+}
+
+std::string Session::edit(Edit edit)
+{
+    if (!model())
+        return "no model loaded";
+    Pending pending{Pending::Kind::Edit, edit.label(), 0};
+    return start(
+        [base = document_.share_model(), edit = std::move(edit)](engine::Progress& progress) mutable {
+            engine::IndexedSoup surface = base->surface;
+            apply_edit(surface, edit);
+            WorkResult result;
+            result.model = derive_model(*base, std::move(surface), edit.label(), progress);
+            result.edit = std::move(edit);
+            add_draw_data(result);
+            return result;
+        },
+        std::move(pending));
+}
+
+std::string Session::go_to(std::size_t index)
+{
+    if (busy())
+        return "busy: " + job_label_ + " is running";
+    if (index >= history_.size())
+        return "no such history entry";
+    History::Plan plan = history_.plan(index);
+    Pending pending{Pending::Kind::Restore, "back to: " + plan.label, index};
+    return start(
+        [plan = std::move(plan)](engine::Progress& progress) {
+            WorkResult result;
+            result.model = History::rebuild(plan, progress);
+            add_draw_data(result);
+            return result;
+        },
+        std::move(pending));
+}
+
+std::string Session::undo()
+{
+    if (!history_.can_undo())
+        return "nothing to undo";
+    return go_to(history_.current() - 1);
+}
+
+std::string Session::redo()
+{
+    if (!history_.can_redo())
+        return "nothing to redo";
+    return go_to(history_.current() + 1);
+}
+
+std::string Session::run_stage(const std::string& name)
+{
+    const auto names = stage_names();
+    if (!name.empty() && std::find(names.begin(), names.end(), name) == names.end())
+    {
+        std::string known;
+        for (const auto& n : names)
+            {
+            if (!known.empty())
+                known += ", ";
+            known += n;
+        }
+        return "unknown stage '" + name + "' (" + known + ")";
+    }
+    const std::string label = name.empty() ? "run all" : "stage " + name;
+    Pending pending{Pending::Kind::Stage, label, 0};
+    return start(
+        [base = document_.share_model(), name, label](engine::Progress& progress) {
+            const auto begin = std::chrono::steady_clock::now();
+            std::shared_ptr<Model> model;
+            if (name == diagnose_stage)
+            {
+                model = derive_model(*base, base->surface, label, progress);
+                model->stage_reports = {model->diagnosis.report};
+            }
+            else
+            {
+                engine::RepairOptions options;
+                options.until = name;
+                engine::RepairRun run = engine::run_repair(to_raw(*base), options, progress);
+                model = derive_model(*base, std::move(run.surface), label, progress);
+                model->stage_reports = std::move(run.reports);
+                if (name.empty())
+                    model->stage_reports.push_back(model->diagnosis.report);
+            }
+            model->step_seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+            WorkResult result;
+            result.model = std::move(model);
+            add_draw_data(result);
+            return result;
+        },
+        std::move(pending));
+}
+
+std::string Session::step_back()
+{
+    for (std::size_t i = history_.current(); i > 0; --i)
+        if (!history_.entry(i).edit)
+            return go_to(i - 1);
+    return "no stage run to step back from";
+}
+
+std::string Session::step_forward()
+{
+    if (history_.can_redo() && !history_.entry(history_.current() + 1).edit)
+        return redo();
+    const auto names = stage_names();
+    const int next = current_stage() + 1;
+    if (next >= static_cast<int>(names.size()))
+        return "the last stage has run";
+    return run_stage(names[static_cast<std::size_t>(next)]);
+}
+
+bool Session::is_input_file(const std::string& path) const
+{
+    if (!model())
+        return false;
+    std::error_code error;
+    return std::filesystem::equivalent(path, model()->path, error);
+}
+
+std::string Session::export_model(const std::string& path, engine::WriteFormat format, bool force)
+{
+    if (!model())
+        return "no model loaded";
+    if (is_input_file(path) && !force)
+        return path + " is the input file: not overwritten without a confirmation";
+    engine::WriteOptions options;
+    options.format = format;
+    options.protected_paths = {model()->path};
+    options.force = force;
+    Pending pending{Pending::Kind::Export, "export " + path, 0};
+    return start(
+        [base = document_.share_model(), path, options](engine::Progress&) {
+            engine::write_model(base->surface, path, options);
+            WorkResult result;
+            result.message = "exported " + path + " (" + std::to_string(base->surface.facet_count()) + " facets)";
+            return result;
+        },
+        std::move(pending));
+}
+
+std::string Session::export_report(const std::string& path) const
+{
+    const Model* m = model();
+    if (!m)
+        return "no model loaded";
+    if (is_input_file(path))
+        return path + " is the input file: not overwritten";
+    nlohmann::json j;
+    j["model"] = m->path;
+    j["step"] = m->step;
+    j["seconds"] = m->step_seconds;
+    nlohmann::json reports = nlohmann::json::array();
+    for (const auto& r : m->stage_reports)
+        if (r.stage != "diagnose")
+            reports.push_back(engine::to_json(r));
+    reports.push_back(engine::to_json(m->diagnosis.report));
+    j["reports"] = std::move(reports);
+    std::ofstream out(path, std::ios::binary);
+    out << j.dump(2) << "\n";
+    out.close();
+    if (!out)
+        return "cannot write " + path;
+    return {};
+}
+
+} // namespace app

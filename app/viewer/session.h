@@ -1,0 +1,119 @@
+#pragma once
+//! \file session.h
+//! \brief The document with its history, its selection and the one background job that changes
+//! it (an edit, an undo/redo replay, a stage run or an export). GL-free, so the whole edit /
+//! undo / stage logic is tested headlessly; the viewer and the script runner only call it.
+//!
+//! Operations on models up to `sync_limit` facets run at once on the calling thread (they take
+//! milliseconds); larger ones run on a Job and land in poll(). While a job runs, every other
+//! operation is refused ("busy").
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/io/write.h"
+#include "viewer/document.h"
+#include "viewer/edits.h"
+#include "viewer/history.h"
+#include "viewer/job.h"
+#include "viewer/selection.h"
+
+namespace app {
+
+struct WorkResult
+{
+    ModelPtr model;           //!< null for an export
+    std::optional<Edit> edit; //!< the edit as applied (MoveVertex gets its `before`)
+    std::string message;      //!< status line ("exported x.stl")
+    //! The draw arrays of model, built by the job (so a large model's never block a frame).
+    std::shared_ptr<const DrawData> draw;
+};
+
+//! Fills result.draw from result.model (call at the end of a job's work).
+void add_draw_data(WorkResult& result);
+
+class Session
+{
+public:
+    explicit Session(std::size_t history_budget = History::default_budget);
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+
+    const Document& document() const { return document_; }
+    const History& history() const { return history_; }
+    Selection& selection() { return selection_; }
+    const Selection& selection() const { return selection_; }
+    const Model* model() const { return document_.model(); }
+
+    //! A freshly loaded model: the history restarts from it, the selection is cleared.
+    void loaded(ModelPtr model, std::shared_ptr<const DrawData> draw = nullptr);
+    void close();
+
+    //! Every operation returns "" when it was done or started, else a one-line reason.
+    std::string edit(Edit edit);
+    std::string undo();
+    std::string redo();
+    //! Shows history entry \p index (replaying edits when it has no snapshot).
+    std::string go_to(std::size_t index);
+    //! Runs one of stage_names() on the current surface; "" runs the whole pipeline.
+    std::string run_stage(const std::string& name);
+    //! Goes back to the input of the last stage run (an undo to before it).
+    std::string step_back();
+    //! Redoes the next stage run if it is next in the redo tail, else runs the next stage.
+    std::string step_forward();
+    //! Writes the current surface; refuses the input file unless \p force.
+    std::string export_model(const std::string& path, engine::WriteFormat format, bool force);
+    //! Writes the current model's reports (stage reports, then the diagnosis) as JSON.
+    std::string export_report(const std::string& path) const;
+    //! True if \p path is the file the model was loaded from.
+    bool is_input_file(const std::string& path) const;
+
+    bool busy() const { return job_ != nullptr; }
+    const Job<WorkResult>* job() const { return job_.get(); }
+    const std::string& job_label() const { return job_label_; }
+    void cancel();
+    //! Collects a finished job. Returns its failure message, or "" (nothing finished, or ok).
+    std::string poll();
+    //! Blocks until the running job (if any) ends, then polls (tests, scripts).
+    std::string wait();
+
+    //! The stage list: repair_stage_names() and "diagnose".
+    static std::vector<std::string> stage_names();
+    //! Index in stage_names() of the stage that made the current model, or -1.
+    int current_stage() const;
+    //! Facets up to which operations run on the calling thread.
+    std::size_t sync_limit = 200'000;
+    //! The last status line (what was done last).
+    std::string status;
+
+private:
+    struct Pending
+    {
+        enum class Kind
+        {
+            Edit,
+            Stage,
+            Restore,
+            Export,
+        };
+        Kind kind = Kind::Edit;
+        std::string label;
+        std::size_t index = 0; //!< Restore: the history entry
+    };
+    using Work = std::function<WorkResult(engine::Progress&)>;
+    std::string start(Work work, Pending pending);
+    void finish(WorkResult result, const Pending& pending);
+
+    Document document_;
+    History history_;
+    Selection selection_;
+    std::unique_ptr<Job<WorkResult>> job_;
+    Pending pending_;
+    std::string job_label_;
+};
+
+} // namespace app

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Checks the results of a scripted viewer session (tests/app/CMakeLists.txt).
+
+  check_session.py stats FILE [--meshstats PY] [--expect KEY=VALUE ...]
+      runs `meshstats.py stats FILE --no-si` and compares the named fields of its JSON
+  check_session.py same-facets A B [--meshstats PY]
+      the two files hold the same facet set (meshstats facethash: order-independent)
+  check_session.py selection PNG [--min-pixels N] [--expect-selected N] [--convert CONVERT]
+      the screenshot's sidecar reports N selected facets and the selection colour shows in the view
+Exit 0 if every check passes, 1 otherwise.
+"""
+import argparse
+import json
+import re
+import subprocess
+import sys
+
+
+def meshstats(args, tool, python):
+    out = subprocess.run([python, tool] + args, check=True, capture_output=True, text=True).stdout
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("what", choices=["stats", "same-facets", "selection"])
+    ap.add_argument("files", nargs="+")
+    ap.add_argument("--meshstats", default="meshstats.py")
+    ap.add_argument("--python", default=sys.executable, help="python with numpy, for meshstats")
+    ap.add_argument("--expect", action="append", default=[])
+    ap.add_argument("--min-pixels", type=int, default=20)
+    ap.add_argument("--expect-selected", type=int)
+    ap.add_argument("--convert", default="convert")
+    a = ap.parse_args()
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what)
+        if not ok:
+            failures.append(what)
+
+    if a.what == "stats":
+        stats = json.loads(meshstats(["stats", a.files[0], "--no-si"], a.meshstats, a.python))
+        for e in a.expect:
+            key, value = e.split("=", 1)
+            check(str(stats.get(key)) == value, f"{key} = {stats.get(key)} (expected {value})")
+    elif a.what == "same-facets":
+        out = meshstats(["facethash"] + a.files[:2], a.meshstats, a.python).split()
+        hashes = out[0::2]
+        check(len(hashes) == 2 and hashes[0] == hashes[1], f"same facet set: {' '.join(hashes)}")
+    else:
+        png = a.files[0]
+        with open(png + ".json") as f:
+            side = json.load(f)
+        if a.expect_selected is not None:
+            check(side["selected_facets"] == a.expect_selected,
+                  f"{side['selected_facets']} selected facets (expected {a.expect_selected})")
+        data = subprocess.run([a.convert, png, "-depth", "8", "ppm:-"], check=True, capture_output=True).stdout
+        m = re.match(rb"P6\s+(\d+)\s+(\d+)\s+(\d+)\s", data)
+        w, h = int(m.group(1)), int(m.group(2))
+        px = data[m.end():]
+        vx, vy, vw, vh = side["view_rect"]
+        sel = side["colors"]["selection"]
+        count = 0
+        for y in range(vy, vy + vh):
+            for x in range(vx, vx + vw):
+                i = 3 * (y * w + x)
+                # Shaded, so the hue matters more than the value: blue clearly above red and green.
+                r, g, b = px[i], px[i + 1], px[i + 2]
+                if b > 120 and b > r + 60 and b > g + 60 and abs(r - g) < 60:
+                    count += 1
+        check(count >= a.min_pixels, f"{count} selection-coloured pixels {sel} in the view (>= {a.min_pixels})")
+    if failures:
+        print(f"check_session: {len(failures)} check(s) failed", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
