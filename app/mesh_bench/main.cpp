@@ -7,55 +7,14 @@
 #include <iostream>
 #include <string>
 
+#include "engine/io/read.h"
+#include "engine/io/write.h"
 #include "engine/mesher/advancing_front.h"
 #include "engine/repair/diagnose.h"
 #include "engine/repair/weld.h"
 
 namespace {
 
-bool read_binary_stl(const std::string& path, engine::TriangleSoup& soup)
-{
-    std::ifstream in(path, std::ios::binary);
-    if (!in)
-        return false;
-    char header[80];
-    std::uint32_t n = 0;
-    if (!in.read(header, 80) || !in.read(reinterpret_cast<char*>(&n), 4))
-        return false;
-    soup.points.reserve(3 * static_cast<std::size_t>(n));
-    char rec[50];
-    for (std::uint32_t i = 0; i < n && in.read(rec, 50); ++i)
-        for (int c = 0; c < 3; ++c)
-        {
-            float xyz[3];
-            std::memcpy(xyz, rec + 12 + 12 * c, 12);
-            soup.points.push_back({xyz[0], xyz[1], xyz[2]});
-        }
-    soup.part_names = {"part"};
-    return soup.points.size() == 3 * static_cast<std::size_t>(n) && n > 0;
-}
-
-void write_binary_stl(const std::string& path, const engine::IndexedSoup& s)
-{
-    std::ofstream out(path, std::ios::binary);
-    char header[80] = "surfmend-mesh-bench";
-    out.write(header, 80);
-    const std::uint32_t n = static_cast<std::uint32_t>(s.facet_count());
-    out.write(reinterpret_cast<const char*>(&n), 4);
-    for (const auto& t : s.triangles)
-    {
-        const engine::Vec3 &a = s.positions[t[0]], &b = s.positions[t[1]], &c = s.positions[t[2]];
-        engine::Vec3 nn = glm::cross(b - a, c - a);
-        const double l = glm::length(nn);
-        if (l > 0)
-            nn /= l;
-        float rec[12] = {float(nn.x), float(nn.y), float(nn.z), float(a.x), float(a.y), float(a.z),
-                         float(b.x),  float(b.y),  float(b.z),  float(c.x), float(c.y), float(c.z)};
-        out.write(reinterpret_cast<const char*>(rec), 48);
-        const std::uint16_t attr = 0;
-        out.write(reinterpret_cast<const char*>(&attr), 2);
-    }
-}
 
 } // namespace
 
@@ -86,10 +45,14 @@ int main(int argc, char** argv)
             repeat = std::max(1, std::atoi(argv[++i]));
     }
     engine::TriangleSoup soup;
-    if (!read_binary_stl(model, soup))
+    try
     {
-        std::fprintf(stderr, "cannot read binary STL %s\n", model.c_str());
-        return 1;
+        soup = engine::read_model(model);
+    }
+    catch (const engine::Error& e)
+    {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 2;
     }
     const engine::WeldResult welded = engine::weld_vertices(soup);
     options.size.h = h;
@@ -138,6 +101,6 @@ int main(int argc, char** argv)
     for (const auto& w : rep.warnings)
         std::printf("  warning: %s\n", w.c_str());
     if (!out_path.empty())
-        write_binary_stl(out_path, result.surface);
+        engine::write_model(result.surface, out_path);
     return 0;
 }

@@ -23,6 +23,8 @@
 #include <random>
 
 #include "engine/repair/diagnose.h"
+#include "engine/io/read.h"
+#include "engine/io/write.h"
 #include "engine/repair/intersections.h"
 #include "engine/repair/weld.h"
 
@@ -32,60 +34,6 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = K::Point_3;
 using SMesh = CGAL::Surface_mesh<Point>;
 namespace PMP = CGAL::Polygon_mesh_processing;
-
-// Binary STL only (84-byte header, 50-byte records); private to this benchmark.
-engine::TriangleSoup read_binary_stl(const std::string& path)
-{
-    std::ifstream in(path, std::ios::binary);
-    char header[84];
-    if (!in.read(header, 84))
-        throw std::runtime_error("cannot read " + path);
-    std::uint32_t n = 0;
-    std::memcpy(&n, header + 80, 4);
-    engine::TriangleSoup soup;
-    soup.part_names = {"part"};
-    char rec[50];
-    for (std::uint32_t i = 0; i < n && in.read(rec, 50); ++i)
-        for (int c = 0; c < 3; ++c) {
-            float v[3];
-            std::memcpy(v, rec + 12 + 12 * c, 12);
-            soup.points.push_back({v[0], v[1], v[2]});
-        }
-    soup.source_facets = soup.points.size() / 3;
-    return soup;
-}
-
-void write_binary_stl(const engine::IndexedSoup& s, const std::string& path)
-{
-    std::ofstream out(path, std::ios::binary);
-    char header[80] = "intersect_bench output";
-    out.write(header, 80);
-    const auto n = static_cast<std::uint32_t>(s.triangles.size());
-    out.write(reinterpret_cast<const char*>(&n), 4);
-    for (const auto& t : s.triangles) {
-        float rec[12] = {};
-        for (int c = 0; c < 3; ++c)
-            for (int k = 0; k < 3; ++k)
-                rec[3 + 3 * c + k] = static_cast<float>(s.positions[t[static_cast<std::size_t>(c)]][k]);
-        out.write(reinterpret_cast<const char*>(rec), 48);
-        const std::uint16_t attr = 0;
-        out.write(reinterpret_cast<const char*>(&attr), 2);
-    }
-}
-
-// OFF with full double precision: binary STL rounds to float32, which moves intersection points.
-void write_off(const engine::IndexedSoup& s, const std::string& path)
-{
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    if (!f)
-        throw std::runtime_error("cannot write " + path);
-    std::fprintf(f, "OFF\n%zu %zu 0\n", s.positions.size(), s.triangles.size());
-    for (const auto& p : s.positions)
-        std::fprintf(f, "%.17g %.17g %.17g\n", p.x, p.y, p.z);
-    for (const auto& t : s.triangles)
-        std::fprintf(f, "3 %u %u %u\n", t[0], t[1], t[2]);
-    std::fclose(f);
-}
 
 SMesh to_mesh(const engine::IndexedSoup& s, const std::vector<std::uint32_t>* shell = nullptr,
               std::uint32_t which = 0)
@@ -126,7 +74,7 @@ int main(int argc, char** argv)
         return 2;
     }
     const std::size_t samples = argc > 3 ? std::stoul(argv[3]) : 100000;
-    const auto raw = read_binary_stl(argv[1]);
+    const auto raw = engine::read_model(argv[1]);
     const auto welded = engine::weld_vertices(raw).surface;
     const auto in_diag = engine::diagnose(welded);
     std::printf("model %s: %zu facets, %zu shells\n", argv[1], welded.facet_count(), in_diag.shells);
@@ -146,11 +94,9 @@ int main(int argc, char** argv)
                 out_diag.facets, out_diag.shells, out_diag.boundary_edges, out_diag.nonmanifold_edges,
                 out_diag.inconsistent_edges, out_diag.degenerate_facets, out_diag.signed_volume);
     if (argc > 2 && std::strlen(argv[2]) > 0) {
-        const std::string out = argv[2];
-        if (out.size() > 4 && out.substr(out.size() - 4) == ".off")
-            write_off(r.surface, out);
-        else
-            write_binary_stl(r.surface, out);
+        // .off keeps full double precision; binary STL rounds to float32, which moves
+        // intersection points.
+        engine::write_model(r.surface, argv[2]);
     }
 
     // CGAL's corefinement union of the same shells, where CGAL accepts them.

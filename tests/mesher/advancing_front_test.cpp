@@ -164,8 +164,7 @@ TEST_CASE("mesh_surface: corpus models", "[mesher][corpus]")
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         if (!std::filesystem::exists(path))
             continue;
-        IndexedSoup in;
-        REQUIRE(shapes::read_binary_stl(path, in));
+        const IndexedSoup in = shapes::read_welded(path);
         MeshOptions o;
         o.size.h = c.h;
         const MeshResult r = mesh_surface(in, o);

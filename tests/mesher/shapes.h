@@ -7,6 +7,7 @@
 #include <string>
 
 #include "engine/core/soup.h"
+#include "engine/io/read.h"
 #include "engine/repair/weld.h"
 
 namespace shapes {
@@ -133,27 +134,11 @@ inline IndexedSoup plate_with_hole(double r, double thick, int n)
     return s;
 }
 
-inline bool read_binary_stl(const std::string& path, IndexedSoup& out)
+
+//! A corpus model read and welded exactly (through the engine's reader).
+inline IndexedSoup read_welded(const std::string& path)
 {
-    std::ifstream in(path, std::ios::binary);
-    char header[80];
-    std::uint32_t n = 0;
-    if (!in || !in.read(header, 80) || !in.read(reinterpret_cast<char*>(&n), 4))
-        return false;
-    engine::TriangleSoup soup;
-    char rec[50];
-    for (std::uint32_t i = 0; i < n && in.read(rec, 50); ++i)
-        for (int c = 0; c < 3; ++c)
-        {
-            float xyz[3];
-            std::memcpy(xyz, rec + 12 + 12 * c, 12);
-            soup.points.push_back({xyz[0], xyz[1], xyz[2]});
-        }
-    soup.part_names = {"part"};
-    if (soup.points.size() != 3 * std::size_t(n) || n == 0)
-        return false;
-    out = engine::weld_vertices(soup).surface;
-    return true;
+    return engine::weld_vertices(engine::read_model(path)).surface;
 }
 
 } // namespace shapes

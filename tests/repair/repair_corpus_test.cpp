@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "engine/io/read.h"
 #include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 #include "fixtures.h"
@@ -106,7 +107,7 @@ TEST_CASE("run_repair: clean share on the issue's corpus set (engine diagnosis)"
         if (!std::filesystem::exists(path))
             continue;
         INFO(file);
-        const TriangleSoup raw = fixtures::read_stl(path);
+        const TriangleSoup raw = read_model(path);
         const RepairRun run = run_repair(raw);
         const Diagnosis d = diagnose(run.surface);
         ++total;

@@ -1,5 +1,5 @@
 // Developer tool of the repair branch (not a test): runs the repair pipeline on a binary or ASCII
-// STL with the test-only reader, writes the result as binary STL and optionally the report JSON.
+// STL with the engine's reader, writes the result as binary STL and optionally the report JSON.
 // With --bench N it prints the best-of-N wall time of every stage instead (one thread).
 //   repair_tool IN.stl OUT.stl [--until STAGE] [--report R.json] [--subdivide K] [--bench N]
 #include <chrono>
@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/core/report_json.h"
+#include "engine/io/read.h"
+#include "engine/io/write.h"
 #include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 #include "fixtures.h"
@@ -68,7 +70,7 @@ int main(int argc, char** argv)
             bench = std::stoi(v);
     }
     try {
-        TriangleSoup raw = fixtures::read_stl(in);
+        TriangleSoup raw = read_model(in);
         for (int i = 0; i < subdivisions; ++i)
             raw = subdivide(raw);
         RepairOptions ro;
@@ -98,7 +100,10 @@ int main(int argc, char** argv)
             return 0;
         }
         const RepairRun run = run_repair(raw, ro);
-        fixtures::write_stl(run.surface, out, raw.format == "stl-ascii");
+        WriteOptions wo;
+        wo.format = raw.format == "stl-ascii" ? WriteFormat::StlAscii : WriteFormat::StlBinary;
+        wo.protected_paths = {in};
+        write_model(run.surface, out, wo);
         const Diagnosis d = diagnose(run.surface);
         std::printf("%s: facets %zu -> %zu, boundary %zu, nonmanifold %zu, inconsistent %zu, degenerate %zu\n",
                     in.c_str(), raw.facet_count(), d.facets, d.boundary_edges, d.nonmanifold_edges,

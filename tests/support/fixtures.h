@@ -25,14 +25,3 @@ engine::IndexedSoup cube_surface(engine::Vec3 offset = {0, 0, 0}, double size = 
 engine::TriangleSoup to_soup(const engine::IndexedSoup& surface);
 
 } // namespace fixtures
-
-namespace fixtures {
-
-//! Test-only STL reader (binary, or ASCII by its `vertex` lines): the engine's readers land from
-//! main; the repair tests and tools must not depend on them. Throws std::runtime_error.
-engine::TriangleSoup read_stl(const std::string& path);
-//! Test-only STL writer (normals from the winding): binary (float32), or ASCII with every
-//! double digit (%.17g) so a checker reads back exactly the engine's coordinates.
-void write_stl(const engine::IndexedSoup& surface, const std::string& path, bool ascii = false);
-
-} // namespace fixtures
