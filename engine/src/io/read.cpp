@@ -20,14 +20,6 @@ namespace {
 using namespace io_detail;
 namespace fs = std::filesystem;
 
-std::string lower(std::string s)
-{
-    for (auto& c : s)
-        if (c >= 'A' && c <= 'Z')
-            c = static_cast<char>(c - 'A' + 'a');
-    return s;
-}
-
 bool has_gz_suffix(const std::string& name)
 {
     return name.size() > 3 && lower(name.substr(name.size() - 3)) == ".gz";

@@ -9,29 +9,6 @@
 
 namespace engine::io_detail {
 
-namespace {
-
-bool is_blank(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
-}
-
-//! Splits off the next blank-separated word of \p line.
-std::string_view next_word(std::string_view& line)
-{
-    std::size_t i = 0;
-    while (i < line.size() && is_blank(line[i]))
-        ++i;
-    std::size_t j = i;
-    while (j < line.size() && !is_blank(line[j]))
-        ++j;
-    const std::string_view w = line.substr(i, j - i);
-    line.remove_prefix(j);
-    return w;
-}
-
-} // namespace
-
 void read_obj(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup, Warnings& warnings)
 {
     soup.format = "obj";

@@ -10,11 +10,6 @@ namespace engine::io_detail {
 
 namespace {
 
-bool is_blank(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
-}
-
 //! Non-empty lines with '#' comments removed.
 class OffLines
 {
@@ -51,19 +46,6 @@ private:
     const char* begin_;
     std::size_t line_ = 0;
 };
-
-std::string_view next_word(std::string_view& line)
-{
-    std::size_t i = 0;
-    while (i < line.size() && is_blank(line[i]))
-        ++i;
-    std::size_t j = i;
-    while (j < line.size() && !is_blank(line[j]))
-        ++j;
-    const std::string_view w = line.substr(i, j - i);
-    line.remove_prefix(j);
-    return w;
-}
 
 } // namespace
 

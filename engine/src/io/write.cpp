@@ -21,20 +21,14 @@
 #include <unistd.h>
 
 #include "engine/core/error.h"
+#include "detail/read_common.h"
 
 namespace engine {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string lower(std::string s)
-{
-    for (auto& c : s)
-        if (c >= 'A' && c <= 'Z')
-            c = static_cast<char>(c - 'A' + 'a');
-    return s;
-}
+using io_detail::lower;
 
 //! Buffered writes to a file descriptor (1 MB at a time); throws IoError naming the target.
 class Output

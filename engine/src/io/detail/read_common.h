@@ -187,6 +187,35 @@ private:
 using engine::advise_huge_pages; // engine/core/memory.h
 using engine::reserve_huge;
 
+//! A blank within a line (not a line break).
+inline bool is_blank(char c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
+
+//! Splits off the next blank-separated word of \p line.
+inline std::string_view next_word(std::string_view& line)
+{
+    std::size_t i = 0;
+    while (i < line.size() && is_blank(line[i]))
+        ++i;
+    std::size_t j = i;
+    while (j < line.size() && !is_blank(line[j]))
+        ++j;
+    const std::string_view w = line.substr(i, j - i);
+    line.remove_prefix(j);
+    return w;
+}
+
+//! ASCII lower case (file names and keywords; no locale).
+inline std::string lower(std::string s)
+{
+    for (auto& c : s)
+        if (c >= 'A' && c <= 'Z')
+            c = static_cast<char>(c - 'A' + 'a');
+    return s;
+}
+
 //! An uninitialised byte buffer: std::string would zero it first, a wasted pass over the file.
 class ByteBuffer
 {
