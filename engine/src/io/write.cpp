@@ -345,6 +345,26 @@ void write_obj(const IndexedSoup& s, Output& out)
     }
 }
 
+// The text body ASCII PLY and OFF share: one "x y z" line per vertex, one "3 a b c" line per facet.
+void write_ascii_vertices_and_faces(const IndexedSoup& s, Output& out)
+{
+    for (const Vec3& v : s.positions)
+    {
+        out.put_vec(v);
+        out.put('\n');
+    }
+    for (const Tri& t : s.triangles)
+    {
+        out.put('3');
+        for (const std::uint32_t v : t)
+        {
+            out.put(' ');
+            out.put_uint(v);
+        }
+        out.put('\n');
+    }
+}
+
 void write_ply(const IndexedSoup& s, Output& out, bool binary)
 {
     const bool wide = s.positions.size() > 0x7fffffffu;
@@ -372,21 +392,7 @@ void write_ply(const IndexedSoup& s, Output& out, bool binary)
         }
         return;
     }
-    for (const Vec3& v : s.positions)
-    {
-        out.put_vec(v);
-        out.put('\n');
-    }
-    for (const Tri& t : s.triangles)
-    {
-        out.put('3');
-        for (const std::uint32_t v : t)
-        {
-            out.put(' ');
-            out.put_uint(v);
-        }
-        out.put('\n');
-    }
+    write_ascii_vertices_and_faces(s, out);
 }
 
 void write_off(const IndexedSoup& s, Output& out)
@@ -396,21 +402,7 @@ void write_off(const IndexedSoup& s, Output& out)
     out.put(' ');
     out.put_uint(s.triangles.size());
     out.put(" 0\n");
-    for (const Vec3& v : s.positions)
-    {
-        out.put_vec(v);
-        out.put('\n');
-    }
-    for (const Tri& t : s.triangles)
-    {
-        out.put('3');
-        for (const std::uint32_t v : t)
-        {
-            out.put(' ');
-            out.put_uint(v);
-        }
-        out.put('\n');
-    }
+    write_ascii_vertices_and_faces(s, out);
 }
 
 } // namespace
