@@ -68,10 +68,11 @@ inline std::string temp_file(const std::string& name, const std::string& bytes)
     return path;
 }
 
-inline std::string gzip(const std::string& data)
+// window_bits 15 + 16: a gzip member; -MAX_WBITS: a raw deflate stream (as in a zip entry).
+inline std::string deflate_with(const std::string& data, int window_bits)
 {
     z_stream s{};
-    REQUIRE(deflateInit2(&s, Z_DEFAULT_COMPRESSION, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) == Z_OK);
+    REQUIRE(deflateInit2(&s, Z_DEFAULT_COMPRESSION, Z_DEFLATED, window_bits, 8, Z_DEFAULT_STRATEGY) == Z_OK);
     std::string out(deflateBound(&s, static_cast<uLong>(data.size())) + 64, '\0');
     s.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
     s.avail_in = static_cast<uInt>(data.size());
@@ -83,20 +84,9 @@ inline std::string gzip(const std::string& data)
     return out;
 }
 
-inline std::string raw_deflate(const std::string& data)
-{
-    z_stream s{};
-    REQUIRE(deflateInit2(&s, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY) == Z_OK);
-    std::string out(deflateBound(&s, static_cast<uLong>(data.size())) + 64, '\0');
-    s.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data.data()));
-    s.avail_in = static_cast<uInt>(data.size());
-    s.next_out = reinterpret_cast<Bytef*>(out.data());
-    s.avail_out = static_cast<uInt>(out.size());
-    REQUIRE(deflate(&s, Z_FINISH) == Z_STREAM_END);
-    out.resize(s.total_out);
-    deflateEnd(&s);
-    return out;
-}
+inline std::string gzip(const std::string& data) { return deflate_with(data, 15 + 16); }
+
+inline std::string raw_deflate(const std::string& data) { return deflate_with(data, -MAX_WBITS); }
 
 struct ZipFile
 {

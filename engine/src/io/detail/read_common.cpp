@@ -164,10 +164,21 @@ void SoupBuilder::finish()
 
 // ---------------------------------------------------------------------------------------- text
 
-bool parse_double(std::string_view token, double& out)
+namespace {
+
+// from_chars takes no leading '+'; "+1.5" is valid in every text format we read, "+-1" and "++1" are not.
+std::string_view without_plus(std::string_view token)
 {
     if (token.size() > 1 && token[0] == '+' && token[1] != '-' && token[1] != '+')
         token.remove_prefix(1);
+    return token;
+}
+
+} // namespace
+
+bool parse_double(std::string_view token, double& out)
+{
+    token = without_plus(token);
     if (token.empty())
         return false;
     const char* b = token.data();
@@ -189,14 +200,11 @@ bool parse_double(std::string_view token, double& out)
 
 bool parse_int(std::string_view token, std::int64_t& out)
 {
-    if (token.size() > 1 && token[0] == '+' && token[1] != '-' && token[1] != '+')
-        token.remove_prefix(1);
-    if (token.empty())
-        return false;
+    token = without_plus(token);
     const char* b = token.data();
     const char* e = b + token.size();
     const auto r = std::from_chars(b, e, out);
-    return r.ec == std::errc() && r.ptr == e;
+    return !token.empty() && r.ec == std::errc() && r.ptr == e;
 }
 
 namespace {
