@@ -57,8 +57,15 @@ add_library(engine_mesher STATIC
 )
 target_link_libraries(engine_mesher PUBLIC engine_features PRIVATE surfmend_warnings)
 
-# Repair II (union of intersecting parts): all of its CGAL in one translation unit.
-add_library(engine_intersect STATIC src/repair/intersections.cpp)
+# Repair II (union of intersecting parts): the exact arrangement in src/intersect/, one CGAL
+# phase per translation unit so a change rebuilds one of them; the CGAL autorefinement fallback.
+add_library(engine_intersect STATIC
+  src/repair/intersections.cpp
+  src/repair/intersections_cgal.cpp
+  src/intersect/arrangement.cpp
+  src/intersect/self_check.cpp
+)
+target_include_directories(engine_intersect PRIVATE src)
 target_link_libraries(engine_intersect PUBLIC engine_core PRIVATE engine_repair CGAL::CGAL surfmend_warnings)
 
 add_library(engine_pipeline STATIC src/pipeline.cpp)

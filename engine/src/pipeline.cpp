@@ -159,10 +159,14 @@ IntersectionResult remove_intersections_isolated(const IndexedSoup& input, const
         // Never worse than the input: where the union leaves more open, non-manifold or flipped
         // edges than it was given (solids touching along an edge are non-manifold once united),
         // the split-vertex surface of Repair I is the better result.
-        const auto defects = [](const Diagnosis& d) {
-            return d.boundary_edges + d.nonmanifold_edges + d.inconsistent_edges + d.degenerate_facets;
+        // Non-manifold edges where solids touch along an edge are geometry the union must keep
+        // (the stage counts them as nonmanifold_edges_by_contact); only the others count here.
+        const auto defects = [](const Diagnosis& d, std::size_t contact) {
+            return d.boundary_edges + (d.nonmanifold_edges > contact ? d.nonmanifold_edges - contact : 0) +
+                   d.inconsistent_edges + d.degenerate_facets;
         };
-        const std::size_t before = defects(diagnose(input)), after = defects(diagnose(result.surface));
+        const auto contact = static_cast<std::size_t>(result.report.count("nonmanifold_edges_by_contact"));
+        const std::size_t before = defects(diagnose(input), 0), after = defects(diagnose(result.surface), contact);
         if (after > before)
             return passed_through(input, "the union has " + std::to_string(after) + " defective edges and facets where its input had " +
                                              std::to_string(before));

@@ -1,5 +1,7 @@
-add_executable(intersect_tests intersections_test.cpp)
-target_link_libraries(intersect_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+add_executable(intersect_tests intersections_test.cpp arrangement_test.cpp)
+# arrangement_test uses the stage's own exact self-intersection check (src/intersect/)
+target_include_directories(intersect_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_tests PRIVATE test_support engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_tests)
 
 # Corpus benchmark and independent checks (a plain executable, not a timed test): the stage on

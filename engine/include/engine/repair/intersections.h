@@ -32,6 +32,18 @@ struct IntersectionOptions
     //! against the generalized winding number of the input; any disagreement and the stage
     //! returns its input unchanged, flagged unresolved. 0 = no check.
     std::size_t verify_samples = 64;
+    //! Round the new vertices (intersection points) to float32-representable doubles, choosing
+    //! among the neighbouring floats one that creates no intersection or degenerate facet, so a
+    //! float32 STL of the result is as clean as the double surface. Input vertices never move.
+    //! Applied only when every input coordinate is float32-representable (STL input): a double
+    //! input keeps double intersection points.
+    bool round_to_float = true;
+    //! Check the whole output for self-intersections and degenerate facets, exactly, on the
+    //! coordinates as returned; what is found is flagged "unresolved_facet".
+    bool verify_output = true;
+    //! Use CGAL 5.5's experimental autorefinement (the stage before the arrangement) instead of
+    //! the exact arrangement; it is also the fallback if the arrangement throws.
+    bool use_cgal_autorefine = false;
 };
 
 struct IntersectionResult

@@ -1,0 +1,855 @@
+// The exact mesh arrangement of the whole triangle soup (Zhou, Grinspun, Zorin, Jacobson 2016,
+// "Mesh arrangements for solid geometry") and the union by winding numbers. Every decision is an
+// exact predicate on exact points (EPECK); only the output is rounded, by round_to_float().
+#include "intersect/arrangement.h"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/box_intersection_d.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+namespace engine::intersect {
+
+namespace {
+
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using IK = CGAL::Exact_predicates_inexact_constructions_kernel;
+using EP = EK::Point_3;
+using EP2 = EK::Point_2;
+
+struct VInfo
+{
+    std::uint32_t id = invalid_id; // global vertex id, once known
+    std::int32_t local = -1;       // index into the facet's own 3D points
+};
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<VInfo, EK>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<EK>;
+using TDS = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<EK, TDS, CGAL::Exact_intersections_tag>;
+using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t>;
+
+struct LessXYZ
+{
+    bool operator()(const EP& a, const EP& b) const { return CGAL::compare_xyz(a, b) == CGAL::SMALLER; }
+};
+
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t i)
+{
+    while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    return i;
+}
+
+void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
+{
+    a = find_root(parent, a);
+    b = find_root(parent, b);
+    if (a != b)
+        parent[std::max(a, b)] = std::min(a, b);
+}
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b)
+{
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+struct Constraints
+{
+    std::vector<EP> points;                               // isolated points
+    std::vector<std::pair<EP, EP>> segments;              // intersection segments
+};
+
+// What one facet of the arrangement becomes: sub-triangles on global vertex ids.
+struct SubTri
+{
+    std::array<std::uint32_t, 3> v;
+    std::uint32_t facet;
+};
+
+struct KeyHash
+{
+    std::size_t operator()(const std::array<std::uint32_t, 3>& k) const
+    {
+        std::uint64_t h = (static_cast<std::uint64_t>(k[0]) << 32) ^ (static_cast<std::uint64_t>(k[1]) << 11) ^ k[2];
+        h ^= h >> 33;
+        h *= 0xff51afd7ed558ccdULL;
+        h ^= h >> 33;
+        return static_cast<std::size_t>(h);
+    }
+};
+
+class Union
+{
+public:
+    Union(const IndexedSoup& input, const IntersectionOptions& options, Progress& progress)
+        : in_(input), options_(options), progress_(progress)
+    {
+    }
+
+    IntersectionResult run();
+
+private:
+    void lap(const char* name)
+    {
+        const auto now = std::chrono::steady_clock::now();
+        report().set_count(name, std::chrono::duration<double>(now - lap_).count());
+        lap_ = now;
+    }
+    StageReport& report() { return result_.report; }
+    void prepare();
+    void intersect_pairs();
+    void add_result(std::uint32_t f, std::uint32_t g, const EK::Triangle_3& tf, const EK::Triangle_3& tg);
+    void triangulate();
+    std::uint32_t vertex_of(const EP& p);
+    void classify();
+    int winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok);
+    void output();
+
+    const IndexedSoup& in_;
+    const IntersectionOptions& options_;
+    Progress& progress_;
+    IntersectionResult result_;
+    std::chrono::steady_clock::time_point lap_ = std::chrono::steady_clock::now();
+
+    std::vector<std::uint32_t> canon_;      // input vertex -> canonical (by coordinates)
+    std::vector<Tri> tri_;                  // input facets on canonical vertices
+    std::vector<std::uint32_t> group_;      // part (or shell) per input facet
+    std::vector<char> active_;              // facet takes part in the arrangement
+    std::vector<char> passthrough_;         // facet of an open component, copied as it is
+    std::size_t input_vertices_ = 0;        // canonical ids below this are input vertices
+    std::vector<EP> points_;                // exact point per global vertex id
+    std::map<EP, std::uint32_t, LessXYZ> id_of_point_;
+    std::vector<Constraints> constraints_;  // per input facet
+    std::vector<char> cut_;                 // per input facet: got a constraint
+    std::set<std::pair<std::uint32_t, std::uint32_t>> group_pairs_;
+    std::size_t facet_pairs_ = 0;
+
+    std::vector<SubTri> sub_;
+    // coincident sub-triangles: one group per vertex set, signed multiplicity
+    std::vector<std::array<std::uint32_t, 3>> rep_; // representative orientation
+    std::vector<std::vector<std::pair<std::uint32_t, int>>> members_; // (sub, +-1)
+    std::vector<int> mult_;
+    std::vector<char> keep_, flip_, unresolved_;
+    std::unordered_map<std::uint64_t, char> curve_edge_;
+    std::vector<CGAL::Bbox_3> box_;
+    CGAL::Bbox_3 all_box_;
+    std::uint64_t rng_ = 0x9e3779b97f4a7c15ULL;
+    std::size_t retries_ = 0;
+};
+
+void Union::prepare()
+{
+    const auto& P = in_.positions;
+    const auto& T = in_.triangles;
+    // Canonical vertices: equal coordinates are one point (the arrangement identifies equal
+    // exact points anyway; Repair I may have split a touching vertex into copies).
+    {
+        std::map<std::array<double, 3>, std::uint32_t> seen;
+        canon_.resize(P.size());
+        for (std::size_t v = 0; v < P.size(); ++v) {
+            const std::array<double, 3> key{P[v].x + 0.0, P[v].y + 0.0, P[v].z + 0.0};
+            auto [it, fresh] = seen.try_emplace(key, static_cast<std::uint32_t>(points_.size()));
+            if (fresh) {
+                points_.emplace_back(P[v].x, P[v].y, P[v].z);
+                id_of_point_.emplace(points_.back(), it->second);
+            }
+            canon_[v] = it->second;
+        }
+        input_vertices_ = points_.size();
+    }
+    tri_.resize(T.size());
+    for (std::size_t f = 0; f < T.size(); ++f)
+        for (int c = 0; c < 3; ++c)
+            tri_[f][static_cast<std::size_t>(c)] = canon_[T[f][static_cast<std::size_t>(c)]];
+
+    // Shells (facets sharing a vertex) and whether each is a cycle: every undirected edge used
+    // as often in one direction as in the other. Only then is the winding number defined.
+    std::vector<std::uint32_t> parent(points_.size());
+    std::iota(parent.begin(), parent.end(), 0u);
+    for (const auto& t : tri_) {
+        unite(parent, t[0], t[1]);
+        unite(parent, t[0], t[2]);
+    }
+    std::vector<std::uint32_t> shell(T.size()), shell_of_root(points_.size(), invalid_id);
+    std::uint32_t shells = 0;
+    for (std::size_t f = 0; f < T.size(); ++f) {
+        const auto r = find_root(parent, tri_[f][0]);
+        if (shell_of_root[r] == invalid_id)
+            shell_of_root[r] = shells++;
+        shell[f] = shell_of_root[r];
+    }
+    report().set_count("shells", shells);
+    std::unordered_map<std::uint64_t, int> balance;
+    for (const auto& t : tri_)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+            if (a != b)
+                balance[edge_key(a, b)] += a < b ? 1 : -1;
+        }
+    std::vector<char> open_shell(shells, 0);
+    for (std::size_t f = 0; f < T.size(); ++f)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = tri_[f][static_cast<std::size_t>(c)], b = tri_[f][static_cast<std::size_t>((c + 1) % 3)];
+            if (a != b && balance[edge_key(a, b)] != 0)
+                open_shell[shell[f]] = 1;
+        }
+    const bool by_part = in_.part_count() > 1 || !options_.shells_as_parts;
+    group_.resize(T.size());
+    for (std::size_t f = 0; f < T.size(); ++f)
+        group_[f] = by_part ? in_.part_of(f) : shell[f];
+    report().set_count("parts", by_part ? static_cast<double>(in_.part_count()) : shells);
+
+    active_.assign(T.size(), 0);
+    passthrough_.assign(T.size(), 0);
+    std::size_t degenerate = 0, open_facets = 0, open_shells = 0;
+    for (std::uint32_t s = 0; s < shells; ++s)
+        open_shells += open_shell[s];
+    box_.resize(T.size());
+    for (std::size_t f = 0; f < T.size(); ++f) {
+        if (open_shell[shell[f]]) {
+            passthrough_[f] = 1;
+            ++open_facets;
+            continue;
+        }
+        const auto& t = tri_[f];
+        const IK::Point_3 a(P[T[f][0]].x, P[T[f][0]].y, P[T[f][0]].z), b(P[T[f][1]].x, P[T[f][1]].y, P[T[f][1]].z),
+            c(P[T[f][2]].x, P[T[f][2]].y, P[T[f][2]].z);
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || CGAL::collinear(a, b, c)) {
+            ++degenerate; // no area: no surface lost, no winding changed
+            continue;
+        }
+        active_[f] = 1;
+        box_[f] = a.bbox() + b.bbox() + c.bbox();
+        all_box_ += box_[f];
+    }
+    report().set_count("degenerate_dropped", static_cast<double>(degenerate));
+    report().set_count("open_shells_untouched", static_cast<double>(open_shells));
+    report().set_count("open_facets_untouched", static_cast<double>(open_facets));
+    if (open_facets > 0)
+        report().warnings.push_back(
+            "intersections: " + std::to_string(open_shells) + " open shell(s) (" + std::to_string(open_facets) +
+            " facets) have no inside; they are kept as they are and not intersected with the rest");
+    constraints_.resize(T.size());
+    cut_.assign(T.size(), 0);
+}
+
+void Union::add_result(std::uint32_t f, std::uint32_t g, const EK::Triangle_3& tf, const EK::Triangle_3& tg)
+{
+    const auto r = CGAL::intersection(tf, tg);
+    if (!r)
+        return;
+    std::vector<std::pair<EP, EP>> segs;
+    std::vector<EP> pts;
+    if (const EP* p = boost::get<EP>(&*r))
+        pts.push_back(*p);
+    else if (const EK::Segment_3* s = boost::get<EK::Segment_3>(&*r))
+        segs.emplace_back(s->source(), s->target());
+    else if (const EK::Triangle_3* t = boost::get<EK::Triangle_3>(&*r))
+        for (int i = 0; i < 3; ++i)
+            segs.emplace_back(t->vertex(i), t->vertex(i + 1));
+    else if (const std::vector<EP>* poly = boost::get<std::vector<EP>>(&*r))
+        for (std::size_t i = 0; i < poly->size(); ++i)
+            segs.emplace_back((*poly)[i], (*poly)[(i + 1) % poly->size()]);
+    // A result that is only shared corners or a shared edge changes nothing.
+    auto is_corner = [&](const EP& p, const Tri& t) {
+        return p == points_[t[0]] || p == points_[t[1]] || p == points_[t[2]];
+    };
+    bool trivial = true;
+    for (const auto& p : pts)
+        trivial = trivial && is_corner(p, tri_[f]) && is_corner(p, tri_[g]);
+    for (const auto& [a, b] : segs)
+        trivial = trivial && is_corner(a, tri_[f]) && is_corner(a, tri_[g]) && is_corner(b, tri_[f]) &&
+                  is_corner(b, tri_[g]);
+    if (trivial)
+        return;
+    ++facet_pairs_;
+    for (const auto h : {f, g}) {
+        auto& c = constraints_[h];
+        c.points.insert(c.points.end(), pts.begin(), pts.end());
+        c.segments.insert(c.segments.end(), segs.begin(), segs.end());
+        cut_[h] = 1;
+    }
+    if (group_[f] != group_[g])
+        group_pairs_.insert({std::min(group_[f], group_[g]), std::max(group_[f], group_[g])});
+}
+
+void Union::intersect_pairs()
+{
+    const auto& P = in_.positions;
+    const auto& T = in_.triangles;
+    std::vector<Box> boxes;
+    for (std::uint32_t f = 0; f < T.size(); ++f)
+        if (active_[f])
+            boxes.emplace_back(box_[f], f);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
+        pairs.emplace_back(a.info(), b.info());
+    });
+    progress_.begin_phase("intersections: facet pairs", pairs.size());
+    auto ip = [&](std::uint32_t f, int c) {
+        const Vec3& p = P[T[f][static_cast<std::size_t>(c)]];
+        return IK::Point_3(p.x, p.y, p.z);
+    };
+    auto et = [&](std::uint32_t f) {
+        return EK::Triangle_3(points_[tri_[f][0]], points_[tri_[f][1]], points_[tri_[f][2]]);
+    };
+    std::size_t done = 0;
+    for (const auto& [f, g] : pairs) {
+        if ((++done & 4095u) == 0) {
+            progress_.advance(4096);
+            progress_.throw_if_stopped();
+        }
+        const auto &a = tri_[f], &b = tri_[g];
+        int common = 0, ia = -1, ib = -1, ja = -1, jb = -1;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                if (a[static_cast<std::size_t>(i)] == b[static_cast<std::size_t>(j)]) {
+                    (common == 0 ? ia : ja) = i;
+                    (common == 0 ? ib : jb) = j;
+                    ++common;
+                }
+        if (common > 0 && group_[f] != group_[g]) // parts touching in a vertex, an edge, a facet
+            group_pairs_.insert({std::min(group_[f], group_[g]), std::max(group_[f], group_[g])});
+        if (common == 3)
+            continue; // the same triangle: both get the same constraints from everyone else
+        if (common == 2) {
+            // Only a coplanar fold (the other corners on the same side of the edge) overlaps.
+            const IK::Point_3 p = ip(f, ia), q = ip(f, ja), r = ip(f, 3 - ia - ja), s = ip(g, 3 - ib - jb);
+            if (!CGAL::coplanar(p, q, r, s) || CGAL::coplanar_orientation(p, q, r, s) != CGAL::POSITIVE)
+                continue;
+        } else if (common == 1) {
+            const IK::Triangle_3 tf(ip(f, 0), ip(f, 1), ip(f, 2)), tg(ip(g, 0), ip(g, 1), ip(g, 2));
+            const IK::Segment_3 sf(ip(f, (ia + 1) % 3), ip(f, (ia + 2) % 3)), sg(ip(g, (ib + 1) % 3), ip(g, (ib + 2) % 3));
+            if (!CGAL::do_intersect(tf, sg) && !CGAL::do_intersect(tg, sf))
+                continue; // they meet in the shared vertex only
+        } else {
+            const IK::Triangle_3 tf(ip(f, 0), ip(f, 1), ip(f, 2)), tg(ip(g, 0), ip(g, 1), ip(g, 2));
+            if (!CGAL::do_intersect(tf, tg))
+                continue;
+        }
+        add_result(f, g, et(f), et(g));
+    }
+    report().set_count("intersecting_facet_pairs", static_cast<double>(facet_pairs_));
+    report().set_count("intersecting_pairs", static_cast<double>(group_pairs_.size()));
+}
+
+std::uint32_t Union::vertex_of(const EP& p)
+{
+    auto [it, fresh] = id_of_point_.try_emplace(p, static_cast<std::uint32_t>(points_.size()));
+    if (fresh)
+        points_.push_back(p);
+    return it->second;
+}
+
+void Union::triangulate()
+{
+    const auto& T = in_.triangles;
+    progress_.begin_phase("intersections: triangulate", T.size());
+    std::size_t facets_cut = 0;
+    for (std::uint32_t f = 0; f < T.size(); ++f) {
+        if ((f & 1023u) == 0)
+            progress_.throw_if_stopped();
+        if (!active_[f])
+            continue;
+        const auto& t = tri_[f];
+        if (!cut_[f]) {
+            sub_.push_back({t, f});
+            continue;
+        }
+        const EP &a = points_[t[0]], &b = points_[t[1]], &c = points_[t[2]];
+        const EK::Vector_3 n = CGAL::cross_product(b - a, c - a);
+        int k = 0;
+        for (int i = 1; i < 3; ++i)
+            if (CGAL::compare(CGAL::abs(n[i]), CGAL::abs(n[k])) == CGAL::LARGER)
+                k = i;
+        // Drop axis k, keeping the cyclic order (so orientation is kept when n[k] > 0).
+        const int i0 = (k + 1) % 3, i1 = (k + 2) % 3;
+        auto project = [&](const EP& p) { return EP2(p[i0], p[i1]); };
+        auto lift = [&](const EP2& q) {
+            EK::FT x[3];
+            x[i0] = q.x();
+            x[i1] = q.y();
+            x[k] = a[k] - (n[i0] * (q.x() - a[i0]) + n[i1] * (q.y() - a[i1])) / n[k];
+            return EP(x[0], x[1], x[2]);
+        };
+        CDT cdt;
+        std::vector<EP> local;
+        for (int i = 0; i < 3; ++i) {
+            const auto vh = cdt.insert(project(points_[t[static_cast<std::size_t>(i)]]));
+            vh->info().id = t[static_cast<std::size_t>(i)];
+        }
+        auto insert = [&](const EP& p) {
+            const auto vh = cdt.insert(project(p));
+            if (vh->info().id == invalid_id && vh->info().local < 0) {
+                vh->info().local = static_cast<std::int32_t>(local.size());
+                local.push_back(p);
+            }
+            return vh;
+        };
+        const auto& cons = constraints_[f];
+        for (const auto& p : cons.points)
+            insert(p);
+        for (const auto& [p, q] : cons.segments) {
+            const auto vp = insert(p), vq = insert(q);
+            if (vp != vq)
+                cdt.insert_constraint(vp, vq);
+        }
+        const bool flipped = CGAL::is_negative(n[k]);
+        std::size_t pieces = 0;
+        for (auto fh = cdt.finite_faces_begin(); fh != cdt.finite_faces_end(); ++fh) {
+            std::array<std::uint32_t, 3> v{};
+            for (int i = 0; i < 3; ++i) {
+                auto& info = fh->vertex(i)->info();
+                if (info.id == invalid_id)
+                    info.id = vertex_of(info.local >= 0 ? local[static_cast<std::size_t>(info.local)]
+                                                        : lift(fh->vertex(i)->point()));
+                v[static_cast<std::size_t>(i)] = info.id;
+            }
+            if (flipped)
+                std::swap(v[1], v[2]);
+            sub_.push_back({v, f});
+            ++pieces;
+        }
+        if (pieces > 1)
+            ++facets_cut;
+        else
+            cut_[f] = 0; // only touched in its corners or along its edges
+    }
+    report().set_count("facets_cut", static_cast<double>(facets_cut));
+    report().set_count("new_vertices", static_cast<double>(points_.size() - input_vertices_));
+}
+
+// Signed count of the input facets crossed by a ray from the centroid of \p tri to its front
+// side: the winding number of the input just in front of the triangle. A ray through an edge, a
+// vertex or within a facet's plane is replaced by another (ok = false after many tries).
+int Union::winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok)
+{
+    const EP &A = points_[tri[0]], &B = points_[tri[1]], &C = points_[tri[2]];
+    const EP q = CGAL::centroid(A, B, C);
+    const auto qb = q.bbox();
+    const double qx = 0.5 * (qb.xmin() + qb.xmax()), qy = 0.5 * (qb.ymin() + qb.ymax()),
+                 qz = 0.5 * (qb.zmin() + qb.zmax());
+    const double diag = std::sqrt((all_box_.xmax() - all_box_.xmin()) * (all_box_.xmax() - all_box_.xmin()) +
+                                  (all_box_.ymax() - all_box_.ymin()) * (all_box_.ymax() - all_box_.ymin()) +
+                                  (all_box_.zmax() - all_box_.zmin()) * (all_box_.zmax() - all_box_.zmin())) +
+                        1.0;
+    const auto& P = in_.positions;
+    const auto& T = in_.triangles;
+    for (int attempt = 0; attempt < 24; ++attempt) {
+        double d[3];
+        double len = 0.0;
+        do {
+            len = 0.0;
+            for (auto& x : d) {
+                rng_ = rng_ * 6364136223846793005ULL + 1442695040888963407ULL;
+                x = static_cast<double>(rng_ >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+                len += x * x;
+            }
+        } while (len < 0.01 || len > 1.0);
+        len = std::sqrt(len);
+        const EP r(qx + 2.0 * diag * d[0] / len, qy + 2.0 * diag * d[1] / len, qz + 2.0 * diag * d[2] / len);
+        const auto side = CGAL::orientation(A, B, C, r);
+        if (side == CGAL::COPLANAR)
+            continue;
+        if (side == CGAL::NEGATIVE)
+            continue; // want the front side; the next direction is as good
+        // Conservative slab test of the segment q-r against each facet's box.
+        const double o[3] = {qx, qy, qz};
+        const double e[3] = {CGAL::to_double(r.x()) - qx, CGAL::to_double(r.y()) - qy, CGAL::to_double(r.z()) - qz};
+        const double margin = 1e-9 * diag + 1e-300;
+        int w = 0;
+        bool degenerate = false;
+        for (std::uint32_t f = 0; f < T.size() && !degenerate; ++f) {
+            if (!active_[f])
+                continue;
+            const auto& bx = box_[f];
+            double t0 = 0.0, t1 = 1.0;
+            bool miss = false;
+            for (int k = 0; k < 3 && !miss; ++k) {
+                const double lo = bx.min(k) - margin, hi = bx.max(k) + margin;
+                if (std::abs(e[k]) < 1e-300) {
+                    if (o[k] < lo || o[k] > hi)
+                        miss = true;
+                    continue;
+                }
+                double a0 = (lo - o[k]) / e[k], a1 = (hi - o[k]) / e[k];
+                if (a0 > a1)
+                    std::swap(a0, a1);
+                t0 = std::max(t0, a0 - 1e-9);
+                t1 = std::min(t1, a1 + 1e-9);
+                if (t0 > t1)
+                    miss = true;
+            }
+            if (miss)
+                continue;
+            const EP &a = points_[tri_[f][0]], &b = points_[tri_[f][1]], &c = points_[tri_[f][2]];
+            (void)P;
+            const auto oq = CGAL::orientation(a, b, c, q);
+            const auto orr = CGAL::orientation(a, b, c, r);
+            if (oq == CGAL::COPLANAR) {
+                if (orr == CGAL::COPLANAR)
+                    degenerate = true; // the ray lies in the facet's plane
+                continue;              // leaves the plane at q, which is not inside this facet
+            }
+            if (orr == oq || orr == CGAL::COPLANAR)
+                continue;
+            const auto s1 = CGAL::orientation(q, r, a, b), s2 = CGAL::orientation(q, r, b, c),
+                       s3 = CGAL::orientation(q, r, c, a);
+            const int pos = (s1 == CGAL::POSITIVE) + (s2 == CGAL::POSITIVE) + (s3 == CGAL::POSITIVE);
+            const int neg = (s1 == CGAL::NEGATIVE) + (s2 == CGAL::NEGATIVE) + (s3 == CGAL::NEGATIVE);
+            if (pos > 0 && neg > 0)
+                continue; // misses the facet
+            if (pos + neg < 3) {
+                degenerate = true; // through an edge or a vertex
+                continue;
+            }
+            w += oq == CGAL::NEGATIVE ? 1 : -1; // leaving through the front: was inside
+        }
+        if (!degenerate) {
+            ok = true;
+            return w;
+        }
+        ++retries_;
+    }
+    ok = false;
+    return 0;
+}
+
+void Union::classify()
+{
+    progress_.begin_phase("intersections: classify", 0);
+    // Coincident sub-triangles (coplanar overlaps, duplicate facets) are one group; its signed
+    // multiplicity is the jump of the winding number across it.
+    std::unordered_map<std::array<std::uint32_t, 3>, std::uint32_t, KeyHash> group_of;
+    group_of.reserve(sub_.size() * 2);
+    for (std::uint32_t s = 0; s < sub_.size(); ++s) {
+        auto key = sub_[s].v;
+        std::sort(key.begin(), key.end());
+        auto [it, fresh] = group_of.try_emplace(key, static_cast<std::uint32_t>(rep_.size()));
+        if (fresh) {
+            rep_.push_back(sub_[s].v);
+            members_.push_back({});
+            mult_.push_back(0);
+        }
+        const auto g = it->second;
+        const auto& r = rep_[g];
+        const auto& v = sub_[s].v;
+        const bool same = (v[0] == r[0] && v[1] == r[1]) || (v[0] == r[1] && v[1] == r[2]) ||
+                          (v[0] == r[2] && v[1] == r[0]);
+        members_[g].push_back({s, same ? 1 : -1});
+        mult_[g] += same ? 1 : -1;
+    }
+    const auto G = static_cast<std::uint32_t>(rep_.size());
+    report().set_count("coincident_groups", static_cast<double>(
+        std::count_if(members_.begin(), members_.end(), [](const auto& m) { return m.size() > 1; })));
+
+    // Patches: groups joined across edges that exactly two single groups use, in opposite
+    // directions. No other surface passes there, so the winding number is the same on both.
+    struct EdgeUse
+    {
+        std::uint64_t key;
+        std::uint32_t group;
+        bool forward;
+    };
+    std::vector<EdgeUse> uses;
+    uses.reserve(3 * G);
+    for (std::uint32_t g = 0; g < G; ++g)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = rep_[g][static_cast<std::size_t>(c)], b = rep_[g][static_cast<std::size_t>((c + 1) % 3)];
+            uses.push_back({edge_key(a, b), g, a < b});
+        }
+    std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) { return x.key < y.key; });
+    std::vector<std::uint32_t> parent(G);
+    std::iota(parent.begin(), parent.end(), 0u);
+    for (std::size_t i = 0; i < uses.size();) {
+        std::size_t j = i + 1;
+        while (j < uses.size() && uses[j].key == uses[i].key)
+            ++j;
+        const bool joins = j - i == 2 && members_[uses[i].group].size() == 1 &&
+                           members_[uses[i + 1].group].size() == 1 && uses[i].forward != uses[i + 1].forward;
+        if (joins)
+            unite(parent, uses[i].group, uses[i + 1].group);
+        else
+            curve_edge_[uses[i].key] = 1;
+        i = j;
+    }
+    std::vector<std::uint32_t> seed(G, invalid_id);
+    std::vector<std::uint32_t> patch_of(G);
+    std::size_t patches = 0;
+    for (std::uint32_t g = 0; g < G; ++g) {
+        const auto r = find_root(parent, g);
+        if (seed[r] == invalid_id) {
+            seed[r] = g;
+            ++patches;
+        }
+        patch_of[g] = r;
+    }
+    report().set_count("patches", static_cast<double>(patches));
+    // One ray per patch, from its seed group.
+    std::vector<signed char> decision(G, 0); // per root: 1 keep, -1 keep flipped, 0 drop, 2 unresolved
+    std::size_t unresolved = 0;
+    for (std::uint32_t g = 0; g < G; ++g) {
+        if (seed[g] == invalid_id)
+            continue;
+        progress_.throw_if_stopped();
+        const auto s = seed[g];
+        bool ok = false;
+        const int wf = winding_front(rep_[s], ok);
+        if (!ok) {
+            decision[g] = 2;
+            ++unresolved;
+            continue;
+        }
+        const int wb = wf + mult_[s];
+        if (wf <= 0 && wb > 0)
+            decision[g] = 1;
+        else if (wb <= 0 && wf > 0)
+            decision[g] = -1;
+    }
+    report().set_count("ray_retries", static_cast<double>(retries_));
+    report().set_count("unresolved_patches", static_cast<double>(unresolved));
+    keep_.assign(G, 0);
+    flip_.assign(G, 0);
+    unresolved_.assign(G, 0);
+    std::size_t removed = 0;
+    for (std::uint32_t g = 0; g < G; ++g) {
+        const auto d = decision[patch_of[g]];
+        if (d == 2) {
+            // Never delete what cannot be classified: keep it as its majority facet had it.
+            keep_[g] = mult_[g] != 0;
+            flip_[g] = mult_[g] < 0;
+            unresolved_[g] = 1;
+        } else {
+            keep_[g] = d != 0;
+            flip_[g] = d < 0;
+        }
+        if (!keep_[g])
+            removed += members_[g].size();
+    }
+    report().set_count("pieces_removed_inside", static_cast<double>(removed));
+    // Shells that no curve touches and that went as a whole.
+    std::vector<char> patch_cut(G, 0), patch_kept(G, 0);
+    for (std::uint32_t g = 0; g < G; ++g) {
+        for (const auto& [s, sign] : members_[g])
+            if (cut_[sub_[s].facet] || members_[g].size() > 1)
+                patch_cut[patch_of[g]] = 1;
+        if (keep_[g])
+            patch_kept[patch_of[g]] = 1;
+    }
+    std::size_t shells_removed = 0;
+    for (std::uint32_t g = 0; g < G; ++g)
+        if (seed[g] != invalid_id && !patch_cut[g] && !patch_kept[g])
+            ++shells_removed;
+    report().set_count("shells_removed_inside", static_cast<double>(shells_removed));
+}
+
+void Union::output()
+{
+    progress_.begin_phase("intersections: output", 0);
+    IndexedSoup& out = result_.surface;
+    out.part_names = in_.part_names;
+    std::vector<std::uint32_t> out_vertex(points_.size(), invalid_id);
+    std::vector<char> movable;
+    auto vid = [&](std::uint32_t v) {
+        if (out_vertex[v] == invalid_id) {
+            out_vertex[v] = static_cast<std::uint32_t>(out.positions.size());
+            const EP& p = points_[v];
+            out.positions.push_back({CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())});
+            movable.push_back(v >= input_vertices_ ? 1 : 0);
+        }
+        return out_vertex[v];
+    };
+    std::vector<std::uint32_t> unresolved_out;
+    for (std::uint32_t g = 0; g < rep_.size(); ++g) {
+        if (!keep_[g])
+            continue;
+        auto t = rep_[g];
+        if (flip_[g])
+            std::swap(t[1], t[2]);
+        const auto f = sub_[members_[g].front().first].facet;
+        if (unresolved_[g])
+            unresolved_out.push_back(static_cast<std::uint32_t>(out.triangles.size()));
+        out.triangles.push_back({vid(t[0]), vid(t[1]), vid(t[2])});
+        out.part.push_back(in_.part_of(f));
+        out.source_facet.push_back(in_.source_of(f));
+        result_.input_facet.push_back(f);
+    }
+    const auto& T = in_.triangles;
+    for (std::uint32_t f = 0; f < T.size(); ++f) {
+        if (!passthrough_[f])
+            continue;
+        out.triangles.push_back({vid(tri_[f][0]), vid(tri_[f][1]), vid(tri_[f][2])});
+        out.part.push_back(in_.part_of(f));
+        out.source_facet.push_back(in_.source_of(f));
+        result_.input_facet.push_back(f);
+    }
+    report().set_count("output_facets", static_cast<double>(out.triangles.size()));
+    lap("seconds_output");
+
+    // Rounding: new points to float32 values (input points are kept), checked exactly.
+    // Only where the input is float32 itself (every STL): its new points are then rounded to
+    // the same precision. A double input keeps double intersection points (on the input surface
+    // to 1e-16; a float32 writer rounds them, unchecked).
+    bool float_input = true;
+    for (const auto& p : in_.positions)
+        for (int k = 0; k < 3; ++k)
+            float_input = float_input && float_value(p[k]) == p[k];
+    report().set_count("float_input", float_input ? 1 : 0);
+    if (!options_.round_to_float || !float_input)
+        std::fill(movable.begin(), movable.end(), 0);
+    auto rounding = round_to_float(out.positions, out.triangles, movable, true, progress_);
+    if (options_.verify_output) {
+        // The whole output, exactly, on the coordinates as they will be written.
+        std::set<std::uint32_t> bad(rounding.bad_facets.begin(), rounding.bad_facets.end());
+        for (const auto& [f, g] : self_intersections(out.positions, out.triangles)) {
+            bad.insert(f);
+            bad.insert(g);
+        }
+        for (std::uint32_t f = 0; f < out.triangles.size(); ++f)
+            if (degenerate(out.positions, out.triangles[f]))
+                bad.insert(f);
+        rounding.bad_facets.assign(bad.begin(), bad.end());
+    }
+    report().set_count("rounded_to_float", static_cast<double>(rounding.rounded));
+    report().set_count("rounded_to_other_float", static_cast<double>(rounding.snapped_elsewhere));
+    report().set_count("kept_double", static_cast<double>(rounding.kept_double.size()));
+    if (!rounding.kept_double.empty())
+        report().warnings.push_back("intersections: " + std::to_string(rounding.kept_double.size()) +
+                                    " new vertices keep their double value (every float32 value near "
+                                    "them makes a facet intersect or collapse): a float32 STL will not "
+                                    "be free of intersections there");
+    lap("seconds_rounding");
+
+    // Intersection curves: arrangement edges where patches meet, between kept facets.
+    std::map<std::uint32_t, std::vector<std::uint32_t>> adjacency;
+    {
+        std::vector<std::uint32_t> global_of(out.positions.size());
+        for (std::uint32_t v = 0; v < out_vertex.size(); ++v)
+            if (out_vertex[v] != invalid_id)
+                global_of[out_vertex[v]] = v;
+        std::set<std::uint64_t> seen;
+        std::unordered_map<std::uint64_t, int> uses;
+        for (const auto& t : out.triangles)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+                ++uses[edge_key(a, b)];
+                if (!curve_edge_.count(edge_key(global_of[a], global_of[b])) || !seen.insert(edge_key(a, b)).second)
+                    continue;
+                adjacency[a].push_back(b);
+                adjacency[b].push_back(a);
+            }
+        std::size_t nm = 0;
+        for (const auto& [k, n] : uses)
+            nm += n > 2;
+        report().set_count("nonmanifold_edges_by_contact", static_cast<double>(nm));
+        if (nm > 0)
+            report().warnings.push_back("intersections: " + std::to_string(nm) +
+                                        " edges of the union are non-manifold: solids touch there along "
+                                        "an edge (geometry, not moved)");
+        report().set_count("intersection_edges", static_cast<double>(seen.size()));
+    }
+    ElementSet curves{"intersection_curve", ElementType::Vertex,
+                      "intersection curves between parts (polylines of output vertices)", {}, {0}};
+    {
+        std::set<std::pair<std::uint32_t, std::uint32_t>> used;
+        auto walk = [&](std::uint32_t start, std::uint32_t next) {
+            curves.ids.push_back(start);
+            std::uint32_t prev = start, cur = next;
+            used.insert({std::min(prev, cur), std::max(prev, cur)});
+            while (true) {
+                curves.ids.push_back(cur);
+                const auto& adj = adjacency[cur];
+                if (adj.size() != 2 || cur == start)
+                    break;
+                const std::uint32_t nxt = adj[0] == prev ? adj[1] : adj[0];
+                if (!used.insert({std::min(cur, nxt), std::max(cur, nxt)}).second)
+                    break;
+                prev = cur;
+                cur = nxt;
+            }
+            curves.offsets.push_back(static_cast<std::uint32_t>(curves.ids.size()));
+        };
+        for (int loops = 0; loops < 2; ++loops)
+            for (const auto& [v, adj] : adjacency) {
+                if (loops == 0 && adj.size() == 2)
+                    continue;
+                for (const auto n : adj)
+                    if (!used.count({std::min(v, n), std::max(v, n)}))
+                        walk(v, n);
+            }
+    }
+    report().set_count("curves", static_cast<double>(curves.offsets.size() - 1));
+    report().flagged.push_back(std::move(curves));
+    ElementSet part_pairs{"part_pair", ElementType::Part,
+                          "pairs of parts whose surfaces intersect or touch (shell ids when the input has one part)",
+                          {}, {}};
+    for (const auto& [p1, p2] : group_pairs_) {
+        part_pairs.ids.push_back(p1);
+        part_pairs.ids.push_back(p2);
+    }
+    report().flagged.push_back(std::move(part_pairs));
+    ElementSet cut_set{"cut_facet", ElementType::Facet,
+                       "output facets that are pieces of an input facet cut by an intersection", {}, {}};
+    for (std::uint32_t f = 0; f < result_.input_facet.size(); ++f)
+        if (cut_[result_.input_facet[f]])
+            cut_set.ids.push_back(f);
+    report().changed.push_back(std::move(cut_set));
+
+    std::set<std::uint32_t> bad(unresolved_out.begin(), unresolved_out.end());
+    bad.insert(rounding.bad_facets.begin(), rounding.bad_facets.end());
+    if (!bad.empty()) {
+        result_.all_fixed = false;
+        ElementSet u{"unresolved_facet", ElementType::Facet,
+                     "facets that still intersect after the union, or could not be classified", {}, {}};
+        u.ids.assign(bad.begin(), bad.end());
+        report().flagged.push_back(std::move(u));
+        report().warnings.push_back("intersections: some intersections could not be resolved (" +
+                                    std::to_string(bad.size()) + " facets flagged)");
+    }
+    report().set_count("unresolved_facets", static_cast<double>(bad.size()));
+}
+
+IntersectionResult Union::run()
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    report().stage = "intersections";
+    report().set_count("input_facets", static_cast<double>(in_.triangles.size()));
+    report().set_count("method_arrangement", 1);
+    progress_.throw_if_stopped();
+    prepare();
+    lap("seconds_prepare");
+    intersect_pairs();
+    lap("seconds_intersect");
+    triangulate();
+    lap("seconds_refine");
+    classify();
+    lap("seconds_classify");
+    output();
+    report().set_count("flips", 0);
+    report().set_count("part_by_part", 0);
+    report().set_count("all_fixed", result_.all_fixed ? 1.0 : 0.0);
+    report().seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::move(result_);
+}
+
+} // namespace
+
+IntersectionResult arrangement_union(const IndexedSoup& input, const IntersectionOptions& options, Progress& progress)
+{
+    Union u(input, options, progress);
+    return u.run();
+}
+
+} // namespace engine::intersect

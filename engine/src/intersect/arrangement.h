@@ -1,0 +1,49 @@
+#pragma once
+// Internal interface of the exact mesh arrangement (Zhou, Grinspun, Zorin, Jacobson 2016) that
+// the intersections stage is built on. Split into translation units so a change to one phase
+// does not recompile the others (each CGAL TU takes a minute here).
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/soup.h"
+#include "engine/repair/intersections.h"
+
+namespace engine::intersect {
+
+//! The union of the closed components of \p input by an exact arrangement and winding numbers.
+//! Fills every report key of IntersectionResult. Throws Cancelled; any other exception means the
+//! arrangement failed and the caller may fall back.
+IntersectionResult arrangement_union(const IndexedSoup& input, const IntersectionOptions& options,
+                                     Progress& progress);
+
+//! Pairs of facets (indices into \p tris) that intersect other than in a shared vertex or edge,
+//! on the double coordinates as they are (exact predicates). Only pairs with at least one facet
+//! in \p subset are tested when \p subset is non-null (a 0/1 flag per facet).
+std::vector<std::pair<std::uint32_t, std::uint32_t>>
+self_intersections(const std::vector<Vec3>& points, const std::vector<Tri>& tris,
+                   const std::vector<char>* subset = nullptr);
+
+//! The float32 value nearest to \p x, as a double. Through a volatile float: GCC 12's SLP
+//! vectorizer at -O3 folds static_cast<double>(static_cast<float>(x)) on glm vectors into x.
+double float_value(double x);
+
+//! True if the facet has a repeated vertex or three exactly collinear corners.
+bool degenerate(const std::vector<Vec3>& points, const Tri& t);
+
+//! Rounds the vertices flagged in \p movable to float32-representable doubles; where that makes
+//! a facet intersect another or collapse, the neighbouring float values of the vertex are tried,
+//! and if none is clean the vertex keeps its double value. Returns the vertices left in double
+//! and the facets that are still bad (both sorted).
+struct RoundingOutcome
+{
+    std::size_t rounded = 0;                  //!< vertices moved to a float value
+    std::size_t snapped_elsewhere = 0;        //!< of those, not the nearest float
+    std::vector<std::uint32_t> kept_double;   //!< vertices where no float value was clean
+    std::vector<std::uint32_t> bad_facets;    //!< facets still intersecting/degenerate after all
+};
+RoundingOutcome round_to_float(std::vector<Vec3>& points, const std::vector<Tri>& tris,
+                               const std::vector<char>& movable, bool check, Progress& progress);
+
+} // namespace engine::intersect
