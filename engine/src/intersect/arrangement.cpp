@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -78,6 +79,21 @@ struct SubTri
     std::uint32_t facet;
 };
 
+struct BitsHash
+{
+    std::size_t operator()(const std::array<double, 3>& k) const
+    {
+        std::uint64_t h = 0;
+        for (const double x : k) {
+            std::uint64_t b = 0;
+            std::memcpy(&b, &x, sizeof b);
+            h = (h ^ b) * 0x9e3779b97f4a7c15ULL;
+            h ^= h >> 29;
+        }
+        return static_cast<std::size_t>(h);
+    }
+};
+
 struct KeyHash
 {
     std::size_t operator()(const std::array<std::uint32_t, 3>& k) const
@@ -114,6 +130,8 @@ private:
     void triangulate();
     std::uint32_t vertex_of(const EP& p);
     void classify();
+    void build_grids();
+    int cell_of(int axis, double x) const;
     int winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok);
     void output();
 
@@ -130,7 +148,8 @@ private:
     std::vector<char> passthrough_;         // facet of an open component, copied as it is
     std::size_t input_vertices_ = 0;        // canonical ids below this are input vertices
     std::vector<EP> points_;                // exact point per global vertex id
-    std::map<EP, std::uint32_t, LessXYZ> id_of_point_;
+    std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> input_vertex_; // by coordinates
+    std::map<EP, std::uint32_t, LessXYZ> id_of_point_;  // new points only
     std::vector<Constraints> constraints_;  // per input facet
     std::vector<char> cut_;                 // per input facet: got a constraint
     std::set<std::pair<std::uint32_t, std::uint32_t>> group_pairs_;
@@ -146,6 +165,10 @@ private:
     std::vector<CGAL::Bbox_3> box_;
     CGAL::Bbox_3 all_box_;
     std::uint64_t rng_ = 0x9e3779b97f4a7c15ULL;
+    int grid_n_ = 1;
+    std::array<std::vector<std::vector<std::uint32_t>>, 3> grid_; // per ray axis: facets per cell
+    std::vector<std::uint32_t> stamp_;
+    std::uint32_t stamp_value_ = 0;
     std::size_t retries_ = 0;
 };
 
@@ -156,15 +179,13 @@ void Union::prepare()
     // Canonical vertices: equal coordinates are one point (the arrangement identifies equal
     // exact points anyway; Repair I may have split a touching vertex into copies).
     {
-        std::map<std::array<double, 3>, std::uint32_t> seen;
         canon_.resize(P.size());
+        input_vertex_.reserve(2 * P.size());
         for (std::size_t v = 0; v < P.size(); ++v) {
             const std::array<double, 3> key{P[v].x + 0.0, P[v].y + 0.0, P[v].z + 0.0};
-            auto [it, fresh] = seen.try_emplace(key, static_cast<std::uint32_t>(points_.size()));
-            if (fresh) {
+            auto [it, fresh] = input_vertex_.try_emplace(key, static_cast<std::uint32_t>(points_.size()));
+            if (fresh)
                 points_.emplace_back(P[v].x, P[v].y, P[v].z);
-                id_of_point_.emplace(points_.back(), it->second);
-            }
             canon_[v] = it->second;
         }
         input_vertices_ = points_.size();
@@ -330,7 +351,16 @@ void Union::intersect_pairs()
             if (!CGAL::coplanar(p, q, r, s) || CGAL::coplanar_orientation(p, q, r, s) != CGAL::POSITIVE)
                 continue;
         } else if (common == 1) {
-            const IK::Triangle_3 tf(ip(f, 0), ip(f, 1), ip(f, 2)), tg(ip(g, 0), ip(g, 1), ip(g, 2));
+            // The other two corners of one facet strictly on one side of the other's plane:
+            // they meet in the shared vertex only (most neighbours of a curved surface).
+            const IK::Point_3 f0 = ip(f, 0), f1 = ip(f, 1), f2 = ip(f, 2), g0 = ip(g, 0), g1 = ip(g, 1), g2 = ip(g, 2);
+            const auto og1 = CGAL::orientation(f0, f1, f2, ip(g, (ib + 1) % 3));
+            if (og1 != CGAL::COPLANAR && og1 == CGAL::orientation(f0, f1, f2, ip(g, (ib + 2) % 3)))
+                continue;
+            const auto of1 = CGAL::orientation(g0, g1, g2, ip(f, (ia + 1) % 3));
+            if (of1 != CGAL::COPLANAR && of1 == CGAL::orientation(g0, g1, g2, ip(f, (ia + 2) % 3)))
+                continue;
+            const IK::Triangle_3 tf(f0, f1, f2), tg(g0, g1, g2);
             const IK::Segment_3 sf(ip(f, (ia + 1) % 3), ip(f, (ia + 2) % 3)), sg(ip(g, (ib + 1) % 3), ip(g, (ib + 2) % 3));
             if (!CGAL::do_intersect(tf, sg) && !CGAL::do_intersect(tg, sf))
                 continue; // they meet in the shared vertex only
@@ -347,6 +377,21 @@ void Union::intersect_pairs()
 
 std::uint32_t Union::vertex_of(const EP& p)
 {
+    // A new point may be an input vertex (a curve through a corner): then its exact coordinates
+    // are doubles, and it is found by them.
+    const auto& e = CGAL::exact(p);
+    std::array<double, 3> c{};
+    bool doubles = true;
+    for (int k = 0; k < 3 && doubles; ++k) {
+        const auto iv = CGAL::to_interval(e[k]);
+        doubles = iv.first == iv.second;
+        c[static_cast<std::size_t>(k)] = iv.first + 0.0;
+    }
+    if (doubles) {
+        const auto it = input_vertex_.find(c);
+        if (it != input_vertex_.end())
+            return it->second;
+    }
     auto [it, fresh] = id_of_point_.try_emplace(p, static_cast<std::uint32_t>(points_.size()));
     if (fresh)
         points_.push_back(p);
@@ -431,77 +476,135 @@ void Union::triangulate()
     report().set_count("new_vertices", static_cast<double>(points_.size() - input_vertices_));
 }
 
+void Union::build_grids()
+{
+    const auto& T = in_.triangles;
+    std::size_t n_active = 0;
+    for (std::uint32_t f = 0; f < T.size(); ++f)
+        n_active += active_[f];
+    grid_n_ = static_cast<int>(std::clamp(std::sqrt(static_cast<double>(n_active) / 4.0), 1.0, 256.0));
+    for (int k = 0; k < 3; ++k) {
+        auto& cells = grid_[k];
+        cells.assign(static_cast<std::size_t>(grid_n_ * grid_n_), {});
+        for (std::uint32_t f = 0; f < T.size(); ++f) {
+            if (!active_[f])
+                continue;
+            int lo[2], hi[2];
+            for (int j = 0; j < 2; ++j) {
+                const int a = (k + 1 + j) % 3;
+                lo[j] = cell_of(a, box_[f].min(a));
+                hi[j] = cell_of(a, box_[f].max(a));
+            }
+            for (int u = lo[0]; u <= hi[0]; ++u)
+                for (int v = lo[1]; v <= hi[1]; ++v)
+                    cells[static_cast<std::size_t>(u * grid_n_ + v)].push_back(f);
+        }
+    }
+    stamp_.assign(T.size(), 0);
+}
+
+int Union::cell_of(int axis, double x) const
+{
+    const double lo = all_box_.min(axis), hi = all_box_.max(axis);
+    const double t = hi > lo ? (x - lo) / (hi - lo) : 0.0;
+    return std::clamp(static_cast<int>(t * grid_n_), 0, grid_n_ - 1);
+}
+
 // Signed count of the input facets crossed by a ray from the centroid of \p tri to its front
-// side: the winding number of the input just in front of the triangle. A ray through an edge, a
-// vertex or within a facet's plane is replaced by another (ok = false after many tries).
+// side: the winding number of the input just in front of the triangle. The ray runs close to
+// the axis of the triangle's dominant normal component, so a grid over the other two axes
+// gives the few facets it can meet. A ray through an edge, a vertex or within a facet's plane
+// is replaced by another (ok = false after many tries).
 int Union::winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok)
 {
     const EP &A = points_[tri[0]], &B = points_[tri[1]], &C = points_[tri[2]];
     const EP q = CGAL::centroid(A, B, C);
     const auto qb = q.bbox();
-    const double qx = 0.5 * (qb.xmin() + qb.xmax()), qy = 0.5 * (qb.ymin() + qb.ymax()),
-                 qz = 0.5 * (qb.zmin() + qb.zmax());
-    const double diag = std::sqrt((all_box_.xmax() - all_box_.xmin()) * (all_box_.xmax() - all_box_.xmin()) +
-                                  (all_box_.ymax() - all_box_.ymin()) * (all_box_.ymax() - all_box_.ymin()) +
-                                  (all_box_.zmax() - all_box_.zmin()) * (all_box_.zmax() - all_box_.zmin())) +
-                        1.0;
-    const auto& P = in_.positions;
-    const auto& T = in_.triangles;
-    for (int attempt = 0; attempt < 24; ++attempt) {
+    const double o[3] = {0.5 * (qb.xmin() + qb.xmax()), 0.5 * (qb.ymin() + qb.ymax()), 0.5 * (qb.zmin() + qb.zmax())};
+    double diag = 1.0;
+    for (int k = 0; k < 3; ++k)
+        diag += all_box_.max(k) - all_box_.min(k);
+    // dominant axis of the normal, from the double approximation (the side is checked exactly)
+    double n[3];
+    {
+        double a[3], b[3], c[3];
+        for (int k = 0; k < 3; ++k) {
+            a[k] = CGAL::to_double(A[k]);
+            b[k] = CGAL::to_double(B[k]);
+            c[k] = CGAL::to_double(C[k]);
+        }
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        n[0] = u[1] * v[2] - u[2] * v[1];
+        n[1] = u[2] * v[0] - u[0] * v[2];
+        n[2] = u[0] * v[1] - u[1] * v[0];
+    }
+    int k = 0;
+    for (int i = 1; i < 3; ++i)
+        if (std::abs(n[i]) > std::abs(n[k]))
+            k = i;
+    const double sign = n[k] >= 0 ? 1.0 : -1.0;
+    for (int attempt = 0; attempt < 32; ++attempt) {
         double d[3];
-        double len = 0.0;
-        do {
-            len = 0.0;
-            for (auto& x : d) {
-                rng_ = rng_ * 6364136223846793005ULL + 1442695040888963407ULL;
-                x = static_cast<double>(rng_ >> 11) / 9007199254740992.0 * 2.0 - 1.0;
-                len += x * x;
+        for (auto& x : d) {
+            rng_ = rng_ * 6364136223846793005ULL + 1442695040888963407ULL;
+            x = (static_cast<double>(rng_ >> 11) / 9007199254740992.0 * 2.0 - 1.0) * (attempt < 16 ? 0.01 : 0.3);
+        }
+        d[k] = sign;
+        const double reach = (sign > 0 ? all_box_.max(k) - o[k] : o[k] - all_box_.min(k)) + 0.01 * diag + 1.0;
+        const double e[3] = {d[0] * reach, d[1] * reach, d[2] * reach};
+        const EP r(o[0] + e[0], o[1] + e[1], o[2] + e[2]);
+        if (CGAL::orientation(A, B, C, r) != CGAL::POSITIVE)
+            continue; // not towards the front side: another direction
+        // the facets whose boxes the ray's (u, v) shadow can meet
+        ++stamp_value_;
+        std::vector<std::uint32_t> cand;
+        {
+            int lo[2], hi[2];
+            for (int j = 0; j < 2; ++j) {
+                const int a = (k + 1 + j) % 3;
+                const double m = 1e-9 * diag;
+                lo[j] = cell_of(a, std::min(o[a], o[a] + e[a]) - m);
+                hi[j] = cell_of(a, std::max(o[a], o[a] + e[a]) + m);
             }
-        } while (len < 0.01 || len > 1.0);
-        len = std::sqrt(len);
-        const EP r(qx + 2.0 * diag * d[0] / len, qy + 2.0 * diag * d[1] / len, qz + 2.0 * diag * d[2] / len);
-        const auto side = CGAL::orientation(A, B, C, r);
-        if (side == CGAL::COPLANAR)
-            continue;
-        if (side == CGAL::NEGATIVE)
-            continue; // want the front side; the next direction is as good
-        // Conservative slab test of the segment q-r against each facet's box.
-        const double o[3] = {qx, qy, qz};
-        const double e[3] = {CGAL::to_double(r.x()) - qx, CGAL::to_double(r.y()) - qy, CGAL::to_double(r.z()) - qz};
+            for (int u = lo[0]; u <= hi[0]; ++u)
+                for (int v = lo[1]; v <= hi[1]; ++v)
+                    for (const auto f : grid_[k][static_cast<std::size_t>(u * grid_n_ + v)])
+                        if (stamp_[f] != stamp_value_) {
+                            stamp_[f] = stamp_value_;
+                            cand.push_back(f);
+                        }
+        }
         const double margin = 1e-9 * diag + 1e-300;
         int w = 0;
         bool degenerate = false;
-        for (std::uint32_t f = 0; f < T.size() && !degenerate; ++f) {
-            if (!active_[f])
-                continue;
+        for (const auto f : cand) {
             const auto& bx = box_[f];
             double t0 = 0.0, t1 = 1.0;
             bool miss = false;
-            for (int k = 0; k < 3 && !miss; ++k) {
-                const double lo = bx.min(k) - margin, hi = bx.max(k) + margin;
-                if (std::abs(e[k]) < 1e-300) {
-                    if (o[k] < lo || o[k] > hi)
-                        miss = true;
+            for (int a = 0; a < 3 && !miss; ++a) {
+                const double lo = bx.min(a) - margin, hi = bx.max(a) + margin;
+                if (std::abs(e[a]) < 1e-300) {
+                    miss = o[a] < lo || o[a] > hi;
                     continue;
                 }
-                double a0 = (lo - o[k]) / e[k], a1 = (hi - o[k]) / e[k];
+                double a0 = (lo - o[a]) / e[a], a1 = (hi - o[a]) / e[a];
                 if (a0 > a1)
                     std::swap(a0, a1);
                 t0 = std::max(t0, a0 - 1e-9);
                 t1 = std::min(t1, a1 + 1e-9);
-                if (t0 > t1)
-                    miss = true;
+                miss = t0 > t1;
             }
             if (miss)
                 continue;
             const EP &a = points_[tri_[f][0]], &b = points_[tri_[f][1]], &c = points_[tri_[f][2]];
-            (void)P;
             const auto oq = CGAL::orientation(a, b, c, q);
             const auto orr = CGAL::orientation(a, b, c, r);
             if (oq == CGAL::COPLANAR) {
-                if (orr == CGAL::COPLANAR)
+                if (orr == CGAL::COPLANAR) {
                     degenerate = true; // the ray lies in the facet's plane
-                continue;              // leaves the plane at q, which is not inside this facet
+                    break;
+                }
+                continue; // leaves the plane at q, which is not inside this facet
             }
             if (orr == oq || orr == CGAL::COPLANAR)
                 continue;
@@ -513,7 +616,7 @@ int Union::winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok)
                 continue; // misses the facet
             if (pos + neg < 3) {
                 degenerate = true; // through an edge or a vertex
-                continue;
+                break;
             }
             w += oq == CGAL::NEGATIVE ? 1 : -1; // leaving through the front: was inside
         }
@@ -598,6 +701,7 @@ void Union::classify()
     }
     report().set_count("patches", static_cast<double>(patches));
     // One ray per patch, from its seed group.
+    build_grids();
     std::vector<signed char> decision(G, 0); // per root: 1 keep, -1 keep flipped, 0 drop, 2 unresolved
     std::size_t unresolved = 0;
     for (std::uint32_t g = 0; g < G; ++g) {
@@ -707,11 +811,11 @@ void Union::output()
         for (int k = 0; k < 3; ++k)
             float_input = float_input && float_value(p[k]) == p[k];
     report().set_count("float_input", float_input ? 1 : 0);
-    if (!options_.round_to_float || !float_input)
-        std::fill(movable.begin(), movable.end(), 0);
-    auto rounding = round_to_float(out.positions, out.triangles, movable, true, progress_);
+    const bool to_float = options_.round_to_float && float_input;
+    auto rounding = round_to_float(out.positions, out.triangles, movable, to_float, progress_);
     if (options_.verify_output) {
-        // The whole output, exactly, on the coordinates as they will be written.
+        // The whole output, exactly, on the coordinates as they will be written (the check
+        // above already covers every facet with a new vertex, which is all that can be wrong).
         std::set<std::uint32_t> bad(rounding.bad_facets.begin(), rounding.bad_facets.end());
         for (const auto& [f, g] : self_intersections(out.positions, out.triangles)) {
             bad.insert(f);

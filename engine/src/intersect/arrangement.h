@@ -32,10 +32,11 @@ double float_value(double x);
 //! True if the facet has a repeated vertex or three exactly collinear corners.
 bool degenerate(const std::vector<Vec3>& points, const Tri& t);
 
-//! Rounds the vertices flagged in \p movable to float32-representable doubles; where that makes
-//! a facet intersect another or collapse, the neighbouring float values of the vertex are tried,
-//! and if none is clean the vertex keeps its double value. Returns the vertices left in double
-//! and the facets that are still bad (both sorted).
+//! Checks the facets around the vertices flagged in \p movable (the new ones: all others are
+//! exact input) for intersections and collapse, exactly. With \p to_float they are first rounded
+//! to float32-representable doubles; where that spoils a facet, the neighbouring float values of
+//! the vertex are tried, and if none is clean the vertex keeps its double value. Returns the
+//! vertices left in double and the facets that are still bad (both sorted).
 struct RoundingOutcome
 {
     std::size_t rounded = 0;                  //!< vertices moved to a float value
@@ -44,6 +45,6 @@ struct RoundingOutcome
     std::vector<std::uint32_t> bad_facets;    //!< facets still intersecting/degenerate after all
 };
 RoundingOutcome round_to_float(std::vector<Vec3>& points, const std::vector<Tri>& tris,
-                               const std::vector<char>& movable, bool check, Progress& progress);
+                               const std::vector<char>& movable, bool to_float, Progress& progress);
 
 } // namespace engine::intersect

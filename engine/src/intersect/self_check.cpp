@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 namespace engine::intersect {
 
@@ -106,63 +107,85 @@ self_intersections(const std::vector<Vec3>& V, const std::vector<Tri>& T, const 
 }
 
 RoundingOutcome round_to_float(std::vector<Vec3>& V, const std::vector<Tri>& T,
-                               const std::vector<char>& movable, bool check, Progress& progress)
+                               const std::vector<char>& movable, bool to_float, Progress& progress)
 {
     RoundingOutcome out;
     const std::vector<Vec3> original = V;
-    for (std::size_t v = 0; v < V.size(); ++v)
-        if (movable[v]) {
-            const Vec3 r{float_value(V[v].x), float_value(V[v].y), float_value(V[v].z)};
-            if (r != V[v])
-                ++out.rounded;
-            V[v] = r;
-        }
-    if (!check)
-        return out;
+    if (to_float)
+        for (std::size_t v = 0; v < V.size(); ++v)
+            if (movable[v]) {
+                const Vec3 r{float_value(V[v].x), float_value(V[v].y), float_value(V[v].z)};
+                if (r != V[v])
+                    ++out.rounded;
+                V[v] = r;
+            }
     progress.throw_if_stopped();
-    // Facets around moved vertices are the only ones rounding can have spoilt.
+    // Only facets with a moved (new) vertex can intersect: the rest is exact input. Candidate
+    // partners are found once, with boxes grown by more than any float step tried below.
     std::vector<std::vector<std::uint32_t>> star(V.size());
-    std::vector<char> touched(T.size(), 0);
-    for (std::uint32_t f = 0; f < T.size(); ++f)
+    std::vector<std::uint32_t> touched;
+    for (std::uint32_t f = 0; f < T.size(); ++f) {
+        bool t = false;
         for (const auto v : T[f])
             if (movable[v]) {
                 star[v].push_back(f);
-                touched[f] = 1;
+                t = true;
             }
-    auto bad_vertices = [&](const std::vector<char>& facets) {
-        std::vector<char> bad(T.size(), 0);
-        for (std::uint32_t f = 0; f < T.size(); ++f)
-            if (facets[f] && degenerate(V, T[f]))
-                bad[f] = 1;
-        for (const auto& [f, g] : self_intersections(V, T, &facets))
-            bad[f] = bad[g] = 1;
+        if (t)
+            touched.push_back(f);
+    }
+    if (touched.empty())
+        return out;
+    auto grown = [&](const Tri& t) {
+        CGAL::Bbox_3 b = box_of(V, t);
+        const double m = 4e-7 * (std::max({std::abs(b.xmin()), std::abs(b.xmax()), std::abs(b.ymin()),
+                                           std::abs(b.ymax()), std::abs(b.zmin()), std::abs(b.zmax())}) + 1e-30);
+        return CGAL::Bbox_3(b.xmin() - m, b.ymin() - m, b.zmin() - m, b.xmax() + m, b.ymax() + m, b.zmax() + m);
+    };
+    std::vector<Box> all, sub;
+    all.reserve(T.size());
+    for (std::uint32_t f = 0; f < T.size(); ++f)
+        all.emplace_back(grown(T[f]), f);
+    for (const auto f : touched)
+        sub.emplace_back(grown(T[f]), f);
+    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> partners;
+    CGAL::box_intersection_d(sub.begin(), sub.end(), all.begin(), all.end(), [&](const Box& x, const Box& y) {
+        if (x.info() != y.info())
+            partners[x.info()].push_back(y.info());
+    });
+    auto facet_bad = [&](std::uint32_t f) {
+        if (degenerate(V, T[f]))
+            return true;
+        for (const auto g : partners[f])
+            if (!degenerate(V, T[g]) && facets_intersect(V, T[f], T[g]))
+                return true;
+        return false;
+    };
+    auto star_clean = [&](std::uint32_t v) {
+        for (const auto f : star[v])
+            if (facet_bad(f))
+                return false;
+        return true;
+    };
+    auto suspects_now = [&]() {
         std::vector<std::uint32_t> verts;
-        for (std::uint32_t f = 0; f < T.size(); ++f)
-            if (bad[f])
+        for (const auto f : touched)
+            if (facet_bad(f))
                 for (const auto v : T[f])
                     if (movable[v])
                         verts.push_back(v);
         std::sort(verts.begin(), verts.end());
         verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-        return std::make_pair(verts, bad);
+        return verts;
     };
-    auto star_clean = [&](std::uint32_t v) {
-        std::vector<char> mine(T.size(), 0);
-        for (const auto f : star[v])
-            mine[f] = 1;
-        for (const auto f : star[v])
-            if (degenerate(V, T[f]))
-                return false;
-        return self_intersections(V, T, &mine).empty();
-    };
-    // Local snap search: the 8 floats around the exact value, nearest first, each tried against
-    // the facets near the vertex star. A star can be spoilt by a neighbour not yet snapped, so
-    // the search runs in passes over what is still bad.
+    // Local snap search: the 8 floats around the exact value, nearest first. A star can be
+    // spoilt by a neighbour not yet snapped, so the search runs in passes over what is bad.
     std::vector<char> settled(V.size(), 0);
-    for (int pass = 0; pass < 4; ++pass) {
-        const auto suspects = bad_vertices(touched).first;
+    for (int pass = 0; to_float && pass < 4; ++pass) {
+        const auto suspects = suspects_now();
         if (suspects.empty())
             break;
+        const bool last = pass == 3;
         for (const auto v : suspects) {
             const Vec3 exact = original[v];
             float lo[3], hi[3];
@@ -177,7 +200,6 @@ RoundingOutcome round_to_float(std::vector<Vec3>& V, const std::vector<Tri>& T,
             std::sort(options.begin(), options.end(), [&](const Vec3& a, const Vec3& b) {
                 return glm::length(a - exact) < glm::length(b - exact);
             });
-            const bool last = pass == 3;
             bool done = false;
             for (std::size_t i = 0; i < options.size() && !done; ++i) {
                 V[v] = options[i];
@@ -197,11 +219,15 @@ RoundingOutcome round_to_float(std::vector<Vec3>& V, const std::vector<Tri>& T,
             progress.throw_if_stopped();
         }
     }
-    auto [left, bad1] = bad_vertices(touched);
-    (void)left;
-    for (std::uint32_t f = 0; f < T.size(); ++f)
-        if (bad1[f])
+    for (const auto f : touched)
+        if (facet_bad(f)) {
             out.bad_facets.push_back(f);
+            for (const auto g : partners[f])
+                if (!degenerate(V, T[g]) && facets_intersect(V, T[f], T[g]))
+                    out.bad_facets.push_back(g);
+        }
+    std::sort(out.bad_facets.begin(), out.bad_facets.end());
+    out.bad_facets.erase(std::unique(out.bad_facets.begin(), out.bad_facets.end()), out.bad_facets.end());
     return out;
 }
 

@@ -3,14 +3,13 @@
 //! \brief Repair II (paper §4.3): remove the intersections between parts — a union that keeps
 //! every piece of surface lying outside all other parts and drops the pieces inside.
 //!
-//! Parts are the input's `part` ids; with a single part, its closed shells (components of facets
-//! sharing a vertex). Every facet is intersected with every other (CGAL corefinement machinery:
-//! box-intersection broad phase, exact predicates, exact constructions for intersection points,
-//! coplanar overlaps and touching faces included), cut facets are re-triangulated with the
-//! intersection segments as constraints, the patches between intersection curves are classified
-//! inside/outside and the inside ones removed, and the rest is stitched along the curves. Shells
-//! that no curve touches are classified by an exact generalized winding number (signed ray parity
-//! against every other shell). See docs/intersections.md.
+//! An exact mesh arrangement of the whole soup (Zhou et al. 2016): every facet is intersected
+//! with every other (box-intersection broad phase, exact constructions, coplanar overlaps,
+//! touching faces and folds through shared vertices included), cut facets are re-triangulated
+//! with the intersection segments as constraints, and each patch between intersection curves is
+//! kept iff the winding number of the input is positive on exactly one side (exact ray count).
+//! Parts (the input's `part` ids, or with one part its shells) only name the pairs that met.
+//! Open shells have no inside: they are passed through untouched. See docs/intersections.md.
 #include <cstdint>
 #include <vector>
 
@@ -38,9 +37,10 @@ struct IntersectionOptions
     //! Applied only when every input coordinate is float32-representable (STL input): a double
     //! input keeps double intersection points.
     bool round_to_float = true;
-    //! Check the whole output for self-intersections and degenerate facets, exactly, on the
-    //! coordinates as returned; what is found is flagged "unresolved_facet".
-    bool verify_output = true;
+    //! Also check the whole output for self-intersections and degenerate facets, exactly, on the
+    //! coordinates as returned (facets with a new vertex are always checked: only they can be
+    //! wrong); what is found is flagged "unresolved_facet".
+    bool verify_output = false;
     //! Use CGAL 5.5's experimental autorefinement (the stage before the arrangement) instead of
     //! the exact arrangement; it is also the fallback if the arrangement throws.
     bool use_cgal_autorefine = false;
@@ -60,6 +60,11 @@ struct IntersectionResult
     //! facets_cut, intersection_edges, curves, pieces_removed_inside, shells_removed_inside,
     //! flips, output_facets, all_fixed (1/0), part_by_part (1 when the fallback ran),
     //! verified_samples, verify_mismatches, seconds_prepare/refine/classify/output.
+    //! The exact arrangement adds: method_arrangement, intersecting_facet_pairs, new_vertices,
+    //! coincident_groups, patches, ray_retries, unresolved_patches, unresolved_facets,
+    //! open_shells_untouched, open_facets_untouched, nonmanifold_edges_by_contact, float_input,
+    //! rounded_to_float, rounded_to_other_float, kept_double, seconds_intersect/rounding;
+    //! arrangement_failed when it threw and the CGAL method ran instead.
     StageReport report;
     //! Input facet id per output facet (same as surface.source_facet, before source_of()).
     std::vector<std::uint32_t> input_facet;
