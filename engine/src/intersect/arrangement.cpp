@@ -813,6 +813,64 @@ void Union::output()
     report().set_count("float_input", float_input ? 1 : 0);
     const bool to_float = options_.round_to_float && float_input;
     auto rounding = round_to_float(out.positions, out.triangles, movable, to_float, progress_);
+    for (const auto& [f, n] : rounding.took_attributes_of) {
+        out.part[f] = out.part[n];
+        out.source_facet[f] = out.source_facet[n];
+        result_.input_facet[f] = result_.input_facet[n];
+    }
+    report().set_count("needles_split", static_cast<double>(rounding.needles_split));
+    // Distinct exact points that round to the same coordinates (closer than the rounding step):
+    // one vertex, and the facets between them, of no area once rounded, go. This collapses
+    // edges shorter than the rounding only; the check is then redone on the whole output.
+    std::size_t collapsed = 0;
+    {
+        std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
+        std::vector<std::uint32_t> rep(out.positions.size());
+        bool any = false;
+        for (std::uint32_t v = 0; v < out.positions.size(); ++v) {
+            const auto& p = out.positions[v];
+            rep[v] = at.try_emplace(std::array<double, 3>{p.x + 0.0, p.y + 0.0, p.z + 0.0}, v).first->second;
+            any = any || rep[v] != v;
+        }
+        if (any) {
+            std::vector<std::uint32_t> new_index(out.triangles.size(), invalid_id);
+            std::size_t w = 0;
+            for (std::size_t f = 0; f < out.triangles.size(); ++f) {
+                Tri t = out.triangles[f];
+                for (auto& v : t)
+                    v = rep[v];
+                if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+                    ++collapsed;
+                    continue;
+                }
+                out.triangles[w] = t;
+                out.part[w] = out.part[f];
+                out.source_facet[w] = out.source_facet[f];
+                result_.input_facet[w] = result_.input_facet[f];
+                new_index[f] = static_cast<std::uint32_t>(w++);
+            }
+            out.triangles.resize(w);
+            out.part.resize(w);
+            out.source_facet.resize(w);
+            result_.input_facet.resize(w);
+            std::vector<std::uint32_t> still;
+            for (const auto f : unresolved_out)
+                if (new_index[f] != invalid_id)
+                    still.push_back(new_index[f]);
+            unresolved_out = still;
+            std::set<std::uint32_t> bad;
+            for (const auto& [f, g] : self_intersections(out.positions, out.triangles)) {
+                bad.insert(f);
+                bad.insert(g);
+            }
+            for (std::uint32_t f = 0; f < out.triangles.size(); ++f)
+                if (degenerate(out.positions, out.triangles[f]))
+                    bad.insert(f);
+            rounding.bad_facets.assign(bad.begin(), bad.end());
+            report().set_count("output_facets", static_cast<double>(out.triangles.size()));
+        }
+    }
+    report().set_count("collapsed_facets", static_cast<double>(collapsed));
     if (options_.verify_output) {
         // The whole output, exactly, on the coordinates as they will be written (the check
         // above already covers every facet with a new vertex, which is all that can be wrong).

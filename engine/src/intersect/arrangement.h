@@ -43,8 +43,13 @@ struct RoundingOutcome
     std::size_t snapped_elsewhere = 0;        //!< of those, not the nearest float
     std::vector<std::uint32_t> kept_double;   //!< vertices where no float value was clean
     std::vector<std::uint32_t> bad_facets;    //!< facets still intersecting/degenerate after all
+    //! Needles (a corner strictly inside the opposite edge after rounding) removed by splitting
+    //! their neighbour across that edge at the corner, exactly in its plane: (a, b) = facet a
+    //! now holds a piece of facet b and takes its part and provenance.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> took_attributes_of;
+    std::size_t needles_split = 0;
 };
-RoundingOutcome round_to_float(std::vector<Vec3>& points, const std::vector<Tri>& tris,
+RoundingOutcome round_to_float(std::vector<Vec3>& points, std::vector<Tri>& tris,
                                const std::vector<char>& movable, bool to_float, Progress& progress);
 
 } // namespace engine::intersect

@@ -106,7 +106,26 @@ self_intersections(const std::vector<Vec3>& V, const std::vector<Tri>& T, const 
     return out;
 }
 
-RoundingOutcome round_to_float(std::vector<Vec3>& V, const std::vector<Tri>& T,
+// Index of the corner of a collinear facet that lies strictly between the other two, or -1.
+int middle_corner(const std::vector<Vec3>& V, const Tri& t)
+{
+    for (int i = 0; i < 3; ++i) {
+        const Vec3 &m = V[t[static_cast<std::size_t>(i)]], &a = V[t[static_cast<std::size_t>((i + 1) % 3)]],
+                   &b = V[t[static_cast<std::size_t>((i + 2) % 3)]];
+        if (a == b || m == a || m == b)
+            continue;
+        // collinear already: strictly between on every axis where a and b differ
+        bool between = true;
+        for (int k = 0; k < 3; ++k)
+            if (a[k] != b[k])
+                between = between && (a[k] < b[k] ? (a[k] < m[k] && m[k] < b[k]) : (b[k] < m[k] && m[k] < a[k]));
+        if (between)
+            return i;
+    }
+    return -1;
+}
+
+RoundingOutcome round_to_float(std::vector<Vec3>& V, std::vector<Tri>& T,
                                const std::vector<char>& movable, bool to_float, Progress& progress)
 {
     RoundingOutcome out;
@@ -181,23 +200,31 @@ RoundingOutcome round_to_float(std::vector<Vec3>& V, const std::vector<Tri>& T,
     // Local snap search: the 8 floats around the exact value, nearest first. A star can be
     // spoilt by a neighbour not yet snapped, so the search runs in passes over what is bad.
     std::vector<char> settled(V.size(), 0);
-    for (int pass = 0; to_float && pass < 4; ++pass) {
+    for (int pass = 0; pass < 4; ++pass) {
         const auto suspects = suspects_now();
         if (suspects.empty())
             break;
         const bool last = pass == 3;
         for (const auto v : suspects) {
             const Vec3 exact = original[v];
-            float lo[3], hi[3];
+            // the nearest value and its two neighbours per axis, at the output's precision
+            double c[3][3];
             for (int k = 0; k < 3; ++k) {
-                const float f = static_cast<float>(float_value(exact[k]));
-                lo[k] = static_cast<double>(f) <= exact[k] ? f : std::nextafter(f, -std::numeric_limits<float>::infinity());
-                hi[k] = static_cast<double>(f) >= exact[k] ? f : std::nextafter(f, std::numeric_limits<float>::infinity());
+                if (to_float) {
+                    const float f = static_cast<float>(float_value(exact[k]));
+                    c[k][0] = std::nextafter(f, -std::numeric_limits<float>::infinity());
+                    c[k][1] = f;
+                    c[k][2] = std::nextafter(f, std::numeric_limits<float>::infinity());
+                } else {
+                    c[k][0] = std::nextafter(exact[k], -std::numeric_limits<double>::infinity());
+                    c[k][1] = exact[k];
+                    c[k][2] = std::nextafter(exact[k], std::numeric_limits<double>::infinity());
+                }
             }
             std::vector<Vec3> options;
-            for (int m = 0; m < 8; ++m)
-                options.push_back({m & 1 ? hi[0] : lo[0], m & 2 ? hi[1] : lo[1], m & 4 ? hi[2] : lo[2]});
-            std::sort(options.begin(), options.end(), [&](const Vec3& a, const Vec3& b) {
+            for (int m = 0; m < 27; ++m)
+                options.push_back({c[0][m % 3], c[1][(m / 3) % 3], c[2][m / 9]});
+            std::stable_sort(options.begin(), options.end(), [&](const Vec3& a, const Vec3& b) {
                 return glm::length(a - exact) < glm::length(b - exact);
             });
             bool done = false;
@@ -217,6 +244,63 @@ RoundingOutcome round_to_float(std::vector<Vec3>& V, const std::vector<Tri>& T,
                     V[v] = options[0]; // the double value does not help either: flagged below
             }
             progress.throw_if_stopped();
+        }
+    }
+    // Needles left (a new vertex rounded onto the line of the opposite edge): split the
+    // neighbour across that edge at the vertex and drop the needle. Both pieces lie exactly in
+    // the neighbour's plane and inside it, so they meet nothing it did not meet; every edge
+    // keeps its balance. The needle's slot takes the first piece.
+    for (int round = 0; round < 4; ++round) {
+        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_edge; // directed
+        auto dkey = [](std::uint32_t a, std::uint32_t b) { return (static_cast<std::uint64_t>(a) << 32) | b; };
+        std::vector<std::uint32_t> needles;
+        for (const auto f : touched)
+            if (degenerate(V, T[f]) && middle_corner(V, T[f]) >= 0)
+                needles.push_back(f);
+        if (needles.empty())
+            break;
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+            for (int i = 0; i < 3; ++i)
+                by_edge[dkey(T[f][static_cast<std::size_t>(i)], T[f][static_cast<std::size_t>((i + 1) % 3)])].push_back(f);
+        std::vector<char> used(T.size(), 0);
+        std::size_t done = 0;
+        for (const auto f : needles) {
+            if (used[f])
+                continue;
+            const int i = middle_corner(V, T[f]);
+            const auto m = T[f][static_cast<std::size_t>(i)], a = T[f][static_cast<std::size_t>((i + 1) % 3)],
+                       b = T[f][static_cast<std::size_t>((i + 2) % 3)];
+            const auto it = by_edge.find(dkey(b, a));
+            if (it == by_edge.end() || it->second.size() != 1)
+                continue;
+            const auto n = it->second.front();
+            if (used[n] || n == f)
+                continue;
+            std::uint32_t d = invalid_id;
+            for (const auto x : T[n])
+                if (x != a && x != b)
+                    d = x;
+            if (d == invalid_id || d == m)
+                continue;
+            const Tri p1{b, m, d}, p2{m, a, d};
+            if (degenerate(V, p1) || degenerate(V, p2))
+                continue;
+            T[f] = p1;
+            T[n] = p2;
+            used[f] = used[n] = 1;
+            out.took_attributes_of.emplace_back(f, n);
+            ++out.needles_split;
+            ++done;
+            if (std::find(touched.begin(), touched.end(), n) == touched.end())
+                touched.push_back(n);
+        }
+        if (done == 0)
+            break;
+        // partners of the changed facets: the pieces lie inside the neighbour, so its partners
+        for (const auto& [f, n] : out.took_attributes_of) {
+            auto& pf = partners[f];
+            const auto& pn = partners[n];
+            pf.insert(pf.end(), pn.begin(), pn.end());
         }
     }
     for (const auto f : touched)
