@@ -8,6 +8,7 @@ add_library(engine_core STATIC
   src/core/soup.cpp
   src/core/edges.cpp
   src/core/memory.cpp
+  src/core/incidence.cpp
 )
 target_include_directories(engine_core PUBLIC include)
 target_link_libraries(engine_core PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads

@@ -170,6 +170,16 @@ SizeOptions uniform_size(double h)
 SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                              const SizeOptions& options, Progress& progress)
 {
+    if (features.patch_of_facet.size() != s.facet_count())
+        throw InvalidInput("compute_size_field: the features do not belong to this surface");
+    return compute_size_field(s, features, build_vertex_incidence(s.triangles, s.vertex_count()),
+                              options, progress);
+}
+
+SizeField compute_size_field(const IndexedSoup& s, const Features& features,
+                             const VertexIncidence& incidence, const SizeOptions& options,
+                             Progress& progress)
+{
     const auto t0 = std::chrono::steady_clock::now();
     if (features.patch_of_facet.size() != s.facet_count())
         throw InvalidInput("compute_size_field: the features do not belong to this surface");
@@ -195,19 +205,9 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     {
         // Angle-weighted normal of each facet corner, averaged over the facets of the same
         // patch around the vertex: smooth inside a patch, never across a feature.
-        std::vector<std::uint32_t> off(nv + 1, 0), inc;
-        for (const Tri& t : s.triangles)
-            for (const std::uint32_t v : t)
-                ++off[v + 1];
-        for (std::size_t v = 0; v < nv; ++v)
-            off[v + 1] += off[v];
-        inc.resize(off.back());
-        {
-            std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
-            for (std::uint32_t f = 0; f < nf; ++f)
-                for (int c = 0; c < 3; ++c)
-                    inc[fill[s.triangles[f][c]]++] = f * 3 + static_cast<std::uint32_t>(c);
-        }
+        if (incidence.vertex_count() != nv)
+            throw InvalidInput("compute_size_field: the incidence does not belong to this surface");
+        std::vector<std::uint32_t> ring; // the corners of one vertex, sorted by patch
         std::vector<Vec3> corner_normal(3 * nf, Vec3(0.0));
         std::vector<Vec3> weighted(3 * nf);
         for (std::uint32_t f = 0; f < nf; ++f)
@@ -230,7 +230,9 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
         }
         for (std::uint32_t v = 0; v < nv; ++v)
         {
-            const auto b = inc.begin() + off[v], e = inc.begin() + off[v + 1];
+            ring.assign(incidence.corners.begin() + incidence.begin(v),
+                        incidence.corners.begin() + incidence.end(v));
+            const auto b = ring.begin(), e = ring.end();
             std::sort(b, e, [&](std::uint32_t x, std::uint32_t y)
                       { return features.patch_of_facet[x / 3] < features.patch_of_facet[y / 3]; });
             for (auto i = b; i != e;)

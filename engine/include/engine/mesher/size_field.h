@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/core/incidence.h"
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -59,6 +60,12 @@ struct SizeField
 //! \throw Cancelled.
 SizeField compute_size_field(const IndexedSoup& surface, const Features& features,
                              const SizeOptions& options = {}, Progress& progress = no_progress());
+
+//! As above with the vertex → corner incidence of \p surface already built (the mesher builds
+//! it once and shares it). \throw InvalidInput also if \p incidence is not that of \p surface.
+SizeField compute_size_field(const IndexedSoup& surface, const Features& features,
+                             const VertexIncidence& incidence, const SizeOptions& options = {},
+                             Progress& progress = no_progress());
 
 //! "Uniform" sizing: h everywhere except where the geometry cannot be meshed at h at all:
 //! radii below 1.5 h (at least ~9 elements around a hole, elements_per_radian = 1.5) and
