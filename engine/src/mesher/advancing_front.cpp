@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "detail/bvh.h"
+#include "engine/core/incidence.h"
 #include "engine/core/error.h"
 
 namespace engine {
@@ -83,6 +84,31 @@ double min_angle(const Vec3& a, const Vec3& b, const Vec3& c)
     return std::acos(std::clamp(cosv, -1.0, 1.0));
 }
 
+//! Cosine of the smallest angle of a triangle (in [0.5, 1]; 1 for a degenerate one): a larger
+//! value is a worse triangle. No acos: for comparisons in the smoothing loop.
+double min_angle_cos(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const double la = glm::dot(b - c, b - c), lb = glm::dot(c - a, c - a), lc = glm::dot(a - b, a - b);
+    if (!(la > 0) || !(lb > 0) || !(lc > 0))
+        return 1.0;
+    double s0 = la, s1 = lb, s2 = lc;
+    if (s1 < s0)
+        std::swap(s0, s1);
+    if (s2 < s0)
+        std::swap(s0, s2);
+    return std::clamp((s1 + s2 - s0) / (2.0 * std::sqrt(s1 * s2)), -1.0, 1.0);
+}
+
+//! Closest point on the facets of \p bvh to \p p, knowing that \p on_surface is on them (or
+//! very near): the search is bounded by that distance, which prunes most of the tree; an
+//! unbounded search is the fallback.
+detail::ClosestHit closest_near(const detail::TriangleBvh& bvh, const Vec3& p, const Vec3& on_surface)
+{
+    const double r2 = glm::dot(p - on_surface, p - on_surface);
+    const detail::ClosestHit hit = bvh.closest(p, r2 * (1.0 + 1e-6) + 1e-30);
+    return hit.facet != invalid_id ? hit : bvh.closest(p);
+}
+
 Vec3 unit_normal(const Vec3& a, const Vec3& b, const Vec3& c)
 {
     const Vec3 n = glm::cross(b - a, c - a);
@@ -107,9 +133,9 @@ struct Side
 class Mesher
 {
 public:
-    Mesher(const IndexedSoup& bg, const Features& f, const SizeField& sf, const MeshOptions& o,
-           Progress& p, StageReport& report)
-        : bg_(bg), feat_(f), size_(sf), opt_(o), prog_(p), report_(report)
+    Mesher(const IndexedSoup& bg, const Features& f, const SizeField& sf,
+           const VertexIncidence& vf, const MeshOptions& o, Progress& p, StageReport& report)
+        : bg_(bg), feat_(f), size_(sf), vf_(vf), opt_(o), prog_(p), report_(report)
     {
     }
 
@@ -124,11 +150,11 @@ private:
     const IndexedSoup& bg_;
     const Features& feat_;
     const SizeField& size_;
+    const VertexIncidence& vf_; // background vertex -> facet corners (shared with the size field)
     const MeshOptions& opt_;
     Progress& prog_;
     StageReport& report_;
     std::vector<Vec3> bg_normal_;
-    std::vector<std::uint32_t> vf_off_, vf_; // background vertex -> facets
     std::vector<std::uint32_t> pf_off_, pf_; // patch -> facets
     std::vector<detail::TriangleBvh> bvh_;   // per patch
     std::vector<std::vector<Side>> sides_;   // per patch: the curves bounding it
@@ -145,6 +171,7 @@ private:
     std::vector<Curve> curves_;
     std::vector<std::uint32_t> node_of_bg_vertex_;
     std::unordered_set<std::uint64_t> feature_edges_;
+    std::vector<std::uint32_t> opp_; // improvement: corner across each swappable edge
 
     // ---- front of the current patch
     struct FrontEdge
@@ -231,15 +258,13 @@ private:
     Vec3 corner_normal(std::uint32_t bv, std::uint32_t patch) const
     {
         Vec3 n(0.0);
-        for (std::uint32_t i = vf_off_[bv]; i < vf_off_[bv + 1]; ++i)
+        for (std::uint32_t i = vf_.begin(bv); i < vf_.end(bv); ++i)
         {
-            const std::uint32_t f = vf_[i];
+            const std::uint32_t f = VertexIncidence::facet(vf_.corners[i]);
             if (feat_.patch_of_facet[f] != patch)
                 continue;
             const Tri& t = bg_.triangles[f];
-            int c = 0;
-            while (c < 2 && t[c] != bv)
-                ++c;
+            const int c = VertexIncidence::corner_index(vf_.corners[i]);
             const Vec3 e1 = bg_.positions[t[(c + 1) % 3]] - bg_.positions[bv];
             const Vec3 e2 = bg_.positions[t[(c + 2) % 3]] - bg_.positions[bv];
             const double l1 = glm::length(e1), l2 = glm::length(e2);
@@ -289,6 +314,7 @@ private:
     void fallback_fill();
     void publish();
     void compact();
+    void build_adjacency();
     void swap_pass(int pass);
     void smooth_pass();
     Vec3 curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const;
@@ -303,19 +329,6 @@ void Mesher::setup()
     {
         const Tri& t = bg_.triangles[f];
         bg_normal_[f] = unit_normal(bg_.positions[t[0]], bg_.positions[t[1]], bg_.positions[t[2]]);
-    }
-    vf_off_.assign(nv + 1, 0);
-    for (const Tri& t : bg_.triangles)
-        for (const std::uint32_t v : t)
-            ++vf_off_[v + 1];
-    for (std::size_t v = 0; v < nv; ++v)
-        vf_off_[v + 1] += vf_off_[v];
-    vf_.resize(vf_off_.back());
-    {
-        std::vector<std::uint32_t> fill(vf_off_.begin(), vf_off_.end() - 1);
-        for (std::uint32_t f = 0; f < nf; ++f)
-            for (const std::uint32_t v : bg_.triangles[f])
-                vf_[fill[v]++] = f;
     }
     const std::size_t np = feat_.patch_count;
     pf_off_.assign(np + 1, 0);
@@ -700,7 +713,7 @@ bool Mesher::advance(std::uint32_t id)
         s = std::clamp(h, 0.6 * L, 1.6 * L);
         const double d = std::sqrt(std::max(s * s - 0.25 * L * L, 0.01 * L * L));
         ideal = m + d * e2;
-        hit = bvh.closest(ideal);
+        hit = closest_near(bvh, ideal, glm::dot(ideal - A, ideal - A) < glm::dot(ideal - B, ideal - B) ? A : B);
         if (hit.facet == invalid_id)
             return false;
         const double hh = h_at(hit);
@@ -1167,52 +1180,85 @@ void Mesher::compact()
     talive_.assign(tris_.size(), 1);
 }
 
-void Mesher::swap_pass(int)
+void Mesher::build_adjacency()
 {
+    // Once per improvement phase: the corner across each swappable edge. Curve edges, patch
+    // borders, boundary, non-manifold and inconsistently oriented edges stay invalid_id, so a
+    // swap never touches them; swaps keep this table up to date locally (no rebuilds).
     const EdgeTable et = build_edge_table(tris_, pos_.size());
-    std::vector<std::uint8_t> touched(tris_.size(), 0);
-    std::unordered_set<std::uint64_t> created;
+    opp_.assign(3 * tris_.size(), invalid_id);
     for (std::uint32_t e = 0; e < et.size(); ++e)
     {
-        if ((e & 4095u) == 0)
-            prog_.throw_if_stopped();
         if (et.use_count(e) != 2)
             continue;
         const std::uint32_t u0 = et.uses[et.offsets[e]], u1 = et.uses[et.offsets[e] + 1];
         const std::uint32_t t0 = EdgeTable::facet(u0), t1 = EdgeTable::facet(u1);
-        if (touched[t0] || touched[t1] || tpatch_[t0] != tpatch_[t1])
+        if (tpatch_[t0] != tpatch_[t1] || feature_edges_.count(ukey(et.edges[e].v0, et.edges[e].v1)))
             continue;
-        const std::uint32_t va = et.edges[e].v0, vb = et.edges[e].v1;
-        if (feature_edges_.count(ukey(va, vb)))
-            continue;
-        // Orient: t0 = (a, b, c), t1 = (b, a, d).
-        const Tri& T0 = tris_[t0];
-        const int k0 = EdgeTable::corner(u0);
-        const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
-        const Tri& T1 = tris_[t1];
-        const int k1 = EdgeTable::corner(u1);
-        if (T1[k1] != b || T1[(k1 + 1) % 3] != a)
+        const int k0 = EdgeTable::corner(u0), k1 = EdgeTable::corner(u1);
+        if (tris_[t1][k1] != tris_[t0][(k0 + 1) % 3] || tris_[t1][(k1 + 1) % 3] != tris_[t0][k0])
             continue; // inconsistent pair: leave it
-        const std::uint32_t d = T1[(k1 + 2) % 3];
-        if (c == d || created.count(ukey(c, d)) || find_edge(et, c, d) != invalid_id)
-            continue;
-        const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
-        const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
-        const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
-        if (after <= before + 1e-3)
-            continue;
-        const Vec3 ref = glm::normalize(tref_[t0] + tref_[t1]);
-        const Vec3 n0 = unit_normal(A, D, C), n1 = unit_normal(D, B, C);
-        if (glm::dot(n0, ref) < 0.5 || glm::dot(n1, ref) < 0.5)
-            continue;
-        const double dot_before = glm::dot(unit_normal(A, B, C), unit_normal(B, A, D));
-        if (glm::dot(n0, n1) < std::min(dot_before, 0.9))
-            continue;
-        tris_[t0] = {a, d, c};
-        tris_[t1] = {d, b, c};
-        touched[t0] = touched[t1] = 1;
-        created.insert(ukey(c, d));
-        ++swaps_;
+        opp_[3 * t0 + static_cast<std::uint32_t>(k0)] = 3 * t1 + static_cast<std::uint32_t>(k1);
+        opp_[3 * t1 + static_cast<std::uint32_t>(k1)] = 3 * t0 + static_cast<std::uint32_t>(k0);
+    }
+}
+
+void Mesher::swap_pass(int)
+{
+    const std::uint32_t nt = static_cast<std::uint32_t>(tris_.size());
+    std::vector<std::uint8_t> touched(nt, 0);
+    auto link = [&](std::uint32_t x, std::uint32_t y)
+    {
+        opp_[x] = y;
+        if (y != invalid_id)
+            opp_[y] = x;
+    };
+    for (std::uint32_t t0 = 0; t0 < nt; ++t0)
+    {
+        if ((t0 & 4095u) == 0)
+            prog_.throw_if_stopped();
+        for (std::uint32_t k0 = 0; k0 < 3 && !touched[t0]; ++k0)
+        {
+            const std::uint32_t cj = opp_[3 * t0 + k0];
+            if (cj == invalid_id || cj < 3 * t0 + k0)
+                continue; // fixed edge, or seen from the other side
+            const std::uint32_t t1 = cj / 3, k1 = cj % 3;
+            if (touched[t1])
+                continue;
+            // t0 = (a, b, c), t1 = (b, a, d).
+            const Tri T0 = tris_[t0];
+            const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
+            const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
+            if (c == d)
+                continue;
+            const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
+            const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
+            const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
+            if (after <= before + 1e-3)
+                continue;
+            const Vec3 ref = glm::normalize(tref_[t0] + tref_[t1]);
+            const Vec3 n0 = unit_normal(A, D, C), n1 = unit_normal(D, B, C);
+            if (glm::dot(n0, ref) < 0.5 || glm::dot(n1, ref) < 0.5)
+                continue;
+            const double dot_before = glm::dot(unit_normal(A, B, C), unit_normal(B, A, D));
+            if (glm::dot(n0, n1) < std::min(dot_before, 0.9))
+                continue;
+            if (edge_used(c, d))
+                continue; // the new diagonal exists elsewhere: the swap would make it non-manifold
+            const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
+            const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
+            tris_[t0] = {a, d, c}; // corners: a→d, d→c (diagonal), c→a
+            tris_[t1] = {d, b, c}; // corners: d→b, b→c, c→d (diagonal)
+            link(3 * t0 + 0, o_ad);
+            link(3 * t0 + 1, 3 * t1 + 2);
+            link(3 * t0 + 2, o_ca);
+            link(3 * t1 + 0, o_db);
+            link(3 * t1 + 1, o_bc);
+            ecount_.erase(ukey(a, b));
+            ecount_[ukey(c, d)] = 2;
+            touched[t0] = touched[t1] = 1;
+            ++swaps_;
+        }
     }
 }
 
@@ -1231,22 +1277,17 @@ Vec3 Mesher::curve_point(const Curve& c, std::uint32_t curve_id, double arc, std
 void Mesher::smooth_pass()
 {
     const std::size_t nv = pos_.size();
-    std::vector<std::uint32_t> off(nv + 1, 0), inc;
-    for (const Tri& t : tris_)
-        for (const std::uint32_t v : t)
-            ++off[v + 1];
-    for (std::size_t v = 0; v < nv; ++v)
-        off[v + 1] += off[v];
-    inc.resize(off.back());
-    {
-        std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
-        for (std::uint32_t t = 0; t < tris_.size(); ++t)
-            for (const std::uint32_t v : tris_[t])
-                inc[fill[v]++] = t;
-    }
+    // Rings from the current triangles (swaps change them): one O(n) counting pass.
+    const VertexIncidence ring = build_vertex_incidence(tris_, nv);
+    const std::vector<std::uint32_t>& off = ring.offsets;
+    std::vector<std::uint32_t> inc(ring.corners.size());
+    for (std::size_t i = 0; i < inc.size(); ++i)
+        inc[i] = VertexIncidence::facet(ring.corners[i]);
+    // Quality of the ring of v with v at p: minus the cosine of its smallest angle (larger is
+    // better; -2 if a normal turns away from the reference).
     auto worst = [&](std::uint32_t v, const Vec3& p, bool check_normals)
     {
-        double q = 1e9;
+        double q = -1.0;
         for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
         {
             const Tri& t = tris_[inc[i]];
@@ -1254,10 +1295,10 @@ void Mesher::smooth_pass()
             for (int k = 0; k < 3; ++k)
                 c[k] = t[k] == v ? p : pos_[t[k]];
             if (check_normals && glm::dot(unit_normal(c[0], c[1], c[2]), tref_[inc[i]]) < 0.5)
-                return -1.0;
-            q = std::min(q, min_angle(c[0], c[1], c[2]));
+                return -2.0;
+            q = std::max(q, min_angle_cos(c[0], c[1], c[2]));
         }
-        return q;
+        return -q;
     };
     for (std::uint32_t v = 0; v < nv; ++v)
     {
@@ -1281,7 +1322,7 @@ void Mesher::smooth_pass()
             if (!(w > 0.0))
                 continue;
             const Vec3 g = sum / w;
-            const detail::ClosestHit hit = bvh_[vpatch_[v]].closest(g);
+            const detail::ClosestHit hit = closest_near(bvh_[vpatch_[v]], g, pos_[v]);
             if (hit.facet == invalid_id)
                 continue;
             target = hit.point;
@@ -1321,6 +1362,7 @@ void Mesher::smooth_pass()
 void Mesher::improve()
 {
     compact();
+    build_adjacency();
     prog_.begin_phase("improvement", static_cast<std::uint64_t>(opt_.swap_passes + opt_.smoothing_passes));
     const int passes = std::max(opt_.swap_passes, opt_.smoothing_passes);
     for (int i = 0; i < passes; ++i)
@@ -1400,12 +1442,13 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     out.features = std::move(features);
     out.report.set_count("seconds_features", out.features.report.seconds);
     auto t = Clock::now();
-    out.size = compute_size_field(bg, out.features, options.size, progress);
+    const VertexIncidence incidence = build_vertex_incidence(bg.triangles, bg.vertex_count());
+    out.size = compute_size_field(bg, out.features, incidence, options.size, progress);
     out.report.set_count("seconds_size_field", since(t));
     if (bg.facet_count() == 0)
         return out;
     t = Clock::now();
-    Mesher m(bg, out.features, out.size, options, progress, out.report);
+    Mesher m(bg, out.features, out.size, incidence, options, progress, out.report);
     m.setup();
     m.discretize_curves();
     out.report.set_count("seconds_curves", since(t));
