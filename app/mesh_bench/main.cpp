@@ -1,4 +1,8 @@
 // surfmend-mesh-bench MODEL.stl H [-o OUT.stl] [--uniform] [--feature-angle DEG] [--repeat N]
+//                    [--cancel-latency]
+// --cancel-latency: after the timed runs, runs the mesher on a worker thread 9 more times and
+// requests a stop at 10 %, 20 %, ... 90 % of the best time; prints the phase it was in and the
+// time from the request to the call's return.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -6,6 +10,8 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "engine/io/read.h"
 #include "engine/io/write.h"
@@ -15,6 +21,40 @@
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t)
+{
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Runs the mesher on a worker thread, requests a stop after \p delay seconds and returns the
+// seconds from the request to the end of the call; \p phase gets the phase it was in.
+double cancel_latency(const engine::IndexedSoup& surface, engine::MeshOptions options, double delay,
+                      std::string& phase, bool& cancelled)
+{
+    options.quality = false;
+    engine::AtomicProgress progress;
+    cancelled = false;
+    std::thread worker(
+        [&]
+        {
+            try
+            {
+                engine::mesh_surface(surface, options, progress);
+            }
+            catch (const engine::Cancelled&)
+            {
+                cancelled = true;
+            }
+        });
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    phase = progress.phase_name();
+    const auto t = Clock::now();
+    progress.request_stop();
+    worker.join();
+    return seconds_since(t);
+}
 
 } // namespace
 
@@ -31,6 +71,7 @@ int main(int argc, char** argv)
     std::string out_path;
     bool uniform = false;
     int repeat = 1;
+    bool latency = false;
     engine::MeshOptions options;
     for (int i = 3; i < argc; ++i)
     {
@@ -41,6 +82,8 @@ int main(int argc, char** argv)
             uniform = true;
         else if (a == "--feature-angle" && i + 1 < argc)
             options.features.feature_angle_degrees = std::atof(argv[++i]);
+        else if (a == "--cancel-latency")
+            latency = true;
         else if (a == "--repeat" && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
     }
@@ -102,5 +145,19 @@ int main(int argc, char** argv)
         std::printf("  warning: %s\n", w.c_str());
     if (!out_path.empty())
         engine::write_model(result.surface, out_path);
+    if (latency)
+    {
+        double worst = 0.0;
+        for (int k = 1; k <= 9; ++k)
+        {
+            std::string phase;
+            bool cancelled = false;
+            const double l = cancel_latency(welded.surface, options, best * k / 10.0, phase, cancelled);
+            worst = std::max(worst, l);
+            std::printf("cancel at %3d %% (%-11s): returned after %.2f ms%s\n", 10 * k, phase.c_str(),
+                        1e3 * l, cancelled ? "" : " (had finished)");
+        }
+        std::printf("cancel latency max %.2f ms\n", 1e3 * worst);
+    }
     return 0;
 }

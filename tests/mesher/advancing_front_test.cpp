@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include "engine/mesher/advancing_front.h"
 #include "engine/repair/diagnose.h"
@@ -133,6 +135,53 @@ TEST_CASE("mesh_surface: stops when asked", "[mesher]")
     CHECK_THROWS_AS(mesh_surface(in, o, stop), Cancelled);
 }
 
+TEST_CASE("mesh_surface: a stop requested from another thread ends the call in every phase", "[mesher]")
+{
+    // The mesher runs on a worker thread; this thread waits until the wanted phase has begun
+    // and requests a stop. The call must return (Cancelled), whatever phase it was in; if the
+    // phase went by before we saw it, the mesh must be complete instead. No timing assertion:
+    // ctest's TIMEOUT catches a call that never returns.
+    const IndexedSoup in = shapes::sphere(1.0, 4);
+    std::size_t cancelled = 0;
+    for (const char* phase : {"size field", "curves", "fronts", "improvement"})
+    {
+        AtomicProgress progress;
+        MeshOptions o;
+        o.size = uniform_size(0.02);
+        o.hausdorff = false;
+        std::atomic<int> state{0}; // 1 finished, 2 cancelled, 3 other error
+        std::size_t triangles = 0;
+        std::thread worker(
+            [&]
+            {
+                try
+                {
+                    triangles = mesh_surface(in, o, progress).surface.facet_count();
+                    state = 1;
+                }
+                catch (const Cancelled&)
+                {
+                    state = 2;
+                }
+                catch (...)
+                {
+                    state = 3;
+                }
+            });
+        while (state == 0 && progress.phase_name() != phase)
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+        progress.request_stop();
+        worker.join();
+        INFO("phase " << phase);
+        CHECK(state != 3);
+        if (state == 2)
+            ++cancelled;
+        else
+            CHECK(triangles > 10000);
+    }
+    CHECK(cancelled >= 2); // at least the long phases (fronts, improvement) are caught
+}
+
 TEST_CASE("mesh_surface: a non-manifold fin and a sliver give a report, not a hang", "[mesher]")
 {
     IndexedSoup in = shapes::cube();
@@ -141,12 +190,9 @@ TEST_CASE("mesh_surface: a non-manifold fin and a sliver give a report, not a ha
     in.triangles.push_back({0, 1, 8});
     in.positions.push_back({0.0, 1.0 + 1e-9, 0.5});
     in.triangles.push_back({2, 6, 9});
-    const auto t0 = std::chrono::steady_clock::now();
     MeshOptions o;
     o.size = uniform_size(0.1);
-    const MeshResult r = mesh_surface(in, o);
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    CHECK(sec < 20.0);
+    const MeshResult r = mesh_surface(in, o); // a hang would trip ctest's TIMEOUT
     CHECK(r.surface.facet_count() > 0);
     CHECK(r.features.report.find_flagged("nonmanifold_edge")->item_count() >= 1);
 }
