@@ -218,5 +218,12 @@ TEST_CASE("mesh_surface: corpus models", "[mesher][corpus]")
         check_closed_output(r);
         CHECK(fraction_ge_30(r) >= 0.99);
         CHECK(r.quality.min_angle_below_15 == 0);
+        if (std::string(c.file) == "trimesh/20mm-xyz-cube.stl")
+        {
+            // All faces planar, letters embossed with kinks below the corner angle: the output
+            // lies on the input only if every feature-curve kink is a node.
+            CHECK(r.report.count("curve_pinned_nodes") > 0);
+            CHECK(r.quality.hausdorff_relative <= 1e-6);
+        }
     }
 }

@@ -109,6 +109,14 @@ detail::ClosestHit closest_near(const detail::TriangleBvh& bvh, const Vec3& p, c
     return hit.facet != invalid_id ? hit : bvh.closest(p);
 }
 
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b)
+{
+    const Vec3 d = b - a;
+    const double dd = glm::dot(d, d);
+    const double t = dd > 0.0 ? std::clamp(glm::dot(p - a, d) / dd, 0.0, 1.0) : 0.0;
+    return glm::length(p - (a + t * d));
+}
+
 Vec3 unit_normal(const Vec3& a, const Vec3& b, const Vec3& c)
 {
     const Vec3 n = glm::cross(b - a, c - a);
@@ -164,6 +172,7 @@ private:
     std::vector<double> vh_;
     std::vector<std::uint8_t> kind_;
     std::vector<std::uint32_t> vpatch_, vcurve_, vindex_;
+    std::vector<std::uint8_t> vpinned_; // curve nodes at polyline kinks: smoothing keeps them
     std::vector<Tri> tris_;
     std::vector<std::uint32_t> tpatch_, tsrc_;
     std::vector<Vec3> tref_;
@@ -239,6 +248,7 @@ private:
         vpatch_.push_back(invalid_id);
         vcurve_.push_back(invalid_id);
         vindex_.push_back(0);
+        vpinned_.push_back(0);
         vmark_.push_back(0);
         return static_cast<std::uint32_t>(pos_.size() - 1);
     }
@@ -365,6 +375,7 @@ void Mesher::discretize_curves()
     for (const FeatureCurve& c : feat_.curves)
         ++ends[ukey(c.vertices.front(), c.vertices.back())];
     curves_.resize(feat_.curves.size());
+    std::size_t pinned_nodes = 0;
     auto end_node = [&](std::uint32_t bv)
     {
         if (node_of_bg_vertex_[bv] == invalid_id)
@@ -386,30 +397,87 @@ void Mesher::discretize_curves()
                 integral[i] + 0.5 * len * (1.0 / H[fc.vertices[i]] + 1.0 / H[fc.vertices[i + 1]]);
         }
         const bool loop = fc.vertices.front() == fc.vertices.back();
-        int n = static_cast<int>(std::lround(integral.back()));
-        int nmin = loop ? 3 : (ends[ukey(fc.vertices.front(), fc.vertices.back())] > 1 ? 2 : 1);
-        n = std::max(n, nmin);
-        n = std::min(n, 1 << 24);
+        const int nmin_curve = loop ? 3 : (ends[ukey(fc.vertices.front(), fc.vertices.back())] > 1 ? 2 : 1);
+        // Nodes at equal ∫ds/h between pinned polyline vertices (first the two ends). Where a
+        // chord leaves the polyline by more than the tolerance, its farthest polyline vertex is
+        // pinned and the pieces are redistributed: the curve is followed to within tol.
+        std::vector<std::size_t> pins{0, m - 1};
+        struct Node
+        {
+            Vec3 p;
+            double h, arc;
+            std::size_t seg;
+            bool pinned;
+        };
+        std::vector<Node> nodes;
+        const double tol = size_.curve_tolerance;
+        for (int round = 0; round < 64; ++round)
+        {
+            nodes.clear();
+            for (std::size_t q = 0; q + 1 < pins.size(); ++q)
+            {
+                const std::size_t p0 = pins[q], p1 = pins[q + 1];
+                const double i0 = integral[p0], i1 = integral[p1];
+                int n = static_cast<int>(std::lround(i1 - i0));
+                const int nmin = pins.size() == 2 ? nmin_curve : (loop && pins.size() == 3 ? 2 : 1);
+                n = std::clamp(n, nmin, 1 << 24);
+                nodes.push_back({P[fc.vertices[p0]], H[fc.vertices[p0]], c.cum[p0],
+                                 std::min(p0, m - 2), true});
+                std::size_t i = p0;
+                for (int k = 1; k < n; ++k)
+                {
+                    const double target = i0 + (i1 - i0) * k / n;
+                    while (i + 1 < p1 && integral[i + 1] < target)
+                        ++i;
+                    const double span = integral[i + 1] - integral[i];
+                    const double t = span > 0.0 ? std::clamp((target - integral[i]) / span, 0.0, 1.0) : 0.5;
+                    nodes.push_back({glm::mix(P[fc.vertices[i]], P[fc.vertices[i + 1]], t),
+                                     (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]],
+                                     c.cum[i] + t * (c.cum[i + 1] - c.cum[i]), i, false});
+                }
+            }
+            nodes.push_back({P[fc.vertices[m - 1]], H[fc.vertices[m - 1]], c.cum[m - 1], m - 2, true});
+            if (!(tol > 0.0) || m <= 2)
+                break;
+            // Polyline vertices strictly inside each chord: seg(j)+1 .. seg(j+1) (a node at a
+            // polyline vertex is on it, so the test is conservative at most).
+            std::vector<std::size_t> extra;
+            for (std::size_t j = 0; j + 1 < nodes.size(); ++j)
+            {
+                double worst = tol;
+                std::size_t at = 0;
+                const std::size_t hi = nodes[j + 1].pinned ? nodes[j + 1].seg + (j + 2 == nodes.size() ? 1 : 0)
+                                                           : nodes[j + 1].seg;
+                for (std::size_t v = nodes[j].seg + 1; v <= hi && v + 1 < m; ++v)
+                {
+                    const double dist = segment_distance(P[fc.vertices[v]], nodes[j].p, nodes[j + 1].p);
+                    if (dist > worst)
+                        worst = dist, at = v;
+                }
+                if (at > 0 && !std::binary_search(pins.begin(), pins.end(), at))
+                    extra.push_back(at);
+            }
+            if (extra.empty())
+                break;
+            pins.insert(pins.end(), extra.begin(), extra.end());
+            std::sort(pins.begin(), pins.end());
+            pins.erase(std::unique(pins.begin(), pins.end()), pins.end());
+        }
         c.nodes.push_back(end_node(fc.vertices.front()));
         c.seg.push_back(0);
         c.arc.push_back(0.0);
-        std::size_t i = 0;
-        for (int k = 1; k < n; ++k)
+        for (std::size_t j = 1; j + 1 < nodes.size(); ++j)
         {
-            const double target = integral.back() * k / n;
-            while (i + 2 < m && integral[i + 1] < target)
-                ++i;
-            const double span = integral[i + 1] - integral[i];
-            const double t = span > 0.0 ? std::clamp((target - integral[i]) / span, 0.0, 1.0) : 0.5;
-            const Vec3 p = glm::mix(P[fc.vertices[i]], P[fc.vertices[i + 1]], t);
-            const double h = (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]];
-            const std::uint32_t v = add_vertex(p, Vec3(0.0), h, 1);
+            const Node& nd = nodes[j];
+            const std::uint32_t v = add_vertex(nd.p, Vec3(0.0), nd.h, 1);
             vcurve_[v] = ci;
+            vpinned_[v] = nd.pinned ? 1 : 0;
             vindex_[v] = static_cast<std::uint32_t>(c.nodes.size());
             c.nodes.push_back(v);
-            c.seg.push_back(static_cast<std::uint32_t>(i));
-            c.arc.push_back(c.cum[i] + t * (c.cum[i + 1] - c.cum[i]));
+            c.seg.push_back(static_cast<std::uint32_t>(nd.seg));
+            c.arc.push_back(nd.arc);
         }
+        pinned_nodes += static_cast<std::size_t>(pins.size() - 2);
         c.nodes.push_back(end_node(fc.vertices.back()));
         c.seg.push_back(static_cast<std::uint32_t>(m - 2));
         c.arc.push_back(c.cum.back());
@@ -434,6 +502,7 @@ void Mesher::discretize_curves()
             prog_.throw_if_stopped();
     }
     report_.set_count("curve_nodes", static_cast<double>(pos_.size()));
+    report_.set_count("curve_pinned_nodes", static_cast<double>(pinned_nodes));
 }
 
 // ------------------------------------------------------------------------------ front
@@ -1304,7 +1373,7 @@ void Mesher::smooth_pass()
     {
         if ((v & 4095u) == 0)
             prog_.throw_if_stopped();
-        if (off[v] == off[v + 1] || kind_[v] == 2)
+        if (off[v] == off[v + 1] || kind_[v] == 2 || vpinned_[v])
             continue;
         Vec3 target(0.0);
         if (kind_[v] == 0)

@@ -184,7 +184,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     if (features.patch_of_facet.size() != s.facet_count())
         throw InvalidInput("compute_size_field: the features do not belong to this surface");
     for (const double x : {options.h, options.h_min, options.h_max, options.chord_tolerance,
-                           options.elements_per_radian, options.gradation})
+                           options.elements_per_radian, options.gradation, options.curve_tolerance})
         if (!std::isfinite(x))
             throw InvalidInput("compute_size_field: options must be finite");
     progress.begin_phase("size field", 4);
@@ -196,6 +196,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     out.h_max = options.h_max > 0.0 ? std::max(options.h_max, out.h) : out.h;
     out.h_min = options.h_min > 0.0 ? std::min(options.h_min, out.h) : out.h / 10.0;
     const double tol = options.chord_tolerance * diag;
+    out.curve_tolerance = std::max(options.curve_tolerance, 0.0) * diag;
     const std::size_t nv = s.vertex_count(), nf = s.facet_count();
     out.vertex_h.assign(nv, out.h);
     std::vector<double>& h = out.vertex_h;

@@ -39,12 +39,19 @@ struct SizeOptions
     double narrow_factor = 1.0;
     //! Gradation: h(x) <= h(y) + gradation·|x − y| (Dijkstra over the background edges).
     double gradation = 0.3;
+    //! Feature curves are followed to within curve_tolerance × diagonal: where a chord of the
+    //! discretised curve leaves the input polyline by more, the farthest polyline vertex becomes
+    //! a node (a kink below the corner angle, a letter's outline). Applies to uniform sizing
+    //! too. 0 = off.
+    double curve_tolerance = 1e-4;
 };
 
 struct SizeField
 {
     std::vector<double> vertex_h; //!< per background vertex
     double h = 0.0, h_min = 0.0, h_max = 0.0;
+    //! Absolute distance a discretised feature curve may stray from its polyline (0 = no limit).
+    double curve_tolerance = 0.0;
     //! counts: h, h_min, h_max, vertex_h_min, vertex_h_mean, curvature_limited_vertices.
     StageReport report;
 
