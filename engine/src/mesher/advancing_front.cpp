@@ -321,6 +321,7 @@ private:
     bool advance(std::uint32_t id);
     void mesh_patch(std::uint32_t patch);
     void recover(std::uint32_t patch, int round);
+    void retry_front();
     void fallback_fill();
     void publish();
     void compact();
@@ -924,6 +925,21 @@ void Mesher::recover(std::uint32_t, int round)
             stuck_.ids.push_back(fe_[id].a);
             stuck_.ids.push_back(fe_[id].b);
         }
+    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+    {
+        std::fprintf(stderr, "recover patch %u round %d: %zu front edges alive, %zu spots, %zu tris\n",
+                     patch_, round, front_alive_, spots.size(), patch_tris_.size());
+        int shown = 0;
+        for (std::uint32_t id = 0; id < fe_.size() && shown < 6; ++id)
+            if (fe_[id].alive)
+            {
+                const Vec3 a = pos_[fe_[id].a], b = pos_[fe_[id].b];
+                std::fprintf(stderr, "  edge %u-%u (%.4g %.4g %.4g)-(%.4g %.4g %.4g) L %.4g h %.4g/%.4g kinds %d%d\n",
+                             fe_[id].a, fe_[id].b, a.x, a.y, a.z, b.x, b.y, b.z, glm::length(b - a),
+                             vh_[fe_[id].a], vh_[fe_[id].b], kind_[fe_[id].a], kind_[fe_[id].b]);
+                ++shown;
+            }
+    }
     for (const auto& [c, r] : spots)
     {
         for (const std::uint32_t t : patch_tris_)
@@ -942,6 +958,11 @@ void Mesher::recover(std::uint32_t, int round)
             shrink_.push_back({c, r * r, std::pow(0.8, static_cast<double>(round + 1))});
     }
     ++recoveries_;
+    retry_front();
+}
+
+void Mesher::retry_front()
+{
     // Everything on the front gets a fresh start.
     while (!queue_.empty())
         queue_.pop();
@@ -1168,6 +1189,8 @@ void Mesher::mesh_patch(std::uint32_t patch)
         20 * initial + 1000;
     std::uint64_t iterations = 0;
     int rounds = 0;
+    std::uint64_t made_at_retry = made_;
+    std::size_t stuck_before = 0;
     for (;;)
     {
         while (!queue_.empty())
@@ -1193,9 +1216,29 @@ void Mesher::mesh_patch(std::uint32_t patch)
         }
         if (front_alive_ == 0 || iterations > limit)
             break;
+        // Edges that failed were given up while the front around them moved on; closing in on
+        // them often gives them candidates they lacked. Retry them all while that helps (every
+        // retry round must make a triangle, so this ends), then recover.
+        if (made_ > made_at_retry)
+        {
+            made_at_retry = made_;
+            retry_front();
+            continue;
+        }
+        // Recovery that leaves more stuck front than before does not converge: stop it.
+        if (rounds > 0 && front_alive_ >= stuck_before)
+        {
+            report_.warnings.push_back("patch " + std::to_string(patch) + ": recovery round " +
+                                       std::to_string(rounds) + " left " + std::to_string(front_alive_) +
+                                       " stuck front edges (before: " + std::to_string(stuck_before) +
+                                       "), recovery stopped");
+            break;
+        }
+        stuck_before = front_alive_;
         if (rounds++ >= opt_.max_recoveries)
             break;
         recover(patch, rounds - 1);
+        made_at_retry = made_;
     }
     if (iterations > limit)
         report_.warnings.push_back("patch " + std::to_string(patch) +
