@@ -165,7 +165,7 @@ struct MeshCommandOptions
     double size = 0.0;
     double feature_angle = 35.0;
     double h_min = 0.0, h_max = 0.0, gradation = 0.3;
-    bool uniform = false, no_repair = false, force = false;
+    bool uniform = false, no_repair = false, force = false, hausdorff = false;
 };
 
 int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
@@ -188,6 +188,8 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
         mo.size.curve_curvature = false;
     }
     mo.features.feature_angle_degrees = m.feature_angle;
+    // The two-sided Hausdorff distance costs about as much as meshing: only when asked for.
+    mo.hausdorff = m.hausdorff || !m.report_path.empty();
     const engine::MeshResult mesh = engine::mesh_surface(run.surface, mo);
     const engine::Diagnosis after = engine::diagnose(mesh.surface);
 
@@ -200,9 +202,11 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     std::printf("%s -> %s: %zu triangles, %zu vertices in %.3f s\n", o.model.c_str(), m.out_path.c_str(),
                 mesh.surface.facet_count(), mesh.surface.vertex_count(), mesh.report.seconds);
     std::printf("  min angle %.2f deg, %zu below 30, %zu below 15; radius ratio mean %.3f; "
-                "edges in [0.7,1.4]h %.1f %%; Hausdorff %.3g %% of the diagonal\n",
+                "edges in [0.7,1.4]h %.1f %%\n",
                 q.min_angle, q.min_angle_below_30, q.min_angle_below_15, q.radius_ratio_mean,
-                100.0 * q.edge_ratio_in_range, 100.0 * q.hausdorff_relative);
+                100.0 * q.edge_ratio_in_range);
+    if (mo.hausdorff)
+        std::printf("  Hausdorff %.3g %% of the diagonal\n", 100.0 * q.hausdorff_relative);
     std::printf("  output: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets\n",
                 after.boundary_edges, after.nonmanifold_edges, after.inconsistent_edges, after.degenerate_facets);
     for (const auto& w : mesh.report.warnings)
@@ -276,7 +280,8 @@ int main(int argc, char** argv)
         ->check(CLI::NonNegativeNumber);
     mesh->add_flag("--uniform", mesh_options.uniform, "no curvature refinement");
     mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");
-    mesh->add_option("--report", mesh_options.report_path, "write the report as JSON");
+    mesh->add_option("--report", mesh_options.report_path, "write the report as JSON (with the Hausdorff distance)");
+    mesh->add_flag("--hausdorff", mesh_options.hausdorff, "measure the Hausdorff distance to the input");
     mesh->add_flag("--force", mesh_options.force, "allow the output to overwrite the input");
 
     try {

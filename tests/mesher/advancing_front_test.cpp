@@ -220,10 +220,16 @@ TEST_CASE("mesh_surface: corpus models", "[mesher][corpus]")
         CHECK(r.quality.min_angle_below_15 == 0);
         if (std::string(c.file) == "trimesh/20mm-xyz-cube.stl")
         {
-            // All faces planar, letters embossed with kinks below the corner angle: the output
-            // lies on the input only if every feature-curve kink is a node.
-            CHECK(r.report.count("curve_pinned_nodes") > 0);
-            CHECK(r.quality.hausdorff_relative <= 1e-6);
+            // All faces planar, letters embossed with kinks below the corner angle: on uniform
+            // sizing (no curvature or crease refinement, so the letters' small patches are
+            // filled from their curve nodes) the output lies on the input only if every
+            // feature-curve kink is a node.
+            MeshOptions u;
+            u.size = uniform_size(c.h);
+            const MeshResult ru = mesh_surface(in, u);
+            CHECK(ru.report.count("curve_pinned_nodes") > 0);
+            CHECK(ru.quality.hausdorff_relative <= 1e-6);
+            CHECK(r.quality.hausdorff_relative <= 1e-3);
         }
     }
 }

@@ -266,6 +266,29 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             const Vec3& n0 = corner_normal[3 * f + static_cast<std::uint32_t>(c)];
             const Vec3& n1 = corner_normal[3 * f + static_cast<std::uint32_t>((c + 1) % 3)];
             const std::uint32_t a = s.triangles[f][c], b = s.triangles[f][(c + 1) % 3];
+            if (tol > 0.0)
+            {
+                // A crease below the feature angle: a triangle of size h across a fold of
+                // angle θ between two flat facets leaves them by up to ~h·θ/4, so
+                // h <= 4 tol / θ (soft CAD edges, coarse tessellations; vertex normals
+                // average such a fold away).
+                const std::uint32_t f2 = EdgeTable::facet(edges.uses[edges.offsets[e] + 1]);
+                const Tri& t1 = s.triangles[f];
+                const Tri& t2 = s.triangles[f2];
+                const Vec3 m1 = glm::cross(s.positions[t1[1]] - s.positions[t1[0]], s.positions[t1[2]] - s.positions[t1[0]]);
+                const Vec3 m2 = glm::cross(s.positions[t2[1]] - s.positions[t2[0]], s.positions[t2[2]] - s.positions[t2[0]]);
+                const double l1 = glm::length(m1), l2 = glm::length(m2);
+                if (l1 > 0.0 && l2 > 0.0)
+                {
+                    const double theta = std::acos(std::clamp(glm::dot(m1, m2) / (l1 * l2), -1.0, 1.0));
+                    if (theta > 1e-3)
+                    {
+                        const double hc = std::max(5.0 * tol / theta, 0.3 * out.h);
+                        for (const std::uint32_t v : {a, b})
+                            h[v] = std::min(h[v], hc);
+                    }
+                }
+            }
             const double len = glm::length(s.positions[a] - s.positions[b]);
             const double dn = glm::length(n0 - n1);
             if (!(len > 0.0) || !(dn > 1e-9) || glm::dot(n0, n0) == 0.0 || glm::dot(n1, n1) == 0.0)

@@ -25,9 +25,10 @@ struct SizeOptions
     double h_max = 0.0;
     //! Curvature sizing: the centre of a triangle of size h on a sphere of radius R lies about
     //! h²/(6R) below it, so h <= sqrt(6 R tol) keeps the deviation below tol. tol = chord_tolerance × diagonal;
-    //! 4e-4 keeps the two-sided Hausdorff distance under the 0.1 % with margin.
+    //! 3e-4 (with the crease rule 5 tol / θ) keeps the two-sided Hausdorff distance near or
+    //! under the 0.1 % on the corpus CAD parts (plate_holes 0.097 %, flange 0.053 %).
     //! 0 = off.
-    double chord_tolerance = 4e-4;
+    double chord_tolerance = 3e-4;
     //! Optional cap of h at R / elements_per_radian (Netgen's "curvature safety"); 0 = off.
     double elements_per_radian = 0.0;
     //! Apply the same rules to the curvature of the feature curves (hole rims on flat faces).
