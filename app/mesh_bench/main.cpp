@@ -36,6 +36,7 @@ double cancel_latency(const engine::IndexedSoup& surface, engine::MeshOptions op
     options.quality = false;
     engine::AtomicProgress progress;
     cancelled = false;
+    Clock::time_point caught{};
     std::thread worker(
         [&]
         {
@@ -46,6 +47,7 @@ double cancel_latency(const engine::IndexedSoup& surface, engine::MeshOptions op
             catch (const engine::Cancelled&)
             {
                 cancelled = true;
+                caught = Clock::now();
             }
         });
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
@@ -53,6 +55,8 @@ double cancel_latency(const engine::IndexedSoup& surface, engine::MeshOptions op
     const auto t = Clock::now();
     progress.request_stop();
     worker.join();
+    if (cancelled && std::getenv("SURFMEND_LATENCY_DEBUG"))
+        std::printf("  (caught after %.2f ms)\n", 1e3 * std::chrono::duration<double>(caught - t).count());
     return seconds_since(t);
 }
 

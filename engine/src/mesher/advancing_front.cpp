@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "detail/bvh.h"
+#include "detail/flat_map.h"
 #include "engine/core/incidence.h"
 #include "engine/core/error.h"
 
@@ -190,8 +191,8 @@ private:
     };
     std::vector<FrontEdge> fe_;
     std::vector<std::uint32_t> fe_free_;
-    std::unordered_map<std::uint64_t, std::uint32_t> fmap_;
-    std::unordered_map<std::uint64_t, std::uint32_t> ecount_; // mesh edge -> triangles
+    detail::FlatEdgeMap fmap_;   // directed front edge -> id
+    detail::FlatEdgeMap ecount_; // mesh edge -> triangles
     struct QItem
     {
         std::uint32_t fails;
@@ -298,8 +299,8 @@ private:
     void front_remove(std::uint32_t id);
     std::uint32_t front_find(std::uint32_t a, std::uint32_t b) const
     {
-        const auto it = fmap_.find(dkey(a, b));
-        return it == fmap_.end() ? invalid_id : it->second;
+        const std::uint32_t* id = fmap_.find(dkey(a, b));
+        return id ? *id : invalid_id;
     }
     void push(std::uint32_t id)
     {
@@ -308,8 +309,8 @@ private:
     }
     bool edge_used(std::uint32_t a, std::uint32_t b) const
     {
-        const auto it = ecount_.find(ukey(a, b));
-        return it != ecount_.end() && it->second > 0;
+        const std::uint32_t* n = ecount_.find(ukey(a, b));
+        return n && *n > 0;
     }
     void add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& ref,
                       std::uint32_t src);
@@ -624,9 +625,9 @@ void Mesher::remove_triangle(std::uint32_t t)
     for (int k = 0; k < 3; ++k)
     {
         const std::uint32_t x = v[k], y = v[(k + 1) % 3];
-        auto it = ecount_.find(ukey(x, y));
-        if (it != ecount_.end() && --it->second == 0)
-            ecount_.erase(it);
+        std::uint32_t* n = ecount_.find(ukey(x, y));
+        if (n && --*n == 0)
+            ecount_.erase(ukey(x, y));
         const std::uint32_t id = front_find(y, x);
         if (id != invalid_id)
             front_remove(id);
@@ -942,6 +943,7 @@ void Mesher::recover(std::uint32_t, int round)
     }
     for (const auto& [c, r] : spots)
     {
+        prog_.throw_if_stopped();
         for (const std::uint32_t t : patch_tris_)
         {
             if (!talive_[t])
@@ -1200,9 +1202,10 @@ void Mesher::mesh_patch(std::uint32_t patch)
             FrontEdge& e = fe_[item.id];
             if (!e.alive || e.gen != item.gen || e.fails != item.fails)
                 continue;
-            if ((++iterations & 255u) == 0)
-            {
+            if ((++iterations & 63u) == 0)
                 prog_.throw_if_stopped();
+            if ((iterations & 255u) == 0)
+            {
                 prog_.advance(256);
                 publish();
             }
@@ -1327,7 +1330,7 @@ void Mesher::swap_pass(int)
     };
     for (std::uint32_t t0 = 0; t0 < nt; ++t0)
     {
-        if ((t0 & 4095u) == 0)
+        if ((t0 & 511u) == 0)
             prog_.throw_if_stopped();
         for (std::uint32_t k0 = 0; k0 < 3 && !touched[t0]; ++k0)
         {
@@ -1414,7 +1417,7 @@ void Mesher::smooth_pass()
     };
     for (std::uint32_t v = 0; v < nv; ++v)
     {
-        if ((v & 4095u) == 0)
+        if ((v & 255u) == 0)
             prog_.throw_if_stopped();
         if (off[v] == off[v + 1] || kind_[v] == 2 || vpinned_[v])
             continue;

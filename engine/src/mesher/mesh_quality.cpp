@@ -112,7 +112,7 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
                 if (!used[v])
                     continue;
                 worst = std::max(worst, bvh.closest(from.positions[v]).distance2);
-                if ((v & 4095u) == 0)
+                if ((v & 1023u) == 0)
                     progress.throw_if_stopped();
             }
             for (std::size_t f = 0; f < from.facet_count(); ++f)
@@ -120,7 +120,7 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
                 const Tri& t = from.triangles[f];
                 const Vec3 g = (from.positions[t[0]] + from.positions[t[1]] + from.positions[t[2]]) / 3.0;
                 worst = std::max(worst, bvh.closest(g).distance2);
-                if ((f & 4095u) == 0)
+                if ((f & 1023u) == 0)
                     progress.throw_if_stopped();
             }
             return std::sqrt(worst);
