@@ -222,7 +222,7 @@ private:
     std::uint64_t stamp_ = 0;
     std::vector<std::uint64_t> vmark_;
     std::uint64_t made_ = 0, next_publish_ = 4096;
-    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0;
+    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0;
     ElementSet stuck_{"stuck_front", ElementType::Edge, "front edges that got stuck (before recovery)", {}, {}};
     ElementSet fallback_{"fallback_fill", ElementType::Facet, "facets made by the last-resort ear clipping", {}, {}};
 
@@ -1228,13 +1228,14 @@ void Mesher::mesh_patch(std::uint32_t patch)
             retry_front();
             continue;
         }
-        // Recovery that leaves more stuck front than before does not converge: stop it.
-        if (rounds > 0 && front_alive_ >= stuck_before)
+        // Recovery that leaves more stuck front than before does not converge: stop it (the
+        // ear clipping below closes what it can; what stays open is a warning there).
+        if (rounds > 0 && front_alive_ > stuck_before)
         {
-            report_.warnings.push_back("patch " + std::to_string(patch) + ": recovery round " +
-                                       std::to_string(rounds) + " left " + std::to_string(front_alive_) +
-                                       " stuck front edges (before: " + std::to_string(stuck_before) +
-                                       "), recovery stopped");
+            ++recovery_stopped_;
+            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+                std::fprintf(stderr, "patch %u: recovery round %d left %zu stuck front edges (before %zu), stopped\n",
+                             patch, rounds, front_alive_, stuck_before);
             break;
         }
         stuck_before = front_alive_;
@@ -1537,6 +1538,7 @@ void Mesher::finish(MeshResult& out)
     report_.flagged.push_back(std::move(stuck_));
     report_.flagged.push_back(std::move(fallback_));
     report_.set_count("recoveries", static_cast<double>(recoveries_));
+    report_.set_count("recovery_stopped_patches", static_cast<double>(recovery_stopped_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
