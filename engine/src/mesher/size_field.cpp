@@ -170,11 +170,21 @@ SizeOptions uniform_size(double h)
 SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                              const SizeOptions& options, Progress& progress)
 {
+    if (features.patch_of_facet.size() != s.facet_count())
+        throw InvalidInput("compute_size_field: the features do not belong to this surface");
+    return compute_size_field(s, features, build_vertex_incidence(s.triangles, s.vertex_count()),
+                              options, progress);
+}
+
+SizeField compute_size_field(const IndexedSoup& s, const Features& features,
+                             const VertexIncidence& incidence, const SizeOptions& options,
+                             Progress& progress)
+{
     const auto t0 = std::chrono::steady_clock::now();
     if (features.patch_of_facet.size() != s.facet_count())
         throw InvalidInput("compute_size_field: the features do not belong to this surface");
     for (const double x : {options.h, options.h_min, options.h_max, options.chord_tolerance,
-                           options.elements_per_radian, options.gradation})
+                           options.elements_per_radian, options.gradation, options.curve_tolerance})
         if (!std::isfinite(x))
             throw InvalidInput("compute_size_field: options must be finite");
     progress.begin_phase("size field", 4);
@@ -186,6 +196,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     out.h_max = options.h_max > 0.0 ? std::max(options.h_max, out.h) : out.h;
     out.h_min = options.h_min > 0.0 ? std::min(options.h_min, out.h) : out.h / 10.0;
     const double tol = options.chord_tolerance * diag;
+    out.curve_tolerance = std::max(options.curve_tolerance, 0.0) * diag;
     const std::size_t nv = s.vertex_count(), nf = s.facet_count();
     out.vertex_h.assign(nv, out.h);
     std::vector<double>& h = out.vertex_h;
@@ -195,19 +206,9 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     {
         // Angle-weighted normal of each facet corner, averaged over the facets of the same
         // patch around the vertex: smooth inside a patch, never across a feature.
-        std::vector<std::uint32_t> off(nv + 1, 0), inc;
-        for (const Tri& t : s.triangles)
-            for (const std::uint32_t v : t)
-                ++off[v + 1];
-        for (std::size_t v = 0; v < nv; ++v)
-            off[v + 1] += off[v];
-        inc.resize(off.back());
-        {
-            std::vector<std::uint32_t> fill(off.begin(), off.end() - 1);
-            for (std::uint32_t f = 0; f < nf; ++f)
-                for (int c = 0; c < 3; ++c)
-                    inc[fill[s.triangles[f][c]]++] = f * 3 + static_cast<std::uint32_t>(c);
-        }
+        if (incidence.vertex_count() != nv)
+            throw InvalidInput("compute_size_field: the incidence does not belong to this surface");
+        std::vector<std::uint32_t> ring; // the corners of one vertex, sorted by patch
         std::vector<Vec3> corner_normal(3 * nf, Vec3(0.0));
         std::vector<Vec3> weighted(3 * nf);
         for (std::uint32_t f = 0; f < nf; ++f)
@@ -230,7 +231,9 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
         }
         for (std::uint32_t v = 0; v < nv; ++v)
         {
-            const auto b = inc.begin() + off[v], e = inc.begin() + off[v + 1];
+            ring.assign(incidence.corners.begin() + incidence.begin(v),
+                        incidence.corners.begin() + incidence.end(v));
+            const auto b = ring.begin(), e = ring.end();
             std::sort(b, e, [&](std::uint32_t x, std::uint32_t y)
                       { return features.patch_of_facet[x / 3] < features.patch_of_facet[y / 3]; });
             for (auto i = b; i != e;)
@@ -263,6 +266,29 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             const Vec3& n0 = corner_normal[3 * f + static_cast<std::uint32_t>(c)];
             const Vec3& n1 = corner_normal[3 * f + static_cast<std::uint32_t>((c + 1) % 3)];
             const std::uint32_t a = s.triangles[f][c], b = s.triangles[f][(c + 1) % 3];
+            if (tol > 0.0)
+            {
+                // A crease below the feature angle: a triangle of size h across a fold of
+                // angle θ between two flat facets leaves them by up to ~h·θ/4, so
+                // h <= 4 tol / θ (soft CAD edges, coarse tessellations; vertex normals
+                // average such a fold away).
+                const std::uint32_t f2 = EdgeTable::facet(edges.uses[edges.offsets[e] + 1]);
+                const Tri& t1 = s.triangles[f];
+                const Tri& t2 = s.triangles[f2];
+                const Vec3 m1 = glm::cross(s.positions[t1[1]] - s.positions[t1[0]], s.positions[t1[2]] - s.positions[t1[0]]);
+                const Vec3 m2 = glm::cross(s.positions[t2[1]] - s.positions[t2[0]], s.positions[t2[2]] - s.positions[t2[0]]);
+                const double l1 = glm::length(m1), l2 = glm::length(m2);
+                if (l1 > 0.0 && l2 > 0.0)
+                {
+                    const double theta = std::acos(std::clamp(glm::dot(m1, m2) / (l1 * l2), -1.0, 1.0));
+                    if (theta > 1e-3)
+                    {
+                        const double hc = std::max(5.0 * tol / theta, 0.3 * out.h);
+                        for (const std::uint32_t v : {a, b})
+                            h[v] = std::min(h[v], hc);
+                    }
+                }
+            }
             const double len = glm::length(s.positions[a] - s.positions[b]);
             const double dn = glm::length(n0 - n1);
             if (!(len > 0.0) || !(dn > 1e-9) || glm::dot(n0, n0) == 0.0 || glm::dot(n1, n1) == 0.0)

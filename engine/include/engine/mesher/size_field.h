@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/core/incidence.h"
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -24,9 +25,10 @@ struct SizeOptions
     double h_max = 0.0;
     //! Curvature sizing: the centre of a triangle of size h on a sphere of radius R lies about
     //! h²/(6R) below it, so h <= sqrt(6 R tol) keeps the deviation below tol. tol = chord_tolerance × diagonal;
-    //! 4e-4 keeps the two-sided Hausdorff distance under the 0.1 % with margin.
+    //! 3e-4 (with the crease rule 5 tol / θ) keeps the two-sided Hausdorff distance near or
+    //! under the 0.1 % on the corpus CAD parts (plate_holes 0.097 %, flange 0.053 %).
     //! 0 = off.
-    double chord_tolerance = 4e-4;
+    double chord_tolerance = 3e-4;
     //! Optional cap of h at R / elements_per_radian (Netgen's "curvature safety"); 0 = off.
     double elements_per_radian = 0.0;
     //! Apply the same rules to the curvature of the feature curves (hole rims on flat faces).
@@ -38,12 +40,19 @@ struct SizeOptions
     double narrow_factor = 1.0;
     //! Gradation: h(x) <= h(y) + gradation·|x − y| (Dijkstra over the background edges).
     double gradation = 0.3;
+    //! Feature curves are followed to within curve_tolerance × diagonal: where a chord of the
+    //! discretised curve leaves the input polyline by more, the farthest polyline vertex becomes
+    //! a node (a kink below the corner angle, a letter's outline). Applies to uniform sizing
+    //! too. 0 = off.
+    double curve_tolerance = 1e-4;
 };
 
 struct SizeField
 {
     std::vector<double> vertex_h; //!< per background vertex
     double h = 0.0, h_min = 0.0, h_max = 0.0;
+    //! Absolute distance a discretised feature curve may stray from its polyline (0 = no limit).
+    double curve_tolerance = 0.0;
     //! counts: h, h_min, h_max, vertex_h_min, vertex_h_mean, curvature_limited_vertices.
     StageReport report;
 
@@ -59,6 +68,12 @@ struct SizeField
 //! \throw Cancelled.
 SizeField compute_size_field(const IndexedSoup& surface, const Features& features,
                              const SizeOptions& options = {}, Progress& progress = no_progress());
+
+//! As above with the vertex → corner incidence of \p surface already built (the mesher builds
+//! it once and shares it). \throw InvalidInput also if \p incidence is not that of \p surface.
+SizeField compute_size_field(const IndexedSoup& surface, const Features& features,
+                             const VertexIncidence& incidence, const SizeOptions& options = {},
+                             Progress& progress = no_progress());
 
 //! "Uniform" sizing: h everywhere except where the geometry cannot be meshed at h at all:
 //! radii below 1.5 h (at least ~9 elements around a hole, elements_per_radian = 1.5) and
