@@ -64,7 +64,12 @@ target_link_libraries(engine_intersect PUBLIC engine_core PRIVATE engine_repair 
 add_library(engine_pipeline STATIC src/pipeline.cpp)
 target_link_libraries(engine_pipeline PUBLIC engine_repair engine_intersect PRIVATE surfmend_warnings)
 
+# Analysis helpers for the viewer (per-vertex deviation); reuse the mesher's BVH, change nothing in it.
+add_library(engine_analysis STATIC src/analysis/deviation.cpp)
+target_include_directories(engine_analysis PRIVATE src)
+target_link_libraries(engine_analysis PUBLIC engine_core PRIVATE engine_mesher surfmend_warnings)
+
 add_library(engine INTERFACE)
 target_link_libraries(engine INTERFACE engine_core engine_io engine_repair engine_intersect
-                      engine_features engine_mesher engine_pipeline)
+                      engine_features engine_mesher engine_pipeline engine_analysis)
 add_library(surfmend::engine ALIAS engine)
