@@ -5,12 +5,26 @@
 in vec3 v_position_view;
 in vec3 v_normal_view;
 flat in uint v_flags;
+in float v_deviation;
+flat in float v_min_angle;
 
 uniform vec3 u_front_color;
 uniform vec3 u_back_color;
 uniform vec3 u_degenerate_color;
 uniform vec3 u_duplicate_color;
 uniform vec3 u_selected_color;
+uniform int u_color_mode;     // 0 shaded, 1 deviation, 2 quality (app::ColorMode)
+uniform float u_deviation_max; // top of the deviation scale
+
+// Same stops as app::color_ramp(): blue, cyan, green, yellow, red.
+vec3 ramp(float t)
+{
+    vec3 stops[5] = vec3[5](vec3(0.15, 0.25, 0.95), vec3(0.10, 0.80, 0.95), vec3(0.15, 0.85, 0.25),
+                            vec3(0.95, 0.90, 0.10), vec3(0.95, 0.15, 0.10));
+    t = clamp(t, 0.0, 1.0) * 4.0;
+    int i = min(int(t), 3);
+    return mix(stops[i], stops[i + 1], t - float(i));
+}
 
 out vec4 frag_color;
 
@@ -26,6 +40,12 @@ void main()
         n = -n;
         base = u_back_color;
     }
+    if (u_color_mode == 1)
+        base = ramp(v_deviation / max(u_deviation_max, 1e-30));
+    else if (u_color_mode == 2)
+        base = ramp(1.0 - v_min_angle / 60.0); // 60° (equilateral) blue .. 0° red
+    if (u_color_mode != 0 && !gl_FrontFacing)
+        base *= 0.45; // a wrong side still shows, darker
     if ((v_flags & 1u) != 0u)
         base = u_degenerate_color;
     else if ((v_flags & 2u) != 0u)

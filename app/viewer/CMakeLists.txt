@@ -33,6 +33,7 @@ add_executable(surfmend
   options.cpp
   viewer.cpp
   panels/file_browser.cpp
+  panels/mesher_panel.cpp
   panels/side_panel.cpp
   panels/tools_panel.cpp
   render/mesh_cache.cpp

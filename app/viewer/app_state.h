@@ -2,6 +2,7 @@
 //! \file app_state.h
 //! \brief Everything the panels may read or change. One instance, owned by the Viewer; no
 //! globals and no function-local statics (STYLE.md §3.2, §3.8).
+#include <cstddef>
 #include <memory>
 #include <string>
 
@@ -20,6 +21,16 @@ enum class PickMode
     Box,    //!< drag a box: the visible facets inside (also: hold B and drag)
 };
 
+//! Frame times while a mesh runs (the UI must stay under 50 ms a frame, issue 6 §6).
+struct MeshFrameStats
+{
+    std::size_t frames = 0;
+    double total_ms = 0.0, max_ms = 0.0;
+    std::size_t preview_uploads = 0;
+    double max_upload_ms = 0.0; //!< slowest preview rebuild + upload (inside a frame)
+    double mean_ms() const { return frames ? total_ms / static_cast<double>(frames) : 0.0; }
+};
+
 struct AppState
 {
     //! The document, its history (undo/redo), the selection and the edit/stage/export job.
@@ -35,6 +46,11 @@ struct AppState
     std::string loading_path;
     std::string error;  //!< last failure, shown in the panel until the next load
     std::string status; //!< last notice ("loading cancelled"...)
+    MesherSettings mesher;
+    //! Triangles in the live preview of the running mesh (0 = none shown).
+    std::size_t preview_triangles = 0;
+    //! Of the running mesh, or of the last one once it ended.
+    MeshFrameStats mesh_frames;
 };
 
 } // namespace app

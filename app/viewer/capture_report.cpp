@@ -1,5 +1,7 @@
 #include "viewer/capture_report.h"
 
+#include "viewer/mesher.h"
+
 #include <cmath>
 #include <fstream>
 
@@ -37,6 +39,29 @@ std::string capture_report_json(const CaptureInfo& info)
         {"inconsistent_edge", rgb(palette::inconsistent_edge)},
         {"degenerate_facet", rgb(palette::degenerate_facet)},
         {"selection", rgb(palette::selection)},
+        {"feature_edge", rgb(palette::feature_edge)},
+        {"corner", rgb(palette::corner)},
+        {"intersection_curve", rgb(palette::intersection_curve)},
+    };
+    j["corner_points"] = info.corner_points;
+    j["color_mode"] = color_mode_name(info.view.color_mode);
+    j["deviation_max"] = info.deviation_max;
+    nlohmann::json ramp = nlohmann::json::array();
+    for (int i = 0; i <= 4; ++i)
+        ramp.push_back(rgb(color_ramp(0.25f * static_cast<float>(i))));
+    j["color_ramp"] = ramp;
+    j["mesher"] = {
+        {"running", info.mesh_live != nullptr},
+        {"paused", info.mesh_live && info.mesh_live->paused()},
+        {"phase", info.mesh_live ? info.mesh_live->phase() : std::string()},
+        {"preview_revision", info.mesh_live ? info.mesh_live->snapshot.revision() : 0},
+        {"preview_triangles", info.preview_triangles},
+        {"frames_while_meshing", info.mesh_frames},
+        {"frame_mean_ms", info.mesh_frame_mean_ms},
+        {"frame_max_ms", info.mesh_frame_max_ms},
+        {"idle_frames", info.idle_frames},
+        {"idle_frame_mean_ms", info.idle_frame_mean_ms},
+        {"idle_frame_max_ms", info.idle_frame_max_ms},
     };
     j["wireframe"] = info.view.wireframe;
     nlohmann::json drawn = nlohmann::json::object();
@@ -62,6 +87,35 @@ std::string capture_report_json(const CaptureInfo& info)
             {"degenerate_facets", d.degenerate_facets},
             {"duplicate_facets", d.duplicate_facets},
         };
+        if (const engine::Features* f = info.model->features.get())
+            j["model"]["features"] = {{"feature_edges", f->report.count("feature_edges")},
+                             {"curves", f->curves.size()},
+                             {"corners", f->report.count("corners")},
+                             {"warnings", f->report.warnings}};
+        if (const MeshInfo* m = info.model->mesh.get())
+        {
+            const engine::MeshQuality& q = m->quality;
+            j["model"]["mesh"] = {
+                {"size", m->settings.size},
+                {"triangles", q.triangles},
+                {"min_angle", q.min_angle},
+                {"max_angle", q.max_angle},
+                {"min_angle_below_30", q.min_angle_below_30},
+                {"radius_ratio_mean", q.radius_ratio_mean},
+                {"radius_ratio_min", q.radius_ratio_min},
+                {"min_angle_histogram", q.min_angle_histogram},
+                {"radius_ratio_histogram", q.radius_ratio_histogram},
+                {"hausdorff", q.hausdorff},
+                {"hausdorff_relative", q.hausdorff_relative},
+                {"max_deviation", m->max_deviation},
+                {"mean_deviation", m->mean_deviation},
+                {"input_diagonal", m->input_diagonal},
+                {"feature_edges", m->feature_edges.size()},
+                {"input_feature_edges", m->input_feature_edges},
+                {"closed_manifold_oriented", q.closed_manifold_oriented()},
+                {"seconds", m->seconds},
+            };
+        }
     }
     else
     {

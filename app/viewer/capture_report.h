@@ -23,6 +23,16 @@ struct CaptureInfo
     double max_frame_ms = 0.0; //!< slowest frame since the previous screenshot
     const Model* model = nullptr;
     ViewOptions view;
+    //! The running mesh (null if none), the preview's triangles and the frame times.
+    const MeshLive* mesh_live = nullptr;
+    std::size_t preview_triangles = 0;
+    std::size_t corner_points = 0; //!< feature corners drawn
+    std::size_t mesh_frames = 0;
+    double mesh_frame_mean_ms = 0.0, mesh_frame_max_ms = 0.0;
+    std::size_t idle_frames = 0; //!< frames with no job, for comparison (screenshot frames left out)
+    double idle_frame_mean_ms = 0.0, idle_frame_max_ms = 0.0;
+    //! The top of the deviation scale the view used (0 without a mesher result).
+    float deviation_max = 0.0f;
     //! Edges drawn per EdgeKind (0 for a hidden set).
     std::array<std::size_t, edge_kind_count> drawn_edges{};
 };

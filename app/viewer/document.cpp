@@ -35,6 +35,12 @@ std::size_t Model::byte_size() const
     bytes += report_bytes(weld_report);
     for (const auto& r : stage_reports)
         bytes += report_bytes(r);
+    if (mesh)
+        bytes += sizeof(MeshInfo) + 4 * (mesh->vertex_deviation.capacity() + mesh->facet_min_angle.capacity()) +
+                 8 * mesh->feature_edges.capacity() + report_bytes(mesh->report) + report_bytes(mesh->quality.report);
+    if (features)
+        bytes += sizeof(engine::Features) + features->edges.edges.capacity() * sizeof(features->edges.edges[0]) +
+                 features->feature.capacity() * 8 + report_bytes(features->report);
     for (const auto& loop : boundary_loops)
         bytes += 4 * loop.capacity() + sizeof loop;
     return bytes;

@@ -14,8 +14,10 @@
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
+#include "engine/features/detect_features.h"
 #include "engine/repair/diagnose.h"
 #include "viewer/draw_data.h"
+#include "viewer/mesher.h"
 
 namespace app {
 
@@ -36,6 +38,11 @@ struct Model
     double step_seconds = 0.0; //!< wall time of that step (stage run or edit, diagnosis included)
     //! The holes of surface (app::boundary_loops), in fill order; `fill-hole N` indexes these.
     std::vector<std::vector<std::uint32_t>> boundary_loops;
+    //! Set on the model a mesher run made (quality, deviation); edits made after drop it.
+    std::shared_ptr<const MeshInfo> mesh;
+    //! The detected (and maybe hand-edited) features of surface, once the features step ran;
+    //! the mesher then uses them. Dropped by edits of the surface (derive_model()).
+    std::shared_ptr<const engine::Features> features;
 
     //! The file name without its folder.
     std::string file_name() const;

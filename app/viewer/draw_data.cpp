@@ -97,8 +97,27 @@ const char* report_kind(EdgeKind kind)
         return "inconsistent_edge";
     case EdgeKind::Degenerate:
         return "degenerate_facet";
+    case EdgeKind::Feature:
+        return "feature_edge";
+    case EdgeKind::Intersection:
+        return "intersection_curve";
     }
     return nullptr;
+}
+
+void rebase(DrawData& data, const glm::dvec3& origin)
+{
+    const glm::vec3 shift(data.origin - origin);
+    for (auto& p : data.corner_positions)
+        p += shift;
+    for (auto& p : data.vertex_positions)
+        p += shift;
+    if (data.bbox_min.x <= data.bbox_max.x)
+    {
+        data.bbox_min += shift;
+        data.bbox_max += shift;
+    }
+    data.origin = origin;
 }
 
 DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageReport* diagnosis)
@@ -162,6 +181,8 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
     if (diagnosis)
         append_facet_sides(diagnosis->find_flagged(report_kind(EdgeKind::Degenerate)), triangles, out);
     out.line_offsets[static_cast<std::size_t>(EdgeKind::Degenerate) + 1] = out.line_indices.size();
+    out.line_offsets[static_cast<std::size_t>(EdgeKind::Feature) + 1] = out.line_indices.size();
+    out.line_offsets[static_cast<std::size_t>(EdgeKind::Intersection) + 1] = out.line_indices.size();
 
     if (diagnosis)
     {

@@ -25,8 +25,14 @@ enum class EdgeKind : std::uint8_t
     //! The sides of each "degenerate_facet": such a facet has no area to shade, so the tint
     //! alone would not show it; its sides (zero-length ones left out) are drawn instead.
     Degenerate,
+    //! Feature edges: of a mesher result (MeshInfo::feature_edges) or of the detected / edited
+    //! features of the surface (Model::features); add_model_draw_data().
+    Feature,
+    //! Curves where intersecting parts were cut ("intersection_curve" of the intersections
+    //! stage report of the model).
+    Intersection,
 };
-inline constexpr std::size_t edge_kind_count = 5;
+inline constexpr std::size_t edge_kind_count = 7;
 
 //! Per-corner bits telling the surface shader to tint a facet.
 enum FacetFlag : std::uint32_t
@@ -54,6 +60,16 @@ struct DrawData
     std::vector<std::uint32_t> line_indices;
     std::array<std::size_t, edge_kind_count + 1> line_offsets{};
 
+    //! Colour-map values per corner, filled only for a mesher result (add_mesh_draw_data()):
+    //! distance of the corner's vertex to the input surface, and the facet's min angle (deg).
+    std::vector<float> corner_deviation;
+    std::vector<float> corner_min_angle;
+    //! Vertices drawn as points: the corners of the feature graph.
+    std::vector<std::uint32_t> corner_points;
+    //! Top of the deviation colour scale: the largest deviation, at least 1e-6 × the diagonal
+    //! (a flat result shows all blue rather than rounding noise).
+    float deviation_scale = 0.0f;
+
     //! Bounding box of the vertices the facets use, relative to origin (min > max when empty).
     glm::vec3 bbox_min{1.0f};
     glm::vec3 bbox_max{-1.0f};
@@ -70,6 +86,10 @@ struct DrawData
 
 //! Report kind behind an edge set ("boundary_edge"..., "degenerate_facet"), nullptr for Wire.
 const char* report_kind(EdgeKind kind);
+
+//! Moves \p data to another origin (positions and box stay where they are in model space), so
+//! arrays built separately (the mesher's preview) line up with the document's.
+void rebase(DrawData& data, const glm::dvec3& origin);
 
 //! \brief Builds the draw arrays of \p surface. With \p diagnosis (the StageReport of
 //! engine::diagnose on the same surface), its flagged edge sets become line sets and its

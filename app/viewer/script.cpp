@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "engine/pipeline.h"
+#include "viewer/mesher.h"
+#include "viewer/view_options.h"
 
 namespace app {
 
@@ -199,6 +201,83 @@ bool parse_edit_line(std::string_view word, std::string_view argument, Command& 
             throw fail("unknown stage '" + args[0] + "' (" + known + ")");
         }
         command.text = args[0];
+    }
+    else if (name == "mesh")
+    {
+        // mesh SIZE [angle DEG] [curvature TOL] [gradation G] [pause-at PHASE]
+        const char* usage = "mesh SIZE [angle DEG] [curvature TOL] [gradation G] [pause-at PHASE]";
+        command.op = Op::Mesh;
+        if (args.empty())
+            throw fail(std::string("usage: ") + usage);
+        numbers(0, 1, usage);
+        const MesherSettings defaults;
+        command.numbers.insert(command.numbers.end(),
+                               {defaults.feature_angle, defaults.chord_tolerance, defaults.gradation});
+        for (std::size_t i = 1; i < args.size(); i += 2)
+        {
+            if (i + 1 >= args.size())
+                throw fail("'" + args[i] + "' needs a value (usage: " + usage + ")");
+            if (args[i] == "pause-at")
+            {
+                static const char* const phases[] = {"curves", "fronts", "improvement", "quality", "deviation"};
+                if (std::find(std::begin(phases), std::end(phases), args[i + 1]) == std::end(phases))
+                    throw fail("unknown mesher phase '" + args[i + 1] +
+                               "' (curves, fronts, improvement, quality, deviation)");
+                command.text = args[i + 1];
+                continue;
+            }
+            const std::size_t slot = args[i] == "angle" ? 1 : args[i] == "curvature" ? 2 : args[i] == "gradation" ? 3 : 0;
+            if (slot == 0)
+                throw fail("unknown mesh option '" + args[i] + "' (usage: " + usage + ")");
+            double value = 0.0;
+            if (!parse_number(args[i + 1], value))
+                throw fail("'" + args[i + 1] + "' is not a number (usage: " + usage + ")");
+            command.numbers[slot] = value;
+        }
+    }
+    else if (name == "cancel" || name == "resume" || name == "expect-closed")
+    {
+        no_argument();
+        command.op = name == "cancel" ? Op::Cancel : name == "resume" ? Op::Resume : Op::ExpectClosed;
+    }
+    else if (name == "detect-features")
+    {
+        command.op = Op::DetectFeatures;
+        if (args.empty())
+            command.numbers.push_back(MesherSettings{}.feature_angle);
+        else if (args.size() == 1)
+            numbers(0, 1, "detect-features [DEG]");
+        else
+            throw fail("usage: detect-features [DEG]");
+    }
+    else if (name == "feature-add" || name == "feature-remove")
+    {
+        command.op = name == "feature-add" ? Op::FeatureAdd : Op::FeatureRemove;
+        const std::string usage = name + " V1 V2 [V1 V2...]";
+        if (args.empty() || args.size() % 2 != 0)
+            throw fail("usage: " + usage);
+        ids(0, 0, usage.c_str());
+    }
+    else if (name == "curve-remove")
+    {
+        command.op = Op::CurveRemove;
+        if (args.empty())
+            throw fail("usage: curve-remove C...");
+        ids(0, 0, "curve-remove C...");
+    }
+    else if (name == "color")
+    {
+        if (args.size() != 1 || !parse_color_mode(args[0]))
+            throw fail("usage: color shaded|deviation|quality");
+        command.op = Op::Color;
+        command.text = args[0];
+    }
+    else if (name == "features")
+    {
+        if (args.size() != 1 || (args[0] != "on" && args[0] != "off"))
+            throw fail("usage: features on|off");
+        command.op = Op::Features;
+        command.on = args[0] == "on";
     }
     else if (name == "export" || name == "export-report")
     {

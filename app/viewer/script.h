@@ -23,6 +23,21 @@
 //!   show KIND ITEM       frame + highlight item ITEM of the report set KIND (as a click in the
 //!                        diagnostics list); KIND "hole" = the boundary loops
 //!   expect-facets N      fail (exit 2) unless the surface has N facets (checks in scripts)
+//!   expect-closed        fail unless the surface has no boundary, non-manifold or inconsistent edge
+//! Mesher (issue 6 §6-7):
+//!   mesh SIZE [angle DEG] [curvature TOL] [gradation G] [pause-at PHASE]
+//!                        mesh the current surface (SIZE 0 = 2 % of the diagonal; curvature is
+//!                        the chord tolerance × diagonal, 0 = off); waits for the result, or with
+//!                        pause-at until the worker is held at that phase (curves, fronts,
+//!                        improvement, quality, deviation): the live preview can then be shot
+//!   resume | cancel      let a held mesh go on / cancel the running job (the document stays)
+//!   color shaded|deviation|quality   colour map of a mesher result
+//!   features on|off      feature edges (blue) and corners (points) on or off
+//! Features (the mesher's input; `mesh` uses them once detected):
+//!   detect-features [DEG]            detect on the current surface (ridge angle, default 35)
+//!   feature-add V1 V2 [V1 V2...]     make these edges features (undoable; edit_features)
+//!   feature-remove V1 V2 [V1 V2...]  make them smooth
+//!   curve-remove C...                remove whole feature curves (ids of the current features)
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -68,6 +83,16 @@ struct Command
         ExportReport, //!< text = path
         ExpectFacets, //!< ids[0]
         Show,         //!< text = kind, ids[0] = item
+        Mesh,         //!< numbers = size, angle, curvature, gradation; text = pause-at phase
+        Cancel,
+        Resume,
+        Color,        //!< text = shaded|deviation|quality
+        Features,     //!< on
+        ExpectClosed,
+        DetectFeatures, //!< numbers[0] = angle
+        FeatureAdd,     //!< ids = vertex pairs
+        FeatureRemove,  //!< ids = vertex pairs
+        CurveRemove,    //!< ids = curves
     };
     Op op = Op::Quit;
     std::string text;

@@ -10,6 +10,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/report_json.h"
+#include "engine/analysis/deviation.h"
 #include "engine/pipeline.h"
 
 namespace app {
@@ -38,9 +39,11 @@ engine::TriangleSoup to_raw(const Model& model)
 
 void add_draw_data(WorkResult& result)
 {
-    if (result.model)
-        result.draw = std::make_shared<const DrawData>(
-            to_draw_data(result.model->surface, &result.model->diagnosis.report));
+    if (!result.model)
+        return;
+    DrawData data = to_draw_data(result.model->surface, &result.model->diagnosis.report);
+    add_model_draw_data(data, *result.model);
+    result.draw = std::make_shared<const DrawData>(std::move(data));
 }
 
 Session::Session(std::size_t history_budget) : history_(history_budget) {}
@@ -53,6 +56,7 @@ Session::~Session()
 void Session::loaded(ModelPtr model, std::shared_ptr<const DrawData> draw)
 {
     job_.reset();
+    mesh_live_.reset();
     history_.reset(model);
     document_.set_model(std::move(model), std::move(draw));
     selection_.clear();
@@ -63,6 +67,7 @@ void Session::loaded(ModelPtr model, std::shared_ptr<const DrawData> draw)
 void Session::close()
 {
     job_.reset();
+    mesh_live_.reset();
     history_.clear();
     document_.clear();
     selection_.clear();
@@ -89,13 +94,13 @@ int Session::current_stage() const
     return -1;
 }
 
-std::string Session::start(Work work, Pending pending)
+std::string Session::start(Work work, Pending pending, bool always_job)
 {
     if (busy())
         return "busy: " + job_label_ + " is running";
     if (!model())
         return "no model loaded";
-    if (model()->surface.facet_count() <= sync_limit)
+    if (!always_job && model()->surface.facet_count() <= sync_limit)
     {
         try
         {
@@ -141,6 +146,7 @@ std::string Session::poll()
     if (!job_ || !job_->is_ready())
         return {};
     const std::unique_ptr<Job<WorkResult>> job = std::move(job_);
+    mesh_live_.reset();
     try
     {
         finish(job->take(), pending_);
@@ -168,6 +174,125 @@ void Session::cancel()
 {
     if (job_)
         job_->request_stop();
+}
+
+void Session::resume()
+{
+    if (mesh_live_)
+        mesh_live_->resume();
+}
+
+std::string Session::detect_features(double feature_angle_degrees)
+{
+    if (!(feature_angle_degrees > 0.0 && feature_angle_degrees < 180.0))
+        return "features: the angle must be in (0, 180) degrees";
+    Pending pending{Pending::Kind::Stage, "stage features", 0};
+    return start(
+        [base = document_.share_model(), feature_angle_degrees](engine::Progress& progress) {
+            MesherSettings settings;
+            settings.feature_angle = feature_angle_degrees;
+            const engine::MeshOptions options = to_mesh_options(settings);
+            auto features = std::make_shared<engine::Features>(
+                engine::detect_features(base->surface, options.features, progress));
+            auto model = std::make_shared<Model>(*base);
+            model->mesh.reset();
+            model->step = "stage features";
+            model->step_seconds = features->report.seconds;
+            model->stage_reports = {features->report};
+            model->features = std::move(features);
+            WorkResult result;
+            result.model = std::move(model);
+            add_draw_data(result);
+            return result;
+        },
+        std::move(pending));
+}
+
+std::string Session::edit_features(const engine::FeatureEdit& edit, std::string label)
+{
+    if (!model())
+        return "no model loaded";
+    if (!model()->features)
+        return label + ": detect the features first";
+    Pending pending{Pending::Kind::Stage, std::move(label), 0};
+    return start(
+        [base = document_.share_model(), edit, label = pending.label](engine::Progress&) {
+            const auto begin = std::chrono::steady_clock::now();
+            auto features = std::make_shared<engine::Features>(
+                engine::edit_features(base->surface, *base->features, edit));
+            auto model = std::make_shared<Model>(*base);
+            model->mesh.reset();
+            model->step = label;
+            model->stage_reports = {features->report};
+            model->features = std::move(features);
+            model->step_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+            WorkResult result;
+            result.model = std::move(model);
+            add_draw_data(result);
+            return result;
+        },
+        std::move(pending));
+}
+
+std::string Session::mesh(const MesherSettings& settings)
+{
+    if (busy())
+        return "busy: " + job_label_ + " is running";
+    if (!model())
+        return "no model loaded";
+    if (model()->surface.facet_count() == 0)
+        return "mesh: the surface has no facet";
+    if (!(settings.size >= 0.0) || !(settings.feature_angle > 0.0 && settings.feature_angle < 180.0) ||
+        !(settings.chord_tolerance >= 0.0) || !(settings.gradation > 0.0))
+        return "mesh: size >= 0, 0 < angle < 180, curvature >= 0 and gradation > 0 are needed";
+    auto live = std::make_shared<MeshLive>();
+    Pending pending{Pending::Kind::Stage, "mesh", 0};
+    const std::string error = start(
+        [base = document_.share_model(), settings, live](engine::Progress& progress) {
+            const auto begin = std::chrono::steady_clock::now();
+            lower_thread_priority(); // the UI keeps its frames while the mesher works
+            MeshLive::Gate gate(progress, *live, settings.pause_at);
+            engine::MeshOptions options = to_mesh_options(settings);
+            options.snapshot = &live->snapshot;
+            // Hand-edited (or at least detected) features are used as they are.
+            engine::MeshResult meshed = base->features
+                                            ? engine::mesh_surface(base->surface, *base->features, options, gate)
+                                            : engine::mesh_surface(base->surface, options, gate);
+            auto info = std::make_shared<MeshInfo>();
+            info->settings = settings;
+            info->input_diagonal = engine::bounding_box(base->surface.positions).diagonal();
+            const std::vector<double> deviation = engine::vertex_deviation(meshed.surface, base->surface, gate);
+            info->vertex_deviation.assign(deviation.begin(), deviation.end());
+            for (const double d : deviation)
+            {
+                info->max_deviation = std::max(info->max_deviation, d);
+                info->mean_deviation += d;
+            }
+            if (!deviation.empty())
+                info->mean_deviation /= static_cast<double>(deviation.size());
+            info->facet_min_angle = facet_min_angles(meshed.surface);
+            info->feature_edges = std::move(meshed.feature_edges);
+            info->input_feature_edges = static_cast<std::size_t>(
+                std::count_if(meshed.features.feature.begin(), meshed.features.feature.end(),
+                              [](std::uint8_t bits) { return bits != 0; }));
+            info->quality = std::move(meshed.quality);
+            info->report = meshed.report;
+            gate.begin_phase("diagnose", 0);
+            std::shared_ptr<Model> model = derive_model(*base, std::move(meshed.surface), "mesh", gate);
+            model->stage_reports = {std::move(meshed.features.report), std::move(meshed.report),
+                                    model->diagnosis.report};
+            info->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+            model->step_seconds = info->seconds;
+            model->mesh = std::move(info);
+            WorkResult result;
+            result.model = std::move(model);
+            add_draw_data(result);
+            return result;
+        },
+        std::move(pending), true);
+    if (error.empty())
+        mesh_live_ = std::move(live);
+    return error;
 }
 
 std::string Session::edit(Edit edit)

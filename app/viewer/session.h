@@ -19,6 +19,7 @@
 #include "viewer/edits.h"
 #include "viewer/history.h"
 #include "viewer/job.h"
+#include "viewer/mesher.h"
 #include "viewer/selection.h"
 
 namespace app {
@@ -65,6 +66,22 @@ public:
     std::string step_back();
     //! Redoes the next stage run if it is next in the redo tail, else runs the next stage.
     std::string step_forward();
+    //! Meshes the current surface with the engine's advancing-front mesher, always on a Job (any
+    //! size): the result (a checkpoint "mesh") carries its MeshInfo (quality, deviation per
+    //! vertex to this surface). While it runs, mesh_live() has the growing mesh.
+    std::string mesh(const MesherSettings& settings);
+    //! Detects the features of the current surface (a checkpoint "features": same surface,
+    //! Model::features set, its report in stage_reports). mesh() then uses them.
+    std::string detect_features(double feature_angle_degrees);
+    //! Applies a hand edit of the features (engine::edit_features) as a checkpoint, so undo
+    //! goes back to the features before it. Needs detect_features() first.
+    std::string edit_features(const engine::FeatureEdit& edit, std::string label);
+
+    //! The running mesh's shared state, or null when no mesh runs.
+    const std::shared_ptr<MeshLive>& mesh_live() const { return mesh_live_; }
+    //! Lets a mesh held at MesherSettings::pause_at go on.
+    void resume();
+
     //! Writes the current surface; refuses the input file unless \p force.
     std::string export_model(const std::string& path, engine::WriteFormat format, bool force);
     //! Writes the current model's reports (stage reports, then the diagnosis) as JSON.
@@ -105,7 +122,7 @@ private:
         std::size_t index = 0; //!< Restore: the history entry
     };
     using Work = std::function<WorkResult(engine::Progress&)>;
-    std::string start(Work work, Pending pending);
+    std::string start(Work work, Pending pending, bool always_job = false);
     void finish(WorkResult result, const Pending& pending);
 
     Document document_;
@@ -114,6 +131,7 @@ private:
     std::unique_ptr<Job<WorkResult>> job_;
     Pending pending_;
     std::string job_label_;
+    std::shared_ptr<MeshLive> mesh_live_;
 };
 
 } // namespace app

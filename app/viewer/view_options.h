@@ -2,12 +2,45 @@
 //! \file view_options.h
 //! \brief What the 3D view shows and in which colours. GL-free: the renderer, the legend and
 //! the screenshot sidecar all read the same values.
+#include <optional>
+#include <string_view>
+
 #include <glm/vec3.hpp>
 
 namespace app {
 
+//! How facets are coloured. The maps need a mesher result (Model::mesh); without one the
+//! surface is shaded as usual.
+enum class ColorMode
+{
+    Shaded,    //!< front/back colours
+    Deviation, //!< distance of each vertex to the input surface, 0 .. deviation_max (color_ramp)
+    Quality,   //!< min angle of each facet, 0° red .. 60° blue
+};
+
+inline std::optional<ColorMode> parse_color_mode(std::string_view word)
+{
+    if (word == "shaded")
+        return ColorMode::Shaded;
+    if (word == "deviation")
+        return ColorMode::Deviation;
+    if (word == "quality")
+        return ColorMode::Quality;
+    return std::nullopt;
+}
+
+inline const char* color_mode_name(ColorMode mode)
+{
+    return mode == ColorMode::Deviation ? "deviation" : mode == ColorMode::Quality ? "quality" : "shaded";
+}
+
 struct ViewOptions
 {
+    ColorMode color_mode = ColorMode::Shaded;
+    //! Top of the deviation scale; <= 0 = the result's largest deviation.
+    float deviation_max = 0.0f;
+    bool feature_edges = true; //!< feature edges and corners (detected features, mesher result)
+    bool intersection_curves = true; //!< of the intersections stage
     bool wireframe = false;
     bool boundary_edges = true;
     bool nonmanifold_edges = true;
@@ -27,6 +60,9 @@ inline constexpr glm::vec3 wire{0.08f, 0.09f, 0.11f};
 inline constexpr glm::vec3 boundary_edge{1.00f, 0.80f, 0.00f}; //!< yellow-orange
 inline constexpr glm::vec3 nonmanifold_edge{1.00f, 0.10f, 0.10f}; //!< red
 inline constexpr glm::vec3 inconsistent_edge{0.20f, 0.90f, 1.00f}; //!< cyan
+inline constexpr glm::vec3 feature_edge{0.00f, 0.50f, 1.00f}; //!< azure blue
+inline constexpr glm::vec3 corner{1.00f, 1.00f, 1.00f};        //!< white points
+inline constexpr glm::vec3 intersection_curve{1.00f, 0.00f, 0.60f}; //!< magenta-pink
 inline constexpr glm::vec3 selection{0.35f, 0.30f, 1.00f}; //!< violet-blue: selected facets, highlighted items
 inline constexpr float wire_alpha = 0.55f;
 inline constexpr float hidden_alpha = 0.30f;

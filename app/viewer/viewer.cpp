@@ -152,7 +152,9 @@ int Viewer::run()
     ScopeExit gl_objects([this] {
         state_.load_job.reset();
         state_.session.close();
+        preview_job_.reset();
         cache_.reset();
+        preview_cache_.reset();
         picker_.reset();
         renderer_.reset();
     });
@@ -168,6 +170,7 @@ int Viewer::run()
         return 1;
     }
     cache_ = std::make_unique<render::MeshCache>();
+    preview_cache_ = std::make_unique<render::MeshCache>();
 
     // Recent files persist only in interactive sessions (never from a script or a screenshot).
     state_.persist_recent = !batch_ && !recent_files_path().empty();
@@ -214,11 +217,19 @@ int Viewer::loop()
                 report_failure("", failure);
             if (state_.session.document().revision() != cache_->revision())
                 redraw_frames_ = 2;
+            if (meshing_ && !state_.session.mesh_live())
+                mesh_ended();
+            if (!meshing_ && state_.session.mesh_live())
+            {
+                meshing_ = true;
+                state_.mesh_frames = {};
+            }
         }
         if (exit_code_)
             break;
 
         const auto frame_start = std::chrono::steady_clock::now();
+        const bool meshing_frame = meshing_;
         int fb_width = 0, fb_height = 0, win_width = 0, win_height = 0;
         glfwGetFramebufferSize(window_, &fb_width, &fb_height);
         glfwGetWindowSize(window_, &win_width, &win_height);
@@ -251,19 +262,36 @@ int Viewer::loop()
         view_w_pixels_ = std::max(static_cast<int>(view_w_ * scale + 0.5f), 1);
         if (pick_request_)
             do_pick(fb_width, fb_height);
+        sync_preview();
+        const bool show_preview = state_.session.mesh_live() && preview_revision_ != 0 && !preview_cache_->empty();
         glViewport(0, 0, fb_width, fb_height);
         glDisable(GL_SCISSOR_TEST);
         glClearColor(palette::background.r, palette::background.g, palette::background.b, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
-        renderer_->draw(*cache_, state_.camera, state_.view);
+        renderer_->draw(show_preview ? *preview_cache_ : *cache_, state_.camera, state_.view);
         glViewport(0, 0, fb_width, fb_height);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (capture_path && !capture(*capture_path, fb_width, fb_height))
             finish(1);
         glfwSwapBuffers(window_);
-        max_frame_ms_ = std::max(
-            max_frame_ms_, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count());
+        const double frame_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
+        max_frame_ms_ = std::max(max_frame_ms_, frame_ms);
+        // Frames that write a screenshot (PNG encoding) are left out of both figures.
+        if (!capture_path && !meshing_frame && !state_.session.busy() && !state_.load_job)
+        {
+            ++idle_frames_.frames;
+            idle_frames_.total_ms += frame_ms;
+            idle_frames_.max_ms = std::max(idle_frames_.max_ms, frame_ms);
+        }
+        if (meshing_frame && !capture_path)
+        {
+            MeshFrameStats& stats = state_.mesh_frames;
+            ++stats.frames;
+            stats.total_ms += frame_ms;
+            stats.max_ms = std::max(stats.max_ms, frame_ms);
+        }
     }
     return *exit_code_;
 }
@@ -422,6 +450,9 @@ void Viewer::apply(const PanelActions& actions)
         state_.camera.set_view(*actions.view);
     if (actions.fit)
         state_.camera.fit(cache_->bbox_min(), cache_->bbox_max());
+    if (actions.export_mesh && state_.session.model())
+        browser_.show(FileChoice::Mode::Export,
+                      std::filesystem::path(state_.session.model()->path).parent_path().string());
     if (actions.reload_shaders)
     {
         const std::string error = renderer_->reload();
@@ -433,7 +464,18 @@ void Viewer::apply(const PanelActions& actions)
 
 std::optional<std::string> Viewer::step_batch()
 {
-    if (!batch_ || exit_code_ || state_.load_job || state_.session.busy() || pick_request_ ||
+    // A mesh held at its pause phase lets the batch go on (screenshot, resume, cancel...).
+    const bool held = state_.session.mesh_live() && state_.session.mesh_live()->paused();
+    if (await_pause_)
+    {
+        if (state_.session.busy() && !held)
+            return std::nullopt;
+        await_pause_ = false; // held, or the job ended before reaching the phase
+    }
+    // While held, the preview of the snapshot is made current first (it is built on a worker).
+    if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_))
+        return std::nullopt;
+    if (!batch_ || exit_code_ || state_.load_job || (state_.session.busy() && !held) || pick_request_ ||
         cache_->revision() != state_.session.document().revision())
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
     if (settle_frames_ > 0)
@@ -498,9 +540,21 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.highlighted_edges = cache_->highlight_edge_count();
     info.model = state_.session.model();
     info.view = state_.view;
+    info.mesh_live = state_.session.mesh_live().get();
+    info.corner_points = state_.view.feature_edges ? cache_->corner_point_count() : 0;
+    info.preview_triangles = state_.session.mesh_live() ? state_.preview_triangles : 0;
+    info.mesh_frames = state_.mesh_frames.frames;
+    info.mesh_frame_mean_ms = state_.mesh_frames.mean_ms();
+    info.mesh_frame_max_ms = state_.mesh_frames.max_ms;
+    info.idle_frames = idle_frames_.frames;
+    info.idle_frame_mean_ms = idle_frames_.mean_ms();
+    info.idle_frame_max_ms = idle_frames_.max_ms;
+    if (cache_->has_color_maps())
+        info.deviation_max = state_.view.deviation_max > 0.0f ? state_.view.deviation_max : cache_->max_deviation();
     const ViewOptions& v = state_.view;
-    const bool shown[edge_kind_count] = {v.wireframe, v.boundary_edges, v.nonmanifold_edges,
-                                         v.inconsistent_edges, v.degenerate_facets};
+    const bool shown[edge_kind_count] = {v.wireframe,          v.boundary_edges,    v.nonmanifold_edges,
+                                         v.inconsistent_edges, v.degenerate_facets, v.feature_edges,
+                                         v.intersection_curves};
     for (std::size_t k = 0; k < edge_kind_count; ++k)
         info.drawn_edges[k] = shown[k] ? cache_->edge_count(static_cast<EdgeKind>(k)) : 0;
     const std::string report_error = write_capture_report(path + ".json", info);
@@ -517,6 +571,68 @@ void Viewer::update_title()
     const Model* model = state_.session.model();
     const std::string title = model ? "surfmend - " + model->file_name() : std::string("surfmend");
     glfwSetWindowTitle(window_, title.c_str());
+}
+
+void Viewer::sync_preview()
+{
+    const std::shared_ptr<MeshLive>& live = state_.session.mesh_live();
+    if (!live)
+    {
+        preview_job_.reset();
+        preview_revision_ = 0;
+        state_.preview_triangles = 0;
+        return;
+    }
+    MeshFrameStats& stats = state_.mesh_frames;
+    if (preview_job_ && preview_job_->is_ready())
+    {
+        const auto start = std::chrono::steady_clock::now();
+        const std::unique_ptr<Job<PreviewArrays>> job = std::move(preview_job_);
+        try
+        {
+            PreviewArrays arrays = job->take();
+            preview_cache_->show(arrays.data, arrays.revision);
+            preview_revision_ = arrays.revision;
+            state_.preview_triangles = arrays.triangles;
+            ++stats.preview_uploads;
+            redraw_frames_ = 2;
+        }
+        catch (const std::exception& e)
+        {
+            std::fprintf(stderr, "surfmend: preview: %s\n", e.what());
+        }
+        stats.max_upload_ms = std::max(
+            stats.max_upload_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    }
+    const std::uint64_t published = live->snapshot.revision();
+    if (preview_job_ || published == 0 || published == preview_revision_)
+        return;
+    // Copy and convert on a worker (a large preview takes longer than a frame); keep the shared
+    // state alive with the job, whatever happens to the mesh run meanwhile.
+    preview_job_ = std::make_unique<Job<PreviewArrays>>([live, origin = cache_->origin()](engine::Progress&) {
+        PreviewArrays arrays;
+        const engine::IndexedSoup soup = live->snapshot.take(&arrays.revision);
+        arrays.data = to_draw_data(soup, nullptr);
+        rebase(arrays.data, origin); // the camera is fitted to the document's arrays
+        arrays.triangles = soup.facet_count();
+        return arrays;
+    });
+}
+
+void Viewer::mesh_ended()
+{
+    meshing_ = false;
+    preview_job_.reset();
+    preview_revision_ = 0;
+    state_.preview_triangles = 0;
+    const MeshFrameStats& stats = state_.mesh_frames;
+    const Model* model = state_.session.model();
+    std::fprintf(stderr,
+                 "surfmend: mesh %s: %zu frames while meshing, mean %.1f ms, max %.1f ms (idle frames so far: "
+                 "%zu, mean %.1f ms, max %.1f ms); %zu preview uploads, slowest %.1f ms%s\n",
+                 state_.session.status.c_str(), stats.frames, stats.mean_ms(), stats.max_ms, idle_frames_.frames,
+                 idle_frames_.mean_ms(), idle_frames_.max_ms, stats.preview_uploads, stats.max_upload_ms,
+                 model && model->mesh ? (", " + std::to_string(model->surface.facet_count()) + " triangles").c_str() : "");
 }
 
 void Viewer::on_drop(GLFWwindow* window, int count, const char** paths)
@@ -804,6 +920,78 @@ bool Viewer::run_edit_command(const Command& c)
         if (!box.empty())
             actions.frame = box;
         apply(actions);
+        break;
+    }
+    case Op::Mesh:
+    {
+        MesherSettings settings;
+        settings.size = c.numbers[0];
+        settings.feature_angle = c.numbers[1];
+        settings.chord_tolerance = c.numbers[2];
+        settings.gradation = c.numbers[3];
+        settings.pause_at = c.text;
+        state_.mesher = settings;
+        state_.mesher.pause_at.clear();
+        error = session.mesh(settings);
+        await_pause_ = error.empty() && !settings.pause_at.empty();
+        break;
+    }
+    case Op::Cancel:
+        if (!session.busy())
+            error = "cancel: nothing is running";
+        else
+            session.cancel();
+        break;
+    case Op::Resume:
+        if (!session.mesh_live() || !session.mesh_live()->paused())
+            error = "resume: no mesh is held";
+        else
+            session.resume();
+        break;
+    case Op::Color:
+        state_.view.color_mode = parse_color_mode(c.text).value_or(ColorMode::Shaded);
+        if (state_.view.color_mode != ColorMode::Shaded && !model->mesh)
+            error = "color " + c.text + ": the surface is no mesher result (run mesh first)";
+        break;
+    case Op::Features:
+        state_.view.feature_edges = c.on;
+        break;
+    case Op::DetectFeatures:
+        error = session.detect_features(c.numbers[0]);
+        break;
+    case Op::FeatureAdd:
+    case Op::FeatureRemove:
+    case Op::CurveRemove:
+    {
+        engine::FeatureEdit edit;
+        std::string label;
+        if (c.op == Op::CurveRemove)
+        {
+            edit.remove_curves = c.ids;
+            label = "remove " + std::to_string(c.ids.size()) + " feature curve(s)";
+        }
+        else
+        {
+            auto& pairs = c.op == Op::FeatureAdd ? edit.add_edges : edit.remove_edges;
+            for (std::size_t i = 0; i + 1 < c.ids.size(); i += 2)
+                pairs.emplace_back(c.ids[i], c.ids[i + 1]);
+            label = std::string(c.op == Op::FeatureAdd ? "add " : "remove ") + std::to_string(pairs.size()) +
+                    " feature edge(s)";
+        }
+        error = session.edit_features(edit, label);
+        // A script that names an edge that is not there (or cannot be removed) is wrong.
+        if (error.empty() && !session.busy() && session.model() && !session.model()->stage_reports.empty() &&
+            !session.model()->stage_reports.front().warnings.empty())
+            error = label + ": " + session.model()->stage_reports.front().warnings.front();
+        break;
+    }
+    case Op::ExpectClosed:
+    {
+        const engine::Diagnosis& d = model->diagnosis;
+        if (d.boundary_edges != 0 || d.nonmanifold_edges != 0 || d.inconsistent_edges != 0)
+            error = "expected a closed surface: " + std::to_string(d.boundary_edges) + " boundary, " +
+                    std::to_string(d.nonmanifold_edges) + " non-manifold, " + std::to_string(d.inconsistent_edges) +
+                    " inconsistent edges";
         break;
     }
     case Op::ExpectFacets:

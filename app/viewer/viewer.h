@@ -5,6 +5,7 @@
 //! Frame order (STYLE.md §2.4): events → finished jobs → ImGui panels (may change the document)
 //! → batch step → cache.sync(document) → 3D view → ImGui → (screenshot) → swap.
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -66,6 +67,10 @@ private:
     void finish(int code);
     bool capture(const std::string& path, int fb_width, int fb_height);
     void update_title();
+    //! Rebuilds the live preview from the running mesh's snapshot when it changed.
+    void sync_preview();
+    //! Called when a mesh job ends: prints the frame times measured while it ran.
+    void mesh_ended();
     static void on_drop(GLFWwindow* window, int count, const char** paths);
 
     Options options_;
@@ -94,6 +99,18 @@ private:
     std::unique_ptr<render::Picker> picker_;
     GLFWwindow* window_ = nullptr;
     std::unique_ptr<render::MeshCache> cache_;
+    std::unique_ptr<render::MeshCache> preview_cache_; //!< the running mesh's growing surface
+    std::uint64_t preview_revision_ = 0; //!< snapshot revision in preview_cache_ (0 = none)
+    //! The preview's arrays are built off the UI thread; the frame only uploads them.
+    struct PreviewArrays
+    {
+        DrawData data;
+        std::uint64_t revision = 0;
+        std::size_t triangles = 0;
+    };
+    std::unique_ptr<Job<PreviewArrays>> preview_job_;
+    bool meshing_ = false;      //!< a mesh job was running at the last frame
+    bool await_pause_ = false;  //!< batch: a `mesh ... pause-at` waits until the worker is held
     std::unique_ptr<render::Renderer> renderer_;
     bool fit_pending_ = false;
     std::optional<std::string> dropped_path_;
@@ -103,6 +120,7 @@ private:
     int view_x_pixels_ = 0; //!< the same in framebuffer pixels
     int view_w_pixels_ = 1;
     double max_frame_ms_ = 0.0; //!< slowest frame (events to swap) since the last screenshot
+    MeshFrameStats idle_frames_; //!< frames with no job running (no screenshot), for comparison
 };
 
 } // namespace app

@@ -9,6 +9,7 @@ add_executable(app_tests
   history_test.cpp
   job_test.cpp
   load_test.cpp
+  mesher_test.cpp
   script_test.cpp
   selection_test.cpp
 )
@@ -223,4 +224,100 @@ if(can_check_pixels)
   add_test(NAME viewer_show_item_pixels
            COMMAND ${CHECK_SESSION} selection ${edit_dir}/show_hole.png --min-pixels 100)
   set_tests_properties(viewer_show_item_pixels PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_show_png)
+endif()
+
+# --- The mesher panel, end to end (issue 6 §6-7) ---------------------------------------------
+# A clean CAD-like model that meshes closed in well under a second at size 2 (> 4096 triangles,
+# so the mesher publishes a snapshot during the fronts and the preview has something to show).
+set(MESH_MODEL ${SURFMEND_SHARED_DIR}/data/models/trimesh/20mm-xyz-cube.stl)
+set(mesh_dir ${CMAKE_CURRENT_BINARY_DIR}/mesh_session)
+file(MAKE_DIRECTORY ${mesh_dir})
+file(WRITE ${mesh_dir}/session.txt
+"# written by tests/app/CMakeLists.txt: mesh with a held preview, judge, export, undo, cancel
+open ${MESH_MODEL}
+expect-facets 260
+wireframe on
+mesh 2 angle 35 curvature 4e-4 gradation 0.3 pause-at improvement
+screenshot ${mesh_dir}/preview.png
+resume
+expect-closed
+wireframe off
+color deviation
+screenshot ${mesh_dir}/deviation.png
+color quality
+screenshot ${mesh_dir}/quality.png
+color shaded
+screenshot ${mesh_dir}/features.png
+export ${mesh_dir}/mesh.stl
+export-report ${mesh_dir}/mesh.json
+undo
+expect-facets 260
+# cancelled while held: the document stays as it was
+mesh 1 pause-at fronts
+cancel
+expect-facets 260
+# and a run that is not held, for the frame times while it meshes
+mesh 2
+expect-closed
+screenshot ${mesh_dir}/final.png
+quit
+")
+add_test(NAME viewer_mesh_session COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${mesh_dir}/session.txt)
+set_tests_properties(viewer_mesh_session PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_mesh_files)
+if(can_check_pixels AND MESHSTATS_PYTHON)
+  set(CHECK_MESH ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_mesh.py --convert ${IMAGEMAGICK_CONVERT})
+  add_test(NAME viewer_mesh_preview COMMAND ${CHECK_MESH} preview ${mesh_dir}/preview.png --phase improvement)
+  add_test(NAME viewer_mesh_deviation_pixels COMMAND ${CHECK_MESH} colormap ${mesh_dir}/deviation.png --mode deviation)
+  add_test(NAME viewer_mesh_quality_pixels COMMAND ${CHECK_MESH} colormap ${mesh_dir}/quality.png --mode quality)
+  add_test(NAME viewer_mesh_feature_pixels COMMAND ${CHECK_MESH} features ${mesh_dir}/features.png)
+  add_test(NAME viewer_mesh_report COMMAND ${CHECK_MESH} report ${mesh_dir}/mesh.json ${mesh_dir}/deviation.png)
+  add_test(NAME viewer_mesh_exported_closed
+           COMMAND ${CHECK_SESSION} stats ${mesh_dir}/mesh.stl --expect boundary_edges=0
+                   --expect nonmanifold_edges=0 --expect inconsistent_edges=0)
+  set_tests_properties(viewer_mesh_preview viewer_mesh_deviation_pixels viewer_mesh_quality_pixels
+                       viewer_mesh_feature_pixels viewer_mesh_report viewer_mesh_exported_closed
+                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_mesh_files)
+endif()
+# A mesher phase that does not exist: exit 2 before any window opens.
+file(WRITE ${mesh_dir}/bad_phase.txt "open ${MESH_MODEL}\nmesh 2 pause-at frobnicate\n")
+add_test(NAME viewer_mesh_bad_phase
+         COMMAND ${EXPECT_EXIT} 2 "bad_phase\\.txt:2: unknown mesher phase 'frobnicate'"
+                 ${XVFB} $<TARGET_FILE:surfmend> --script ${mesh_dir}/bad_phase.txt)
+set_tests_properties(viewer_mesh_bad_phase PROPERTIES LABELS gui TIMEOUT 120)
+
+# Features: detect, remove a whole curve (undoable), the report says what changed; then mesh
+# with the edited features.
+file(WRITE ${mesh_dir}/features.txt
+"# written by tests/app/CMakeLists.txt
+open ${MESH_MODEL}
+detect-features 35
+screenshot ${mesh_dir}/features_detected.png
+curve-remove 0
+screenshot ${mesh_dir}/features_removed.png
+export-report ${mesh_dir}/features_removed.json
+undo
+screenshot ${mesh_dir}/features_undo.png
+# the mesher takes the features as they are: detected ...
+mesh 2
+expect-closed
+screenshot ${mesh_dir}/meshed_detected.png
+undo
+# ... and hand-edited
+curve-remove 0
+mesh 2
+screenshot ${mesh_dir}/meshed_edited.png
+quit
+")
+add_test(NAME viewer_features_session COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${mesh_dir}/features.txt)
+set_tests_properties(viewer_features_session PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_features_files)
+if(can_check_pixels)
+  add_test(NAME viewer_features_pixels COMMAND ${CHECK_MESH} features ${mesh_dir}/features_detected.png)
+  add_test(NAME viewer_features_edit
+           COMMAND ${CHECK_MESH} feature-edit ${mesh_dir}/features_detected.png ${mesh_dir}/features_removed.png
+                   ${mesh_dir}/features_undo.png ${mesh_dir}/features_removed.json)
+  add_test(NAME viewer_features_used_by_mesher
+           COMMAND ${CHECK_MESH} features-used ${mesh_dir}/meshed_detected.png ${mesh_dir}/meshed_edited.png
+                   ${mesh_dir}/features_detected.png ${mesh_dir}/features_removed.png)
+  set_tests_properties(viewer_features_pixels viewer_features_edit viewer_features_used_by_mesher PROPERTIES LABELS gui TIMEOUT 120
+                       FIXTURES_REQUIRED viewer_features_files)
 endif()

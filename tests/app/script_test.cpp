@@ -92,3 +92,32 @@ TEST_CASE("parse_script: bad edit commands name the line", "[app][script]")
     CHECK_THROWS_AS(app::parse_script("select\n", "e.txt"), app::ScriptError);
     CHECK_THROWS_AS(app::parse_script("pick 1\n", "e.txt"), app::ScriptError);
 }
+
+TEST_CASE("parse_script: mesher commands, with defaults for the options left out", "[app][script][mesher]")
+{
+    const auto commands = app::parse_script("mesh 2.5 gradation 0.5 pause-at fronts\n"
+                                            "mesh 0\n"
+                                            "resume\ncancel\ncolor deviation\nfeatures off\nexpect-closed\n",
+                                            "m.txt");
+    REQUIRE(commands.size() == 7);
+    CHECK(commands[0].op == Command::Op::Mesh);
+    REQUIRE(commands[0].numbers.size() == 4);
+    CHECK(commands[0].numbers[0] == 2.5);
+    CHECK(commands[0].numbers[1] == 35.0); // MesherSettings' default feature angle
+    CHECK(commands[0].numbers[3] == 0.5);
+    CHECK(commands[0].text == "fronts");
+    CHECK(commands[1].text.empty());
+    CHECK(commands[2].op == Command::Op::Resume);
+    CHECK(commands[3].op == Command::Op::Cancel);
+    CHECK(commands[4].op == Command::Op::Color);
+    CHECK(commands[4].text == "deviation");
+    CHECK(commands[5].op == Command::Op::Features);
+    CHECK_FALSE(commands[5].on);
+    CHECK(commands[6].op == Command::Op::ExpectClosed);
+    CHECK_THROWS_WITH(app::parse_script("mesh\n", "m.txt"), Catch::Matchers::StartsWith("m.txt:1: usage: mesh SIZE"));
+    CHECK_THROWS_WITH(app::parse_script("mesh 2 angle\n", "m.txt"), Catch::Matchers::StartsWith("m.txt:1: 'angle' needs a value"));
+    CHECK_THROWS_WITH(app::parse_script("mesh 2 speed 3\n", "m.txt"),
+                      Catch::Matchers::StartsWith("m.txt:1: unknown mesh option 'speed'"));
+    CHECK_THROWS_WITH(app::parse_script("color rainbow\n", "m.txt"), Catch::Matchers::StartsWith("m.txt:1: usage: color"));
+    CHECK_THROWS_WITH(app::parse_script("cancel now\n", "m.txt"), "m.txt:1: 'cancel' takes no argument");
+}

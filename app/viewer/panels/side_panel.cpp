@@ -137,6 +137,9 @@ void draw_display(SidePanel& panel, AppState& state, bool shaders_from_disk, Pan
     ImGui::Checkbox("Non-manifold edges", &v.nonmanifold_edges);
     ImGui::Checkbox("Inconsistent edges", &v.inconsistent_edges);
     ImGui::Checkbox("Degenerate facets", &v.degenerate_facets);
+    ImGui::Checkbox("Features (edges, corners)", &v.feature_edges);
+    ImGui::SameLine();
+    ImGui::Checkbox("Intersections", &v.intersection_curves);
     ImGui::Checkbox("Flagged edges behind the surface", &v.hidden_edges);
 
     const struct
@@ -201,6 +204,12 @@ void draw_legend()
     ImGui::TextUnformatted("degenerate facet (zero area)");
     swatch_square(palette::selection);
     ImGui::TextUnformatted("selection / highlighted item");
+    swatch_line(palette::feature_edge);
+    ImGui::TextUnformatted("feature edge");
+    swatch_square(palette::corner);
+    ImGui::TextUnformatted("feature corner (point)");
+    swatch_line(palette::intersection_curve);
+    ImGui::TextUnformatted("intersection curve");
 }
 
 void draw_help()
@@ -227,13 +236,34 @@ PanelActions SidePanel::draw(AppState& state, bool shaders_from_disk)
     {
         draw_open(*this, state, actions);
         ImGui::Separator();
-        draw_model(state);
-        ImGui::Separator();
-        draw_display(*this, state, shaders_from_disk, actions);
-        ImGui::Separator();
-        draw_legend();
-        ImGui::Separator();
-        draw_help();
+        const Model* model = state.session.model();
+        const bool meshing = state.session.mesh_live() != nullptr;
+        if ((meshing && !was_meshing) || (model != last_model && model && model->mesh))
+            mesher_tab_wanted = true;
+        was_meshing = meshing;
+        last_model = model;
+        if (ImGui::BeginTabBar("side_tabs"))
+        {
+            if (ImGui::BeginTabItem("Model"))
+            {
+                draw_model(state);
+                ImGui::Separator();
+                draw_display(*this, state, shaders_from_disk, actions);
+                ImGui::Separator();
+                draw_legend();
+                ImGui::Separator();
+                draw_help();
+                ImGui::EndTabItem();
+            }
+            const ImGuiTabItemFlags mesher_flags = mesher_tab_wanted ? ImGuiTabItemFlags_SetSelected : 0;
+            mesher_tab_wanted = false;
+            if (ImGui::BeginTabItem("Mesher", nullptr, mesher_flags))
+            {
+                actions.export_mesh = mesher.draw(state).export_mesh;
+                ImGui::EndTabItem();
+            }
+            ImGui::EndTabBar();
+        }
     }
     ImGui::End();
     return actions;

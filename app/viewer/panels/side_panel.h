@@ -9,6 +9,7 @@
 
 #include "viewer/app_state.h"
 #include "viewer/camera.h"
+#include "viewer/panels/mesher_panel.h"
 
 namespace app {
 
@@ -19,6 +20,7 @@ struct PanelActions
     std::optional<ViewAxis> view;
     bool fit = false;
     bool reload_shaders = false;
+    bool export_mesh = false;
 };
 
 struct SidePanel
@@ -27,6 +29,11 @@ struct SidePanel
     float width = 330.0f;
     std::array<char, 1024> path_input{};
     std::string shader_message; //!< result of the last shader reload
+    MesherPanel mesher;
+    //! The tab follows a mesher run: selected when a mesh starts or a mesh result shows.
+    bool mesher_tab_wanted = false;
+    const void* last_model = nullptr;
+    bool was_meshing = false;
 
     //! Draws the panel at the left edge, full height. Call between NewFrame and Render.
     PanelActions draw(AppState& state, bool shaders_from_disk);

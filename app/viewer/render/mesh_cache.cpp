@@ -1,6 +1,8 @@
 #include "viewer/render/mesh_cache.h"
 
+#include <algorithm>
 #include <cstdint>
+#include <tuple>
 #include <vector>
 
 namespace app::render {
@@ -34,8 +36,22 @@ bool MeshCache::sync(const Document& document)
     if (document.draw_data())
         upload(*document.draw_data());
     else
-        upload(model ? to_draw_data(model->surface, &model->diagnosis.report) : DrawData{});
+    {
+        DrawData data;
+        if (model)
+        {
+            data = to_draw_data(model->surface, &model->diagnosis.report);
+            add_model_draw_data(data, *model);
+        }
+        upload(data);
+    }
     return true;
+}
+
+void MeshCache::show(const DrawData& data, std::uint64_t tag)
+{
+    revision_ = tag;
+    upload(data);
 }
 
 void MeshCache::upload(const DrawData& data)
@@ -47,6 +63,8 @@ void MeshCache::upload(const DrawData& data)
         corner_positions_ = Buffer::create();
         corner_normals_ = Buffer::create();
         corner_flags_ = Buffer::create();
+        corner_deviation_ = Buffer::create();
+        corner_min_angle_ = Buffer::create();
         lines_vao_ = VertexArray::create();
         vertex_positions_ = Buffer::create();
         line_indices_ = Buffer::create();
@@ -74,11 +92,44 @@ void MeshCache::upload(const DrawData& data)
     upload_array(GL_ARRAY_BUFFER, corner_positions_, data.corner_positions);
     upload_array(GL_ARRAY_BUFFER, corner_normals_, data.corner_normals);
     upload_array(GL_ARRAY_BUFFER, corner_flags_, data.corner_flags);
+    // Colour-map values: arrays for a mesher result, a constant 0 for anything else.
+    has_maps_ = data.corner_deviation.size() == data.corner_positions.size() &&
+                data.corner_min_angle.size() == data.corner_positions.size() && !data.corner_positions.empty();
+    max_deviation_ = 0.0f;
+    glBindVertexArray(surface_vao_.id());
+    for (const auto& [location, buffer, values] :
+         {std::tuple{3u, &corner_deviation_, &data.corner_deviation}, std::tuple{4u, &corner_min_angle_, &data.corner_min_angle}})
+    {
+        if (has_maps_)
+        {
+            upload_array(GL_ARRAY_BUFFER, *buffer, *values);
+            glEnableVertexAttribArray(location);
+            glVertexAttribPointer(location, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+        }
+        else
+        {
+            glDisableVertexAttribArray(location);
+            glVertexAttrib1f(location, 0.0f);
+        }
+    }
+    glBindVertexArray(0);
+    if (has_maps_)
+        max_deviation_ = data.deviation_scale;
     upload_array(GL_ARRAY_BUFFER, vertex_positions_, data.vertex_positions);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     glBindVertexArray(lines_vao_.id());
-    upload_array(GL_ELEMENT_ARRAY_BUFFER, line_indices_, data.line_indices);
+    // The corner points ride at the end of the line index buffer (one element buffer per VAO).
+    if (data.corner_points.empty())
+        upload_array(GL_ELEMENT_ARRAY_BUFFER, line_indices_, data.line_indices);
+    else
+    {
+        std::vector<std::uint32_t> indices = data.line_indices;
+        indices.insert(indices.end(), data.corner_points.begin(), data.corner_points.end());
+        upload_array(GL_ELEMENT_ARRAY_BUFFER, line_indices_, indices);
+    }
     glBindVertexArray(0);
+    corner_first_ = data.line_indices.size();
+    corner_points_ = data.corner_points.size();
 
     corner_count_ = data.corner_positions.size();
     base_flags_ = data.corner_flags;
@@ -180,6 +231,20 @@ void MeshCache::draw_edges(EdgeKind kind) const
     const auto offset = static_cast<std::uintptr_t>(line_first_[k] * sizeof(std::uint32_t));
     glDrawElements(GL_LINES, static_cast<GLsizei>(line_counts_[k]), GL_UNSIGNED_INT,
                    reinterpret_cast<const void*>(offset));
+    glBindVertexArray(0);
+}
+
+} // namespace app::render
+
+namespace app::render {
+
+void MeshCache::draw_corner_points() const
+{
+    if (corner_points_ == 0)
+        return;
+    glBindVertexArray(lines_vao_.id());
+    glDrawElements(GL_POINTS, static_cast<GLsizei>(corner_points_), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(corner_first_ * sizeof(std::uint32_t)));
     glBindVertexArray(0);
 }
 

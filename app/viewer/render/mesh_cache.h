@@ -25,6 +25,15 @@ public:
 
     //! Re-uploads the facet flags (selection bit) and the highlighted edges/vertices when
     //! \p selection changed since the last call; ignores a selection of another revision.
+    //! Shows \p data instead of a document (the mesher's live preview); the next sync() of a
+    //! document re-uploads. \p tag is what revision() returns until then.
+    void show(const DrawData& data, std::uint64_t tag);
+
+    //! True if the drawn surface has colour-map values (a mesher result).
+    bool has_color_maps() const { return has_maps_; }
+    //! DrawData::deviation_scale of the drawn arrays.
+    float max_deviation() const { return max_deviation_; }
+
     void sync_selection(const Selection& selection, std::uint64_t document_revision);
     std::uint64_t revision() const { return revision_; }
 
@@ -43,6 +52,9 @@ public:
     //! The highlighted edges (GL_LINES) and vertices (GL_POINTS) of the selection.
     void draw_highlight_edges() const;
     void draw_highlight_points() const;
+    //! The corners of the feature graph (GL_POINTS), DrawData::corner_points.
+    void draw_corner_points() const;
+    std::size_t corner_point_count() const { return corner_points_; }
     std::size_t highlight_edge_count() const { return highlight_edges_ / 2; }
     std::size_t selected_facet_count() const { return selected_facets_; }
 
@@ -51,7 +63,10 @@ private:
 
     std::uint64_t revision_ = ~std::uint64_t{0};
     VertexArray surface_vao_;
-    Buffer corner_positions_, corner_normals_, corner_flags_;
+    Buffer corner_positions_, corner_normals_, corner_flags_, corner_deviation_, corner_min_angle_;
+    bool has_maps_ = false;
+    std::size_t corner_first_ = 0, corner_points_ = 0;
+    float max_deviation_ = 0.0f;
     VertexArray lines_vao_;
     Buffer vertex_positions_, line_indices_;
     std::size_t corner_count_ = 0;

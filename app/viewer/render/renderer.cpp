@@ -41,6 +41,8 @@ Renderer::Programs Renderer::build()
     p.mesh_degenerate = glGetUniformLocation(mesh, "u_degenerate_color");
     p.mesh_duplicate = glGetUniformLocation(mesh, "u_duplicate_color");
     p.mesh_selected = glGetUniformLocation(mesh, "u_selected_color");
+    p.mesh_color_mode = glGetUniformLocation(mesh, "u_color_mode");
+    p.mesh_deviation_max = glGetUniformLocation(mesh, "u_deviation_max");
     p.lines_mvp = glGetUniformLocation(p.lines.id(), "u_mvp");
     p.lines_color = glGetUniformLocation(p.lines.id(), "u_color");
     p.lines_depth_bias = glGetUniformLocation(p.lines.id(), "u_depth_bias");
@@ -82,6 +84,10 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
     glUniform3fv(programs_.mesh_degenerate, 1, glm::value_ptr(palette::degenerate_facet));
     glUniform3fv(programs_.mesh_duplicate, 1, glm::value_ptr(palette::duplicate_facet));
     glUniform3fv(programs_.mesh_selected, 1, glm::value_ptr(palette::selection));
+    const ColorMode mode = cache.has_color_maps() ? options.color_mode : ColorMode::Shaded;
+    glUniform1i(programs_.mesh_color_mode, static_cast<GLint>(mode));
+    glUniform1f(programs_.mesh_deviation_max,
+                options.deviation_max > 0.0f ? options.deviation_max : cache.max_deviation());
     cache.draw_surface();
 
     glUseProgram(programs_.lines.id());
@@ -106,6 +112,18 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
         draw_edge_set(cache, EdgeKind::NonManifold, palette::nonmanifold_edge, options.hidden_edges);
     if (options.degenerate_facets)
         draw_edge_set(cache, EdgeKind::Degenerate, palette::degenerate_facet, options.hidden_edges);
+    if (options.intersection_curves)
+        draw_edge_set(cache, EdgeKind::Intersection, palette::intersection_curve, options.hidden_edges);
+    if (options.feature_edges)
+    {
+        draw_edge_set(cache, EdgeKind::Feature, palette::feature_edge, false);
+        glDepthFunc(GL_LEQUAL);
+        const glm::vec4 corner(palette::corner, 1.0f);
+        glUniform4fv(programs_.lines_color, 1, glm::value_ptr(corner));
+        glPointSize(6.0f);
+        cache.draw_corner_points();
+        glPointSize(1.0f);
+    }
 
     // The selection's edges and vertices on top of everything (always visible).
     glDepthFunc(GL_ALWAYS);
