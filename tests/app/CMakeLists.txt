@@ -321,3 +321,51 @@ if(can_check_pixels)
   set_tests_properties(viewer_features_pixels viewer_features_edit viewer_features_used_by_mesher PROPERTIES LABELS gui TIMEOUT 120
                        FIXTURES_REQUIRED viewer_features_files)
 endif()
+
+# --- A scripted hand-fix session (issue 6, Testing §3) ----------------------------------------
+# thingi10k/55581.stl: the automatic repair (run-all) leaves a messy region, two clusters of
+# overlapping slivers and inner walls at y = -0.6 .. -1.2 beside the bore (scripts/yardstick.py:
+# not clean; meshstats after the repair: 2 boundary, 28 non-manifold edges, 4 duplicate facets,
+# 7 self-intersecting pairs). By hand: weld the split vertices again, delete the 66 facets on
+# non-manifold / open / inconsistent edges, then the 2 facets left hanging by a corner, let the
+# gaps stage fill the two clean holes, mesh, export. The expect-facets lines stop the script
+# with a clear message if the automatic stages change the ids the selections name.
+set(HANDFIX_MODEL ${SURFMEND_SHARED_DIR}/data/models/thingi10k/55581.stl)
+set(handfix_dir ${CMAKE_CURRENT_BINARY_DIR}/handfix_session)
+file(MAKE_DIRECTORY ${handfix_dir})
+file(WRITE ${handfix_dir}/session.txt
+"# written by tests/app/CMakeLists.txt
+open ${HANDFIX_MODEL}
+run-all
+run weld
+expect-facets 258
+select facets 26 27 28 30 31 32 46 47 48 49 50 51 52 53 54 56 58 60 63 64 65 66 67 68 69 70 72 73 74 75 84 86 88 90 91 92 93 121 134 139 163 168 172 174 176 177 178 179 180 183 184 185 186 187 212 213 214 215 220 221 231 235 254 255 256 257
+delete
+expect-facets 192
+select facets 45 131
+delete
+run gaps
+expect-closed
+export ${handfix_dir}/fixed.stl
+mesh 1.5
+expect-closed
+color deviation
+screenshot ${handfix_dir}/meshed.png
+export ${handfix_dir}/meshed.stl
+export-report ${handfix_dir}/meshed.json
+quit
+")
+add_test(NAME viewer_handfix_session COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${handfix_dir}/session.txt)
+set_tests_properties(viewer_handfix_session PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_handfix_files)
+if(can_check_pixels AND MESHSTATS_PYTHON)
+  # Clean by meshstats, self-intersections included (no --no-si).
+  foreach(stage fixed meshed)
+    add_test(NAME viewer_handfix_${stage}_clean
+             COMMAND ${CHECK_SESSION} stats ${handfix_dir}/${stage}.stl --si --expect boundary_edges=0
+                     --expect nonmanifold_edges=0 --expect inconsistent_edges=0 --expect duplicate_facets=0
+                     --expect degenerate=0 --expect si_pairs=0 --expect components=1)
+  endforeach()
+  add_test(NAME viewer_handfix_deviation_pixels COMMAND ${CHECK_MESH} colormap ${handfix_dir}/meshed.png --mode deviation)
+  set_tests_properties(viewer_handfix_fixed_clean viewer_handfix_meshed_clean viewer_handfix_deviation_pixels
+                       PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_REQUIRED viewer_handfix_files)
+endif()

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Checks the results of a scripted viewer session (tests/app/CMakeLists.txt).
 
-  check_session.py stats FILE [--meshstats PY] [--expect KEY=VALUE ...]
-      runs `meshstats.py stats FILE --no-si` and compares the named fields of its JSON
+  check_session.py stats FILE [--meshstats PY] [--si] [--expect KEY=VALUE ...]
+      runs `meshstats.py stats FILE --no-si` (with --si: self-intersections counted) and compares the named fields of its JSON
   check_session.py same-facets A B [--meshstats PY]
       the two files hold the same facet set (meshstats facethash: order-independent)
   check_session.py selection PNG [--min-pixels N] [--expect-selected N] [--convert CONVERT]
@@ -28,6 +28,7 @@ def main():
     ap.add_argument("--meshstats", default="meshstats.py")
     ap.add_argument("--python", default=sys.executable, help="python with numpy, for meshstats")
     ap.add_argument("--expect", action="append", default=[])
+    ap.add_argument("--si", action="store_true", help="stats: count self-intersections too")
     ap.add_argument("--min-pixels", type=int, default=20)
     ap.add_argument("--expect-selected", type=int)
     ap.add_argument("--convert", default="convert")
@@ -40,7 +41,7 @@ def main():
             failures.append(what)
 
     if a.what == "stats":
-        stats = json.loads(meshstats(["stats", a.files[0], "--no-si"], a.meshstats, a.python))
+        stats = json.loads(meshstats(["stats", a.files[0]] + ([] if a.si else ["--no-si"]), a.meshstats, a.python))
         for e in a.expect:
             key, value = e.split("=", 1)
             check(str(stats.get(key)) == value, f"{key} = {stats.get(key)} (expected {value})")
