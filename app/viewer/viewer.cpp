@@ -628,7 +628,7 @@ void Viewer::mesh_ended()
     const MeshFrameStats& stats = state_.mesh_frames;
     const Model* model = state_.session.model();
     std::fprintf(stderr,
-                 "surfmend: mesh %s: %zu frames while meshing, mean %.1f ms, max %.1f ms (idle frames so far: "
+                 "surfmend: %s: %zu frames while meshing, mean %.1f ms, max %.1f ms (idle frames so far: "
                  "%zu, mean %.1f ms, max %.1f ms); %zu preview uploads, slowest %.1f ms%s\n",
                  state_.session.status.c_str(), stats.frames, stats.mean_ms(), stats.max_ms, idle_frames_.frames,
                  idle_frames_.mean_ms(), idle_frames_.max_ms, stats.preview_uploads, stats.max_upload_ms,
