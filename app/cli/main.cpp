@@ -129,10 +129,14 @@ int run_inspect(const CommonOptions& o)
 int run_repair_command(const CommonOptions& o, const std::string& out_path, const std::string& until,
                        const std::string& report_path, bool force)
 {
+    // The output format decides how the union's new points are stored: STL holds float32, so
+    // they are rounded (and re-checked) in the stage; the other writers keep every double.
+    const engine::WriteFormat format = engine::write_format_from_path(out_path); // throws before any work
     const engine::TriangleSoup raw = engine::read_model(o.model);
     engine::RepairOptions ro;
     ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
     ro.until = until;
+    ro.intersections.round_to_float = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
     engine::RepairRun run = engine::run_repair(raw, ro);
     const engine::Diagnosis d = engine::diagnose(run.surface);
     engine::WriteOptions wo;
@@ -170,9 +174,12 @@ struct MeshCommandOptions
 
 int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
 {
+    engine::write_format_from_path(m.out_path); // an unknown extension fails before any work
     const engine::TriangleSoup raw = engine::read_model(o.model);
     engine::RepairOptions ro;
     ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
+    // The mesher samples the union's surface: keep its new points exact in double.
+    ro.intersections.round_to_float = false;
     if (m.no_repair)
         ro.until = engine::repair_stage_names().front();
     engine::RepairRun run = engine::run_repair(raw, ro);
