@@ -202,6 +202,9 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     run.reports.push_back(std::move(weld.report));
     const std::string last = options.until.empty() ? names.back() : options.until;
     // Each stage is pure: it takes the previous output and yields a new surface and its report.
+    // The stages from sticking on also hand over the edge table of their output, which the next
+    // stage takes instead of building it again (one build for the whole run, then updates).
+    EdgeTable edges;
     auto step = [&](const std::string& name, auto&& stage) {
         if (std::find(names.begin(), names.end(), last) - names.begin() <
             std::find(names.begin(), names.end(), name) - names.begin())
@@ -209,12 +212,17 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
         auto result = stage(run.surface);
         run.surface = std::move(result.surface);
         run.reports.push_back(std::move(result.report));
+        if constexpr (requires { result.edges; })
+            edges = std::move(result.edges);
+        else
+            edges = EdgeTable{};
     };
+    const auto given = [&]() -> const EdgeTable* { return edges.offsets.empty() ? nullptr : &edges; };
     step("aspect", [&](const IndexedSoup& s) { return revise_high_aspect(s, options.aspect, progress); });
-    step("sticking", [&](const IndexedSoup& s) { return revise_sticking(s, options.sticking, progress); });
-    step("overlap", [&](const IndexedSoup& s) { return remove_overlaps(s, options.overlap, progress); });
-    step("gaps", [&](const IndexedSoup& s) { return fill_gaps(s, options.gaps, progress); });
-    step("orient", [&](const IndexedSoup& s) { return orient_surface(s, options.orient, progress); });
+    step("sticking", [&](const IndexedSoup& s) { return revise_sticking(s, options.sticking, progress, given()); });
+    step("overlap", [&](const IndexedSoup& s) { return remove_overlaps(s, options.overlap, progress, given()); });
+    step("gaps", [&](const IndexedSoup& s) { return fill_gaps(s, options.gaps, progress, given()); });
+    step("orient", [&](const IndexedSoup& s) { return orient_surface(s, options.orient, progress, given()); });
     step("intersections", [&](const IndexedSoup& s) {
         return remove_intersections_isolated(s, options.intersections, progress);
     });

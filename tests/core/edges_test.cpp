@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <map>
+
 #include "engine/core/edges.h"
 #include "engine/core/predicates.h"
 #include "fixtures.h"
@@ -39,6 +42,93 @@ TEST_CASE("build_edge_table: uses name the facet and the corner", "[core][edges]
     CHECK(last.v0 == 4);
     CHECK(last.v1 == 5);
     CHECK(table.use_count(table.size() - 1) == 2);
+}
+
+namespace {
+
+// The table by definition: every (smaller, larger) vertex pair with its uses in facet order.
+std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> reference_table(const std::vector<Tri>& tris)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> ref;
+    for (std::uint32_t f = 0; f < tris.size(); ++f)
+        for (std::uint32_t c = 0; c < 3; ++c) {
+            const auto a = tris[f][c], b = tris[f][(c + 1) % 3];
+            if (a != b)
+                ref[std::minmax(a, b)].push_back(f * 4 + c);
+        }
+    return ref;
+}
+
+void check_equal(const EdgeTable& table, const std::vector<Tri>& tris)
+{
+    const auto ref = reference_table(tris);
+    REQUIRE(table.size() == ref.size());
+    std::size_t e = 0;
+    for (const auto& [key, uses] : ref) {
+        CHECK(table.edges[e].v0 == key.first);
+        CHECK(table.edges[e].v1 == key.second);
+        const std::vector<std::uint32_t> got(table.uses.begin() + table.offsets[e],
+                                             table.uses.begin() + table.offsets[e + 1]);
+        CHECK(got == uses);
+        ++e;
+    }
+}
+
+// A fan of 40 facets around vertex 0 (more uses on one vertex than the small-list sort takes),
+// a non-manifold edge of three facets, a facet with a repeated vertex.
+std::vector<Tri> mixed_triangles()
+{
+    std::vector<Tri> tris;
+    for (std::uint32_t i = 1; i <= 40; ++i)
+        tris.push_back({0, i, i % 40 + 1});
+    tris.push_back({41, 42, 43});
+    tris.push_back({42, 41, 44});
+    tris.push_back({41, 42, 45});
+    tris.push_back({46, 46, 47});
+    tris.push_back({3, 1, 2});
+    return tris;
+}
+
+} // namespace
+
+TEST_CASE("build_edge_table: equals the table by definition, high-valence vertices included", "[core][edges]")
+{
+    const auto tris = mixed_triangles();
+    check_equal(build_edge_table(tris, 48), tris);
+    // A vertex count that is too small never writes out of range: the ids decide.
+    check_equal(build_edge_table(tris, 3), tris);
+    check_equal(build_edge_table({}, 0), {});
+}
+
+TEST_CASE("remap_edge_table: equals building the table of the kept facets", "[core][edges]")
+{
+    const auto tris = mixed_triangles();
+    const auto table = build_edge_table(tris, 48);
+    std::vector<std::uint32_t> new_id(tris.size(), invalid_id);
+    std::vector<Tri> kept;
+    for (std::uint32_t f = 0; f < tris.size(); ++f)
+        if (f % 3 != 1) {
+            new_id[f] = static_cast<std::uint32_t>(kept.size());
+            kept.push_back(tris[f]);
+        }
+    check_equal(remap_edge_table(table, new_id), kept);
+}
+
+TEST_CASE("update_edge_table: equals building the table after swaps, renames and new facets", "[core][edges]")
+{
+    auto tris = mixed_triangles();
+    const auto old = build_edge_table(tris, 48);
+    tris[3] = {0, 5, 4};         // a flipped facet of the fan
+    tris[10] = {0, 11, 48};      // a split vertex (new id)
+    tris[41] = {41, 41, 44};     // became degenerate
+    tris[43] = {46, 47, 49};     // gained its edges
+    tris.push_back({45, 42, 50}); // appended, on an existing edge
+    tris.push_back({1, 2, 3});
+    check_equal(update_edge_table(old, tris), tris);
+    check_equal(update_edge_table(old, tris, {3, 10, 41, 43, 45, 46, 3}), tris); // 45, 46 appended
+    // Nothing changed: the same table.
+    const auto same = mixed_triangles();
+    check_equal(update_edge_table(old, same), same);
 }
 
 TEST_CASE("collinear_exact: exact, not within a tolerance", "[core][predicates]")

@@ -156,6 +156,78 @@ TEST_CASE("revise_sticking: Fig. 9 inside protruding pair is swapped away", "[re
     REQUIRE(r.report.find_changed("swapped_edge"));
 }
 
+namespace {
+
+// All facet normals of a planar (z = 0) patch point to +z.
+bool all_up(const IndexedSoup& s)
+{
+    for (const auto& t : s.triangles) {
+        const Vec3 n = glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]);
+        if (!(n.z > 0.0))
+            return false;
+    }
+    return true;
+}
+
+// Triangle B C D with a centre node A and one outer facet on each of its edges, in z = 0.
+IndexedSoup fig6_patch(Vec3 a)
+{
+    //           B          C          D             A  X (below BC)  Y            Z
+    return make({{0, 0, 0}, {4, 0, 0}, {2, 3.5, 0}, a, {2, -3, 0}, {4.5, 3, 0}, {-0.5, 3, 0}},
+                {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}, {1, 0, 4}, {2, 1, 5}, {0, 2, 6}});
+}
+
+} // namespace
+
+TEST_CASE("revise_sticking: Fig. 6 a node in the wrong place is moved back", "[repair][sticking]")
+{
+    // Node A lies in the plane of B, C, D but beyond edge BC: facet (B, C, A) is folded over and
+    // faces against all three of its neighbours (a flagged facet surrounded by flagged ones).
+    const IndexedSoup s = fig6_patch({2, -0.8, 0});
+    REQUIRE_FALSE(all_up(s));
+    const auto r = revise_sticking(s);
+    CHECK(r.report.count("flagged_edges_before") == 3);
+    CHECK(r.report.count("nodes_moved") == 1);
+    CHECK(r.report.count("edges_swapped") == 0);
+    CHECK(r.report.count("flagged_edges_after") == 0);
+    CHECK(r.surface.triangles == s.triangles); // only the node moved
+    CHECK(all_up(r.surface));
+    const auto* moved = r.report.find_changed("moved_node");
+    REQUIRE(moved);
+    CHECK(moved->ids == std::vector<std::uint32_t>{3});
+    // A now lies inside B C D: the patch covers the area it covers when A is right.
+    CHECK(area_of(r.surface) == Approx(area_of(fig6_patch({2, 1.2, 0}))));
+}
+
+TEST_CASE("revise_sticking: Fig. 8 an outside protruding facet is revised by swapping its longest edge", "[repair][sticking]")
+{
+    // Quad A B C D with C reflex, split along the wrong diagonal BD: (D, B, C) lies inside
+    // (A, B, D) facing down, against (A, B, D) and the fan (C, B, E), (C, E, F), (C, F, D) beyond
+    // it; (B, A, G) and (A, D, H) close the patch so no node has only flagged facets around it
+    // (that would be Fig. 6, a node in the wrong place).
+    //                       A          B          C          D          E            F
+    const IndexedSoup s = make({{0, 0, 0}, {4, 0, 0}, {1, 1, 0}, {0, 4, 0}, {4, 2.5, 0}, {2.5, 4, 0},
+                                //  G       H
+                                {2, -2, 0}, {-2, 2, 0}},
+                               {{0, 1, 3}, {3, 1, 2}, {2, 1, 4}, {2, 4, 5}, {2, 5, 3}, {1, 0, 6}, {0, 3, 7}});
+    REQUIRE_FALSE(all_up(s));
+    const auto r = revise_sticking(s);
+    CHECK(r.report.count("flagged_edges_before") == 3);
+    CHECK(r.report.count("kind_outside_protruding") == 3);
+    CHECK(r.report.count("edges_swapped") == 1);
+    CHECK(r.report.count("nodes_moved") == 0);
+    CHECK(r.report.count("flagged_edges_after") == 0);
+    CHECK(all_up(r.surface));
+    // The longest edge B-D became A-C; nothing overlaps any more (sum of the facets' areas
+    // with (A, B, C) and (A, C, D) in place of the overlapping pair).
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.area == Approx(2.0 + 2.0 + 3.75 + 3.375 + 3.75 + 4.0 + 4.0));
+    CHECK(r.surface.triangles.size() == s.triangles.size());
+    REQUIRE(r.report.find_changed("swapped_edge"));
+}
+
 TEST_CASE("revise_sticking: Fig. 7 completely overlapping pair is classified, left to overlap", "[repair][sticking]")
 {
     IndexedSoup s = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},

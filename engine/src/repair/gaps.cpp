@@ -31,6 +31,7 @@ struct LoopSet
     std::vector<Loop> loops;
     std::vector<std::uint32_t> open_edges; // vertex pairs of edges in no closed loop
     std::vector<std::uint8_t> flip;        // internal orientation parity per facet
+    std::vector<std::uint64_t> edge_keys;  // every edge of the surface, sorted (edge_key)
 };
 
 // A loop through the same vertex twice (a figure 8) becomes two loops there, recursively.
@@ -69,13 +70,17 @@ void split_simple(Loop loop, std::vector<Loop>& out)
     }
 }
 
-LoopSet find_loops(const IndexedSoup& s)
+LoopSet find_loops(const IndexedSoup& s, const EdgeTable& table)
 {
     const auto& T = s.triangles;
-    const EdgeTable table = build_edge_table(T, s.positions.size());
     const detail::Adjacency adj = detail::pair_edges(s, table, false);
     LoopSet out;
     out.flip = detail::propagate_parity(s, adj);
+    // The table's edges are sorted by (v0, v1), which is edge_key order: the fill's "is this an
+    // edge already" look-ups use them instead of sorting the edges again.
+    out.edge_keys.reserve(table.size());
+    for (const auto& e : table.edges)
+        out.edge_keys.push_back(edge_key(e.v0, e.v1));
     struct Half
     {
         std::uint32_t from, to, facet;
@@ -199,16 +204,9 @@ struct Work
             add_edge(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]);
         return static_cast<std::uint32_t>(s.triangles.size() - 1);
     }
+    //! sorted_edges must hold the edges of s (LoopSet::edge_keys) before the first call.
     bool has_edge(std::uint32_t a, std::uint32_t b)
     {
-        if (!edges_built) {
-            sorted_edges.reserve(3 * s.triangles.size());
-            for (const auto& t : s.triangles)
-                for (int c = 0; c < 3; ++c)
-                    sorted_edges.push_back(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
-            std::sort(sorted_edges.begin(), sorted_edges.end());
-            edges_built = true;
-        }
         const auto k = edge_key(a, b);
         return std::binary_search(sorted_edges.begin(), sorted_edges.end(), k) || new_edges.count(k) != 0;
     }
@@ -444,7 +442,8 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
 
 } // namespace
 
-GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progress& progress)
+GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progress& progress,
+                    const EdgeTable* input_edges)
 {
     const auto t0 = std::chrono::steady_clock::now();
     detail::check_vertex_ids(surface, "fill_gaps");
@@ -461,12 +460,16 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     progress.begin_phase("gaps: loops", 0);
     IndexedSoup s = surface;
     s.materialize();
+    // The edge table of `s`, carried along as the surface changes (never built twice).
+    EdgeTable table = detail::usable_edges(input_edges, surface)
+                          ? *input_edges
+                          : build_edge_table(s.triangles, s.positions.size());
     std::size_t merged = 0, collapsed = 0;
     std::vector<std::uint32_t> merge_ids, merge_offsets{0};
     LoopSet first_loops;
     bool have_loops = false;
     if (options.merge_nodes) {
-        first_loops = find_loops(s);
+        first_loops = find_loops(s, table);
         const LoopSet& first = first_loops;
         detail::UnionFind uf(s.positions.size());
         // Every node of every loop, with its loop, position along it, groups and threshold.
@@ -564,25 +567,34 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         have_loops = merged == 0; // nothing merged: the loops found are still the loops
         if (merged > 0) {
             std::vector<char> keep(s.facet_count(), 1);
+            std::vector<std::uint32_t> renamed; // facets with a merged corner
             for (std::size_t f = 0; f < s.facet_count(); ++f) {
+                const Tri before = s.triangles[f];
                 for (auto& v : s.triangles[f])
                     v = uf.find(v);
+                if (s.triangles[f] != before)
+                    renamed.push_back(static_cast<std::uint32_t>(f));
                 if (detail::has_repeated_vertex(s.triangles[f])) {
                     keep[f] = 0;
                     ++collapsed;
                 }
             }
-            s = detail::keep_facets(s, keep);
+            std::vector<std::uint32_t> kept_id;
+            table = update_edge_table(table, s.triangles, renamed);
+            s = detail::keep_facets(s, keep, &kept_id);
+            table = remap_edge_table(table, kept_id);
         }
     }
     progress.throw_if_stopped();
 
     // 6. Classify and close.
-    const LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s);
+    const LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s, table);
     Work w;
     w.s = std::move(s);
     w.uf = detail::UnionFind(w.s.positions.size());
     w.flip = loops.flip;
+    w.sorted_edges = loops.edge_keys;
+    w.edges_built = true;
     const std::size_t facets_before = w.s.facet_count();
     std::vector<std::uint32_t> hole_v, hole_o{0}, crack_v, crack_o{0};
     std::vector<std::uint32_t> fill_ids, fill_o{0}, crack_ids, crack_ids_o{0};
@@ -801,9 +813,15 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     // Apply crack merges; drop facets they collapsed.
     std::vector<char> keep(w.s.facet_count(), 1);
     std::size_t zip_collapsed = 0;
+    // Facets changed since `table` was made: the divided ones of the zips, the appended ones,
+    // and those with a corner merged now.
+    std::vector<std::uint32_t> changed_facets = crack_ids;
     for (std::size_t f = 0; f < w.s.facet_count(); ++f) {
+        const Tri before = w.s.triangles[f];
         for (auto& v : w.s.triangles[f])
             v = w.uf.find(v);
+        if (f >= facets_before || w.s.triangles[f] != before)
+            changed_facets.push_back(static_cast<std::uint32_t>(f));
         if (detail::has_repeated_vertex(w.s.triangles[f])) {
             keep[f] = 0;
             ++zip_collapsed;
@@ -811,7 +829,9 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     }
     const std::size_t added = w.s.facet_count() - facets_before;
     std::vector<std::uint32_t> new_id;
+    table = update_edge_table(table, w.s.triangles, changed_facets);
     IndexedSoup out = detail::keep_facets(w.s, keep, &new_id);
+    table = remap_edge_table(table, new_id);
     for (auto* ids : {&fill_ids, &crack_ids})
         for (auto& id : *ids)
             id = new_id[id] == invalid_id ? id : new_id[id];
@@ -832,7 +852,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     regroup(fill_ids, fill_o, fill_ids);
     regroup(crack_ids, crack_ids_o, crack_ids);
 
-    const LoopSet after = find_loops(out);
+    const LoopSet after = find_loops(out, table);
     std::size_t left = after.open_edges.size() / 2;
     std::vector<std::uint32_t> left_edges = after.open_edges;
     for (const auto& l : after.loops) {
@@ -876,6 +896,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("facets_collapsed_by_merge", static_cast<double>(collapsed + zip_collapsed));
     report.set_count("boundary_edges_left", static_cast<double>(left));
     detail::report_totals(report, surface, out, collapsed + zip_collapsed, added);
+    result.edges = std::move(table);
     result.surface = std::move(out);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

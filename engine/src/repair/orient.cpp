@@ -24,7 +24,7 @@ double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c)
 } // namespace
 
 OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& options,
-                            Progress& progress)
+                            Progress& progress, const EdgeTable* input_edges)
 {
     const auto t0 = std::chrono::steady_clock::now();
     detail::check_vertex_ids(surface, "orient_surface");
@@ -38,7 +38,7 @@ OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& opt
     progress.begin_phase("orient: zones", nf);
     progress.throw_if_stopped();
 
-    const EdgeTable table = build_edge_table(T, P.size());
+    EdgeTable table = detail::usable_edges(input_edges, surface) ? *input_edges : build_edge_table(T, P.size());
     {
         const detail::Adjacency strict = detail::pair_edges(s, table, true);
         std::size_t zones = 0;
@@ -221,13 +221,20 @@ OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& opt
     }
 
     std::vector<std::uint32_t> flipped;
+    EdgeTable after_table; // of the output
     for (std::size_t f = 0; f < nf; ++f)
         if (flip[f]) {
             std::swap(T[f][1], T[f][2]);
             flipped.push_back(static_cast<std::uint32_t>(f));
         }
     {
-        const EdgeTable after = build_edge_table(T, P.size());
+        // Same undirected edges as before: only the corners of the flipped facets changed, and
+        // reversing (t0, t1, t2) to (t0, t2, t1) moves the edge of corner c to corner 2 - c.
+        EdgeTable& after = after_table;
+        after = std::move(table);
+        for (auto& u : after.uses)
+            if (flip[EdgeTable::facet(u)])
+                u = (u & ~3u) | static_cast<std::uint32_t>(2 - EdgeTable::corner(u));
         const detail::Adjacency strict = detail::pair_edges(s, after, true);
         std::size_t zones = 0;
         detail::facet_components(strict, nf, zones);
@@ -251,6 +258,7 @@ OrientResult orient_surface(const IndexedSoup& surface, const OrientOptions& opt
     report.set_count("shells_turned", static_cast<double>(turned));
     report.set_count("flipped_facets", static_cast<double>(flipped.size()));
     detail::report_totals(report, surface, s, 0, 0);
+    result.edges = std::move(after_table);
     result.surface = std::move(s);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

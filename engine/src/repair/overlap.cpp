@@ -20,7 +20,8 @@ using detail::element_set;
 std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
                                     std::vector<std::uint32_t>& kept_dups,
                                     std::vector<std::uint32_t>& opposed_flagged,
-                                    std::size_t& dup_removed, std::size_t& opposed_removed)
+                                    std::size_t& dup_removed, std::size_t& opposed_removed,
+                                    const EdgeTable*& table_used, EdgeTable& built)
 {
     const auto& T = s.triangles;
     const std::size_t nf = T.size();
@@ -73,8 +74,13 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
     }
     if (opposed.empty())
         return keep;
-    // Opposed pairs: decide from the other facets on their edges.
-    const EdgeTable table = build_edge_table(T, s.positions.size());
+    // Opposed pairs: decide from the other facets on their edges. The table is handed back so
+    // the zone step derives its own from it instead of building another.
+    if (!table_used) {
+        built = build_edge_table(T, s.positions.size());
+        table_used = &built;
+    }
+    const EdgeTable& table = *table_used;
     std::vector<std::uint32_t> slot_edge(3 * nf, invalid_id);
     for (std::size_t e = 0; e < table.size(); ++e)
         for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
@@ -141,7 +147,7 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
 } // namespace
 
 OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& options,
-                              Progress& progress)
+                              Progress& progress, const EdgeTable* input_edges)
 {
     const auto t0 = std::chrono::steady_clock::now();
     detail::check_vertex_ids(surface, "remove_overlaps");
@@ -156,9 +162,12 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     std::vector<std::uint32_t> kept_dups, opposed_flagged;
     std::size_t dup_removed = 0, opposed_removed = 0;
     std::vector<char> keep(surface.facet_count(), 1);
+    // The input's table: given, or built by remove_duplicates if it needs one.
+    EdgeTable built0;
+    const EdgeTable* table0 = detail::usable_edges(input_edges, surface) ? input_edges : nullptr;
     if (options.remove_duplicates)
         keep = remove_duplicates(surface, report, kept_dups, opposed_flagged, dup_removed,
-                                 opposed_removed);
+                                 opposed_removed, table0, built0);
     std::vector<std::uint32_t> id1;
     IndexedSoup s1 = detail::keep_facets(surface, keep, &id1);
     detail::remap_ids(kept_dups, id1);
@@ -170,7 +179,8 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     // 2. Zones through the paper's edges.
     progress.begin_phase("overlap: zones", s1.facet_count());
     const auto& P = s1.positions;
-    const EdgeTable table = build_edge_table(s1.triangles, P.size());
+    EdgeTable table = table0 ? remap_edge_table(*table0, id1) : build_edge_table(s1.triangles, P.size());
+    built0 = EdgeTable{};
     const detail::Adjacency adj = detail::pair_edges(s1, table, true);
     std::size_t zone_count = 0;
     const auto zone = detail::facet_components(adj, s1.facet_count(), zone_count);
@@ -300,10 +310,11 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     // 4. Split vertices into one copy per fan.
     std::vector<std::uint32_t> split_ids, split_offsets{0};
     std::vector<std::uint32_t> left_edges;
+    // s2 is s1 less the removed zones: its table follows from s1's.
+    EdgeTable t2 = zones_removed == 0 ? std::move(table) : remap_edge_table(table, id2);
     if (options.split_nonmanifold) {
         progress.begin_phase("overlap: non-manifold split", s2.facet_count());
         auto& T = s2.triangles;
-        const EdgeTable t2 = build_edge_table(T, s2.positions.size());
         const detail::Adjacency a2 = detail::pair_edges(s2, t2, false);
         for (std::size_t e = 0; e < t2.size(); ++e) {
             if (t2.use_count(e) < 3)
@@ -360,15 +371,27 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
                     }
                 }
             }
-        for (std::uint32_t f = 0; f < T.size(); ++f)
-            for (std::uint32_t c = 0; c < 3; ++c)
-                T[f][c] = vertex_of_root[corners.find(3 * f + c)];
+        std::vector<std::uint32_t> renamed; // facets with a corner on a new copy
+        for (std::uint32_t f = 0; f < T.size(); ++f) {
+            bool any = false;
+            for (std::uint32_t c = 0; c < 3; ++c) {
+                const std::uint32_t v = vertex_of_root[corners.find(3 * f + c)];
+                any = any || v != T[f][c];
+                T[f][c] = v;
+            }
+            if (any)
+                renamed.push_back(f);
+        }
         for (const auto& group : copies_of) {
             split_ids.insert(split_ids.end(), group.begin(), group.end());
             split_offsets.push_back(static_cast<std::uint32_t>(split_ids.size()));
         }
         report.set_count("vertices_split", static_cast<double>(copies_of.size()));
+        // Split corners now name new vertices: only their edges are sorted again.
+        if (!copies_of.empty())
+            t2 = update_edge_table(t2, T, renamed);
     }
+    result.edges = std::move(t2);
 
     // Report.
     if (!kept_dups.empty())

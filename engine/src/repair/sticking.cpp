@@ -21,9 +21,8 @@ struct FlagEdge
 };
 
 // Flagged edges: exactly two facets, consistently oriented, normals further apart than the limit.
-std::vector<FlagEdge> find_flags(const IndexedSoup& s, double cos_limit)
+std::vector<FlagEdge> find_flags(const IndexedSoup& s, const EdgeTable& table, double cos_limit)
 {
-    const EdgeTable table = build_edge_table(s.triangles, s.positions.size());
     std::vector<FlagEdge> out;
     for (std::size_t e = 0; e < table.size(); ++e) {
         if (table.use_count(e) != 2)
@@ -42,10 +41,17 @@ std::vector<FlagEdge> find_flags(const IndexedSoup& s, double cos_limit)
     return out;
 }
 
+// Edge key of a flag, for ordering them as the edge table does (by vertex pair).
+std::uint64_t flag_key(const IndexedSoup& s, const FlagEdge& e)
+{
+    const auto& t = s.triangles[e.f];
+    return detail::edge_key(t[static_cast<std::size_t>(e.c)], t[static_cast<std::size_t>((e.c + 1) % 3)]);
+}
+
 } // namespace
 
 StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions& options,
-                               Progress& progress)
+                               Progress& progress, const EdgeTable* input_edges)
 {
     const auto t0 = std::chrono::steady_clock::now();
     detail::check_vertex_ids(surface, "revise_sticking");
@@ -58,7 +64,12 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
     const double cos_a = std::cos(1.5 * std::numbers::pi / 180.0);
     progress.begin_phase("sticking: detect", surface.facet_count());
 
-    auto flags = find_flags(surface, cos_limit);
+    EdgeTable own_edges;
+    const bool given = detail::usable_edges(input_edges, surface);
+    if (!given)
+        own_edges = build_edge_table(surface.triangles, surface.positions.size());
+    const EdgeTable& table0 = given ? *input_edges : own_edges;
+    auto flags = find_flags(surface, table0, cos_limit);
     report.set_count("flagged_edges_before", static_cast<double>(flags.size()));
     detail::MutableSurface m(surface);
     auto& P = m.s.positions;
@@ -124,8 +135,10 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
 
     std::vector<std::uint32_t> moved, swapped_pairs;
     int iterations = 0;
+    std::vector<std::uint32_t> dirty; // facets whose corners or normal changed in this pass
     for (; iterations < options.max_iterations && !flags.empty(); ++iterations) {
         bool changed = false;
+        dirty.clear();
         for (const auto& e : flags) {
             if (!m.alive[e.f] || !m.alive[e.g] || !flagged_pair(e.f, e.g))
                 continue;
@@ -152,6 +165,12 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
                     continue;
                 for (const auto v : T[f]) {
                     std::vector<std::uint32_t> around = m.facets_of(v), nbrs;
+                    // Fig. 6: the misplaced node is the one every facet around which carries a
+                    // flag; it may lie in the plane of its neighbours, so besides the projection
+                    // it is tried at the centroid of its neighbours (then projected).
+                    bool all_flagged = true;
+                    for (const auto g : around)
+                        all_flagged = all_flagged && local_flags({g}) > 0;
                     for (const auto g : around)
                         for (const auto x : T[g])
                             if (x != v)
@@ -176,16 +195,25 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
                     const Vec3 old = P[v];
                     const auto region = ring({f});
                     const int before = local_flags(region);
-                    P[v] = old - n * glm::dot(old - cen, n);
-                    bool ok = local_flags(region) < before;
-                    for (const auto g : around)
-                        ok = ok && !bad(T[g]);
+                    const Vec3 candidates[2] = {old - n * glm::dot(old - cen, n), cen};
+                    bool ok = false;
+                    for (int k = 0; k < (all_flagged ? 2 : 1) && !ok; ++k) {
+                        if (candidates[k] == old)
+                            continue;
+                        P[v] = candidates[k];
+                        ok = local_flags(region) < before;
+                        for (const auto g : around)
+                            ok = ok && !bad(T[g]);
+                        if (!ok)
+                            P[v] = old;
+                    }
                     if (ok) {
                         moved.push_back(v);
+                        for (const auto g : around)
+                            dirty.push_back(g);
                         changed = true;
                         break;
                     }
-                    P[v] = old;
                 }
             }
             if (!flagged_pair(e.f, e.g) || c < 0)
@@ -203,6 +231,8 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
             if (local_flags(ring({e.f, e.g})) < before) {
                 swapped_pairs.push_back(e.f);
                 swapped_pairs.push_back(e.g);
+                dirty.push_back(e.f);
+                dirty.push_back(e.g);
                 changed = true;
             } else {
                 m.set(e.f, of);
@@ -212,7 +242,39 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
         progress.throw_if_stopped();
         if (!changed)
             break; // nothing changed: `flags` still describe m.s
-        flags = find_flags(m.s, cos_limit);
+        // Only edges of changed facets can change their flag: the other flags stay, the edges
+        // of the changed facets are tested again (no edge table rebuilt per pass).
+        std::sort(dirty.begin(), dirty.end());
+        dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
+        auto is_dirty = [&](std::uint32_t f) { return std::binary_search(dirty.begin(), dirty.end(), f); };
+        std::vector<std::pair<std::uint64_t, FlagEdge>> next;
+        for (const auto& e : flags)
+            if (!is_dirty(e.f) && !is_dirty(e.g))
+                next.push_back({flag_key(m.s, e), e});
+        for (const auto f : dirty)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = T[f][static_cast<std::size_t>(c)], b = T[f][static_cast<std::size_t>((c + 1) % 3)];
+                if (a == b)
+                    continue;
+                const auto nb = m.facets_on_edge(a, b, f);
+                if (nb.size() != 1 || (is_dirty(nb[0]) && nb[0] < f))
+                    continue; // not a two-facet edge, or found from the other dirty facet
+                const std::uint32_t g = nb[0];
+                const int d = m.edge_corner(g, a, b);
+                if (d < 0 || T[g][static_cast<std::size_t>(d)] != b)
+                    continue; // inconsistent pair: not a sticking edge
+                const Vec3 nf = m.normal(f), ng = m.normal(g);
+                if (glm::length(nf) == 0.0 || glm::length(ng) == 0.0 || !(glm::dot(nf, ng) < cos_limit))
+                    continue;
+                const FlagEdge fe = f < g ? FlagEdge{f, g, c} : FlagEdge{g, f, d};
+                next.push_back({detail::edge_key(a, b), fe});
+            }
+        std::sort(next.begin(), next.end(), [](const auto& x, const auto& y) {
+            return x.first < y.first || (x.first == y.first && x.second.f < y.second.f);
+        });
+        flags.clear();
+        for (const auto& [k, e] : next)
+            flags.push_back(e);
     }
     std::vector<std::uint32_t> new_id;
     IndexedSoup out = m.compact(new_id);
@@ -252,6 +314,11 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
     report.set_count("edges_swapped", static_cast<double>(swapped_pairs.size() / 2));
     report.set_count("iterations", iterations);
     detail::report_totals(report, surface, out, 0, 0);
+    // Only the swapped facets changed: the table follows from the input's.
+    if (swapped_pairs.empty())
+        result.edges = given ? *input_edges : std::move(own_edges);
+    else
+        result.edges = update_edge_table(table0, out.triangles, swapped_pairs);
     result.surface = std::move(out);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

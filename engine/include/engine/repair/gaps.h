@@ -24,6 +24,7 @@
 //!    are then refined (centroid splits and Delaunay flips) to the size of the loop's edges.
 #include <cstddef>
 
+#include "engine/core/edges.h"
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -57,13 +58,18 @@ struct GapResult
     //! cracks, grouped per crack). counts: gaps, holes, cracks, cracks_closed, cracks_filled,
     //! nodes_merged, facets_added, facets_removed, boundary_edges_left, hole_fill_area (area of the
     //! new hole facets), area_before, area_after.
+    //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
+    //! empty; run_repair() hands it to the next stage so the table is not built again.
+    EdgeTable edges;
     StageReport report;
 };
 
 //! \brief Fills holes and closes cracks. Pure. New facets take the part and source_facet of a
 //! facet beside them.
 //! \throw InvalidInput for out-of-range vertex ids or bad options. \throw Cancelled.
+//! \p input_edges, when given, must be build_edge_table() of \p surface (it saves building it).
 GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options = {},
-                    Progress& progress = no_progress());
+                    Progress& progress = no_progress(),
+                    const EdgeTable* input_edges = nullptr);
 
 } // namespace engine

@@ -20,6 +20,7 @@
 //! 4. Non-manifold splitting: every vertex gets one copy per fan of facets connected through its
 //!    paired edges, so non-manifold edges and pinched vertices become manifold (same positions:
 //!    a file format that welds by coordinates will show them again).
+#include "engine/core/edges.h"
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -50,12 +51,17 @@ struct OverlapResult
     //! zone test could not separate them: kept; vertex ids before the split).
     //! counts: zones_before, zones_after, duplicates_removed, opposed_pairs_removed,
     //! zones_removed, facets_removed, vertices_split, area_before, area_after.
+    //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
+    //! empty; run_repair() hands it to the next stage so the table is not built again.
+    EdgeTable edges;
     StageReport report;
 };
 
 //! \brief Removes overlapping facets. Pure.
 //! \throw InvalidInput for out-of-range vertex ids or a negative tolerance. \throw Cancelled.
+//! \p input_edges, when given, must be build_edge_table() of \p surface (it saves building it).
 OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& options = {},
-                              Progress& progress = no_progress());
+                              Progress& progress = no_progress(),
+                              const EdgeTable* input_edges = nullptr);
 
 } // namespace engine

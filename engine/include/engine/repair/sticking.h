@@ -11,6 +11,7 @@
 //! facets on two nodes = inside protruding (Fig. 9): the shared edge is swapped. A change is kept
 //! only if it lowers the number of flagged edges around it and makes no fold or degenerate facet;
 //! the fixes repeat up to max_iterations times (a swap often exposes the next protruding facet).
+#include "engine/core/edges.h"
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -31,13 +32,18 @@ struct StickingResult
     //! "swapped_edge" (facet pairs, kinds c and d). counts: flagged_edges_before/after,
     //! kind_wrong_node, kind_overlapping, kind_outside_protruding, kind_inside_protruding,
     //! nodes_moved, edges_swapped, iterations.
+    //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
+    //! empty; run_repair() hands it to the next stage so the table is not built again.
+    EdgeTable edges;
     StageReport report;
 };
 
 //! \brief Flags and revises sticking facets. Pure.
 //! \throw InvalidInput for out-of-range vertex ids or an angle outside (90°, 180°).
 //! \throw Cancelled.
+//! \p input_edges, when given, must be build_edge_table() of \p surface (it saves building it).
 StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions& options = {},
-                               Progress& progress = no_progress());
+                               Progress& progress = no_progress(),
+                               const EdgeTable* input_edges = nullptr);
 
 } // namespace engine

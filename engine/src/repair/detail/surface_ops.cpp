@@ -166,6 +166,9 @@ IndexedSoup keep_facets(const IndexedSoup& s, const std::vector<char>& keep,
     out.part_names = s.part_names;
     if (new_id)
         new_id->assign(s.triangles.size(), invalid_id);
+    out.triangles.reserve(s.triangles.size());
+    out.part.reserve(s.triangles.size());
+    out.source_facet.reserve(s.triangles.size());
     for (std::size_t f = 0; f < s.triangles.size(); ++f) {
         if (!keep[f])
             continue;
@@ -242,6 +245,16 @@ void remap_ids(std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>
 } // namespace engine::detail
 
 namespace engine::detail {
+
+bool usable_edges(const EdgeTable* t, const IndexedSoup& s)
+{
+    if (!t || t->offsets.size() != t->edges.size() + 1 || t->offsets.back() != t->uses.size())
+        return false;
+    std::uint32_t top = 0;
+    for (const auto u : t->uses)
+        top = std::max(top, EdgeTable::facet(u));
+    return t->uses.empty() || top < s.facet_count();
+}
 
 void check_vertex_ids(const IndexedSoup& s, const char* stage)
 {

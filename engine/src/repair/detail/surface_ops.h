@@ -89,6 +89,10 @@ void remap_ids(std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>
 
 namespace engine::detail {
 
+//! True if \p t is a table a stage may use for \p s instead of building one: given, complete,
+//! naming only facets of \p s (a cheap plausibility check, not a proof of equality).
+bool usable_edges(const EdgeTable* t, const IndexedSoup& s);
+
 //! Throws InvalidInput (naming the stage) if a triangle refers to a vertex out of range.
 void check_vertex_ids(const IndexedSoup& s, const char* stage);
 
