@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <unordered_map>
 #include <unordered_set>
@@ -213,13 +214,13 @@ struct Work
 };
 
 // Fill triangles (loop-local indices, in loop order) by Liepa-style dynamic programming.
-std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& loop)
+// adj_normal[i] = oriented normal of the facet on loop edge i (zero for a chord made by
+// triangulate_split, which has no facet yet).
+std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& loop,
+                                                         const std::vector<Vec3>& adj_normal)
 {
     const auto& P = w.s.positions;
     const std::size_t m = loop.v.size();
-    std::vector<Vec3> adj_normal(m);
-    for (std::size_t i = 0; i < m; ++i)
-        adj_normal[i] = w.oriented_normal(loop.facet[i]);
     const LoopShape sh = shape_of(P, loop.v);
     const double big = 1e3 * sh.perimeter * sh.perimeter + 1.0;
     auto weight = [&](std::size_t i, std::size_t k, std::size_t j) {
@@ -345,6 +346,195 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_ears(const Work& w, const 
                     static_cast<std::uint32_t>(idx[2])});
     return tris;
 }
+
+// Big loops: cut along the shortest chord that halves the loop (index distance between m/4 and
+// 3m/4, not an edge already, not through a repeated node), recursively, until the pieces are
+// small enough for the dynamic programme. O(m²) for the chord searches plus O(m · piece²) for
+// the pieces, where the programme alone is O(m³): subdividing a model doubles its loops' nodes,
+// and the fill's cost must grow like the facet count (4x), not 8x.
+std::vector<std::array<std::uint32_t, 3>> triangulate_split(Work& w, const Loop& loop,
+                                                            std::size_t max_piece)
+{
+    const auto& P = w.s.positions;
+    std::vector<std::array<std::uint32_t, 3>> out;
+    struct Piece
+    {
+        std::vector<std::uint32_t> idx; // indices into loop.v
+        std::vector<Vec3> normal;       // per piece edge
+    };
+    std::vector<Piece> work(1);
+    for (std::size_t i = 0; i < loop.v.size(); ++i) {
+        work[0].idx.push_back(static_cast<std::uint32_t>(i));
+        work[0].normal.push_back(w.oriented_normal(loop.facet[i]));
+    }
+    while (!work.empty()) {
+        Piece pc = std::move(work.back());
+        work.pop_back();
+        const std::size_t m = pc.idx.size();
+        std::size_t bi = m, bj = m;
+        if (m > max_piece) {
+            double best = std::numeric_limits<double>::max();
+            for (std::size_t i = 0; i < m; ++i)
+                for (std::size_t d = m / 4; d <= 3 * m / 4; ++d) {
+                    const std::size_t j = i + d;
+                    if (j >= m)
+                        break;
+                    const std::uint32_t a = loop.v[pc.idx[i]], b = loop.v[pc.idx[j]];
+                    const double l = glm::length(P[b] - P[a]);
+                    if (a == b || !(l < best) || w.has_edge(a, b))
+                        continue;
+                    best = l;
+                    bi = i;
+                    bj = j;
+                }
+        }
+        if (bi == m) {
+            // Small enough, or no chord: triangulate the piece as a loop of its own.
+            Loop sub;
+            for (const auto k : pc.idx) {
+                sub.v.push_back(loop.v[k]);
+                sub.facet.push_back(loop.facet[k]);
+            }
+            auto tris = m <= std::max<std::size_t>(max_piece, 3) ? triangulate_dp(w, sub, pc.normal)
+                                                                  : triangulate_ears(w, sub);
+            for (const auto& t : tris)
+                out.push_back({pc.idx[t[0]], pc.idx[t[1]], pc.idx[t[2]]});
+            continue;
+        }
+        Piece a, b; // a: bi .. bj (chord bj -> bi closes it), b: bj .. bi (chord bi -> bj)
+        for (std::size_t k = bi; k <= bj; ++k) {
+            a.idx.push_back(pc.idx[k]);
+            a.normal.push_back(k == bj ? Vec3(0.0) : pc.normal[k]);
+        }
+        for (std::size_t k = bj; k <= bi + m; ++k) { // bj .. m-1, 0 .. bi (bi < bj)
+            const std::size_t kk = k % m;
+            b.idx.push_back(pc.idx[kk]);
+            b.normal.push_back(kk == bi ? Vec3(0.0) : pc.normal[kk]);
+        }
+        work.push_back(std::move(a));
+        work.push_back(std::move(b));
+    }
+    return out;
+}
+
+// Does segment p-q meet triangle (a, b, c)? Exact orientation tests; touching counts.
+bool segment_meets_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const int o1 = orient3d_exact(a, b, c, p), o2 = orient3d_exact(a, b, c, q);
+    if (o1 == o2 && o1 != 0)
+        return false;
+    if (o1 == 0 && o2 == 0)
+        return false; // coplanar: left to the coplanar test
+    const int s1 = orient3d_exact(p, q, a, b), s2 = orient3d_exact(p, q, b, c), s3 = orient3d_exact(p, q, c, a);
+    const bool neg = s1 < 0 || s2 < 0 || s3 < 0, pos = s1 > 0 || s2 > 0 || s3 > 0;
+    return !(neg && pos);
+}
+
+// Do two facets cross each other, beyond what they share? Facets with a common edge only
+// conflict if they lie folded onto each other (coplanar, third corners on the same side); with
+// a common vertex, if an edge of one not at that vertex passes through the other; otherwise,
+// if an edge of either meets the other. (Coplanar overlaps without a common edge are not seen.)
+bool facets_cross(const std::vector<Vec3>& P, const Tri& s, const Tri& t)
+{
+    int shared = 0;
+    for (const auto x : s)
+        for (const auto y : t)
+            shared += x == y ? 1 : 0;
+    if (shared >= 3)
+        return true; // the same facet twice
+    if (shared == 2) {
+        std::uint32_t e0 = invalid_id, e1 = invalid_id, ps = invalid_id, pt = invalid_id;
+        for (const auto x : s)
+            if (x == t[0] || x == t[1] || x == t[2])
+                (e0 == invalid_id ? e0 : e1) = x;
+            else
+                ps = x;
+        for (const auto y : t)
+            if (y != e0 && y != e1)
+                pt = y;
+        if (orient3d_exact(P[e0], P[e1], P[ps], P[pt]) != 0)
+            return false;
+        // Coplanar: same side of the shared edge = folded onto each other.
+        const Vec3 n = glm::cross(P[e1] - P[e0], P[ps] - P[e0]);
+        return glm::dot(glm::cross(P[e1] - P[e0], P[pt] - P[e0]), n) > 0.0;
+    }
+    for (int k = 0; k < 3; ++k) {
+        const auto x = s[static_cast<std::size_t>(k)], y = s[static_cast<std::size_t>((k + 1) % 3)];
+        const bool at_shared = shared == 1 && (x == t[0] || x == t[1] || x == t[2] || y == t[0] || y == t[1] || y == t[2]);
+        if (!at_shared && segment_meets_triangle(P[x], P[y], P[t[0]], P[t[1]], P[t[2]]))
+            return true;
+        const auto u = t[static_cast<std::size_t>(k)], v = t[static_cast<std::size_t>((k + 1) % 3)];
+        const bool at_shared2 = shared == 1 && (u == s[0] || u == s[1] || u == s[2] || v == s[0] || v == s[1] || v == s[2]);
+        if (!at_shared2 && segment_meets_triangle(P[u], P[v], P[s[0]], P[s[1]], P[s[2]]))
+            return true;
+    }
+    return false;
+}
+
+// Facets of the surface bucketed by a hashed uniform grid, for "which facets come near this
+// box" during the fill check. Built once per stage, and only if a hole is filled.
+class FacetHash
+{
+public:
+    FacetHash(const IndexedSoup& s, std::size_t count)
+    {
+        const auto& P = s.positions;
+        double edge = 0.0;
+        for (std::size_t f = 0; f < count; ++f)
+            edge += glm::length(P[s.triangles[f][1]] - P[s.triangles[f][0]]);
+        cell_ = std::max(2.0 * edge / static_cast<double>(std::max<std::size_t>(1, count)), 1e-300);
+        for (std::size_t f = 0; f < count; ++f)
+            insert(s, static_cast<std::uint32_t>(f));
+    }
+    void insert(const IndexedSoup& s, std::uint32_t f)
+    {
+        Box3 b;
+        for (const auto v : s.triangles[f])
+            b.add(s.positions[v]);
+        // A facet over too many cells goes to one "big" bucket that every query visits.
+        if (!cells(b, 64, [&](std::uint64_t k) { cells_[k].push_back(f); }))
+            cells_[big_key].push_back(f);
+    }
+    //! Facets whose cells meet the box (each once).
+    std::vector<std::uint32_t> near(const Box3& b) const
+    {
+        std::vector<std::uint32_t> out;
+        auto take = [&](std::uint64_t k) {
+            const auto it = cells_.find(k);
+            if (it != cells_.end())
+                out.insert(out.end(), it->second.begin(), it->second.end());
+        };
+        take(big_key);
+        if (!cells(b, 4096, take))
+            for (const auto& [k, fs] : cells_) // a box over too many cells: every facet
+                out.insert(out.end(), fs.begin(), fs.end());
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+        return out;
+    }
+
+private:
+    static constexpr std::uint64_t big_key = 0xffffffffffffffffull;
+    double cell_ = 1.0;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+    // Calls f for every cell of the box; false (and no call) if it spans more than `limit`.
+    template <class F>
+    bool cells(const Box3& b, long long limit, F f) const
+    {
+        const auto lo = [&](double x) { return static_cast<long long>(std::floor(x / cell_)); };
+        const long long x0 = lo(b.min.x), y0 = lo(b.min.y), z0 = lo(b.min.z);
+        const long long x1 = lo(b.max.x), y1 = lo(b.max.y), z1 = lo(b.max.z);
+        const long long nx = x1 - x0 + 1, ny = y1 - y0 + 1, nz = z1 - z0 + 1;
+        if (nx <= 0 || ny <= 0 || nz <= 0 || nx > limit || ny > limit || nz > limit || nx * ny * nz > limit)
+            return false;
+        for (long long x = x0; x <= x1; ++x)
+            for (long long y = y0; y <= y1; ++y)
+                for (long long z = z0; z <= z1; ++z)
+                    f(((static_cast<std::uint64_t>(x) & 0x1fffff) << 42) |
+                      ((static_cast<std::uint64_t>(y) & 0x1fffff) << 21) | (static_cast<std::uint64_t>(z) & 0x1fffff));
+        return true;
+    }
+};
 
 // Liepa's refinement: split fill facets by their centroid where the centroid is farther from
 // each corner than the local edge size, then flip patch edges towards Delaunay.
@@ -602,30 +792,93 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     double hole_fill_area = 0.0;
     progress.begin_phase("gaps: fill", loops.loops.size());
 
-    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) {
-        const auto& P = w.s.positions;
-        auto tris = loop.v.size() <= options.max_dp_nodes ? triangulate_dp(w, loop) : triangulate_ears(w, loop);
-        std::vector<std::uint32_t> patch;
-        for (const auto& t : tris) {
-            const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
-            // New facets follow the internal orientation of the facets around the loop.
-            const std::uint32_t like = loop.facet[t[0]];
-            Tri stored = tri;
-            if (w.flip[like])
-                std::swap(stored[1], stored[2]);
-            patch.push_back(w.add_facet(stored, like));
+    // Fills are checked before they are kept: no facet folded back onto the facet across a loop
+    // edge (a sticking pair, > 160°), no facet crossing the surface around it. A failed fill is
+    // tried once more unrefined; if that fails too, the hole stays open and is reported.
+    std::unique_ptr<FacetHash> hash; // the surface's facets, built at the first fill
+    std::vector<double> sigma;        // target edge size per vertex (only the fill's are read)
+    std::vector<std::uint32_t> refused_v, refused_o{0};
+    std::size_t refused_fold = 0, refused_cross = 0;
+    const double cos_fold = std::cos(160.0 * std::numbers::pi / 180.0);
+    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) -> bool {
+        const std::size_t m = loop.v.size();
+        if (!hash)
+            hash = std::make_unique<FacetHash>(w.s, w.s.facet_count());
+        std::vector<Vec3> normals(m);
+        std::unordered_map<std::uint64_t, std::uint32_t> loop_edge; // node pair -> loop edge
+        for (std::size_t i = 0; i < m; ++i) {
+            normals[i] = w.oriented_normal(loop.facet[i]);
+            loop_edge[edge_key(loop.v[i], loop.v[(i + 1) % m])] = static_cast<std::uint32_t>(i);
         }
-        if (options.refine && loop.v.size() > 3) {
-            std::vector<double> sigma(P.size(), 0.0);
-            const std::size_t m = loop.v.size();
-            for (std::size_t i = 0; i < m; ++i) {
-                const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
-                const double l1 = glm::length(P[loop.v[i]] - P[loop.v[(i + m - 1) % m]]);
-                sigma[loop.v[i]] = 0.5 * (l0 + l1);
+        const auto tris = m <= options.max_dp_nodes ? triangulate_dp(w, loop, normals)
+                                                    : triangulate_split(w, loop, options.max_dp_nodes);
+        const std::size_t n_tri = w.s.triangles.size(), n_pos = w.s.positions.size();
+        auto rollback = [&] {
+            w.s.triangles.resize(n_tri);
+            w.s.part.resize(n_tri);
+            w.s.source_facet.resize(n_tri);
+            w.flip.resize(n_tri);
+            w.s.positions.resize(n_pos);
+            w.uf.parent.resize(n_pos);
+        };
+        int why = 0; // 1 fold, 2 crossing
+        for (int attempt = 0; attempt < 2; ++attempt) {
+            std::vector<std::uint32_t> patch;
+            for (const auto& t : tris) {
+                const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
+                // New facets follow the internal orientation of the facets around the loop.
+                const std::uint32_t like = loop.facet[t[0]];
+                Tri stored = tri;
+                if (w.flip[like])
+                    std::swap(stored[1], stored[2]);
+                patch.push_back(w.add_facet(stored, like));
             }
-            refine_patch(w, patch, sigma, 64 * m + 64);
+            const auto& P = w.s.positions;
+            if (attempt == 0 && options.refine && m > 3) {
+                sigma.resize(P.size(), 0.0);
+                for (std::size_t i = 0; i < m; ++i) {
+                    const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
+                    const double l1 = glm::length(P[loop.v[i]] - P[loop.v[(i + m - 1) % m]]);
+                    sigma[loop.v[i]] = 0.5 * (l0 + l1);
+                }
+                refine_patch(w, patch, sigma, 64 * m + 64);
+            }
+            why = 0;
+            for (const auto f : patch) {
+                const Tri& t = w.s.triangles[f];
+                const Vec3 n = w.oriented_normal(f);
+                for (int c = 0; c < 3 && !why; ++c) {
+                    const auto it = loop_edge.find(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+                    if (it != loop_edge.end() && glm::dot(n, normals[it->second]) < cos_fold)
+                        why = 1;
+                }
+                if (why)
+                    break;
+                Box3 b;
+                for (const auto v : t)
+                    b.add(P[v]);
+                for (const auto g : hash->near(b))
+                    if (g < n_tri && facets_cross(P, t, w.s.triangles[g])) {
+                        why = 2;
+                        break;
+                    }
+                if (why)
+                    break;
+            }
+            if (!why) {
+                for (const auto f : patch)
+                    hash->insert(w.s, f);
+                out_ids.insert(out_ids.end(), patch.begin(), patch.end());
+                return true;
+            }
+            rollback();
+            if (!options.refine || m <= 3)
+                break; // the unrefined fill was the one just refused
         }
-        out_ids.insert(out_ids.end(), patch.begin(), patch.end());
+        (why == 1 ? refused_fold : refused_cross)++;
+        refused_v.insert(refused_v.end(), loop.v.begin(), loop.v.end());
+        refused_o.push_back(static_cast<std::uint32_t>(refused_v.size()));
+        return false;
     };
 
     for (const auto& loop0 : loops.loops) {
@@ -801,10 +1054,13 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 const auto it = owner.find(edge_key(L[i], L[(i + 1) % L.size()]));
                 rest.facet.push_back(it == owner.end() ? loop0.facet[0] : it->second);
             }
-            fill_loop(rest, touched);
-            ++cracks_filled;
+            if (fill_loop(rest, touched))
+                ++cracks_filled;
         } else
             ++cracks_closed;
+        if (hash)
+            for (const auto f : touched)
+                hash->insert(w.s, f); // divided or added by the zip: seen by later fill checks
         crack_ids.insert(crack_ids.end(), touched.begin(), touched.end());
         crack_ids_o.push_back(static_cast<std::uint32_t>(crack_ids.size()));
         progress.throw_if_stopped();
@@ -881,6 +1137,9 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         detail::element_set(report.flagged, "boundary_edge_left", ElementType::Edge,
                             "one-facet edges still open after the stage")
             .ids = left_edges;
+    grouped(report.flagged, "hole_left_open", ElementType::Vertex,
+            "gap loops not filled: every fill folded onto a neighbour or crossed the surface", refused_v,
+            refused_o);
     grouped(report.changed, "merged_node", ElementType::Vertex,
             "kept vertex, then the gap nodes merged into it (paper step 4)", merge_ids, merge_offsets);
     grouped(report.changed, "hole_fill", ElementType::Facet, "new facets covering each hole", fill_ids, fill_o);
@@ -893,6 +1152,8 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("cracks_closed", static_cast<double>(cracks_closed));
     report.set_count("cracks_filled", static_cast<double>(cracks_filled));
     report.set_count("nodes_merged", static_cast<double>(merged));
+    report.set_count("fills_refused_fold", static_cast<double>(refused_fold));
+    report.set_count("fills_refused_crossing", static_cast<double>(refused_cross));
     report.set_count("facets_collapsed_by_merge", static_cast<double>(collapsed + zip_collapsed));
     report.set_count("boundary_edges_left", static_cast<double>(left));
     detail::report_totals(report, surface, out, collapsed + zip_collapsed, added);

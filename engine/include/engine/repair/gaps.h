@@ -44,8 +44,9 @@ struct GapOptions
     bool fill_holes = true;
     //! Refine hole fills to the size of the loop's edges.
     bool refine = true;
-    //! Loops up to this many nodes use the O(n³) triangulation, bigger ones ear clipping.
-    std::size_t max_dp_nodes = 200;
+    //! Loops up to this many nodes are triangulated by the O(n³) dynamic programme; bigger ones
+    //! are first cut along short chords into pieces of at most this many (O(n²) in all).
+    std::size_t max_dp_nodes = 32;
 };
 
 struct GapResult
@@ -57,11 +58,14 @@ struct GapResult
     //! "hole_fill" (new facets, grouped per hole), "crack_split" (facets divided or added to close
     //! cracks, grouped per crack). counts: gaps, holes, cracks, cracks_closed, cracks_filled,
     //! nodes_merged, facets_added, facets_removed, boundary_edges_left, hole_fill_area (area of the
-    //! new hole facets), area_before, area_after.
+    //! new hole facets), area_before, area_after, fills_refused_fold, fills_refused_crossing.
+    //! flagged "hole_left_open": loops (vertices, grouped) left open because every fill tried
+    //! folded back onto a facet beside the loop (> 160°: a flat single sheet, whose only "fill"
+    //! is its own back face) or crossed the surface around it.
+    StageReport report;
     //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
     //! empty; run_repair() hands it to the next stage so the table is not built again.
     EdgeTable edges;
-    StageReport report;
 };
 
 //! \brief Fills holes and closes cracks. Pure. New facets take the part and source_facet of a

@@ -30,10 +30,10 @@ struct OrientResult
     //! "open_shell" (one facet per shell whose outside is undefined), "non_orientable" (edges
     //! where the parity could not be satisfied, a Möbius-like shell). counts: zones_before,
     //! zones_after, shells, closed_shells, cavities, flipped_facets, shells_turned.
+    StageReport report;
     //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
     //! empty; run_repair() hands it to the next stage so the table is not built again.
     EdgeTable edges;
-    StageReport report;
 };
 
 //! \brief Orients every shell consistently, closed shells outward. Pure.

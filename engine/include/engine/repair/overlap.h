@@ -51,10 +51,10 @@ struct OverlapResult
     //! zone test could not separate them: kept; vertex ids before the split).
     //! counts: zones_before, zones_after, duplicates_removed, opposed_pairs_removed,
     //! zones_removed, facets_removed, vertices_split, area_before, area_after.
+    StageReport report;
     //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
     //! empty; run_repair() hands it to the next stage so the table is not built again.
     EdgeTable edges;
-    StageReport report;
 };
 
 //! \brief Removes overlapping facets. Pure.

@@ -32,10 +32,10 @@ struct StickingResult
     //! "swapped_edge" (facet pairs, kinds c and d). counts: flagged_edges_before/after,
     //! kind_wrong_node, kind_overlapping, kind_outside_protruding, kind_inside_protruding,
     //! nodes_moved, edges_swapped, iterations.
+    StageReport report;
     //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
     //! empty; run_repair() hands it to the next stage so the table is not built again.
     EdgeTable edges;
-    StageReport report;
 };
 
 //! \brief Flags and revises sticking facets. Pure.
