@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "engine/core/error.h"
 #include "engine/pipeline.h"
@@ -389,6 +390,7 @@ TEST_CASE("fill_gaps: Fig. 13a/14a a hole in a sphere is covered, sized like its
     const auto r = fill_gaps(open);
     CHECK(r.report.count("holes") == 1);
     CHECK(r.report.count("cracks") == 0);
+    CHECK(r.report.count("fills_refused_crossing") + r.report.count("fills_refused_fold") == 0);
     const Diagnosis d = diagnose(r.surface);
     CHECK(d.topologically_clean());
     CHECK(d.area == Approx(area_of(s)).epsilon(0.05));
@@ -407,6 +409,89 @@ TEST_CASE("fill_gaps: Fig. 13a/14a a hole in a sphere is covered, sized like its
                                                       r.surface.positions[t[2]] - r.surface.positions[t[0]]));
         CHECK(a < 4.0 * max_removed);
     }
+}
+
+TEST_CASE("fill_gaps: fills are checked: a crossing fill is flagged, a sheet's back face is not made", "[repair][gaps]")
+{
+    // The sphere without its cap, and a triangle inside it that sticks out through the hole:
+    // every cover of the hole is crossed by it (filled, the crossing facets flagged), and the
+    // triangle's own "hole" (its boundary) could only be covered by its back face (left open).
+    IndexedSoup s = sphere(3);
+    std::vector<std::size_t> cap;
+    for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+        const auto& t = s.triangles[f];
+        if (s.positions[t[0]].z > 0.8 && s.positions[t[1]].z > 0.8 && s.positions[t[2]].z > 0.8)
+            cap.push_back(f);
+    }
+    IndexedSoup open = without(s, cap);
+    const auto base = static_cast<std::uint32_t>(open.positions.size());
+    open.positions.push_back({-0.45, 0, 0.3});
+    open.positions.push_back({0.45, 0, 0.3});
+    open.positions.push_back({0, 0, 1.5});
+    open.triangles.push_back({base, base + 1, base + 2});
+    const auto r = fill_gaps(open);
+    CHECK(r.report.count("holes") == 2);
+    CHECK(r.report.count("fills_refused_fold") == 1);
+    CHECK(r.report.count("fills_refused_crossing") == 0);
+    CHECK(r.report.count("fills_kept_folding_or_crossing") == 1);
+    const auto* left = r.report.find_flagged("hole_left_open");
+    REQUIRE(left);
+    CHECK(left->offsets.size() == 2); // one loop: the triangle's
+    CHECK(left->ids.size() == 3);
+    // The flagged fill facets are the ones the triangle passes through: they meet its plane
+    // y = 0 on both sides, within its reach.
+    const auto* crossing = r.report.find_flagged("fill_fold_or_crossing");
+    REQUIRE(crossing);
+    REQUIRE_FALSE(crossing->ids.empty());
+    for (const auto f : crossing->ids) {
+        const auto& t = r.surface.triangles[f];
+        double lo = 1e300, hi = -1e300;
+        for (const auto v : t) {
+            lo = std::min(lo, r.surface.positions[v].y);
+            hi = std::max(hi, r.surface.positions[v].y);
+        }
+        CHECK(lo <= 0.0);
+        CHECK(hi >= 0.0);
+    }
+    // The cap is covered; only the triangle's rim stays open.
+    CHECK(diagnose(r.surface).boundary_edges == 3);
+}
+
+TEST_CASE("fill_gaps: a single flat sheet stays an open sheet (no back face)", "[repair][gaps]")
+{
+    // Its only "fill" would lie on it, facing the other way: a fold doubling its area.
+    const IndexedSoup quad = make({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
+    const auto r = fill_gaps(quad);
+    CHECK(r.report.count("fills_refused_fold") == 1);
+    CHECK(r.surface.triangles == quad.triangles);
+    CHECK(area_of(r.surface) == Approx(1.0));
+    REQUIRE(r.report.find_flagged("hole_left_open"));
+}
+
+TEST_CASE("fill_gaps: a big non-planar loop is cut into pieces and covered without crossings", "[repair][gaps]")
+{
+    // A finer sphere, a wide cap removed: the loop has more nodes than one dynamic programme takes.
+    IndexedSoup s = sphere(5);
+    std::vector<std::size_t> cap;
+    for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+        const auto& t = s.triangles[f];
+        if (s.positions[t[0]].z > 0.5 && s.positions[t[1]].z > 0.5 && s.positions[t[2]].z > 0.5)
+            cap.push_back(f);
+    }
+    const IndexedSoup open = without(s, cap);
+    const auto r = fill_gaps(open);
+    REQUIRE(r.report.count("holes") == 1);
+    const auto* hole = r.report.find_flagged("hole");
+    REQUIRE(hole);
+    CHECK(hole->ids.size() > GapOptions{}.max_dp_nodes);
+    CHECK(r.report.count("fills_refused_crossing") + r.report.count("fills_refused_fold") == 0);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.topologically_clean());
+    // The cover spans the rim (radius ~0.87 at z ~0.5): at least about the flat disc, at most
+    // about the cap that was removed.
+    const double fill = r.report.count("hole_fill_area");
+    CHECK(fill > 0.95 * std::numbers::pi * 0.75);
+    CHECK(fill < 1.05 * (area_of(s) - area_of(open)));
 }
 
 TEST_CASE("fill_gaps: a missing cube face is a hole and is covered", "[repair][gaps]")

@@ -1,6 +1,8 @@
 #include "engine/repair/gaps.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -223,6 +225,12 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& lo
     const std::size_t m = loop.v.size();
     const LoopShape sh = shape_of(P, loop.v);
     const double big = 1e3 * sh.perimeter * sh.perimeter + 1.0;
+    // The loop's vector area: a triangle facing against it is turned over (inside a concave
+    // loop, the dynamic programme would otherwise happily fold a triangle over its neighbours).
+    Vec3 newell(0.0);
+    for (std::size_t i = 0; i < m; ++i)
+        newell += glm::cross(P[loop.v[i]] - P[loop.v[0]], P[loop.v[(i + 1) % m]] - P[loop.v[0]]);
+    newell = detail::unit_or_zero(newell);
     auto weight = [&](std::size_t i, std::size_t k, std::size_t j) {
         const std::uint32_t a = loop.v[i], b = loop.v[k], c = loop.v[j];
         if (a == b || b == c || a == c)
@@ -237,6 +245,8 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& lo
         else if (area < 1e-6 * l2)
             cost += 0.1 * big; // a sliver only if nothing else fits
         const Vec3 nu = detail::unit_or_zero(n);
+        if (glm::dot(nu, newell) < -0.1)
+            cost += big;
         if (k == i + 1 && glm::dot(nu, adj_normal[i]) < -0.2)
             cost += big;
         if (j == k + 1 && glm::dot(nu, adj_normal[k]) < -0.2)
@@ -373,6 +383,15 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_split(Work& w, const Loop&
         const std::size_t m = pc.idx.size();
         std::size_t bi = m, bj = m;
         if (m > max_piece) {
+            // Vector areas of sub-loops from prefix sums: piece i..j = S[j] - S[i] + p_j x p_i.
+            // A chord outside the loop (a concave one) gives pieces facing against the loop or
+            // covering more than it: refused.
+            auto p = [&](std::size_t k) { return P[loop.v[pc.idx[k % m]]]; };
+            std::vector<Vec3> S(m + 1, Vec3(0.0));
+            for (std::size_t k = 0; k < m; ++k)
+                S[k + 1] = S[k] + glm::cross(p(k), p(k + 1));
+            const Vec3 whole = S[m];
+            const double whole_len = glm::length(whole);
             double best = std::numeric_limits<double>::max();
             for (std::size_t i = 0; i < m; ++i)
                 for (std::size_t d = m / 4; d <= 3 * m / 4; ++d) {
@@ -382,6 +401,11 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_split(Work& w, const Loop&
                     const std::uint32_t a = loop.v[pc.idx[i]], b = loop.v[pc.idx[j]];
                     const double l = glm::length(P[b] - P[a]);
                     if (a == b || !(l < best) || w.has_edge(a, b))
+                        continue;
+                    const Vec3 va = S[j] - S[i] + glm::cross(p(j), p(i));
+                    const Vec3 vb = whole - va;
+                    if (whole_len > 0.0 && (glm::dot(va, whole) <= 0.0 || glm::dot(vb, whole) <= 0.0 ||
+                                            glm::length(va) + glm::length(vb) > 1.05 * whole_len))
                         continue;
                     best = l;
                     bi = i;
@@ -792,13 +816,17 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     double hole_fill_area = 0.0;
     progress.begin_phase("gaps: fill", loops.loops.size());
 
-    // Fills are checked before they are kept: no facet folded back onto the facet across a loop
-    // edge (a sticking pair, > 160°), no facet crossing the surface around it. A failed fill is
-    // tried once more unrefined; if that fails too, the hole stays open and is reported.
+    // Fills are checked before they are kept: a facet folded back onto the facet across a loop
+    // edge (a sticking pair, > 160°), or one crossing the surface around it, fails the check. A
+    // failed fill is tried again unrefined. A loop whose fill folds along half its edges or more
+    // is the rim of a sheet (its only cover is its own back face): left open and reported. Any
+    // other loop is filled with the refined fill and the failing facets are flagged (the
+    // intersection stage, or the user, takes them up): a hole is not left for a local crossing.
     std::unique_ptr<FacetHash> hash; // the surface's facets, built at the first fill
     std::vector<double> sigma;        // target edge size per vertex (only the fill's are read)
     std::vector<std::uint32_t> refused_v, refused_o{0};
-    std::size_t refused_fold = 0, refused_cross = 0;
+    std::size_t refused_fold = 0, refused_cross = 0, kept_defective = 0;
+    std::vector<std::uint32_t> defect_ids; // fill facets kept although they fold or cross
     const double cos_fold = std::cos(160.0 * std::numbers::pi / 180.0);
     auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) -> bool {
         const std::size_t m = loop.v.size();
@@ -821,8 +849,13 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             w.s.positions.resize(n_pos);
             w.uf.parent.resize(n_pos);
         };
-        int why = 0; // 1 fold, 2 crossing
-        for (int attempt = 0; attempt < 2; ++attempt) {
+        // Attempt 0: refined; 1: unrefined; 2 (only if neither was clean and the loop is not a
+        // sheet's rim): refined again, kept, its folds and crossings flagged.
+        int why = 0;       // of the last attempt: 1 fold, 2 crossing
+        bool sheet = false; // the fill folds onto the surface along half the loop or more
+        const int first = options.refine && m > 3 ? 0 : 1;
+        for (int attempt = first; attempt < 3; ++attempt) {
+            const bool refine = attempt != 1 && options.refine && m > 3;
             std::vector<std::uint32_t> patch;
             for (const auto& t : tris) {
                 const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
@@ -834,7 +867,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 patch.push_back(w.add_facet(stored, like));
             }
             const auto& P = w.s.positions;
-            if (attempt == 0 && options.refine && m > 3) {
+            if (refine) {
                 sigma.resize(P.size(), 0.0);
                 for (std::size_t i = 0; i < m; ++i) {
                     const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
@@ -844,38 +877,49 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 refine_patch(w, patch, sigma, 64 * m + 64);
             }
             why = 0;
+            std::size_t folded_edges = 0;
+            std::vector<std::uint32_t> bad;
             for (const auto f : patch) {
                 const Tri& t = w.s.triangles[f];
                 const Vec3 n = w.oriented_normal(f);
-                for (int c = 0; c < 3 && !why; ++c) {
+                bool bad_f = false;
+                for (int c = 0; c < 3; ++c) {
                     const auto it = loop_edge.find(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
-                    if (it != loop_edge.end() && glm::dot(n, normals[it->second]) < cos_fold)
+                    if (it != loop_edge.end() && glm::dot(n, normals[it->second]) < cos_fold) {
+                        ++folded_edges;
+                        bad_f = true;
                         why = 1;
+                    }
                 }
-                if (why)
-                    break;
                 Box3 b;
                 for (const auto v : t)
                     b.add(P[v]);
                 for (const auto g : hash->near(b))
                     if (g < n_tri && facets_cross(P, t, w.s.triangles[g])) {
-                        why = 2;
+                        bad_f = true;
+                        why = why ? why : 2;
                         break;
                     }
-                if (why)
-                    break;
+                if (bad_f)
+                    bad.push_back(f);
             }
-            if (!why) {
+            if (attempt == 1)
+                sheet = 2 * folded_edges >= m;
+            if (!why || attempt == 2) {
                 for (const auto f : patch)
                     hash->insert(w.s, f);
                 out_ids.insert(out_ids.end(), patch.begin(), patch.end());
+                if (why) {
+                    ++kept_defective;
+                    defect_ids.insert(defect_ids.end(), bad.begin(), bad.end());
+                }
                 return true;
             }
             rollback();
-            if (!options.refine || m <= 3)
-                break; // the unrefined fill was the one just refused
+            if (attempt == 1 && sheet)
+                break; // a sheet's back face: nothing to keep
         }
-        (why == 1 ? refused_fold : refused_cross)++;
+        (sheet ? refused_fold : refused_cross)++;
         refused_v.insert(refused_v.end(), loop.v.begin(), loop.v.end());
         refused_o.push_back(static_cast<std::uint32_t>(refused_v.size()));
         return false;
@@ -1137,6 +1181,16 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         detail::element_set(report.flagged, "boundary_edge_left", ElementType::Edge,
                             "one-facet edges still open after the stage")
             .ids = left_edges;
+    if (!defect_ids.empty()) {
+        std::vector<std::uint32_t> ids;
+        for (const auto f : defect_ids)
+            if (new_id[f] != invalid_id)
+                ids.push_back(new_id[f]);
+        detail::element_set(report.flagged, "fill_fold_or_crossing", ElementType::Facet,
+                            "fill facets kept although they fold onto a neighbour or cross the surface "
+                            "(no fill of that hole was free of both; the hole was not a sheet's rim)")
+            .ids = ids;
+    }
     grouped(report.flagged, "hole_left_open", ElementType::Vertex,
             "gap loops not filled: every fill folded onto a neighbour or crossed the surface", refused_v,
             refused_o);
@@ -1153,6 +1207,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("cracks_filled", static_cast<double>(cracks_filled));
     report.set_count("nodes_merged", static_cast<double>(merged));
     report.set_count("fills_refused_fold", static_cast<double>(refused_fold));
+    report.set_count("fills_kept_folding_or_crossing", static_cast<double>(kept_defective));
     report.set_count("fills_refused_crossing", static_cast<double>(refused_cross));
     report.set_count("facets_collapsed_by_merge", static_cast<double>(collapsed + zip_collapsed));
     report.set_count("boundary_edges_left", static_cast<double>(left));
