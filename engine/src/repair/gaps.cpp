@@ -185,10 +185,11 @@ struct Work
     std::vector<std::uint64_t> sorted_edges;     // edges of the input surface, sorted
     std::unordered_set<std::uint64_t> new_edges; // edges made since
     bool edges_built = false;
+    std::vector<std::uint64_t>* journal = nullptr; // edges first made since, for a rollback
     void add_edge(std::uint32_t a, std::uint32_t b)
     {
-        if (edges_built)
-            new_edges.insert(edge_key(a, b));
+        if (edges_built && new_edges.insert(edge_key(a, b)).second && journal)
+            journal->push_back(edge_key(a, b));
     }
 
     std::uint32_t rep(std::uint32_t v) { return uf.find(v); }
@@ -225,12 +226,6 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& lo
     const std::size_t m = loop.v.size();
     const LoopShape sh = shape_of(P, loop.v);
     const double big = 1e3 * sh.perimeter * sh.perimeter + 1.0;
-    // The loop's vector area: a triangle facing against it is turned over (inside a concave
-    // loop, the dynamic programme would otherwise happily fold a triangle over its neighbours).
-    Vec3 newell(0.0);
-    for (std::size_t i = 0; i < m; ++i)
-        newell += glm::cross(P[loop.v[i]] - P[loop.v[0]], P[loop.v[(i + 1) % m]] - P[loop.v[0]]);
-    newell = detail::unit_or_zero(newell);
     auto weight = [&](std::size_t i, std::size_t k, std::size_t j) {
         const std::uint32_t a = loop.v[i], b = loop.v[k], c = loop.v[j];
         if (a == b || b == c || a == c)
@@ -245,8 +240,6 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& lo
         else if (area < 1e-6 * l2)
             cost += 0.1 * big; // a sliver only if nothing else fits
         const Vec3 nu = detail::unit_or_zero(n);
-        if (glm::dot(nu, newell) < -0.1)
-            cost += big;
         if (k == i + 1 && glm::dot(nu, adj_normal[i]) < -0.2)
             cost += big;
         if (j == k + 1 && glm::dot(nu, adj_normal[k]) < -0.2)
@@ -500,15 +493,32 @@ bool facets_cross(const std::vector<Vec3>& P, const Tri& s, const Tri& t)
 class FacetHash
 {
 public:
-    FacetHash(const IndexedSoup& s, std::size_t count)
+    //! The first \p count facets of \p s, only those whose box meets one of \p regions (a fill
+    //! lies in the convex hull of its loop, so the loops' boxes bound what it can cross).
+    FacetHash(const IndexedSoup& s, std::size_t count, const std::vector<Box3>& regions)
     {
         const auto& P = s.positions;
         double edge = 0.0;
         for (std::size_t f = 0; f < count; ++f)
             edge += glm::length(P[s.triangles[f][1]] - P[s.triangles[f][0]]);
         cell_ = std::max(2.0 * edge / static_cast<double>(std::max<std::size_t>(1, count)), 1e-300);
-        for (std::size_t f = 0; f < count; ++f)
-            insert(s, static_cast<std::uint32_t>(f));
+        const bool all = regions.size() > 256; // testing every box would cost more than it saves
+        for (std::size_t f = 0; f < count; ++f) {
+            bool in = all;
+            if (!in) {
+                Box3 b;
+                for (const auto v : s.triangles[f])
+                    b.add(P[v]);
+                for (const auto& r : regions)
+                    if (b.min.x <= r.max.x && b.max.x >= r.min.x && b.min.y <= r.max.y && b.max.y >= r.min.y &&
+                        b.min.z <= r.max.z && b.max.z >= r.min.z) {
+                        in = true;
+                        break;
+                    }
+            }
+            if (in)
+                insert(s, static_cast<std::uint32_t>(f));
+        }
     }
     void insert(const IndexedSoup& s, std::uint32_t f)
     {
@@ -818,7 +828,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
 
     // Fills are checked before they are kept: a facet folded back onto the facet across a loop
     // edge (a sticking pair, > 160°), or one crossing the surface around it, fails the check. A
-    // failed fill is tried again unrefined. A loop whose fill folds along half its edges or more
+    // failed fill is tried again unrefined. A loop whose fill folds along every one of its edges
     // is the rim of a sheet (its only cover is its own back face): left open and reported. Any
     // other loop is filled with the refined fill and the failing facets are flagged (the
     // intersection stage, or the user, takes them up): a hole is not left for a local crossing.
@@ -831,7 +841,19 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) -> bool {
         const std::size_t m = loop.v.size();
         if (!hash)
-            hash = std::make_unique<FacetHash>(w.s, w.s.facet_count());
+        {
+            std::vector<Box3> regions;
+            for (const auto& l : loops.loops) {
+                Box3 b;
+                for (const auto v : l.v)
+                    b.add(w.s.positions[v]);
+                const Vec3 margin(1e-9 * r + 1e-3 * b.diagonal());
+                b.min -= margin;
+                b.max += margin;
+                regions.push_back(b);
+            }
+            hash = std::make_unique<FacetHash>(w.s, w.s.facet_count(), regions);
+        }
         std::vector<Vec3> normals(m);
         std::unordered_map<std::uint64_t, std::uint32_t> loop_edge; // node pair -> loop edge
         for (std::size_t i = 0; i < m; ++i) {
@@ -841,7 +863,12 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         const auto tris = m <= options.max_dp_nodes ? triangulate_dp(w, loop, normals)
                                                     : triangulate_split(w, loop, options.max_dp_nodes);
         const std::size_t n_tri = w.s.triangles.size(), n_pos = w.s.positions.size();
+        std::vector<std::uint64_t> journal;
+        w.journal = &journal;
         auto rollback = [&] {
+            for (const auto k : journal)
+                w.new_edges.erase(k); // the refused fill's edges do not exist
+            journal.clear();
             w.s.triangles.resize(n_tri);
             w.s.part.resize(n_tri);
             w.s.source_facet.resize(n_tri);
@@ -852,7 +879,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         // Attempt 0: refined; 1: unrefined; 2 (only if neither was clean and the loop is not a
         // sheet's rim): refined again, kept, its folds and crossings flagged.
         int why = 0;       // of the last attempt: 1 fold, 2 crossing
-        bool sheet = false; // the fill folds onto the surface along half the loop or more
+        bool sheet = false; // the fill folds onto the surface along the whole loop
         const int first = options.refine && m > 3 ? 0 : 1;
         for (int attempt = first; attempt < 3; ++attempt) {
             const bool refine = attempt != 1 && options.refine && m > 3;
@@ -868,7 +895,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             }
             const auto& P = w.s.positions;
             if (refine) {
-                sigma.resize(P.size(), 0.0);
+                sigma.resize(P.size(), 0.0); // also drops the values of a rolled-back attempt
                 for (std::size_t i = 0; i < m; ++i) {
                     const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
                     const double l1 = glm::length(P[loop.v[i]] - P[loop.v[(i + m - 1) % m]]);
@@ -904,7 +931,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                     bad.push_back(f);
             }
             if (attempt == 1)
-                sheet = 2 * folded_edges >= m;
+                sheet = folded_edges >= m; // every loop edge: the fill is the sheet's back face
             if (!why || attempt == 2) {
                 for (const auto f : patch)
                     hash->insert(w.s, f);
@@ -913,12 +940,14 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                     ++kept_defective;
                     defect_ids.insert(defect_ids.end(), bad.begin(), bad.end());
                 }
+                w.journal = nullptr;
                 return true;
             }
             rollback();
             if (attempt == 1 && sheet)
                 break; // a sheet's back face: nothing to keep
         }
+        w.journal = nullptr;
         (sheet ? refused_fold : refused_cross)++;
         refused_v.insert(refused_v.end(), loop.v.begin(), loop.v.end());
         refused_o.push_back(static_cast<std::uint32_t>(refused_v.size()));
