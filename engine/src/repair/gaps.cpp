@@ -881,8 +881,38 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         int why = 0;       // of the last attempt: 1 fold, 2 crossing
         bool sheet = false; // the fill folds onto the surface along the whole loop
         const int first = options.refine && m > 3 ? 0 : 1;
+        // The refined fill of attempt 0, kept aside when it fails, so attempt 2 restores it
+        // instead of refining again.
+        struct Saved
+        {
+            std::vector<Tri> tri;
+            std::vector<std::uint32_t> part, source;
+            std::vector<std::uint8_t> flip;
+            std::vector<Vec3> pos;
+            std::vector<std::uint64_t> edges;
+            std::vector<std::uint32_t> patch, bad;
+            int why = 0;
+        } saved;
         for (int attempt = first; attempt < 3; ++attempt) {
             const bool refine = attempt != 1 && options.refine && m > 3;
+            if (attempt == 2 && !saved.tri.empty()) {
+                w.s.triangles.insert(w.s.triangles.end(), saved.tri.begin(), saved.tri.end());
+                w.s.part.insert(w.s.part.end(), saved.part.begin(), saved.part.end());
+                w.s.source_facet.insert(w.s.source_facet.end(), saved.source.begin(), saved.source.end());
+                w.flip.insert(w.flip.end(), saved.flip.begin(), saved.flip.end());
+                w.s.positions.insert(w.s.positions.end(), saved.pos.begin(), saved.pos.end());
+                for (std::size_t k = 0; k < saved.pos.size(); ++k)
+                    w.uf.parent.push_back(static_cast<std::uint32_t>(n_pos + k));
+                for (const auto k : saved.edges)
+                    w.new_edges.insert(k);
+                for (const auto f : saved.patch)
+                    hash->insert(w.s, f);
+                out_ids.insert(out_ids.end(), saved.patch.begin(), saved.patch.end());
+                ++kept_defective;
+                defect_ids.insert(defect_ids.end(), saved.bad.begin(), saved.bad.end());
+                w.journal = nullptr;
+                return true;
+            }
             std::vector<std::uint32_t> patch;
             for (const auto& t : tris) {
                 const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
@@ -921,8 +951,15 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 Box3 b;
                 for (const auto v : t)
                     b.add(P[v]);
+                auto apart = [&](const Tri& u) { // boxes apart: no exact test needed
+                    Box3 c;
+                    for (const auto v : u)
+                        c.add(P[v]);
+                    return c.min.x > b.max.x || c.max.x < b.min.x || c.min.y > b.max.y || c.max.y < b.min.y ||
+                           c.min.z > b.max.z || c.max.z < b.min.z;
+                };
                 for (const auto g : hash->near(b))
-                    if (g < n_tri && facets_cross(P, t, w.s.triangles[g])) {
+                    if (g < n_tri && !apart(w.s.triangles[g]) && facets_cross(P, t, w.s.triangles[g])) {
                         bad_f = true;
                         why = why ? why : 2;
                         break;
@@ -942,6 +979,16 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 }
                 w.journal = nullptr;
                 return true;
+            }
+            if (attempt == 0) {
+                saved.tri.assign(w.s.triangles.begin() + static_cast<std::ptrdiff_t>(n_tri), w.s.triangles.end());
+                saved.part.assign(w.s.part.begin() + static_cast<std::ptrdiff_t>(n_tri), w.s.part.end());
+                saved.source.assign(w.s.source_facet.begin() + static_cast<std::ptrdiff_t>(n_tri), w.s.source_facet.end());
+                saved.flip.assign(w.flip.begin() + static_cast<std::ptrdiff_t>(n_tri), w.flip.end());
+                saved.pos.assign(w.s.positions.begin() + static_cast<std::ptrdiff_t>(n_pos), w.s.positions.end());
+                saved.edges = journal;
+                saved.patch = patch;
+                saved.bad = bad;
             }
             rollback();
             if (attempt == 1 && sheet)
