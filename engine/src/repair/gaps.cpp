@@ -838,7 +838,9 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     std::size_t refused_fold = 0, refused_cross = 0, kept_defective = 0;
     std::vector<std::uint32_t> defect_ids; // fill facets kept although they fold or cross
     const double cos_fold = std::cos(160.0 * std::numbers::pi / 180.0);
-    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) -> bool {
+    // may_refuse: false for what is left of a crack after zipping (a narrow sliver region whose
+    // fill folds against its neighbours as a rule; leaving it open is never better).
+    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids, bool may_refuse) -> bool {
         const std::size_t m = loop.v.size();
         if (!hash)
         {
@@ -968,7 +970,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                     bad.push_back(f);
             }
             if (attempt == 1)
-                sheet = folded_edges >= m; // every loop edge: the fill is the sheet's back face
+                sheet = may_refuse && folded_edges >= m; // every loop edge: the sheet's back face
             if (!why || attempt == 2) {
                 for (const auto f : patch)
                     hash->insert(w.s, f);
@@ -1012,7 +1014,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         if (!crack) {
             if (options.fill_holes) {
                 const std::size_t first_new = fill_ids.size();
-                fill_loop(loop0, fill_ids);
+                fill_loop(loop0, fill_ids, true);
                 for (std::size_t k = first_new; k < fill_ids.size(); ++k)
                     hole_fill_area += detail::facet_area(w.s.positions, w.s.triangles[fill_ids[k]]);
                 fill_o.push_back(static_cast<std::uint32_t>(fill_ids.size()));
@@ -1174,7 +1176,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 const auto it = owner.find(edge_key(L[i], L[(i + 1) % L.size()]));
                 rest.facet.push_back(it == owner.end() ? loop0.facet[0] : it->second);
             }
-            if (fill_loop(rest, touched))
+            if (fill_loop(rest, touched, false))
                 ++cracks_filled;
         } else
             ++cracks_closed;
