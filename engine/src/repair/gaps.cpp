@@ -1,10 +1,13 @@
 #include "engine/repair/gaps.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <unordered_map>
 #include <unordered_set>
@@ -31,6 +34,7 @@ struct LoopSet
     std::vector<Loop> loops;
     std::vector<std::uint32_t> open_edges; // vertex pairs of edges in no closed loop
     std::vector<std::uint8_t> flip;        // internal orientation parity per facet
+    std::vector<std::uint64_t> edge_keys;  // every edge of the surface, sorted (edge_key)
 };
 
 // A loop through the same vertex twice (a figure 8) becomes two loops there, recursively.
@@ -69,13 +73,17 @@ void split_simple(Loop loop, std::vector<Loop>& out)
     }
 }
 
-LoopSet find_loops(const IndexedSoup& s)
+LoopSet find_loops(const IndexedSoup& s, const EdgeTable& table)
 {
     const auto& T = s.triangles;
-    const EdgeTable table = build_edge_table(T, s.positions.size());
     const detail::Adjacency adj = detail::pair_edges(s, table, false);
     LoopSet out;
     out.flip = detail::propagate_parity(s, adj);
+    // The table's edges are sorted by (v0, v1), which is edge_key order: the fill's "is this an
+    // edge already" look-ups use them instead of sorting the edges again.
+    out.edge_keys.reserve(table.size());
+    for (const auto& e : table.edges)
+        out.edge_keys.push_back(edge_key(e.v0, e.v1));
     struct Half
     {
         std::uint32_t from, to, facet;
@@ -177,10 +185,11 @@ struct Work
     std::vector<std::uint64_t> sorted_edges;     // edges of the input surface, sorted
     std::unordered_set<std::uint64_t> new_edges; // edges made since
     bool edges_built = false;
+    std::vector<std::uint64_t>* journal = nullptr; // edges first made since, for a rollback
     void add_edge(std::uint32_t a, std::uint32_t b)
     {
-        if (edges_built)
-            new_edges.insert(edge_key(a, b));
+        if (edges_built && new_edges.insert(edge_key(a, b)).second && journal)
+            journal->push_back(edge_key(a, b));
     }
 
     std::uint32_t rep(std::uint32_t v) { return uf.find(v); }
@@ -199,29 +208,22 @@ struct Work
             add_edge(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]);
         return static_cast<std::uint32_t>(s.triangles.size() - 1);
     }
+    //! sorted_edges must hold the edges of s (LoopSet::edge_keys) before the first call.
     bool has_edge(std::uint32_t a, std::uint32_t b)
     {
-        if (!edges_built) {
-            sorted_edges.reserve(3 * s.triangles.size());
-            for (const auto& t : s.triangles)
-                for (int c = 0; c < 3; ++c)
-                    sorted_edges.push_back(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
-            std::sort(sorted_edges.begin(), sorted_edges.end());
-            edges_built = true;
-        }
         const auto k = edge_key(a, b);
         return std::binary_search(sorted_edges.begin(), sorted_edges.end(), k) || new_edges.count(k) != 0;
     }
 };
 
 // Fill triangles (loop-local indices, in loop order) by Liepa-style dynamic programming.
-std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& loop)
+// adj_normal[i] = oriented normal of the facet on loop edge i (zero for a chord made by
+// triangulate_split, which has no facet yet).
+std::vector<std::array<std::uint32_t, 3>> triangulate_dp(Work& w, const Loop& loop,
+                                                         const std::vector<Vec3>& adj_normal)
 {
     const auto& P = w.s.positions;
     const std::size_t m = loop.v.size();
-    std::vector<Vec3> adj_normal(m);
-    for (std::size_t i = 0; i < m; ++i)
-        adj_normal[i] = w.oriented_normal(loop.facet[i]);
     const LoopShape sh = shape_of(P, loop.v);
     const double big = 1e3 * sh.perimeter * sh.perimeter + 1.0;
     auto weight = [&](std::size_t i, std::size_t k, std::size_t j) {
@@ -348,6 +350,226 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_ears(const Work& w, const 
     return tris;
 }
 
+// Big loops: cut along the shortest chord that halves the loop (index distance between m/4 and
+// 3m/4, not an edge already, not through a repeated node), recursively, until the pieces are
+// small enough for the dynamic programme. O(m²) for the chord searches plus O(m · piece²) for
+// the pieces, where the programme alone is O(m³): subdividing a model doubles its loops' nodes,
+// and the fill's cost must grow like the facet count (4x), not 8x.
+std::vector<std::array<std::uint32_t, 3>> triangulate_split(Work& w, const Loop& loop,
+                                                            std::size_t max_piece)
+{
+    const auto& P = w.s.positions;
+    std::vector<std::array<std::uint32_t, 3>> out;
+    struct Piece
+    {
+        std::vector<std::uint32_t> idx; // indices into loop.v
+        std::vector<Vec3> normal;       // per piece edge
+    };
+    std::vector<Piece> work(1);
+    for (std::size_t i = 0; i < loop.v.size(); ++i) {
+        work[0].idx.push_back(static_cast<std::uint32_t>(i));
+        work[0].normal.push_back(w.oriented_normal(loop.facet[i]));
+    }
+    while (!work.empty()) {
+        Piece pc = std::move(work.back());
+        work.pop_back();
+        const std::size_t m = pc.idx.size();
+        std::size_t bi = m, bj = m;
+        if (m > max_piece) {
+            // Vector areas of sub-loops from prefix sums: piece i..j = S[j] - S[i] + p_j x p_i.
+            // A chord outside the loop (a concave one) gives pieces facing against the loop or
+            // covering more than it: refused.
+            auto p = [&](std::size_t k) { return P[loop.v[pc.idx[k % m]]]; };
+            std::vector<Vec3> S(m + 1, Vec3(0.0));
+            for (std::size_t k = 0; k < m; ++k)
+                S[k + 1] = S[k] + glm::cross(p(k), p(k + 1));
+            const Vec3 whole = S[m];
+            const double whole_len = glm::length(whole);
+            double best = std::numeric_limits<double>::max();
+            for (std::size_t i = 0; i < m; ++i)
+                for (std::size_t d = m / 4; d <= 3 * m / 4; ++d) {
+                    const std::size_t j = i + d;
+                    if (j >= m)
+                        break;
+                    const std::uint32_t a = loop.v[pc.idx[i]], b = loop.v[pc.idx[j]];
+                    const double l = glm::length(P[b] - P[a]);
+                    if (a == b || !(l < best) || w.has_edge(a, b))
+                        continue;
+                    const Vec3 va = S[j] - S[i] + glm::cross(p(j), p(i));
+                    const Vec3 vb = whole - va;
+                    if (whole_len > 0.0 && (glm::dot(va, whole) <= 0.0 || glm::dot(vb, whole) <= 0.0 ||
+                                            glm::length(va) + glm::length(vb) > 1.05 * whole_len))
+                        continue;
+                    best = l;
+                    bi = i;
+                    bj = j;
+                }
+        }
+        if (bi == m) {
+            // Small enough, or no chord: triangulate the piece as a loop of its own.
+            Loop sub;
+            for (const auto k : pc.idx) {
+                sub.v.push_back(loop.v[k]);
+                sub.facet.push_back(loop.facet[k]);
+            }
+            auto tris = m <= std::max<std::size_t>(max_piece, 3) ? triangulate_dp(w, sub, pc.normal)
+                                                                  : triangulate_ears(w, sub);
+            for (const auto& t : tris)
+                out.push_back({pc.idx[t[0]], pc.idx[t[1]], pc.idx[t[2]]});
+            continue;
+        }
+        Piece a, b; // a: bi .. bj (chord bj -> bi closes it), b: bj .. bi (chord bi -> bj)
+        for (std::size_t k = bi; k <= bj; ++k) {
+            a.idx.push_back(pc.idx[k]);
+            a.normal.push_back(k == bj ? Vec3(0.0) : pc.normal[k]);
+        }
+        for (std::size_t k = bj; k <= bi + m; ++k) { // bj .. m-1, 0 .. bi (bi < bj)
+            const std::size_t kk = k % m;
+            b.idx.push_back(pc.idx[kk]);
+            b.normal.push_back(kk == bi ? Vec3(0.0) : pc.normal[kk]);
+        }
+        work.push_back(std::move(a));
+        work.push_back(std::move(b));
+    }
+    return out;
+}
+
+// Does segment p-q meet triangle (a, b, c)? Exact orientation tests; touching counts.
+bool segment_meets_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const int o1 = orient3d_exact(a, b, c, p), o2 = orient3d_exact(a, b, c, q);
+    if (o1 == o2 && o1 != 0)
+        return false;
+    if (o1 == 0 && o2 == 0)
+        return false; // coplanar: left to the coplanar test
+    const int s1 = orient3d_exact(p, q, a, b), s2 = orient3d_exact(p, q, b, c), s3 = orient3d_exact(p, q, c, a);
+    const bool neg = s1 < 0 || s2 < 0 || s3 < 0, pos = s1 > 0 || s2 > 0 || s3 > 0;
+    return !(neg && pos);
+}
+
+// Do two facets cross each other, beyond what they share? Facets with a common edge only
+// conflict if they lie folded onto each other (coplanar, third corners on the same side); with
+// a common vertex, if an edge of one not at that vertex passes through the other; otherwise,
+// if an edge of either meets the other. (Coplanar overlaps without a common edge are not seen.)
+bool facets_cross(const std::vector<Vec3>& P, const Tri& s, const Tri& t)
+{
+    int shared = 0;
+    for (const auto x : s)
+        for (const auto y : t)
+            shared += x == y ? 1 : 0;
+    if (shared >= 3)
+        return true; // the same facet twice
+    if (shared == 2) {
+        std::uint32_t e0 = invalid_id, e1 = invalid_id, ps = invalid_id, pt = invalid_id;
+        for (const auto x : s)
+            if (x == t[0] || x == t[1] || x == t[2])
+                (e0 == invalid_id ? e0 : e1) = x;
+            else
+                ps = x;
+        for (const auto y : t)
+            if (y != e0 && y != e1)
+                pt = y;
+        if (orient3d_exact(P[e0], P[e1], P[ps], P[pt]) != 0)
+            return false;
+        // Coplanar: same side of the shared edge = folded onto each other.
+        const Vec3 n = glm::cross(P[e1] - P[e0], P[ps] - P[e0]);
+        return glm::dot(glm::cross(P[e1] - P[e0], P[pt] - P[e0]), n) > 0.0;
+    }
+    for (int k = 0; k < 3; ++k) {
+        const auto x = s[static_cast<std::size_t>(k)], y = s[static_cast<std::size_t>((k + 1) % 3)];
+        const bool at_shared = shared == 1 && (x == t[0] || x == t[1] || x == t[2] || y == t[0] || y == t[1] || y == t[2]);
+        if (!at_shared && segment_meets_triangle(P[x], P[y], P[t[0]], P[t[1]], P[t[2]]))
+            return true;
+        const auto u = t[static_cast<std::size_t>(k)], v = t[static_cast<std::size_t>((k + 1) % 3)];
+        const bool at_shared2 = shared == 1 && (u == s[0] || u == s[1] || u == s[2] || v == s[0] || v == s[1] || v == s[2]);
+        if (!at_shared2 && segment_meets_triangle(P[u], P[v], P[s[0]], P[s[1]], P[s[2]]))
+            return true;
+    }
+    return false;
+}
+
+// Facets of the surface bucketed by a hashed uniform grid, for "which facets come near this
+// box" during the fill check. Built once per stage, and only if a hole is filled.
+class FacetHash
+{
+public:
+    //! The first \p count facets of \p s, only those whose box meets one of \p regions (a fill
+    //! lies in the convex hull of its loop, so the loops' boxes bound what it can cross).
+    FacetHash(const IndexedSoup& s, std::size_t count, const std::vector<Box3>& regions)
+    {
+        const auto& P = s.positions;
+        double edge = 0.0;
+        for (std::size_t f = 0; f < count; ++f)
+            edge += glm::length(P[s.triangles[f][1]] - P[s.triangles[f][0]]);
+        cell_ = std::max(2.0 * edge / static_cast<double>(std::max<std::size_t>(1, count)), 1e-300);
+        const bool all = regions.size() > 256; // testing every box would cost more than it saves
+        for (std::size_t f = 0; f < count; ++f) {
+            bool in = all;
+            if (!in) {
+                Box3 b;
+                for (const auto v : s.triangles[f])
+                    b.add(P[v]);
+                for (const auto& r : regions)
+                    if (b.min.x <= r.max.x && b.max.x >= r.min.x && b.min.y <= r.max.y && b.max.y >= r.min.y &&
+                        b.min.z <= r.max.z && b.max.z >= r.min.z) {
+                        in = true;
+                        break;
+                    }
+            }
+            if (in)
+                insert(s, static_cast<std::uint32_t>(f));
+        }
+    }
+    void insert(const IndexedSoup& s, std::uint32_t f)
+    {
+        Box3 b;
+        for (const auto v : s.triangles[f])
+            b.add(s.positions[v]);
+        // A facet over too many cells goes to one "big" bucket that every query visits.
+        if (!cells(b, 64, [&](std::uint64_t k) { cells_[k].push_back(f); }))
+            cells_[big_key].push_back(f);
+    }
+    //! Facets whose cells meet the box (each once).
+    std::vector<std::uint32_t> near(const Box3& b) const
+    {
+        std::vector<std::uint32_t> out;
+        auto take = [&](std::uint64_t k) {
+            const auto it = cells_.find(k);
+            if (it != cells_.end())
+                out.insert(out.end(), it->second.begin(), it->second.end());
+        };
+        take(big_key);
+        if (!cells(b, 4096, take))
+            for (const auto& [k, fs] : cells_) // a box over too many cells: every facet
+                out.insert(out.end(), fs.begin(), fs.end());
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+        return out;
+    }
+
+private:
+    static constexpr std::uint64_t big_key = 0xffffffffffffffffull;
+    double cell_ = 1.0;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+    // Calls f for every cell of the box; false (and no call) if it spans more than `limit`.
+    template <class F>
+    bool cells(const Box3& b, long long limit, F f) const
+    {
+        const auto lo = [&](double x) { return static_cast<long long>(std::floor(x / cell_)); };
+        const long long x0 = lo(b.min.x), y0 = lo(b.min.y), z0 = lo(b.min.z);
+        const long long x1 = lo(b.max.x), y1 = lo(b.max.y), z1 = lo(b.max.z);
+        const long long nx = x1 - x0 + 1, ny = y1 - y0 + 1, nz = z1 - z0 + 1;
+        if (nx <= 0 || ny <= 0 || nz <= 0 || nx > limit || ny > limit || nz > limit || nx * ny * nz > limit)
+            return false;
+        for (long long x = x0; x <= x1; ++x)
+            for (long long y = y0; y <= y1; ++y)
+                for (long long z = z0; z <= z1; ++z)
+                    f(((static_cast<std::uint64_t>(x) & 0x1fffff) << 42) |
+                      ((static_cast<std::uint64_t>(y) & 0x1fffff) << 21) | (static_cast<std::uint64_t>(z) & 0x1fffff));
+        return true;
+    }
+};
+
 // Liepa's refinement: split fill facets by their centroid where the centroid is farther from
 // each corner than the local edge size, then flip patch edges towards Delaunay.
 void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double>& sigma,
@@ -444,7 +666,8 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
 
 } // namespace
 
-GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progress& progress)
+GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progress& progress,
+                    const EdgeTable* input_edges)
 {
     const auto t0 = std::chrono::steady_clock::now();
     detail::check_vertex_ids(surface, "fill_gaps");
@@ -461,12 +684,16 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     progress.begin_phase("gaps: loops", 0);
     IndexedSoup s = surface;
     s.materialize();
+    // The edge table of `s`, carried along as the surface changes (never built twice).
+    EdgeTable table = detail::usable_edges(input_edges, surface)
+                          ? *input_edges
+                          : build_edge_table(s.triangles, s.positions.size());
     std::size_t merged = 0, collapsed = 0;
     std::vector<std::uint32_t> merge_ids, merge_offsets{0};
     LoopSet first_loops;
     bool have_loops = false;
     if (options.merge_nodes) {
-        first_loops = find_loops(s);
+        first_loops = find_loops(s, table);
         const LoopSet& first = first_loops;
         detail::UnionFind uf(s.positions.size());
         // Every node of every loop, with its loop, position along it, groups and threshold.
@@ -564,25 +791,34 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         have_loops = merged == 0; // nothing merged: the loops found are still the loops
         if (merged > 0) {
             std::vector<char> keep(s.facet_count(), 1);
+            std::vector<std::uint32_t> renamed; // facets with a merged corner
             for (std::size_t f = 0; f < s.facet_count(); ++f) {
+                const Tri before = s.triangles[f];
                 for (auto& v : s.triangles[f])
                     v = uf.find(v);
+                if (s.triangles[f] != before)
+                    renamed.push_back(static_cast<std::uint32_t>(f));
                 if (detail::has_repeated_vertex(s.triangles[f])) {
                     keep[f] = 0;
                     ++collapsed;
                 }
             }
-            s = detail::keep_facets(s, keep);
+            std::vector<std::uint32_t> kept_id;
+            table = update_edge_table(table, s.triangles, renamed);
+            s = detail::keep_facets(s, keep, &kept_id);
+            table = remap_edge_table(table, kept_id);
         }
     }
     progress.throw_if_stopped();
 
     // 6. Classify and close.
-    const LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s);
+    const LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s, table);
     Work w;
     w.s = std::move(s);
     w.uf = detail::UnionFind(w.s.positions.size());
     w.flip = loops.flip;
+    w.sorted_edges = loops.edge_keys;
+    w.edges_built = true;
     const std::size_t facets_before = w.s.facet_count();
     std::vector<std::uint32_t> hole_v, hole_o{0}, crack_v, crack_o{0};
     std::vector<std::uint32_t> fill_ids, fill_o{0}, crack_ids, crack_ids_o{0};
@@ -590,30 +826,181 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     double hole_fill_area = 0.0;
     progress.begin_phase("gaps: fill", loops.loops.size());
 
-    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids) {
-        const auto& P = w.s.positions;
-        auto tris = loop.v.size() <= options.max_dp_nodes ? triangulate_dp(w, loop) : triangulate_ears(w, loop);
-        std::vector<std::uint32_t> patch;
-        for (const auto& t : tris) {
-            const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
-            // New facets follow the internal orientation of the facets around the loop.
-            const std::uint32_t like = loop.facet[t[0]];
-            Tri stored = tri;
-            if (w.flip[like])
-                std::swap(stored[1], stored[2]);
-            patch.push_back(w.add_facet(stored, like));
-        }
-        if (options.refine && loop.v.size() > 3) {
-            std::vector<double> sigma(P.size(), 0.0);
-            const std::size_t m = loop.v.size();
-            for (std::size_t i = 0; i < m; ++i) {
-                const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
-                const double l1 = glm::length(P[loop.v[i]] - P[loop.v[(i + m - 1) % m]]);
-                sigma[loop.v[i]] = 0.5 * (l0 + l1);
+    // Fills are checked before they are kept: a facet folded back onto the facet across a loop
+    // edge (a sticking pair, > 160°), or one crossing the surface around it, fails the check. A
+    // failed fill is tried again unrefined. A loop whose fill folds along every one of its edges
+    // is the rim of a sheet (its only cover is its own back face): left open and reported. Any
+    // other loop is filled with the refined fill and the failing facets are flagged (the
+    // intersection stage, or the user, takes them up): a hole is not left for a local crossing.
+    std::unique_ptr<FacetHash> hash; // the surface's facets, built at the first fill
+    std::vector<double> sigma;        // target edge size per vertex (only the fill's are read)
+    std::vector<std::uint32_t> refused_v, refused_o{0};
+    std::size_t refused_fold = 0, refused_cross = 0, kept_defective = 0;
+    std::vector<std::uint32_t> defect_ids; // fill facets kept although they fold or cross
+    const double cos_fold = std::cos(160.0 * std::numbers::pi / 180.0);
+    // may_refuse: false for what is left of a crack after zipping (a narrow sliver region whose
+    // fill folds against its neighbours as a rule; leaving it open is never better).
+    auto fill_loop = [&](const Loop& loop, std::vector<std::uint32_t>& out_ids, bool may_refuse) -> bool {
+        const std::size_t m = loop.v.size();
+        if (!hash)
+        {
+            std::vector<Box3> regions;
+            for (const auto& l : loops.loops) {
+                Box3 b;
+                for (const auto v : l.v)
+                    b.add(w.s.positions[v]);
+                const Vec3 margin(1e-9 * r + 1e-3 * b.diagonal());
+                b.min -= margin;
+                b.max += margin;
+                regions.push_back(b);
             }
-            refine_patch(w, patch, sigma, 64 * m + 64);
+            hash = std::make_unique<FacetHash>(w.s, w.s.facet_count(), regions);
         }
-        out_ids.insert(out_ids.end(), patch.begin(), patch.end());
+        std::vector<Vec3> normals(m);
+        std::unordered_map<std::uint64_t, std::uint32_t> loop_edge; // node pair -> loop edge
+        for (std::size_t i = 0; i < m; ++i) {
+            normals[i] = w.oriented_normal(loop.facet[i]);
+            loop_edge[edge_key(loop.v[i], loop.v[(i + 1) % m])] = static_cast<std::uint32_t>(i);
+        }
+        const auto tris = m <= options.max_dp_nodes ? triangulate_dp(w, loop, normals)
+                                                    : triangulate_split(w, loop, options.max_dp_nodes);
+        const std::size_t n_tri = w.s.triangles.size(), n_pos = w.s.positions.size();
+        std::vector<std::uint64_t> journal;
+        w.journal = &journal;
+        auto rollback = [&] {
+            for (const auto k : journal)
+                w.new_edges.erase(k); // the refused fill's edges do not exist
+            journal.clear();
+            w.s.triangles.resize(n_tri);
+            w.s.part.resize(n_tri);
+            w.s.source_facet.resize(n_tri);
+            w.flip.resize(n_tri);
+            w.s.positions.resize(n_pos);
+            w.uf.parent.resize(n_pos);
+        };
+        // Attempt 0: refined; 1: unrefined; 2 (only if neither was clean and the loop is not a
+        // sheet's rim): refined again, kept, its folds and crossings flagged.
+        int why = 0;       // of the last attempt: 1 fold, 2 crossing
+        bool sheet = false; // the fill folds onto the surface along the whole loop
+        const int first = options.refine && m > 3 ? 0 : 1;
+        // The refined fill of attempt 0, kept aside when it fails, so attempt 2 restores it
+        // instead of refining again.
+        struct Saved
+        {
+            std::vector<Tri> tri;
+            std::vector<std::uint32_t> part, source;
+            std::vector<std::uint8_t> flip;
+            std::vector<Vec3> pos;
+            std::vector<std::uint64_t> edges;
+            std::vector<std::uint32_t> patch, bad;
+            int why = 0;
+        } saved;
+        for (int attempt = first; attempt < 3; ++attempt) {
+            const bool refine = attempt != 1 && options.refine && m > 3;
+            if (attempt == 2 && !saved.tri.empty()) {
+                w.s.triangles.insert(w.s.triangles.end(), saved.tri.begin(), saved.tri.end());
+                w.s.part.insert(w.s.part.end(), saved.part.begin(), saved.part.end());
+                w.s.source_facet.insert(w.s.source_facet.end(), saved.source.begin(), saved.source.end());
+                w.flip.insert(w.flip.end(), saved.flip.begin(), saved.flip.end());
+                w.s.positions.insert(w.s.positions.end(), saved.pos.begin(), saved.pos.end());
+                for (std::size_t k = 0; k < saved.pos.size(); ++k)
+                    w.uf.parent.push_back(static_cast<std::uint32_t>(n_pos + k));
+                for (const auto k : saved.edges)
+                    w.new_edges.insert(k);
+                for (const auto f : saved.patch)
+                    hash->insert(w.s, f);
+                out_ids.insert(out_ids.end(), saved.patch.begin(), saved.patch.end());
+                ++kept_defective;
+                defect_ids.insert(defect_ids.end(), saved.bad.begin(), saved.bad.end());
+                w.journal = nullptr;
+                return true;
+            }
+            std::vector<std::uint32_t> patch;
+            for (const auto& t : tris) {
+                const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
+                // New facets follow the internal orientation of the facets around the loop.
+                const std::uint32_t like = loop.facet[t[0]];
+                Tri stored = tri;
+                if (w.flip[like])
+                    std::swap(stored[1], stored[2]);
+                patch.push_back(w.add_facet(stored, like));
+            }
+            const auto& P = w.s.positions;
+            if (refine) {
+                sigma.resize(P.size(), 0.0); // also drops the values of a rolled-back attempt
+                for (std::size_t i = 0; i < m; ++i) {
+                    const double l0 = glm::length(P[loop.v[(i + 1) % m]] - P[loop.v[i]]);
+                    const double l1 = glm::length(P[loop.v[i]] - P[loop.v[(i + m - 1) % m]]);
+                    sigma[loop.v[i]] = 0.5 * (l0 + l1);
+                }
+                refine_patch(w, patch, sigma, 64 * m + 64);
+            }
+            why = 0;
+            std::size_t folded_edges = 0;
+            std::vector<std::uint32_t> bad;
+            for (const auto f : patch) {
+                const Tri& t = w.s.triangles[f];
+                const Vec3 n = w.oriented_normal(f);
+                bool bad_f = false;
+                for (int c = 0; c < 3; ++c) {
+                    const auto it = loop_edge.find(edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)]));
+                    if (it != loop_edge.end() && glm::dot(n, normals[it->second]) < cos_fold) {
+                        ++folded_edges;
+                        bad_f = true;
+                        why = 1;
+                    }
+                }
+                Box3 b;
+                for (const auto v : t)
+                    b.add(P[v]);
+                auto apart = [&](const Tri& u) { // boxes apart: no exact test needed
+                    Box3 c;
+                    for (const auto v : u)
+                        c.add(P[v]);
+                    return c.min.x > b.max.x || c.max.x < b.min.x || c.min.y > b.max.y || c.max.y < b.min.y ||
+                           c.min.z > b.max.z || c.max.z < b.min.z;
+                };
+                for (const auto g : hash->near(b))
+                    if (g < n_tri && !apart(w.s.triangles[g]) && facets_cross(P, t, w.s.triangles[g])) {
+                        bad_f = true;
+                        why = why ? why : 2;
+                        break;
+                    }
+                if (bad_f)
+                    bad.push_back(f);
+            }
+            if (attempt == 1)
+                sheet = may_refuse && folded_edges >= m; // every loop edge: the sheet's back face
+            if (!why || attempt == 2) {
+                for (const auto f : patch)
+                    hash->insert(w.s, f);
+                out_ids.insert(out_ids.end(), patch.begin(), patch.end());
+                if (why) {
+                    ++kept_defective;
+                    defect_ids.insert(defect_ids.end(), bad.begin(), bad.end());
+                }
+                w.journal = nullptr;
+                return true;
+            }
+            if (attempt == 0) {
+                saved.tri.assign(w.s.triangles.begin() + static_cast<std::ptrdiff_t>(n_tri), w.s.triangles.end());
+                saved.part.assign(w.s.part.begin() + static_cast<std::ptrdiff_t>(n_tri), w.s.part.end());
+                saved.source.assign(w.s.source_facet.begin() + static_cast<std::ptrdiff_t>(n_tri), w.s.source_facet.end());
+                saved.flip.assign(w.flip.begin() + static_cast<std::ptrdiff_t>(n_tri), w.flip.end());
+                saved.pos.assign(w.s.positions.begin() + static_cast<std::ptrdiff_t>(n_pos), w.s.positions.end());
+                saved.edges = journal;
+                saved.patch = patch;
+                saved.bad = bad;
+            }
+            rollback();
+            if (attempt == 1 && sheet)
+                break; // a sheet's back face: nothing to keep
+        }
+        w.journal = nullptr;
+        (sheet ? refused_fold : refused_cross)++;
+        refused_v.insert(refused_v.end(), loop.v.begin(), loop.v.end());
+        refused_o.push_back(static_cast<std::uint32_t>(refused_v.size()));
+        return false;
     };
 
     for (const auto& loop0 : loops.loops) {
@@ -627,7 +1014,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         if (!crack) {
             if (options.fill_holes) {
                 const std::size_t first_new = fill_ids.size();
-                fill_loop(loop0, fill_ids);
+                fill_loop(loop0, fill_ids, true);
                 for (std::size_t k = first_new; k < fill_ids.size(); ++k)
                     hole_fill_area += detail::facet_area(w.s.positions, w.s.triangles[fill_ids[k]]);
                 fill_o.push_back(static_cast<std::uint32_t>(fill_ids.size()));
@@ -789,10 +1176,13 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 const auto it = owner.find(edge_key(L[i], L[(i + 1) % L.size()]));
                 rest.facet.push_back(it == owner.end() ? loop0.facet[0] : it->second);
             }
-            fill_loop(rest, touched);
-            ++cracks_filled;
+            if (fill_loop(rest, touched, false))
+                ++cracks_filled;
         } else
             ++cracks_closed;
+        if (hash)
+            for (const auto f : touched)
+                hash->insert(w.s, f); // divided or added by the zip: seen by later fill checks
         crack_ids.insert(crack_ids.end(), touched.begin(), touched.end());
         crack_ids_o.push_back(static_cast<std::uint32_t>(crack_ids.size()));
         progress.throw_if_stopped();
@@ -801,9 +1191,15 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     // Apply crack merges; drop facets they collapsed.
     std::vector<char> keep(w.s.facet_count(), 1);
     std::size_t zip_collapsed = 0;
+    // Facets changed since `table` was made: the divided ones of the zips, the appended ones,
+    // and those with a corner merged now.
+    std::vector<std::uint32_t> changed_facets = crack_ids;
     for (std::size_t f = 0; f < w.s.facet_count(); ++f) {
+        const Tri before = w.s.triangles[f];
         for (auto& v : w.s.triangles[f])
             v = w.uf.find(v);
+        if (f >= facets_before || w.s.triangles[f] != before)
+            changed_facets.push_back(static_cast<std::uint32_t>(f));
         if (detail::has_repeated_vertex(w.s.triangles[f])) {
             keep[f] = 0;
             ++zip_collapsed;
@@ -811,7 +1207,9 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     }
     const std::size_t added = w.s.facet_count() - facets_before;
     std::vector<std::uint32_t> new_id;
+    table = update_edge_table(table, w.s.triangles, changed_facets);
     IndexedSoup out = detail::keep_facets(w.s, keep, &new_id);
+    table = remap_edge_table(table, new_id);
     for (auto* ids : {&fill_ids, &crack_ids})
         for (auto& id : *ids)
             id = new_id[id] == invalid_id ? id : new_id[id];
@@ -832,7 +1230,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     regroup(fill_ids, fill_o, fill_ids);
     regroup(crack_ids, crack_ids_o, crack_ids);
 
-    const LoopSet after = find_loops(out);
+    const LoopSet after = find_loops(out, table);
     std::size_t left = after.open_edges.size() / 2;
     std::vector<std::uint32_t> left_edges = after.open_edges;
     for (const auto& l : after.loops) {
@@ -861,6 +1259,19 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         detail::element_set(report.flagged, "boundary_edge_left", ElementType::Edge,
                             "one-facet edges still open after the stage")
             .ids = left_edges;
+    if (!defect_ids.empty()) {
+        std::vector<std::uint32_t> ids;
+        for (const auto f : defect_ids)
+            if (new_id[f] != invalid_id)
+                ids.push_back(new_id[f]);
+        detail::element_set(report.flagged, "fill_fold_or_crossing", ElementType::Facet,
+                            "fill facets kept although they fold onto a neighbour or cross the surface "
+                            "(no fill of that hole was free of both; the hole was not a sheet's rim)")
+            .ids = ids;
+    }
+    grouped(report.flagged, "hole_left_open", ElementType::Vertex,
+            "gap loops not filled: every fill folded onto a neighbour or crossed the surface", refused_v,
+            refused_o);
     grouped(report.changed, "merged_node", ElementType::Vertex,
             "kept vertex, then the gap nodes merged into it (paper step 4)", merge_ids, merge_offsets);
     grouped(report.changed, "hole_fill", ElementType::Facet, "new facets covering each hole", fill_ids, fill_o);
@@ -873,9 +1284,13 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("cracks_closed", static_cast<double>(cracks_closed));
     report.set_count("cracks_filled", static_cast<double>(cracks_filled));
     report.set_count("nodes_merged", static_cast<double>(merged));
+    report.set_count("fills_refused_fold", static_cast<double>(refused_fold));
+    report.set_count("fills_kept_folding_or_crossing", static_cast<double>(kept_defective));
+    report.set_count("fills_refused_crossing", static_cast<double>(refused_cross));
     report.set_count("facets_collapsed_by_merge", static_cast<double>(collapsed + zip_collapsed));
     report.set_count("boundary_edges_left", static_cast<double>(left));
     detail::report_totals(report, surface, out, collapsed + zip_collapsed, added);
+    result.edges = std::move(table);
     result.surface = std::move(out);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;
