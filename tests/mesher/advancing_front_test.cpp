@@ -233,3 +233,45 @@ TEST_CASE("mesh_surface: corpus models", "[mesher][corpus]")
         }
     }
 }
+
+TEST_CASE("mesh_surface: a patch that runs out of its front budget ends with a report", "[mesher]")
+{
+    // A tiny budget (steps per expected triangle) stands in for a front that would not finish:
+    // the call must return, close what it can, and say where and why.
+    const IndexedSoup in = shapes::sphere(1.0, 4);
+    MeshOptions o;
+    o.size = uniform_size(0.1);
+    o.front_budget = 0.05;
+    const MeshResult r = mesh_surface(in, o);
+    CHECK(r.surface.facet_count() > 0);
+    CHECK(r.report.count("budget_exhausted_patches") >= 1);
+    const ElementSet* left = r.report.find_flagged("front_budget_exhausted");
+    REQUIRE(left != nullptr);
+    CHECK(left->ids.size() % 2 == 0);
+    bool warned = false;
+    for (const std::string& w : r.report.warnings)
+        warned = warned || w.find("front budget exhausted") != std::string::npos;
+    CHECK(warned);
+
+    // The default budget does not get in the way of a normal run.
+    MeshOptions d;
+    d.size = uniform_size(0.1);
+    const MeshResult rd = mesh_surface(in, d);
+    CHECK(rd.report.count("budget_exhausted_patches") == 0);
+    check_closed_output(rd);
+}
+
+TEST_CASE("mesh_surface: open, non-manifold corpus model returns with a report", "[mesher][corpus]")
+{
+    // common3d/beetle.obj (open, non-manifold, self-intersecting) ran > 600 s in the front
+    // before the recovery and front were bounded.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/common3d/beetle.obj";
+    if (!std::filesystem::exists(path))
+        return;
+    const IndexedSoup in = shapes::read_welded(path);
+    MeshOptions o;
+    o.size.h = 0.05;
+    const MeshResult r = mesh_surface(in, o);
+    CHECK(r.surface.facet_count() > 0);
+    CHECK(r.report.count("budget_exhausted_patches", -1.0) >= 0.0); // the report says whether it ran out
+}

@@ -223,6 +223,9 @@ private:
     std::vector<std::uint64_t> vmark_;
     std::uint64_t made_ = 0, next_publish_ = 4096;
     std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0;
+    std::size_t budget_exhausted_ = 0;
+    ElementSet budget_{"front_budget_exhausted", ElementType::Edge,
+                       "front edges left when a patch ran out of its step or ear-clipping budget", {}, {}};
     ElementSet stuck_{"stuck_front", ElementType::Edge, "front edges that got stuck (before recovery)", {}, {}};
     ElementSet fallback_{"fallback_fill", ElementType::Facet, "facets made by the last-resort ear clipping", {}, {}};
 
@@ -987,7 +990,15 @@ void Mesher::fallback_fill()
             out[fe_[id].a].push_back(id);
     std::size_t guard = 0;
     const std::size_t max_guard = 4 * front_alive_ + 16;
-    for (std::uint32_t start = 0; start < fe_.size() && guard < max_guard; ++start)
+    // Work budget of the ear scans (candidates tried + containment tests; ~k² per ear on a loop
+    // of k nodes, k³ for the loop): enough for a full clip of fronts up to ~1500 edges, at least
+    // quadratic in the front size beyond, so thousands of stuck edges cannot run for hours (what
+    // is left is reported below).
+    const double fa = static_cast<double>(front_alive_);
+    const double work_budget = std::max(64.0 * fa * fa + 1e7, std::min(fa * fa * fa, 4e9));
+    double work = 0.0;
+    bool work_exhausted = false;
+    for (std::uint32_t start = 0; start < fe_.size() && guard < max_guard && !work_exhausted; ++start)
     {
         if (!fe_[start].alive)
             continue;
@@ -1032,11 +1043,19 @@ void Mesher::fallback_fill()
         {
             ++guard;
             const std::size_t k = loop.size();
+            if (work > work_budget)
+            {
+                work_exhausted = true;
+                break;
+            }
+            if ((guard & 63u) == 0)
+                prog_.throw_if_stopped();
             int best = -1;
             double bestq = -1.0;
             for (int pass = 0; pass < 2 && best < 0; ++pass)
                 for (std::size_t i = 0; i < k; ++i)
                 {
+                    work += 1.0;
                     const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
                     if (p == nx || front_find(p, v) == invalid_id || front_find(v, nx) == invalid_id)
                         continue;
@@ -1050,6 +1069,7 @@ void Mesher::fallback_fill()
                     if (pass == 0)
                         for (std::size_t j = 0; j < k && !blocked; ++j)
                         {
+                            work += 1.0;
                             const std::uint32_t w = loop[j];
                             if (w == p || w == v || w == nx)
                                 continue;
@@ -1080,10 +1100,24 @@ void Mesher::fallback_fill()
     }
     // Whatever is left cannot be closed: drop it from the front and say so.
     std::size_t left = 0;
+    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+        std::fprintf(stderr, "patch %u: ear clipping work %.3g of %.3g\n", patch_, work, work_budget);
+    if (work_exhausted)
+    {
+        ++budget_exhausted_;
+        report_.warnings.push_back("patch " + std::to_string(patch_) +
+                                   ": ear-clipping budget exhausted with " + std::to_string(front_alive_) +
+                                   " front edges left");
+    }
     for (std::uint32_t id = 0; id < fe_.size(); ++id)
         if (fe_[id].alive)
         {
             ++left;
+            if (work_exhausted)
+            {
+                budget_.ids.push_back(fe_[id].a);
+                budget_.ids.push_back(fe_[id].b);
+            }
             front_remove(id);
         }
     if (left)
@@ -1185,10 +1219,33 @@ void Mesher::mesh_patch(std::uint32_t patch)
         }
         add_triangle(v[0], v[1], v[2], n, best);
     }
+    // Budget of front steps: proportional to the triangles this patch should get (its facets'
+    // area over the local h², h lowered by the recovery factor) plus its initial front. A step
+    // either makes a triangle or counts a failure, and failures per edge are bounded, so a
+    // correct run needs a few steps per triangle; the factor leaves room for recoveries and
+    // retry rounds. Running out ends the patch with a report entry (where, why): never a hang.
+    double expected = 0.0;
+    const double hfloor = std::max(size_.h_min, 1e-300);
+    for (std::uint32_t i = pf_off_[patch]; i < pf_off_[patch + 1]; ++i)
+    {
+        const Tri& t = bg_.triangles[pf_[i]];
+        const double fa = 0.5 * glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
+                                                       bg_.positions[t[2]] - bg_.positions[t[0]]));
+        const double hf = std::max(std::min({size_.vertex_h[t[0]], size_.vertex_h[t[1]], size_.vertex_h[t[2]]}),
+                                   hfloor);
+        expected += fa / (0.433 * hf * hf);
+    }
     const double hmin = std::max(size_.h_min * 0.5, 1e-300);
-    const std::uint64_t limit =
-        static_cast<std::uint64_t>(std::min(1e9, 20.0 * area / (0.433 * hmin * hmin))) +
-        20 * initial + 1000;
+    const double old_limit = 20.0 * area / (0.433 * hmin * hmin);
+    const double fb = std::max(opt_.front_budget, 0.0);
+    const double budget = fb * (expected + static_cast<double>(initial)) + 64.0 * fb + 16.0;
+    const std::uint64_t limit = static_cast<std::uint64_t>(std::min({1e9, old_limit + 20.0 * initial + 1000.0, budget}));
+    // Triangles made in this patch: a front that keeps making them far beyond the expected
+    // count overlaps itself (folded or self-intersecting input); stop it.
+    const std::uint64_t made_start = made_;
+    const std::uint64_t made_limit =
+        static_cast<std::uint64_t>(std::min(1e9, 16.0 * expected + 4.0 * static_cast<double>(initial) + 1024.0));
+    bool made_exhausted = false;
     std::uint64_t iterations = 0;
     int rounds = 0;
     std::uint64_t made_at_retry = made_;
@@ -1211,13 +1268,18 @@ void Mesher::mesh_patch(std::uint32_t patch)
             }
             if (iterations > limit)
                 break;
+            if (made_ - made_start > made_limit)
+            {
+                made_exhausted = true;
+                break;
+            }
             if (!advance(item.id))
             {
                 if (++fe_[item.id].fails <= 3)
                     push(item.id);
             }
         }
-        if (front_alive_ == 0 || iterations > limit)
+        if (front_alive_ == 0 || iterations > limit || made_exhausted)
             break;
         // Edges that failed were given up while the front around them moved on; closing in on
         // them often gives them candidates they lacked. Retry them all while that helps (every
@@ -1244,9 +1306,25 @@ void Mesher::mesh_patch(std::uint32_t patch)
         recover(patch, rounds - 1);
         made_at_retry = made_;
     }
-    if (iterations > limit)
-        report_.warnings.push_back("patch " + std::to_string(patch) +
-                                   ": iteration bound reached, front closed by ear clipping");
+    if (iterations > limit || made_exhausted)
+    {
+        ++budget_exhausted_;
+        for (std::uint32_t id = 0; id < fe_.size(); ++id)
+            if (fe_[id].alive)
+            {
+                budget_.ids.push_back(fe_[id].a);
+                budget_.ids.push_back(fe_[id].b);
+            }
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "patch %u: front budget exhausted (%s: %llu steps of %llu, %llu triangles of %llu, "
+                      "%zu front edges left, %d recovery rounds); closed by ear clipping",
+                      patch, made_exhausted ? "too many triangles" : "too many steps",
+                      static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(limit),
+                      static_cast<unsigned long long>(made_ - made_start),
+                      static_cast<unsigned long long>(made_limit), front_alive_, rounds);
+        report_.warnings.push_back(buf);
+    }
     if (front_alive_ > 0)
         fallback_fill();
 }
@@ -1536,6 +1614,21 @@ void Mesher::finish(MeshResult& out)
     if (stuck_.ids.size() % 2)
         stuck_.ids.clear();
     report_.flagged.push_back(std::move(stuck_));
+    for (std::uint32_t& v : budget_.ids)
+        v = v < remap.size() ? remap[v] : invalid_id;
+    {
+        // Keep whole pairs whose both ends survived.
+        std::vector<std::uint32_t> kept;
+        for (std::size_t i = 0; i + 1 < budget_.ids.size(); i += 2)
+            if (budget_.ids[i] != invalid_id && budget_.ids[i + 1] != invalid_id)
+            {
+                kept.push_back(budget_.ids[i]);
+                kept.push_back(budget_.ids[i + 1]);
+            }
+        budget_.ids.swap(kept);
+    }
+    report_.flagged.push_back(std::move(budget_));
+    report_.set_count("budget_exhausted_patches", static_cast<double>(budget_exhausted_));
     report_.flagged.push_back(std::move(fallback_));
     report_.set_count("recoveries", static_cast<double>(recoveries_));
     report_.set_count("recovery_stopped_patches", static_cast<double>(recovery_stopped_));

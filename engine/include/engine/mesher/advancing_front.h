@@ -44,6 +44,10 @@ struct MeshOptions
     int smoothing_passes = 4;
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
+    //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
+    //! per initial front edge). Running out ends the patch (ear clipping) with a warning and
+    //! the flagged set "front_budget_exhausted": the front never runs unbounded.
+    double front_budget = 64.0;
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
     bool hausdorff = true;
