@@ -858,12 +858,13 @@ bool Mesher::advance(std::uint32_t id)
         if (w.v == a || w.v == b || w.p.y <= 0.05 * L)
             continue;
         const Vec3& pw = pos_[w.v];
-        const bool neighbour = front_find(w.v, a) != invalid_id || front_find(b, w.v) != invalid_id;
-        if (!neighbour && glm::dot(pw - newp, pw - newp) > r2)
-            continue;
         // Everything the validity test must see lies within `reach` of m: keep candidates
         // well inside it (a far candidate could cross front edges that were not gathered).
+        // Tested first: it is cheap and drops most gathered nodes before the map look-ups.
         if (glm::dot(pw - m, pw - m) > 2.0 * 2.0 * s * s)
+            continue;
+        const bool neighbour = front_find(w.v, a) != invalid_id || front_find(b, w.v) != invalid_id;
+        if (!neighbour && glm::dot(pw - newp, pw - newp) > r2)
             continue;
         const double q = shape_quality(A, B, pw);
         if (q < 0.2 || nc == 64)
