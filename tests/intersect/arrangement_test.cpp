@@ -362,3 +362,56 @@ TEST_CASE("arrangement union: new points are rounded to float without new inters
     CHECK(d.boundary_edges == 0);
     CHECK(d.degenerate_facets == 0);
 }
+
+TEST_CASE("arrangement union: step 6 removes cut slivers without moving the surface", "[intersect][arrangement]")
+{
+    // A cube and a box crossing it at a shallow angle (rotated 0.02 rad about x, its top face
+    // nearly parallel to the cube's): the curves cross the facets' diagonals close to each other
+    // and to corners, which leaves needles in the constrained triangulations of the cut facets.
+    const std::vector<BoxSpec> cube{BoxSpec{{0, 0, 0}, {1, 1, 1}}};
+    const std::vector<BoxSpec> slab{BoxSpec{{0.2001, -0.5, 0.5}, {1.7, 1.5, 1.0}}};
+    IndexedSoup in = boxes(cube);
+    IndexedSoup t = boxes(slab);
+    const double a = 0.02;
+    for (auto& p : t.positions)
+        p = Vec3{p.x, 0.5 + (p.y - 0.5) * std::cos(a) - (p.z - 1.0) * std::sin(a),
+                 1.0 + (p.y - 0.5) * std::sin(a) + (p.z - 1.0) * std::cos(a) + 0.0004};
+    const auto base = static_cast<std::uint32_t>(in.positions.size());
+    in.positions.insert(in.positions.end(), t.positions.begin(), t.positions.end());
+    for (auto tr : t.triangles) {
+        for (auto& v : tr)
+            v += base;
+        in.triangles.push_back(tr);
+        in.part.push_back(1);
+    }
+    in.part_names.push_back("slab");
+    IntersectionOptions without;
+    without.improve_cut_facets = false;
+    const auto r0 = remove_intersections(in, without);
+    const auto r1 = remove_intersections(in);
+    auto slivers = [](const IndexedSoup& s) {
+        std::size_t n = 0;
+        for (const auto& tr : s.triangles)
+            n += intersect::is_sliver(s.positions, tr);
+        return n;
+    };
+    INFO("slivers " << slivers(r0.surface) << " -> " << slivers(r1.surface) << ", collapses "
+                    << r1.report.count("step6_collapses") << ", flips " << r1.report.count("step6_flips")
+                    << ", reverted " << r1.report.count("step6_reverted"));
+    const auto c0 = check(r0, in);
+    const auto c1 = check(r1, in);
+    CHECK(c1.d.nonmanifold_edges == 0);
+    CHECK(r1.report.count("step6_reverted") == 0);
+    CHECK(r1.report.count("step6_slivers_before") == Approx(static_cast<double>(slivers(r0.surface))));
+    CHECK(slivers(r0.surface) > 0);
+    CHECK(slivers(r1.surface) < slivers(r0.surface));
+    CHECK(r1.report.count("step6_slivers_after") < r1.report.count("step6_slivers_before"));
+    CHECK(r1.surface.triangles.size() <= r0.surface.triangles.size());
+    CHECK(c1.d.signed_volume == Approx(c0.d.signed_volume).epsilon(1e-9));
+    // the intersection curves are still where they were: same set of curve end points
+    const auto* k0 = r0.report.find_flagged("intersection_curve");
+    const auto* k1 = r1.report.find_flagged("intersection_curve");
+    REQUIRE(k0);
+    REQUIRE(k1);
+    CHECK(k1->item_count() == k0->item_count());
+}

@@ -871,6 +871,70 @@ void Union::output()
         }
     }
     report().set_count("collapsed_facets", static_cast<double>(collapsed));
+    // Intersection-curve edges, on output vertex ids (kept up to date by the step below).
+    std::set<std::uint64_t> curve_out;
+    {
+        std::vector<std::uint32_t> global_of(out.positions.size());
+        for (std::uint32_t v = 0; v < out_vertex.size(); ++v)
+            if (out_vertex[v] != invalid_id)
+                global_of[out_vertex[v]] = v;
+        for (const auto& t : out.triangles)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+                if (curve_edge_.count(edge_key(global_of[a], global_of[b])))
+                    curve_out.insert((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+            }
+    }
+    // Paper step 6: stretched facets the cut created, removed where that moves nothing (by more
+    // than the output's own precision) and keeps the curves; only on a clean result.
+    if (options_.improve_cut_facets && unresolved_out.empty() && rounding.bad_facets.empty() &&
+        !out.triangles.empty()) {
+        Vec3 lo = out.positions.front(), hi = lo;
+        double big = 0;
+        for (const auto& p : out.positions) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+            big = std::max({big, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+        }
+        const double tol = to_float ? std::ldexp(big, -23) : 1e-12 * glm::length(hi - lo);
+        auto imp = improve_cut_facets(out.positions, out.triangles, movable, out.part, curve_out, tol, progress_);
+        if (imp.collapses + imp.flips > 0) {
+            std::vector<std::uint32_t> part;
+            std::vector<std::uint32_t> src, inf;
+            for (const auto f : imp.origin) {
+                part.push_back(out.part[f]);
+                src.push_back(out.source_facet[f]);
+                inf.push_back(result_.input_facet[f]);
+            }
+            out.part = std::move(part);
+            out.source_facet = std::move(src);
+            result_.input_facet = std::move(inf);
+            // drop the vertices collapsed away
+            std::vector<std::uint32_t> remap(out.positions.size(), invalid_id);
+            std::vector<Vec3> pos;
+            for (auto& t : out.triangles)
+                for (auto& v : t) {
+                    if (remap[v] == invalid_id) {
+                        remap[v] = static_cast<std::uint32_t>(pos.size());
+                        pos.push_back(out.positions[v]);
+                    }
+                    v = remap[v];
+                }
+            out.positions = std::move(pos);
+            std::set<std::uint64_t> c2;
+            for (const auto k : curve_out) {
+                const auto a = remap[static_cast<std::uint32_t>(k >> 32)], b = remap[static_cast<std::uint32_t>(k)];
+                c2.insert((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+            }
+            curve_out = std::move(c2);
+        }
+        report().set_count("step6_slivers_before", static_cast<double>(imp.slivers_before));
+        report().set_count("step6_slivers_after", static_cast<double>(imp.slivers_after));
+        report().set_count("step6_collapses", static_cast<double>(imp.collapses));
+        report().set_count("step6_flips", static_cast<double>(imp.flips));
+        report().set_count("step6_reverted", imp.reverted ? 1 : 0);
+        report().set_count("output_facets", static_cast<double>(out.triangles.size()));
+    }
     if (options_.verify_output) {
         // The whole output, exactly, on the coordinates as they will be written (the check
         // above already covers every facet with a new vertex, which is all that can be wrong).
@@ -897,17 +961,14 @@ void Union::output()
     // Intersection curves: arrangement edges where patches meet, between kept facets.
     std::map<std::uint32_t, std::vector<std::uint32_t>> adjacency;
     {
-        std::vector<std::uint32_t> global_of(out.positions.size());
-        for (std::uint32_t v = 0; v < out_vertex.size(); ++v)
-            if (out_vertex[v] != invalid_id)
-                global_of[out_vertex[v]] = v;
         std::set<std::uint64_t> seen;
         std::unordered_map<std::uint64_t, int> uses;
         for (const auto& t : out.triangles)
             for (int c = 0; c < 3; ++c) {
                 const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
                 ++uses[edge_key(a, b)];
-                if (!curve_edge_.count(edge_key(global_of[a], global_of[b])) || !seen.insert(edge_key(a, b)).second)
+                if (!curve_out.count((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b)) ||
+                    !seen.insert(edge_key(a, b)).second)
                     continue;
                 adjacency[a].push_back(b);
                 adjacency[b].push_back(a);
@@ -999,7 +1060,7 @@ IntersectionResult Union::run()
     classify();
     lap("seconds_classify");
     output();
-    report().set_count("flips", 0);
+    report().set_count("flips", 0); // the CGAL method's flips; step 6 here: step6_*
     report().set_count("part_by_part", 0);
     report().set_count("all_fixed", result_.all_fixed ? 1.0 : 0.0);
     report().seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

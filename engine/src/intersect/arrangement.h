@@ -3,6 +3,7 @@
 // the intersections stage is built on. Split into translation units so a change to one phase
 // does not recompile the others (each CGAL TU takes a minute here).
 #include <cstdint>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -51,5 +52,35 @@ struct RoundingOutcome
 };
 RoundingOutcome round_to_float(std::vector<Vec3>& points, std::vector<Tri>& tris,
                                const std::vector<char>& movable, bool to_float, Progress& progress);
+
+//! Paper step 6 (§4.3): removes stretched facets the cut created, where it is safe. A facet is a
+//! sliver when its height is below 1e-4 of its longest edge or its smallest angle below 1°; only
+//! slivers with a new vertex (created by the cut) are candidates. Two operations, each accepted
+//! only if it moves no point of the surface by more than \p tol (the distance of the removed
+//! vertex, or of the flipped quad's corners, from the new facets' planes), flips no facet normal
+//! and raises the smallest angle of the facets it changes:
+//! - collapse of a new vertex v into a neighbour w. Input vertices never move (v is a new one). A
+//!   vertex on an intersection curve only collapses along it: v has exactly two curve edges, (v,w)
+//!   is one of them, and v lies within tol of the segment between its curve neighbours. Link
+//!   condition and manifold edges around v required.
+//! - flip of a non-curve edge between two facets of the same part that are coplanar within tol,
+//!   the quad convex, the new edge not already present.
+//! Afterwards the changed facets are checked exactly (self_intersections() and degenerate());
+//! if anything is found, every change is undone (\p reverted). Dead facets are removed from
+//! \p tris; \p origin gives the old index of each facet kept; unused vertices stay in \p points.
+//! \p curve_edges (undirected, key min<<32|max) is updated.
+struct ImproveOutcome
+{
+    std::size_t slivers_before = 0, slivers_after = 0; //!< cut-created slivers (with a new vertex)
+    std::size_t collapses = 0, flips = 0;
+    bool reverted = false;
+    std::vector<std::uint32_t> origin;
+};
+ImproveOutcome improve_cut_facets(const std::vector<Vec3>& points, std::vector<Tri>& tris,
+                                  const std::vector<char>& movable, const std::vector<std::uint32_t>& part,
+                                  std::set<std::uint64_t>& curve_edges, double tol, Progress& progress);
+
+//! True if the facet's height is below 1e-4 of its longest edge or its smallest angle below 1°.
+bool is_sliver(const std::vector<Vec3>& points, const Tri& t);
 
 } // namespace engine::intersect

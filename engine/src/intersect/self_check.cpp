@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
+#include <set>
 #include <unordered_map>
 
 namespace engine::intersect {
@@ -312,6 +314,265 @@ RoundingOutcome round_to_float(std::vector<Vec3>& V, std::vector<Tri>& T,
         }
     std::sort(out.bad_facets.begin(), out.bad_facets.end());
     out.bad_facets.erase(std::unique(out.bad_facets.begin(), out.bad_facets.end()), out.bad_facets.end());
+    return out;
+}
+
+namespace {
+
+double min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    auto ang = [](const Vec3& p, const Vec3& q, const Vec3& r) {
+        const Vec3 u = q - p, w = r - p;
+        const double lu = glm::length(u), lw = glm::length(w);
+        if (lu <= 0 || lw <= 0)
+            return 0.0;
+        return std::acos(std::clamp(glm::dot(u, w) / (lu * lw), -1.0, 1.0)) * 57.29577951308232;
+    };
+    return std::min({ang(a, b, c), ang(b, c, a), ang(c, a, b)});
+}
+
+double min_angle_of(const std::vector<Vec3>& V, const Tri& t) { return min_angle_deg(V[t[0]], V[t[1]], V[t[2]]); }
+
+Vec3 normal_of(const std::vector<Vec3>& V, const Tri& t) { return glm::cross(V[t[1]] - V[t[0]], V[t[2]] - V[t[0]]); }
+
+// Distance of p from the plane of t (infinite if t has no area in double).
+double plane_distance(const std::vector<Vec3>& V, const Tri& t, const Vec3& p)
+{
+    const Vec3 n = normal_of(V, t);
+    const double l = glm::length(n);
+    if (!(l > 0))
+        return std::numeric_limits<double>::infinity();
+    return std::abs(glm::dot(p - V[t[0]], n)) / l;
+}
+
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b)
+{
+    const Vec3 d = b - a;
+    const double l2 = glm::dot(d, d);
+    const double s = l2 > 0 ? std::clamp(glm::dot(p - a, d) / l2, 0.0, 1.0) : 0.0;
+    return glm::length(p - (a + s * d));
+}
+
+std::uint64_t ukey(std::uint32_t a, std::uint32_t b)
+{
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+} // namespace
+
+bool is_sliver(const std::vector<Vec3>& V, const Tri& t)
+{
+    const Vec3 &a = V[t[0]], &b = V[t[1]], &c = V[t[2]];
+    const double l = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    const double h = l > 0 ? glm::length(glm::cross(b - a, c - a)) / l : 0.0;
+    return h < 1e-4 * l || min_angle_deg(a, b, c) < 1.0;
+}
+
+ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& T, const std::vector<char>& movable,
+                                  const std::vector<std::uint32_t>& part, std::set<std::uint64_t>& curve,
+                                  double tol, Progress& progress)
+{
+    ImproveOutcome out;
+    const std::vector<Tri> T0 = T;
+    const std::set<std::uint64_t> curve0 = curve;
+    auto has_new = [&](const Tri& t) { return movable[t[0]] || movable[t[1]] || movable[t[2]]; };
+    for (const auto& t : T)
+        if (has_new(t) && is_sliver(V, t))
+            ++out.slivers_before;
+    std::vector<std::vector<std::uint32_t>> star(V.size());
+    for (std::uint32_t f = 0; f < T.size(); ++f)
+        for (const auto v : T[f])
+            star[v].push_back(f);
+    std::vector<char> alive(T.size(), 1), changed(T.size(), 0);
+    auto drop = [&](std::vector<std::uint32_t>& s, std::uint32_t f) {
+        s.erase(std::remove(s.begin(), s.end(), f), s.end());
+    };
+    auto common = [&](std::uint32_t a, std::uint32_t b) {
+        std::vector<std::uint32_t> r;
+        for (const auto f : star[a])
+            if (T[f][0] == b || T[f][1] == b || T[f][2] == b)
+                r.push_back(f);
+        return r;
+    };
+    auto neighbours = [&](std::uint32_t v) {
+        std::vector<std::uint32_t> n;
+        for (const auto f : star[v])
+            for (const auto x : T[f])
+                if (x != v)
+                    n.push_back(x);
+        std::sort(n.begin(), n.end());
+        n.erase(std::unique(n.begin(), n.end()), n.end());
+        return n;
+    };
+    auto try_collapse = [&](std::uint32_t v, std::uint32_t w) {
+        if (!movable[v] || v == w)
+            return false;
+        const auto vw = common(v, w);
+        if (vw.size() != 2)
+            return false;
+        std::uint32_t x = invalid_id, y = invalid_id;
+        for (const auto f : vw)
+            for (const auto k : T[f])
+                if (k != v && k != w)
+                    (x == invalid_id ? x : y) = k;
+        if (x == invalid_id || y == invalid_id || x == y)
+            return false;
+        const auto nv = neighbours(v), nw = neighbours(w);
+        std::vector<std::uint32_t> both;
+        std::set_intersection(nv.begin(), nv.end(), nw.begin(), nw.end(), std::back_inserter(both));
+        if (both.size() != 2)
+            return false;
+        for (const auto n : nv) // manifold edges around v only
+            if (common(v, n).size() != 2)
+                return false;
+        std::vector<std::uint32_t> on_curve;
+        for (const auto n : nv)
+            if (curve.count(ukey(v, n)))
+                on_curve.push_back(n);
+        std::uint32_t u = invalid_id;
+        if (!on_curve.empty()) {
+            if (on_curve.size() != 2 || !curve.count(ukey(v, w)))
+                return false;
+            u = on_curve[0] == w ? on_curve[1] : on_curve[0];
+            if (u == x || u == y) // the curve would run along the collapsed facet's edge
+                return false;
+            if (segment_distance(V[v], V[u], V[w]) > tol)
+                return false;
+        }
+        double old_min = 180, new_min = 180;
+        for (const auto f : star[v]) {
+            old_min = std::min(old_min, min_angle_of(V, T[f]));
+            if (f == vw[0] || f == vw[1])
+                continue;
+            Tri t = T[f];
+            for (auto& k : t)
+                if (k == v)
+                    k = w;
+            if (degenerate(V, t) || glm::dot(normal_of(V, t), normal_of(V, T[f])) <= 0 ||
+                plane_distance(V, t, V[v]) > tol)
+                return false;
+            new_min = std::min(new_min, min_angle_of(V, t));
+        }
+        if (!(new_min > old_min))
+            return false;
+        for (const auto f : vw) {
+            alive[f] = 0;
+            for (const auto k : T[f])
+                if (k != v)
+                    drop(star[k], f);
+        }
+        for (const auto f : star[v]) {
+            if (!alive[f])
+                continue;
+            for (auto& k : T[f])
+                if (k == v)
+                    k = w;
+            star[w].push_back(f);
+            changed[f] = 1;
+        }
+        star[v].clear();
+        if (u != invalid_id) {
+            curve.erase(ukey(v, w));
+            curve.erase(ukey(u, v));
+            curve.insert(ukey(u, w));
+        }
+        ++out.collapses;
+        return true;
+    };
+    auto try_flip = [&](std::uint32_t f, int i) {
+        const std::uint32_t a = T[f][static_cast<std::size_t>(i)], b = T[f][static_cast<std::size_t>((i + 1) % 3)],
+                            c = T[f][static_cast<std::size_t>((i + 2) % 3)];
+        if (curve.count(ukey(a, b)))
+            return false;
+        const auto ab = common(a, b);
+        if (ab.size() != 2)
+            return false;
+        const std::uint32_t g = ab[0] == f ? ab[1] : ab[0];
+        if (part[f] != part[g])
+            return false;
+        std::uint32_t d = invalid_id;
+        for (int j = 0; j < 3; ++j)
+            if (T[g][static_cast<std::size_t>(j)] == b && T[g][static_cast<std::size_t>((j + 1) % 3)] == a)
+                d = T[g][static_cast<std::size_t>((j + 2) % 3)];
+        if (d == invalid_id || d == c || !common(c, d).empty())
+            return false;
+        if (plane_distance(V, T[f], V[d]) > tol || plane_distance(V, T[g], V[c]) > tol)
+            return false;
+        const Tri nf{a, d, c}, ng{d, b, c};
+        if (degenerate(V, nf) || degenerate(V, ng))
+            return false;
+        const Vec3 n0 = normal_of(V, T[f]), n1 = normal_of(V, T[g]);
+        for (const auto& t : {nf, ng})
+            if (glm::dot(normal_of(V, t), n0) <= 0 || glm::dot(normal_of(V, t), n1) <= 0)
+                return false;
+        const double old_min = std::min(min_angle_of(V, T[f]), min_angle_of(V, T[g]));
+        const double new_min = std::min(min_angle_of(V, nf), min_angle_of(V, ng));
+        if (!(new_min > old_min))
+            return false;
+        T[f] = nf;
+        T[g] = ng;
+        drop(star[a], g);
+        drop(star[b], f);
+        star[c].push_back(g);
+        star[d].push_back(f);
+        changed[f] = changed[g] = 1;
+        ++out.flips;
+        return true;
+    };
+    for (int pass = 0; pass < 3; ++pass) {
+        const std::size_t before = out.collapses + out.flips;
+        for (std::uint32_t f = 0; f < T.size(); ++f) {
+            if ((f & 4095u) == 0)
+                progress.throw_if_stopped();
+            if (!alive[f] || !has_new(T[f]) || !is_sliver(V, T[f]))
+                continue;
+            // shortest edge first: collapse one of its new ends into the other
+            std::array<int, 3> order{0, 1, 2};
+            auto len = [&](int i) {
+                return glm::length(V[T[f][static_cast<std::size_t>(i)]] - V[T[f][static_cast<std::size_t>((i + 1) % 3)]]);
+            };
+            std::sort(order.begin(), order.end(), [&](int p, int q) { return len(p) < len(q); });
+            bool done = false;
+            for (const int i : order) {
+                const auto a = T[f][static_cast<std::size_t>(i)], b = T[f][static_cast<std::size_t>((i + 1) % 3)];
+                if (try_collapse(a, b) || try_collapse(b, a)) {
+                    done = true;
+                    break;
+                }
+            }
+            if (!done && alive[f])
+                try_flip(f, order[2]);
+        }
+        if (out.collapses + out.flips == before)
+            break;
+    }
+    std::vector<Tri> kept;
+    std::vector<char> subset;
+    for (std::uint32_t f = 0; f < T.size(); ++f)
+        if (alive[f]) {
+            out.origin.push_back(f);
+            kept.push_back(T[f]);
+            subset.push_back(changed[f]);
+        }
+    bool bad = false;
+    if (out.collapses + out.flips > 0) {
+        for (std::size_t f = 0; f < kept.size() && !bad; ++f)
+            bad = subset[f] && degenerate(V, kept[f]);
+        bad = bad || !self_intersections(V, kept, &subset).empty();
+    }
+    if (bad) {
+        T = T0;
+        curve = curve0;
+        out.origin.resize(T.size());
+        std::iota(out.origin.begin(), out.origin.end(), 0u);
+        out.collapses = out.flips = 0;
+        out.reverted = true;
+    } else {
+        T = std::move(kept);
+    }
+    for (const auto& t : T)
+        if (has_new(t) && is_sliver(V, t))
+            ++out.slivers_after;
     return out;
 }
 
