@@ -21,8 +21,10 @@ namespace engine {
 
 struct IntersectionOptions
 {
-    //! Remove the stretched facets the cut created where it is safe (paper step 6), by edge flips
-    //! that keep the intersection curves and never move a vertex.
+    //! Remove the stretched facets the cut created where it is safe (paper step 6): collapses of
+    //! new vertices (along their curve only) and flips of non-curve edges, each moving the surface
+    //! by no more than the output's precision; input vertices never move; changed facets are
+    //! re-checked exactly and the whole step undone on any intersection (docs/intersections.md).
     bool improve_cut_facets = true;
     //! When true, a single-part input is split into its closed shells (paper: parts may be
     //! shells); when false, shells of one part are only intersected if they cross.
@@ -63,7 +65,8 @@ struct IntersectionResult
     //! The exact arrangement adds: method_arrangement, intersecting_facet_pairs, new_vertices,
     //! coincident_groups, patches, ray_retries, unresolved_patches, unresolved_facets,
     //! open_shells_untouched, open_facets_untouched, nonmanifold_edges_by_contact, float_input,
-    //! rounded_to_float, rounded_to_other_float, kept_double, seconds_intersect/rounding;
+    //! rounded_to_float, rounded_to_other_float, kept_double, seconds_intersect/rounding,
+    //! step6_slivers_before/after, step6_collapses, step6_flips, step6_reverted;
     //! arrangement_failed when it threw and the CGAL method ran instead.
     StageReport report;
     //! Input facet id per output facet (same as surface.source_facet, before source_of()).
