@@ -65,6 +65,7 @@ add_library(engine_intersect STATIC
   src/repair/intersections_cgal.cpp
   src/intersect/arrangement.cpp
   src/intersect/self_check.cpp
+  src/intersect/curves.cpp
 )
 target_include_directories(engine_intersect PRIVATE src)
 target_link_libraries(engine_intersect PUBLIC engine_core PRIVATE engine_repair CGAL::CGAL surfmend_warnings)

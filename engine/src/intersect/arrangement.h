@@ -3,11 +3,13 @@
 // the intersections stage is built on. Split into translation units so a change to one phase
 // does not recompile the others (each CGAL TU takes a minute here).
 #include <cstdint>
+#include <map>
 #include <set>
 #include <utility>
 #include <vector>
 
 #include "engine/core/progress.h"
+#include "engine/core/report.h"
 #include "engine/core/soup.h"
 #include "engine/repair/intersections.h"
 
@@ -18,6 +20,12 @@ namespace engine::intersect {
 //! arrangement failed and the caller may fall back.
 IntersectionResult arrangement_union(const IndexedSoup& input, const IntersectionOptions& options,
                                      Progress& progress);
+
+//! The intersection curves as polylines of output vertices ("intersection_curve", one polyline
+//! per offset range): \p adjacency is the undirected graph of intersection edges (vertex ->
+//! neighbours, symmetric). Open chains are walked first, from their ends and branch points; the
+//! closed loops that are left after them.
+ElementSet intersection_curves(const std::map<std::uint32_t, std::vector<std::uint32_t>>& adjacency);
 
 //! Pairs of facets (indices into \p tris) that intersect other than in a shared vertex or edge,
 //! on the double coordinates as they are (exact predicates). Only pairs with at least one facet

@@ -1,6 +1,7 @@
 // Repair II, the previous method kept as a fallback: CGAL 5.5's experimental autorefinement
 // (it takes ~40 s and ~1 GB to compile); the interface is plain engine types.
 #include "intersect/cgal_autorefine.h"
+#include "intersect/arrangement.h"
 #include "engine/repair/diagnose.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -725,34 +726,7 @@ IntersectionResult remove_intersections_cgal(const IndexedSoup& input, const Int
             }
         }
         report.set_count("intersection_edges", static_cast<double>(curve_edges));
-        ElementSet curves{"intersection_curve", ElementType::Vertex,
-                          "intersection curves between parts (polylines of output vertices)", {}, {0}};
-        std::set<std::pair<std::uint32_t, std::uint32_t>> used;
-        auto walk = [&](std::uint32_t start, std::uint32_t next) {
-            curves.ids.push_back(start);
-            std::uint32_t prev = start, cur = next;
-            used.insert({std::min(prev, cur), std::max(prev, cur)});
-            while (true) {
-                curves.ids.push_back(cur);
-                const auto& adj = adjacency[cur];
-                if (adj.size() != 2 || cur == start)
-                    break;
-                const std::uint32_t nxt = adj[0] == prev ? adj[1] : adj[0];
-                if (!used.insert({std::min(cur, nxt), std::max(cur, nxt)}).second)
-                    break;
-                prev = cur;
-                cur = nxt;
-            }
-            curves.offsets.push_back(static_cast<std::uint32_t>(curves.ids.size()));
-        };
-        for (int loops = 0; loops < 2; ++loops)
-            for (const auto& [v, adj] : adjacency) {
-                if (loops == 0 && adj.size() == 2)
-                    continue; // first the open chains, from their ends
-                for (const auto n : adj)
-                    if (!used.count({std::min(v, n), std::max(v, n)}))
-                        walk(v, n);
-            }
+        ElementSet curves = intersection_curves(adjacency);
         report.set_count("curves", static_cast<double>(curves.offsets.size() - 1));
         report.flagged.push_back(std::move(curves));
         ElementSet part_pairs{"part_pair", ElementType::Part,
