@@ -136,7 +136,9 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
     engine::RepairOptions ro;
     ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
     ro.until = until;
-    ro.intersections.round_to_float = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
+    const bool float_output = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
+    ro.intersections.round_to_float = float_output;
+    ro.intersections.round_inputs_to_float = float_output;
     engine::RepairRun run = engine::run_repair(raw, ro);
     const engine::Diagnosis d = engine::diagnose(run.surface);
     engine::WriteOptions wo;

@@ -363,6 +363,41 @@ TEST_CASE("arrangement union: new points are rounded to float without new inters
     CHECK(d.degenerate_facets == 0);
 }
 
+TEST_CASE("arrangement union: a double input is rounded to float with round_inputs_to_float",
+          "[intersect][arrangement]")
+{
+    // Two crossing boxes with coordinates float32 cannot hold (1/3, 0.1...): without the option
+    // only the exact new points are checked and every input point keeps its double value; with it
+    // every point is a float afterwards, and the float surface is still clean and closed.
+    const std::vector<BoxSpec> list = {{{0, 0, 0}, {1.0 / 3.0, 0.7, 0.9}}, {{0.1, 0.2, -0.3}, {0.6, 1.1, 0.4}}};
+    const auto in = boxes(list);
+    const auto not_float = [](const IndexedSoup& s) {
+        std::size_t n = 0;
+        for (const auto& p : s.positions)
+            n += intersect::float_value(p.x) != p.x || intersect::float_value(p.y) != p.y ||
+                 intersect::float_value(p.z) != p.z;
+        return n;
+    };
+    REQUIRE(not_float(in) > 0);
+    const auto kept = remove_intersections(in);
+    CHECK(kept.report.count("float_input") == 0);
+    CHECK(not_float(kept.surface) > 0);
+
+    IntersectionOptions o;
+    o.round_inputs_to_float = true;
+    const auto r = remove_intersections(in, o);
+    CHECK(not_float(r.surface) == 0);
+    CHECK(intersect::self_intersections(r.surface.positions, r.surface.triangles).empty());
+    const auto d = diagnose(r.surface);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    // Rounding moves points by at most one float step of the coordinates (< 1e-7 here).
+    CHECK(d.signed_volume == Approx(box_union_volume(list)).epsilon(1e-6));
+    CHECK(max_distance_to_input(r.surface, in) < 1e-7);
+}
+
 TEST_CASE("arrangement union: step 6 removes cut slivers without moving the surface", "[intersect][arrangement]")
 {
     // A cube and a box crossing it at a shallow angle (rotated 0.02 rad about x, its top face

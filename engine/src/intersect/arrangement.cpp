@@ -765,13 +765,18 @@ void Union::output()
     IndexedSoup& out = result_.surface;
     out.part_names = in_.part_names;
     std::vector<std::uint32_t> out_vertex(points_.size(), invalid_id);
-    std::vector<char> movable;
+    std::vector<char> movable, cut_new;
     auto vid = [&](std::uint32_t v) {
         if (out_vertex[v] == invalid_id) {
             out_vertex[v] = static_cast<std::uint32_t>(out.positions.size());
             const EP& p = points_[v];
-            out.positions.push_back({CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())});
-            movable.push_back(v >= input_vertices_ ? 1 : 0);
+            const Vec3 q{CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+            out.positions.push_back(q);
+            // Rounded and checked: the points the cut created and, for a float32 output, every
+            // point that float32 cannot hold (a double input, or points earlier stages made).
+            const bool not_float = float_value(q.x) != q.x || float_value(q.y) != q.y || float_value(q.z) != q.z;
+            movable.push_back(v >= input_vertices_ || (options_.round_to_float && options_.round_inputs_to_float && not_float) ? 1 : 0);
+            cut_new.push_back(v >= input_vertices_ ? 1 : 0);
         }
         return out_vertex[v];
     };
@@ -802,16 +807,17 @@ void Union::output()
     report().set_count("output_facets", static_cast<double>(out.triangles.size()));
     lap("seconds_output");
 
-    // Rounding: new points to float32 values (input points are kept), checked exactly.
-    // Only where the input is float32 itself (every STL): its new points are then rounded to
-    // the same precision. A double input keeps double intersection points (on the input surface
-    // to 1e-16; a float32 writer rounds them, unchecked).
+    // Rounding: new points to float32 values, checked exactly; where rounding spoils a facet,
+    // neighbouring float values are tried. Where the input is float32 itself (every STL), or the
+    // output will be float32 (round_inputs_to_float: then every point float32 cannot hold is
+    // rounded). Float32 points of the input never move. Otherwise the new points stay exact
+    // doubles (on the input surface to 1e-16), checked the same way.
     bool float_input = true;
     for (const auto& p : in_.positions)
         for (int k = 0; k < 3; ++k)
             float_input = float_input && float_value(p[k]) == p[k];
     report().set_count("float_input", float_input ? 1 : 0);
-    const bool to_float = options_.round_to_float && float_input;
+    const bool to_float = options_.round_to_float && (float_input || options_.round_inputs_to_float);
     auto rounding = round_to_float(out.positions, out.triangles, movable, to_float, progress_);
     for (const auto& [f, n] : rounding.took_attributes_of) {
         out.part[f] = out.part[n];
@@ -897,7 +903,7 @@ void Union::output()
             big = std::max({big, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
         }
         const double tol = to_float ? std::ldexp(big, -23) : 1e-12 * glm::length(hi - lo);
-        auto imp = improve_cut_facets(out.positions, out.triangles, movable, out.part, curve_out, tol, progress_);
+        auto imp = improve_cut_facets(out.positions, out.triangles, cut_new, out.part, curve_out, tol, progress_);
         if (imp.collapses + imp.flips > 0) {
             std::vector<std::uint32_t> part;
             std::vector<std::uint32_t> src, inf;

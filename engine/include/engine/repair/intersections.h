@@ -36,9 +36,14 @@ struct IntersectionOptions
     //! Round the new vertices (intersection points) to float32-representable doubles, choosing
     //! among the neighbouring floats one that creates no intersection or degenerate facet, so a
     //! float32 STL of the result is as clean as the double surface. Input vertices never move.
-    //! Applied only when every input coordinate is float32-representable (STL input): a double
-    //! input keeps double intersection points.
+    //! Applied only when every input coordinate is float32-representable (STL input), or with
+    //! round_inputs_to_float.
     bool round_to_float = true;
+    //! With round_to_float: the output will be stored in float32 (the CLI sets it for STL
+    //! output), so also round and check every input vertex float32 cannot hold -- all points of a
+    //! double input (OBJ, OFF, PLY), points earlier stages made (hole fills, moved nodes).
+    //! Vertices that are float32 already never move.
+    bool round_inputs_to_float = false;
     //! Also check the whole output for self-intersections and degenerate facets, exactly, on the
     //! coordinates as returned (facets with a new vertex are always checked: only they can be
     //! wrong); what is found is flagged "unresolved_facet".
