@@ -31,17 +31,10 @@ IndexedSoup boxes(const std::vector<BoxSpec>& list, bool single_part = false)
     IndexedSoup s;
     for (std::size_t i = 0; i < list.size(); ++i) {
         auto c = fixtures::cube_surface({0, 0, 0}, 1.0);
-        const auto base = static_cast<std::uint32_t>(s.positions.size());
-        for (auto p : c.positions)
-            s.positions.push_back(list[i].lo + p * (list[i].hi - list[i].lo));
-        for (auto t : c.triangles) {
-            for (auto& v : t)
-                v += base;
-            s.triangles.push_back(t);
-            s.part.push_back(single_part ? 0u : static_cast<std::uint32_t>(i));
-        }
-        if (!single_part || i == 0)
-            s.part_names.push_back("box" + std::to_string(i));
+        for (auto& p : c.positions)
+            p = list[i].lo + p * (list[i].hi - list[i].lo);
+        fixtures::append_part(s, c, single_part ? 0u : static_cast<std::uint32_t>(i),
+                              !single_part || i == 0 ? "box" + std::to_string(i) : "");
     }
     return s;
 }
@@ -340,15 +333,7 @@ TEST_CASE("arrangement union: new points are rounded to float without new inters
     auto to_float = intersect::float_value;
     for (auto& p : t.positions)
         p = Vec3{to_float(p.x), to_float(p.y), to_float(p.z)};
-    const auto base = static_cast<std::uint32_t>(in.positions.size());
-    in.positions.insert(in.positions.end(), t.positions.begin(), t.positions.end());
-    for (auto tr : t.triangles) {
-        for (auto& v : tr)
-            v += base;
-        in.triangles.push_back(tr);
-        in.part.push_back(1);
-    }
-    in.part_names.push_back("thin");
+    fixtures::append_part(in, t, 1, "thin");
     const auto r = remove_intersections(in);
     INFO("float_input " << r.report.count("float_input") << " rounded " << r.report.count("rounded_to_float")
                         << " kept_double " << r.report.count("kept_double") << " other "
@@ -411,15 +396,7 @@ TEST_CASE("arrangement union: step 6 removes cut slivers without moving the surf
     for (auto& p : t.positions)
         p = Vec3{p.x, 0.5 + (p.y - 0.5) * std::cos(a) - (p.z - 1.0) * std::sin(a),
                  1.0 + (p.y - 0.5) * std::sin(a) + (p.z - 1.0) * std::cos(a) + 0.0004};
-    const auto base = static_cast<std::uint32_t>(in.positions.size());
-    in.positions.insert(in.positions.end(), t.positions.begin(), t.positions.end());
-    for (auto tr : t.triangles) {
-        for (auto& v : tr)
-            v += base;
-        in.triangles.push_back(tr);
-        in.part.push_back(1);
-    }
-    in.part_names.push_back("slab");
+    fixtures::append_part(in, t, 1, "slab");
     IntersectionOptions without;
     without.improve_cut_facets = false;
     const auto r0 = remove_intersections(in, without);

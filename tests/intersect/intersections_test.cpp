@@ -24,19 +24,10 @@ public:
 IndexedSoup cubes(const std::vector<std::pair<Vec3, double>>& list, bool single_part = false)
 {
     IndexedSoup s;
-    for (std::size_t i = 0; i < list.size(); ++i) {
-        const auto c = fixtures::cube_surface(list[i].first, list[i].second);
-        const auto base = static_cast<std::uint32_t>(s.positions.size());
-        s.positions.insert(s.positions.end(), c.positions.begin(), c.positions.end());
-        for (auto t : c.triangles) {
-            for (auto& v : t)
-                v += base;
-            s.triangles.push_back(t);
-            s.part.push_back(single_part ? 0u : static_cast<std::uint32_t>(i));
-        }
-        if (!single_part || i == 0)
-            s.part_names.push_back("cube" + std::to_string(i));
-    }
+    for (std::size_t i = 0; i < list.size(); ++i)
+        fixtures::append_part(s, fixtures::cube_surface(list[i].first, list[i].second),
+                              single_part ? 0u : static_cast<std::uint32_t>(i),
+                              !single_part || i == 0 ? "cube" + std::to_string(i) : "");
     return s;
 }
 

@@ -100,4 +100,20 @@ engine::TriangleSoup cube_soup(engine::Vec3 offset, double size)
     return to_soup(cube_surface(offset, size));
 }
 
+void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::uint32_t part,
+                 const std::string& name)
+{
+    const auto base = static_cast<std::uint32_t>(s.positions.size());
+    s.positions.insert(s.positions.end(), piece.positions.begin(), piece.positions.end());
+    for (auto t : piece.triangles)
+    {
+        for (auto& v : t)
+            v += base;
+        s.triangles.push_back(t);
+        s.part.push_back(part);
+    }
+    if (!name.empty())
+        s.part_names.push_back(name);
+}
+
 } // namespace fixtures

@@ -21,6 +21,10 @@ std::string read_file(const std::string& path);
 engine::TriangleSoup cube_soup(engine::Vec3 offset = {0, 0, 0}, double size = 1.0);
 //! Indexed unit cube, 8 vertices, 12 outward triangles.
 engine::IndexedSoup cube_surface(engine::Vec3 offset = {0, 0, 0}, double size = 1.0);
+//! Appends \p piece to \p s as part \p part (its vertices after those of s, its triangles
+//! re-indexed); a non-empty \p name is added to s.part_names.
+void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::uint32_t part,
+                 const std::string& name);
 //! Makes a raw soup from an indexed surface (3 points per facet).
 engine::TriangleSoup to_soup(const engine::IndexedSoup& surface);
 
