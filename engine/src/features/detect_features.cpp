@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <string>
 
@@ -250,6 +252,80 @@ void build_graph(const IndexedSoup& s, Features& out, const FeatureOptions& opti
         rep.flagged.push_back(std::move(*set));
 }
 
+// Sliver patches: a patch whose mean width 2·area/perimeter is below `width` (a strip left
+// between two ridges by a T-junction repair, a chamfer remnant, a fin of one thin facet) cannot
+// be meshed at any useful size without slivers, and its curves force nodes far closer than h
+// onto both its sides. Merge it into its largest neighbour by dropping the plain ridge edges
+// between them (never a boundary, non-manifold, part or user edge). Returns the facets of the
+// merged slivers and the edges dropped; the graph is rebuilt by the caller.
+std::pair<std::vector<std::uint32_t>, std::vector<std::uint32_t>>
+suppress_slivers(const IndexedSoup& s, Features& out, double width)
+{
+    std::vector<std::uint32_t> facets, dropped;
+    if (!(width > 0.0) || out.patch_count < 2)
+        return {facets, dropped};
+    const EdgeTable& edges = out.edges;
+    const std::size_t nf = s.facet_count(), np = out.patch_count;
+    std::vector<double> area(np, 0.0), perimeter(np, 0.0);
+    for (std::uint32_t f = 0; f < nf; ++f)
+    {
+        const Tri& t = s.triangles[f];
+        area[out.patch_of_facet[f]] +=
+            0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]));
+    }
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (!out.feature[e])
+            continue;
+        const double len = glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
+        std::uint32_t seen[2] = {invalid_id, invalid_id};
+        for (std::uint32_t u = edges.offsets[e]; u < edges.offsets[e + 1]; ++u)
+        {
+            const std::uint32_t p = out.patch_of_facet[EdgeTable::facet(edges.uses[u])];
+            if (p == seen[0] || p == seen[1])
+                continue;
+            perimeter[p] += len;
+            seen[seen[0] == invalid_id ? 0 : 1] = p;
+        }
+    }
+    if (std::getenv("SURFMEND_FEATURES_DEBUG"))
+        for (std::size_t p = 0; p < np; ++p)
+            if (2.0 * area[p] < 20.0 * width * perimeter[p])
+                std::fprintf(stderr, "patch %zu: area %.4g perimeter %.4g mean width %.4g (limit %.4g)\n", p,
+                             area[p], perimeter[p], 2.0 * area[p] / perimeter[p], width);
+    // The neighbour each sliver joins: the largest patch across a plain ridge edge.
+    std::vector<std::uint32_t> join(np, invalid_id);
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (out.feature[e] != feature_ridge || edges.use_count(e) != 2)
+            continue;
+        const std::uint32_t p = out.patch_of_facet[EdgeTable::facet(edges.uses[edges.offsets[e]])];
+        const std::uint32_t q = out.patch_of_facet[EdgeTable::facet(edges.uses[edges.offsets[e] + 1])];
+        if (p == q)
+            continue;
+        for (const auto& [x, y] : {std::pair{p, q}, std::pair{q, p}})
+            if (perimeter[x] > 0.0 && 2.0 * area[x] < width * perimeter[x] && area[y] > area[x] &&
+                (join[x] == invalid_id || area[y] > area[join[x]]))
+                join[x] = y;
+    }
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (out.feature[e] != feature_ridge || edges.use_count(e) != 2)
+            continue;
+        const std::uint32_t p = out.patch_of_facet[EdgeTable::facet(edges.uses[edges.offsets[e]])];
+        const std::uint32_t q = out.patch_of_facet[EdgeTable::facet(edges.uses[edges.offsets[e] + 1])];
+        if ((join[p] == q) || (join[q] == p))
+        {
+            out.feature[e] = 0;
+            dropped.push_back(e);
+        }
+    }
+    for (std::uint32_t f = 0; f < nf; ++f)
+        if (join[out.patch_of_facet[f]] != invalid_id)
+            facets.push_back(f);
+    return {facets, dropped};
+}
+
 void check_surface(const IndexedSoup& s)
 {
     for (const Tri& t : s.triangles)
@@ -375,6 +451,28 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     }
     progress.advance();
     build_graph(s, out, options, progress);
+    // Merge sliver patches into their neighbours (a few rounds: a merge can leave a new sliver
+    // only where two slivers met), then report what was merged.
+    ElementSet sliver{"sliver_patch", ElementType::Facet,
+                      "facets of sliver patches merged into a neighbour (mean width below the limit)", {}, {}};
+    ElementSet dropped{"sliver_ridge_edge", ElementType::Edge,
+                       "ridge edges dropped to merge a sliver patch into its neighbour", {}, {}};
+    const double width = options.sliver_width_fraction * bounding_box(s.positions).diagonal();
+    for (int round = 0; round < 3; ++round)
+    {
+        auto [facets, edges_dropped] = suppress_slivers(s, out, width);
+        if (edges_dropped.empty())
+            break;
+        sliver.ids.insert(sliver.ids.end(), facets.begin(), facets.end());
+        for (const std::uint32_t e : edges_dropped)
+            add_pair(dropped, out.edges, e);
+        build_graph(s, out, options, progress);
+    }
+    std::sort(sliver.ids.begin(), sliver.ids.end());
+    sliver.ids.erase(std::unique(sliver.ids.begin(), sliver.ids.end()), sliver.ids.end());
+    out.report.set_count("sliver_patch_facets", static_cast<double>(sliver.ids.size()));
+    out.report.changed.push_back(std::move(sliver));
+    out.report.changed.push_back(std::move(dropped));
     out.report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;

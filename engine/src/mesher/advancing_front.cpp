@@ -327,6 +327,7 @@ private:
     void recover(std::uint32_t patch, int round);
     void retry_front();
     void fallback_fill();
+    bool split_flat_loop(const std::vector<std::uint32_t>& loop);
     void publish();
     void compact();
     void build_adjacency();
@@ -483,6 +484,9 @@ void Mesher::discretize_curves()
             c.arc.push_back(nd.arc);
         }
         pinned_nodes += static_cast<std::size_t>(pins.size() - 2);
+        if (std::getenv("SURFMEND_MESHER_DEBUG") && nodes.size() > 8)
+            std::fprintf(stderr, "curve %u: %zu polyline vertices, length %.4g, integral %.4g, %zu nodes, %zu pins\n", ci,
+                         m, c.cum.back(), integral.back(), nodes.size(), pins.size());
         c.nodes.push_back(end_node(fc.vertices.back()));
         c.seg.push_back(static_cast<std::uint32_t>(m - 2));
         c.arc.push_back(c.cum.back());
@@ -812,6 +816,15 @@ bool Mesher::advance(std::uint32_t id)
 
     // The new point is usable if it is on the right sheet and not too close to the front.
     bool new_ok = glm::dot(nf, n) > 0.3 && pnew.y > 0.2 * L;
+    // An ideal point beyond the patch projects onto its border: a node there (not a curve
+    // node) lines up with the others the front puts there and leaves flat slits. Where the
+    // projection moved the point sideways by much, use an existing node (or fail and recover).
+    {
+        const Vec3 off = newp - ideal;
+        const Vec3 side = off - glm::dot(off, n) * n;
+        if (glm::dot(side, side) > 0.16 * s * s)
+            new_ok = false;
+    }
     if (new_ok)
     {
         const double close2 = 0.25 * s * s; // 0.5 s
@@ -981,14 +994,88 @@ void Mesher::retry_front()
         }
 }
 
+bool Mesher::split_flat_loop(const std::vector<std::uint32_t>& loop)
+{
+    // A front loop with (numerically) no area: every node lies on its longest edge u->w, in
+    // order from w back to u (a slit left along a straight curve). It encloses nothing; the
+    // meshed triangle on the other side of the long edge is split into a fan at those nodes,
+    // which closes the loop with proper triangles instead of zero-area ones.
+    const std::size_t k = loop.size();
+    if (k < 3)
+        return false;
+    std::size_t lk = 0;
+    double best = -1.0;
+    for (std::size_t i = 0; i < k; ++i)
+    {
+        const double d = glm::length(pos_[loop[(i + 1) % k]] - pos_[loop[i]]);
+        if (d > best)
+            best = d, lk = i;
+    }
+    if (!(best > 0.0))
+        return false;
+    const std::uint32_t u = loop[lk], w = loop[(lk + 1) % k];
+    const Vec3 dir = (pos_[w] - pos_[u]) / best;
+    // The chain w, m1, ..., mj, u must run monotonically back along the edge, on it.
+    std::vector<std::uint32_t> chain;
+    double last = best;
+    for (std::size_t j = 1; j < k; ++j)
+    {
+        const std::uint32_t v = loop[(lk + 1 + j) % k];
+        if (v == u)
+            break;
+        const Vec3 d = pos_[v] - pos_[u];
+        const double t = glm::dot(d, dir);
+        if (!(t > 0.0 && t < last) || glm::length(d - t * dir) > 1e-6 * best)
+            return false;
+        last = t;
+        chain.push_back(v);
+    }
+    if (chain.size() + 2 != k)
+        return false;
+    for (const std::uint32_t t : patch_tris_)
+    {
+        if (!talive_[t])
+            continue;
+        const Tri tr = tris_[t];
+        for (int c = 0; c < 3; ++c)
+            if (tr[c] == w && tr[(c + 1) % 3] == u)
+            {
+                const std::uint32_t o = tr[(c + 2) % 3];
+                if (std::find(chain.begin(), chain.end(), o) != chain.end())
+                    return false;
+                for (const std::uint32_t m : chain)
+                    if (edge_used(m, o)) // the fan would give an edge a third facet
+                    {
+                        if (std::getenv("SURFMEND_MESHER_DEBUG"))
+                        {
+                            std::fprintf(stderr, "flat loop of %zu: o %u (%.5g %.5g %.5g) kind %d used with %u; loop:", k, o,
+                                         pos_[o].x, pos_[o].y, pos_[o].z, kind_[o], m);
+                            for (const std::uint32_t v : loop)
+                                std::fprintf(stderr, " %u(%.4g,%.4g,%.4g k%d)", v, pos_[v].x, pos_[v].y, pos_[v].z, kind_[v]);
+                            std::fprintf(stderr, "\n");
+                        }
+                        return false;
+                    }
+                const Vec3 ref = tref_[t];
+                const std::uint32_t src = tsrc_[t];
+                remove_triangle(t);
+                std::uint32_t prev = w;
+                for (const std::uint32_t m : chain)
+                {
+                    add_triangle(prev, m, o, ref, src);
+                    prev = m;
+                }
+                add_triangle(prev, u, o, ref, src);
+                return true;
+            }
+    }
+    return false;
+}
+
 void Mesher::fallback_fill()
 {
     // Last resort: ear clipping of each remaining front loop (best shape first), so the patch
     // is closed even where the front could not finish. Every facet made here is reported.
-    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> out;
-    for (std::uint32_t id = 0; id < fe_.size(); ++id)
-        if (fe_[id].alive)
-            out[fe_[id].a].push_back(id);
     std::size_t guard = 0;
     const std::size_t max_guard = 4 * front_alive_ + 16;
     // Work budget of the ear scans (candidates tried + containment tests; ~k² per ear on a loop
@@ -999,104 +1086,145 @@ void Mesher::fallback_fill()
     const double work_budget = std::max(64.0 * fa * fa + 1e7, std::min(fa * fa * fa, 4e9));
     double work = 0.0;
     bool work_exhausted = false;
-    for (std::uint32_t start = 0; start < fe_.size() && guard < max_guard && !work_exhausted; ++start)
+    // Rounds: an ear can close against a front edge that is not in its loop's list (the front
+    // touches itself), and freed front slots are reused by the edges clipping makes, so every
+    // round re-reads the whole front; a round that makes no triangle ends it.
+    for (bool progress = true; progress && front_alive_ > 0 && guard < max_guard && !work_exhausted;)
     {
-        if (!fe_[start].alive)
-            continue;
-        // Walk one loop.
-        std::vector<std::uint32_t> loop;
-        std::uint32_t id = start;
-        std::unordered_set<std::uint32_t> seen;
-        while (id != invalid_id && seen.insert(id).second && loop.size() < front_alive_ + 1)
+        progress = false;
+        std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> out;
+        for (std::uint32_t id = 0; id < fe_.size(); ++id)
+            if (fe_[id].alive)
+                out[fe_[id].a].push_back(id);
+        std::vector<std::uint8_t> walked(fe_.size(), 0);
+        for (std::uint32_t start = 0; start < fe_.size() && guard < max_guard && !work_exhausted; ++start)
         {
-            loop.push_back(fe_[id].a);
-            const std::uint32_t nb = fe_[id].b;
-            std::uint32_t next = invalid_id;
-            auto it = out.find(nb);
-            if (it != out.end())
-                for (const std::uint32_t cand : it->second)
-                    if (fe_[cand].alive && !seen.count(cand))
-                    {
-                        next = cand;
-                        break;
-                    }
-            if (nb == fe_[start].a)
-                break;
-            id = next;
-        }
-        ++fallback_loops_;
-        if (loop.size() == 2)
-        {
-            // A two-edge loop encloses nothing: both sides are meshed.
-            const std::uint32_t x = front_find(loop[0], loop[1]), y = front_find(loop[1], loop[0]);
-            if (x != invalid_id && y != invalid_id)
-            {
-                front_remove(x);
-                front_remove(y);
+            if (start >= walked.size() || !fe_[start].alive || walked[start])
                 continue;
-            }
-        }
-        Vec3 nsum(0.0);
-        for (const std::uint32_t v : loop)
-            nsum += nrm_[v];
-        const Vec3 ln = glm::length(nsum) > 0 ? glm::normalize(nsum) : Vec3(0, 0, 1);
-        while (loop.size() >= 3 && guard < max_guard)
-        {
-            ++guard;
-            const std::size_t k = loop.size();
-            if (work > work_budget)
+            // Walk one loop. Where the front touches itself (a node with several outgoing
+            // edges) take the outgoing edge with the smallest clockwise turn from the way back:
+            // the one bounding the same unmeshed wedge, so each loop is simple.
+            std::vector<std::uint32_t> loop;
+            std::uint32_t id = start;
+            bool closed = false;
+            while (id != invalid_id && !walked[id] && loop.size() <= front_alive_)
             {
-                work_exhausted = true;
-                break;
-            }
-            if ((guard & 63u) == 0)
-                prog_.throw_if_stopped();
-            int best = -1;
-            double bestq = -1.0;
-            for (int pass = 0; pass < 2 && best < 0; ++pass)
-                for (std::size_t i = 0; i < k; ++i)
+                walked[id] = 1;
+                const std::uint32_t a = fe_[id].a, nb = fe_[id].b;
+                loop.push_back(a);
+                if (nb == fe_[start].a)
                 {
-                    work += 1.0;
-                    const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
-                    if (p == nx || front_find(p, v) == invalid_id || front_find(v, nx) == invalid_id)
-                        continue;
-                    if (k > 3 && (edge_used(p, nx) && front_find(p, nx) == invalid_id &&
-                                  front_find(nx, p) == invalid_id))
-                        continue;
-                    const Vec3 nt = unit_normal(pos_[p], pos_[v], pos_[nx]);
-                    if (pass == 0 && glm::dot(nt, ln) <= 0.0)
-                        continue;
-                    bool blocked = false;
-                    if (pass == 0)
-                        for (std::size_t j = 0; j < k && !blocked; ++j)
-                        {
-                            work += 1.0;
-                            const std::uint32_t w = loop[j];
-                            if (w == p || w == v || w == nx)
-                                continue;
-                            const Vec3 x = pos_[w];
-                            blocked = glm::dot(glm::cross(pos_[v] - pos_[p], x - pos_[p]), ln) > 0 &&
-                                      glm::dot(glm::cross(pos_[nx] - pos_[v], x - pos_[v]), ln) > 0 &&
-                                      glm::dot(glm::cross(pos_[p] - pos_[nx], x - pos_[nx]), ln) > 0;
-                        }
-                    if (blocked)
-                        continue;
-                    const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
-                    if (q > bestq)
+                    closed = true;
+                    break;
+                }
+                std::uint32_t next = invalid_id;
+                auto it = out.find(nb);
+                if (it != out.end())
+                {
+                    const Vec3 back = pos_[a] - pos_[nb];
+                    const Vec3& nn = nrm_[nb];
+                    double best_turn = 1e300;
+                    for (const std::uint32_t cand : it->second)
                     {
-                        bestq = q;
-                        best = static_cast<int>(i);
+                        if (!fe_[cand].alive || walked[cand])
+                            continue;
+                        const Vec3 d = pos_[fe_[cand].b] - pos_[nb];
+                        double turn = std::atan2(-glm::dot(nn, glm::cross(back, d)), glm::dot(back, d));
+                        if (turn <= 0.0)
+                            turn += 2.0 * 3.14159265358979323846;
+                        if (turn < best_turn)
+                        {
+                            best_turn = turn;
+                            next = cand;
+                        }
                     }
                 }
-            if (best < 0)
-                break;
-            const std::size_t i = static_cast<std::size_t>(best);
-            const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
-            fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
-            add_triangle(p, v, nx, ln, pf_[pf_off_[patch_]]);
-            loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(i));
+                id = next;
+            }
+            if (!closed)
+                continue;
+            ++fallback_loops_;
             if (loop.size() == 2)
-                break;
+            {
+                // A two-edge loop encloses nothing: both sides are meshed.
+                const std::uint32_t x = front_find(loop[0], loop[1]), y = front_find(loop[1], loop[0]);
+                if (x != invalid_id && y != invalid_id)
+                {
+                    front_remove(x);
+                    front_remove(y);
+                    progress = true;
+                    continue;
+                }
+            }
+            Vec3 nsum(0.0);
+            for (const std::uint32_t v : loop)
+                nsum += nrm_[v];
+            const Vec3 ln = glm::length(nsum) > 0 ? glm::normalize(nsum) : Vec3(0, 0, 1);
+            while (loop.size() >= 3 && guard < max_guard)
+            {
+                ++guard;
+                const std::size_t k = loop.size();
+                if (work > work_budget)
+                {
+                    work_exhausted = true;
+                    break;
+                }
+                if ((guard & 63u) == 0)
+                    prog_.throw_if_stopped();
+                int best = -1;
+                double bestq = -1.0;
+                for (int pass = 0; pass < 2 && best < 0; ++pass)
+                    for (std::size_t i = 0; i < k; ++i)
+                    {
+                        work += 1.0;
+                        const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
+                        if (p == nx || front_find(p, v) == invalid_id || front_find(v, nx) == invalid_id)
+                            continue;
+                        if (k > 3 && (edge_used(p, nx) && front_find(p, nx) == invalid_id &&
+                                      front_find(nx, p) == invalid_id))
+                            continue;
+                        const Vec3 nt = unit_normal(pos_[p], pos_[v], pos_[nx]);
+                        if (pass == 0 && glm::dot(nt, ln) <= 0.0)
+                            continue;
+                        bool blocked = false;
+                        if (pass == 0)
+                            for (std::size_t j = 0; j < k && !blocked; ++j)
+                            {
+                                work += 1.0;
+                                const std::uint32_t w = loop[j];
+                                if (w == p || w == v || w == nx)
+                                    continue;
+                                const Vec3 x = pos_[w];
+                                blocked = glm::dot(glm::cross(pos_[v] - pos_[p], x - pos_[p]), ln) > 0 &&
+                                          glm::dot(glm::cross(pos_[nx] - pos_[v], x - pos_[v]), ln) > 0 &&
+                                          glm::dot(glm::cross(pos_[p] - pos_[nx], x - pos_[nx]), ln) > 0;
+                            }
+                        if (blocked)
+                            continue;
+                        const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
+                        if (q > bestq)
+                        {
+                            bestq = q;
+                            best = static_cast<int>(i);
+                        }
+                    }
+                if (best < 0)
+                    break;
+                const std::size_t i = static_cast<std::size_t>(best);
+                const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
+                if (!(bestq > 1e-9) && split_flat_loop(loop))
+                {
+                    // What is left of the loop encloses nothing (see split_flat_loop).
+                    progress = true;
+                    break;
+                }
+                fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
+                add_triangle(p, v, nx, ln, pf_[pf_off_[patch_]]);
+                progress = true;
+                loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(i));
+                if (loop.size() == 2)
+                    break;
+            }
         }
     }
     // Whatever is left cannot be closed: drop it from the front and say so.
@@ -1113,6 +1241,13 @@ void Mesher::fallback_fill()
     for (std::uint32_t id = 0; id < fe_.size(); ++id)
         if (fe_[id].alive)
         {
+            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+            {
+                const Vec3 a = pos_[fe_[id].a], b = pos_[fe_[id].b];
+                std::fprintf(stderr, "  left %u-%u (%.5g %.5g %.5g)-(%.5g %.5g %.5g) used %d/%d\n", fe_[id].a,
+                             fe_[id].b, a.x, a.y, a.z, b.x, b.y, b.z, int(edge_used(fe_[id].a, fe_[id].b)),
+                             int(front_find(fe_[id].b, fe_[id].a) != invalid_id));
+            }
             ++left;
             if (work_exhausted)
             {

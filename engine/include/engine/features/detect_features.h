@@ -28,6 +28,12 @@ struct FeatureOptions
     double corner_angle_degrees = 40.0;
     //! Edges between facets of different `part` ids are features.
     bool part_boundaries = true;
+    //! A patch whose mean width (2·area/perimeter) is below this fraction of the bounding-box
+    //! diagonal is a sliver (a strip between two ridges left by a T-junction repair, a one-facet
+    //! fin): it is merged into its largest neighbour by dropping the plain ridge edges between
+    //! them (reported as changed: sliver_patch, sliver_ridge_edge). Its curves would otherwise
+    //! force mesh nodes far closer than h on both sides. 0 = keep every patch.
+    double sliver_width_fraction = 5e-4;
 };
 
 //! Why an edge is a feature (bit mask; 0 = not a feature).
