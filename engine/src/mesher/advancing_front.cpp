@@ -323,6 +323,10 @@ private:
     bool valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& pa, const P2& pb,
                const P2& pc, bool is_new, const Vec3& cpos, const Vec3& n) const;
     bool advance(std::uint32_t id);
+    std::uint32_t curve_side_facet(std::uint32_t a, std::uint32_t b) const;
+    // Debugging (SURFMEND_MESHER_DEBUG): why the last advance() and valid() failed.
+    mutable int why_ = 0;
+    mutable std::string whys_;
     void mesh_patch(std::uint32_t patch);
     void recover(std::uint32_t patch, int round);
     void retry_front();
@@ -708,14 +712,14 @@ bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& 
     const double area2 = cross2(pa, pb, pc);
     const double l2 = (pb.x - pa.x) * (pb.x - pa.x) + (pb.y - pa.y) * (pb.y - pa.y);
     if (!(area2 > 1e-3 * l2))
-        return false;
+        return why_ = 1, false;
     const Vec3 nt = unit_normal(pos_[a], pos_[b], cpos);
     if (glm::dot(nt, n) < 0.3)
-        return false;
+        return why_ = 2, false;
     if (!is_new)
     {
         if (glm::dot(nt, nrm_[c]) < 0.0)
-            return false;
+            return why_ = 3, false;
         // Topology: each new edge either closes a front edge or is new to the mesh.
         const std::uint32_t e[2][2] = {{b, c}, {c, a}};
         for (const auto& xy : e)
@@ -723,7 +727,7 @@ bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& 
             if (front_find(xy[0], xy[1]) != invalid_id)
                 continue;
             if (front_find(xy[1], xy[0]) != invalid_id || edge_used(xy[0], xy[1]))
-                return false;
+                return why_ = 4, false;
         }
     }
     const double eps = 1e-9 * l2;
@@ -731,9 +735,9 @@ bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& 
     for (const NearEdge& e : near_)
     {
         if (!(e.u == b || e.v == b || e.u == c || e.v == c) && segments_cross(pb, pc, e.pu, e.pv, eps))
-            return false;
+            return why_ = 5, false;
         if (!(e.u == c || e.v == c || e.u == a || e.v == a) && segments_cross(pc, pa, e.pu, e.pv, eps))
-            return false;
+            return why_ = 5, false;
         // Front edges leaving a corner of the triangle must not point into it.
         const std::uint32_t ends[2] = {e.u, e.v};
         const P2 pe[2] = {e.pu, e.pv};
@@ -745,11 +749,11 @@ bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& 
             const P2& po = pe[k];
             const P2 d{pe[1 - k].x - po.x, pe[1 - k].y - po.y};
             if (o == a && in_wedge({pb.x - pa.x, pb.y - pa.y}, {pc.x - pa.x, pc.y - pa.y}, d, 0.0))
-                return false;
+                return why_ = 6, false;
             if (o == b && in_wedge({pc.x - pb.x, pc.y - pb.y}, {pa.x - pb.x, pa.y - pb.y}, d, 0.0))
-                return false;
+                return why_ = 6, false;
             if (o == c && in_wedge({pa.x - pc.x, pa.y - pc.y}, {pb.x - pc.x, pb.y - pc.y}, d, 0.0))
-                return false;
+                return why_ = 6, false;
         }
     }
     for (const NearVertex& w : nearv_)
@@ -757,9 +761,60 @@ bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& 
         if (w.v == a || w.v == b || w.v == c)
             continue;
         if (cross2(pa, pb, w.p) >= cin && cross2(pb, pc, w.p) >= cin && cross2(pc, pa, w.p) >= cin)
-            return false;
+            return why_ = 7, false;
     }
     return true;
+}
+
+std::uint32_t Mesher::curve_side_facet(std::uint32_t a, std::uint32_t b) const
+{
+    // The background facet of this patch on the left of the front edge a->b when a-b is a
+    // segment of a feature curve, else invalid_id. A curve that ends inside its patch (a crease
+    // fading out) has this patch on both sides, and its nodes' single normal belongs to one
+    // side only: the front along the other side must take its frame from this facet.
+    std::uint32_t ci = invalid_id;
+    if (kind_[a] == 1)
+        ci = vcurve_[a];
+    else if (kind_[b] == 1)
+        ci = vcurve_[b];
+    if (ci == invalid_id)
+        return invalid_id;
+    const Curve& c = curves_[ci];
+    const std::size_t last = c.nodes.size() - 1;
+    auto index = [&](std::uint32_t v, std::uint32_t other_index) -> std::int64_t
+    {
+        if (kind_[v] == 1)
+            return vcurve_[v] == ci ? static_cast<std::int64_t>(vindex_[v]) : -1;
+        if (v == c.nodes.front() && v == c.nodes.back())
+            return other_index <= 1 ? 0 : static_cast<std::int64_t>(last);
+        if (v == c.nodes.front())
+            return 0;
+        if (v == c.nodes.back())
+            return static_cast<std::int64_t>(last);
+        return -1;
+    };
+    const std::int64_t ka = kind_[a] == 1 ? vindex_[a] : index(a, vindex_[b]);
+    const std::int64_t kb = kind_[b] == 1 ? vindex_[b] : index(b, vindex_[a]);
+    if (ka < 0 || kb < 0 || (ka != kb + 1 && kb != ka + 1))
+        return invalid_id;
+    const bool forward = kb == ka + 1;
+    const std::size_t k0 = static_cast<std::size_t>(std::min(ka, kb));
+    const FeatureCurve& fc = feat_.curves[ci];
+    const std::uint32_t seg = c.seg[k0];
+    if (seg >= fc.edges.size())
+        return invalid_id;
+    const EdgeTable& et = feat_.edges;
+    const std::uint32_t e = fc.edges[seg];
+    for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
+    {
+        const std::uint32_t f = EdgeTable::facet(et.uses[u]);
+        if (feat_.patch_of_facet[f] != patch_)
+            continue;
+        const bool runs_forward = bg_.triangles[f][EdgeTable::corner(et.uses[u])] == fc.vertices[seg];
+        if (runs_forward == forward)
+            return f;
+    }
+    return invalid_id;
 }
 
 bool Mesher::advance(std::uint32_t id)
@@ -774,6 +829,9 @@ bool Mesher::advance(std::uint32_t id)
     if (glm::dot(n, n) < 1e-12)
         n = nrm_[a];
     n = glm::normalize(n);
+    if (kind_[a] != 0 && kind_[b] != 0)
+        if (const std::uint32_t sf = curve_side_facet(a, b); sf != invalid_id && glm::dot(bg_normal_[sf], n) < 0.9)
+            n = bg_normal_[sf];
     Vec3 e1 = (B - A) - glm::dot(B - A, n) * n;
     if (glm::dot(e1, e1) < 1e-24 * L * L)
         return false;
@@ -855,6 +913,16 @@ bool Mesher::advance(std::uint32_t id)
         }
     }
     const double q_new = new_ok ? shape_quality(A, B, newp) : 0.0;
+    const bool debug = !whys_.empty();
+    if (debug)
+    {
+        const Vec3 off = newp - ideal;
+        const Vec3 sd = off - glm::dot(off, n) * n;
+        whys_ = "s " + std::to_string(s) + " L " + std::to_string(L) + " nf.n " + std::to_string(glm::dot(nf, n)) +
+                " pnew.y/L " + std::to_string(pnew.y / L) + " side/s " + std::to_string(glm::length(sd) / s) +
+                " new_ok " + std::to_string(new_ok) + " near " + std::to_string(near_.size()) + "/" +
+                std::to_string(nearv_.size()) + ":";
+    }
 
     // Existing front nodes near the ideal point (or front neighbours of a and b).
     struct Cand
@@ -892,7 +960,11 @@ bool Mesher::advance(std::uint32_t id)
         if (new_ok && !new_tried && (i == nc || cands[i].q < 0.8 * q_new))
         {
             new_tried = true;
-            if (valid(a, b, invalid_id, pa, pb, pnew, true, newp, n))
+            why_ = 0;
+            const bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n);
+            if (debug)
+                whys_ += " new:" + std::to_string(why_);
+            if (ok)
             {
                 const std::uint32_t v = add_vertex(newp, bg_normal_[hit.facet], h_at(hit), 0);
                 vpatch_[v] = patch_;
@@ -903,7 +975,11 @@ bool Mesher::advance(std::uint32_t id)
         if (i == nc)
             break;
         const Cand& c = cands[i];
-        if (valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n))
+        why_ = 0;
+        const bool ok = valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n);
+        if (debug)
+            whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
+        if (ok)
         {
             add_triangle(a, b, c.v, ref, hit.facet);
             return true;
@@ -955,6 +1031,13 @@ void Mesher::recover(std::uint32_t, int round)
                 std::fprintf(stderr, "  edge %u-%u (%.4g %.4g %.4g)-(%.4g %.4g %.4g) L %.4g h %.4g/%.4g kinds %d%d\n",
                              fe_[id].a, fe_[id].b, a.x, a.y, a.z, b.x, b.y, b.z, glm::length(b - a),
                              vh_[fe_[id].a], vh_[fe_[id].b], kind_[fe_[id].a], kind_[fe_[id].b]);
+                whys_ = "?";
+                const std::size_t before = tris_.size();
+                const bool made = advance(id);
+                std::fprintf(stderr, "    advance %s: %s\n", made ? "MADE" : "failed", whys_.c_str());
+                whys_.clear();
+                if (made || tris_.size() != before)
+                    break;
                 ++shown;
             }
     }
