@@ -929,7 +929,10 @@ bool Mesher::advance(std::uint32_t id)
     {
         std::uint32_t v;
         P2 p;
-        double q;
+        double q;   // ordering key (front neighbours get a bonus)
+        double raw; // shape quality
+        double min_angle;
+        double front_angle; // angle the front makes at a or b towards this neighbour (else pi)
     };
     Cand cands[64];
     int nc = 0;
@@ -944,20 +947,37 @@ bool Mesher::advance(std::uint32_t id)
         // Tested first: it is cheap and drops most gathered nodes before the map look-ups.
         if (glm::dot(pw - m, pw - m) > 2.0 * 2.0 * s * s)
             continue;
-        const bool neighbour = front_find(w.v, a) != invalid_id || front_find(b, w.v) != invalid_id;
+        const bool at_a = front_find(w.v, a) != invalid_id, at_b = front_find(b, w.v) != invalid_id;
+        const bool neighbour = at_a || at_b;
         if (!neighbour && glm::dot(pw - newp, pw - newp) > r2)
             continue;
         const double q = shape_quality(A, B, pw);
-        if (q < 0.2 || nc == 64)
+        // A front neighbour may close a poorer triangle: the alternative is a sliver later.
+        const bool closes_loop = at_a && at_b; // a->b->w->a: the last triangle of a loop
+        if (q < (closes_loop ? 0.01 : neighbour ? 0.1 : 0.2) || nc == 64)
             continue;
-        cands[nc++] = {w.v, w.p, neighbour ? q * 1.15 : q};
+        double fang = 3.14159265358979323846;
+        if (at_a)
+            fang = std::min(fang, std::atan2(w.p.y, w.p.x - pa.x));
+        if (at_b)
+            fang = std::min(fang, std::atan2(w.p.y, pb.x - w.p.x));
+        if (closes_loop)
+            fang = 0.0;
+        cands[nc++] = {w.v, w.p, closes_loop ? 1e9 : neighbour ? q * 1.15 : q, q, min_angle(A, B, pw), fang};
     }
     std::sort(cands, cands + nc, [](const Cand& x, const Cand& y) { return x.q > y.q; });
     const Vec3 ref = n;
     bool new_tried = false;
     for (int i = 0; i <= nc; ++i)
     {
-        if (new_ok && !new_tried && (i == nc || cands[i].q < 0.8 * q_new))
+        // An existing node goes before the new point only if its triangle is comparable on
+        // its own merit (no neighbour bonus) and not below the 30° the quality target counts.
+        // A front neighbour closing a sharp front angle (< 75°) always goes first: a new point
+        // there would leave a sliver between the two front edges.
+        const double min_pref = opt_.prefer_existing_min_angle_degrees * 3.14159265358979323846 / 180.0;
+        if (new_ok && !new_tried &&
+            (i == nc || ((cands[i].q < 0.8 * q_new || cands[i].min_angle < min_pref) &&
+                         cands[i].front_angle > 75.0 * 3.14159265358979323846 / 180.0)))
         {
             new_tried = true;
             why_ = 0;
@@ -1734,17 +1754,51 @@ void Mesher::smooth_pass()
             }
             if (!(w > 0.0))
                 continue;
-            const Vec3 g = sum / w;
-            const detail::ClosestHit hit = closest_near(bvh_[vpatch_[v]], g, pos_[v]);
-            if (hit.facet == invalid_id)
-                continue;
-            target = hit.point;
-            const double before = worst(v, pos_[v], false);
-            const double after = worst(v, target, true);
-            if (after > before)
+            // Second candidate: the mean of the apexes that would make each ring triangle
+            // equilateral over its edge opposite v (pulls v away from the short edges that the
+            // centroid leaves it near; better for the worst angle next to feature curves).
+            Vec3 apex(0.0);
+            int napex = 0;
+            for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
             {
-                pos_[v] = target;
-                vh_[v] = size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w);
+                const Tri& t = tris_[inc[i]];
+                const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+                const Vec3& P = pos_[t[(k + 1) % 3]];
+                const Vec3& Q = pos_[t[(k + 2) % 3]];
+                const Vec3 pq = Q - P;
+                const Vec3 nn = tref_[inc[i]];
+                Vec3 out = glm::cross(nn, pq); // in the plane, towards v for a ccw (v, P, Q)
+                const double lo = glm::length(out);
+                if (!(lo > 0.0))
+                    continue;
+                apex += 0.5 * (P + Q) + (0.8660254037844386 * glm::length(pq) / lo) * out;
+                ++napex;
+            }
+            const double before = worst(v, pos_[v], false);
+            double best_q = before;
+            Vec3 best_p = pos_[v];
+            std::uint32_t best_f = invalid_id;
+            detail::ClosestHit best_hit;
+            const Vec3 g = sum / w;
+            for (int cand = 0; cand < (napex > 0 ? 2 : 1); ++cand)
+            {
+                const Vec3 aim = cand == 0 ? g : apex / static_cast<double>(napex);
+                const detail::ClosestHit hit = closest_near(bvh_[vpatch_[v]], aim, pos_[v]);
+                if (hit.facet == invalid_id)
+                    continue;
+                const double after = worst(v, hit.point, true);
+                if (after > best_q)
+                {
+                    best_q = after;
+                    best_p = hit.point;
+                    best_f = hit.facet;
+                    best_hit = hit;
+                }
+            }
+            if (best_f != invalid_id)
+            {
+                pos_[v] = best_p;
+                vh_[v] = size_.at(bg_.triangles[best_f], best_hit.u, best_hit.v, best_hit.w);
                 ++smoothed_;
             }
         }

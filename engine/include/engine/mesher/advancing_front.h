@@ -48,6 +48,12 @@ struct MeshOptions
     //! per initial front edge). Running out ends the patch (ear clipping) with a warning and
     //! the flagged set "front_budget_exhausted": the front never runs unbounded.
     double front_budget = 64.0;
+    //! An existing front node is taken before a new point only if its triangle has a smallest
+    //! angle of at least this (degrees) and is at least 80 % as good as the new point's (a front
+    //! neighbour closing a front angle below 75° always is). 30 gives far fewer angles below
+    //! 30° on CAD models (fandisk: 198 -> 7 of ~10 k) but lets fronts run over each other on
+    //! some organic meshes (libigl/camelhead: 28 k -> 160 k triangles and holes), so it is off.
+    double prefer_existing_min_angle_degrees = 0.0;
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
     bool hausdorff = true;
