@@ -222,7 +222,7 @@ private:
     std::uint64_t stamp_ = 0;
     std::vector<std::uint64_t> vmark_;
     std::uint64_t made_ = 0, next_publish_ = 4096;
-    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0;
+    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0, splits_ = 0;
     std::size_t budget_exhausted_ = 0;
     ElementSet budget_{"front_budget_exhausted", ElementType::Edge,
                        "front edges left when a patch ran out of its step or ear-clipping budget", {}, {}};
@@ -337,6 +337,7 @@ private:
     void build_adjacency();
     void swap_pass(int pass);
     void smooth_pass();
+    void split_pass();
     Vec3 curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const;
 };
 
@@ -1695,6 +1696,101 @@ void Mesher::swap_pass(int)
     }
 }
 
+void Mesher::split_pass()
+{
+    // A triangle below 30° whose longest edge is much longer than h there or than its shortest
+    // edge (typically a row next to a feature curve discretised finer than the patch) gets that edge split
+    // at its midpoint, re-projected onto the patch; the swaps and smoothing that follow turn the
+    // four triangles into good ones. Only swappable edges (same patch, no curve, manifold).
+    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
+    const std::uint32_t nt0 = static_cast<std::uint32_t>(tris_.size());
+    std::vector<std::uint8_t> touched(nt0, 0);
+    auto link = [&](std::uint32_t x, std::uint32_t y)
+    {
+        opp_[x] = y;
+        if (y != invalid_id)
+            opp_[y] = x;
+    };
+    for (std::uint32_t t0 = 0; t0 < nt0; ++t0)
+    {
+        if ((t0 & 511u) == 0)
+            prog_.throw_if_stopped();
+        if (touched[t0])
+            continue;
+        const Tri T0 = tris_[t0];
+        if (min_angle(pos_[T0[0]], pos_[T0[1]], pos_[T0[2]]) >= bad)
+            continue;
+        std::uint32_t k0 = 0;
+        double longest = -1.0, shortest = 1e300;
+        for (std::uint32_t k = 0; k < 3; ++k)
+        {
+            const double l = glm::length(pos_[T0[(k + 1) % 3]] - pos_[T0[k]]);
+            if (l > longest)
+                longest = l, k0 = k;
+            shortest = std::min(shortest, l);
+        }
+        const std::uint32_t cj = opp_[3 * t0 + k0];
+        if (cj == invalid_id)
+            continue;
+        const std::uint32_t t1 = cj / 3, k1 = cj % 3;
+        if (t1 >= nt0 || touched[t1])
+            continue;
+        const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
+        const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
+        // Long against h, or against the triangle's own short edge (a curve discretised finer
+        // than the patch's h next to it: slender isosceles triangles over the short edges).
+        if (c == d || !(longest > 1.3 * 0.5 * (vh_[a] + vh_[b]) || longest > 1.5 * shortest))
+            continue;
+        const std::uint32_t patch = tpatch_[t0];
+        const detail::ClosestHit hit = closest_near(bvh_[patch], 0.5 * (pos_[a] + pos_[b]), pos_[a]);
+        if (hit.facet == invalid_id)
+            continue;
+        const Vec3 M = hit.point;
+        const Vec3 r0 = tref_[t0], r1 = tref_[t1];
+        if (glm::dot(unit_normal(pos_[a], M, pos_[c]), r0) < 0.5 || glm::dot(unit_normal(M, pos_[b], pos_[c]), r0) < 0.5 ||
+            glm::dot(unit_normal(pos_[b], M, pos_[d]), r1) < 0.5 || glm::dot(unit_normal(M, pos_[a], pos_[d]), r1) < 0.5)
+            continue;
+        // A split often makes one angle smaller at first (the swaps and smoothing after it make
+        // the four triangles good); never below 20° or below what was there.
+        const double before = std::min(min_angle(pos_[a], pos_[b], pos_[c]), min_angle(pos_[b], pos_[a], pos_[d]));
+        const double after = std::min({min_angle(pos_[a], M, pos_[c]), min_angle(M, pos_[b], pos_[c]),
+                                       min_angle(pos_[b], M, pos_[d]), min_angle(M, pos_[a], pos_[d])});
+        if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
+            continue;
+        const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
+        const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
+        const std::uint32_t m = add_vertex(M, bg_normal_[hit.facet],
+                                           size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w), 0);
+        vpatch_[m] = patch;
+        const std::uint32_t t2 = static_cast<std::uint32_t>(tris_.size()), t3 = t2 + 1;
+        tris_[t0] = {a, m, c};
+        tris_[t1] = {b, m, d};
+        tris_.push_back({m, b, c});
+        tris_.push_back({m, a, d});
+        for (const std::uint32_t src : {t0, t1})
+        {
+            tpatch_.push_back(tpatch_[src]);
+            tsrc_.push_back(tsrc_[src]);
+            tref_.push_back(tref_[src]);
+            talive_.push_back(1);
+        }
+        opp_.resize(3 * tris_.size(), invalid_id);
+        link(3 * t0 + 0, 3 * t3 + 0); // a-m
+        link(3 * t0 + 1, 3 * t2 + 2); // m-c
+        link(3 * t0 + 2, o_ca);
+        link(3 * t2 + 0, 3 * t1 + 0); // m-b
+        link(3 * t2 + 1, o_bc);
+        link(3 * t1 + 1, 3 * t3 + 2); // m-d
+        link(3 * t1 + 2, o_db);
+        link(3 * t3 + 1, o_ad);
+        ecount_.erase(ukey(a, b));
+        for (const std::uint32_t x : {a, b, c, d})
+            ecount_[ukey(m, x)] = 2;
+        touched[t0] = touched[t1] = 1;
+        ++splits_;
+    }
+}
+
 Vec3 Mesher::curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const
 {
     const FeatureCurve& fc = feat_.curves[curve_id];
@@ -1834,6 +1930,8 @@ void Mesher::improve()
     const int passes = std::max(opt_.swap_passes, opt_.smoothing_passes);
     for (int i = 0; i < passes; ++i)
     {
+        if (i == 1 || i == 2)
+            split_pass();
         if (i < opt_.swap_passes)
         {
             swap_pass(i);
@@ -1907,6 +2005,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("recovery_stopped_patches", static_cast<double>(recovery_stopped_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
+    report_.set_count("splits", static_cast<double>(splits_));
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
     if (opt_.snapshot)
         opt_.snapshot->publish(s.positions, s.triangles);
