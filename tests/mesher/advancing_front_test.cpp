@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <thread>
 
+#include "engine/io/read.h"
 #include "engine/mesher/advancing_front.h"
+#include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 #include "shapes.h"
 
@@ -274,4 +276,38 @@ TEST_CASE("mesh_surface: open, non-manifold corpus model returns with a report",
     const MeshResult r = mesh_surface(in, o);
     CHECK(r.surface.facet_count() > 0);
     CHECK(r.report.count("budget_exhausted_patches", -1.0) >= 0.0); // the report says whether it ran out
+}
+
+TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts and fading creases close",
+          "[mesher][corpus]")
+{
+    // Each of these left holes, non-manifold edges or zero-area facets at diagonal/40 before:
+    // 61460 has a one-facet fin (a patch 0.014 wide and 30 long, now merged as a sliver patch),
+    // 42841 left a flat slit (front nodes on a straight patch border, closed by a fan split),
+    // the PLA symbol pinched fronts that the ear clipping walked as figure-eights, and fandisk's
+    // creases fade out inside a patch (the patch lies on both sides of the curve).
+    struct Case
+    {
+        const char* file;
+        bool sliver;          // expects a merged sliver patch
+        double min_ge_30;     // fraction of triangles with all angles >= 30°
+    };
+    for (const Case c : {Case{"thingi10k/61460.stl", true, 0.9}, Case{"thingi10k/42841.stl", false, 0.98},
+                         Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95},
+                         Case{"common3d/fandisk.obj", false, 0.995}})
+    {
+        const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
+        REQUIRE(std::filesystem::exists(path));
+        INFO(c.file);
+        const RepairRun rr = run_repair(read_model(path));
+        const Box3 box = bounding_box(rr.surface.positions);
+        MeshOptions o;
+        o.size.h = box.diagonal() / 40.0;
+        const MeshResult r = mesh_surface(rr.surface, o);
+        check_closed_output(r);
+        CHECK(r.report.warnings.empty());
+        CHECK(fraction_ge_30(r) >= c.min_ge_30);
+        if (c.sliver)
+            CHECK(r.features.report.count("sliver_patch_facets") > 0);
+    }
 }

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "engine/features/detect_features.h"
+#include "engine/repair/weld.h"
 #include "shapes.h"
 
 using namespace engine;
@@ -62,4 +63,65 @@ TEST_CASE("detect_features: a non-manifold edge is a feature, not a crash", "[me
     REQUIRE(f.report.find_flagged("nonmanifold_edge"));
     CHECK(f.report.find_flagged("nonmanifold_edge")->item_count() == 1);
     CHECK(f.patch_count == 3);
+}
+
+namespace {
+
+// A unit cube whose edge y = 1, z = 1 is chamfered by a strip of width w·√2 (convex polygons,
+// fan-triangulated and oriented outwards).
+IndexedSoup chamfered_cube(double w)
+{
+    IndexedSoup s;
+    auto poly = [&](std::initializer_list<Vec3> pts)
+    {
+        const std::uint32_t base = static_cast<std::uint32_t>(s.positions.size());
+        Vec3 g(0.0);
+        for (const Vec3& p : pts)
+        {
+            s.positions.push_back(p);
+            g += p;
+        }
+        g /= static_cast<double>(pts.size());
+        for (std::uint32_t i = 1; i + 1 < pts.size(); ++i)
+        {
+            Tri t{base, base + i, base + i + 1};
+            const Vec3 n = glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]);
+            if (glm::dot(n, g - Vec3(0.5)) < 0.0)
+                std::swap(t[1], t[2]);
+            s.triangles.push_back(t);
+        }
+    };
+    const double a = 1.0 - w;
+    poly({{0, 0, 1}, {1, 0, 1}, {1, a, 1}, {0, a, 1}});             // top
+    poly({{0, 1, 0}, {1, 1, 0}, {1, 1, a}, {0, 1, a}});             // back
+    poly({{0, a, 1}, {1, a, 1}, {1, 1, a}, {0, 1, a}});             // chamfer
+    poly({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}});             // bottom
+    poly({{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}});             // front
+    poly({{0, 0, 0}, {0, 1, 0}, {0, 1, a}, {0, a, 1}, {0, 0, 1}});  // left
+    poly({{1, 0, 0}, {1, 1, 0}, {1, 1, a}, {1, a, 1}, {1, 0, 1}});  // right
+    engine::TriangleSoup raw;
+    raw.points = s.positions;
+    raw.triangles = s.triangles;
+    return engine::weld_vertices(raw).surface;
+}
+
+} // namespace
+
+TEST_CASE("detect_features: a sliver patch is merged into its largest neighbour", "[mesher][features]")
+{
+    // Chamfer 1.4e-4 wide on a unit cube: mean width below 5e-4 of the diagonal, a sliver.
+    const IndexedSoup thin = chamfered_cube(1e-4);
+    const Features f = detect_features(thin);
+    CHECK(f.patch_count == 6);
+    CHECK(f.report.count("sliver_patch_facets") == 2);
+    REQUIRE(f.report.find_changed("sliver_ridge_edge"));
+    CHECK(f.report.find_changed("sliver_ridge_edge")->item_count() >= 1);
+    // Off: the chamfer is its own patch.
+    FeatureOptions off;
+    off.sliver_width_fraction = 0.0;
+    CHECK(detect_features(thin, off).patch_count == 7);
+    // A real chamfer (0.14 wide) stays.
+    const Features wide = detect_features(chamfered_cube(0.1));
+    CHECK(wide.patch_count == 7);
+    CHECK(wide.report.count("sliver_patch_facets") == 0);
 }
