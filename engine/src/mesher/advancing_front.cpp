@@ -326,12 +326,15 @@ private:
     std::uint32_t curve_side_facet(std::uint32_t a, std::uint32_t b) const;
     // Debugging (SURFMEND_MESHER_DEBUG): why the last advance() and valid() failed.
     mutable int why_ = 0;
+    bool debug_ = std::getenv("SURFMEND_MESHER_DEBUG") != nullptr;
+    const char* op_ = "front";
     mutable std::string whys_;
     void mesh_patch(std::uint32_t patch);
     void recover(std::uint32_t patch, int round);
     void retry_front();
     void fallback_fill();
     bool split_flat_loop(const std::vector<std::uint32_t>& loop);
+    bool fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln);
     void publish();
     void compact();
     void build_adjacency();
@@ -618,7 +621,8 @@ void Mesher::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, con
     for (int k = 0; k < 3; ++k)
     {
         const std::uint32_t x = v[k], y = v[(k + 1) % 3];
-        ++ecount_[ukey(x, y)];
+        if (++ecount_[ukey(x, y)] > 2 && debug_)
+            std::fprintf(stderr, "patch %u: edge %u-%u gets a third facet (%s)\n", patch_, x, y, op_);
         const std::uint32_t id = front_find(x, y);
         if (id != invalid_id)
             front_remove(id);
@@ -1163,6 +1167,7 @@ bool Mesher::split_flat_loop(const std::vector<std::uint32_t>& loop)
                 const Vec3 ref = tref_[t];
                 const std::uint32_t src = tsrc_[t];
                 remove_triangle(t);
+                op_ = "flat";
                 std::uint32_t prev = w;
                 for (const std::uint32_t m : chain)
                 {
@@ -1174,6 +1179,43 @@ bool Mesher::split_flat_loop(const std::vector<std::uint32_t>& loop)
             }
     }
     return false;
+}
+
+bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln)
+{
+    const std::size_t k = loop.size();
+    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+        std::fprintf(stderr, "patch %u: fan loop of %zu\n", patch_, k);
+    if (k < 3)
+        return false;
+    std::vector<std::uint32_t> sorted(loop);
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+        return false; // a node twice: the fan would repeat an edge
+    Vec3 g(0.0);
+    for (std::size_t i = 0; i < k; ++i)
+    {
+        if (front_find(loop[i], loop[(i + 1) % k]) == invalid_id)
+        {
+            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+                std::fprintf(stderr, "  no front edge %u-%u\n", loop[i], loop[(i + 1) % k]);
+            return false;
+        }
+        g += pos_[loop[i]];
+    }
+    g /= static_cast<double>(k);
+    const detail::ClosestHit hit = closest_near(bvh_[patch_], g, pos_[loop[0]]);
+    if (hit.facet == invalid_id)
+        return false;
+    const std::uint32_t c = add_vertex(hit.point, bg_normal_[hit.facet], h_at(hit), 0);
+    vpatch_[c] = patch_;
+    op_ = "fan";
+    for (std::size_t i = 0; i < k; ++i)
+    {
+        fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
+        add_triangle(loop[i], loop[(i + 1) % k], c, ln, hit.facet);
+    }
+    return true;
 }
 
 void Mesher::fallback_fill()
@@ -1284,8 +1326,11 @@ void Mesher::fallback_fill()
                         const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
                         if (p == nx || front_find(p, v) == invalid_id || front_find(v, nx) == invalid_id)
                             continue;
-                        if (k > 3 && (edge_used(p, nx) && front_find(p, nx) == invalid_id &&
-                                      front_find(nx, p) == invalid_id))
+                        // The ear's new edge nx->p must be new to the mesh or close a front
+                        // edge nx->p; a front edge p->nx has its open side away from the ear
+                        // (cutting it would duplicate that front edge: a third facet later).
+                        if (front_find(nx, p) == invalid_id &&
+                            (edge_used(p, nx) || front_find(p, nx) != invalid_id))
                             continue;
                         const Vec3 nt = unit_normal(pos_[p], pos_[v], pos_[nx]);
                         if (pass == 0 && glm::dot(nt, ln) <= 0.0)
@@ -1313,7 +1358,14 @@ void Mesher::fallback_fill()
                         }
                     }
                 if (best < 0)
+                {
+                    // No ear can be cut without giving an edge a third facet (every diagonal
+                    // is already a mesh edge: the mesh folds around this loop). A new node at
+                    // the loop's centre, on the patch, closes it with edges that are all new.
+                    if (fan_loop(loop, ln))
+                        progress = true;
                     break;
+                }
                 const std::size_t i = static_cast<std::size_t>(best);
                 const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
                 if (!(bestq > 1e-9) && split_flat_loop(loop))
@@ -1323,7 +1375,9 @@ void Mesher::fallback_fill()
                     break;
                 }
                 fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
+                op_ = "ear";
                 add_triangle(p, v, nx, ln, pf_[pf_off_[patch_]]);
+                op_ = "front";
                 progress = true;
                 loop.erase(loop.begin() + static_cast<std::ptrdiff_t>(i));
                 if (loop.size() == 2)
