@@ -1904,12 +1904,19 @@ void Mesher::smooth_pass()
             }
             if (!(w > 0.0))
                 continue;
+            const double before = worst(v, pos_[v], false);
+            double best_q = before;
+            Vec3 best_p = pos_[v];
+            std::uint32_t best_f = invalid_id;
+            detail::ClosestHit best_hit;
+            const Vec3 g = sum / w;
             // Second candidate: the mean of the apexes that would make each ring triangle
             // equilateral over its edge opposite v (pulls v away from the short edges that the
-            // centroid leaves it near; better for the worst angle next to feature curves).
+            // centroid leaves it near; better for the worst angle next to feature curves). It
+            // costs a second projection: only where the ring has an angle below 40° (cos 0.766).
             Vec3 apex(0.0);
             int napex = 0;
-            for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
+            for (std::uint32_t i = off[v]; i < off[v + 1] && -before > 0.766; ++i)
             {
                 const Tri& t = tris_[inc[i]];
                 const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
@@ -1924,13 +1931,8 @@ void Mesher::smooth_pass()
                 apex += 0.5 * (P + Q) + (0.8660254037844386 * glm::length(pq) / lo) * out;
                 ++napex;
             }
-            const double before = worst(v, pos_[v], false);
-            double best_q = before;
-            Vec3 best_p = pos_[v];
-            std::uint32_t best_f = invalid_id;
-            detail::ClosestHit best_hit;
-            const Vec3 g = sum / w;
-            for (int cand = 0; cand < (napex > 0 ? 2 : 1); ++cand)
+            const int ncand = napex > 0 ? 2 : 1;
+            for (int cand = 0; cand < ncand; ++cand)
             {
                 const Vec3 aim = cand == 0 ? g : apex / static_cast<double>(napex);
                 const detail::ClosestHit hit = closest_near(bvh_[vpatch_[v]], aim, pos_[v]);
