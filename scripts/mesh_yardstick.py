@@ -53,8 +53,21 @@ def one(a, f, s, tmp):
     if row["exit"] != 0 or not os.path.exists(out):
         row.update(ok=False, why="exit %s %s" % (row["exit"], row.get("stderr", "")))
         return row
+    # quality.py reads STL only: for OBJ/OFF/PLY/3MF/DXF originals the reference is the input as
+    # read and welded (no repair), written as STL by the same CLI.
+    ref = src
+    if not src.lower().endswith(".stl"):
+        ref = os.path.join(tmp, f.replace("/", "__") + ".ref.stl")
+        try:
+            subprocess.run([a.cli, "repair", src, "-o", ref, "--until", "weld"], capture_output=True,
+                           timeout=a.timeout)
+        except subprocess.TimeoutExpired:
+            pass
+        if not os.path.exists(ref):
+            row.update(ok=False, why="could not write an STL reference of the input for quality.py")
+            return row
     try:
-        q = subprocess.run(["/usr/bin/python3", QUALITY, src, out, "--h", "%.9g" % h, "--samples", str(a.samples),
+        q = subprocess.run(["/usr/bin/python3", QUALITY, ref, out, "--h", "%.9g" % h, "--samples", str(a.samples),
                             "--tetgen-timeout", str(a.tetgen_timeout)], capture_output=True, text=True,
                            errors="replace", timeout=a.timeout + 2 * a.tetgen_timeout)
         qj = json.loads(q.stdout)
@@ -78,10 +91,11 @@ def one(a, f, s, tmp):
         bad.append("tetgen refused")
     row["ok"] = not bad
     row["why"] = ",".join(bad)
-    try:
-        os.remove(out)
-    except OSError:
-        pass
+    for path in {out, ref} - {src}:
+        try:
+            os.remove(path)
+        except OSError:
+            pass
     return row
 
 
