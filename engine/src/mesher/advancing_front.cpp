@@ -1319,7 +1319,10 @@ void Mesher::fallback_fill()
                     prog_.throw_if_stopped();
                 int best = -1;
                 double bestq = -1.0;
-                for (int pass = 0; pass < 2 && best < 0; ++pass)
+                // Pass 0 tests orientation and containment against the loop's mean normal,
+                // pass 1 against the ear's own node normals (a loop around a curved patch is
+                // not planar) and only nearby nodes, pass 2 takes the best-shaped ear left.
+                for (int pass = 0; pass < 3 && best < 0; ++pass)
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
@@ -1333,10 +1336,22 @@ void Mesher::fallback_fill()
                             (edge_used(p, nx) || front_find(p, nx) != invalid_id))
                             continue;
                         const Vec3 nt = unit_normal(pos_[p], pos_[v], pos_[nx]);
-                        if (pass == 0 && glm::dot(nt, ln) <= 0.0)
+                        Vec3 refn = ln;
+                        if (pass == 1)
+                        {
+                            const Vec3 en = nrm_[p] + nrm_[v] + nrm_[nx];
+                            if (!(glm::dot(en, en) > 1e-24))
+                                continue;
+                            refn = glm::normalize(en);
+                        }
+                        if (pass < 2 && glm::dot(nt, refn) <= 0.0)
                             continue;
                         bool blocked = false;
-                        if (pass == 0)
+                        if (pass < 2)
+                        {
+                            const Vec3 g = (pos_[p] + pos_[v] + pos_[nx]) / 3.0;
+                            const double r = std::max({glm::length(pos_[v] - pos_[p]), glm::length(pos_[nx] - pos_[v]),
+                                                       glm::length(pos_[p] - pos_[nx])});
                             for (std::size_t j = 0; j < k && !blocked; ++j)
                             {
                                 work += 1.0;
@@ -1344,10 +1359,13 @@ void Mesher::fallback_fill()
                                 if (w == p || w == v || w == nx)
                                     continue;
                                 const Vec3 x = pos_[w];
-                                blocked = glm::dot(glm::cross(pos_[v] - pos_[p], x - pos_[p]), ln) > 0 &&
-                                          glm::dot(glm::cross(pos_[nx] - pos_[v], x - pos_[v]), ln) > 0 &&
-                                          glm::dot(glm::cross(pos_[p] - pos_[nx], x - pos_[nx]), ln) > 0;
+                                if (pass == 1 && glm::dot(x - g, x - g) > r * r)
+                                    continue;
+                                blocked = glm::dot(glm::cross(pos_[v] - pos_[p], x - pos_[p]), refn) > 0 &&
+                                          glm::dot(glm::cross(pos_[nx] - pos_[v], x - pos_[v]), refn) > 0 &&
+                                          glm::dot(glm::cross(pos_[p] - pos_[nx], x - pos_[nx]), refn) > 0;
                             }
+                        }
                         if (blocked)
                             continue;
                         const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
@@ -1368,12 +1386,16 @@ void Mesher::fallback_fill()
                 }
                 const std::size_t i = static_cast<std::size_t>(best);
                 const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
-                if (!(bestq > 1e-9) && split_flat_loop(loop))
+                if (!(bestq > 1e-6) && (split_flat_loop(loop) || fan_loop(loop, ln)))
                 {
-                    // What is left of the loop encloses nothing (see split_flat_loop).
+                    // Only zero-area ears are left: either the loop encloses nothing (see
+                    // split_flat_loop) or a node at its centre closes it with proper facets.
                     progress = true;
                     break;
                 }
+                if (debug_ && !(bestq > 1e-6))
+                    std::fprintf(stderr, "patch %u: zero-area ear %u %u %u (q %.3g) in a loop of %zu\n", patch_, p, v,
+                                 nx, bestq, k);
                 fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
                 op_ = "ear";
                 add_triangle(p, v, nx, ln, pf_[pf_off_[patch_]]);
