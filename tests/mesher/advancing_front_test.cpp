@@ -284,8 +284,9 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
     // Each of these left holes, non-manifold edges or zero-area facets at diagonal/40 before:
     // 61460 has a one-facet fin (a patch 0.014 wide and 30 long, now merged as a sliver patch),
     // 42841 left a flat slit (front nodes on a straight patch border, closed by a fan split),
-    // the PLA symbol pinched fronts that the ear clipping walked as figure-eights, and fandisk's
-    // creases fade out inside a patch (the patch lies on both sides of the curve).
+    // the PLA symbol pinched fronts that the ear clipping walked as figure-eights, fandisk's
+    // creases fade out inside a patch (the patch lies on both sides of the curve), and on 73342
+    // and suzanne the ear clipping cut ears against front edges facing away.
     struct Case
     {
         const char* file;
@@ -294,7 +295,9 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
     };
     for (const Case c : {Case{"thingi10k/61460.stl", true, 0.9}, Case{"thingi10k/42841.stl", false, 0.98},
                          Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95},
-                         Case{"common3d/fandisk.obj", false, 0.995}})
+                         Case{"common3d/fandisk.obj", false, 0.995},
+                         // Ear clipping duplicated front edges here (holes, third facets):
+                         Case{"thingi10k/73342.stl", false, 0.97}, Case{"trimesh/suzanne.ply.stl", false, 0.97}})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));
