@@ -568,6 +568,53 @@ TEST_CASE("fill_gaps: Fig. 12 nodes across a tiny gap are merged", "[repair][gap
     CHECK(diagnose(r.surface).topologically_clean());
 }
 
+// A pot of radius 1.1 (closed bottom, open top) and a conical lid of radius 1.0 whose rim lies
+// in the pot's rim plane: a ring-shaped gap 0.1 wide between two loops of n nodes each, the
+// common3d/teapot.obj case. The nodes across the ring are closer than the rims' edges (0.26), so
+// the paper's merge would pull one rim onto the other.
+IndexedSoup pot_and_lid(std::uint32_t n)
+{
+    IndexedSoup s;
+    auto ring = [&](double radius, double z) {
+        const auto first = static_cast<std::uint32_t>(s.positions.size());
+        for (std::uint32_t i = 0; i < n; ++i) {
+            const double a = 2.0 * std::numbers::pi * i / n;
+            s.positions.push_back({radius * std::cos(a), radius * std::sin(a), z});
+        }
+        return first;
+    };
+    const std::uint32_t lid = ring(1.0, 1.0), top = ring(1.1, 1.0), bottom = ring(1.1, 0.0);
+    const auto apex = static_cast<std::uint32_t>(s.positions.size());
+    s.positions.push_back({0, 0, 1.2});
+    const auto base = static_cast<std::uint32_t>(s.positions.size());
+    s.positions.push_back({0, 0, 0});
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t j = (i + 1) % n;
+        s.triangles.push_back({apex, lid + i, lid + j});
+        s.triangles.push_back({bottom + i, bottom + j, top + j});
+        s.triangles.push_back({bottom + i, top + j, top + i});
+        s.triangles.push_back({base, bottom + j, bottom + i});
+    }
+    return s;
+}
+
+TEST_CASE("fill_gaps: a ring-shaped gap between two rims is filled, not closed by dragging a rim", "[repair][gaps]")
+{
+    const IndexedSoup s = pot_and_lid(24);
+    REQUIRE(diagnose(s).boundary_edges == 48);
+    const auto r = fill_gaps(s);
+    CHECK(r.report.count("nodes_merged") == 0);
+    CHECK(r.report.count("loop_pairs_bridged") == 1);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.topologically_clean());
+    // The ring between the two 24-gons, and nothing else: the area added is the fill's.
+    const double ring = 0.5 * 24 * std::sin(2.0 * std::numbers::pi / 24) * (1.1 * 1.1 - 1.0);
+    CHECK(r.report.count("hole_fill_area") == Approx(ring).epsilon(1e-6));
+    CHECK(d.area == Approx(area_of(s) + ring).epsilon(1e-9));
+    for (std::size_t v = 0; v < s.positions.size(); ++v)
+        CHECK(r.surface.positions[v] == s.positions[v]); // no rim moved
+}
+
 // ---- §4.2.3 orientation -------------------------------------------------------------------
 
 TEST_CASE("orient_surface: Fig. 15 flipped facets and an inside-out cube are made outward", "[repair][orient]")

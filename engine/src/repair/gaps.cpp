@@ -195,6 +195,8 @@ struct Work
     std::uint32_t rep(std::uint32_t v) { return uf.find(v); }
     Vec3 oriented_normal(std::uint32_t f) const
     {
+        if (f >= s.triangles.size())
+            return Vec3(0.0); // a bridge between two loops has no facet
         const Vec3 n = detail::unit_or_zero(detail::facet_cross(s.positions, s.triangles[f]));
         return f < flip.size() && flip[f] ? -n : n;
     }
@@ -690,6 +692,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                           : build_edge_table(s.triangles, s.positions.size());
     std::size_t merged = 0, collapsed = 0;
     std::vector<std::uint32_t> merge_ids, merge_offsets{0};
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> bridges; // node pairs joining two loops
     LoopSet first_loops;
     bool have_loops = false;
     if (options.merge_nodes) {
@@ -744,6 +747,12 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                     mesh_edges.push_back(edge_key(x, y));
             }
         std::sort(mesh_edges.begin(), mesh_edges.end());
+        struct Pair
+        {
+            std::uint32_t a, b, la, lb;
+            double d;
+        };
+        std::vector<Pair> pairs; // each node and its nearest admissible node
         for (std::size_t i = 0; i < nodes.size(); ++i) {
             const Node& a = nodes[i];
             const Vec3& pa = s.positions[a.v];
@@ -776,7 +785,61 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             for (std::size_t j = i, k = 0; j-- > 0 && k < 64 && pa.x - s.positions[nodes[j].v].x < a.thr; ++k)
                 consider(j);
             if (best_j < nodes.size())
-                uf.unite(a.v, nodes[best_j].v);
+                pairs.push_back({a.v, nodes[best_j].v, a.loop, nodes[best_j].loop, best});
+        }
+        // Two loops that would merge only with each other, across a gap that is a hole by the
+        // stage's own rule (width >= crack_ratio * mean edge, as for one loop): a ring between
+        // two rims, such as a lid beside its pot. Merging would drag one rim across the gap
+        // (moving nodes by up to l_s and stretching the facets behind them); instead the pair is
+        // joined into one loop by a bridge and filled like any hole, the surface left as it is.
+        {
+            std::unordered_map<std::uint64_t, std::size_t> pair_count; // loop pair -> merges
+            std::vector<std::uint32_t> partners(first.loops.size(), 0), partner(first.loops.size(), invalid_id);
+            for (const auto& p : pairs) {
+                if (p.la == p.lb) {
+                    partners[p.la] = 2; // merges within a loop: leave both to the merge
+                    continue;
+                }
+                for (const auto& [x, y] : {std::pair{p.la, p.lb}, std::pair{p.lb, p.la}})
+                    if (partner[x] != y) {
+                        partner[x] = y;
+                        ++partners[x];
+                    }
+            }
+            std::vector<char> bridged(first.loops.size(), 0);
+            for (const auto& p : pairs) {
+                if (p.la == p.lb || partners[p.la] != 1 || partners[p.lb] != 1 || bridged[p.la])
+                    continue;
+                const auto& A = first.loops[p.la];
+                const auto& B = first.loops[p.lb];
+                if (first.flip[A.facet[0]] != first.flip[B.facet[0]])
+                    continue;
+                const auto vec = [&](const Loop& l) {
+                    Vec3 v(0.0);
+                    for (std::size_t i = 0; i < l.v.size(); ++i)
+                        v += glm::cross(s.positions[l.v[i]], s.positions[l.v[(i + 1) % l.v.size()]]);
+                    return 0.5 * v;
+                };
+                const Vec3 va = vec(A), vb = vec(B);
+                if (!(glm::dot(va, vb) < 0.0))
+                    continue; // not the two rims of a ring
+                // The closest pair between the two loops carries the bridge.
+                const Pair* best = &p;
+                for (const auto& q : pairs)
+                    if (((q.la == p.la && q.lb == p.lb) || (q.la == p.lb && q.lb == p.la)) && q.d < best->d)
+                        best = &q;
+                const double perimeter = shape_of(s.positions, A.v).perimeter +
+                                         shape_of(s.positions, B.v).perimeter + 2.0 * best->d;
+                const double mean_edge = perimeter / static_cast<double>(A.v.size() + B.v.size() + 2);
+                const double width = 2.0 * glm::length(va + vb) / perimeter;
+                if (!(width >= options.crack_ratio * mean_edge))
+                    continue; // a narrow ring: a crack, closed by merging as before
+                bridged[p.la] = bridged[p.lb] = 1;
+                bridges.push_back({best->a, best->b});
+            }
+            for (const auto& p : pairs)
+                if (!bridged[p.la] && !bridged[p.lb])
+                    uf.unite(p.a, p.b);
         }
         std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> clusters;
         for (std::uint32_t v = 0; v < s.positions.size(); ++v)
@@ -812,13 +875,56 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     progress.throw_if_stopped();
 
     // 6. Classify and close.
-    const LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s, table);
+    LoopSet loops = have_loops ? std::move(first_loops) : find_loops(s, table);
+    std::size_t loops_bridged = 0;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> bridge_edges;
+    if (!bridges.empty()) {
+        // Each bridged pair of rims becomes one loop: A from a, the bridge a -> b, B from b, the
+        // bridge back (the bridges have no facet: invalid_id).
+        std::unordered_map<std::uint32_t, std::uint32_t> loop_of; // vertex -> loop (first found)
+        for (std::uint32_t li = 0; li < loops.loops.size(); ++li)
+            for (const auto v : loops.loops[li].v)
+                loop_of.insert({v, li});
+        std::vector<char> gone(loops.loops.size(), 0);
+        std::vector<Loop> joined;
+        for (const auto& [a, b] : bridges) {
+            const auto ia = loop_of.find(a), ib = loop_of.find(b);
+            if (ia == loop_of.end() || ib == loop_of.end() || ia->second == ib->second || gone[ia->second] ||
+                gone[ib->second])
+                continue;
+            Loop k;
+            for (const auto& [li, start] : {std::pair{ia->second, a}, std::pair{ib->second, b}}) {
+                const Loop& l = loops.loops[li];
+                const std::size_t m = l.v.size();
+                const std::size_t i0 = static_cast<std::size_t>(std::find(l.v.begin(), l.v.end(), start) - l.v.begin());
+                for (std::size_t i = 0; i < m; ++i) {
+                    k.v.push_back(l.v[(i0 + i) % m]);
+                    k.facet.push_back(l.facet[(i0 + i) % m]);
+                }
+                k.v.push_back(start);
+                k.facet.push_back(invalid_id);
+            }
+            gone[ia->second] = gone[ib->second] = 1;
+            joined.push_back(std::move(k));
+            bridge_edges.push_back({a, b});
+            ++loops_bridged;
+        }
+        std::vector<Loop> kept;
+        for (std::size_t li = 0; li < loops.loops.size(); ++li)
+            if (!gone[li])
+                kept.push_back(std::move(loops.loops[li]));
+        for (auto& k : joined)
+            kept.push_back(std::move(k));
+        loops.loops = std::move(kept);
+    }
     Work w;
     w.s = std::move(s);
     w.uf = detail::UnionFind(w.s.positions.size());
     w.flip = loops.flip;
     w.sorted_edges = loops.edge_keys;
     w.edges_built = true;
+    for (const auto& [a, b] : bridge_edges)
+        w.add_edge(a, b); // a fill edge to be: no other diagonal of the fill may take it
     const std::size_t facets_before = w.s.facet_count();
     std::vector<std::uint32_t> hole_v, hole_o{0}, crack_v, crack_o{0};
     std::vector<std::uint32_t> fill_ids, fill_o{0}, crack_ids, crack_ids_o{0};
@@ -919,7 +1025,11 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             for (const auto& t : tris) {
                 const Tri tri = {loop.v[t[0]], loop.v[t[1]], loop.v[t[2]]};
                 // New facets follow the internal orientation of the facets around the loop.
-                const std::uint32_t like = loop.facet[t[0]];
+                std::uint32_t like = loop.facet[t[0]];
+                for (std::size_t c = 1; like == invalid_id && c < 3; ++c)
+                    like = loop.facet[t[c]];
+                for (std::size_t i = 0; like == invalid_id && i < m; ++i)
+                    like = loop.facet[i];
                 Tri stored = tri;
                 if (w.flip[like])
                     std::swap(stored[1], stored[2]);
@@ -1028,7 +1138,8 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         std::vector<std::uint32_t> L = loop0.v;
         std::unordered_map<std::uint64_t, std::uint32_t> owner;
         for (std::size_t i = 0; i < L.size(); ++i)
-            owner[edge_key(L[i], L[(i + 1) % L.size()])] = loop0.facet[i];
+            if (loop0.facet[i] != invalid_id)
+                owner[edge_key(L[i], L[(i + 1) % L.size()])] = loop0.facet[i];
         std::vector<std::uint32_t> touched;
         auto& P = w.s.positions;
         auto& T = w.s.triangles;
@@ -1284,6 +1395,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("cracks_closed", static_cast<double>(cracks_closed));
     report.set_count("cracks_filled", static_cast<double>(cracks_filled));
     report.set_count("nodes_merged", static_cast<double>(merged));
+    report.set_count("loop_pairs_bridged", static_cast<double>(loops_bridged));
     report.set_count("fills_refused_fold", static_cast<double>(refused_fold));
     report.set_count("fills_kept_folding_or_crossing", static_cast<double>(kept_defective));
     report.set_count("fills_refused_crossing", static_cast<double>(refused_cross));
