@@ -823,6 +823,14 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 const Vec3 va = vec(A), vb = vec(B);
                 if (!(glm::dot(va, vb) < 0.0))
                     continue; // not the two rims of a ring
+                // Rims that touch (copies of one split vertex on both) are not apart: a fill
+                // between them could join the copies by a zero-length edge.
+                bool touch = false;
+                for (const auto x : A.v)
+                    for (const auto y : B.v)
+                        touch = touch || s.positions[x] == s.positions[y];
+                if (touch)
+                    continue;
                 // The closest pair between the two loops carries the bridge.
                 const Pair* best = &p;
                 for (const auto& q : pairs)
