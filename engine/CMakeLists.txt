@@ -63,6 +63,7 @@ target_link_libraries(engine_mesher PUBLIC engine_features PRIVATE surfmend_warn
 add_library(engine_intersect STATIC
   src/repair/intersections.cpp
   src/repair/intersections_cgal.cpp
+  src/repair/separate.cpp
   src/intersect/arrangement.cpp
   src/intersect/self_check.cpp
   src/intersect/curves.cpp

@@ -228,7 +228,24 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     step("gaps", [&](const IndexedSoup& s) { return fill_gaps(s, options.gaps, progress, given()); });
     step("orient", [&](const IndexedSoup& s) { return orient_surface(s, options.orient, progress, given()); });
     step("intersections", [&](const IndexedSoup& s) {
-        return remove_intersections_isolated(s, options.intersections, progress);
+        IntersectionResult r = remove_intersections_isolated(s, options.intersections, progress);
+        // The union keeps edges where solids touch (four facets); STL cannot hold them apart
+        // unless the two solids are moved apart (separate.h).
+        SeparateOptions so = options.separate;
+        so.to_float = so.to_float ||
+                      (options.intersections.round_to_float && options.intersections.round_inputs_to_float);
+        SeparateResult sep = separate_touching(r.surface, so, progress);
+        if (sep.report.count("touching_edges_before") > 0) {
+            for (const auto& [k, v] : sep.report.counts)
+                r.report.set_count(k, v);
+            r.report.set_count("seconds_separate", sep.report.seconds);
+            r.report.warnings.insert(r.report.warnings.end(), sep.report.warnings.begin(),
+                                     sep.report.warnings.end());
+            for (auto& es : sep.report.changed)
+                r.report.changed.push_back(std::move(es));
+            r.surface = std::move(sep.surface);
+        }
+        return r;
     });
     return run;
 }

@@ -2,17 +2,20 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
 
 #include "engine/core/error.h"
+#include "engine/io/read.h"
 #include "engine/pipeline.h"
 #include "engine/repair/aspect.h"
 #include "engine/repair/diagnose.h"
 #include "engine/repair/gaps.h"
 #include "engine/repair/orient.h"
 #include "engine/repair/overlap.h"
+#include "engine/repair/separate.h"
 #include "engine/repair/sticking.h"
 #include "fixtures.h"
 
@@ -697,3 +700,84 @@ TEST_CASE("run_repair: runs the stages in order and honours --until", "[repair][
             CHECK(r.count("area_after", -1) >= 0);
         }
 }
+
+// ---- solids touching along an edge ----------------------------------------------------------
+
+namespace {
+
+// Edges by coordinates (vertices welded by exact position, as meshstats does): {one facet,
+// more than two facets}.
+std::pair<std::size_t, std::size_t> open_and_touching_by_coordinates(const IndexedSoup& s)
+{
+    std::map<std::array<double, 3>, std::uint32_t> id;
+    std::vector<std::uint32_t> canon(s.positions.size());
+    for (std::size_t v = 0; v < s.positions.size(); ++v) {
+        const auto& p = s.positions[v];
+        canon[v] = id.insert({{p.x, p.y, p.z}, static_cast<std::uint32_t>(id.size())}).first->second;
+    }
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+    for (const auto& t : s.triangles)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = canon[t[static_cast<std::size_t>(c)]], b = canon[t[static_cast<std::size_t>((c + 1) % 3)]];
+            ++uses[{std::min(a, b), std::max(a, b)}];
+        }
+    std::size_t open = 0, touching = 0;
+    for (const auto& [e, n] : uses) {
+        open += n == 1;
+        touching += n > 2;
+    }
+    return {open, touching};
+}
+
+} // namespace
+
+TEST_CASE("separate_touching: two cubes sharing an edge become two closed solids a hair apart", "[repair][separate]")
+{
+    // The union's output for trimesh/shared.STL: the cubes share the vertices of the edge.
+    IndexedSoup s = cube();
+    fixtures::append_part(s, fixtures::cube_surface({1, 1, 0}), 0, "");
+    for (auto& t : s.triangles)
+        for (auto& v : t)
+            for (std::uint32_t u = 0; u < v; ++u)
+                if (s.positions[u] == s.positions[v]) {
+                    v = u;
+                    break;
+                }
+    REQUIRE(open_and_touching_by_coordinates(s) == std::pair<std::size_t, std::size_t>{0, 1});
+    const auto r = separate_touching(s);
+    CHECK(r.report.count("touching_edges_before") == 1);
+    CHECK(r.report.count("touching_edges_after") == 0);
+    CHECK(r.report.count("vertices_separated") == 4);
+    CHECK(open_and_touching_by_coordinates(r.surface) == std::pair<std::size_t, std::size_t>{0, 0});
+    CHECK(diagnose(r.surface).topologically_clean());
+    CHECK(area_of(r.surface) == Approx(12.0).epsilon(1e-4));
+    CHECK(r.report.count("separation_distance") <= 1e-5 * 3.0 + 1e-12);
+    // Each copy moved into its own cube: the cubes no longer meet.
+    for (const auto& t : r.surface.triangles)
+        for (const auto v : t) {
+            const Vec3& p = r.surface.positions[v];
+            const bool in_a = p.x <= 1.0 && p.y <= 1.0, in_b = p.x >= 1.0 && p.y >= 1.0;
+            CHECK((in_a != in_b));
+        }
+    // Nothing touches: the surface comes back as it was.
+    const auto same = separate_touching(cube());
+    CHECK(same.report.count("touching_edges_before") == 0);
+    CHECK(same.surface.positions == cube().positions);
+}
+
+TEST_CASE("run_repair: trimesh/shared.STL (cubes touching along an edge) is manifold by coordinates", "[repair][separate]")
+{
+    const TriangleSoup raw = read_model(fixtures::corpus("trimesh/shared.STL"));
+    RepairOptions o;
+    o.intersections.round_inputs_to_float = true; // as the CLI does for STL output
+    const auto run = run_repair(raw, o);
+    CHECK(open_and_touching_by_coordinates(run.surface) == std::pair<std::size_t, std::size_t>{0, 0});
+    CHECK(diagnose(run.surface).topologically_clean());
+    auto is_float = [](double x) {
+        volatile float f = static_cast<float>(x); // not folded away (docs/architecture.md)
+        return static_cast<double>(f) == x;
+    };
+    for (const auto& p : run.surface.positions) // float32 STL holds every point as it is
+        CHECK((is_float(p.x) && is_float(p.y) && is_float(p.z)));
+}
+

@@ -12,6 +12,7 @@
 #include "engine/repair/gaps.h"
 #include "engine/repair/orient.h"
 #include "engine/repair/overlap.h"
+#include "engine/repair/separate.h"
 #include "engine/repair/sticking.h"
 #include "engine/repair/intersections.h"
 #include "engine/repair/weld.h"
@@ -31,6 +32,9 @@ struct RepairOptions
     GapOptions gaps;          //!< §4.2.2
     OrientOptions orient;     //!< §4.2.3
     IntersectionOptions intersections;
+    //! Solids touching along an edge moved a hair apart, as the last step of "intersections"
+    //! (its report gets the counts); to_float follows intersections.round_inputs_to_float.
+    SeparateOptions separate;
     //! Last stage to run (one of repair_stage_names()); empty = all.
     std::string until;
 };

@@ -329,59 +329,9 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
                 }
             }
         }
-        detail::UnionFind corners(3 * T.size());
-        auto corner_at = [&](std::uint32_t slot, std::uint32_t v) -> std::uint32_t {
-            const auto g = slot / 3, d = slot % 3;
-            return T[g][d] == v ? slot : 3 * g + (d + 1) % 3;
-        };
-        for (std::uint32_t f = 0; f < T.size(); ++f)
-            for (std::uint32_t c = 0; c < 3; ++c) {
-                const std::uint32_t v = T[f][c];
-                for (std::uint32_t c2 = c + 1; c2 < 3; ++c2)
-                    if (T[f][c2] == v)
-                        corners.unite(3 * f + c, 3 * f + c2);
-                const std::uint32_t out = a2.across[3 * f + c];             // edge v -> next
-                const std::uint32_t in = a2.across[3 * f + (c + 2) % 3];    // edge prev -> v
-                if (out != invalid_id)
-                    corners.unite(3 * f + c, corner_at(out, v));
-                if (in != invalid_id)
-                    corners.unite(3 * f + c, corner_at(in, v));
-            }
-        std::vector<std::uint32_t> vertex_of_root(3 * T.size(), invalid_id);
-        std::vector<char> used(s2.positions.size(), 0);
-        std::vector<std::vector<std::uint32_t>> copies_of; // indexed by split order
-        std::vector<std::uint32_t> split_index(s2.positions.size(), invalid_id);
-        for (std::uint32_t f = 0; f < T.size(); ++f)
-            for (std::uint32_t c = 0; c < 3; ++c) {
-                const std::uint32_t r = corners.find(3 * f + c);
-                const std::uint32_t v = T[f][c];
-                if (vertex_of_root[r] == invalid_id) {
-                    if (!used[v]) {
-                        used[v] = 1;
-                        vertex_of_root[r] = v;
-                    } else {
-                        const auto nv = static_cast<std::uint32_t>(s2.positions.size());
-                        s2.positions.push_back(s2.positions[v]);
-                        vertex_of_root[r] = nv;
-                        if (split_index[v] == invalid_id) {
-                            split_index[v] = static_cast<std::uint32_t>(copies_of.size());
-                            copies_of.push_back({v});
-                        }
-                        copies_of[split_index[v]].push_back(nv);
-                    }
-                }
-            }
-        std::vector<std::uint32_t> renamed; // facets with a corner on a new copy
-        for (std::uint32_t f = 0; f < T.size(); ++f) {
-            bool any = false;
-            for (std::uint32_t c = 0; c < 3; ++c) {
-                const std::uint32_t v = vertex_of_root[corners.find(3 * f + c)];
-                any = any || v != T[f][c];
-                T[f][c] = v;
-            }
-            if (any)
-                renamed.push_back(f);
-        }
+        auto split = detail::split_fans(s2, a2);
+        const auto& copies_of = split.copies;
+        const auto& renamed = split.renamed;
         for (const auto& group : copies_of) {
             split_ids.insert(split_ids.end(), group.begin(), group.end());
             split_offsets.push_back(static_cast<std::uint32_t>(split_ids.size()));

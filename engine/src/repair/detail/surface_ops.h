@@ -121,4 +121,14 @@ namespace engine::detail {
 //! with the first facet of its component. Conflicts (non-orientable) are ignored.
 std::vector<std::uint8_t> propagate_parity(const IndexedSoup& s, const Adjacency& adj);
 
+//! One copy of a vertex per fan of its facets connected through the paired edges of \p adj, so
+//! non-manifold edges and pinched vertices become manifold (copies keep the position; the first
+//! fan keeps the vertex id).
+struct FanSplit
+{
+    std::vector<std::vector<std::uint32_t>> copies; //!< per split vertex: itself, then its copies
+    std::vector<std::uint32_t> renamed;             //!< facets with a corner on a new copy
+};
+FanSplit split_fans(IndexedSoup& s, const Adjacency& adj);
+
 } // namespace engine::detail

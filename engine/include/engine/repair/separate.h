@@ -1,0 +1,51 @@
+#pragma once
+//! \file separate.h
+//! \brief Solids that touch along an edge. The union (intersections) keeps such an edge with
+//! four facets: non-manifold however its vertices are numbered, because STL (and every checker
+//! that welds by coordinates) cannot hold two vertices at one position. Here each solid gets its
+//! own copy of the edge, moved into that solid by a distance far below the model's size: two
+//! closed manifold solids a hair apart instead of one non-manifold surface.
+//!
+//! 1. Edges by coordinates (vertices welded by exact position) with more than two facets; none:
+//!    the surface is returned as it is.
+//! 2. Every vertex is split into one copy per fan (the radial pairing of overlap: two solids
+//!    touching along an edge stay two solids).
+//! 3. A copy on such an edge whose fan is closed (every edge at it has two facets, opposite
+//!    directions) moves against the area-weighted normal of its fan, i.e. into its own solid, by
+//!    min(relative_offset · r, 1 % of its shortest edge) (r: bounding-box diagonal), rounded to
+//!    float32 with to_float.
+//! 4. The facets around the moved vertices are checked exactly (no new intersection, no
+//!    degenerate facet) and the edges by coordinates counted again; if either got worse, no
+//!    vertex moves.
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+
+namespace engine {
+
+struct SeparateOptions
+{
+    bool enabled = true;
+    //! How far each copy moves into its solid, as a fraction of the bounding-box diagonal (at
+    //! most 1 % of the shortest edge at the vertex).
+    double relative_offset = 1e-5;
+    //! Round the moved points to float32-representable doubles (the output is float32 STL).
+    bool to_float = false;
+};
+
+struct SeparateResult
+{
+    IndexedSoup surface;
+    //! counts: touching_edges_before, touching_edges_after (edges by coordinates with more than
+    //! two facets), vertices_split, vertices_separated, separation_distance, separation_reverted
+    //! (1 when the check failed and nothing moved). changed: "separated_vertex" (moved copies).
+    StageReport report;
+};
+
+//! \brief Moves apart the solids that touch along an edge (see the file comment). Pure.
+//! \pre \p surface is oriented outward (orient_surface, intersections).
+//! \throw InvalidInput for out-of-range vertex ids or a negative offset. \throw Cancelled.
+SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptions& options = {},
+                                 Progress& progress = no_progress());
+
+} // namespace engine

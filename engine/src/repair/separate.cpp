@@ -1,0 +1,288 @@
+#include "engine/repair/separate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <unordered_map>
+
+#include "engine/core/edges.h"
+#include "engine/core/error.h"
+#include "intersect/arrangement.h"
+#include "repair/detail/surface_ops.h"
+
+namespace engine {
+
+namespace {
+
+using detail::edge_key;
+
+// Vertex -> first vertex at the same position (exact bits; -0.0 is 0.0), as a checker welds.
+std::vector<std::uint32_t> weld_by_position(const std::vector<Vec3>& P)
+{
+    struct Hash
+    {
+        std::size_t operator()(const Vec3& p) const
+        {
+            std::uint64_t h = 0x9e3779b97f4a7c15ull;
+            for (int k = 0; k < 3; ++k) {
+                const double x = p[k] + 0.0;
+                std::uint64_t b = 0;
+                std::memcpy(&b, &x, sizeof b);
+                h ^= b + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+            }
+            return static_cast<std::size_t>(h);
+        }
+    };
+    struct Eq
+    {
+        bool operator()(const Vec3& a, const Vec3& b) const { return a.x == b.x && a.y == b.y && a.z == b.z; }
+    };
+    std::unordered_map<Vec3, std::uint32_t, Hash, Eq> first;
+    first.reserve(P.size());
+    std::vector<std::uint32_t> canon(P.size());
+    for (std::uint32_t v = 0; v < P.size(); ++v)
+        canon[v] = first.insert({P[v], v}).first->second;
+    return canon;
+}
+
+// Edges by coordinates with more than two facets (sorted keys of welded vertex pairs).
+std::vector<std::uint64_t> touching_edges(const std::vector<Tri>& T, const std::vector<std::uint32_t>& canon)
+{
+    std::vector<std::uint64_t> keys;
+    keys.reserve(3 * T.size());
+    for (const auto& t : T)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = canon[t[static_cast<std::size_t>(c)]], b = canon[t[static_cast<std::size_t>((c + 1) % 3)]];
+            if (a != b)
+                keys.push_back(edge_key(a, b));
+        }
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::uint64_t> out;
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i + 1;
+        while (j < keys.size() && keys[j] == keys[i])
+            ++j;
+        if (j - i > 2)
+            out.push_back(keys[i]);
+        i = j;
+    }
+    return out;
+}
+
+// Edges by coordinates with one facet (a move must not open the surface anywhere).
+std::size_t open_edges(const std::vector<Tri>& T, const std::vector<std::uint32_t>& canon)
+{
+    std::vector<std::uint64_t> keys;
+    keys.reserve(3 * T.size());
+    for (const auto& t : T)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = canon[t[static_cast<std::size_t>(c)]], b = canon[t[static_cast<std::size_t>((c + 1) % 3)]];
+            if (a != b)
+                keys.push_back(edge_key(a, b));
+        }
+    std::sort(keys.begin(), keys.end());
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i + 1;
+        while (j < keys.size() && keys[j] == keys[i])
+            ++j;
+        n += j - i == 1 ? 1 : 0;
+        i = j;
+    }
+    return n;
+}
+
+} // namespace
+
+SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptions& options, Progress& progress)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    detail::check_vertex_ids(surface, "separate_touching");
+    if (!(options.relative_offset >= 0.0) || !std::isfinite(options.relative_offset))
+        throw InvalidInput("separate_touching: relative_offset must be finite and >= 0");
+    SeparateResult result;
+    StageReport& report = result.report;
+    report.stage = "separate";
+    result.surface = surface;
+    IndexedSoup& s = result.surface;
+    auto finish = [&] {
+        report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return std::move(result);
+    };
+    if (!options.enabled)
+        return finish();
+    progress.begin_phase("separate: touching edges", 0);
+    const auto touching = touching_edges(s.triangles, weld_by_position(s.positions));
+    report.set_count("touching_edges_before", static_cast<double>(touching.size()));
+    if (touching.empty()) {
+        report.set_count("touching_edges_after", 0.0);
+        return finish();
+    }
+    s.materialize();
+    // 2. One copy per fan.
+    {
+        const EdgeTable table = build_edge_table(s.triangles, s.positions.size());
+        const detail::Adjacency adj = detail::pair_edges(s, table, false);
+        const auto split = detail::split_fans(s, adj);
+        report.set_count("vertices_split", static_cast<double>(split.copies.size()));
+    }
+    progress.throw_if_stopped();
+    // 3. Copies on a touching edge, with a closed fan, move into their solid.
+    auto& P = s.positions;
+    const auto& T = s.triangles;
+    const auto canon = weld_by_position(P);
+    std::vector<std::uint32_t> members(P.size(), 0); // vertices per welded position
+    for (std::uint32_t v = 0; v < P.size(); ++v)
+        ++members[canon[v]];
+    const EdgeTable table = build_edge_table(T, P.size());
+    std::vector<char> closed(P.size(), 1), on_touching(P.size(), 0), used(P.size(), 0);
+    std::vector<double> shortest(P.size(), std::numeric_limits<double>::max());
+    for (std::size_t e = 0; e < table.size(); ++e) {
+        const auto a = table.edges[e].v0, b = table.edges[e].v1;
+        bool ok = table.use_count(e) == 2;
+        if (ok) {
+            const auto u0 = table.uses[table.offsets[e]], u1 = table.uses[table.offsets[e] + 1];
+            ok = traverses_forward(T, u0) != traverses_forward(T, u1);
+        }
+        if (!ok)
+            closed[a] = closed[b] = 0;
+        const double l = glm::length(P[b] - P[a]);
+        shortest[a] = std::min(shortest[a], l);
+        shortest[b] = std::min(shortest[b], l);
+        if (std::binary_search(touching.begin(), touching.end(), edge_key(canon[a], canon[b])))
+            on_touching[a] = on_touching[b] = 1;
+    }
+    std::vector<Vec3> normal(P.size(), Vec3(0.0));
+    for (const auto& t : T)
+        for (const auto v : t) {
+            normal[v] += detail::facet_cross(P, t);
+            used[v] = 1;
+        }
+    const double r = bounding_box(P).diagonal();
+    const std::vector<Vec3> before = P;
+    // Candidates: a closed fan on a touching edge, with a copy elsewhere at its position.
+    struct Move
+    {
+        std::uint32_t v;
+        Vec3 dir;
+        double d;
+    };
+    std::vector<Move> todo;
+    for (std::uint32_t v = 0; v < P.size(); ++v) {
+        if (!used[v] || !on_touching[v] || !closed[v] || members[canon[v]] < 2)
+            continue;
+        const Vec3 dir = -detail::unit_or_zero(normal[v]);
+        const double d = std::min(options.relative_offset * r, 0.01 * shortest[v]);
+        if (dir != Vec3(0.0) && d > 0.0)
+            todo.push_back({v, dir, d});
+    }
+    // 4. Checked as a checker sees the file: facets welded by position. A facet around a moved
+    // vertex that crosses another or degenerates sends its moved corners back, to be tried again
+    // closer (1/16 of the distance, twice); what is left must have fewer touching edges and no
+    // more open ones, else nothing moves.
+    const auto canon_before = weld_by_position(before);
+    std::vector<char> is_moved(P.size(), 0);
+    std::vector<std::uint32_t> moved;
+    std::size_t sent_back = 0;
+    for (const double scale : {1.0, 1.0 / 16.0, 1.0 / 256.0}) {
+        for (const auto& m : todo) {
+            Vec3 p = before[m.v] + scale * m.d * m.dir;
+            if (options.to_float)
+                p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
+            if (p == before[m.v])
+                continue;
+            P[m.v] = p;
+            is_moved[m.v] = 1;
+            moved.push_back(m.v);
+        }
+        std::vector<Move> again;
+        for (int round = 0; round < 8 && !moved.empty(); ++round) {
+            progress.throw_if_stopped();
+            const auto canon_now = weld_by_position(P);
+            std::vector<Tri> welded(T.size());
+            std::vector<char> subset(T.size(), 0);
+            for (std::size_t f = 0; f < T.size(); ++f) {
+                for (int c = 0; c < 3; ++c)
+                    welded[f][static_cast<std::size_t>(c)] = canon_now[T[f][static_cast<std::size_t>(c)]];
+                for (const auto v : T[f])
+                    subset[f] = subset[f] || is_moved[v];
+            }
+            std::vector<std::uint32_t> bad;
+            for (std::uint32_t f = 0; f < T.size(); ++f)
+                if (subset[f] && intersect::degenerate(P, welded[f]))
+                    bad.push_back(f);
+            for (const auto& [f, g] : intersect::self_intersections(P, welded, &subset)) {
+                bad.push_back(f);
+                bad.push_back(g);
+            }
+            if (bad.empty())
+                break;
+            for (const auto f : bad)
+                for (const auto v : T[f])
+                    if (is_moved[v]) {
+                        is_moved[v] = 0;
+                        P[v] = before[v];
+                        ++sent_back;
+                        for (const auto& m : todo)
+                            if (m.v == v)
+                                again.push_back(m);
+                    }
+            moved.erase(std::remove_if(moved.begin(), moved.end(), [&](std::uint32_t v) { return !is_moved[v]; }),
+                        moved.end());
+        }
+        todo = std::move(again);
+        if (todo.empty())
+            break;
+    }
+    {
+        // Anything still crossing after the last round stays where it was.
+        const auto canon_now = weld_by_position(P);
+        std::vector<Tri> welded(T.size());
+        std::vector<char> subset(T.size(), 0);
+        for (std::size_t f = 0; f < T.size(); ++f) {
+            for (int c = 0; c < 3; ++c)
+                welded[f][static_cast<std::size_t>(c)] = canon_now[T[f][static_cast<std::size_t>(c)]];
+            for (const auto v : T[f])
+                subset[f] = subset[f] || is_moved[v];
+        }
+        bool bad = false;
+        for (std::uint32_t f = 0; f < T.size() && !bad; ++f)
+            bad = subset[f] && intersect::degenerate(P, welded[f]);
+        if (bad || (!moved.empty() && !intersect::self_intersections(P, welded, &subset).empty())) {
+            P = before;
+            moved.clear();
+        }
+    }
+    bool ok = !moved.empty();
+    if (ok) {
+        const auto canon_after = weld_by_position(P);
+        ok = touching_edges(T, canon_after).size() < touching.size() &&
+             open_edges(T, canon_after) <= open_edges(T, canon_before);
+    }
+    report.set_count("vertices_sent_back", static_cast<double>(sent_back));
+    if (!ok) {
+        report.set_count("separation_reverted", moved.empty() ? 0.0 : 1.0);
+        P = before;
+        moved.clear();
+    }
+    double distance = 0.0;
+    for (const auto v : moved)
+        distance = std::max(distance, glm::length(P[v] - before[v]));
+    report.set_count("touching_edges_after",
+                     static_cast<double>(touching_edges(T, weld_by_position(P)).size()));
+    report.set_count("vertices_separated", static_cast<double>(moved.size()));
+    report.set_count("separation_distance", distance);
+    if (!moved.empty()) {
+        detail::element_set(report.changed, "separated_vertex", ElementType::Vertex,
+                            "copies of a vertex on an edge where solids touch, moved into their own solid")
+            .ids = moved;
+        report.warnings.push_back("separate: " + std::to_string(moved.size()) +
+                                  " vertices where solids touch along an edge moved apart by at most " +
+                                  std::to_string(distance) + " (into their own solid)");
+    }
+    return finish();
+}
+
+} // namespace engine
