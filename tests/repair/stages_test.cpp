@@ -568,6 +568,7 @@ TEST_CASE("fill_gaps: Fig. 12 nodes across a tiny gap are merged", "[repair][gap
     const auto r = fill_gaps(s);
     CHECK(r.report.count("nodes_merged") == 4);
     CHECK(r.report.count("facets_added") == 0);
+    CHECK(std::abs(r.report.count("merge_area_change", 1.0)) < 1e-6); // a 1e-9 move adds nothing
     CHECK(diagnose(r.surface).topologically_clean());
 }
 

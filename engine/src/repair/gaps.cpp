@@ -691,6 +691,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                           ? *input_edges
                           : build_edge_table(s.triangles, s.positions.size());
     std::size_t merged = 0, collapsed = 0;
+    double merge_area_change = 0.0; // area after the node merges minus before
     std::vector<std::uint32_t> merge_ids, merge_offsets{0};
     std::vector<std::pair<std::uint32_t, std::uint32_t>> bridges; // node pairs joining two loops
     LoopSet first_loops;
@@ -867,8 +868,12 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                 const Tri before = s.triangles[f];
                 for (auto& v : s.triangles[f])
                     v = uf.find(v);
-                if (s.triangles[f] != before)
+                if (s.triangles[f] != before) {
                     renamed.push_back(static_cast<std::uint32_t>(f));
+                    // A merge moves the corner: the area it adds or takes is not a fill's.
+                    merge_area_change += detail::facet_area(s.positions, s.triangles[f]) -
+                                         detail::facet_area(s.positions, before);
+                }
                 if (detail::has_repeated_vertex(s.triangles[f])) {
                     keep[f] = 0;
                     ++collapsed;
@@ -1404,6 +1409,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("cracks_filled", static_cast<double>(cracks_filled));
     report.set_count("nodes_merged", static_cast<double>(merged));
     report.set_count("loop_pairs_bridged", static_cast<double>(loops_bridged));
+    report.set_count("merge_area_change", merge_area_change);
     report.set_count("fills_refused_fold", static_cast<double>(refused_fold));
     report.set_count("fills_kept_folding_or_crossing", static_cast<double>(kept_defective));
     report.set_count("fills_refused_crossing", static_cast<double>(refused_cross));

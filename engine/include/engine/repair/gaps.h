@@ -12,6 +12,11 @@
 //!    closer than max(l_s, merge_relative · r) (l_s: the loop's shortest edge, r: the
 //!    bounding-box diagonal) and not joined to it by an edge; then the loops are rebuilt
 //!    (Fig. 12). Nearest-only keeps a large l_s from chaining a whole loop into one node.
+//!    Exception: two loops whose nodes would merge only with each other, facing opposite ways
+//!    (the two rims of a ring) and sharing no position, with the ring a hole by the rule of 3
+//!    (width 2A/P >= crack_ratio · ē over both rims and the bridge), are not merged but joined
+//!    by a bridge (their closest node pair) into one loop and filled as a hole: merging would drag
+//!    one rim across the gap (common3d/teapot: a lid 0.1 inside its pot, edges 0.2).
 //! 3. Each loop of perimeter P, vector area A and mean edge ē is a **crack** when its width
 //!    2A/P is below crack_ratio · ē (filling it would make slivers), else a **hole**.
 //! 4. A crack is zipped from its sharpest tip t (neighbours a, b on the loop): a and b are merged
@@ -57,8 +62,10 @@ struct GapResult
     //! changed: "merged_node" (per merge: kept vertex, then the ones merged into it, grouped),
     //! "hole_fill" (new facets, grouped per hole), "crack_split" (facets divided or added to close
     //! cracks, grouped per crack). counts: gaps, holes, cracks, cracks_closed, cracks_filled,
-    //! nodes_merged, facets_added, facets_removed, boundary_edges_left, hole_fill_area (area of the
-    //! new hole facets), area_before, area_after, fills_refused_fold, fills_refused_crossing.
+    //! nodes_merged, merge_area_change (area the node merges of step 2 added, negative if they
+    //! took some: not part of hole_fill_area), loop_pairs_bridged, facets_added, facets_removed,
+    //! boundary_edges_left, hole_fill_area (area of the new hole facets), area_before,
+    //! area_after, fills_refused_fold, fills_refused_crossing.
     //! flagged "hole_left_open": loops (vertices, grouped) left open because every fill tried
     //! folded back onto a facet beside the loop (> 160°: a flat single sheet, whose only "fill"
     //! is its own back face) or crossed the surface around it.
