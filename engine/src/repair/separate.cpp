@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "engine/core/edges.h"
 #include "engine/core/error.h"
@@ -94,6 +95,93 @@ std::size_t open_edges(const std::vector<Tri>& T, const std::vector<std::uint32_
     return n;
 }
 
+// intersect::self_intersections() on the facets near the flagged ones only: the whole surface
+// would cost a box tree of every facet per check (openfoam/motorBike: 331 k facets, 949 touching
+// edges, seconds), and only facets whose boxes come near a moved vertex can start crossing.
+std::vector<std::pair<std::uint32_t, std::uint32_t>>
+crossings_near(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std::vector<char>& subset)
+{
+    auto box_of = [&](const Tri& t) {
+        Box3 b;
+        for (const auto v : t)
+            b.add(P[v]);
+        return b;
+    };
+    // Cells of the median facet size (the biggest would take in most of a surface with a few
+    // large facets; the flagged ones alone would make the others span many cells).
+    std::vector<double> extent;
+    bool any = false;
+    for (std::size_t f = 0; f < T.size(); ++f) {
+        const Box3 b = box_of(T[f]);
+        extent.push_back(std::max({b.max.x - b.min.x, b.max.y - b.min.y, b.max.z - b.min.z}));
+        any = any || subset[f];
+    }
+    if (!any)
+        return {};
+    std::nth_element(extent.begin(), extent.begin() + static_cast<std::ptrdiff_t>(extent.size() / 2), extent.end());
+    const double cell = extent[extent.size() / 2];
+    if (!(cell > 0.0))
+        return intersect::self_intersections(P, T, &subset);
+    auto key = [](long long x, long long y, long long z) {
+        return ((static_cast<std::uint64_t>(x) & 0x1fffff) << 42) | ((static_cast<std::uint64_t>(y) & 0x1fffff) << 21) |
+               (static_cast<std::uint64_t>(z) & 0x1fffff);
+    };
+    auto lo = [&](double x) { return static_cast<long long>(std::floor(x / cell)); };
+    // Calls f for every cell of the box (and a margin of one); false if it spans more than limit.
+    auto cells = [&](const Box3& b, long long limit, auto&& f) {
+        const long long x0 = lo(b.min.x) - 1, y0 = lo(b.min.y) - 1, z0 = lo(b.min.z) - 1;
+        const long long x1 = lo(b.max.x) + 1, y1 = lo(b.max.y) + 1, z1 = lo(b.max.z) + 1;
+        if (x1 - x0 >= limit || y1 - y0 >= limit || z1 - z0 >= limit ||
+            (x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1) > limit)
+            return false;
+        for (long long x = x0; x <= x1; ++x)
+            for (long long y = y0; y <= y1; ++y)
+                for (long long z = z0; z <= z1; ++z)
+                    if (f(key(x, y, z)))
+                        return true;
+        return true;
+    };
+    std::unordered_set<std::uint64_t> near;
+    for (std::size_t f = 0; f < T.size(); ++f)
+        if (subset[f] && !cells(box_of(T[f]), 4096, [&](std::uint64_t k) {
+                near.insert(k);
+                return false;
+            }))
+            return intersect::self_intersections(P, T, &subset); // a huge flagged facet: all
+    Box3 all; // of the flagged facets, one cell wider: most facets are rejected by it alone
+    for (std::size_t f = 0; f < T.size(); ++f)
+        if (subset[f])
+            for (const auto v : T[f])
+                all.add(P[v]);
+    all.min -= Vec3(cell);
+    all.max += Vec3(cell);
+    std::vector<Tri> local;
+    std::vector<char> local_subset;
+    std::vector<std::uint32_t> global;
+    for (std::uint32_t f = 0; f < T.size(); ++f) {
+        bool in = subset[f] != 0;
+        if (!in) {
+            const Box3 b = box_of(T[f]);
+            if (b.min.x > all.max.x || b.max.x < all.min.x || b.min.y > all.max.y || b.max.y < all.min.y ||
+                b.min.z > all.max.z || b.max.z < all.min.z)
+                continue;
+        }
+        if (!in && !cells(box_of(T[f]), 4096, [&](std::uint64_t k) { return in = near.count(k) != 0; }))
+            in = true; // a facet over many cells: always tested
+        if (in) {
+            local.push_back(T[f]);
+            local_subset.push_back(subset[f]);
+            global.push_back(f);
+        }
+    }
+    auto pairs = intersect::self_intersections(P, local, &local_subset);
+    for (auto& [a, b] : pairs) {
+        a = global[a];
+        b = global[b];
+    }
+    return pairs;
+}
+
 } // namespace
 
 SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptions& options, Progress& progress)
@@ -154,6 +242,21 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         if (std::binary_search(touching.begin(), touching.end(), edge_key(canon[a], canon[b])))
             on_touching[a] = on_touching[b] = 1;
     }
+    // Only closed shells are solids with an inside to move into (the union also passes open
+    // shells through untouched): a vertex of a shell with any open or inconsistent edge stays.
+    {
+        detail::UnionFind shell(P.size());
+        for (const auto& t : T) {
+            shell.unite(t[0], t[1]);
+            shell.unite(t[1], t[2]);
+        }
+        std::vector<char> shell_open(P.size(), 0);
+        for (std::uint32_t v = 0; v < P.size(); ++v)
+            if (!closed[v])
+                shell_open[shell.find(v)] = 1;
+        for (std::uint32_t v = 0; v < P.size(); ++v)
+            closed[v] = closed[v] && !shell_open[shell.find(v)];
+    }
     std::vector<Vec3> normal(P.size(), Vec3(0.0));
     for (const auto& t : T)
         for (const auto v : t) {
@@ -183,6 +286,27 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     // closer (1/16 of the distance, twice); what is left must have fewer touching edges and no
     // more open ones, else nothing moves.
     const auto canon_before = weld_by_position(before);
+    // Only vertices at the candidates' positions can change their welding (the moves are far
+    // below every edge): the welding of the others is computed once.
+    std::vector<std::uint32_t> group_vertices;
+    {
+        std::vector<char> group(P.size(), 0);
+        for (const auto& m : todo)
+            group[canon_before[m.v]] = 1;
+        for (std::uint32_t v = 0; v < P.size(); ++v)
+            if (group[canon_before[v]])
+                group_vertices.push_back(v);
+    }
+    auto weld_now = [&] {
+        std::vector<std::uint32_t> c = canon_before;
+        std::vector<Vec3> pos;
+        for (const auto v : group_vertices)
+            pos.push_back(P[v]);
+        const auto local = weld_by_position(pos);
+        for (std::size_t i = 0; i < group_vertices.size(); ++i)
+            c[group_vertices[i]] = group_vertices[local[i]];
+        return c;
+    };
     std::vector<char> is_moved(P.size(), 0);
     std::vector<std::uint32_t> moved;
     std::size_t sent_back = 0;
@@ -200,7 +324,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         std::vector<Move> again;
         for (int round = 0; round < 8 && !moved.empty(); ++round) {
             progress.throw_if_stopped();
-            const auto canon_now = weld_by_position(P);
+            const auto canon_now = weld_now();
             std::vector<Tri> welded(T.size());
             std::vector<char> subset(T.size(), 0);
             for (std::size_t f = 0; f < T.size(); ++f) {
@@ -213,7 +337,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
             for (std::uint32_t f = 0; f < T.size(); ++f)
                 if (subset[f] && intersect::degenerate(P, welded[f]))
                     bad.push_back(f);
-            for (const auto& [f, g] : intersect::self_intersections(P, welded, &subset)) {
+            for (const auto& [f, g] : crossings_near(P, welded, subset)) {
                 bad.push_back(f);
                 bad.push_back(g);
             }
@@ -238,7 +362,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     }
     {
         // Anything still crossing after the last round stays where it was.
-        const auto canon_now = weld_by_position(P);
+        const auto canon_now = weld_now();
         std::vector<Tri> welded(T.size());
         std::vector<char> subset(T.size(), 0);
         for (std::size_t f = 0; f < T.size(); ++f) {
@@ -250,7 +374,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         bool bad = false;
         for (std::uint32_t f = 0; f < T.size() && !bad; ++f)
             bad = subset[f] && intersect::degenerate(P, welded[f]);
-        if (bad || (!moved.empty() && !intersect::self_intersections(P, welded, &subset).empty())) {
+        if (bad || (!moved.empty() && !crossings_near(P, welded, subset).empty())) {
             P = before;
             moved.clear();
         }
