@@ -10,13 +10,15 @@
 //!    the surface is returned as it is.
 //! 2. Every vertex is split into one copy per fan (the radial pairing of overlap: two solids
 //!    touching along an edge stay two solids).
-//! 3. A copy on such an edge whose fan is closed (every edge at it has two facets, opposite
-//!    directions) moves against the area-weighted normal of its fan, i.e. into its own solid, by
+//! 3. A copy on such an edge, in a closed shell (every edge of the shell has two facets, in
+//!    opposite directions: an open shell has no inside), moves against the area-weighted normal
+//!    of its fan, i.e. into its own solid, by
 //!    min(relative_offset · r, 1 % of its shortest edge) (r: bounding-box diagonal), rounded to
 //!    float32 with to_float.
-//! 4. The facets around the moved vertices are checked exactly (no new intersection, no
-//!    degenerate facet) and the edges by coordinates counted again; if either got worse, no
-//!    vertex moves.
+//! 4. The facets around the moved vertices are checked exactly on the surface welded by
+//!    coordinates (no crossing, no degenerate facet); the corners of a failing facet go back and
+//!    are tried again at 1/16 and 1/256 of the distance. Then the edges by coordinates are
+//!    counted again: fewer touching, no more open, or no vertex moves.
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
