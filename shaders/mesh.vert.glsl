@@ -6,6 +6,7 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in uint a_flags;
 layout(location = 3) in float a_deviation; // mesher results only (0 otherwise)
 layout(location = 4) in float a_min_angle; // degrees
+layout(location = 5) in vec3 a_group_color; // colour by part / zone / shell (0 otherwise)
 
 uniform mat4 u_mvp;
 uniform mat4 u_view; // rigid (rotation + translation), so its 3x3 part transforms normals
@@ -15,6 +16,7 @@ out vec3 v_normal_view;
 flat out uint v_flags;
 out float v_deviation;
 flat out float v_min_angle;
+flat out vec3 v_group_color;
 
 void main()
 {
@@ -23,5 +25,6 @@ void main()
     v_flags = a_flags;
     v_deviation = a_deviation;
     v_min_angle = a_min_angle;
+    v_group_color = a_group_color;
     gl_Position = u_mvp * vec4(a_position, 1.0);
 }

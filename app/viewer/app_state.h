@@ -9,6 +9,7 @@
 #include "viewer/camera.h"
 #include "viewer/files.h"
 #include "viewer/job.h"
+#include "viewer/overlays.h"
 #include "viewer/session.h"
 #include "viewer/view_options.h"
 
@@ -51,6 +52,11 @@ struct AppState
     std::size_t preview_triangles = 0;
     //! Of the running mesh, or of the last one once it ended.
     MeshFrameStats mesh_frames;
+    //! What the 3D view drew last frame (set by the Viewer after the cache sync; the legend).
+    std::size_t drawn_groups = 0;        //!< parts / zones / shells coloured, 0 = none
+    StageOverlayInfo drawn_overlay;      //!< the stage overlay
+    bool drawn_before = false;           //!< the stage's input was drawn
+    bool stage_input_available = false;  //!< Session::stage_input() is set
 };
 
 } // namespace app

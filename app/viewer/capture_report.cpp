@@ -2,6 +2,7 @@
 
 #include "viewer/mesher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -42,6 +43,8 @@ std::string capture_report_json(const CaptureInfo& info)
         {"feature_edge", rgb(palette::feature_edge)},
         {"corner", rgb(palette::corner)},
         {"intersection_curve", rgb(palette::intersection_curve)},
+        {"stage_flagged", rgb(palette::stage_flagged)},
+        {"stage_changed", rgb(palette::stage_changed)},
     };
     j["corner_points"] = info.corner_points;
     j["color_mode"] = color_mode_name(info.view.color_mode);
@@ -64,6 +67,25 @@ std::string capture_report_json(const CaptureInfo& info)
         {"idle_frame_max_ms", info.idle_frame_max_ms},
     };
     j["wireframe"] = info.view.wireframe;
+    // Colour by part / zone / shell: how many groups, and the colours of the first ones (id order).
+    nlohmann::json groups = nlohmann::json::array();
+    for (std::size_t i = 0; i < std::min<std::size_t>(info.group_count, 64); ++i)
+        groups.push_back(rgb(group_color(static_cast<std::uint32_t>(i))));
+    j["groups"] = {{"count", info.group_count}, {"colors", groups}};
+    const StageOverlayInfo& o = info.overlay;
+    j["show_before"] = info.showing_before;
+    j["stage_overlay"] = {
+        {"on", info.view.stage_overlay},
+        {"stage", o.stage},
+        {"side", info.showing_before ? "before" : "after"},
+        {"sets_drawn", o.sets_drawn},
+        {"sets_skipped", o.sets_skipped},
+        {"skipped", o.skipped_kinds},
+        {"flagged_edges", o.flagged_edges},
+        {"changed_edges", o.changed_edges},
+        {"flagged_facets", o.flagged_facets},
+        {"changed_facets", o.changed_facets},
+    };
     nlohmann::json drawn = nlohmann::json::object();
     drawn["wire"] = info.drawn_edges[static_cast<std::size_t>(EdgeKind::Wire)];
     for (std::size_t k = 1; k < edge_kind_count; ++k)

@@ -8,6 +8,7 @@
 
 #include "viewer/document.h"
 #include "viewer/draw_data.h"
+#include "viewer/overlays.h"
 #include "viewer/view_options.h"
 
 namespace app {
@@ -35,6 +36,12 @@ struct CaptureInfo
     float deviation_max = 0.0f;
     //! Edges drawn per EdgeKind (0 for a hidden set).
     std::array<std::size_t, edge_kind_count> drawn_edges{};
+    //! The stage's input was drawn (show-before) instead of the model.
+    bool showing_before = false;
+    //! The stage overlay of the drawn surface.
+    StageOverlayInfo overlay;
+    //! Parts / zones / shells coloured (0 unless a group colour mode is drawn).
+    std::size_t group_count = 0;
 };
 
 //! The sidecar as JSON text.

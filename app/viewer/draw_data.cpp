@@ -101,8 +101,21 @@ const char* report_kind(EdgeKind kind)
         return "feature_edge";
     case EdgeKind::Intersection:
         return "intersection_curve";
+    case EdgeKind::StageFlagged:
+        return "stage_flagged";
+    case EdgeKind::StageChanged:
+        return "stage_changed";
     }
     return nullptr;
+}
+
+glm::dvec3 draw_origin(const engine::IndexedSoup& surface)
+{
+    engine::Box3 box;
+    for (const auto& t : surface.triangles)
+        for (const auto v : t)
+            box.add(surface.positions[v]);
+    return box.empty() ? glm::dvec3(0.0) : 0.5 * (box.min + box.max);
 }
 
 void rebase(DrawData& data, const glm::dvec3& origin)
@@ -182,7 +195,8 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
         append_facet_sides(diagnosis->find_flagged(report_kind(EdgeKind::Degenerate)), triangles, out);
     out.line_offsets[static_cast<std::size_t>(EdgeKind::Degenerate) + 1] = out.line_indices.size();
     out.line_offsets[static_cast<std::size_t>(EdgeKind::Feature) + 1] = out.line_indices.size();
-    out.line_offsets[static_cast<std::size_t>(EdgeKind::Intersection) + 1] = out.line_indices.size();
+    for (std::size_t k = static_cast<std::size_t>(EdgeKind::Intersection); k < edge_kind_count; ++k)
+        out.line_offsets[k + 1] = out.line_indices.size();
 
     if (diagnosis)
     {

@@ -31,8 +31,12 @@ enum class EdgeKind : std::uint8_t
     //! Curves where intersecting parts were cut ("intersection_curve" of the intersections
     //! stage report of the model).
     Intersection,
+    //! What the stage that made the model flagged / changed, as edges (edge sets, vertex loops
+    //! and clusters, sides of flagged facets); add_stage_overlay() (stage_overlay.h).
+    StageFlagged,
+    StageChanged,
 };
-inline constexpr std::size_t edge_kind_count = 7;
+inline constexpr std::size_t edge_kind_count = 9;
 
 //! Per-corner bits telling the surface shader to tint a facet.
 enum FacetFlag : std::uint32_t
@@ -40,6 +44,8 @@ enum FacetFlag : std::uint32_t
     facet_degenerate = 1u, //!< report kind "degenerate_facet"
     facet_duplicate = 2u,  //!< report kind "duplicate_facet"
     facet_selected = 4u,   //!< in the selection (set by the render cache, not by to_draw_data)
+    facet_stage_flagged = 8u,  //!< flagged by the stage that made the model (add_stage_overlay)
+    facet_stage_changed = 16u, //!< changed (e.g. added) by that stage
 };
 
 struct DrawData
@@ -84,8 +90,12 @@ struct DrawData
     bool empty() const { return corner_positions.empty(); }
 };
 
-//! Report kind behind an edge set ("boundary_edge"..., "degenerate_facet"), nullptr for Wire.
+//! Report kind behind an edge set ("boundary_edge"..., "degenerate_facet"), nullptr for Wire;
+//! "stage_flagged" / "stage_changed" for the stage overlay (not report kinds).
 const char* report_kind(EdgeKind kind);
+
+//! The origin to_draw_data() gives \p surface (the centre of the box of its used vertices).
+glm::dvec3 draw_origin(const engine::IndexedSoup& surface);
 
 //! Moves \p data to another origin (positions and box stay where they are in model space), so
 //! arrays built separately (the mesher's preview) line up with the document's.

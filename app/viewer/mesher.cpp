@@ -147,7 +147,8 @@ void add_model_draw_data(DrawData& data, const Model& model)
                     add_edge(curves->ids[k], curves->ids[k + 1]);
             }
         }
-    data.line_offsets[static_cast<std::size_t>(EdgeKind::Intersection) + 1] = data.line_indices.size();
+    for (std::size_t k = static_cast<std::size_t>(EdgeKind::Intersection); k < edge_kind_count; ++k)
+        data.line_offsets[k + 1] = data.line_indices.size();
 }
 
 glm::vec3 color_ramp(float t)

@@ -268,9 +268,16 @@ bool parse_edit_line(std::string_view word, std::string_view argument, Command& 
     else if (name == "color")
     {
         if (args.size() != 1 || !parse_color_mode(args[0]))
-            throw fail("usage: color shaded|deviation|quality");
+            throw fail("usage: color shaded|deviation|quality|part|zone|shell");
         command.op = Op::Color;
         command.text = args[0];
+    }
+    else if (name == "show-before")
+    {
+        if (args.size() != 1 || (args[0] != "on" && args[0] != "off"))
+            throw fail("usage: show-before on|off");
+        command.op = Op::ShowBefore;
+        command.on = args[0] == "on";
     }
     else if (name == "features")
     {

@@ -31,7 +31,10 @@
 //!                        pause-at until the worker is held at that phase (curves, fronts,
 //!                        improvement, quality, deviation): the live preview can then be shot
 //!   resume | cancel      let a held mesh go on / cancel the running job (the document stays)
-//!   color shaded|deviation|quality   colour map of a mesher result
+//!   color shaded|deviation|quality|part|zone|shell   colour map of a mesher result
+//!                        (deviation, quality) or one colour per part / zone / shell (any surface)
+//!   show-before on|off   draw the input of the stage that made the model (with the part of
+//!                        its overlay whose ids fit it) instead of its output
 //!   features on|off      feature edges (blue) and corners (points) on or off
 //! Features (the mesher's input; `mesh` uses them once detected):
 //!   detect-features [DEG]            detect on the current surface (ridge angle, default 35)
@@ -86,7 +89,8 @@ struct Command
         Mesh,         //!< numbers = size, angle, curvature, gradation; text = pause-at phase
         Cancel,
         Resume,
-        Color,        //!< text = shaded|deviation|quality
+        Color,        //!< text = shaded|deviation|quality|part|zone|shell
+        ShowBefore,   //!< on
         Features,     //!< on
         ExpectClosed,
         DetectFeatures, //!< numbers[0] = angle

@@ -58,6 +58,8 @@ void Session::loaded(ModelPtr model, std::shared_ptr<const DrawData> draw)
     job_.reset();
     mesh_live_.reset();
     history_.reset(model);
+    last_stage_input_.reset();
+    last_stage_output_.reset();
     document_.set_model(std::move(model), std::move(draw));
     selection_.clear();
     selection_.revision = document_.revision();
@@ -69,6 +71,8 @@ void Session::close()
     job_.reset();
     mesh_live_.reset();
     history_.clear();
+    last_stage_input_.reset();
+    last_stage_output_.reset();
     document_.clear();
     selection_.clear();
 }
@@ -78,6 +82,21 @@ std::vector<std::string> Session::stage_names()
     std::vector<std::string> names = engine::repair_stage_names();
     names.push_back(diagnose_stage);
     return names;
+}
+
+ModelPtr Session::stage_input() const
+{
+    const ModelPtr& current = document_.share_model();
+    if (!current || history_.empty())
+        return nullptr;
+    const std::size_t i = history_.current();
+    if (i == 0 || history_.entry(i).edit || history_.entry(i).snapshot != current)
+        return nullptr;
+    if (const ModelPtr& before = history_.entry(i - 1).snapshot)
+        return before;
+    if (current == last_stage_output_)
+        return last_stage_input_;
+    return nullptr;
 }
 
 int Session::current_stage() const
@@ -127,6 +146,8 @@ void Session::finish(WorkResult result, const Pending& pending)
         break;
     case Pending::Kind::Stage:
         history_.push_checkpoint(pending.label, result.model);
+        last_stage_input_ = document_.share_model();
+        last_stage_output_ = result.model;
         break;
     case Pending::Kind::Restore:
         history_.move_to(pending.index, result.model);

@@ -100,6 +100,11 @@ public:
 
     //! The stage list: repair_stage_names() and "diagnose".
     static std::vector<std::string> stage_names();
+    //! \brief The input of the step that made the current model when that step is a stage run (a
+    //! checkpoint: a stage, "run all", features, mesh): the history entry before the current one,
+    //! or the model the last stage run started from. Null for a load or an edit, or when the entry
+    //! before has no snapshot (a thinned edit entry; not replayed here).
+    ModelPtr stage_input() const;
     //! Index in stage_names() of the stage that made the current model, or -1.
     int current_stage() const;
     //! Facets up to which operations run on the calling thread.
@@ -132,6 +137,9 @@ private:
     Pending pending_;
     std::string job_label_;
     std::shared_ptr<MeshLive> mesh_live_;
+    //! The last stage run's input and output (stage_input() when the history entry before the
+    //! output has no snapshot of its own).
+    ModelPtr last_stage_input_, last_stage_output_;
 };
 
 } // namespace app

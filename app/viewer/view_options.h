@@ -16,7 +16,17 @@ enum class ColorMode
     Shaded,    //!< front/back colours
     Deviation, //!< distance of each vertex to the input surface, 0 .. deviation_max (color_ramp)
     Quality,   //!< min angle of each facet, 0° red .. 60° blue
+    //! One colour per group id (group_color()); any surface, repair stages included.
+    Part,  //!< the facet's part (STL solid, OBJ group)
+    Zone,  //!< facets connected across manifold, consistently oriented edges (paper §4.2)
+    Shell, //!< edge-connected components
 };
+
+//! True for the modes that colour by group id (Part, Zone, Shell).
+inline bool is_group_mode(ColorMode mode)
+{
+    return mode == ColorMode::Part || mode == ColorMode::Zone || mode == ColorMode::Shell;
+}
 
 inline std::optional<ColorMode> parse_color_mode(std::string_view word)
 {
@@ -26,12 +36,33 @@ inline std::optional<ColorMode> parse_color_mode(std::string_view word)
         return ColorMode::Deviation;
     if (word == "quality")
         return ColorMode::Quality;
+    if (word == "part")
+        return ColorMode::Part;
+    if (word == "zone")
+        return ColorMode::Zone;
+    if (word == "shell")
+        return ColorMode::Shell;
     return std::nullopt;
 }
 
 inline const char* color_mode_name(ColorMode mode)
 {
-    return mode == ColorMode::Deviation ? "deviation" : mode == ColorMode::Quality ? "quality" : "shaded";
+    switch (mode)
+    {
+    case ColorMode::Shaded:
+        return "shaded";
+    case ColorMode::Deviation:
+        return "deviation";
+    case ColorMode::Quality:
+        return "quality";
+    case ColorMode::Part:
+        return "part";
+    case ColorMode::Zone:
+        return "zone";
+    case ColorMode::Shell:
+        return "shell";
+    }
+    return "shaded";
 }
 
 struct ViewOptions
@@ -48,6 +79,11 @@ struct ViewOptions
     bool degenerate_facets = true; //!< drawn as their sides (they have no area)
     //! Flagged edges behind the surface are drawn dimmed, so holes on the far side show too.
     bool hidden_edges = true;
+    //! What the stage that made the model flagged (orange) and changed (green), on the surface
+    //! its ids refer to (stage_overlay.h).
+    bool stage_overlay = true;
+    //! Draw the surface as it was before that stage (its input) instead of its output.
+    bool show_before = false;
 };
 
 namespace palette {
@@ -63,6 +99,8 @@ inline constexpr glm::vec3 inconsistent_edge{0.20f, 0.90f, 1.00f}; //!< cyan
 inline constexpr glm::vec3 feature_edge{0.00f, 0.50f, 1.00f}; //!< azure blue
 inline constexpr glm::vec3 corner{1.00f, 1.00f, 1.00f};        //!< white points
 inline constexpr glm::vec3 intersection_curve{1.00f, 0.00f, 0.60f}; //!< magenta-pink
+inline constexpr glm::vec3 stage_flagged{1.00f, 0.45f, 0.00f}; //!< orange: the stage flagged it
+inline constexpr glm::vec3 stage_changed{0.45f, 1.00f, 0.10f}; //!< lime green: the stage changed it
 inline constexpr glm::vec3 selection{0.35f, 0.30f, 1.00f}; //!< violet-blue: selected facets, highlighted items
 inline constexpr float wire_alpha = 0.55f;
 inline constexpr float hidden_alpha = 0.30f;

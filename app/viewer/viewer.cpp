@@ -251,12 +251,18 @@ int Viewer::loop()
         const std::optional<std::string> capture_path = step_batch();
         ImGui::Render();
 
-        if (cache_->sync(state_.session.document()) && fit_pending_)
+        const ModelPtr before = state_.view.show_before ? state_.session.stage_input() : nullptr;
+        if (cache_->sync(state_.session.document(), state_.view, before) && fit_pending_)
         {
             state_.camera.fit(cache_->bbox_min(), cache_->bbox_max());
             fit_pending_ = false;
         }
         cache_->sync_selection(state_.session.selection(), state_.session.document().revision());
+        cache_->sync_groups(state_.view.color_mode);
+        state_.drawn_groups = cache_->has_groups(state_.view.color_mode) ? cache_->group_count() : 0;
+        state_.drawn_overlay = cache_->overlay();
+        state_.drawn_before = cache_->showing_before();
+        state_.stage_input_available = before != nullptr || state_.session.stage_input() != nullptr;
         const float scale = static_cast<float>(fb_width) / static_cast<float>(win_width);
         view_x_pixels_ = static_cast<int>(view_x_ * scale + 0.5f);
         view_w_pixels_ = std::max(static_cast<int>(view_w_ * scale + 0.5f), 1);
@@ -540,6 +546,9 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.highlighted_edges = cache_->highlight_edge_count();
     info.model = state_.session.model();
     info.view = state_.view;
+    info.showing_before = cache_->showing_before();
+    info.overlay = cache_->overlay();
+    info.group_count = cache_->has_groups(state_.view.color_mode) ? cache_->group_count() : 0;
     info.mesh_live = state_.session.mesh_live().get();
     info.corner_points = state_.view.feature_edges ? cache_->corner_point_count() : 0;
     info.preview_triangles = state_.session.mesh_live() ? state_.preview_triangles : 0;
@@ -554,7 +563,7 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     const ViewOptions& v = state_.view;
     const bool shown[edge_kind_count] = {v.wireframe,          v.boundary_edges,    v.nonmanifold_edges,
                                          v.inconsistent_edges, v.degenerate_facets, v.feature_edges,
-                                         v.intersection_curves};
+                                         v.intersection_curves, v.stage_overlay,   v.stage_overlay};
     for (std::size_t k = 0; k < edge_kind_count; ++k)
         info.drawn_edges[k] = shown[k] ? cache_->edge_count(static_cast<EdgeKind>(k)) : 0;
     const std::string report_error = write_capture_report(path + ".json", info);
@@ -745,6 +754,11 @@ void Viewer::do_pick(int fb_width, int fb_height)
     const PickRequest request = *pick_request_;
     pick_request_.reset();
     (void)fb_width;
+    if (cache_->showing_before())
+    {
+        report_failure("pick", "the stage's input is shown (show-before): picks select on the current model only");
+        return;
+    }
     const float scale = static_cast<float>(view_w_pixels_) / view_w_;
     auto to_gl = [&](float x, float y) {
         return glm::ivec2(static_cast<int>(std::floor(x * scale)),
@@ -950,8 +964,14 @@ bool Viewer::run_edit_command(const Command& c)
         break;
     case Op::Color:
         state_.view.color_mode = parse_color_mode(c.text).value_or(ColorMode::Shaded);
-        if (state_.view.color_mode != ColorMode::Shaded && !model->mesh)
+        if ((state_.view.color_mode == ColorMode::Deviation || state_.view.color_mode == ColorMode::Quality) &&
+            !model->mesh)
             error = "color " + c.text + ": the surface is no mesher result (run mesh first)";
+        break;
+    case Op::ShowBefore:
+        state_.view.show_before = c.on;
+        if (c.on && !session.stage_input())
+            error = "show-before: the model was not made by a stage run (or its input is no longer kept)";
         break;
     case Op::Features:
         state_.view.feature_edges = c.on;

@@ -14,6 +14,7 @@ add_library(surfmend_viewer_core STATIC
   ${_viewer_dir}/history.cpp
   ${_viewer_dir}/load.cpp
   ${_viewer_dir}/mesher.cpp
+  ${_viewer_dir}/overlays.cpp
   ${_viewer_dir}/script.cpp
   ${_viewer_dir}/selection.cpp
   ${_viewer_dir}/session.cpp

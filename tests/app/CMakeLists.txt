@@ -10,6 +10,7 @@ add_executable(app_tests
   job_test.cpp
   load_test.cpp
   mesher_test.cpp
+  overlays_test.cpp
   script_test.cpp
   selection_test.cpp
 )
@@ -368,4 +369,79 @@ if(can_check_pixels AND MESHSTATS_PYTHON)
   add_test(NAME viewer_handfix_deviation_pixels COMMAND ${CHECK_MESH} colormap ${handfix_dir}/meshed.png --mode deviation)
   set_tests_properties(viewer_handfix_fixed_clean viewer_handfix_meshed_clean viewer_handfix_deviation_pixels
                        PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_REQUIRED viewer_handfix_files)
+endif()
+
+# --- Colour by part / zone / shell, and the before/after toggle of a stage (issue 6) ---------
+# Two unit cubes 4 apart, one STL solid each: seen along z they are two squares on the middle
+# row of the view, left part 0, right part 1. Coloured on the loaded surface and again on a
+# repair stage's output.
+set(PARTS_MODEL ${SURFMEND_SHARED_DIR}/data/models/trimesh/two_objects_mixed_case_names.stl)
+set(colors_dir ${CMAKE_CURRENT_BINARY_DIR}/colors_session)
+file(MAKE_DIRECTORY ${colors_dir})
+file(WRITE ${colors_dir}/groups.txt
+"# written by tests/app/CMakeLists.txt
+open ${PARTS_MODEL}
+view z
+screenshot ${colors_dir}/shaded.png
+color part
+screenshot ${colors_dir}/part.png
+color shell
+screenshot ${colors_dir}/shell.png
+run weld
+color zone
+screenshot ${colors_dir}/zone_weld.png
+color part
+screenshot ${colors_dir}/part_weld.png
+# one facet of the left cube flipped: a zone of its own, the shells stay two
+select facets 0
+flip
+color zone
+screenshot ${colors_dir}/zone_flipped.png
+quit
+")
+add_test(NAME viewer_color_groups COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${colors_dir}/groups.txt)
+set_tests_properties(viewer_color_groups PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_SETUP viewer_color_files)
+
+# A box without its top (a square gap of 4 edges): the gaps stage fills it. Before = its input
+# with the gap flagged; after = its output with the new facets tinted.
+set(GAP_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/open_top_box.stl)
+file(WRITE ${colors_dir}/before_after.txt
+"# written by tests/app/CMakeLists.txt
+open ${GAP_MODEL}
+view z
+run gaps
+expect-closed
+show-before on
+screenshot ${colors_dir}/gap_before.png
+show-before off
+screenshot ${colors_dir}/gap_after.png
+quit
+")
+add_test(NAME viewer_before_after COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${colors_dir}/before_after.txt)
+set_tests_properties(viewer_before_after PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_SETUP viewer_before_after_files)
+# show-before on a model no stage made: exit 2.
+file(WRITE ${colors_dir}/bad_before.txt "open ${GAP_MODEL}\nshow-before on\nquit\n")
+add_test(NAME viewer_show_before_without_stage
+         COMMAND ${EXPECT_EXIT} 2 "bad_before\\.txt:2: show-before: the model was not made by a stage run"
+                 ${XVFB} $<TARGET_FILE:surfmend> --script ${colors_dir}/bad_before.txt)
+set_tests_properties(viewer_show_before_without_stage PROPERTIES LABELS gui TIMEOUT 120)
+
+if(can_check_pixels)
+  set(CHECK_COLORS ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_colors.py --convert ${IMAGEMAGICK_CONVERT})
+  add_test(NAME viewer_color_shaded_pixels COMMAND ${CHECK_COLORS} shaded ${colors_dir}/shaded.png)
+  add_test(NAME viewer_color_part_pixels COMMAND ${CHECK_COLORS} groups ${colors_dir}/part.png --mode part --count 2)
+  add_test(NAME viewer_color_shell_pixels COMMAND ${CHECK_COLORS} groups ${colors_dir}/shell.png --mode shell --count 2)
+  add_test(NAME viewer_color_zone_stage_pixels
+           COMMAND ${CHECK_COLORS} groups ${colors_dir}/zone_weld.png --mode zone --count 2)
+  add_test(NAME viewer_color_part_stage_pixels
+           COMMAND ${CHECK_COLORS} groups ${colors_dir}/part_weld.png --mode part --count 2)
+  add_test(NAME viewer_color_zone_flipped
+           COMMAND ${CHECK_COLORS} groups ${colors_dir}/zone_flipped.png --mode zone --count 3 --runs-expect 1 2)
+  set_tests_properties(viewer_color_shaded_pixels viewer_color_part_pixels viewer_color_shell_pixels
+                       viewer_color_zone_stage_pixels viewer_color_part_stage_pixels viewer_color_zone_flipped
+                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_color_files)
+  add_test(NAME viewer_before_after_pixels
+           COMMAND ${CHECK_COLORS} before-after ${colors_dir}/gap_before.png ${colors_dir}/gap_after.png --stage gaps)
+  set_tests_properties(viewer_before_after_pixels PROPERTIES LABELS gui TIMEOUT 120
+                       FIXTURES_REQUIRED viewer_before_after_files)
 endif()

@@ -2,6 +2,7 @@
 
 #include "fixtures.h"
 #include "viewer/script.h"
+#include "viewer/view_options.h"
 
 using app::Command;
 
@@ -120,4 +121,22 @@ TEST_CASE("parse_script: mesher commands, with defaults for the options left out
                       Catch::Matchers::StartsWith("m.txt:1: unknown mesh option 'speed'"));
     CHECK_THROWS_WITH(app::parse_script("color rainbow\n", "m.txt"), Catch::Matchers::StartsWith("m.txt:1: usage: color"));
     CHECK_THROWS_WITH(app::parse_script("cancel now\n", "m.txt"), "m.txt:1: 'cancel' takes no argument");
+}
+
+TEST_CASE("parse_script: colour by part / zone / shell and the before/after toggle", "[app][script]")
+{
+    const auto commands =
+        app::parse_script("color part\ncolor zone\ncolor shell\nshow-before on\nshow-before off\n", "c.txt");
+    REQUIRE(commands.size() == 5);
+    CHECK(commands[0].op == Command::Op::Color);
+    CHECK(app::parse_color_mode(commands[0].text) == app::ColorMode::Part);
+    CHECK(app::parse_color_mode(commands[1].text) == app::ColorMode::Zone);
+    CHECK(app::parse_color_mode(commands[2].text) == app::ColorMode::Shell);
+    CHECK(app::color_mode_name(app::ColorMode::Shell) == std::string("shell"));
+    CHECK(commands[3].op == Command::Op::ShowBefore);
+    CHECK(commands[3].on);
+    CHECK_FALSE(commands[4].on);
+    CHECK_THROWS_WITH(app::parse_script("show-before\n", "c.txt"), "c.txt:1: usage: show-before on|off");
+    CHECK_THROWS_WITH(app::parse_script("color parts\n", "c.txt"),
+                      "c.txt:1: usage: color shaded|deviation|quality|part|zone|shell");
 }

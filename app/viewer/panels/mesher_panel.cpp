@@ -166,6 +166,11 @@ void draw_result(AppState& state, MesherActions& actions)
     ImGui::RadioButton("deviation", &mode, 1);
     ImGui::SameLine();
     ImGui::RadioButton("min angle", &mode, 2);
+    ImGui::RadioButton("part", &mode, static_cast<int>(ColorMode::Part));
+    ImGui::SameLine();
+    ImGui::RadioButton("zone", &mode, static_cast<int>(ColorMode::Zone));
+    ImGui::SameLine();
+    ImGui::RadioButton("shell", &mode, static_cast<int>(ColorMode::Shell));
     state.view.color_mode = static_cast<ColorMode>(mode);
     ImGui::Checkbox("Feature edges (blue)", &state.view.feature_edges);
     if (state.view.color_mode == ColorMode::Deviation)

@@ -1,5 +1,6 @@
 #include "viewer/panels/side_panel.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -142,6 +143,46 @@ void draw_display(SidePanel& panel, AppState& state, bool shaders_from_disk, Pan
     ImGui::Checkbox("Intersections", &v.intersection_curves);
     ImGui::Checkbox("Flagged edges behind the surface", &v.hidden_edges);
 
+    // Colour by group (any surface); the mesher's maps are in the Mesher tab.
+    ImGui::TextUnformatted("Colour");
+    ImGui::SameLine();
+    int mode = static_cast<int>(v.color_mode);
+    ImGui::RadioButton("shaded##groups", &mode, static_cast<int>(ColorMode::Shaded));
+    ImGui::SameLine();
+    ImGui::RadioButton("part", &mode, static_cast<int>(ColorMode::Part));
+    ImGui::SameLine();
+    ImGui::RadioButton("zone", &mode, static_cast<int>(ColorMode::Zone));
+    ImGui::SameLine();
+    ImGui::RadioButton("shell", &mode, static_cast<int>(ColorMode::Shell));
+    v.color_mode = static_cast<ColorMode>(mode);
+
+    // The stage that made the model: what it flagged / changed, and its input (before/after).
+    ImGui::Checkbox("Stage overlay", &v.stage_overlay);
+    ImGui::SameLine();
+    if (!state.stage_input_available)
+        ImGui::BeginDisabled();
+    ImGui::Checkbox("Show before", &v.show_before);
+    if (!state.stage_input_available)
+        ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+        ImGui::SetTooltip("Draw the surface as it was before the stage that made this model (its input);\n"
+                          "the counts above stay those of the current model");
+    const StageOverlayInfo& o = state.drawn_overlay;
+    if (v.stage_overlay && !o.stage.empty())
+    {
+        ImGui::TextDisabled("%s overlay on %s: %zu sets drawn", o.stage.c_str(),
+                            state.drawn_before ? "its input (before)" : "its output (after)", o.sets_drawn);
+        if (o.sets_skipped > 0)
+        {
+            std::string kinds;
+            for (const auto& k : o.skipped_kinds)
+                kinds += (kinds.empty() ? "" : ", ") + k;
+            ImGui::TextWrapped("%s: %s", state.drawn_before ? "Shown on the output only (ids are the output's)"
+                                                            : "Not drawn (vertex lists / parts)",
+                               kinds.c_str());
+        }
+    }
+
     const struct
     {
         const char* label;
@@ -185,9 +226,22 @@ void swatch_line(const glm::vec3& color)
     ImGui::SameLine();
 }
 
-void draw_legend()
+void draw_legend(const AppState& state)
 {
     ImGui::TextUnformatted("Legend");
+    if (is_group_mode(state.view.color_mode))
+    {
+        const std::size_t n = state.drawn_groups;
+        const char* what = color_mode_name(state.view.color_mode); // part, zone, shell
+        ImGui::Text("%zu %s%s, one colour each", n, what, n == 1 ? "" : "s");
+        for (std::size_t i = 0; i < std::min<std::size_t>(n, 8); ++i)
+        {
+            swatch_square(group_color(static_cast<std::uint32_t>(i)));
+            ImGui::Text("%s %zu", what, i);
+        }
+        if (n > 8)
+            ImGui::TextDisabled("... %zu more", n - 8);
+    }
     swatch_square(palette::front_face);
     ImGui::TextUnformatted("front face");
     swatch_square(palette::back_face);
@@ -210,6 +264,10 @@ void draw_legend()
     ImGui::TextUnformatted("feature corner (point)");
     swatch_line(palette::intersection_curve);
     ImGui::TextUnformatted("intersection curve");
+    swatch_line(palette::stage_flagged);
+    ImGui::TextUnformatted("flagged by the stage");
+    swatch_line(palette::stage_changed);
+    ImGui::TextUnformatted("changed by the stage");
 }
 
 void draw_help()
@@ -250,7 +308,7 @@ PanelActions SidePanel::draw(AppState& state, bool shaders_from_disk)
                 ImGui::Separator();
                 draw_display(*this, state, shaders_from_disk, actions);
                 ImGui::Separator();
-                draw_legend();
+                draw_legend(state);
                 ImGui::Separator();
                 draw_help();
                 ImGui::EndTabItem();

@@ -26,32 +26,67 @@ void float3_attribute(GLuint location, const Buffer& buffer)
 
 } // namespace
 
-bool MeshCache::sync(const Document& document)
+bool MeshCache::sync(const Document& document, const ViewOptions& view, const ModelPtr& before)
 {
-    if (document.revision() == revision_)
+    const Model* model = document.model();
+    const engine::StageReport* report = model ? stage_report_of(*model) : nullptr;
+    const bool use_before = view.show_before && model && before;
+    const bool with_overlay = view.stage_overlay && report;
+    if (document.revision() == revision_ && use_before == showing_before_ && with_overlay == overlay_on_)
         return false;
     revision_ = document.revision();
-    const Model* model = document.model();
+    showing_before_ = use_before;
+    overlay_on_ = with_overlay;
+    overlay_ = {};
+    shown_ = use_before ? before : document.share_model();
     // Vertex ids of the highlight must stay within the vertex buffer: to_draw_data() uploads all.
-    if (document.draw_data())
-        upload(*document.draw_data());
-    else
+    if (!use_before && !with_overlay && document.draw_data())
     {
-        DrawData data;
-        if (model)
-        {
-            data = to_draw_data(model->surface, &model->diagnosis.report);
-            add_model_draw_data(data, *model);
-        }
-        upload(data);
+        upload(*document.draw_data());
+        return true;
     }
+    DrawData data;
+    if (!use_before && document.draw_data())
+        data = *document.draw_data();
+    else if (shown_)
+    {
+        data = to_draw_data(shown_->surface, &shown_->diagnosis.report);
+        add_model_draw_data(data, *shown_);
+    }
+    if (use_before) // same place on screen as the stage's output
+        rebase(data, document.draw_data() ? document.draw_data()->origin : draw_origin(model->surface));
+    if (with_overlay)
+        overlay_ = add_stage_overlay(data, shown_->surface, *report, use_before ? OverlaySide::Before : OverlaySide::After,
+                                     &model->surface);
+    upload(data);
     return true;
 }
 
 void MeshCache::show(const DrawData& data, std::uint64_t tag)
 {
     revision_ = tag;
+    showing_before_ = overlay_on_ = false;
+    overlay_ = {};
+    shown_ = nullptr;
     upload(data);
+}
+
+void MeshCache::sync_groups(ColorMode mode)
+{
+    if (!surface_vao_ || !is_group_mode(mode) || mode == groups_mode_ || !shown_ ||
+        shown_->surface.facet_count() * 3 != corner_count_)
+        return;
+    const FacetGroups groups = facet_groups(shown_->surface, mode);
+    std::vector<glm::vec3> colors(corner_count_);
+    for (std::size_t f = 0; f < groups.facet_group.size(); ++f)
+        colors[3 * f] = colors[3 * f + 1] = colors[3 * f + 2] = group_color(groups.facet_group[f]);
+    upload_array(GL_ARRAY_BUFFER, corner_group_color_, colors);
+    glBindVertexArray(surface_vao_.id());
+    float3_attribute(5, corner_group_color_);
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    groups_mode_ = mode;
+    group_count_ = groups.count;
 }
 
 void MeshCache::upload(const DrawData& data)
@@ -65,6 +100,7 @@ void MeshCache::upload(const DrawData& data)
         corner_flags_ = Buffer::create();
         corner_deviation_ = Buffer::create();
         corner_min_angle_ = Buffer::create();
+        corner_group_color_ = Buffer::create();
         lines_vao_ = VertexArray::create();
         vertex_positions_ = Buffer::create();
         line_indices_ = Buffer::create();
@@ -112,6 +148,11 @@ void MeshCache::upload(const DrawData& data)
             glVertexAttrib1f(location, 0.0f);
         }
     }
+    // Group colours: computed on demand by sync_groups() for the new surface.
+    glDisableVertexAttribArray(5);
+    glVertexAttrib3f(5, 0.0f, 0.0f, 0.0f);
+    groups_mode_ = ColorMode::Shaded;
+    group_count_ = 0;
     glBindVertexArray(0);
     if (has_maps_)
         max_deviation_ = data.deviation_scale;
@@ -151,7 +192,8 @@ void MeshCache::sync_selection(const Selection& selection, std::uint64_t documen
     if (!surface_vao_ || selection.change == selection_change_)
         return;
     selection_change_ = selection.change;
-    const bool current = selection.revision == document_revision && document_revision == revision_;
+    // The selection's ids are the document's: not drawn on the stage's input.
+    const bool current = selection.revision == document_revision && document_revision == revision_ && !showing_before_;
     std::vector<std::uint32_t> flags = base_flags_;
     selected_facets_ = 0;
     std::vector<std::uint32_t> indices;

@@ -12,7 +12,9 @@
 
 #include "viewer/document.h"
 #include "viewer/draw_data.h"
+#include "viewer/overlays.h"
 #include "viewer/selection.h"
+#include "viewer/view_options.h"
 #include "viewer/render/gl.h"
 
 namespace app::render {
@@ -20,8 +22,23 @@ namespace app::render {
 class MeshCache
 {
 public:
-    //! Rebuilds the buffers if \p document changed since the last sync. Returns true if it did.
-    bool sync(const Document& document);
+    //! Rebuilds the buffers if \p document changed since the last sync, or the stage overlay /
+    //! before-after switches of \p view did. With view.show_before and \p before (the input of
+    //! the stage that made the document's model, Session::stage_input()) that input is drawn,
+    //! on the document's origin, with the part of the stage overlay whose ids fit it. Returns
+    //! true if it rebuilt.
+    bool sync(const Document& document, const ViewOptions& view = {}, const ModelPtr& before = nullptr);
+
+    //! In a group colour mode (part / zone / shell), computes the group of every facet of the
+    //! drawn model and uploads its colours when the mode or the drawn surface changed.
+    void sync_groups(ColorMode mode);
+    //! True if group colours of \p mode are uploaded.
+    bool has_groups(ColorMode mode) const { return groups_mode_ == mode && is_group_mode(mode); }
+    std::size_t group_count() const { return group_count_; }
+    //! True while the stage's input is drawn instead of the document's model (picks are off).
+    bool showing_before() const { return showing_before_; }
+    //! What the stage overlay of the drawn surface shows.
+    const StageOverlayInfo& overlay() const { return overlay_; }
 
     //! Re-uploads the facet flags (selection bit) and the highlighted edges/vertices when
     //! \p selection changed since the last call; ignores a selection of another revision.
@@ -62,6 +79,12 @@ private:
     void upload(const DrawData& data);
 
     std::uint64_t revision_ = ~std::uint64_t{0};
+    bool showing_before_ = false, overlay_on_ = false;
+    ModelPtr shown_; //!< the model drawn (null for a preview)
+    StageOverlayInfo overlay_;
+    Buffer corner_group_color_;
+    ColorMode groups_mode_ = ColorMode::Shaded; //!< mode of the uploaded group colours, Shaded = none
+    std::size_t group_count_ = 0;
     VertexArray surface_vao_;
     Buffer corner_positions_, corner_normals_, corner_flags_, corner_deviation_, corner_min_angle_;
     bool has_maps_ = false;

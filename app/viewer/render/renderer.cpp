@@ -42,6 +42,8 @@ Renderer::Programs Renderer::build()
     p.mesh_duplicate = glGetUniformLocation(mesh, "u_duplicate_color");
     p.mesh_selected = glGetUniformLocation(mesh, "u_selected_color");
     p.mesh_color_mode = glGetUniformLocation(mesh, "u_color_mode");
+    p.mesh_stage_flagged = glGetUniformLocation(mesh, "u_stage_flagged_color");
+    p.mesh_stage_changed = glGetUniformLocation(mesh, "u_stage_changed_color");
     p.mesh_deviation_max = glGetUniformLocation(mesh, "u_deviation_max");
     p.lines_mvp = glGetUniformLocation(p.lines.id(), "u_mvp");
     p.lines_color = glGetUniformLocation(p.lines.id(), "u_color");
@@ -84,7 +86,11 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
     glUniform3fv(programs_.mesh_degenerate, 1, glm::value_ptr(palette::degenerate_facet));
     glUniform3fv(programs_.mesh_duplicate, 1, glm::value_ptr(palette::duplicate_facet));
     glUniform3fv(programs_.mesh_selected, 1, glm::value_ptr(palette::selection));
-    const ColorMode mode = cache.has_color_maps() ? options.color_mode : ColorMode::Shaded;
+    glUniform3fv(programs_.mesh_stage_flagged, 1, glm::value_ptr(palette::stage_flagged));
+    glUniform3fv(programs_.mesh_stage_changed, 1, glm::value_ptr(palette::stage_changed));
+    ColorMode mode = options.color_mode;
+    if (is_group_mode(mode) ? !cache.has_groups(mode) : !cache.has_color_maps())
+        mode = ColorMode::Shaded;
     glUniform1i(programs_.mesh_color_mode, static_cast<GLint>(mode));
     glUniform1f(programs_.mesh_deviation_max,
                 options.deviation_max > 0.0f ? options.deviation_max : cache.max_deviation());
@@ -114,6 +120,11 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
         draw_edge_set(cache, EdgeKind::Degenerate, palette::degenerate_facet, options.hidden_edges);
     if (options.intersection_curves)
         draw_edge_set(cache, EdgeKind::Intersection, palette::intersection_curve, options.hidden_edges);
+    if (options.stage_overlay)
+    {
+        draw_edge_set(cache, EdgeKind::StageFlagged, palette::stage_flagged, options.hidden_edges);
+        draw_edge_set(cache, EdgeKind::StageChanged, palette::stage_changed, options.hidden_edges);
+    }
     if (options.feature_edges)
     {
         draw_edge_set(cache, EdgeKind::Feature, palette::feature_edge, false);

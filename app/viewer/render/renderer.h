@@ -30,6 +30,7 @@ private:
         GLint mesh_mvp = -1, mesh_view = -1, mesh_front = -1, mesh_back = -1;
         GLint mesh_degenerate = -1, mesh_duplicate = -1, mesh_selected = -1;
         GLint mesh_color_mode = -1, mesh_deviation_max = -1;
+        GLint mesh_stage_flagged = -1, mesh_stage_changed = -1;
         GLint lines_mvp = -1, lines_color = -1, lines_depth_bias = -1;
     };
     static Programs build();
