@@ -427,3 +427,26 @@ TEST_CASE("arrangement union: step 6 removes cut slivers without moving the surf
     REQUIRE(k1);
     CHECK(k1->item_count() == k0->item_count());
 }
+
+TEST_CASE("arrangement union: crossing cuts in one facet while new points are added",
+          "[intersect][arrangement]")
+{
+    // Three bars along x and three along y through the top of a cube: each cut facet holds
+    // cuts that cross each other, so its triangulation makes points (lifted from 2D) while
+    // vertex_of() appends the facet's new points. Under ASan this read freed memory when the
+    // facet's corners were held by reference into the growing point list
+    // (manifold/openscad-nonmanifold-crash.obj.stl showed it first).
+    std::vector<BoxSpec> list = {{{0, 0, 0}, {1, 1, 1}}};
+    const double xs[3][2] = {{0.12, 0.27}, {0.41, 0.53}, {0.66, 0.83}};
+    const double ys[3][2] = {{0.07, 0.22}, {0.36, 0.49}, {0.61, 0.78}};
+    for (int i = 0; i < 3; ++i) {
+        list.push_back({{xs[i][0], -0.5, 0.5 + 0.03 * i}, {xs[i][1], 1.5, 1.5 - 0.02 * i}});
+        list.push_back({{-0.5, ys[i][0], 0.55 + 0.03 * i}, {1.5, ys[i][1], 1.45 - 0.02 * i}});
+    }
+    const auto in = boxes(list);
+    const auto r = remove_intersections(in);
+    const auto c = check(r, in);
+    CHECK(r.report.count("facets_cut") > 0);
+    CHECK(c.d.nonmanifold_edges == 0);
+    CHECK(c.d.signed_volume == Approx(box_union_volume(list)).epsilon(1e-12));
+}

@@ -413,7 +413,9 @@ void Union::triangulate()
             sub_.push_back({t, f});
             continue;
         }
-        const EP &a = points_[t[0]], &b = points_[t[1]], &c = points_[t[2]];
+        // Copies, not references: vertex_of() below appends to points_, which can reallocate it
+        // while lift() still reads a (a heap-use-after-free under ASan otherwise).
+        const EP a = points_[t[0]], b = points_[t[1]], c = points_[t[2]];
         const EK::Vector_3 n = CGAL::cross_product(b - a, c - a);
         int k = 0;
         for (int i = 1; i < 3; ++i)
