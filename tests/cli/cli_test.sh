@@ -6,12 +6,16 @@ CLI=$1 SRC=$2 SHARED=$3 CASE=$4
 MODELS=$SHARED/data/models
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
+# The intersections stage runs in a forked child: a sanitizer report there ends only the child,
+# and the parent passes the surface through with exit 0/1. Its report is on stderr, so look there.
+sanitizer_clean() { ! grep -qE "ERROR: (Address|Leak)Sanitizer|runtime error:" "$1"; }
 
 # expect CODE CMD...: runs CMD, checks its exit code, keeps stderr in $T/err
 expect() {
   local want=$1; shift
   "$@" >"$T/out" 2>"$T/err"; local got=$?
   [ "$got" -eq "$want" ] || { cat "$T/out" "$T/err"; fail "'$*' exited $got, expected $want"; }
+  sanitizer_clean "$T/err" || { cat "$T/err"; fail "'$*': sanitizer report"; }
 }
 
 case $CASE in
@@ -100,6 +104,7 @@ repair_corpus)
     case $f in *.md|*.json|*.txt|*/LICENSES/*) continue ;; esac
     timeout 300 "$CLI" repair "$f" -o "$T/out.stl" >"$T/out" 2>"$T/err"; rc=$?
     [ $rc -le 2 ] || { cat "$T/err"; fail "$f: exit $rc"; }
+    sanitizer_clean "$T/err" || { cat "$T/err"; fail "$f: sanitizer report (exit $rc)"; }
     n=$((n + 1))
   done < <(find "$MODELS" -type f -print0 | sort -z)
   echo "repaired $n files"
