@@ -2139,6 +2139,18 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         for (const ElementSet& set : out.quality.report.flagged)
             out.report.flagged.push_back(set);
         out.report.set_count("seconds_quality", since(t));
+        // Closed and manifold is not enough: a last-resort fill across a large loop can leave
+        // the surface (gearwheel at h = 1: 9 % of the diagonal). Say so, so callers do not
+        // take such a mesh for a good one.
+        if (options.hausdorff && out.quality.hausdorff_relative > 0.01)
+        {
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "the mesh leaves the input surface by %.2g %% of the diagonal (Hausdorff); "
+                          "see the fallback_fill facets",
+                          100.0 * out.quality.hausdorff_relative);
+            out.report.warnings.push_back(buf);
+        }
     }
     out.report.seconds = since(t_all) + out.features.report.seconds;
     return out;
