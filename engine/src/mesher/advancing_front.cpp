@@ -1229,7 +1229,7 @@ void Mesher::fallback_fill()
     // quadratic in the front size beyond, so thousands of stuck edges cannot run for hours (what
     // is left is reported below).
     const double fa = static_cast<double>(front_alive_);
-    const double work_budget = std::max(64.0 * fa * fa + 1e7, std::min(fa * fa * fa, 4e9));
+    const double work_budget = std::min(std::max(64.0 * fa * fa + 1e7, std::min(fa * fa * fa, 4e9)), 2e9);
     double work = 0.0;
     bool work_exhausted = false;
     // Rounds: an ear can close against a front edge that is not in its loop's list (the front
@@ -1238,6 +1238,14 @@ void Mesher::fallback_fill()
     for (bool progress = true; progress && front_alive_ > 0 && guard < max_guard && !work_exhausted;)
     {
         progress = false;
+        // Each round reads the whole front array: that counts against the work budget too
+        // (a patch's front array can hold millions of dead slots; Generic_Twin ran for minutes).
+        work += static_cast<double>(fe_.size());
+        if (work > work_budget)
+        {
+            work_exhausted = true;
+            break;
+        }
         std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> out;
         for (std::uint32_t id = 0; id < fe_.size(); ++id)
             if (fe_[id].alive)
@@ -1256,6 +1264,7 @@ void Mesher::fallback_fill()
             while (id != invalid_id && !walked[id] && loop.size() <= front_alive_)
             {
                 walked[id] = 1;
+                work += 1.0;
                 const std::uint32_t a = fe_[id].a, nb = fe_[id].b;
                 loop.push_back(a);
                 if (nb == fe_[start].a)
