@@ -325,9 +325,10 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
 
 TEST_CASE("mesh_surface: thingi10k/73342 closes and stays on the surface", "[mesher][corpus][!mayfail]")
 {
-    // Known failure (session 3): closed and manifold, but called this way a last-resort fill
-    // leaves the surface by 12.5 % of the diagonal, while `surfmend-cli mesh` on the same file and
-    // size gives 0.18 % -- the difference is not understood yet. Kept visible, not failing CI.
+    // Known failure (session 3): closed and manifold, but a last-resort fill across a large
+    // loop leaves the surface, and whether it does depends on h chaotically (`surfmend-cli mesh
+    // --size`: 1.6619 -> 0.18 %, 1.66 -> 13.9 %, 1.665 -> 5.3 % of the diagonal; here 12.5 %).
+    // Kept visible, not failing CI, until the fills are kept on the surface.
     const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/73342.stl";
     REQUIRE(std::filesystem::exists(path));
     RepairOptions ro;
