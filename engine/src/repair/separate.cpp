@@ -48,8 +48,14 @@ std::vector<std::uint32_t> weld_by_position(const std::vector<Vec3>& P)
     return canon;
 }
 
-// Edges by coordinates with more than two facets (sorted keys of welded vertex pairs).
-std::vector<std::uint64_t> touching_edges(const std::vector<Tri>& T, const std::vector<std::uint32_t>& canon)
+// Edges by coordinates (welded vertex pairs): those with more than two facets (sorted keys)
+// and how many have one facet (a move must not open the surface anywhere). One sort serves both.
+struct WeldedEdges {
+    std::vector<std::uint64_t> touching;
+    std::size_t open = 0;
+};
+
+WeldedEdges welded_edges(const std::vector<Tri>& T, const std::vector<std::uint32_t>& canon)
 {
     std::vector<std::uint64_t> keys;
     keys.reserve(3 * T.size());
@@ -60,39 +66,17 @@ std::vector<std::uint64_t> touching_edges(const std::vector<Tri>& T, const std::
                 keys.push_back(edge_key(a, b));
         }
     std::sort(keys.begin(), keys.end());
-    std::vector<std::uint64_t> out;
+    WeldedEdges out;
     for (std::size_t i = 0; i < keys.size();) {
         std::size_t j = i + 1;
         while (j < keys.size() && keys[j] == keys[i])
             ++j;
         if (j - i > 2)
-            out.push_back(keys[i]);
+            out.touching.push_back(keys[i]);
+        out.open += j - i == 1 ? 1 : 0;
         i = j;
     }
     return out;
-}
-
-// Edges by coordinates with one facet (a move must not open the surface anywhere).
-std::size_t open_edges(const std::vector<Tri>& T, const std::vector<std::uint32_t>& canon)
-{
-    std::vector<std::uint64_t> keys;
-    keys.reserve(3 * T.size());
-    for (const auto& t : T)
-        for (int c = 0; c < 3; ++c) {
-            const auto a = canon[t[static_cast<std::size_t>(c)]], b = canon[t[static_cast<std::size_t>((c + 1) % 3)]];
-            if (a != b)
-                keys.push_back(edge_key(a, b));
-        }
-    std::sort(keys.begin(), keys.end());
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < keys.size();) {
-        std::size_t j = i + 1;
-        while (j < keys.size() && keys[j] == keys[i])
-            ++j;
-        n += j - i == 1 ? 1 : 0;
-        i = j;
-    }
-    return n;
 }
 
 // intersect::self_intersections() on the facets near the flagged ones only: the whole surface
@@ -202,7 +186,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     if (!options.enabled)
         return finish();
     progress.begin_phase("separate: touching edges", 0);
-    const auto touching = touching_edges(s.triangles, weld_by_position(s.positions));
+    const auto touching = welded_edges(s.triangles, weld_by_position(s.positions)).touching;
     report.set_count("touching_edges_before", static_cast<double>(touching.size()));
     if (touching.empty()) {
         report.set_count("touching_edges_after", 0.0);
@@ -381,9 +365,8 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     }
     bool ok = !moved.empty();
     if (ok) {
-        const auto canon_after = weld_by_position(P);
-        ok = touching_edges(T, canon_after).size() < touching.size() &&
-             open_edges(T, canon_after) <= open_edges(T, canon_before);
+        const WeldedEdges after = welded_edges(T, weld_by_position(P));
+        ok = after.touching.size() < touching.size() && after.open <= welded_edges(T, canon_before).open;
     }
     report.set_count("vertices_sent_back", static_cast<double>(sent_back));
     if (!ok) {
@@ -395,7 +378,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     for (const auto v : moved)
         distance = std::max(distance, glm::length(P[v] - before[v]));
     report.set_count("touching_edges_after",
-                     static_cast<double>(touching_edges(T, weld_by_position(P)).size()));
+                     static_cast<double>(welded_edges(T, weld_by_position(P)).touching.size()));
     report.set_count("vertices_separated", static_cast<double>(moved.size()));
     report.set_count("separation_distance", distance);
     if (!moved.empty()) {
