@@ -298,7 +298,13 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
                          Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95},
                          Case{"common3d/fandisk.obj", false, 0.995},
                          // Ear clipping duplicated front edges here (holes, third facets):
-                         Case{"trimesh/suzanne.ply.stl", false, 0.97, 0.03}})
+                         Case{"trimesh/suzanne.ply.stl", false, 0.97, 0.03},
+                         // A new point on the front edge leaving b overlapped that edge: the
+                         // front crossed the border there and meshed flat faces 2.2 times over
+                         // (gear wheel: 9 % of the diagonal off the surface; 73342: 0.2-14 %,
+                         // depending on h). Both must now stay on the surface.
+                         Case{"stl-models/objects/gearwheel.bin.stl", false, 0.995},
+                         Case{"thingi10k/73342.stl", false, 0.97}})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));
@@ -321,23 +327,4 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
         if (c.sliver)
             CHECK(r.features.report.count("sliver_patch_facets") > 0);
     }
-}
-
-TEST_CASE("mesh_surface: thingi10k/73342 closes and stays on the surface", "[mesher][corpus][!mayfail]")
-{
-    // Known failure (session 3): closed and manifold, but a last-resort fill across a large
-    // loop leaves the surface, and whether it does depends on h chaotically (`surfmend-cli mesh
-    // --size`: 1.6619 -> 0.18 %, 1.66 -> 13.9 %, 1.665 -> 5.3 % of the diagonal; here 12.5 %).
-    // Kept visible, not failing CI, until the fills are kept on the surface.
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/73342.stl";
-    REQUIRE(std::filesystem::exists(path));
-    RepairOptions ro;
-    ro.intersections.round_to_float = false;
-    const RepairRun rr = run_repair(read_model(path), ro);
-    MeshOptions o;
-    o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
-    const MeshResult r = mesh_surface(rr.surface, o);
-    check_closed_output(r);
-    CHECK(fraction_ge_30(r) >= 0.97);
-    CHECK(r.quality.hausdorff_relative <= 0.01);
 }

@@ -900,10 +900,15 @@ bool Mesher::advance(std::uint32_t id)
     }
     if (new_ok)
     {
+        // Front edges that share a or b count too (except a-b itself): a new point on the
+        // front edge leaving b (the front angle at b about as wide as the triangle's) makes
+        // that edge overlap the new edge c-b collinearly. No crossing test sees an overlap,
+        // and the next triangle on c-b then meshes the far side of the border (gear wheel:
+        // 2.2 times the area of its flat faces). The neighbour w closes that angle instead.
         const double close = 0.3 * s;
         for (const NearEdge& e : near_)
         {
-            if (e.u == a || e.u == b || e.v == a || e.v == b)
+            if ((e.u == a || e.u == b) && (e.v == a || e.v == b))
                 continue;
             const P2 d{e.pv.x - e.pu.x, e.pv.y - e.pu.y};
             const double dd = d.x * d.x + d.y * d.y;
@@ -1575,6 +1580,25 @@ void Mesher::mesh_patch(std::uint32_t patch)
     int rounds = 0;
     std::uint64_t made_at_retry = made_;
     std::size_t stuck_before = 0;
+    auto debug_overlap = [&](const char* when)
+    {
+        if (!debug_)
+            return;
+        double abs_area = 0.0, signed_area = 0.0;
+        std::size_t inverted = 0;
+        for (const std::uint32_t t : patch_tris_)
+        {
+            if (!talive_[t])
+                continue;
+            const Vec3 c = glm::cross(pos_[tris_[t][1]] - pos_[tris_[t][0]], pos_[tris_[t][2]] - pos_[tris_[t][0]]);
+            const double s = 0.5 * glm::dot(c, bg_normal_[tsrc_[t]]);
+            abs_area += 0.5 * glm::length(c);
+            signed_area += s;
+            inverted += s < 0.0;
+        }
+        std::fprintf(stderr, "patch %u %s: area %.6g of %.6g, signed %.6g, %zu inverted, %zu front edges\n", patch,
+                     when, abs_area, area, signed_area, inverted, front_alive_);
+    };
     for (;;)
     {
         while (!queue_.empty())
@@ -1604,6 +1628,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
                     push(item.id);
             }
         }
+        debug_overlap(rounds == 0 ? "fronts" : "after recovery");
         if (front_alive_ == 0 || iterations > limit || made_exhausted)
             break;
         // Edges that failed were given up while the front around them moved on; closing in on
@@ -1651,7 +1676,10 @@ void Mesher::mesh_patch(std::uint32_t patch)
         report_.warnings.push_back(buf);
     }
     if (front_alive_ > 0)
+    {
         fallback_fill();
+        debug_overlap("after ear clipping");
+    }
 }
 
 void Mesher::mesh_patches()
