@@ -304,7 +304,10 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
                          // (gear wheel: 9 % of the diagonal off the surface; 73342: 0.2-14 %,
                          // depending on h). Both must now stay on the surface.
                          Case{"stl-models/objects/gearwheel.bin.stl", false, 0.995},
-                         Case{"thingi10k/73342.stl", false, 0.97}})
+                         Case{"thingi10k/73342.stl", false, 0.97},
+                         // A recovery round let a front escape and cover faces 1.44 times over;
+                         // such a round is now rolled back.
+                         Case{"trimesh/box.STL", false, 0.98}})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));
@@ -317,6 +320,9 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
         o.size.h = box.diagonal() / 40.0;
         const MeshResult r = mesh_surface(rr.surface, o);
         check_closed_output(r);
+        // Fronts that overlap each other or leave the patch show in the area first.
+        const double area_in = diagnose(rr.surface).area, area_out = diagnose(r.surface).area;
+        CHECK(std::abs(area_out / area_in - 1.0) <= 0.01);
         // Known: suzanne's last-resort fills leave the surface by ~2 % (the mesher warns).
         CHECK(r.quality.hausdorff_relative <= c.max_hausdorff);
         for (const std::string& w : r.report.warnings)

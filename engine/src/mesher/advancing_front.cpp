@@ -222,7 +222,8 @@ private:
     std::uint64_t stamp_ = 0;
     std::vector<std::uint64_t> vmark_;
     std::uint64_t made_ = 0, next_publish_ = 4096;
-    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0, splits_ = 0;
+    std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0, splits_ = 0,
+                recovery_rolled_back_ = 0;
     std::size_t budget_exhausted_ = 0;
     ElementSet budget_{"front_budget_exhausted", ElementType::Edge,
                        "front edges left when a patch ran out of its step or ear-clipping budget", {}, {}};
@@ -332,6 +333,9 @@ private:
     void mesh_patch(std::uint32_t patch);
     void recover(std::uint32_t patch, int round);
     void retry_front();
+    double patch_mesh_area() const;
+    void roll_back(std::size_t tri_mark);
+    std::vector<std::uint32_t> recover_removed_; // triangles the current recovery round removed
     void fallback_fill();
     bool split_flat_loop(const std::vector<std::uint32_t>& loop);
     bool fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln);
@@ -709,6 +713,18 @@ bool in_wedge(const P2& u, const P2& v, const P2& d, double eps)
     const P2 o{0, 0};
     return cross2(o, u, d) > eps && cross2(o, d, v) > eps;
 }
+// True if direction d runs along u (collinear, same way): two edges from one node overlap.
+bool along(const P2& u, const P2& d)
+{
+    const double dot = u.x * d.x + u.y * d.y;
+    const double cr = u.x * d.y - u.y * d.x;
+    return dot > 0.0 && std::abs(cr) <= 1e-7 * dot;
+}
+// d points into the wedge from u to v, or along one of its sides.
+bool in_closed_wedge(const P2& u, const P2& v, const P2& d)
+{
+    return in_wedge(u, v, d, 0.0) || along(u, d) || along(v, d);
+}
 } // namespace
 
 bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& pa, const P2& pb,
@@ -753,11 +769,13 @@ bool Mesher::valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& 
                 continue;
             const P2& po = pe[k];
             const P2 d{pe[1 - k].x - po.x, pe[1 - k].y - po.y};
-            if (o == a && in_wedge({pb.x - pa.x, pb.y - pa.y}, {pc.x - pa.x, pc.y - pa.y}, d, 0.0))
+            // Along a side counts as inside: an edge overlapping a side collinearly is crossed by
+            // no test, and the front would pass the border there.
+            if (o == a && in_closed_wedge({pb.x - pa.x, pb.y - pa.y}, {pc.x - pa.x, pc.y - pa.y}, d))
                 return why_ = 6, false;
-            if (o == b && in_wedge({pc.x - pb.x, pc.y - pb.y}, {pa.x - pb.x, pa.y - pb.y}, d, 0.0))
+            if (o == b && in_closed_wedge({pc.x - pb.x, pc.y - pb.y}, {pa.x - pb.x, pa.y - pb.y}, d))
                 return why_ = 6, false;
-            if (o == c && in_wedge({pa.x - pc.x, pa.y - pc.y}, {pb.x - pc.x, pb.y - pc.y}, d, 0.0))
+            if (o == c && in_closed_wedge({pa.x - pc.x, pa.y - pc.y}, {pb.x - pc.x, pb.y - pc.y}, d))
                 return why_ = 6, false;
         }
     }
@@ -1082,6 +1100,7 @@ void Mesher::recover(std::uint32_t, int round)
                 if (glm::dot(pos_[v] - c, pos_[v] - c) < r * r)
                 {
                     remove_triangle(t);
+                    recover_removed_.push_back(t);
                     break;
                 }
         }
@@ -1091,6 +1110,33 @@ void Mesher::recover(std::uint32_t, int round)
     }
     ++recoveries_;
     retry_front();
+}
+
+double Mesher::patch_mesh_area() const
+{
+    double a = 0.0;
+    for (const std::uint32_t t : patch_tris_)
+        if (talive_[t])
+            a += 0.5 * glm::length(glm::cross(pos_[tris_[t][1]] - pos_[tris_[t][0]], pos_[tris_[t][2]] - pos_[tris_[t][0]]));
+    return a;
+}
+
+void Mesher::roll_back(std::size_t tri_mark)
+{
+    // Undo a recovery round: remove what it made (newest first), then put back what it removed.
+    // The front is the border of the live triangles, so it comes back as it was. The nodes the
+    // round made stay unreferenced (dropped at the end, like those of removed triangles).
+    for (std::size_t t = tris_.size(); t-- > tri_mark;)
+        remove_triangle(static_cast<std::uint32_t>(t));
+    const std::vector<std::uint32_t> removed = recover_removed_;
+    recover_removed_.clear();
+    for (auto it = removed.rbegin(); it != removed.rend(); ++it)
+    {
+        const Tri t = tris_[*it];
+        add_triangle(t[0], t[1], t[2], tref_[*it], tsrc_[*it]);
+    }
+    while (!queue_.empty())
+        queue_.pop();
 }
 
 void Mesher::retry_front()
@@ -1580,6 +1626,8 @@ void Mesher::mesh_patch(std::uint32_t patch)
     int rounds = 0;
     std::uint64_t made_at_retry = made_;
     std::size_t stuck_before = 0;
+    double area_before = 0.0;
+    std::size_t tri_mark = tris_.size();
     auto debug_overlap = [&](const char* when)
     {
         if (!debug_)
@@ -1629,6 +1677,21 @@ void Mesher::mesh_patch(std::uint32_t patch)
             }
         }
         debug_overlap(rounds == 0 ? "fronts" : "after recovery");
+        // A recovery round that made the patch overlap itself (its triangles cover more than
+        // the background patch: a front that escaped over the border or around a tight fold)
+        // is rolled back, closed or not, and the ear clipping closes the front the round started
+        // from (1004825: a four-edge loop at a tight fold became 36 edges and twice the area).
+        if (rounds > 0 && patch_mesh_area() > 1.1 * area && patch_mesh_area() > area_before)
+        {
+            ++recovery_stopped_;
+            ++recovery_rolled_back_;
+            if (debug_)
+                std::fprintf(stderr, "patch %u: recovery round %d covers %g of %g (before %g), rolled back\n", patch,
+                             rounds, patch_mesh_area(), area, area_before);
+            roll_back(tri_mark);
+            debug_overlap("rolled back");
+            break;
+        }
         if (front_alive_ == 0 || iterations > limit || made_exhausted)
             break;
         // Edges that failed were given up while the front around them moved on; closing in on
@@ -1653,6 +1716,9 @@ void Mesher::mesh_patch(std::uint32_t patch)
         stuck_before = front_alive_;
         if (rounds++ >= opt_.max_recoveries)
             break;
+        area_before = patch_mesh_area();
+        tri_mark = tris_.size();
+        recover_removed_.clear();
         recover(patch, rounds - 1);
         made_at_retry = made_;
     }
@@ -2118,6 +2184,7 @@ void Mesher::finish(MeshResult& out)
     report_.flagged.push_back(std::move(fallback_));
     report_.set_count("recoveries", static_cast<double>(recoveries_));
     report_.set_count("recovery_stopped_patches", static_cast<double>(recovery_stopped_));
+    report_.set_count("recovery_rolled_back_patches", static_cast<double>(recovery_rolled_back_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
     report_.set_count("splits", static_cast<double>(splits_));
