@@ -56,7 +56,9 @@ add_library(engine_mesher STATIC
   src/mesher/mesh_quality.cpp
   src/mesher/detail/bvh.cpp
 )
-target_link_libraries(engine_mesher PUBLIC engine_features PRIVATE surfmend_warnings)
+# The quality report's self-intersection count uses the exact test of src/intersect/.
+target_include_directories(engine_mesher PRIVATE src)
+target_link_libraries(engine_mesher PUBLIC engine_features PRIVATE engine_intersect surfmend_warnings)
 
 # Repair II (union of intersecting parts): the exact arrangement in src/intersect/, one CGAL
 # phase per translation unit so a change rebuilds one of them; the CGAL autorefinement fallback.

@@ -216,8 +216,10 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
                 100.0 * q.edge_ratio_in_range);
     if (mo.hausdorff)
         std::printf("  Hausdorff %.3g %% of the diagonal\n", 100.0 * q.hausdorff_relative);
-    std::printf("  output: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets\n",
-                after.boundary_edges, after.nonmanifold_edges, after.inconsistent_edges, after.degenerate_facets);
+    std::printf("  output: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets, "
+                "%zu intersecting triangle pairs\n",
+                after.boundary_edges, after.nonmanifold_edges, after.inconsistent_edges, after.degenerate_facets,
+                q.self_intersecting_pairs);
     for (const auto& w : mesh.report.warnings)
         std::printf("  warning: %s\n", w.c_str());
     if (!m.report_path.empty()) {

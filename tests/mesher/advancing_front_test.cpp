@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -293,21 +294,22 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
         bool sliver;          // expects a merged sliver patch
         double min_ge_30;     // fraction of triangles with all angles >= 30°
         double max_hausdorff = 0.01; // relative to the diagonal (above 1 % the mesher warns)
+        bool crossing_known = false; // known: some triangles cross (see the [!mayfail] case below)
     };
     for (const Case c : {Case{"thingi10k/61460.stl", true, 0.9}, Case{"thingi10k/42841.stl", false, 0.98},
-                         Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95},
+                         Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95, 0.01, true},
                          Case{"common3d/fandisk.obj", false, 0.995},
                          // Ear clipping duplicated front edges here (holes, third facets):
-                         Case{"trimesh/suzanne.ply.stl", false, 0.97, 0.03},
+                         Case{"trimesh/suzanne.ply.stl", false, 0.97, 0.03, true},
                          // A new point on the front edge leaving b overlapped that edge: the
                          // front crossed the border there and meshed flat faces 2.2 times over
                          // (gear wheel: 9 % of the diagonal off the surface; 73342: 0.2-14 %,
                          // depending on h). Both must now stay on the surface.
                          Case{"stl-models/objects/gearwheel.bin.stl", false, 0.995},
-                         Case{"thingi10k/73342.stl", false, 0.97},
+                         Case{"thingi10k/73342.stl", false, 0.97, 0.01, true},
                          // A recovery round let a front escape and cover faces 1.44 times over;
                          // such a round is now rolled back.
-                         Case{"trimesh/box.STL", false, 0.98}})
+                         Case{"trimesh/box.STL", false, 0.98, 0.01, true}})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));
@@ -325,12 +327,82 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
         CHECK(std::abs(area_out / area_in - 1.0) <= 0.01);
         // Known: suzanne's last-resort fills leave the surface by ~2 % (the mesher warns).
         CHECK(r.quality.hausdorff_relative <= c.max_hausdorff);
+        // Crossing triangles are measured and reported (a warning that names them), never
+        // silent; where none are known, there must be none.
+        const bool crossing_warned =
+            std::any_of(r.report.warnings.begin(), r.report.warnings.end(),
+                        [](const std::string& w) { return w.find("pairs of triangles intersect") != std::string::npos; });
+        CHECK(crossing_warned == (r.quality.self_intersecting_pairs > 0));
+        if (!c.crossing_known)
+            CHECK(r.quality.self_intersecting_pairs == 0);
         for (const std::string& w : r.report.warnings)
-            CHECK(w.find("leaves the input surface") != std::string::npos);
-        if (c.max_hausdorff <= 0.01)
+            CHECK((w.find("leaves the input surface") != std::string::npos ||
+                   w.find("pairs of triangles intersect") != std::string::npos));
+        if (c.max_hausdorff <= 0.01 && !crossing_warned)
             CHECK(r.report.warnings.empty());
         CHECK(fraction_ge_30(r) >= c.min_ge_30);
         if (c.sliver)
             CHECK(r.features.report.count("sliver_patch_facets") > 0);
     }
+}
+
+TEST_CASE("mesh_surface: repaired corpus meshes have no crossing triangles", "[mesher][corpus][!mayfail]")
+{
+    // Known failure (session 4): the exact self-intersection count of the quality report found
+    // crossing triangles on these four (coplanar overlaps next to curve nodes and turned-over
+    // last-resort fills; TetGen refuses them). Kept visible, not failing CI, until fixed.
+    for (const char* file : {"prusa-slicer/shapes-PLA_recycling_symbol.stl", "trimesh/suzanne.ply.stl",
+                             "thingi10k/73342.stl", "trimesh/box.STL"})
+    {
+        const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
+        REQUIRE(std::filesystem::exists(path));
+        INFO(file);
+        RepairOptions ro;
+        ro.intersections.round_to_float = false;
+        const RepairRun rr = run_repair(read_model(path), ro);
+        MeshOptions o;
+        o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
+        o.hausdorff = false;
+        const MeshResult r = mesh_surface(rr.surface, o);
+        CHECK(r.quality.self_intersecting_pairs == 0);
+    }
+}
+
+TEST_CASE("evaluate_quality: counts and names crossing triangles", "[mesher][quality]")
+{
+    // A closed cube, then the same cube with a second, smaller cube poking through one face:
+    // the two shells are each closed and manifold, only the exact test sees that they cross.
+    const IndexedSoup a = shapes::cube(1.0);
+    QualityOptions qo;
+    qo.hausdorff = false;
+    const MeshQuality clean = evaluate_quality(a, a, qo);
+    CHECK(clean.self_intersecting_pairs == 0);
+    CHECK(clean.closed_manifold_oriented());
+
+    IndexedSoup b = a;
+    const IndexedSoup small = shapes::cube(0.5);
+    const std::uint32_t base = static_cast<std::uint32_t>(b.positions.size());
+    for (const Vec3& p : small.positions)
+        b.positions.push_back(p + Vec3(0.75, 0.25, 0.25)); // x from 0.75 to 1.25: through x = 1
+    for (const Tri& t : small.triangles)
+        b.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    b.part.assign(b.triangles.size(), 0);
+    const MeshQuality crossed = evaluate_quality(b, b, qo);
+    CHECK(crossed.closed_manifold_oriented());
+    CHECK(crossed.self_intersecting_pairs > 0);
+    const ElementSet* set = nullptr;
+    for (const ElementSet& es : crossed.report.flagged)
+        if (es.kind == "self_intersecting")
+            set = &es;
+    REQUIRE(set != nullptr);
+    // Only the face of the big cube at x = 1 and the small cube's facets that leave it cross.
+    for (const std::uint32_t f : set->ids)
+    {
+        const Tri& t = b.triangles[f];
+        const bool big = f < a.triangles.size();
+        if (big)
+            for (const std::uint32_t v : t)
+                CHECK(b.positions[v].x == Approx(1.0));
+    }
+    CHECK(crossed.report.count("self_intersecting_pairs") == static_cast<double>(crossed.self_intersecting_pairs));
 }

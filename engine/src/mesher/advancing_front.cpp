@@ -2243,16 +2243,24 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         for (const ElementSet& set : out.quality.report.flagged)
             out.report.flagged.push_back(set);
         out.report.set_count("seconds_quality", since(t));
-        // Closed and manifold is not enough: a last-resort fill across a large loop can leave
-        // the surface (gearwheel at h = 1: 9 % of the diagonal). Say so, so callers do not
-        // take such a mesh for a good one.
+        // Closed and manifold is not enough: triangles can cross each other (a volume mesher
+        // refuses the surface), and a last-resort fill across a large loop can leave the
+        // surface. Say so, so callers do not take such a mesh for a good one.
+        if (out.quality.self_intersecting_pairs > 0)
+            out.report.warnings.push_back(std::to_string(out.quality.self_intersecting_pairs) +
+                                          " pairs of triangles intersect (see the self_intersecting facets): "
+                                          "a volume mesher will refuse this surface");
         if (options.hausdorff && out.quality.hausdorff_relative > 0.01)
         {
-            char buf[200];
+            // Which side is far says where to look: mesh far from the input (a fill across a
+            // loop), or input far from the mesh (a part the mesh cut off or left out).
+            char buf[240];
+            const bool mesh_far = out.quality.mesh_to_surface >= out.quality.surface_to_mesh;
             std::snprintf(buf, sizeof buf,
-                          "the mesh leaves the input surface by %.2g %% of the diagonal (Hausdorff); "
-                          "see the fallback_fill facets",
-                          100.0 * out.quality.hausdorff_relative);
+                          "the mesh leaves the input surface by %.2g %% of the diagonal (Hausdorff); %s",
+                          100.0 * out.quality.hausdorff_relative,
+                          mesh_far ? "see the fallback_fill facets"
+                                   : "part of the input is farther than that from the mesh (cut off or left out)");
             out.report.warnings.push_back(buf);
         }
     }

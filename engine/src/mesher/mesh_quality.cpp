@@ -6,6 +6,7 @@
 
 #include "detail/bvh.h"
 #include "engine/core/edges.h"
+#include "intersect/arrangement.h"
 
 namespace engine {
 
@@ -93,6 +94,22 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
     q.edge_ratio_in_range = measured ? static_cast<double>(in_range) / static_cast<double>(measured) : 0.0;
     progress.throw_if_stopped();
 
+    ElementSet selfx{"self_intersecting", ElementType::Facet,
+                     "triangles that intersect another triangle (not in a shared vertex or edge)", {}, {}};
+    if (options.self_intersections && nt > 0)
+    {
+        const auto pairs = intersect::self_intersections(P, mesh.triangles);
+        q.self_intersecting_pairs = pairs.size();
+        for (const auto& [f, g] : pairs)
+        {
+            selfx.ids.push_back(f);
+            selfx.ids.push_back(g);
+        }
+        std::sort(selfx.ids.begin(), selfx.ids.end());
+        selfx.ids.erase(std::unique(selfx.ids.begin(), selfx.ids.end()), selfx.ids.end());
+        progress.throw_if_stopped();
+    }
+
     // Two-sided sampled distance: vertices and centroids of each side to the other surface.
     const Box3 box = bounding_box(background.positions);
     const double diag = box.empty() ? 1.0 : std::max(box.diagonal(), 1e-300);
@@ -150,6 +167,7 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
     r.set_count("boundary_edges", static_cast<double>(q.boundary_edges));
     r.set_count("nonmanifold_edges", static_cast<double>(q.nonmanifold_edges));
     r.set_count("inconsistent_edges", static_cast<double>(q.inconsistent_edges));
+    r.set_count("self_intersecting_pairs", static_cast<double>(q.self_intersecting_pairs));
     for (std::size_t i = 0; i < q.min_angle_histogram.size(); ++i)
         r.set_count("hist_min_angle_" + std::to_string(5 * i), static_cast<double>(q.min_angle_histogram[i]));
     for (std::size_t i = 0; i < q.max_angle_histogram.size(); ++i)
@@ -158,6 +176,7 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
         r.set_count("hist_radius_ratio_0." + std::to_string(i), static_cast<double>(q.radius_ratio_histogram[i]));
     r.flagged.push_back(std::move(below15));
     r.flagged.push_back(std::move(below30));
+    r.flagged.push_back(std::move(selfx));
     return q;
 }
 

@@ -17,6 +17,7 @@ struct QualityOptions
     double h = 0.0;                             //!< uniform target size (edge/h statistics)
     const std::vector<double>* vertex_h = nullptr; //!< or a target size per mesh vertex
     bool hausdorff = true;
+    bool self_intersections = true; //!< exact pairwise test of the triangles (box tree)
 };
 
 struct MeshQuality
@@ -33,12 +34,15 @@ struct MeshQuality
     double hausdorff = 0.0, hausdorff_relative = 0.0; //!< absolute, and / background diagonal
     double mesh_to_surface = 0.0, surface_to_mesh = 0.0;
     std::size_t boundary_edges = 0, nonmanifold_edges = 0, inconsistent_edges = 0;
+    //! Pairs of triangles that meet other than in their shared vertices or edge (exact
+    //! predicates on the double coordinates): a volume mesher refuses such a surface.
+    std::size_t self_intersecting_pairs = 0;
     bool closed_manifold_oriented() const
     {
         return boundary_edges == 0 && nonmanifold_edges == 0 && inconsistent_edges == 0;
     }
     //! The same figures as counts (with the histograms as hist_* counts); flagged:
-    //! min_angle_below_15, min_angle_below_30 (facet ids).
+    //! min_angle_below_15, min_angle_below_30, self_intersecting (facet ids).
     StageReport report;
 };
 
