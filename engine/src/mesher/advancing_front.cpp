@@ -1,4 +1,5 @@
 #include "engine/mesher/advancing_front.h"
+#include "intersect/arrangement.h"
 
 #include <algorithm>
 #include <chrono>
@@ -149,6 +150,8 @@ public:
     }
 
     void setup();
+    std::vector<std::uint8_t> border_; // per facet corner: the edge to the next corner is a patch border
+    bool on_border(const detail::ClosestHit& hit) const;
     void discretize_curves();
     void mesh_patches();
     void improve();
@@ -380,6 +383,31 @@ void Mesher::setup()
     }
     sides_.assign(np, {});
     node_of_bg_vertex_.assign(nv, invalid_id);
+    // Facet edges on a patch border (a feature, an open or non-manifold edge, or a change of
+    // patch): border_[3 f + c] for the edge from corner c to corner c + 1 of facet f.
+    border_.assign(3 * nf, 0);
+    const EdgeTable& et = feat_.edges;
+    for (std::uint32_t e = 0; e < et.size(); ++e)
+    {
+        bool border = et.use_count(e) != 2 || feat_.feature[e];
+        if (!border)
+            border = feat_.patch_of_facet[EdgeTable::facet(et.uses[et.offsets[e]])] !=
+                     feat_.patch_of_facet[EdgeTable::facet(et.uses[et.offsets[e] + 1])];
+        if (border)
+            for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
+                border_[3 * EdgeTable::facet(et.uses[u]) + static_cast<std::uint32_t>(EdgeTable::corner(et.uses[u]))] = 1;
+    }
+}
+
+bool Mesher::on_border(const detail::ClosestHit& hit) const
+{
+    // The closest point lies on an edge of its facet (barycentric weight of the opposite
+    // corner ~0) that is a patch border: the projected point was outside the patch.
+    const double w[3] = {hit.u, hit.v, hit.w};
+    for (std::uint32_t k = 0; k < 3; ++k)
+        if (w[k] < 1e-9 && border_[3 * hit.facet + (k + 1) % 3])
+            return true;
+    return false;
 }
 
 // ------------------------------------------------------------------------------ curves
@@ -904,6 +932,11 @@ bool Mesher::advance(std::uint32_t id)
         const Vec3 off = newp - ideal;
         const Vec3 side = off - glm::dot(off, n) * n;
         if (glm::dot(side, side) > 0.16 * s * s)
+            new_ok = false;
+        // Nor on the border at all, once the projection moved it in the plane: a node on an
+        // already meshed border edge lies on that edge's triangle, which no crossing test
+        // sees (a strip 0.4 high of the PLA symbol: its triangles overlapped by 17 %).
+        if (new_ok && glm::dot(side, side) > 1e-6 * s * s && on_border(hit))
             new_ok = false;
     }
     if (new_ok)
@@ -1644,8 +1677,14 @@ void Mesher::mesh_patch(std::uint32_t patch)
             signed_area += s;
             inverted += s < 0.0;
         }
-        std::fprintf(stderr, "patch %u %s: area %.6g of %.6g, signed %.6g, %zu inverted, %zu front edges\n", patch,
-                     when, abs_area, area, signed_area, inverted, front_alive_);
+        std::vector<Tri> pt;
+        for (const std::uint32_t t : patch_tris_)
+            if (talive_[t])
+                pt.push_back(tris_[t]);
+        const auto cps = intersect::self_intersections(pos_, pt);
+        const std::size_t crossing = cps.size();
+        std::fprintf(stderr, "patch %u %s: area %.6g of %.6g, signed %.6g, %zu inverted, %zu front edges, %zu crossing pairs\n", patch,
+                     when, abs_area, area, signed_area, inverted, front_alive_, crossing);
     };
     for (;;)
     {
