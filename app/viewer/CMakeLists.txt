@@ -39,6 +39,7 @@ add_executable(surfmend
   render/mesh_cache.cpp
   render/picker.cpp
   render/renderer.cpp
+  render/scene_target.cpp
   render/screenshot.cpp
   render/shaders.cpp
   ${_shader_header}

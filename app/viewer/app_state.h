@@ -8,6 +8,7 @@
 
 #include "viewer/camera.h"
 #include "viewer/files.h"
+#include "viewer/frame_stats.h"
 #include "viewer/job.h"
 #include "viewer/overlays.h"
 #include "viewer/session.h"
@@ -25,11 +26,9 @@ enum class PickMode
 //! Frame times while a mesh runs (the UI must stay under 50 ms a frame, issue 6 §6).
 struct MeshFrameStats
 {
-    std::size_t frames = 0;
-    double total_ms = 0.0, max_ms = 0.0;
+    FrameStats frames; //!< events to swap, screenshot frames left out
     std::size_t preview_uploads = 0;
-    double max_upload_ms = 0.0; //!< slowest preview rebuild + upload (inside a frame)
-    double mean_ms() const { return frames ? total_ms / static_cast<double>(frames) : 0.0; }
+    double max_upload_ms = 0.0; //!< slowest preview upload (inside a frame)
 };
 
 struct AppState

@@ -115,6 +115,11 @@ void Camera::rotate(const glm::vec2& from, const glm::vec2& to)
     orientation_ = glm::normalize(glm::angleAxis(angle, axis / len) * orientation_);
 }
 
+void Camera::spin(float degrees)
+{
+    orientation_ = glm::normalize(glm::angleAxis(glm::radians(degrees), glm::vec3(0.0f, 1.0f, 0.0f)) * orientation_);
+}
+
 void Camera::pan(const glm::vec2& delta)
 {
     // World units per pixel at the target's depth.

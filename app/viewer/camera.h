@@ -39,6 +39,9 @@ public:
     void set_view(ViewAxis axis);
     //! Trackball rotation for a mouse drag from \p from to \p to (view coordinates, y down).
     void rotate(const glm::vec2& from, const glm::vec2& to);
+    //! Turns the model \p degrees about the view's vertical axis through the target (what a
+    //! horizontal drag does near the centre of the view).
+    void spin(float degrees);
     //! Moves the target so that the point under the mouse follows a drag of \p delta pixels.
     void pan(const glm::vec2& delta);
     //! Wheel steps: positive moves closer.

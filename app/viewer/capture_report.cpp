@@ -59,13 +59,23 @@ std::string capture_report_json(const CaptureInfo& info)
         {"phase", info.mesh_live ? info.mesh_live->phase() : std::string()},
         {"preview_revision", info.mesh_live ? info.mesh_live->snapshot.revision() : 0},
         {"preview_triangles", info.preview_triangles},
-        {"frames_while_meshing", info.mesh_frames},
-        {"frame_mean_ms", info.mesh_frame_mean_ms},
-        {"frame_max_ms", info.mesh_frame_max_ms},
-        {"idle_frames", info.idle_frames},
-        {"idle_frame_mean_ms", info.idle_frame_mean_ms},
-        {"idle_frame_max_ms", info.idle_frame_max_ms},
+        {"frames_while_meshing", info.mesh_frames.frames()},
+        {"frame_mean_ms", info.mesh_frames.mean_ms()},
+        {"frame_p95_ms", info.mesh_frames.p95_ms()},
+        {"frame_max_ms", info.mesh_frames.max_ms()},
+        {"frames_over_50ms", info.mesh_frames.count_over(50.0)},
+        {"idle_frames", info.idle_frames.frames()},
+        {"idle_frame_mean_ms", info.idle_frames.mean_ms()},
+        {"idle_frame_p95_ms", info.idle_frames.p95_ms()},
+        {"idle_frame_max_ms", info.idle_frames.max_ms()},
     };
+    j["orbit"] = {
+        {"frames", info.orbit_frames.frames()},
+        {"frame_mean_ms", info.orbit_frames.mean_ms()},
+        {"frame_p95_ms", info.orbit_frames.p95_ms()},
+        {"frame_max_ms", info.orbit_frames.max_ms()},
+    };
+    j["drawn_facets"] = info.drawn_facets;
     j["wireframe"] = info.view.wireframe;
     // Colour by part / zone / shell: how many groups, and the colours of the first ones (id order).
     nlohmann::json groups = nlohmann::json::array();

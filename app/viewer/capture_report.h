@@ -8,6 +8,7 @@
 
 #include "viewer/document.h"
 #include "viewer/draw_data.h"
+#include "viewer/frame_stats.h"
 #include "viewer/overlays.h"
 #include "viewer/view_options.h"
 
@@ -28,10 +29,10 @@ struct CaptureInfo
     const MeshLive* mesh_live = nullptr;
     std::size_t preview_triangles = 0;
     std::size_t corner_points = 0; //!< feature corners drawn
-    std::size_t mesh_frames = 0;
-    double mesh_frame_mean_ms = 0.0, mesh_frame_max_ms = 0.0;
-    std::size_t idle_frames = 0; //!< frames with no job, for comparison (screenshot frames left out)
-    double idle_frame_mean_ms = 0.0, idle_frame_max_ms = 0.0;
+    FrameStats mesh_frames; //!< of the running mesh, or the last one
+    FrameStats idle_frames; //!< frames with no job, for comparison (screenshot frames left out)
+    FrameStats orbit_frames; //!< of the last `orbit` command (camera turning every frame)
+    std::size_t drawn_facets = 0; //!< facets drawn in the last frame (fewer than the model's with a LOD)
     //! The top of the deviation scale the view used (0 without a mesher result).
     float deviation_max = 0.0f;
     //! Edges drawn per EdgeKind (0 for a hidden set).

@@ -1,6 +1,8 @@
 #include "viewer/draw_data.h"
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <glm/geometric.hpp>
 
@@ -204,6 +206,136 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
         flag_facets(diagnosis->find_flagged("duplicate_facet"), facet_duplicate, out);
     }
     return out;
+}
+
+namespace {
+
+//! One try of cluster_lod() with \p n cells along the longest side.
+LodSurface cluster_with(const engine::IndexedSoup& surface, const engine::Box3& box, const glm::dvec3& origin,
+                        std::size_t cells)
+{
+    LodSurface out;
+    out.cells = cells;
+    const engine::Vec3 size = box.max - box.min;
+    const double longest = std::max({size.x, size.y, size.z});
+    const double cell = longest > 0.0 ? longest / static_cast<double>(cells) : 1.0;
+    auto axis_cells = [&](double extent) { return static_cast<std::uint64_t>(std::floor(extent / cell)) + 1; };
+    const std::uint64_t nx = axis_cells(size.x), ny = axis_cells(size.y);
+    // Cell key of each vertex (unused vertices get one too: they are never referenced).
+    const std::size_t vertices = surface.positions.size();
+    std::vector<std::uint64_t> key(vertices);
+    for (std::size_t v = 0; v < vertices; ++v)
+    {
+        const engine::Vec3 q = (surface.positions[v] - box.min) / cell;
+        auto clamp_cell = [](double x, std::uint64_t count) {
+            return std::min(static_cast<std::uint64_t>(std::max(x, 0.0)), count - 1);
+        };
+        const std::uint64_t ix = clamp_cell(q.x, nx), iy = clamp_cell(q.y, ny), iz = clamp_cell(q.z, ~std::uint64_t{0});
+        key[v] = (iz * ny + iy) * nx + ix;
+    }
+    // Dense cluster ids in key order.
+    std::vector<std::uint64_t> keys = key;
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    std::vector<std::uint32_t> cluster(vertices);
+    for (std::size_t v = 0; v < vertices; ++v)
+        cluster[v] = static_cast<std::uint32_t>(std::lower_bound(keys.begin(), keys.end(), key[v]) - keys.begin());
+    // Each cluster's point: the mean of the used vertices in it.
+    std::vector<engine::Vec3> sum(keys.size(), engine::Vec3(0.0));
+    std::vector<std::uint32_t> count(keys.size(), 0);
+    std::vector<char> used(vertices, 0);
+    for (const auto& t : surface.triangles)
+        for (const auto v : t)
+            used[v] = 1;
+    for (std::size_t v = 0; v < vertices; ++v)
+        if (used[v])
+        {
+            sum[cluster[v]] += surface.positions[v];
+            ++count[cluster[v]];
+        }
+    // Surviving facets as (rotated so the smallest cluster comes first) triples, kept once.
+    struct Coarse
+    {
+        std::uint32_t a, b, c, facet;
+    };
+    std::vector<Coarse> coarse;
+    for (std::size_t f = 0; f < surface.triangles.size(); ++f)
+    {
+        const engine::Tri& t = surface.triangles[f];
+        std::uint32_t a = cluster[t[0]], b = cluster[t[1]], c = cluster[t[2]];
+        if (a == b || b == c || a == c)
+            continue;
+        while (a > b || a > c) // rotation keeps the orientation
+        {
+            const std::uint32_t first = a;
+            a = b;
+            b = c;
+            c = first;
+        }
+        coarse.push_back({a, b, c, static_cast<std::uint32_t>(f)});
+    }
+    std::sort(coarse.begin(), coarse.end(), [](const Coarse& x, const Coarse& y) {
+        return std::tie(x.a, x.b, x.c, x.facet) < std::tie(y.a, y.b, y.c, y.facet);
+    });
+    coarse.erase(std::unique(coarse.begin(), coarse.end(),
+                             [](const Coarse& x, const Coarse& y) { return x.a == y.a && x.b == y.b && x.c == y.c; }),
+                 coarse.end());
+    out.corner_positions.reserve(3 * coarse.size());
+    out.corner_normals.reserve(3 * coarse.size());
+    out.source_facet.reserve(coarse.size());
+    for (const Coarse& k : coarse)
+    {
+        const engine::Vec3 p[3] = {sum[k.a] / double(count[k.a]), sum[k.b] / double(count[k.b]),
+                                   sum[k.c] / double(count[k.c])};
+        const engine::Vec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
+        const double length = glm::length(n);
+        const glm::vec3 normal = length > 0.0 && std::isfinite(length) ? glm::vec3(n / length) : glm::vec3(0.0f);
+        for (const auto& q : p)
+        {
+            out.corner_positions.push_back(relative(q, origin));
+            out.corner_normals.push_back(normal);
+        }
+        out.source_facet.push_back(k.facet);
+    }
+    return out;
+}
+
+} // namespace
+
+LodSurface cluster_lod(const engine::IndexedSoup& surface, const glm::dvec3& origin, std::size_t target_facets)
+{
+    engine::Box3 box;
+    for (const auto& t : surface.triangles)
+        for (const auto v : t)
+            box.add(surface.positions[v]);
+    if (box.empty() || target_facets == 0)
+        return {};
+    // A closed surface on an n-cell grid keeps roughly 2 facets per occupied cell, and occupies
+    // ~ c n^2 cells; start from a guess and correct n by the square root of the miss (twice at most).
+    std::size_t n = std::clamp<std::size_t>(static_cast<std::size_t>(std::sqrt(double(target_facets) / 2.0)), 4, 2048);
+    LodSurface best = cluster_with(surface, box, origin, n);
+    for (int attempt = 0; attempt < 2; ++attempt)
+    {
+        const double ratio = double(std::max<std::size_t>(best.facet_count(), 1)) / double(target_facets);
+        if (ratio > 0.7 && ratio < 1.4)
+            break;
+        const std::size_t next =
+            std::clamp<std::size_t>(static_cast<std::size_t>(double(n) / std::sqrt(ratio)), 4, 2048);
+        if (next == n)
+            break;
+        n = next;
+        best = cluster_with(surface, box, origin, n);
+    }
+    return best;
+}
+
+void add_lod(DrawData& data, const engine::IndexedSoup& surface)
+{
+    if (surface.facet_count() <= lod_min_facets)
+        return;
+    LodSurface lod = cluster_lod(surface, data.origin, lod_target_facets);
+    if (lod.facet_count() > 0 && lod.facet_count() < surface.facet_count() / 2)
+        data.lod = std::make_shared<const LodSurface>(std::move(lod));
 }
 
 } // namespace app

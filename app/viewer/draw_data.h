@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -48,6 +49,28 @@ enum FacetFlag : std::uint32_t
     facet_stage_changed = 16u, //!< changed (e.g. added) by that stage
 };
 
+//! A coarse stand-in of a large surface, drawn instead of it while the camera moves (issue 6
+//! §1: models of a million facets and more stay interactive on a software rasteriser). Made by
+//! vertex clustering (Rossignac-Borrel): the vertices of each cell of a regular grid become one
+//! (their mean), facets whose corners fall in fewer than three cells vanish, repeated ones are
+//! kept once. Orientation is kept, so back faces still show.
+struct LodSurface
+{
+    std::vector<glm::vec3> corner_positions; //!< relative to the DrawData's origin, flat like it
+    std::vector<glm::vec3> corner_normals;
+    //! Per coarse facet: the full surface's facet it stands for (the lowest id of those that
+    //! cluster onto it), whose flags and colours it is drawn with.
+    std::vector<std::uint32_t> source_facet;
+    std::size_t cells = 0; //!< grid cells along the longest side of the box
+
+    std::size_t facet_count() const { return source_facet.size(); }
+};
+
+//! Surfaces with more facets than this get a LodSurface (add_lod()).
+inline constexpr std::size_t lod_min_facets = 400'000;
+//! Facets the coarse stand-in aims at (~50 ms a frame on llvmpipe, this 2-core VM).
+inline constexpr std::size_t lod_target_facets = 100'000;
+
 struct DrawData
 {
     //! Subtracted (in double) from every position before the conversion to float, so that CAD
@@ -83,6 +106,9 @@ struct DrawData
     //! Report ids that were out of range for the surface and were skipped (should stay 0).
     std::size_t skipped_ids = 0;
 
+    //! Coarse surface drawn while the camera moves; null for a surface up to lod_min_facets.
+    std::shared_ptr<const LodSurface> lod;
+
     std::size_t facet_count() const { return corner_positions.size() / 3; }
     std::size_t edge_count(EdgeKind kind) const;
     //! First index of kind's edges in line_indices.
@@ -107,5 +133,15 @@ void rebase(DrawData& data, const glm::dvec3& origin);
 //! \pre every triangle of \p surface refers to an existing vertex.
 DrawData to_draw_data(const engine::IndexedSoup& surface,
                       const engine::StageReport* diagnosis = nullptr);
+
+//! \brief Clusters the vertices of \p surface on a grid (cells chosen so that about
+//! \p target_facets facets remain, 4..2048 cells along the longest side) and returns the coarse surface,
+//! positions relative to \p origin. Empty for an empty surface. O(V log V + F log F); about
+//! 1 s for 2 M facets on this VM, so it runs on a worker (add_lod()).
+LodSurface cluster_lod(const engine::IndexedSoup& surface, const glm::dvec3& origin, std::size_t target_facets);
+
+//! Sets data.lod = cluster_lod(surface, data.origin, lod_target_facets) when \p surface has more than
+//! lod_min_facets facets (\p data was made from it).
+void add_lod(DrawData& data, const engine::IndexedSoup& surface);
 
 } // namespace app

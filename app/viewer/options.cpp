@@ -17,6 +17,8 @@ std::optional<int> parse_options(int argc, char** argv, Options& options)
     cli.add_option("--frames", options.frames,
                    "frames drawn before each screenshot (default 3); alone: exit after N frames")
         ->check(CLI::Range(1, 1000000));
+    cli.add_option("--frame-log", options.frame_log,
+                   "write one CSV line per frame: the time of each part of the frame in ms");
     try
     {
         cli.parse(argc, argv);

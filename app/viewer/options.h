@@ -16,6 +16,8 @@ struct Options
     //! --frames N: frames drawn once loaded before each screenshot (default 3); without
     //! --screenshot/--script, the window closes after N frames. 0 = the default.
     int frames = 0;
+    //! --frame-log FILE: one CSV line per frame with the time of each part of the frame (ms).
+    std::string frame_log;
 
     //! True when the viewer runs unattended (errors go to stderr and end it with exit 2).
     bool batch() const { return !screenshot.empty() || !script.empty() || frames > 0; }

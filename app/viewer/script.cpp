@@ -279,11 +279,11 @@ bool parse_edit_line(std::string_view word, std::string_view argument, Command& 
         command.op = Op::ShowBefore;
         command.on = args[0] == "on";
     }
-    else if (name == "features")
+    else if (name == "features" || name == "lod")
     {
         if (args.size() != 1 || (args[0] != "on" && args[0] != "off"))
-            throw fail("usage: features on|off");
-        command.op = Op::Features;
+            throw fail("usage: " + name + " on|off");
+        command.op = name == "lod" ? Op::Lod : Op::Features;
         command.on = args[0] == "on";
     }
     else if (name == "export" || name == "export-report")
@@ -337,6 +337,20 @@ Command parse_line(std::string_view line, const std::string& where)
             throw fail("wireframe takes on or off, not '" + std::string(argument) + "'");
         command.op = Command::Op::Wireframe;
         command.on = argument == "on";
+    }
+    else if (word == "orbit" || word == "wait")
+    {
+        const std::string usage = word == "orbit" ? "orbit FRAMES [DEG]" : "wait FRAMES";
+        const std::vector<std::string> args = words(argument);
+        std::uint32_t frames = 0;
+        double degrees = 3.0;
+        if (args.empty() || args.size() > (word == "orbit" ? 2u : 1u) || !parse_id(args[0], frames) || frames == 0 ||
+            frames > 1'000'000 || (args.size() == 2 && !parse_number(args[1], degrees)))
+            throw fail("usage: " + usage);
+        command.op = word == "orbit" ? Command::Op::Orbit : Command::Op::Wait;
+        command.frames = static_cast<int>(frames);
+        if (word == "orbit")
+            command.numbers.push_back(degrees);
     }
     else if (word == "quit")
     {

@@ -9,6 +9,11 @@
 //!   view iso|x|y|z       standard view, fitted
 //!   wireframe on|off     wireframe overlay
 //!   quit                 exit 0 (the end of the script does the same)
+//!   orbit FRAMES [DEG]   turn the camera DEG (default 3) about the view's vertical axis every
+//!                        frame for FRAMES frames, as a drag would; the frame times are printed
+//!                        (`surfmend: orbit: ...`) and go to the next screenshot's sidecar
+//!   wait FRAMES          draw FRAMES frames doing nothing
+//!   lod on|off           a large model's coarse stand-in while the camera moves (default on)
 //! Selection and edits (ids are those of the current surface; see app_state / viewer README):
 //!   select facets ID...  select these facets (select add ID... adds to the selection)
 //!   select none | select zone | select angle DEG   clear / grow the selection
@@ -59,7 +64,7 @@ struct Command
         Screenshot, //!< text = path
         View,       //!< view
         Wireframe,  //!< on
-        Wait,       //!< frames (not a script word: what --frames means without --screenshot)
+        Wait,       //!< frames (`wait N`; also what --frames means without --screenshot)
         Quit,
         SelectFacets, //!< ids; on = add
         SelectNone,
@@ -97,6 +102,8 @@ struct Command
         FeatureAdd,     //!< ids = vertex pairs
         FeatureRemove,  //!< ids = vertex pairs
         CurveRemove,    //!< ids = curves
+        Orbit,          //!< frames; numbers[0] = degrees per frame
+        Lod,            //!< on
     };
     Op op = Op::Quit;
     std::string text;

@@ -43,6 +43,7 @@ void add_draw_data(WorkResult& result)
         return;
     DrawData data = to_draw_data(result.model->surface, &result.model->diagnosis.report);
     add_model_draw_data(data, *result.model);
+    add_lod(data, result.model->surface); // a large model's coarse stand-in, on the worker too
     result.draw = std::make_shared<const DrawData>(std::move(data));
 }
 

@@ -84,6 +84,11 @@ struct ViewOptions
     bool stage_overlay = true;
     //! Draw the surface as it was before that stage (its input) instead of its output.
     bool show_before = false;
+    //! While the camera moves, draw a large model's coarse stand-in (DrawData::lod) and no
+    //! wireframe; the full surface comes back once it stops.
+    bool coarse_while_moving = true;
+
+    bool operator==(const ViewOptions&) const = default;
 };
 
 namespace palette {

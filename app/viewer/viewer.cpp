@@ -24,6 +24,7 @@
 #include "viewer/render/mesh_cache.h"
 #include "viewer/render/picker.h"
 #include "viewer/render/renderer.h"
+#include "viewer/render/scene_target.h"
 #include "viewer/render/screenshot.h"
 #include "viewer/render/shaders.h"
 
@@ -32,6 +33,8 @@ namespace app {
 namespace {
 
 constexpr int default_settle_frames = 3;
+//! How long after the last camera move the coarse stand-in stays (ms).
+constexpr int coarse_rest_ms = 250;
 
 template <class F>
 class ScopeExit
@@ -157,6 +160,7 @@ int Viewer::run()
         preview_cache_.reset();
         picker_.reset();
         renderer_.reset();
+        scene_.reset();
     });
 
     try
@@ -171,6 +175,23 @@ int Viewer::run()
     }
     cache_ = std::make_unique<render::MeshCache>();
     preview_cache_ = std::make_unique<render::MeshCache>();
+    scene_ = std::make_unique<render::SceneTarget>();
+    if (!options_.frame_log.empty())
+    {
+        frame_log_ = std::fopen(options_.frame_log.c_str(), "w");
+        if (!frame_log_)
+        {
+            std::fprintf(stderr, "surfmend: cannot write the frame log %s\n", options_.frame_log.c_str());
+            return 1;
+        }
+        std::fprintf(frame_log_, "frame,meshing,orbit,preview_upload,scene_drawn,total_ms,ui_ms,sync_ms,draw_ms,swap_ms,"
+                                 "drawn_facets,preview_triangles\n");
+    }
+    ScopeExit frame_log_guard([this] {
+        if (frame_log_)
+            std::fclose(frame_log_);
+        frame_log_ = nullptr;
+    });
 
     // Recent files persist only in interactive sessions (never from a script or a screenshot).
     state_.persist_recent = !batch_ && !recent_files_path().empty();
@@ -228,8 +249,19 @@ int Viewer::loop()
         if (exit_code_)
             break;
 
-        const auto frame_start = std::chrono::steady_clock::now();
+        using Clock = std::chrono::steady_clock;
+        auto ms_since = [](Clock::time_point t) {
+            return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+        };
+        const auto frame_start = Clock::now();
         const bool meshing_frame = meshing_;
+        const bool orbit_frame = orbit_left_ > 0;
+        if (orbit_frame)
+        {
+            state_.camera.spin(orbit_degrees_);
+            redraw_frames_ = 2;
+        }
+        const std::size_t uploads_before = state_.mesh_frames.preview_uploads;
         int fb_width = 0, fb_height = 0, win_width = 0, win_height = 0;
         glfwGetFramebufferSize(window_, &fb_width, &fb_height);
         glfwGetWindowSize(window_, &win_width, &win_height);
@@ -250,6 +282,8 @@ int Viewer::loop()
             handle_file_choice(*choice);
         const std::optional<std::string> capture_path = step_batch();
         ImGui::Render();
+        const double ui_ms = ms_since(frame_start);
+        const auto sync_start = Clock::now();
 
         const ModelPtr before = state_.view.show_before ? state_.session.stage_input() : nullptr;
         if (cache_->sync(state_.session.document(), state_.view, before) && fit_pending_)
@@ -270,34 +304,88 @@ int Viewer::loop()
             do_pick(fb_width, fb_height);
         sync_preview();
         const bool show_preview = state_.session.mesh_live() && preview_revision_ != 0 && !preview_cache_->empty();
+        const double sync_ms = ms_since(sync_start);
+        const auto draw_start = Clock::now();
+        const render::MeshCache& drawn = show_preview ? *preview_cache_ : *cache_;
+        // The camera moved this frame (or did less than a moment ago): a large model's coarse
+        // stand-in, until it rests.
+        const glm::mat4 view_matrix = state_.camera.view();
+        if (view_matrix != last_view_)
+            moved_at_ = frame_start;
+        last_view_ = view_matrix;
+        // Unattended runs only while an `orbit` turns it, so screenshots never depend on timing.
+        const bool moving =
+            batch_ ? orbit_frame : frame_start - moved_at_ < std::chrono::milliseconds(coarse_rest_ms);
+        const bool coarse = state_.view.coarse_while_moving && drawn.has_lod() && moving;
+        if (coarse)
+            redraw_frames_ = 2; // the full surface is drawn once the camera rests
+        // The 3D view is drawn only when its picture changes; other frames copy the last one.
+        // A frame that uploaded new arrays (a preview, a load) shows the old picture once more,
+        // so the upload and the draw of a large surface fall on two frames.
+        render::SceneKey key;
+        key.cache = &drawn;
+        key.generation = drawn.generation();
+        key.view = view_matrix;
+        key.projection = state_.camera.projection();
+        key.options = state_.view;
+        key.coarse = coarse;
+        key.width = view_w_pixels_;
+        key.height = fb_height;
+        const bool uploaded = key.cache != seen_cache_ || key.generation != seen_generation_;
+        seen_cache_ = key.cache;
+        seen_generation_ = key.generation;
+        const bool defer = uploaded && scene_->valid() && !capture_path && !deferred_;
+        deferred_ = defer;
+        bool scene_drawn = false;
         glViewport(0, 0, fb_width, fb_height);
         glDisable(GL_SCISSOR_TEST);
         glClearColor(palette::background.r, palette::background.g, palette::background.b, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
-        renderer_->draw(show_preview ? *preview_cache_ : *cache_, state_.camera, state_.view);
+        if (defer || scene_->holds(key))
+        {
+            scene_->restore(view_x_pixels_);
+            if (defer)
+                redraw_frames_ = 2;
+        }
+        else
+        {
+            glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
+            renderer_->draw(drawn, state_.camera, state_.view, coarse);
+            scene_->save(key, view_x_pixels_);
+            drawn_facets_ = coarse ? drawn.lod_facet_count() : drawn.facet_count();
+            scene_drawn = true;
+        }
         glViewport(0, 0, fb_width, fb_height);
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         if (capture_path && !capture(*capture_path, fb_width, fb_height))
             finish(1);
+        const double draw_ms = ms_since(draw_start);
+        const auto swap_start = Clock::now();
         glfwSwapBuffers(window_);
-        const double frame_ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
+        const double swap_ms = ms_since(swap_start); // llvmpipe rasterises here, at the flush
+        const double frame_ms = ms_since(frame_start);
         max_frame_ms_ = std::max(max_frame_ms_, frame_ms);
-        // Frames that write a screenshot (PNG encoding) are left out of both figures.
-        if (!capture_path && !meshing_frame && !state_.session.busy() && !state_.load_job)
-        {
-            ++idle_frames_.frames;
-            idle_frames_.total_ms += frame_ms;
-            idle_frames_.max_ms = std::max(idle_frames_.max_ms, frame_ms);
-        }
+        // Frames that write a screenshot (PNG encoding) are left out of the figures.
+        if (!capture_path && !meshing_frame && !orbit_frame && !state_.session.busy() && !state_.load_job)
+            idle_frames_.add(frame_ms);
         if (meshing_frame && !capture_path)
+            state_.mesh_frames.frames.add(frame_ms);
+        if (orbit_frame && !capture_path)
         {
-            MeshFrameStats& stats = state_.mesh_frames;
-            ++stats.frames;
-            stats.total_ms += frame_ms;
-            stats.max_ms = std::max(stats.max_ms, frame_ms);
+            orbit_frames_.add(frame_ms);
+            if (--orbit_left_ == 0)
+                std::fprintf(stderr,
+                             "surfmend: orbit: %zu frames, mean %.1f ms, p95 %.1f ms, max %.1f ms (%zu facets "
+                             "drawn of %zu)\n",
+                             orbit_frames_.frames(), orbit_frames_.mean_ms(), orbit_frames_.p95_ms(),
+                             orbit_frames_.max_ms(), drawn_facets_, cache_->facet_count());
         }
+        if (frame_log_)
+            std::fprintf(frame_log_, "%zu,%d,%d,%d,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%zu\n", frame_index_,
+                         meshing_frame ? 1 : 0, orbit_frame ? 1 : 0,
+                         state_.mesh_frames.preview_uploads != uploads_before ? 1 : 0, scene_drawn ? 1 : 0, frame_ms,
+                         ui_ms, sync_ms, draw_ms, swap_ms, drawn_facets_, state_.preview_triangles);
+        ++frame_index_;
     }
     return *exit_code_;
 }
@@ -481,7 +569,7 @@ std::optional<std::string> Viewer::step_batch()
     // While held, the preview of the snapshot is made current first (it is built on a worker).
     if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_))
         return std::nullopt;
-    if (!batch_ || exit_code_ || state_.load_job || (state_.session.busy() && !held) || pick_request_ ||
+    if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || (state_.session.busy() && !held) || pick_request_ ||
         cache_->revision() != state_.session.document().revision())
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
     if (settle_frames_ > 0)
@@ -514,6 +602,11 @@ std::optional<std::string> Viewer::step_batch()
             return std::nullopt;
         case Command::Op::Quit:
             finish(0);
+            return std::nullopt;
+        case Command::Op::Orbit:
+            orbit_left_ = command.frames;
+            orbit_degrees_ = static_cast<float>(command.numbers[0]);
+            orbit_frames_.clear();
             return std::nullopt;
         default:
             if (!run_edit_command(command))
@@ -553,11 +646,9 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.corner_points = state_.view.feature_edges ? cache_->corner_point_count() : 0;
     info.preview_triangles = state_.session.mesh_live() ? state_.preview_triangles : 0;
     info.mesh_frames = state_.mesh_frames.frames;
-    info.mesh_frame_mean_ms = state_.mesh_frames.mean_ms();
-    info.mesh_frame_max_ms = state_.mesh_frames.max_ms;
-    info.idle_frames = idle_frames_.frames;
-    info.idle_frame_mean_ms = idle_frames_.mean_ms();
-    info.idle_frame_max_ms = idle_frames_.max_ms;
+    info.idle_frames = idle_frames_;
+    info.orbit_frames = orbit_frames_;
+    info.drawn_facets = drawn_facets_;
     if (cache_->has_color_maps())
         info.deviation_max = state_.view.deviation_max > 0.0f ? state_.view.deviation_max : cache_->max_deviation();
     const ViewOptions& v = state_.view;
@@ -635,12 +726,15 @@ void Viewer::mesh_ended()
     preview_revision_ = 0;
     state_.preview_triangles = 0;
     const MeshFrameStats& stats = state_.mesh_frames;
+    const FrameStats& f = stats.frames;
     const Model* model = state_.session.model();
     std::fprintf(stderr,
-                 "surfmend: %s: %zu frames while meshing, mean %.1f ms, max %.1f ms (idle frames so far: "
-                 "%zu, mean %.1f ms, max %.1f ms); %zu preview uploads, slowest %.1f ms%s\n",
-                 state_.session.status.c_str(), stats.frames, stats.mean_ms(), stats.max_ms, idle_frames_.frames,
-                 idle_frames_.mean_ms(), idle_frames_.max_ms, stats.preview_uploads, stats.max_upload_ms,
+                 "surfmend: %s: %zu frames while meshing, mean %.1f ms, p95 %.1f ms, max %.1f ms, %zu over 50 ms "
+                 "(idle frames so far: %zu, mean %.1f ms, p95 %.1f ms, max %.1f ms); %zu preview uploads, slowest "
+                 "%.1f ms%s\n",
+                 state_.session.status.c_str(), f.frames(), f.mean_ms(), f.p95_ms(), f.max_ms(), f.count_over(50.0),
+                 idle_frames_.frames(), idle_frames_.mean_ms(), idle_frames_.p95_ms(), idle_frames_.max_ms(),
+                 stats.preview_uploads, stats.max_upload_ms,
                  model && model->mesh ? (", " + std::to_string(model->surface.facet_count()) + " triangles").c_str() : "");
 }
 
@@ -975,6 +1069,9 @@ bool Viewer::run_edit_command(const Command& c)
         break;
     case Op::Features:
         state_.view.feature_edges = c.on;
+        break;
+    case Op::Lod:
+        state_.view.coarse_while_moving = c.on;
         break;
     case Op::DetectFeatures:
         error = session.detect_features(c.numbers[0]);

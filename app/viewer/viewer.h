@@ -4,12 +4,16 @@
 //!
 //! Frame order (STYLE.md §2.4): events → finished jobs → ImGui panels (may change the document)
 //! → batch step → cache.sync(document) → 3D view → ImGui → (screenshot) → swap.
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <glm/mat4x4.hpp>
 
 #include "viewer/app_state.h"
 #include "viewer/options.h"
@@ -26,6 +30,7 @@ namespace render {
 class MeshCache;
 class Picker;
 class Renderer;
+class SceneTarget;
 } // namespace render
 
 //! The commands the options ask for: open MODEL, the script, the final screenshot, or a
@@ -120,7 +125,21 @@ private:
     int view_x_pixels_ = 0; //!< the same in framebuffer pixels
     int view_w_pixels_ = 1;
     double max_frame_ms_ = 0.0; //!< slowest frame (events to swap) since the last screenshot
-    MeshFrameStats idle_frames_; //!< frames with no job running (no screenshot), for comparison
+    FrameStats idle_frames_;    //!< frames with no job running (no screenshot), for comparison
+    //! `orbit`: frames left to turn, degrees per frame, and the frame times of the last orbit.
+    int orbit_left_ = 0;
+    float orbit_degrees_ = 0.0f;
+    FrameStats orbit_frames_;
+    //! --frame-log: one CSV line per frame (phases in ms); null when not asked for.
+    std::FILE* frame_log_ = nullptr;
+    std::size_t frame_index_ = 0;
+    std::size_t drawn_facets_ = 0; //!< facets drawn in the last frame
+    glm::mat4 last_view_{0.0f};    //!< the camera's view matrix of the last frame
+    std::chrono::steady_clock::time_point moved_at_{}; //!< when the camera last moved
+    std::unique_ptr<render::SceneTarget> scene_; //!< the last picture of the 3D view
+    const render::MeshCache* seen_cache_ = nullptr; //!< cache and generation drawn from last frame
+    std::uint64_t seen_generation_ = 0;
+    bool deferred_ = false; //!< the last frame showed the old picture after an upload
 };
 
 } // namespace app

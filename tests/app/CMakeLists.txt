@@ -6,6 +6,7 @@ add_executable(app_tests
   camera_test.cpp
   draw_data_test.cpp
   edits_test.cpp
+  frame_stats_test.cpp
   history_test.cpp
   job_test.cpp
   load_test.cpp

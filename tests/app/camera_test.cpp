@@ -100,3 +100,23 @@ TEST_CASE("parse_view_axis: the script names", "[app][camera]")
     CHECK_FALSE(app::parse_view_axis("top"));
     CHECK(std::string(app::to_string(app::ViewAxis::Y)) == "y");
 }
+
+TEST_CASE("Camera: spin turns about the view's vertical axis, 360 degrees come back", "[app][camera]")
+{
+    app::Camera camera;
+    camera.set_viewport(800, 600);
+    camera.set_view(app::ViewAxis::Y); // eye on +y, z up
+    camera.fit(glm::vec3(-1.0f), glm::vec3(1.0f));
+    const glm::vec3 eye = camera.eye();
+    const glm::vec3 up = glm::conjugate(camera.orientation()) * glm::vec3(0, 1, 0);
+    camera.spin(90.0f);
+    const glm::vec3 turned = camera.eye();
+    // Still at the same distance and height (the up axis did not move); a quarter turn round it.
+    CHECK(glm::length(turned - camera.target()) == Approx(camera.distance()));
+    CHECK(glm::dot(turned - camera.target(), up) == Approx(glm::dot(eye - camera.target(), up)).margin(1e-4));
+    CHECK(glm::dot(glm::normalize(turned - camera.target()), glm::normalize(eye - camera.target())) ==
+          Approx(0.0f).margin(1e-4));
+    for (int i = 0; i < 9; ++i)
+        camera.spin(30.0f);
+    CHECK(glm::length(camera.eye() - eye) == Approx(0.0f).margin(1e-4));
+}

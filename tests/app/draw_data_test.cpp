@@ -1,5 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <cmath>
+#include <map>
+
 #include <glm/geometric.hpp>
 
 #include "engine/repair/diagnose.h"
@@ -148,4 +152,93 @@ TEST_CASE("to_draw_data: an empty surface gives empty arrays", "[app][draw_data]
     CHECK(data.empty());
     CHECK(data.line_indices.empty());
     CHECK(data.bbox_min.x > data.bbox_max.x);
+}
+
+namespace {
+
+//! The cube [-1,1]^3 with each face split into m x m squares (2 m^2 triangles each), welded,
+//! every facet facing outwards.
+engine::IndexedSoup fine_cube(int m)
+{
+    engine::IndexedSoup s;
+    std::map<std::array<long, 3>, std::uint32_t> ids;
+    auto vertex = [&](const engine::Vec3& p) {
+        const std::array<long, 3> key{std::lround(p.x * 4 * m), std::lround(p.y * 4 * m), std::lround(p.z * 4 * m)};
+        const auto [it, added] = ids.try_emplace(key, static_cast<std::uint32_t>(s.positions.size()));
+        if (added)
+            s.positions.push_back(p);
+        return it->second;
+    };
+    for (int axis = 0; axis < 3; ++axis)
+        for (const double side : {-1.0, 1.0})
+            for (int i = 0; i < m; ++i)
+                for (int j = 0; j < m; ++j)
+                {
+                    auto point = [&](int a, int b) {
+                        engine::Vec3 p(0.0);
+                        p[axis] = side;
+                        p[(axis + 1) % 3] = -1.0 + 2.0 * a / m;
+                        p[(axis + 2) % 3] = -1.0 + 2.0 * b / m;
+                        return p;
+                    };
+                    const engine::Vec3 q[4] = {point(i, j), point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)};
+                    for (const auto& tri : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}})
+                    {
+                        engine::Tri t{vertex(q[tri[0]]), vertex(q[tri[1]]), vertex(q[tri[2]])};
+                        const engine::Vec3& a = s.positions[t[0]];
+                        const engine::Vec3 n = glm::cross(s.positions[t[1]] - a, s.positions[t[2]] - a);
+                        if (glm::dot(n, a) < 0.0)
+                            std::swap(t[1], t[2]);
+                        s.triangles.push_back(t);
+                    }
+                }
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("cluster_lod: a fine cube becomes a coarse one of about the asked size, same shape and sides",
+          "[app][draw_data][lod]")
+{
+    const engine::IndexedSoup cube = fine_cube(100); // 120 000 facets
+    REQUIRE(cube.facet_count() == 120000);
+    const glm::dvec3 origin(0.5, 0.0, 0.0);
+    const app::LodSurface lod = app::cluster_lod(cube, origin, 5000);
+    CHECK(lod.facet_count() > 2500);
+    CHECK(lod.facet_count() < 10000);
+    REQUIRE(lod.corner_positions.size() == 3 * lod.facet_count());
+    REQUIRE(lod.corner_normals.size() == 3 * lod.facet_count());
+    double area = 0.0;
+    std::size_t outward = 0;
+    for (std::size_t f = 0; f < lod.facet_count(); ++f)
+    {
+        REQUIRE(lod.source_facet[f] < cube.facet_count());
+        const glm::dvec3 a = glm::dvec3(lod.corner_positions[3 * f]) + origin;
+        const glm::dvec3 b = glm::dvec3(lod.corner_positions[3 * f + 1]) + origin;
+        const glm::dvec3 c = glm::dvec3(lod.corner_positions[3 * f + 2]) + origin;
+        for (const auto& p : {a, b, c})
+            CHECK(glm::length(p) < std::sqrt(3.0) + 1e-4); // cluster means stay inside the hull
+        area += 0.5 * glm::length(glm::cross(b - a, c - a));
+        // The facet faces the same way as the one it stands for (outwards).
+        if (glm::dot(glm::dvec3(lod.corner_normals[3 * f]), (a + b + c) / 3.0) > 0.0)
+            ++outward;
+    }
+    CHECK(area == Approx(24.0).epsilon(0.1));
+    CHECK(outward == lod.facet_count());
+}
+
+TEST_CASE("add_lod: only surfaces above lod_min_facets get a coarse stand-in", "[app][draw_data][lod]")
+{
+    const engine::IndexedSoup small = fine_cube(20);
+    app::DrawData data = app::to_draw_data(small);
+    app::add_lod(data, small);
+    CHECK(data.lod == nullptr);
+    const engine::IndexedSoup big = fine_cube(260); // 811 200 facets
+    REQUIRE(big.facet_count() > app::lod_min_facets);
+    app::DrawData big_data;
+    big_data.origin = app::draw_origin(big);
+    app::add_lod(big_data, big);
+    REQUIRE(big_data.lod != nullptr);
+    CHECK(big_data.lod->facet_count() > app::lod_target_facets / 2);
+    CHECK(big_data.lod->facet_count() < app::lod_target_facets * 2);
 }

@@ -140,3 +140,24 @@ TEST_CASE("parse_script: colour by part / zone / shell and the before/after togg
     CHECK_THROWS_WITH(app::parse_script("color parts\n", "c.txt"),
                       "c.txt:1: usage: color shaded|deviation|quality|part|zone|shell");
 }
+
+TEST_CASE("parse_script: orbit and wait", "[app][script]")
+{
+    const auto c = app::parse_script("orbit 40\norbit 10 -2.5\nwait 7\nlod off\n", "s.txt");
+    REQUIRE(c.size() == 4);
+    CHECK(c[3].op == Command::Op::Lod);
+    CHECK_FALSE(c[3].on);
+    CHECK_THROWS_WITH(app::parse_script("lod maybe\n", "s.txt"), "s.txt:1: usage: lod on|off");
+    CHECK(c[0].op == Command::Op::Orbit);
+    CHECK(c[0].frames == 40);
+    REQUIRE(c[0].numbers.size() == 1);
+    CHECK(c[0].numbers[0] == 3.0);
+    CHECK(c[1].frames == 10);
+    CHECK(c[1].numbers[0] == -2.5);
+    CHECK(c[2].op == Command::Op::Wait);
+    CHECK(c[2].frames == 7);
+    CHECK_THROWS_WITH(app::parse_script("orbit\n", "s.txt"), "s.txt:1: usage: orbit FRAMES [DEG]");
+    CHECK_THROWS_WITH(app::parse_script("orbit 0\n", "s.txt"), "s.txt:1: usage: orbit FRAMES [DEG]");
+    CHECK_THROWS_WITH(app::parse_script("orbit 5 fast\n", "s.txt"), "s.txt:1: usage: orbit FRAMES [DEG]");
+    CHECK_THROWS_WITH(app::parse_script("wait 3 4\n", "s.txt"), "s.txt:1: usage: wait FRAMES");
+}

@@ -122,8 +122,9 @@ void draw_progress(AppState& state)
     if (ImGui::Button("Cancel meshing"))
         session.cancel();
     ImGui::EndDisabled();
-    const MeshFrameStats& f = state.mesh_frames;
-    ImGui::TextDisabled("frames: %zu, mean %.1f ms, max %.1f ms", f.frames, f.mean_ms(), f.max_ms);
+    const FrameStats& f = state.mesh_frames.frames;
+    ImGui::TextDisabled("frames: %zu, mean %.1f ms, p95 %.1f ms, max %.1f ms", f.frames(), f.mean_ms(), f.p95_ms(),
+                        f.max_ms());
 }
 
 void draw_result(AppState& state, MesherActions& actions)

@@ -83,14 +83,22 @@ void MeshCache::sync_groups(ColorMode mode)
     upload_array(GL_ARRAY_BUFFER, corner_group_color_, colors);
     glBindVertexArray(surface_vao_.id());
     float3_attribute(5, corner_group_color_);
+    if (has_lod())
+    {
+        upload_array(GL_ARRAY_BUFFER, lod_group_color_, gather_lod(colors));
+        glBindVertexArray(lod_vao_.id());
+        float3_attribute(5, lod_group_color_);
+    }
     glBindVertexArray(0);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     groups_mode_ = mode;
     group_count_ = groups.count;
+    ++generation_;
 }
 
 void MeshCache::upload(const DrawData& data)
 {
+    ++generation_;
     static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "tightly packed vertex arrays");
     if (!surface_vao_)
     {
@@ -185,6 +193,73 @@ void MeshCache::upload(const DrawData& data)
     bbox_min_ = data.bbox_min;
     bbox_max_ = data.bbox_max;
     origin_ = data.origin;
+    upload_lod(data);
+}
+
+template <class T>
+std::vector<T> MeshCache::gather_lod(const std::vector<T>& corner_values) const
+{
+    std::vector<T> out(lod_corner_count_);
+    for (std::size_t f = 0; f < lod_source_.size(); ++f)
+    {
+        const std::size_t corner = 3 * std::size_t{lod_source_[f]};
+        const T value = corner < corner_values.size() ? corner_values[corner] : T{};
+        out[3 * f] = out[3 * f + 1] = out[3 * f + 2] = value;
+    }
+    return out;
+}
+
+void MeshCache::upload_lod(const DrawData& data)
+{
+    const LodSurface* lod = data.lod.get();
+    if (!lod || lod->corner_positions.size() != 3 * lod->source_facet.size())
+    {
+        lod_corner_count_ = 0;
+        lod_source_.clear();
+        return;
+    }
+    if (!lod_vao_)
+    {
+        lod_vao_ = VertexArray::create();
+        lod_positions_ = Buffer::create();
+        lod_normals_ = Buffer::create();
+        lod_flags_ = Buffer::create();
+        lod_deviation_ = Buffer::create();
+        lod_min_angle_ = Buffer::create();
+        lod_group_color_ = Buffer::create();
+        glBindVertexArray(lod_vao_.id());
+        float3_attribute(0, lod_positions_);
+        float3_attribute(1, lod_normals_);
+        glBindBuffer(GL_ARRAY_BUFFER, lod_flags_.id());
+        glEnableVertexAttribArray(2);
+        glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(std::uint32_t), nullptr);
+        glBindVertexArray(0);
+    }
+    lod_source_ = lod->source_facet;
+    lod_corner_count_ = lod->corner_positions.size();
+    upload_array(GL_ARRAY_BUFFER, lod_positions_, lod->corner_positions);
+    upload_array(GL_ARRAY_BUFFER, lod_normals_, lod->corner_normals);
+    upload_array(GL_ARRAY_BUFFER, lod_flags_, gather_lod(data.corner_flags));
+    glBindVertexArray(lod_vao_.id());
+    for (const auto& [location, buffer, values] :
+         {std::tuple{3u, &lod_deviation_, &data.corner_deviation}, std::tuple{4u, &lod_min_angle_, &data.corner_min_angle}})
+    {
+        if (has_maps_)
+        {
+            upload_array(GL_ARRAY_BUFFER, *buffer, gather_lod(*values));
+            glEnableVertexAttribArray(location);
+            glVertexAttribPointer(location, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+        }
+        else
+        {
+            glDisableVertexAttribArray(location);
+            glVertexAttrib1f(location, 0.0f);
+        }
+    }
+    glDisableVertexAttribArray(5);
+    glVertexAttrib3f(5, 0.0f, 0.0f, 0.0f);
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
 void MeshCache::sync_selection(const Selection& selection, std::uint64_t document_revision)
@@ -192,6 +267,7 @@ void MeshCache::sync_selection(const Selection& selection, std::uint64_t documen
     if (!surface_vao_ || selection.change == selection_change_)
         return;
     selection_change_ = selection.change;
+    ++generation_;
     // The selection's ids are the document's: not drawn on the stage's input.
     const bool current = selection.revision == document_revision && document_revision == revision_ && !showing_before_;
     std::vector<std::uint32_t> flags = base_flags_;
@@ -229,6 +305,8 @@ void MeshCache::sync_selection(const Selection& selection, std::uint64_t documen
     }
     highlight_points_ = indices.size() - highlight_edges_;
     upload_array(GL_ARRAY_BUFFER, corner_flags_, flags);
+    if (has_lod())
+        upload_array(GL_ARRAY_BUFFER, lod_flags_, gather_lod(flags));
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     glBindVertexArray(highlight_vao_.id());
     upload_array(GL_ELEMENT_ARRAY_BUFFER, highlight_indices_, indices);
@@ -255,12 +333,13 @@ void MeshCache::draw_highlight_points() const
     glBindVertexArray(0);
 }
 
-void MeshCache::draw_surface() const
+void MeshCache::draw_surface(bool coarse) const
 {
     if (corner_count_ == 0)
         return;
-    glBindVertexArray(surface_vao_.id());
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(corner_count_));
+    const bool lod = coarse && has_lod();
+    glBindVertexArray(lod ? lod_vao_.id() : surface_vao_.id());
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(lod ? lod_corner_count_ : corner_count_));
     glBindVertexArray(0);
 }
 

@@ -53,6 +53,9 @@ public:
 
     void sync_selection(const Selection& selection, std::uint64_t document_revision);
     std::uint64_t revision() const { return revision_; }
+    //! Changes with every upload (surface, selection, group colours): a picture of the cache
+    //! drawn at one generation is the picture of it until the next (render::SceneKey).
+    std::uint64_t generation() const { return generation_; }
 
     bool empty() const { return corner_count_ == 0; }
     std::size_t facet_count() const { return corner_count_ / 3; }
@@ -62,8 +65,13 @@ public:
     const glm::vec3& bbox_max() const { return bbox_max_; }
     const glm::dvec3& origin() const { return origin_; }
 
-    //! Draws the facets with the bound program (attributes 0 position, 1 normal, 2 flags).
-    void draw_surface() const;
+    //! Draws the facets with the bound program (attributes 0 position, 1 normal, 2 flags), or
+    //! with \p coarse and has_lod() the coarse stand-in (same attributes, gathered from the
+    //! facets it stands for).
+    void draw_surface(bool coarse = false) const;
+    //! True if the drawn arrays came with a coarse stand-in (DrawData::lod).
+    bool has_lod() const { return lod_corner_count_ > 0; }
+    std::size_t lod_facet_count() const { return lod_corner_count_ / 3; }
     //! Draws one edge set as GL_LINES with the bound program (attribute 0 position).
     void draw_edges(EdgeKind kind) const;
     //! The highlighted edges (GL_LINES) and vertices (GL_POINTS) of the selection.
@@ -77,8 +85,13 @@ public:
 
 private:
     void upload(const DrawData& data);
+    void upload_lod(const DrawData& data);
+    //! Per-corner values of the coarse surface: those of the first corner of each facet's source.
+    template <class T>
+    std::vector<T> gather_lod(const std::vector<T>& corner_values) const;
 
     std::uint64_t revision_ = ~std::uint64_t{0};
+    std::uint64_t generation_ = 0;
     bool showing_before_ = false, overlay_on_ = false;
     ModelPtr shown_; //!< the model drawn (null for a preview)
     StageOverlayInfo overlay_;
@@ -103,6 +116,11 @@ private:
     std::size_t selected_facets_ = 0;
     std::size_t vertex_count_ = 0;
     std::uint64_t selection_change_ = ~std::uint64_t{0};
+    //! The coarse stand-in: its own VAO; lod_source_ = DrawData::lod->source_facet.
+    VertexArray lod_vao_;
+    Buffer lod_positions_, lod_normals_, lod_flags_, lod_deviation_, lod_min_angle_, lod_group_color_;
+    std::vector<std::uint32_t> lod_source_;
+    std::size_t lod_corner_count_ = 0;
 };
 
 } // namespace app::render

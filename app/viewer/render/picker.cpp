@@ -47,7 +47,9 @@ PickResult Picker::pick(const MeshCache& cache, const glm::mat4& mvp, int width,
 
     glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.id());
     glViewport(0, 0, width, height);
-    glDisable(GL_SCISSOR_TEST);
+    // Only the pixels read back are rasterised: a click costs the vertex work, not a frame.
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x0, y0, x1 - x0, y1 - y0);
     glDisable(GL_BLEND);
     glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
     glClearDepth(1.0);
@@ -69,6 +71,7 @@ PickResult Picker::pick(const MeshCache& cache, const glm::mat4& mvp, int width,
     glReadPixels(x0, y0, 1, 1, GL_DEPTH_COMPONENT, GL_FLOAT, &result.depth);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glDisable(GL_DEPTH_TEST);
+    glDisable(GL_SCISSOR_TEST);
 
     const std::size_t facets = cache.facet_count();
     for (std::size_t i = 0; i < pixels.size(); i += 4)

@@ -64,8 +64,9 @@ std::string Renderer::reload()
     }
 }
 
-void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options) const
+void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options, bool coarse) const
 {
+    coarse = coarse && cache.has_lod();
     if (cache.empty())
         return;
     const glm::mat4 view = camera.view();
@@ -94,7 +95,7 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
     glUniform1i(programs_.mesh_color_mode, static_cast<GLint>(mode));
     glUniform1f(programs_.mesh_deviation_max,
                 options.deviation_max > 0.0f ? options.deviation_max : cache.max_deviation());
-    cache.draw_surface();
+    cache.draw_surface(coarse);
 
     glUseProgram(programs_.lines.id());
     glUniformMatrix4fv(programs_.lines_mvp, 1, GL_FALSE, glm::value_ptr(mvp));
@@ -102,7 +103,7 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
-    if (options.wireframe)
+    if (options.wireframe && !coarse)
     {
         glLineWidth(1.0f);
         const glm::vec4 color(palette::wire, palette::wire_alpha);

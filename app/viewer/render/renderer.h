@@ -21,7 +21,9 @@ public:
     std::string reload();
 
     //! Draws into the current viewport (the caller sets glViewport and clears).
-    void draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options) const;
+    //! With \p coarse (the camera is moving) a cache with a coarse stand-in draws that instead of
+    //! the surface, and no wireframe.
+    void draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options, bool coarse = false) const;
 
 private:
     struct Programs
