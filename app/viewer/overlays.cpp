@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <glm/geometric.hpp>
+
 #include "engine/core/edges.h"
 #include "engine/pipeline.h"
 #include "viewer/document.h"
@@ -123,6 +125,42 @@ FacetGroups facet_groups(const engine::IndexedSoup& surface, ColorMode mode)
     for (std::size_t f = 0; f < n; ++f)
         labels[f] = groups.find(static_cast<std::uint32_t>(f));
     return renumber(labels);
+}
+
+ZoneList zone_list(const engine::IndexedSoup& surface)
+{
+    const FacetGroups groups = facet_groups(surface, ColorMode::Zone);
+    ZoneList out;
+    out.set.kind = "zone";
+    out.set.type = engine::ElementType::Facet;
+    out.set.description = "facets connected across edges of two consistently oriented facets";
+    std::vector<double> area(groups.count, 0.0);
+    std::vector<std::uint32_t> size(groups.count, 0);
+    for (std::size_t f = 0; f < groups.facet_group.size(); ++f)
+    {
+        const engine::Tri& t = surface.triangles[f];
+        const engine::Vec3& a = surface.positions[t[0]];
+        area[groups.facet_group[f]] += 0.5 * glm::length(glm::cross(surface.positions[t[1]] - a, surface.positions[t[2]] - a));
+        ++size[groups.facet_group[f]];
+    }
+    // Group ids follow the first facets, so a stable sort by area keeps that order for ties.
+    std::vector<std::uint32_t> order(groups.count);
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return area[x] > area[y]; });
+    std::vector<std::uint32_t> start(groups.count + 1, 0);
+    for (std::size_t k = 0; k < order.size(); ++k)
+        start[k + 1] = start[k] + size[order[k]];
+    std::vector<std::uint32_t> rank(groups.count);
+    for (std::size_t k = 0; k < order.size(); ++k)
+        rank[order[k]] = static_cast<std::uint32_t>(k);
+    out.set.ids.resize(groups.facet_group.size());
+    std::vector<std::uint32_t> next(start.begin(), start.end() - 1);
+    for (std::size_t f = 0; f < groups.facet_group.size(); ++f)
+        out.set.ids[next[rank[groups.facet_group[f]]]++] = static_cast<std::uint32_t>(f);
+    out.set.offsets = start;
+    for (const auto g : order)
+        out.area.push_back(area[g]);
+    return out;
 }
 
 glm::vec3 group_color(std::uint32_t id)

@@ -33,6 +33,18 @@ struct FacetGroups
 //! opposite directions, Shell = connected across any shared edge. Other modes: empty.
 FacetGroups facet_groups(const engine::IndexedSoup& surface, ColorMode mode);
 
+//! The zones of a surface for the diagnostics list (issue 6 §4: "zones with area").
+struct ZoneList
+{
+    //! Kind "zone", facet ids, one item per zone, largest area first.
+    engine::ElementSet set;
+    std::vector<double> area; //!< of each item
+};
+
+//! \brief The zones of \p surface (facet_groups(surface, ColorMode::Zone)), as a facet set
+//! ordered by decreasing area (ties: the zone of the lower first facet first).
+ZoneList zone_list(const engine::IndexedSoup& surface);
+
 //! A distinct, stable colour per group id: hue by the golden angle from a hash of the id,
 //! saturation and value from two more bits of it, never close to the background.
 glm::vec3 group_color(std::uint32_t id);

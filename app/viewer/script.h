@@ -26,7 +26,8 @@
 //!   export PATH          the surface (format from the extension: .stl .obj .ply .off)
 //!   export-report PATH   the reports as JSON
 //!   show KIND ITEM       frame + highlight item ITEM of the report set KIND (as a click in the
-//!                        diagnostics list); KIND "hole" = the boundary loops
+//!                        diagnostics list); KIND "hole" = the boundary loops, "zone" = the
+//!                        zones, largest area first
 //!   expect-facets N      fail (exit 2) unless the surface has N facets (checks in scripts)
 //!   expect-closed        fail unless the surface has no boundary, non-manifold or inconsistent edge
 //! Mesher (issue 6 §6-7):

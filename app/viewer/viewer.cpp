@@ -1010,11 +1010,17 @@ bool Viewer::run_edit_command(const Command& c)
             reports.push_back(&r);
         reports.push_back(&model->diagnosis.report);
         engine::ElementSet hole;
+        ZoneList zones;
         const engine::ElementSet* set = nullptr;
         if (c.text == "hole" && c.ids[0] < model->boundary_loops.size())
         {
             hole = loop_as_set(model->boundary_loops[c.ids[0]]);
             set = &hole;
+        }
+        else if (c.text == "zone")
+        {
+            zones = zone_list(model->surface);
+            set = &zones.set;
         }
         else if (c.text != "hole")
             set = find_set(reports, c.text);

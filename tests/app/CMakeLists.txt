@@ -398,6 +398,13 @@ select facets 0
 flip
 color zone
 screenshot ${colors_dir}/zone_flipped.png
+# the diagnostics' zone list, largest area first: the right cube, the left one less the
+# flipped facet, the flipped facet
+color shaded
+show zone 0
+screenshot ${colors_dir}/zone_item_0.png
+show zone 2
+screenshot ${colors_dir}/zone_item_2.png
 quit
 ")
 add_test(NAME viewer_color_groups COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${colors_dir}/groups.txt)
@@ -438,8 +445,13 @@ if(can_check_pixels)
            COMMAND ${CHECK_COLORS} groups ${colors_dir}/part_weld.png --mode part --count 2)
   add_test(NAME viewer_color_zone_flipped
            COMMAND ${CHECK_COLORS} groups ${colors_dir}/zone_flipped.png --mode zone --count 3 --runs-expect 1 2)
+  add_test(NAME viewer_show_zone_pixels
+           COMMAND ${CHECK_SESSION} selection ${colors_dir}/zone_item_0.png --expect-selected 12 --min-pixels 2000)
+  add_test(NAME viewer_show_zone_single
+           COMMAND ${CHECK_SESSION} selection ${colors_dir}/zone_item_2.png --expect-selected 1 --min-pixels 0)
   set_tests_properties(viewer_color_shaded_pixels viewer_color_part_pixels viewer_color_shell_pixels
                        viewer_color_zone_stage_pixels viewer_color_part_stage_pixels viewer_color_zone_flipped
+                       viewer_show_zone_pixels viewer_show_zone_single
                        PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_color_files)
   add_test(NAME viewer_before_after_pixels
            COMMAND ${CHECK_COLORS} before-after ${colors_dir}/gap_before.png ${colors_dir}/gap_after.png --stage gaps)

@@ -8,6 +8,7 @@
 #include "viewer/draw_data.h"
 #include "viewer/load.h"
 #include "viewer/overlays.h"
+#include "viewer/selection.h"
 #include "viewer/session.h"
 #include "viewer/view_options.h"
 
@@ -60,6 +61,27 @@ TEST_CASE("facet_groups: parts, shells and zones of two cubes, one facet flipped
     CHECK(zones.facet_group[21] == 1);
 
     CHECK(app::facet_groups(s, app::ColorMode::Shaded).facet_group.empty());
+}
+
+TEST_CASE("zone_list: zones as facet items, largest area first, with their areas", "[app][overlays]")
+{
+    engine::IndexedSoup s;
+    fixtures::append_part(s, fixtures::cube_surface(), 0, "a");               // area 6
+    fixtures::append_part(s, fixtures::cube_surface({3, 0, 0}, 2.0), 1, "b"); // area 24
+    std::swap(s.triangles[20][1], s.triangles[20][2]); // facet 20 (second cube) its own zone
+    const app::ZoneList zones = app::zone_list(s);
+    REQUIRE(zones.set.item_count() == 3);
+    REQUIRE(zones.area.size() == 3);
+    CHECK(zones.set.type == engine::ElementType::Facet);
+    CHECK(zones.area[0] == Approx(22.0)); // the big cube less the flipped facet (half a 2x2 face)
+    CHECK(zones.area[1] == Approx(6.0));
+    CHECK(zones.area[2] == Approx(2.0));
+    CHECK(app::item_ids(zones.set, 2) == std::vector<std::uint32_t>{20});
+    const std::vector<std::uint32_t> small = app::item_ids(zones.set, 1);
+    CHECK(small.size() == 12);
+    CHECK(small.front() == 0);
+    CHECK(app::item_ids(zones.set, 0).size() == 11);
+    CHECK(zones.set.ids.size() == 24); // every facet once
 }
 
 TEST_CASE("facet_groups: a facet on a non-manifold edge splits zones but not shells", "[app][overlays]")

@@ -268,6 +268,19 @@ void draw_report(const engine::IndexedSoup& surface, const engine::StageReport& 
 {
     ImGui::Text("%s  (%.3f s)", report.stage.c_str(), report.seconds);
     ImGui::Indent();
+    // What is left unresolved, first; then the stage's figures.
+    for (const auto& warning : report.warnings)
+        ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "! %s", warning.c_str());
+    if (!report.counts.empty())
+    {
+        const std::string label = "counts: " + std::to_string(report.counts.size()) + "##counts" + report.stage;
+        if (ImGui::TreeNode(label.c_str()))
+        {
+            for (const auto& [name, value] : report.counts)
+                ImGui::Text("%s  %.6g", name.c_str(), value);
+            ImGui::TreePop();
+        }
+    }
     for (const auto& set : report.flagged)
         if (set.item_count() > 0)
             draw_element_set(surface, set, "flagged", selection, actions);
@@ -307,6 +320,33 @@ void draw_diagnostics(ToolsPanel& panel, AppState& state, ToolActions& actions)
                 }
                 ImGui::PopID();
             }
+            ImGui::TreePop();
+        }
+        // Zones (connected, consistently oriented) with their areas; the edge table is built
+        // when the node is opened (about a second for a million facets: closed at first then).
+        const ModelPtr current = session.document().share_model();
+        const std::string zones_label = panel.zones_of == current
+                                            ? "zones: " + std::to_string(panel.zones.set.item_count()) + "##zones"
+                                            : std::string("zones##zones");
+        const bool small = model->surface.facet_count() <= session.sync_limit;
+        if (ImGui::TreeNodeEx(zones_label.c_str(), small ? ImGuiTreeNodeFlags_DefaultOpen : 0))
+        {
+            if (panel.zones_of != current)
+            {
+                panel.zones = zone_list(model->surface);
+                panel.zones_of = current;
+            }
+            const ZoneList& zones = panel.zones;
+            for (std::size_t i = 0; i < zones.set.item_count() && i < max_items_listed; ++i)
+            {
+                const std::size_t facets = zones.set.offsets[i + 1] - zones.set.offsets[i];
+                char text[96];
+                std::snprintf(text, sizeof text, "zone %zu: %zu facets, area %.4g##zone%zu", i, facets, zones.area[i], i);
+                if (ImGui::Selectable(text) && !session.busy())
+                    frame_and_highlight(model->surface, zones.set, i, selection, actions);
+            }
+            if (zones.set.item_count() > max_items_listed)
+                ImGui::TextDisabled("... %zu more", zones.set.item_count() - max_items_listed);
             ImGui::TreePop();
         }
         for (const auto& report : model->stage_reports)

@@ -8,6 +8,7 @@
 
 #include "engine/core/soup.h"
 #include "viewer/app_state.h"
+#include "viewer/overlays.h"
 
 namespace app {
 
@@ -27,6 +28,9 @@ struct ToolsPanel
     double move_to[3] = {0.0, 0.0, 0.0};
     std::uint64_t filled_from_change = 0; //!< the selection change the fields were filled from
     std::string message; //!< result of the last operation
+    //! The zone list of the diagnostics, computed when its node is first opened for a model.
+    ModelPtr zones_of;
+    ZoneList zones;
 
     //! Draws the panel at the right edge of the window, full height under the menu bar.
     ToolActions draw(AppState& state);
