@@ -74,6 +74,7 @@ std::string capture_report_json(const CaptureInfo& info)
         {"frame_mean_ms", info.orbit_frames.mean_ms()},
         {"frame_p95_ms", info.orbit_frames.p95_ms()},
         {"frame_max_ms", info.orbit_frames.max_ms()},
+        {"drawn_facets", info.orbit_drawn_facets},
     };
     j["drawn_facets"] = info.drawn_facets;
     j["wireframe"] = info.view.wireframe;

@@ -32,6 +32,7 @@ struct CaptureInfo
     FrameStats mesh_frames; //!< of the running mesh, or the last one
     FrameStats idle_frames; //!< frames with no job, for comparison (screenshot frames left out)
     FrameStats orbit_frames; //!< of the last `orbit` command (camera turning every frame)
+    std::size_t orbit_drawn_facets = 0; //!< facets drawn in its last frame (the coarse stand-in's)
     std::size_t drawn_facets = 0; //!< facets drawn in the last frame (fewer than the model's with a LOD)
     //! The top of the deviation scale the view used (0 without a mesher result).
     float deviation_max = 0.0f;

@@ -373,6 +373,7 @@ int Viewer::loop()
         if (orbit_frame && !capture_path)
         {
             orbit_frames_.add(frame_ms);
+            orbit_drawn_facets_ = drawn_facets_;
             if (--orbit_left_ == 0)
                 std::fprintf(stderr,
                              "surfmend: orbit: %zu frames, mean %.1f ms, p95 %.1f ms, max %.1f ms (%zu facets "
@@ -648,6 +649,7 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.mesh_frames = state_.mesh_frames.frames;
     info.idle_frames = idle_frames_;
     info.orbit_frames = orbit_frames_;
+    info.orbit_drawn_facets = orbit_drawn_facets_;
     info.drawn_facets = drawn_facets_;
     if (cache_->has_color_maps())
         info.deviation_max = state_.view.deviation_max > 0.0f ? state_.view.deviation_max : cache_->max_deviation();

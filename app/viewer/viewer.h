@@ -130,6 +130,7 @@ private:
     int orbit_left_ = 0;
     float orbit_degrees_ = 0.0f;
     FrameStats orbit_frames_;
+    std::size_t orbit_drawn_facets_ = 0; //!< facets drawn in the last orbit frame
     //! --frame-log: one CSV line per frame (phases in ms); null when not asked for.
     std::FILE* frame_log_ = nullptr;
     std::size_t frame_index_ = 0;

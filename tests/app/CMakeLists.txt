@@ -458,3 +458,36 @@ if(can_check_pixels)
   set_tests_properties(viewer_before_after_pixels PROPERTIES LABELS gui TIMEOUT 120
                        FIXTURES_REQUIRED viewer_before_after_files)
 endif()
+
+# --- A large model (issue 6 §1): a coarse stand-in while the camera turns --------------------
+# A generated closed cube of 480 000 facets (above lod_min_facets, draw_data.h). `orbit` turns
+# the camera every frame: with the stand-in (the default) fewer than half the facets are drawn,
+# with `lod off` all of them; the screenshots at rest draw the whole surface. The frame times
+# are printed (`surfmend: orbit: ...`), not asserted.
+set(large_dir ${CMAKE_CURRENT_BINARY_DIR}/large_model)
+file(MAKE_DIRECTORY ${large_dir})
+add_test(NAME viewer_large_model_make
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/make_fine_cube.py ${large_dir}/fine_cube.stl 200)
+set_tests_properties(viewer_large_model_make PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_large_stl)
+file(WRITE ${large_dir}/session.txt
+"# written by tests/app/CMakeLists.txt
+open ${large_dir}/fine_cube.stl
+expect-facets 480000
+orbit 6 4
+screenshot ${large_dir}/coarse.png
+lod off
+orbit 3 4
+screenshot ${large_dir}/full.png
+quit
+")
+add_test(NAME viewer_large_model COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${large_dir}/session.txt)
+set_tests_properties(viewer_large_model PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_REQUIRED viewer_large_stl
+                     FIXTURES_SETUP viewer_large_files)
+if(can_check_pixels)
+  add_test(NAME viewer_large_model_coarse
+           COMMAND ${CHECK_SESSION} orbit ${large_dir}/coarse.png --facets 480000 --frames 6 --coarse)
+  add_test(NAME viewer_large_model_full
+           COMMAND ${CHECK_SESSION} orbit ${large_dir}/full.png --facets 480000 --frames 3 --full)
+  set_tests_properties(viewer_large_model_coarse viewer_large_model_full
+                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_large_files)
+endif()

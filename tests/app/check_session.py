@@ -7,6 +7,9 @@
       the two files hold the same facet set (meshstats facethash: order-independent)
   check_session.py selection PNG [--min-pixels N] [--expect-selected N] [--convert CONVERT]
       the screenshot's sidecar reports N selected facets and the selection colour shows in the view
+  check_session.py orbit PNG --facets N --frames F [--coarse | --full]
+      the sidecar's last `orbit` turned F frames drawing fewer than N/2 facets (--coarse: the
+      coarse stand-in) or all N (--full); the screenshot itself (the camera at rest) drew all N
 Exit 0 if every check passes, 1 otherwise.
 """
 import argparse
@@ -23,7 +26,7 @@ def meshstats(args, tool, python):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=["stats", "same-facets", "selection"])
+    ap.add_argument("what", choices=["stats", "same-facets", "selection", "orbit"])
     ap.add_argument("files", nargs="+")
     ap.add_argument("--meshstats", default="meshstats.py")
     ap.add_argument("--python", default=sys.executable, help="python with numpy, for meshstats")
@@ -32,6 +35,10 @@ def main():
     ap.add_argument("--min-pixels", type=int, default=20)
     ap.add_argument("--expect-selected", type=int)
     ap.add_argument("--convert", default="convert")
+    ap.add_argument("--facets", type=int)
+    ap.add_argument("--frames", type=int)
+    ap.add_argument("--coarse", action="store_true")
+    ap.add_argument("--full", action="store_true")
     a = ap.parse_args()
     failures = []
 
@@ -45,6 +52,19 @@ def main():
         for e in a.expect:
             key, value = e.split("=", 1)
             check(str(stats.get(key)) == value, f"{key} = {stats.get(key)} (expected {value})")
+    elif a.what == "orbit":
+        with open(a.files[0] + ".json") as f:
+            side = json.load(f)
+        orbit = side["orbit"]
+        check(orbit["frames"] == a.frames, f"{orbit['frames']} orbit frames (expected {a.frames})")
+        drawn = orbit["drawn_facets"]
+        if a.coarse:
+            check(0 < drawn < a.facets // 2, f"{drawn} facets drawn while turning (coarse: 0 < n < {a.facets // 2})")
+        if a.full:
+            check(drawn == a.facets, f"{drawn} facets drawn while turning (expected all {a.facets})")
+        check(side["drawn_facets"] == a.facets, f"{side['drawn_facets']} facets in the picture at rest (expected {a.facets})")
+        print(f"info orbit frames: mean {orbit['frame_mean_ms']:.1f} ms, p95 {orbit['frame_p95_ms']:.1f} ms, "
+              f"max {orbit['frame_max_ms']:.1f} ms")
     elif a.what == "same-facets":
         out = meshstats(["facethash"] + a.files[:2], a.meshstats, a.python).split()
         hashes = out[0::2]
