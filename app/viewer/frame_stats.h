@@ -45,7 +45,8 @@ public:
     //! Frames slower than \p ms.
     std::size_t count_over(double ms) const
     {
-        return static_cast<std::size_t>(std::count_if(samples_.begin(), samples_.end(), [ms](double t) { return t > ms; }));
+        const auto slower = [ms](double t) { return t > ms; };
+        return static_cast<std::size_t>(std::count_if(samples_.begin(), samples_.end(), slower));
     }
 
 private:

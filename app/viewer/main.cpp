@@ -23,9 +23,10 @@ namespace {
 void keep_freed_heap()
 {
 #if defined(__GLIBC__)
-    if (mallopt(M_MMAP_THRESHOLD, 32 << 20) != 1 || mallopt(M_TRIM_THRESHOLD, 512 << 20) != 1 ||
-        mallopt(M_TOP_PAD, 32 << 20) != 1)
-        std::fprintf(stderr, "surfmend: note: mallopt refused a setting (frames may be slower)\n");
+    // Best effort: under a sanitizer (its own allocator) these are refused, and that is fine.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    mallopt(M_TOP_PAD, 32 << 20);
 #endif
 }
 

@@ -140,7 +140,8 @@ ZoneList zone_list(const engine::IndexedSoup& surface)
     {
         const engine::Tri& t = surface.triangles[f];
         const engine::Vec3& a = surface.positions[t[0]];
-        area[groups.facet_group[f]] += 0.5 * glm::length(glm::cross(surface.positions[t[1]] - a, surface.positions[t[2]] - a));
+        const engine::Vec3 n = glm::cross(surface.positions[t[1]] - a, surface.positions[t[2]] - a);
+        area[groups.facet_group[f]] += 0.5 * glm::length(n);
         ++size[groups.facet_group[f]];
     }
     // Group ids follow the first facets, so a stable sort by area keeps that order for ties.

@@ -570,8 +570,8 @@ std::optional<std::string> Viewer::step_batch()
     // While held, the preview of the snapshot is made current first (it is built on a worker).
     if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_))
         return std::nullopt;
-    if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || (state_.session.busy() && !held) || pick_request_ ||
-        cache_->revision() != state_.session.document().revision())
+    if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || (state_.session.busy() && !held) ||
+        pick_request_ || cache_->revision() != state_.session.document().revision())
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
     if (settle_frames_ > 0)
     {

@@ -341,7 +341,8 @@ void draw_diagnostics(ToolsPanel& panel, AppState& state, ToolActions& actions)
             {
                 const std::size_t facets = zones.set.offsets[i + 1] - zones.set.offsets[i];
                 char text[96];
-                std::snprintf(text, sizeof text, "zone %zu: %zu facets, area %.4g##zone%zu", i, facets, zones.area[i], i);
+                std::snprintf(text, sizeof text, "zone %zu: %zu facets, area %.4g##zone%zu", i, facets,
+                              zones.area[i], i);
                 if (ImGui::Selectable(text) && !session.busy())
                     frame_and_highlight(model->surface, zones.set, i, selection, actions);
             }
