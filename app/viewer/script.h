@@ -9,6 +9,11 @@
 //!   view iso|x|y|z       standard view, fitted
 //!   wireframe on|off     wireframe overlay
 //!   quit                 exit 0 (the end of the script does the same)
+//!   orbit FRAMES [DEG]   turn the camera DEG (default 3) about the view's vertical axis every
+//!                        frame for FRAMES frames, as a drag would; the frame times are printed
+//!                        (`surfmend: orbit: ...`) and go to the next screenshot's sidecar
+//!   wait FRAMES          draw FRAMES frames doing nothing
+//!   lod on|off           a large model's coarse stand-in while the camera moves (default on)
 //! Selection and edits (ids are those of the current surface; see app_state / viewer README):
 //!   select facets ID...  select these facets (select add ID... adds to the selection)
 //!   select none | select zone | select angle DEG   clear / grow the selection
@@ -21,7 +26,8 @@
 //!   export PATH          the surface (format from the extension: .stl .obj .ply .off)
 //!   export-report PATH   the reports as JSON
 //!   show KIND ITEM       frame + highlight item ITEM of the report set KIND (as a click in the
-//!                        diagnostics list); KIND "hole" = the boundary loops
+//!                        diagnostics list); KIND "hole" = the boundary loops, "zone" = the
+//!                        zones, largest area first
 //!   expect-facets N      fail (exit 2) unless the surface has N facets (checks in scripts)
 //!   expect-closed        fail unless the surface has no boundary, non-manifold or inconsistent edge
 //! Mesher (issue 6 §6-7):
@@ -59,7 +65,7 @@ struct Command
         Screenshot, //!< text = path
         View,       //!< view
         Wireframe,  //!< on
-        Wait,       //!< frames (not a script word: what --frames means without --screenshot)
+        Wait,       //!< frames (`wait N`; also what --frames means without --screenshot)
         Quit,
         SelectFacets, //!< ids; on = add
         SelectNone,
@@ -97,6 +103,8 @@ struct Command
         FeatureAdd,     //!< ids = vertex pairs
         FeatureRemove,  //!< ids = vertex pairs
         CurveRemove,    //!< ids = curves
+        Orbit,          //!< frames; numbers[0] = degrees per frame
+        Lod,            //!< on
     };
     Op op = Op::Quit;
     std::string text;

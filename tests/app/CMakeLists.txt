@@ -6,6 +6,7 @@ add_executable(app_tests
   camera_test.cpp
   draw_data_test.cpp
   edits_test.cpp
+  frame_stats_test.cpp
   history_test.cpp
   job_test.cpp
   load_test.cpp
@@ -397,6 +398,13 @@ select facets 0
 flip
 color zone
 screenshot ${colors_dir}/zone_flipped.png
+# the diagnostics' zone list, largest area first: the right cube, the left one less the
+# flipped facet, the flipped facet
+color shaded
+show zone 0
+screenshot ${colors_dir}/zone_item_0.png
+show zone 2
+screenshot ${colors_dir}/zone_item_2.png
 quit
 ")
 add_test(NAME viewer_color_groups COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${colors_dir}/groups.txt)
@@ -437,11 +445,49 @@ if(can_check_pixels)
            COMMAND ${CHECK_COLORS} groups ${colors_dir}/part_weld.png --mode part --count 2)
   add_test(NAME viewer_color_zone_flipped
            COMMAND ${CHECK_COLORS} groups ${colors_dir}/zone_flipped.png --mode zone --count 3 --runs-expect 1 2)
+  add_test(NAME viewer_show_zone_pixels
+           COMMAND ${CHECK_SESSION} selection ${colors_dir}/zone_item_0.png --expect-selected 12 --min-pixels 2000)
+  add_test(NAME viewer_show_zone_single
+           COMMAND ${CHECK_SESSION} selection ${colors_dir}/zone_item_2.png --expect-selected 1 --min-pixels 0)
   set_tests_properties(viewer_color_shaded_pixels viewer_color_part_pixels viewer_color_shell_pixels
                        viewer_color_zone_stage_pixels viewer_color_part_stage_pixels viewer_color_zone_flipped
+                       viewer_show_zone_pixels viewer_show_zone_single
                        PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_color_files)
   add_test(NAME viewer_before_after_pixels
            COMMAND ${CHECK_COLORS} before-after ${colors_dir}/gap_before.png ${colors_dir}/gap_after.png --stage gaps)
   set_tests_properties(viewer_before_after_pixels PROPERTIES LABELS gui TIMEOUT 120
                        FIXTURES_REQUIRED viewer_before_after_files)
+endif()
+
+# --- A large model (issue 6 §1): a coarse stand-in while the camera turns --------------------
+# A generated closed cube of 480 000 facets (above lod_min_facets, draw_data.h). `orbit` turns
+# the camera every frame: with the stand-in (the default) fewer than half the facets are drawn,
+# with `lod off` all of them; the screenshots at rest draw the whole surface. The frame times
+# are printed (`surfmend: orbit: ...`), not asserted.
+set(large_dir ${CMAKE_CURRENT_BINARY_DIR}/large_model)
+file(MAKE_DIRECTORY ${large_dir})
+add_test(NAME viewer_large_model_make
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/make_fine_cube.py ${large_dir}/fine_cube.stl 200)
+set_tests_properties(viewer_large_model_make PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_large_stl)
+file(WRITE ${large_dir}/session.txt
+"# written by tests/app/CMakeLists.txt
+open ${large_dir}/fine_cube.stl
+expect-facets 480000
+orbit 6 4
+screenshot ${large_dir}/coarse.png
+lod off
+orbit 3 4
+screenshot ${large_dir}/full.png
+quit
+")
+add_test(NAME viewer_large_model COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${large_dir}/session.txt)
+set_tests_properties(viewer_large_model PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_REQUIRED viewer_large_stl
+                     FIXTURES_SETUP viewer_large_files)
+if(can_check_pixels)
+  add_test(NAME viewer_large_model_coarse
+           COMMAND ${CHECK_SESSION} orbit ${large_dir}/coarse.png --facets 480000 --frames 6 --coarse)
+  add_test(NAME viewer_large_model_full
+           COMMAND ${CHECK_SESSION} orbit ${large_dir}/full.png --facets 480000 --frames 3 --full)
+  set_tests_properties(viewer_large_model_coarse viewer_large_model_full
+                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_large_files)
 endif()
