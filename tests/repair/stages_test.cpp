@@ -619,6 +619,71 @@ TEST_CASE("fill_gaps: a ring-shaped gap between two rims is filled, not closed b
         CHECK(r.surface.positions[v] == s.positions[v]); // no rim moved
 }
 
+// A narrow ring (a crack by the rule: 0.1 wide, rims of 8 edges of 0.77) whose pot has a lip
+// 0.05 below its rim: merging across the ring would move a node twice as far as the lip facets
+// reach and fold them (trimesh/teapot.stl). The rims are bridged and the ring filled instead.
+TEST_CASE("fill_gaps: a narrow ring whose rim facets are shorter than the ring is bridged, not merged", "[repair][gaps]")
+{
+    const std::uint32_t n = 8;
+    IndexedSoup s = pot_and_lid(n);
+    // Cut the pot wall at z = 0.95: the top ring (ids n..2n-1) now stands on a lip 0.05 tall.
+    const auto lip = static_cast<std::uint32_t>(s.positions.size());
+    for (std::uint32_t i = 0; i < n; ++i) {
+        Vec3 p = s.positions[n + i];
+        p.z = 0.95;
+        s.positions.push_back(p);
+    }
+    std::vector<Tri> tris;
+    for (const auto& t : s.triangles) {
+        const bool wall = std::any_of(t.begin(), t.end(), [&](auto v) { return v >= n && v < 2 * n; }) &&
+                          std::any_of(t.begin(), t.end(), [&](auto v) { return v >= 2 * n && v < 3 * n; });
+        if (!wall)
+            tris.push_back(t);
+    }
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t j = (i + 1) % n;
+        const std::uint32_t bi = 2 * n + i, bj = 2 * n + j, ti = n + i, tj = n + j;
+        for (const auto& [lo_i, lo_j, hi_i, hi_j] :
+             {std::array{bi, bj, lip + i, lip + j}, std::array{lip + i, lip + j, ti, tj}}) {
+            tris.push_back({lo_i, lo_j, hi_j});
+            tris.push_back({lo_i, hi_j, hi_i});
+        }
+    }
+    s.triangles = tris;
+    REQUIRE(diagnose(s).boundary_edges == 2 * n);
+    const auto r = fill_gaps(s);
+    CHECK(r.report.count("nodes_merged") == 0);
+    CHECK(r.report.count("loop_pairs_bridged") == 1);
+    CHECK(r.report.count("cracks") == 0);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.topologically_clean());
+    const double ring = 0.5 * n * std::sin(2.0 * std::numbers::pi / n) * (1.1 * 1.1 - 1.0);
+    CHECK(r.report.count("hole_fill_area") == Approx(ring).epsilon(1e-6));
+    CHECK(d.area == Approx(area_of(s) + ring).epsilon(1e-9));
+    for (std::size_t v = 0; v < s.positions.size(); ++v)
+        CHECK(r.surface.positions[v] == s.positions[v]); // no rim moved
+}
+
+// thingi10k/100072: a slot whose wall meets the face at x = -5 along two zero-width slits; the
+// slit tips are 4 apart, as far as the loop's shortest edge, but only 0.34 from their own
+// neighbours. Merging them dragged a node across the face (+86 area); now only the coincident
+// nodes (1e-14 apart) merge.
+TEST_CASE("fill_gaps: thingi10k/100072 slit tips are not merged across the face", "[repair][gaps]")
+{
+    RepairOptions o;
+    o.until = "gaps";
+    const auto run = run_repair(read_model(fixtures::corpus("thingi10k/100072.stl")), o);
+    const StageReport& gaps = run.reports.back();
+    REQUIRE(gaps.stage == "gaps");
+    CHECK(gaps.count("nodes_merged") > 0);
+    CHECK(std::abs(gaps.count("merge_area_change")) < 1e-6 * gaps.count("area_before"));
+    const Diagnosis d = diagnose(run.surface);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(std::abs(d.area - gaps.count("area_before") - gaps.count("hole_fill_area")) <
+          1e-3 * gaps.count("area_before"));
+}
+
 // ---- §4.2.3 orientation -------------------------------------------------------------------
 
 TEST_CASE("orient_surface: Fig. 15 flipped facets and an inside-out cube are made outward", "[repair][orient]")

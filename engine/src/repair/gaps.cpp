@@ -705,9 +705,28 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         {
             std::uint32_t v, loop, index;
             int g0, g1;
-            double thr;
+            double thr, reach;
         };
         std::vector<Node> nodes;
+        // The shortest edge of the facets around each loop node bounds how far a merge may move
+        // it: farther, and a facet around it can fold (thingi10k/100072: two slit tips 4 apart,
+        // each 0.34 from its neighbour, merged across a loop whose shortest edge is 4).
+        std::vector<char> loop_node(s.positions.size(), 0);
+        for (const auto& loop : first.loops)
+            for (const auto v : loop.v)
+                loop_node[v] = 1;
+        std::vector<double> reach(s.positions.size(), std::numeric_limits<double>::max());
+        for (const auto& t : s.triangles)
+            for (int c = 0; c < 3; ++c) {
+                const auto x = t[static_cast<std::size_t>(c)], y = t[static_cast<std::size_t>((c + 1) % 3)];
+                if (!loop_node[x] && !loop_node[y])
+                    continue;
+                const double l = glm::length(s.positions[x] - s.positions[y]);
+                if (l > 0.0) {
+                    reach[x] = std::min(reach[x], l);
+                    reach[y] = std::min(reach[y], l);
+                }
+            }
         for (std::uint32_t li = 0; li < first.loops.size(); ++li) {
             const auto& loop = first.loops[li];
             const std::size_t m = loop.v.size();
@@ -729,7 +748,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                         group[i] = 0;
             for (std::size_t i = 0; i < m; ++i)
                 nodes.push_back({loop.v[i], li, static_cast<std::uint32_t>(i), group[(i + m - 1) % m],
-                                 group[i], thr});
+                                 group[i], thr, std::max(reach[loop.v[i]], options.merge_relative * r)});
         }
         // Each node is merged with its nearest admissible node only (no chains across a loop):
         // one of another loop, or of the same loop, not adjacent and of a different group.
@@ -752,6 +771,7 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
         {
             std::uint32_t a, b, la, lb;
             double d;
+            bool movable; // closer than the facets around either node: the merge cannot fold them
         };
         std::vector<Pair> pairs; // each node and its nearest admissible node
         for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -786,7 +806,8 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             for (std::size_t j = i, k = 0; j-- > 0 && k < 64 && pa.x - s.positions[nodes[j].v].x < a.thr; ++k)
                 consider(j);
             if (best_j < nodes.size())
-                pairs.push_back({a.v, nodes[best_j].v, a.loop, nodes[best_j].loop, best});
+                pairs.push_back({a.v, nodes[best_j].v, a.loop, nodes[best_j].loop, best,
+                                 best < std::min(a.reach, nodes[best_j].reach)});
         }
         // Two loops that would merge only with each other, across a gap that is a hole by the
         // stage's own rule (width >= crack_ratio * mean edge, as for one loop): a ring between
@@ -841,13 +862,20 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
                                          shape_of(s.positions, B.v).perimeter + 2.0 * best->d;
                 const double mean_edge = perimeter / static_cast<double>(A.v.size() + B.v.size() + 2);
                 const double width = 2.0 * glm::length(va + vb) / perimeter;
-                if (!(width >= options.crack_ratio * mean_edge))
-                    continue; // a narrow ring: a crack, closed by merging as before
+                // A narrow ring (a crack by the rule) is closed by merging, unless a merge across
+                // it would move a node farther than the facets around it reach: then merging
+                // drags a rim across the ring (trimesh/teapot.stl: ring 0.98, rim facets 0.6).
+                bool foldable = false;
+                for (const auto& q : pairs)
+                    if ((q.la == p.la && q.lb == p.lb) || (q.la == p.lb && q.lb == p.la))
+                        foldable = foldable || !q.movable;
+                if (!(width >= options.crack_ratio * mean_edge) && !foldable)
+                    continue;
                 bridged[p.la] = bridged[p.lb] = 1;
                 bridges.push_back({best->a, best->b});
             }
             for (const auto& p : pairs)
-                if (!bridged[p.la] && !bridged[p.lb])
+                if (p.movable && !bridged[p.la] && !bridged[p.lb])
                     uf.unite(p.a, p.b);
         }
         std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> clusters;
@@ -1129,7 +1157,11 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     for (const auto& loop0 : loops.loops) {
         progress.advance(1);
         const LoopShape sh = shape_of(w.s.positions, loop0.v);
-        const bool crack = sh.width() < options.crack_ratio * sh.mean_edge;
+        // Two rims joined by a bridge were kept apart because merging would fold the facets
+        // behind them: a hole whatever its width (zipping is merging by other means).
+        const bool bridged =
+            std::find(loop0.facet.begin(), loop0.facet.end(), invalid_id) != loop0.facet.end();
+        const bool crack = !bridged && sh.width() < options.crack_ratio * sh.mean_edge;
         auto& vv = crack ? crack_v : hole_v;
         vv.insert(vv.end(), loop0.v.begin(), loop0.v.end());
         (crack ? crack_o : hole_o).push_back(static_cast<std::uint32_t>(vv.size()));
