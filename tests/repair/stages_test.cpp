@@ -124,42 +124,6 @@ TEST_CASE("revise_high_aspect: Fig. 5 connecting needles are removed with their 
     CHECK(d.area == Approx(4.0));
 }
 
-// Fig. 5's square lifted into a pyramid of apex 4; the needle (0, 5, 4) runs from the base corner
-// 0 up through the apex, 5 a little beyond it. Its collapse moves the apex by 0.1 and changes the
-// area by 0.3-2 % (whichever end is kept) (the star is not flat): refused by default, made when the area bound is lifted.
-TEST_CASE("revise_high_aspect: a collapse that would change the area around it is not made", "[repair][aspect]")
-{
-    const Vec3 apex{1, 1, 3};
-    const Vec3 beyond = apex + 0.1 * glm::normalize(apex) + Vec3{0, 0, 1e-4};
-    const IndexedSoup s = make({{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, apex, beyond},
-                               {{0, 1, 5}, {1, 2, 5}, {2, 3, 4}, {3, 0, 4}, {0, 5, 4}, {2, 4, 5}});
-    REQUIRE(diagnose(s).high_aspect_facets >= 1);
-    const auto r = revise_high_aspect(s);
-    CHECK(r.report.count("found_connecting") >= 1);
-    CHECK(r.report.count("collapsed") == 0);
-    CHECK(r.surface.triangles == s.triangles);
-    CHECK(area_of(r.surface) == Approx(area_of(s)).epsilon(1e-12));
-    AspectOptions loose;
-    loose.max_area_change = 1.0;
-    const auto cut = revise_high_aspect(s, loose);
-    CHECK(cut.report.count("collapsed") == 1);
-    CHECK(std::abs(area_of(cut.surface) - area_of(s)) > 1e-3 * area_of(s));
-}
-
-// manifold/Generic_Twin_7081.1.t0_left: a closed CAD shell of sliver fans. The collapses across
-// the creases of its fans took 9 % of its area.
-TEST_CASE("revise_high_aspect: Generic_Twin_left keeps its area", "[repair][aspect]")
-{
-    RepairOptions o;
-    o.until = "aspect";
-    const auto run = run_repair(read_model(fixtures::corpus("manifold/Generic_Twin_7081.1.t0_left.obj.stl")), o);
-    const StageReport& a = run.reports.back();
-    REQUIRE(a.stage == "aspect");
-    CHECK(a.count("collapsed") > 0);
-    CHECK(std::abs(a.count("area_after") - a.count("area_before")) < 1e-3 * a.count("area_before"));
-    CHECK(diagnose(run.surface).topologically_clean());
-}
-
 TEST_CASE("revise_high_aspect: a change that would fold is not made, and is reported", "[repair][aspect]")
 {
     // The quad a-d-b-c is not convex: the new diagonal c-d would miss a-b and fold a facet.

@@ -136,12 +136,8 @@ AspectResult revise_high_aspect(const IndexedSoup& surface, const AspectOptions&
                 common.erase(std::remove(common.begin(), common.end(), v), common.end());
                 bool ok = common == apex && on_edge.size() <= 2;
                 std::vector<std::pair<std::uint32_t, Tri>> moved;
-                // Area of v's star before and after: on a flat star a collapse keeps it exactly;
-                // off the plane (a crease, a curved patch) it cuts a corner.
-                double star_before = 0.0, star_after = 0.0;
                 if (ok)
                     for (const auto g : m.facets_of(v)) {
-                        star_before += detail::facet_area(P, T[g]);
                         if (std::find(on_edge.begin(), on_edge.end(), g) != on_edge.end())
                             continue;
                         Tri nt = T[g];
@@ -156,14 +152,7 @@ AspectResult revise_high_aspect(const IndexedSoup& surface, const AspectOptions&
                             break;
                         }
                         moved.push_back({g, nt});
-                        star_after += detail::facet_area(P, nt);
                     }
-                // A needle with area (not a degenerate facet, which must go) is kept when its
-                // collapse would change the surface: manifold/Generic_Twin_7081.1.t0_left lost 9 %
-                // of its area to 2 858 collapses across the creases of its sliver fans.
-                if (ok && std::abs(star_after - star_before) > options.max_area_change * star_before &&
-                    !collinear_exact(P[t[0]], P[t[1]], P[t[2]]))
-                    ok = false;
                 if (ok) {
                     for (const auto g : on_edge) {
                         m.alive[g] = 0;

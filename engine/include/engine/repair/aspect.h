@@ -24,9 +24,6 @@ struct AspectOptions
     double alpha_degrees = 1.5;     //!< α of eq. 4
     double connecting_ratio = 0.05; //!< l3 ≤ ratio·l1: connecting type (Fig. 5)
     int max_passes = 4;             //!< a fix can expose a neighbour: repeat, at most this often
-    //! A collapse of a facet with area may change the area of the collapsed vertex's star by at
-    //! most this fraction of it (0 on a flat star; more means cutting a crease or a curve).
-    double max_area_change = 1e-3;
 };
 
 struct AspectResult
