@@ -24,6 +24,35 @@ void float3_attribute(GLuint location, const Buffer& buffer)
     glVertexAttribPointer(location, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
 }
 
+//! The surface layout shared by the full surface and its coarse stand-in: 0 positions,
+//! 1 normals, 2 flags (integer). Leaves \p vao bound.
+void surface_attributes(const VertexArray& vao, const Buffer& positions, const Buffer& normals, const Buffer& flags)
+{
+    glBindVertexArray(vao.id());
+    float3_attribute(0, positions);
+    float3_attribute(1, normals);
+    glBindBuffer(GL_ARRAY_BUFFER, flags.id());
+    glEnableVertexAttribArray(2);
+    glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(std::uint32_t), nullptr);
+}
+
+//! A colour-map attribute of the bound VAO: \p values uploaded into \p buffer, or (null) the
+//! constant 0 for a surface without maps.
+void map_attribute(GLuint location, const Buffer& buffer, const std::vector<float>* values)
+{
+    if (values)
+    {
+        upload_array(GL_ARRAY_BUFFER, buffer, *values);
+        glEnableVertexAttribArray(location);
+        glVertexAttribPointer(location, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+    }
+    else
+    {
+        glDisableVertexAttribArray(location);
+        glVertexAttrib1f(location, 0.0f);
+    }
+}
+
 } // namespace
 
 bool MeshCache::sync(const Document& document, const ViewOptions& view, const ModelPtr& before)
@@ -113,12 +142,7 @@ void MeshCache::upload(const DrawData& data)
         vertex_positions_ = Buffer::create();
         line_indices_ = Buffer::create();
 
-        glBindVertexArray(surface_vao_.id());
-        float3_attribute(0, corner_positions_);
-        float3_attribute(1, corner_normals_);
-        glBindBuffer(GL_ARRAY_BUFFER, corner_flags_.id());
-        glEnableVertexAttribArray(2);
-        glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(std::uint32_t), nullptr);
+        surface_attributes(surface_vao_, corner_positions_, corner_normals_, corner_flags_);
 
         glBindVertexArray(lines_vao_.id());
         float3_attribute(0, vertex_positions_);
@@ -141,21 +165,8 @@ void MeshCache::upload(const DrawData& data)
                 data.corner_min_angle.size() == data.corner_positions.size() && !data.corner_positions.empty();
     max_deviation_ = 0.0f;
     glBindVertexArray(surface_vao_.id());
-    for (const auto& [location, buffer, values] :
-         {std::tuple{3u, &corner_deviation_, &data.corner_deviation}, std::tuple{4u, &corner_min_angle_, &data.corner_min_angle}})
-    {
-        if (has_maps_)
-        {
-            upload_array(GL_ARRAY_BUFFER, *buffer, *values);
-            glEnableVertexAttribArray(location);
-            glVertexAttribPointer(location, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
-        }
-        else
-        {
-            glDisableVertexAttribArray(location);
-            glVertexAttrib1f(location, 0.0f);
-        }
-    }
+    map_attribute(3, corner_deviation_, has_maps_ ? &data.corner_deviation : nullptr);
+    map_attribute(4, corner_min_angle_, has_maps_ ? &data.corner_min_angle : nullptr);
     // Group colours: computed on demand by sync_groups() for the new surface.
     glDisableVertexAttribArray(5);
     glVertexAttrib3f(5, 0.0f, 0.0f, 0.0f);
@@ -227,12 +238,7 @@ void MeshCache::upload_lod(const DrawData& data)
         lod_deviation_ = Buffer::create();
         lod_min_angle_ = Buffer::create();
         lod_group_color_ = Buffer::create();
-        glBindVertexArray(lod_vao_.id());
-        float3_attribute(0, lod_positions_);
-        float3_attribute(1, lod_normals_);
-        glBindBuffer(GL_ARRAY_BUFFER, lod_flags_.id());
-        glEnableVertexAttribArray(2);
-        glVertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(std::uint32_t), nullptr);
+        surface_attributes(lod_vao_, lod_positions_, lod_normals_, lod_flags_);
         glBindVertexArray(0);
     }
     lod_source_ = lod->source_facet;
@@ -241,21 +247,10 @@ void MeshCache::upload_lod(const DrawData& data)
     upload_array(GL_ARRAY_BUFFER, lod_normals_, lod->corner_normals);
     upload_array(GL_ARRAY_BUFFER, lod_flags_, gather_lod(data.corner_flags));
     glBindVertexArray(lod_vao_.id());
-    for (const auto& [location, buffer, values] :
-         {std::tuple{3u, &lod_deviation_, &data.corner_deviation}, std::tuple{4u, &lod_min_angle_, &data.corner_min_angle}})
-    {
-        if (has_maps_)
-        {
-            upload_array(GL_ARRAY_BUFFER, *buffer, gather_lod(*values));
-            glEnableVertexAttribArray(location);
-            glVertexAttribPointer(location, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
-        }
-        else
-        {
-            glDisableVertexAttribArray(location);
-            glVertexAttrib1f(location, 0.0f);
-        }
-    }
+    const std::vector<float> deviation = has_maps_ ? gather_lod(data.corner_deviation) : std::vector<float>{};
+    const std::vector<float> min_angle = has_maps_ ? gather_lod(data.corner_min_angle) : std::vector<float>{};
+    map_attribute(3, lod_deviation_, has_maps_ ? &deviation : nullptr);
+    map_attribute(4, lod_min_angle_, has_maps_ ? &min_angle : nullptr);
     glDisableVertexAttribArray(5);
     glVertexAttrib3f(5, 0.0f, 0.0f, 0.0f);
     glBindVertexArray(0);
