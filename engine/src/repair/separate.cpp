@@ -7,6 +7,7 @@
 #include <limits>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 #include "engine/core/edges.h"
 #include "engine/core/error.h"
@@ -292,6 +293,20 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         return c;
     };
     std::vector<char> is_moved(P.size(), 0);
+    // The facets on the coordinate-welded surface as it is now, and which of them have a moved
+    // vertex (the only ones that can have started to cross).
+    auto welded_and_moved = [&]() {
+        const auto canon_now = weld_now();
+        std::vector<Tri> welded(T.size());
+        std::vector<char> subset(T.size(), 0);
+        for (std::size_t f = 0; f < T.size(); ++f) {
+            for (int c = 0; c < 3; ++c)
+                welded[f][static_cast<std::size_t>(c)] = canon_now[T[f][static_cast<std::size_t>(c)]];
+            for (const auto v : T[f])
+                subset[f] = subset[f] || is_moved[v];
+        }
+        return std::pair{std::move(welded), std::move(subset)};
+    };
     std::vector<std::uint32_t> moved;
     std::size_t sent_back = 0;
     for (const double scale : {1.0, 1.0 / 16.0, 1.0 / 256.0}) {
@@ -308,15 +323,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         std::vector<Move> again;
         for (int round = 0; round < 8 && !moved.empty(); ++round) {
             progress.throw_if_stopped();
-            const auto canon_now = weld_now();
-            std::vector<Tri> welded(T.size());
-            std::vector<char> subset(T.size(), 0);
-            for (std::size_t f = 0; f < T.size(); ++f) {
-                for (int c = 0; c < 3; ++c)
-                    welded[f][static_cast<std::size_t>(c)] = canon_now[T[f][static_cast<std::size_t>(c)]];
-                for (const auto v : T[f])
-                    subset[f] = subset[f] || is_moved[v];
-            }
+            const auto [welded, subset] = welded_and_moved();
             std::vector<std::uint32_t> bad;
             for (std::uint32_t f = 0; f < T.size(); ++f)
                 if (subset[f] && intersect::degenerate(P, welded[f]))
@@ -346,15 +353,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     }
     {
         // Anything still crossing after the last round stays where it was.
-        const auto canon_now = weld_now();
-        std::vector<Tri> welded(T.size());
-        std::vector<char> subset(T.size(), 0);
-        for (std::size_t f = 0; f < T.size(); ++f) {
-            for (int c = 0; c < 3; ++c)
-                welded[f][static_cast<std::size_t>(c)] = canon_now[T[f][static_cast<std::size_t>(c)]];
-            for (const auto v : T[f])
-                subset[f] = subset[f] || is_moved[v];
-        }
+        const auto [welded, subset] = welded_and_moved();
         bool bad = false;
         for (std::uint32_t f = 0; f < T.size() && !bad; ++f)
             bad = subset[f] && intersect::degenerate(P, welded[f]);
