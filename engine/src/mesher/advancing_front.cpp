@@ -1667,6 +1667,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
             return;
         double abs_area = 0.0, signed_area = 0.0;
         std::size_t inverted = 0;
+        std::vector<Tri> pt;
         for (const std::uint32_t t : patch_tris_)
         {
             if (!talive_[t])
@@ -1676,13 +1677,9 @@ void Mesher::mesh_patch(std::uint32_t patch)
             abs_area += 0.5 * glm::length(c);
             signed_area += s;
             inverted += s < 0.0;
+            pt.push_back(tris_[t]);
         }
-        std::vector<Tri> pt;
-        for (const std::uint32_t t : patch_tris_)
-            if (talive_[t])
-                pt.push_back(tris_[t]);
-        const auto cps = intersect::self_intersections(pos_, pt);
-        const std::size_t crossing = cps.size();
+        const std::size_t crossing = intersect::self_intersections(pos_, pt).size();
         std::fprintf(stderr, "patch %u %s: area %.6g of %.6g, signed %.6g, %zu inverted, %zu front edges, %zu crossing pairs\n", patch,
                      when, abs_area, area, signed_area, inverted, front_alive_, crossing);
     };
@@ -1720,13 +1717,13 @@ void Mesher::mesh_patch(std::uint32_t patch)
         // the background patch: a front that escaped over the border or around a tight fold)
         // is rolled back, closed or not, and the ear clipping closes the front the round started
         // from (1004825: a four-edge loop at a tight fold became 36 edges and twice the area).
-        if (rounds > 0 && patch_mesh_area() > 1.1 * area && patch_mesh_area() > area_before)
+        if (const double covered = rounds > 0 ? patch_mesh_area() : 0.0; covered > 1.1 * area && covered > area_before)
         {
             ++recovery_stopped_;
             ++recovery_rolled_back_;
             if (debug_)
                 std::fprintf(stderr, "patch %u: recovery round %d covers %g of %g (before %g), rolled back\n", patch,
-                             rounds, patch_mesh_area(), area, area_before);
+                             rounds, covered, area, area_before);
             roll_back(tri_mark);
             debug_overlap("rolled back");
             break;
