@@ -297,7 +297,7 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
         bool crossing_known = false; // known: some triangles cross (see the [!mayfail] case below)
     };
     for (const Case c : {Case{"thingi10k/61460.stl", true, 0.9}, Case{"thingi10k/42841.stl", false, 0.98},
-                         Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95, 0.01, true},
+                         Case{"prusa-slicer/shapes-PLA_recycling_symbol.stl", false, 0.95},
                          Case{"common3d/fandisk.obj", false, 0.995},
                          // Ear clipping duplicated front edges here (holes, third facets):
                          Case{"trimesh/suzanne.ply.stl", false, 0.97, 0.03, true},
@@ -309,7 +309,13 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
                          Case{"thingi10k/73342.stl", false, 0.97, 0.01, true},
                          // A recovery round let a front escape and cover faces 1.44 times over;
                          // such a round is now rolled back.
-                         Case{"trimesh/box.STL", false, 0.98, 0.01, true}})
+                         Case{"trimesh/box.STL", false, 0.98, 0.01, true},
+                         // The front folded over a sharp bend that is no feature curve and put
+                         // new points and triangles on the meshed side behind it (teapot: the
+                         // spout's patch meshed twice, 13 165 crossing pairs; self_intersectA:
+                         // 58 517). New points and triangles on made triangles are refused.
+                         Case{"common3d/teapot.obj.stl", false, 0.99},
+                         Case{"manifold/self_intersectA.obj.stl", false, 0.97}})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));
@@ -346,13 +352,33 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
     }
 }
 
+TEST_CASE("mesh_surface: a recovery round that crosses the patch and does not converge is rolled back",
+          "[mesher][corpus]")
+{
+    // thingi10k/1004825: a recovery round at a tight fold left more stuck front than before and
+    // 66 crossing pairs; it was stopped but kept (82 pairs in the end). Its ear clipping from
+    // the front before the round crosses nothing.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/1004825.stl";
+    REQUIRE(std::filesystem::exists(path));
+    RepairOptions ro;
+    ro.intersections.round_to_float = false;
+    const RepairRun rr = run_repair(read_model(path), ro);
+    MeshOptions o;
+    o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
+    o.hausdorff = false;
+    const MeshResult r = mesh_surface(rr.surface, o);
+    check_closed_output(r);
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    CHECK(r.report.count("recovery_rolled_back_patches") >= 1);
+}
+
 TEST_CASE("mesh_surface: repaired corpus meshes have no crossing triangles", "[mesher][corpus][!mayfail]")
 {
     // Known failure (session 4): the exact self-intersection count of the quality report found
-    // crossing triangles on these four (coplanar overlaps next to curve nodes and turned-over
-    // last-resort fills; TetGen refuses them). Kept visible, not failing CI, until fixed.
-    for (const char* file : {"prusa-slicer/shapes-PLA_recycling_symbol.stl", "trimesh/suzanne.ply.stl",
-                             "thingi10k/73342.stl", "trimesh/box.STL"})
+    // crossing triangles on these (coplanar overlaps next to curve nodes and turned-over
+    // last-resort fills; TetGen refuses them). Kept visible, not failing CI, until fixed. The
+    // PLA symbol's are gone (session 5, the made-triangle test); it moved to the case above.
+    for (const char* file : {"trimesh/suzanne.ply.stl", "thingi10k/73342.stl", "trimesh/box.STL"})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
         REQUIRE(std::filesystem::exists(path));

@@ -34,6 +34,10 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>>
 self_intersections(const std::vector<Vec3>& points, const std::vector<Tri>& tris,
                    const std::vector<char>* subset = nullptr);
 
+//! True if the two facets intersect other than in a shared vertex or edge (the pair test of
+//! self_intersections(), exact predicates).
+bool triangles_cross(const std::vector<Vec3>& points, const Tri& a, const Tri& b);
+
 //! The float32 value nearest to \p x, as a double. Through a volatile float: GCC 12's SLP
 //! vectorizer at -O3 folds static_cast<double>(static_cast<float>(x)) on glm vectors into x.
 double float_value(double x);

@@ -65,6 +65,11 @@ CGAL::Bbox_3 box_of(const std::vector<Vec3>& V, const Tri& t)
 
 } // namespace
 
+bool triangles_cross(const std::vector<Vec3>& points, const Tri& a, const Tri& b)
+{
+    return facets_intersect(points, a, b);
+}
+
 double float_value(double x)
 {
     volatile float f = static_cast<float>(x);

@@ -213,6 +213,14 @@ private:
     double cell_ = 1.0;
     int gdim_[3] = {1, 1, 1};
     std::vector<std::uint32_t> ghead_;
+    // the patch's triangles in the same cells (by centroid; singly linked, dead ones skipped)
+    std::vector<std::uint32_t> thead_, tnext_;
+    struct Ball
+    {
+        Vec3 c;
+        double r2;
+    };
+    std::vector<Ball> tball_; // centroid and squared radius of each triangle (cheap reject)
     double max_len_ = 0.0;
     std::uint32_t patch_ = 0;
     struct Shrink
@@ -302,6 +310,9 @@ private:
         return static_cast<std::uint32_t>((i[2] * gdim_[1] + i[1]) * gdim_[0] + i[0]);
     }
     void setup_grid(std::uint32_t patch);
+    bool on_made_triangle(const Vec3& p, const Vec3& q, double tol) const;
+    bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
+    bool leaves_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) const;
     std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
     void front_remove(std::uint32_t id);
     std::uint32_t front_find(std::uint32_t a, std::uint32_t b) const
@@ -331,6 +342,11 @@ private:
     // Debugging (SURFMEND_MESHER_DEBUG): why the last advance() and valid() failed.
     mutable int why_ = 0;
     bool debug_ = std::getenv("SURFMEND_MESHER_DEBUG") != nullptr;
+    bool trace_ = std::getenv("SURFMEND_MESHER_TRACE") != nullptr;
+    int trace_left_ = 20;
+    std::string trace_info_;
+    std::vector<std::string> tinfo_; // per triangle with SURFMEND_MESHER_TRACE: what made it
+    void trace_triangle(std::uint32_t t);
     const char* op_ = "front";
     mutable std::string whys_;
     void mesh_patch(std::uint32_t patch);
@@ -586,7 +602,96 @@ void Mesher::setup_grid(std::uint32_t patch)
     for (int k = 0; k < 3; ++k)
         gdim_[k] = static_cast<int>(std::floor((ext[k] + 2 * pad) / cell_)) + 1;
     ghead_.assign(static_cast<std::size_t>(gdim_[0]) * gdim_[1] * gdim_[2], invalid_id);
+    thead_.assign(ghead_.size(), invalid_id);
     max_len_ = 0.0;
+}
+
+bool Mesher::leaves_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) const
+{
+    // A triangle of three curve nodes is not tied to the patch by any projected point: across
+    // a coarse hole rim (4 nodes on a circle) it spans the disc, in the plane of the next
+    // patch and over its triangles. Its centre must be near the patch, its normal agree.
+    if (kind_[a] == 0 || kind_[b] == 0 || kind_[c] == 0)
+        return false;
+    const Vec3 g = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
+    const detail::ClosestHit hit = closest_near(bvh_[patch_], g, pos_[a]);
+    if (hit.facet == invalid_id)
+        return false;
+    const double lmax = std::max({glm::length(pos_[b] - pos_[a]), glm::length(pos_[c] - pos_[b]), glm::length(pos_[a] - pos_[c])});
+    return glm::dot(unit_normal(pos_[a], pos_[b], pos_[c]), bg_normal_[hit.facet]) < 0.5 ||
+           glm::length(hit.point - g) > 0.3 * lmax;
+}
+
+bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
+{
+    // Exact: the triangle t (its corners in pos_) crosses a live triangle of this patch.
+    const Vec3 g = (pos_[t[0]] + pos_[t[1]] + pos_[t[2]]) / 3.0;
+    const double r = max_len_ + std::max({glm::length(pos_[t[0]] - g), glm::length(pos_[t[1]] - g), glm::length(pos_[t[2]] - g)});
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+    {
+        lo[k] = std::clamp(static_cast<int>((g[k] - r - glo_[k]) / cell_), 0, gdim_[k] - 1);
+        hi[k] = std::clamp(static_cast<int>((g[k] + r - glo_[k]) / cell_), 0, gdim_[k] - 1);
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y)
+            for (int x = lo[0]; x <= hi[0]; ++x)
+                for (std::uint32_t u = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
+                     u != invalid_id; u = tnext_[u])
+                    if (talive_[u] && intersect::triangles_cross(pos_, t, tris_[u]))
+                    {
+                        if (!all)
+                            return true;
+                        all->push_back(u);
+                    }
+    return all && !all->empty();
+}
+
+bool Mesher::on_made_triangle(const Vec3& p0, const Vec3& q, double tol) const
+{
+    // True if p0 or q lies on a live triangle of this patch, well inside it (barycentric
+    // margin) and within tol of its plane: the front would mesh that area a second time. The
+    // front tests see only front edges; where the front is folded over (a sharp bend that is no
+    // feature curve), a new point or a whole triangle can land on the meshed side behind it.
+    const Vec3& p = p0;
+    const double r = max_len_ + glm::length(q - p0);
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k)
+    {
+        lo[k] = std::clamp(static_cast<int>((p[k] - r - glo_[k]) / cell_), 0, gdim_[k] - 1);
+        hi[k] = std::clamp(static_cast<int>((p[k] + r - glo_[k]) / cell_), 0, gdim_[k] - 1);
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y)
+            for (int x = lo[0]; x <= hi[0]; ++x)
+                for (std::uint32_t t = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
+                     t != invalid_id; t = tnext_[t])
+                {
+                    if (!talive_[t])
+                        continue;
+                    const Ball& ball = tball_[t];
+                    if (glm::dot(p - ball.c, p - ball.c) > ball.r2 && glm::dot(q - ball.c, q - ball.c) > ball.r2)
+                        continue;
+                    const Vec3& t0 = pos_[tris_[t][0]];
+                    const Vec3& t1 = pos_[tris_[t][1]];
+                    const Vec3& t2 = pos_[tris_[t][2]];
+                    const Vec3 nn = glm::cross(t1 - t0, t2 - t0);
+                    const double a2 = glm::dot(nn, nn);
+                    if (!(a2 > 0.0))
+                        continue;
+                    for (const Vec3* pt : {&p, &q})
+                    {
+                        const double dz = glm::dot(*pt - t0, nn);
+                        if (dz * dz > tol * tol * a2)
+                            continue;
+                        // barycentrics of the projection, each at least 10 % inside
+                        const double w0 = glm::dot(glm::cross(t1 - *pt, t2 - *pt), nn) / a2;
+                        const double w1 = glm::dot(glm::cross(t2 - *pt, t0 - *pt), nn) / a2;
+                        if (w0 > 0.1 && w1 > 0.1 && 1.0 - w0 - w1 > 0.1)
+                            return true;
+                    }
+                }
+    return false;
 }
 
 std::uint32_t Mesher::front_add(std::uint32_t a, std::uint32_t b)
@@ -649,6 +754,16 @@ void Mesher::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, con
     tref_.push_back(ref);
     talive_.push_back(1);
     patch_tris_.push_back(t);
+    {
+        const Vec3 g = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
+        const double r2 = std::max({glm::dot(pos_[a] - g, pos_[a] - g), glm::dot(pos_[b] - g, pos_[b] - g),
+                                    glm::dot(pos_[c] - g, pos_[c] - g)});
+        tball_.push_back({g, r2});
+        const std::uint32_t cell = cell_of(g);
+        tnext_.push_back(thead_.empty() ? invalid_id : thead_[cell]);
+        if (!thead_.empty())
+            thead_[cell] = t;
+    }
     const std::uint32_t v[3] = {a, b, c};
     for (int k = 0; k < 3; ++k)
     {
@@ -662,6 +777,38 @@ void Mesher::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, con
             push(front_add(y, x));
     }
     ++made_;
+    if (trace_ && trace_left_ > 0)
+        trace_triangle(t);
+    if (trace_)
+        tinfo_.push_back(std::string(op_) + ": " + trace_info_);
+}
+
+void Mesher::trace_triangle(std::uint32_t t)
+{
+    // SURFMEND_MESHER_TRACE: test each new triangle exactly against the live triangles of its
+    // patch near it and print the first ones that cross (for debugging only).
+    std::vector<std::uint32_t> crossed;
+    talive_[t] = 0;
+    crosses_made(tris_[t], &crossed);
+    talive_[t] = 1;
+    if (crossed.empty())
+        return;
+    --trace_left_;
+    auto pr = [&](std::uint32_t x)
+    {
+        const Tri& v = tris_[x];
+        std::fprintf(stderr, "   tri %u [%u %u %u] src %u kinds %d%d%d", x, v[0], v[1], v[2], tsrc_[x], kind_[v[0]], kind_[v[1]],
+                     kind_[v[2]]);
+        for (int k = 0; k < 3; ++k)
+            std::fprintf(stderr, " (%.5g %.5g %.5g)", pos_[v[k]].x, pos_[v[k]].y, pos_[v[k]].z);
+        std::fprintf(stderr, "\n");
+    };
+    std::fprintf(stderr, "TRACE patch %u: new triangle %u (%s: %s) crosses %zu:\n", patch_, t, op_, trace_info_.c_str(),
+                 crossed.size());
+    trace_info_.clear();
+    pr(t);
+    for (const std::uint32_t u : crossed)
+        pr(u);
 }
 
 void Mesher::remove_triangle(std::uint32_t t)
@@ -1042,13 +1189,17 @@ bool Mesher::advance(std::uint32_t id)
         {
             new_tried = true;
             why_ = 0;
-            const bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n);
+            // Nor on (or a triangle over) the part of the patch that is meshed already.
+            const bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n) &&
+                            !on_made_triangle(newp, (A + B + newp) / 3.0, 0.1 * s);
             if (debug)
                 whys_ += " new:" + std::to_string(why_);
             if (ok)
             {
                 const std::uint32_t v = add_vertex(newp, bg_normal_[hit.facet], h_at(hit), 0);
                 vpatch_[v] = patch_;
+                if (trace_)
+                    trace_info_ = "new point on base " + std::to_string(a) + "-" + std::to_string(b);
                 add_triangle(a, b, v, ref, hit.facet);
                 return true;
             }
@@ -1057,11 +1208,16 @@ bool Mesher::advance(std::uint32_t id)
             break;
         const Cand& c = cands[i];
         why_ = 0;
-        const bool ok = valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n);
+        const bool ok = valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n) &&
+                        !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s) &&
+                        !leaves_patch(a, b, c.v);
         if (debug)
             whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
         if (ok)
         {
+            if (trace_)
+                trace_info_ = "node " + std::to_string(c.v) + " on base " + std::to_string(a) + "-" + std::to_string(b) +
+                              " q " + std::to_string(c.raw) + (new_ok ? " (new ok)" : " (new refused)");
             add_triangle(a, b, c.v, ref, hit.facet);
             return true;
         }
@@ -1415,7 +1571,8 @@ void Mesher::fallback_fill()
                 // Pass 0 tests orientation and containment against the loop's mean normal,
                 // pass 1 against the ear's own node normals (a loop around a curved patch is
                 // not planar) and only nearby nodes, pass 2 takes the best-shaped ear left.
-                for (int pass = 0; pass < 3 && best < 0; ++pass)
+                int best_pass = -1;
+                for (int pass = 0; pass < 3 && best < 0; ++pass, best_pass = pass)
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
@@ -1462,6 +1619,18 @@ void Mesher::fallback_fill()
                         if (blocked)
                             continue;
                         const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
+                        if (q > bestq && pass < 2)
+                        {
+                            // Nor over the meshed part of the patch (a loop that wraps a
+                            // fold: the ear would lie on triangles already there).
+                            const double r = std::max({glm::length(pos_[v] - pos_[p]), glm::length(pos_[nx] - pos_[v]),
+                                                       glm::length(pos_[p] - pos_[nx])});
+                            work += 32.0;
+                            const Vec3 g = (pos_[p] + pos_[v] + pos_[nx]) / 3.0;
+                            if (on_made_triangle(g, g, 0.1 * r) ||
+                                crosses_made({p, v, nx}) || leaves_patch(p, v, nx))
+                                continue;
+                        }
                         if (q > bestq)
                         {
                             bestq = q;
@@ -1491,6 +1660,8 @@ void Mesher::fallback_fill()
                                  nx, bestq, k);
                 fallback_.ids.push_back(static_cast<std::uint32_t>(tris_.size()));
                 op_ = "ear";
+                if (trace_)
+                    trace_info_ = "loop of " + std::to_string(k) + ", q " + std::to_string(bestq) + ", pass " + std::to_string(best_pass);
                 add_triangle(p, v, nx, ln, pf_[pf_off_[patch_]]);
                 op_ = "front";
                 progress = true;
@@ -1717,7 +1888,18 @@ void Mesher::mesh_patch(std::uint32_t patch)
         // the background patch: a front that escaped over the border or around a tight fold)
         // is rolled back, closed or not, and the ear clipping closes the front the round started
         // from (1004825: a four-edge loop at a tight fold became 36 edges and twice the area).
-        if (const double covered = rounds > 0 ? patch_mesh_area() : 0.0; covered > 1.1 * area && covered > area_before)
+        // A round that is stopped (below) and whose triangles cross the patch's triangles is
+        // rolled back too (exact test of the round's triangles only: 1004825, once the front's
+        // made-triangle test let such a round through).
+        auto round_crosses = [&]
+        {
+            for (std::size_t t = tri_mark; t < tris_.size(); ++t)
+                if (talive_[t] && crosses_made(tris_[t]))
+                    return true;
+            return false;
+        };
+        if (const double covered = rounds > 0 ? patch_mesh_area() : 0.0;
+            rounds > 0 && covered > 1.1 * area && covered > area_before)
         {
             ++recovery_stopped_;
             ++recovery_rolled_back_;
@@ -1744,9 +1926,15 @@ void Mesher::mesh_patch(std::uint32_t patch)
         if (rounds > 0 && front_alive_ > stuck_before)
         {
             ++recovery_stopped_;
+            const bool crossed = round_crosses();
             if (std::getenv("SURFMEND_MESHER_DEBUG"))
-                std::fprintf(stderr, "patch %u: recovery round %d left %zu stuck front edges (before %zu), stopped\n",
-                             patch, rounds, front_alive_, stuck_before);
+                std::fprintf(stderr, "patch %u: recovery round %d left %zu stuck front edges (before %zu), stopped%s\n",
+                             patch, rounds, front_alive_, stuck_before, crossed ? " and rolled back (crossing)" : "");
+            if (crossed)
+            {
+                ++recovery_rolled_back_;
+                roll_back(tri_mark);
+            }
             break;
         }
         stuck_before = front_alive_;
@@ -1822,11 +2010,21 @@ void Mesher::compact()
         s2.push_back(tsrc_[t]);
         r2.push_back(tref_[t]);
     }
+    if (trace_)
+    {
+        std::vector<std::string> i2;
+        for (const std::uint32_t t : keep)
+            i2.push_back(tinfo_[t]);
+        tinfo_.swap(i2);
+    }
     tris_.swap(t2);
     tpatch_.swap(p2);
     tsrc_.swap(s2);
     tref_.swap(r2);
     talive_.assign(tris_.size(), 1);
+    thead_.clear(); // the front's triangle grid is done with
+    tnext_.assign(tris_.size(), invalid_id);
+    tball_.assign(tris_.size(), Ball{Vec3(0.0), 0.0});
 }
 
 void Mesher::build_adjacency()
@@ -2143,25 +2341,49 @@ void Mesher::improve()
 {
     compact();
     build_adjacency();
+    auto debug_crossing = [&](const char* when)
+    {
+        if (!trace_)
+            return;
+        const auto pairs = intersect::self_intersections(pos_, tris_);
+        std::fprintf(stderr, "crossing pairs %s: %zu\n", when, pairs.size());
+        if (std::string(when) == "after the fronts")
+            for (std::size_t i = 0; i < pairs.size() && i < 10; ++i)
+                for (const std::uint32_t t : {pairs[i].first, pairs[i].second})
+                {
+                    std::fprintf(stderr, "   tri %u patch %u kinds %d%d%d src %u made by %s\n     ", t, tpatch_[t], kind_[tris_[t][0]],
+                                 kind_[tris_[t][1]], kind_[tris_[t][2]], tsrc_[t], t < tinfo_.size() ? tinfo_[t].c_str() : "?");
+                    for (const std::uint32_t v : tris_[t])
+                        std::fprintf(stderr, " %u (%.6g %.6g %.6g)", v, pos_[v].x, pos_[v].y, pos_[v].z);
+                    std::fprintf(stderr, "\n");
+                }
+    };
+    debug_crossing("after the fronts");
     prog_.begin_phase("improvement", static_cast<std::uint64_t>(opt_.swap_passes + opt_.smoothing_passes));
     const int passes = std::max(opt_.swap_passes, opt_.smoothing_passes);
     for (int i = 0; i < passes; ++i)
     {
         if (i == 1 || i == 2)
+        {
             split_pass();
+            debug_crossing("after a split pass");
+        }
         if (i < opt_.swap_passes)
         {
             swap_pass(i);
             prog_.advance();
+            debug_crossing("after a swap pass");
         }
         if (i < opt_.smoothing_passes)
         {
             smooth_pass();
             prog_.advance();
+            debug_crossing("after a smoothing pass");
         }
     }
     if (opt_.swap_passes > 0)
         swap_pass(passes);
+    debug_crossing("after the last swap pass");
 }
 
 void Mesher::finish(MeshResult& out)
