@@ -312,7 +312,6 @@ private:
     void setup_grid(std::uint32_t patch);
     bool on_made_triangle(const Vec3& p, const Vec3& q, double tol) const;
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
-    bool leaves_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) const;
     std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
     void front_remove(std::uint32_t id);
     std::uint32_t front_find(std::uint32_t a, std::uint32_t b) const
@@ -604,22 +603,6 @@ void Mesher::setup_grid(std::uint32_t patch)
     ghead_.assign(static_cast<std::size_t>(gdim_[0]) * gdim_[1] * gdim_[2], invalid_id);
     thead_.assign(ghead_.size(), invalid_id);
     max_len_ = 0.0;
-}
-
-bool Mesher::leaves_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) const
-{
-    // A triangle of three curve nodes is not tied to the patch by any projected point: across
-    // a coarse hole rim (4 nodes on a circle) it spans the disc, in the plane of the next
-    // patch and over its triangles. Its centre must be near the patch, its normal agree.
-    if (kind_[a] == 0 || kind_[b] == 0 || kind_[c] == 0)
-        return false;
-    const Vec3 g = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
-    const detail::ClosestHit hit = closest_near(bvh_[patch_], g, pos_[a]);
-    if (hit.facet == invalid_id)
-        return false;
-    const double lmax = std::max({glm::length(pos_[b] - pos_[a]), glm::length(pos_[c] - pos_[b]), glm::length(pos_[a] - pos_[c])});
-    return glm::dot(unit_normal(pos_[a], pos_[b], pos_[c]), bg_normal_[hit.facet]) < 0.5 ||
-           glm::length(hit.point - g) > 0.3 * lmax;
 }
 
 bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
@@ -1209,8 +1192,7 @@ bool Mesher::advance(std::uint32_t id)
         const Cand& c = cands[i];
         why_ = 0;
         const bool ok = valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n) &&
-                        !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s) &&
-                        !leaves_patch(a, b, c.v);
+                        !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s);
         if (debug)
             whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
         if (ok)
@@ -1628,7 +1610,7 @@ void Mesher::fallback_fill()
                             work += 32.0;
                             const Vec3 g = (pos_[p] + pos_[v] + pos_[nx]) / 3.0;
                             if (on_made_triangle(g, g, 0.1 * r) ||
-                                crosses_made({p, v, nx}) || leaves_patch(p, v, nx))
+                                crosses_made({p, v, nx}))
                                 continue;
                         }
                         if (q > bestq)
