@@ -311,6 +311,7 @@ private:
     }
     void setup_grid(std::uint32_t patch);
     bool on_made_triangle(const Vec3& p, const Vec3& q, double tol) const;
+    mutable std::uint64_t made_visits_ = 0; // triangles the two tests below looked at
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
     std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
     void front_remove(std::uint32_t id);
@@ -621,7 +622,7 @@ bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
             for (int x = lo[0]; x <= hi[0]; ++x)
                 for (std::uint32_t u = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
                      u != invalid_id; u = tnext_[u])
-                    if (talive_[u] && intersect::triangles_cross(pos_, t, tris_[u]))
+                    if (++made_visits_, talive_[u] && intersect::triangles_cross(pos_, t, tris_[u]))
                     {
                         if (!all)
                             return true;
@@ -650,6 +651,7 @@ bool Mesher::on_made_triangle(const Vec3& p0, const Vec3& q, double tol) const
                 for (std::uint32_t t = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
                      t != invalid_id; t = tnext_[t])
                 {
+                    ++made_visits_;
                     if (!talive_[t])
                         continue;
                     const Ball& ball = tball_[t];
@@ -1454,6 +1456,9 @@ void Mesher::fallback_fill()
     const double work_budget = std::min(std::max(64.0 * fa * fa + 1e7, std::min(fa * fa * fa, 4e9)), 2e9);
     double work = 0.0;
     bool work_exhausted = false;
+    // The made-triangle tests of the ears have their own budget (~10 s at most: TriLAB's bed
+    // left 4 276 front edges, and testing every ear candidate ran for over 10 minutes).
+    const std::uint64_t visit_limit = made_visits_ + 50'000'000;
     // Rounds: an ear can close against a front edge that is not in its loop's list (the front
     // touches itself), and freed front slots are reused by the edges clipping makes, so every
     // round re-reads the whole front; a round that makes no triangle ends it.
@@ -1601,13 +1606,12 @@ void Mesher::fallback_fill()
                         if (blocked)
                             continue;
                         const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
-                        if (q > bestq && pass < 2)
+                        if (q > bestq && pass < 2 && made_visits_ < visit_limit)
                         {
                             // Nor over the meshed part of the patch (a loop that wraps a
                             // fold: the ear would lie on triangles already there).
                             const double r = std::max({glm::length(pos_[v] - pos_[p]), glm::length(pos_[nx] - pos_[v]),
                                                        glm::length(pos_[p] - pos_[nx])});
-                            work += 32.0;
                             const Vec3 g = (pos_[p] + pos_[v] + pos_[nx]) / 3.0;
                             if (on_made_triangle(g, g, 0.1 * r) ||
                                 crosses_made({p, v, nx}))
