@@ -609,6 +609,8 @@ void Mesher::setup_grid(std::uint32_t patch)
 bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
 {
     // Exact: the triangle t (its corners in pos_) crosses a live triangle of this patch.
+    if (thead_.empty())
+        return false;
     const Vec3 g = (pos_[t[0]] + pos_[t[1]] + pos_[t[2]]) / 3.0;
     const double r = max_len_ + std::max({glm::length(pos_[t[0]] - g), glm::length(pos_[t[1]] - g), glm::length(pos_[t[2]] - g)});
     int lo[3], hi[3];
@@ -637,6 +639,8 @@ bool Mesher::on_made_triangle(const Vec3& p0, const Vec3& q, double tol) const
     // margin) and within tol of its plane: the front would mesh that area a second time. The
     // front tests see only front edges; where the front is folded over (a sharp bend that is no
     // feature curve), a new point or a whole triangle can land on the meshed side behind it.
+    if (thead_.empty())
+        return false; // no front (improvement): nothing to test against
     const Vec3& p = p0;
     const double r = max_len_ + glm::length(q - p0);
     int lo[3], hi[3];
