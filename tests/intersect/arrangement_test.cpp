@@ -11,6 +11,8 @@
 #include <map>
 #include <set>
 
+#include "engine/io/read.h"
+#include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 #include "engine/repair/intersections.h"
 #include "fixtures.h"
@@ -449,4 +451,86 @@ TEST_CASE("arrangement union: crossing cuts in one facet while new points are ad
     CHECK(r.report.count("facets_cut") > 0);
     CHECK(c.d.nonmanifold_edges == 0);
     CHECK(c.d.signed_volume == Approx(box_union_volume(list)).epsilon(1e-12));
+}
+
+namespace {
+
+double area_of(const IndexedSoup& s)
+{
+    double a = 0.0;
+    for (const auto& t : s.triangles)
+        a += 0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]));
+    return a;
+}
+
+IndexedSoup welded_input(const TriangleSoup& raw)
+{
+    IndexedSoup s;
+    std::map<std::array<double, 3>, std::uint32_t> id;
+    for (std::size_t f = 0; f < raw.facet_count(); ++f) {
+        Tri t{};
+        for (int c = 0; c < 3; ++c) {
+            const Vec3& p = raw.points[raw.corner(f, c)];
+            const auto [it, fresh] = id.try_emplace({p.x + 0.0, p.y + 0.0, p.z + 0.0}, static_cast<std::uint32_t>(s.positions.size()));
+            if (fresh)
+                s.positions.push_back(p);
+            t[static_cast<std::size_t>(c)] = it->second;
+        }
+        s.triangles.push_back(t);
+    }
+    return s;
+}
+
+// The repaired surface as a float32 STL holds it: closed, no self-intersecting pair (exact, on
+// the float coordinates), every point a float, the area and every point kept.
+void check_float_output(const std::string& model, bool check_distance)
+{
+    const TriangleSoup raw = read_model(fixtures::corpus(model));
+    RepairOptions o;
+    o.intersections.round_inputs_to_float = true; // as the CLI does for STL output
+    const auto run = run_repair(raw, o);
+    const auto& rep = run.reports.back();
+    INFO(model << ": rounding rounds " << rep.count("rounding_rounds") << ", near merges "
+               << rep.count("rounding_near_merges") << ", unresolved " << rep.count("unresolved_facets"));
+    CHECK(rep.count("unresolved_facets") == 0);
+    // as a checker of the STL sees it: vertices welded by coordinates
+    IndexedSoup welded = welded_input(fixtures::to_soup(run.surface));
+    CHECK(intersect::self_intersections(welded.positions, welded.triangles).empty());
+    const auto d = diagnose(run.surface);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    for (const auto& p : run.surface.positions)
+        for (int k = 0; k < 3; ++k)
+            CHECK(intersect::float_value(p[k]) == p[k]);
+    // the union's area in double precision (no rounding): rounding moves points by a float step
+    RepairOptions exact = o;
+    exact.intersections.round_to_float = false;
+    exact.intersections.round_inputs_to_float = false;
+    const auto ref = run_repair(raw, exact);
+    CHECK(area_of(run.surface) == Approx(area_of(ref.surface)).epsilon(1e-4));
+    const IndexedSoup in = welded_input(raw);
+    if (check_distance) // O(output x input points)
+        CHECK(max_distance_to_input(run.surface, in) < 1e-6);
+}
+
+} // namespace
+
+TEST_CASE("arrangement union: thingi10k/1004825 stays free of intersections as float32 (a new vertex a "
+          "float step from its neighbour is merged into it)",
+          "[intersect][arrangement][corpus]")
+{
+    // Ten crossing parts, clean in double; rounded to float32, intersection points a float step
+    // from an input vertex in a plane of coplanar facets made 210 intersecting pairs that no
+    // float value nearby removed.
+    check_float_output("thingi10k/1004825.stl", true);
+}
+
+TEST_CASE("arrangement union: trimesh/cycloidal stays free of intersections as float32 (the snap search "
+          "runs again after the collapse of points that round together)",
+          "[intersect][arrangement][corpus][slow]")
+{
+    // 100 gear teeth crossing each other (43 k facets, ~20 s in Release): 6 intersecting pairs
+    // were left where the collapse of points rounding to one value moved facets onto others.
+    check_float_output("trimesh/cycloidal.ply.stl", false);
 }

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstring>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <set>
@@ -529,7 +530,7 @@ int Union::winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok)
     // dominant axis of the normal, from the double approximation (the side is checked exactly)
     double n[3];
     {
-        double a[3], b[3], c[3];
+        double a[3] = {}, b[3] = {}, c[3] = {}; // (initialised: GCC 12 -Wmaybe-uninitialized)
         for (int k = 0; k < 3; ++k) {
             a[k] = CGAL::to_double(A[k]);
             b[k] = CGAL::to_double(B[k]);
@@ -826,19 +827,118 @@ void Union::output()
         out.source_facet[f] = out.source_facet[n];
         result_.input_facet[f] = result_.input_facet[n];
     }
-    report().set_count("needles_split", static_cast<double>(rounding.needles_split));
     // Distinct exact points that round to the same coordinates (closer than the rounding step):
     // one vertex, and the facets between them, of no area once rounded, go. This collapses
     // edges shorter than the rounding only; the check is then redone on the whole output.
-    std::size_t collapsed = 0;
-    {
+    std::size_t collapsed = 0, rounding_rounds = 1, near_merges = 0;
+    bool near_tried = false;
+    for (bool again = true; again;) {
+        again = false;
         std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
         std::vector<std::uint32_t> rep(out.positions.size());
         bool any = false;
+        std::vector<char> used(out.positions.size(), 0);
+        for (const auto& t : out.triangles)
+            for (const auto v : t)
+                used[v] = 1;
         for (std::uint32_t v = 0; v < out.positions.size(); ++v) {
+            rep[v] = v;
+            if (!used[v])
+                continue; // collapsed away in an earlier round
             const auto& p = out.positions[v];
             rep[v] = at.try_emplace(std::array<double, 3>{p.x + 0.0, p.y + 0.0, p.z + 0.0}, v).first->second;
             any = any || rep[v] != v;
+        }
+        // A new vertex that no float value nearby makes clean, within two float steps of a
+        // neighbour it shares an edge with (an intersection curve passing a hair from an input
+        // vertex, or two curve points a hair apart): merged into that neighbour, as the collapse
+        // above merges points that round to the same value. Input vertices never move; the link
+        // condition keeps the surface manifold; the check below sees the result.
+        if (!any && !near_tried && to_float && !rounding.bad_facets.empty()) {
+            near_tried = true;
+            double big = 0;
+            for (const auto& p : out.positions)
+                big = std::max({big, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+            const double near = std::ldexp(big, -22);
+            std::vector<std::vector<std::uint32_t>> around(out.positions.size());
+            for (std::uint32_t f = 0; f < out.triangles.size(); ++f)
+                for (const auto v : out.triangles[f])
+                    around[v].push_back(f);
+            std::vector<char> taken(out.positions.size(), 0);
+            auto neighbours = [&](std::uint32_t v) {
+                std::vector<std::uint32_t> n;
+                for (const auto f : around[v])
+                    for (const auto x : out.triangles[f])
+                        if (x != v)
+                            n.push_back(x);
+                std::sort(n.begin(), n.end());
+                n.erase(std::unique(n.begin(), n.end()), n.end());
+                return n;
+            };
+            // Every edge at v and w used by exactly two facets, before and after v goes into w.
+            auto manifold_after = [&](std::uint32_t v, std::uint32_t w) {
+                std::map<std::uint32_t, int> before, after;
+                for (const auto x : {v, w})
+                    for (const auto f : around[x])
+                        for (const auto y : out.triangles[f])
+                            if (y != x)
+                                ++before[(x == v ? 0x80000000u : 0u) | y];
+                for (const auto& [k, n] : before)
+                    if (n != 2)
+                        return false;
+                for (const auto x : {v, w})
+                    for (const auto f : around[x]) {
+                        const auto& t = out.triangles[f];
+                        const bool both = (t[0] == v || t[1] == v || t[2] == v) && (t[0] == w || t[1] == w || t[2] == w);
+                        if (both || (x == w && (t[0] == v || t[1] == v || t[2] == v)))
+                            continue; // collapses, or counted from v's side
+                        for (const auto y : t)
+                            if (y != v && y != w)
+                                ++after[y];
+                    }
+                for (const auto& [y, n] : after)
+                    if (n != 2)
+                        return false;
+                return true;
+            };
+            for (const auto bf : rounding.bad_facets)
+                for (const auto v : out.triangles[bf]) {
+                    if (!movable[v] || taken[v] || rep[v] != v)
+                        continue;
+                    std::uint32_t best = invalid_id;
+                    double best_d = near;
+                    const auto nv = neighbours(v);
+                    for (const auto w : nv) {
+                        if (taken[w] || rep[w] != w)
+                            continue;
+                        const double d = glm::length(out.positions[w] - out.positions[v]);
+                        if (d > best_d)
+                            continue;
+                        // link condition: the common neighbours are the facets' third corners
+                        std::vector<std::uint32_t> third;
+                        for (const auto f : around[v]) {
+                            const auto& t = out.triangles[f];
+                            if (t[0] == w || t[1] == w || t[2] == w)
+                                for (const auto x : t)
+                                    if (x != v && x != w)
+                                        third.push_back(x);
+                        }
+                        std::sort(third.begin(), third.end());
+                        const auto nw = neighbours(w);
+                        std::vector<std::uint32_t> common;
+                        std::set_intersection(nv.begin(), nv.end(), nw.begin(), nw.end(), std::back_inserter(common));
+                        if (third.size() != 2 || common != third || !manifold_after(v, w))
+                            continue;
+                        best = w;
+                        best_d = d;
+                    }
+                    if (best == invalid_id)
+                        continue;
+                    rep[v] = best;
+                    taken[v] = taken[best] = 1;
+                    any = true;
+                    ++near_merges;
+                }
         }
         if (any) {
             std::vector<std::uint32_t> new_index(out.triangles.size(), invalid_id);
@@ -876,8 +976,31 @@ void Union::output()
                     bad.insert(f);
             rounding.bad_facets.assign(bad.begin(), bad.end());
             report().set_count("output_facets", static_cast<double>(out.triangles.size()));
+            // The collapse moves the facets around a merged vertex: where that made them meet
+            // others, the snap search runs again on the collapsed output (from the rounded
+            // values), then the collapse and the check once more (at most three rounds).
+            if (!bad.empty() && to_float && rounding_rounds < 3) {
+                ++rounding_rounds;
+                auto again_out = round_to_float(out.positions, out.triangles, movable, to_float, progress_);
+                for (const auto& [f, n] : again_out.took_attributes_of) {
+                    out.part[f] = out.part[n];
+                    out.source_facet[f] = out.source_facet[n];
+                    result_.input_facet[f] = result_.input_facet[n];
+                }
+                rounding.rounded += again_out.rounded;
+                rounding.snapped_elsewhere += again_out.snapped_elsewhere;
+                rounding.needles_split += again_out.needles_split;
+                rounding.kept_double = std::move(again_out.kept_double);
+                rounding.bad_facets = std::move(again_out.bad_facets);
+                again = true;
+            } else if (!bad.empty() && to_float && !near_tried) {
+                again = true; // one more round, for the merges of near vertices below
+            }
         }
     }
+    report().set_count("rounding_rounds", static_cast<double>(rounding_rounds));
+    report().set_count("rounding_near_merges", static_cast<double>(near_merges));
+    report().set_count("needles_split", static_cast<double>(rounding.needles_split));
     report().set_count("collapsed_facets", static_cast<double>(collapsed));
     // Intersection-curve edges, on output vertex ids (kept up to date by the step below).
     std::set<std::uint64_t> curve_out;
