@@ -981,7 +981,35 @@ void Union::output()
             // values), then the collapse and the check once more (at most three rounds).
             if (!bad.empty() && to_float && rounding_rounds < 3) {
                 ++rounding_rounds;
-                auto again_out = round_to_float(out.positions, out.triangles, movable, to_float, progress_);
+                // Only the vertices of bad facets are searched (the search moves nothing else
+                // either); a bad facet with no movable vertex stays bad.
+                std::vector<char> suspect(out.positions.size(), 0);
+                std::vector<std::uint32_t> fixed_bad;
+                for (const auto f : bad) {
+                    bool any_movable = false;
+                    for (const auto v : out.triangles[f])
+                        if (movable[v]) {
+                            suspect[v] = 1;
+                            any_movable = true;
+                        }
+                    if (!any_movable)
+                        fixed_bad.push_back(f);
+                }
+                auto again_out = round_to_float(out.positions, out.triangles, suspect, to_float, progress_);
+                if (!fixed_bad.empty()) { // still bad once their partners moved?
+                    std::vector<char> subset(out.triangles.size(), 0);
+                    for (const auto f : fixed_bad)
+                        subset[f] = 1;
+                    for (const auto& [f, g] : self_intersections(out.positions, out.triangles, &subset))
+                        for (const auto h : {f, g})
+                            again_out.bad_facets.push_back(h);
+                    for (const auto f : fixed_bad)
+                        if (degenerate(out.positions, out.triangles[f]))
+                            again_out.bad_facets.push_back(f);
+                }
+                std::sort(again_out.bad_facets.begin(), again_out.bad_facets.end());
+                again_out.bad_facets.erase(std::unique(again_out.bad_facets.begin(), again_out.bad_facets.end()),
+                                           again_out.bad_facets.end());
                 for (const auto& [f, n] : again_out.took_attributes_of) {
                     out.part[f] = out.part[n];
                     out.source_facet[f] = out.source_facet[n];
