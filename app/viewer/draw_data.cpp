@@ -135,7 +135,8 @@ void rebase(DrawData& data, const glm::dvec3& origin)
     data.origin = origin;
 }
 
-DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageReport* diagnosis)
+DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageReport* diagnosis,
+                      const glm::dvec3* origin)
 {
     DrawData out;
     const auto& positions = surface.positions;
@@ -146,7 +147,9 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
     for (const auto& t : triangles)
         for (const auto v : t)
             box.add(positions[v]);
-    if (!box.empty())
+    if (origin)
+        out.origin = *origin;
+    else if (!box.empty())
         out.origin = 0.5 * (box.min + box.max);
 
     out.corner_positions.reserve(3 * triangles.size());
@@ -178,13 +181,42 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
     for (const auto& p : positions)
         out.vertex_positions.push_back(relative(p, out.origin));
 
-    // Wireframe: each distinct edge once.
+    // Wireframe: each distinct edge once, in the order of its owner (the highest facet using it,
+    // then its corner): drawn after all the facets that share it.
     const engine::EdgeTable table = engine::build_edge_table(triangles, positions.size());
-    out.line_indices.reserve(2 * table.size());
-    for (const auto& e : table.edges)
     {
-        out.line_indices.push_back(e.v0);
-        out.line_indices.push_back(e.v1);
+        const std::size_t nf = triangles.size();
+        std::vector<std::uint32_t> owner(table.size()); // facet * 4 + corner of the last use
+        std::vector<std::uint32_t>& offsets = out.wire_facet_offsets;
+        offsets.assign(nf + 1, 0u);
+        for (std::size_t e = 0; e < table.size(); ++e)
+        {
+            std::uint32_t last = 0;
+            for (std::uint32_t u = table.offsets[e]; u < table.offsets[e + 1]; ++u)
+                last = std::max(last, table.uses[u]);
+            owner[e] = last;
+            ++offsets[engine::EdgeTable::facet(last) + 1];
+        }
+        for (std::size_t f = 0; f < nf; ++f)
+            offsets[f + 1] += offsets[f];
+        std::vector<std::uint32_t> order(table.size());
+        {
+            std::vector<std::uint32_t> next(offsets.begin(), offsets.end() - 1);
+            for (std::uint32_t e = 0; e < table.size(); ++e)
+                order[next[engine::EdgeTable::facet(owner[e])]++] = e;
+        }
+        // Within a facet: by corner (a facet owns at most three edges).
+        for (std::size_t f = 0; f < nf; ++f)
+            std::sort(order.begin() + offsets[f], order.begin() + offsets[f + 1],
+                      [&](std::uint32_t x, std::uint32_t y) { return owner[x] < owner[y]; });
+        out.line_indices.reserve(2 * table.size());
+        for (const auto e : order)
+        {
+            out.line_indices.push_back(table.edges[e].v0);
+            out.line_indices.push_back(table.edges[e].v1);
+        }
+        for (auto& o : offsets)
+            o *= 2; // pairs -> indices
     }
     out.line_offsets[1] = out.line_indices.size();
     for (const EdgeKind kind : {EdgeKind::Boundary, EdgeKind::NonManifold, EdgeKind::Inconsistent})
@@ -206,6 +238,31 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
         flag_facets(diagnosis->find_flagged("duplicate_facet"), facet_duplicate, out);
     }
     return out;
+}
+
+PreviewKept preview_kept(const DrawData& previous, const DrawData& next)
+{
+    PreviewKept kept;
+    if (previous.origin != next.origin)
+        return kept;
+    auto common = [](const auto& a, const auto& b) {
+        const std::size_t n = std::min(a.size(), b.size());
+        return static_cast<std::size_t>(std::mismatch(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(n), b.begin()).first -
+                                        a.begin());
+    };
+    std::size_t corners = common(previous.corner_positions, next.corner_positions);
+    corners = std::min(corners, common(previous.corner_normals, next.corner_normals));
+    corners = std::min(corners, common(previous.corner_flags, next.corner_flags));
+    if (!previous.corner_deviation.empty() || !next.corner_deviation.empty())
+        corners = 0;
+    kept.facets = corners / 3;
+    kept.vertices = common(previous.vertex_positions, next.vertex_positions);
+    const auto wire_only = [](const DrawData& d) {
+        return d.line_offsets.back() == d.line_offsets[1] && d.corner_points.empty();
+    };
+    if (wire_only(previous) && wire_only(next))
+        kept.lines = common(previous.line_indices, next.line_indices) & ~std::size_t{1};
+    return kept;
 }
 
 namespace {

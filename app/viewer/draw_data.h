@@ -88,6 +88,13 @@ struct DrawData
     //! line_indices[line_offsets[k] .. line_offsets[k+1]) (offsets count indices, not pairs).
     std::vector<std::uint32_t> line_indices;
     std::array<std::size_t, edge_kind_count + 1> line_offsets{};
+    //! The Wire pairs are in the order of the facet that owns them (the highest facet using
+    //! the edge, then its corner): the wire of facets [a, b) is line_indices[wire_facet_offsets[a]
+    //! .. wire_facet_offsets[b]), facet_count() + 1 entries. So the facets can be drawn a part
+    //! at a time, each edge after all the facets that share it (the mesher's preview is drawn a
+    //! part per frame, render::Renderer::draw_part()); a surface grown by appended facets keeps
+    //! the wire of its inner edges (up to the first edge a new facet shares) as a prefix.
+    std::vector<std::uint32_t> wire_facet_offsets;
 
     //! Colour-map values per corner, filled only for a mesher result (add_mesh_draw_data()):
     //! distance of the corner's vertex to the input surface, and the facet's min angle (deg).
@@ -130,9 +137,20 @@ void rebase(DrawData& data, const glm::dvec3& origin);
 //! \brief Builds the draw arrays of \p surface. With \p diagnosis (the StageReport of
 //! engine::diagnose on the same surface), its flagged edge sets become line sets and its
 //! degenerate/duplicate facets are flagged. Ids out of range are skipped and counted.
+//! With \p origin the arrays are relative to it instead of the box centre (the mesher's
+//! preview: on the document's origin, and the same floats for the same vertex every time).
 //! \pre every triangle of \p surface refers to an existing vertex.
 DrawData to_draw_data(const engine::IndexedSoup& surface,
-                      const engine::StageReport* diagnosis = nullptr);
+                      const engine::StageReport* diagnosis = nullptr, const glm::dvec3* origin = nullptr);
+
+//! How much of one DrawData another starts with: facets (corner positions, normals and flags
+//! equal), vertices (positions equal) and line indices (both only Wire edges). All 0 if the
+//! origins differ or either has other line sets.
+struct PreviewKept
+{
+    std::size_t facets = 0, vertices = 0, lines = 0;
+};
+PreviewKept preview_kept(const DrawData& previous, const DrawData& next);
 
 //! \brief Clusters the vertices of \p surface on a grid (cells chosen so that about
 //! \p target_facets facets remain, 4..2048 cells along the longest side) and returns the coarse surface,

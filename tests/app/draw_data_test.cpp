@@ -242,3 +242,76 @@ TEST_CASE("add_lod: only surfaces above lod_min_facets get a coarse stand-in", "
     CHECK(big_data.lod->facet_count() > app::lod_target_facets / 2);
     CHECK(big_data.lod->facet_count() < app::lod_target_facets * 2);
 }
+
+namespace {
+
+//! A strip of 2n triangles in the plane z = 0, made in order (as a front grows it).
+engine::IndexedSoup strip(std::size_t n)
+{
+    engine::IndexedSoup s;
+    for (std::size_t i = 0; i <= n; ++i)
+    {
+        s.positions.push_back({static_cast<double>(i), 0.0, 0.0});
+        s.positions.push_back({static_cast<double>(i), 1.0, 0.0});
+    }
+    for (std::uint32_t i = 0; i < n; ++i)
+    {
+        const std::uint32_t a = 2 * i, b = a + 1, c = a + 2, d = a + 3;
+        s.triangles.push_back({a, c, d});
+        s.triangles.push_back({a, d, b});
+    }
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("to_draw_data: the wire is in owner-facet order; a grown surface keeps its facets as a prefix",
+          "[app][draw_data]")
+{
+    const engine::IndexedSoup small = strip(5), big = strip(9);
+    const app::DrawData a = app::to_draw_data(small);
+    app::DrawData b = app::to_draw_data(big);
+    REQUIRE(a.wire_facet_offsets.size() == a.facet_count() + 1);
+    REQUIRE(b.wire_facet_offsets.size() == b.facet_count() + 1);
+    CHECK(a.wire_facet_offsets.front() == 0);
+    CHECK(a.wire_facet_offsets.back() == 2 * a.edge_count(app::EdgeKind::Wire));
+    // Every edge once, owned by the highest facet that uses it.
+    for (std::size_t f = 0; f < a.facet_count(); ++f)
+        for (std::uint32_t i = a.wire_facet_offsets[f]; i < a.wire_facet_offsets[f + 1]; i += 2)
+        {
+            const std::uint32_t u = a.line_indices[i], v = a.line_indices[i + 1];
+            std::size_t highest = ~std::size_t{0};
+            for (std::size_t g = 0; g < small.triangles.size(); ++g)
+                for (int c = 0; c < 3; ++c)
+                {
+                    const auto x = small.triangles[g][static_cast<std::size_t>(c)];
+                    const auto y = small.triangles[g][static_cast<std::size_t>((c + 1) % 3)];
+                    if ((x == u && y == v) || (x == v && y == u))
+                        highest = g;
+                }
+            CHECK(highest == f);
+        }
+    // On the small one's origin (as the viewer makes the preview, on the document's), the big
+    // strip starts with the small one: facets, vertices, and the wire owned by all but its last
+    // facets (whose edges on the last column the big one's next facets share).
+    b = app::to_draw_data(big, nullptr, &a.origin);
+    CHECK(b.origin == a.origin);
+    const app::PreviewKept kept = app::preview_kept(a, b);
+    CHECK(kept.facets == a.facet_count());
+    CHECK(kept.vertices == a.vertex_positions.size());
+    // The last column's edge (vertices 10-11) belongs to a later facet in the big strip.
+    CHECK(kept.lines < a.line_indices.size());
+    CHECK(kept.lines >= a.wire_facet_offsets[a.facet_count() - 2]);
+    CHECK(std::equal(a.line_indices.begin(), a.line_indices.begin() + static_cast<std::ptrdiff_t>(kept.lines),
+                     b.line_indices.begin()));
+
+    // A facet changed inside: only the facets before it are kept.
+    engine::IndexedSoup moved = big;
+    moved.positions[4].z = 0.5; // vertex 4 is first used by facet 2
+    const app::DrawData c = app::to_draw_data(moved, nullptr, &a.origin);
+    const app::PreviewKept changed = app::preview_kept(a, c);
+    CHECK(changed.facets == 2);
+    CHECK(changed.vertices == 4);
+    // Another origin: nothing is kept.
+    CHECK(app::preview_kept(a, app::to_draw_data(big)).facets == 0);
+}
