@@ -29,6 +29,22 @@ struct MeshFrameStats
     FrameStats frames; //!< events to swap, screenshot frames left out
     std::size_t preview_uploads = 0;
     double max_upload_ms = 0.0; //!< slowest preview upload (inside a frame)
+    //! Facets of all the previews shown, and of those the ones that went to GL (the rest were
+    //! kept: a growing mesh uploads what it appended), with the bytes.
+    std::size_t preview_facets = 0, preview_facets_uploaded = 0, preview_bytes = 0;
+    //! Frames that drew a part of the preview on top of the kept picture, and the most facets
+    //! one of them drew (Viewer: the per-frame draw budget).
+    std::size_t part_frames = 0, max_part_facets = 0;
+};
+
+//! The GPU upload of the document's arrays, done a part per frame (render::MeshCache::pump()).
+struct UploadStats
+{
+    std::size_t done_bytes = 0, total_bytes = 0; //!< of the upload under way (0 / 0 = none)
+    std::size_t frames = 0;          //!< frames that did upload work for the document, in all
+    std::size_t max_frame_bytes = 0; //!< the most bytes one frame gave to GL
+    std::size_t last_frames = 0;     //!< frames the last finished upload took
+    std::size_t last_bytes = 0;      //!< its bytes
 };
 
 struct AppState
@@ -51,6 +67,7 @@ struct AppState
     std::size_t preview_triangles = 0;
     //! Of the running mesh, or of the last one once it ended.
     MeshFrameStats mesh_frames;
+    UploadStats upload;
     //! What the 3D view drew last frame (set by the Viewer after the cache sync; the legend).
     std::size_t drawn_groups = 0;        //!< parts / zones / shells coloured, 0 = none
     StageOverlayInfo drawn_overlay;      //!< the stage overlay

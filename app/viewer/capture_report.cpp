@@ -1,5 +1,7 @@
 #include "viewer/capture_report.h"
 
+#include "viewer/app_state.h"
+
 #include "viewer/mesher.h"
 
 #include <algorithm>
@@ -69,6 +71,25 @@ std::string capture_report_json(const CaptureInfo& info)
         {"idle_frame_p95_ms", info.idle_frames.p95_ms()},
         {"idle_frame_max_ms", info.idle_frames.max_ms()},
     };
+    if (info.mesh_stats)
+    {
+        const MeshFrameStats& m = *info.mesh_stats;
+        j["mesher"]["preview_uploads"] = m.preview_uploads;
+        j["mesher"]["preview_facets"] = m.preview_facets;
+        j["mesher"]["preview_facets_uploaded"] = m.preview_facets_uploaded;
+        j["mesher"]["preview_bytes"] = m.preview_bytes;
+        j["mesher"]["part_frames"] = m.part_frames;
+        j["mesher"]["max_part_facets"] = m.max_part_facets;
+    }
+    if (info.upload)
+        j["upload"] = {
+            {"frames", info.upload->frames},
+            {"max_frame_bytes", info.upload->max_frame_bytes},
+            {"last_frames", info.upload->last_frames},
+            {"last_bytes", info.upload->last_bytes},
+            {"pending_bytes", info.upload->total_bytes - info.upload->done_bytes},
+            {"chunks", info.cache_chunks},
+        };
     j["orbit"] = {
         {"frames", info.orbit_frames.frames()},
         {"frame_mean_ms", info.orbit_frames.mean_ms()},
@@ -77,6 +98,7 @@ std::string capture_report_json(const CaptureInfo& info)
         {"drawn_facets", info.orbit_drawn_facets},
     };
     j["drawn_facets"] = info.drawn_facets;
+    j["scene_parts"] = info.scene_parts;
     j["wireframe"] = info.view.wireframe;
     // Colour by part / zone / shell: how many groups, and the colours of the first ones (id order).
     nlohmann::json groups = nlohmann::json::array();

@@ -14,6 +14,9 @@
 
 namespace app {
 
+struct MeshFrameStats;
+struct UploadStats;
+
 struct CaptureInfo
 {
     std::string image;
@@ -30,6 +33,10 @@ struct CaptureInfo
     std::size_t preview_triangles = 0;
     std::size_t corner_points = 0; //!< feature corners drawn
     FrameStats mesh_frames; //!< of the running mesh, or the last one
+    const MeshFrameStats* mesh_stats = nullptr; //!< preview upload / part-drawing counters
+    const UploadStats* upload = nullptr;       //!< the document's GPU upload
+    std::size_t cache_chunks = 0;              //!< surface chunks of the document's buffers
+    bool scene_parts = false; //!< the 3D view's picture was drawn a part per frame (Viewer)
     FrameStats idle_frames; //!< frames with no job, for comparison (screenshot frames left out)
     FrameStats orbit_frames; //!< of the last `orbit` command (camera turning every frame)
     std::size_t orbit_drawn_facets = 0; //!< facets drawn in its last frame (the coarse stand-in's)

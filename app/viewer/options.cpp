@@ -19,6 +19,8 @@ std::optional<int> parse_options(int argc, char** argv, Options& options)
         ->check(CLI::Range(1, 1000000));
     cli.add_option("--frame-log", options.frame_log,
                    "write one CSV line per frame: the time of each part of the frame in ms");
+    cli.add_flag("--whole-preview", options.whole_preview,
+                 "draw the mesher's live preview whole each time instead of a part per frame");
     try
     {
         cli.parse(argc, argv);

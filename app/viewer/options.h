@@ -18,6 +18,9 @@ struct Options
     int frames = 0;
     //! --frame-log FILE: one CSV line per frame with the time of each part of the frame (ms).
     std::string frame_log;
+    //! Draw the mesher's preview whole every time it changes instead of a part per frame
+    //! (to compare the two pictures in tests).
+    bool whole_preview = false;
 
     //! True when the viewer runs unattended (errors go to stderr and end it with exit 2).
     bool batch() const { return !screenshot.empty() || !script.empty() || frames > 0; }

@@ -35,6 +35,14 @@ namespace {
 constexpr int default_settle_frames = 3;
 //! How long after the last camera move the coarse stand-in stays (ms).
 constexpr int coarse_rest_ms = 250;
+//! GPU upload per frame (render::MeshCache::pump()): llvmpipe allocates and zero-fills buffer
+//! storage at 1.3-3.7 ms/MB on this VM, so about 20 ms a frame.
+constexpr double upload_budget_ms = 20.0;
+constexpr std::size_t upload_budget_bytes = std::size_t{24} << 20;
+//! The preview drawn a part per frame: the time a part aims at, and the bounds of its size.
+constexpr double part_target_ms = 20.0;
+constexpr std::size_t min_part_facets = 2048;
+constexpr std::size_t max_part_facets = 65536;
 
 template <class F>
 class ScopeExit
@@ -185,7 +193,7 @@ int Viewer::run()
             return 1;
         }
         std::fprintf(frame_log_, "frame,meshing,orbit,preview_upload,scene_drawn,total_ms,ui_ms,sync_ms,draw_ms,swap_ms,"
-                                 "drawn_facets,preview_triangles\n");
+                                 "drawn_facets,preview_triangles,upload_bytes,upload_facets,upload_pending,part_facets\n");
     }
     ScopeExit frame_log_guard([this] {
         if (frame_log_)
@@ -291,6 +299,29 @@ int Viewer::loop()
             state_.camera.fit(cache_->bbox_min(), cache_->bbox_max());
             fit_pending_ = false;
         }
+        upload_bytes_ = upload_facets_ = part_facets_ = 0;
+        {
+            // The document's arrays go to GL a part per frame (a large model's never block one).
+            const render::UploadStep step = cache_->pump(upload_budget_ms, upload_budget_bytes);
+            upload_bytes_ += step.bytes;
+            upload_facets_ += step.facets;
+            if (step.bytes > 0 || step.finished)
+            {
+                ++state_.upload.frames;
+                ++current_upload_frames_;
+                current_upload_bytes_ += step.bytes;
+                state_.upload.max_frame_bytes = std::max(state_.upload.max_frame_bytes, step.bytes);
+            }
+            if (step.finished)
+            {
+                state_.upload.last_frames = std::exchange(current_upload_frames_, 0);
+                state_.upload.last_bytes = std::exchange(current_upload_bytes_, 0);
+            }
+            state_.upload.done_bytes = cache_->pending_done_bytes();
+            state_.upload.total_bytes = cache_->pending_total_bytes();
+            if (cache_->pending())
+                redraw_frames_ = 2;
+        }
         cache_->sync_selection(state_.session.selection(), state_.session.document().revision());
         cache_->sync_groups(state_.view.color_mode);
         state_.drawn_groups = cache_->has_groups(state_.view.color_mode) ? cache_->group_count() : 0;
@@ -334,7 +365,12 @@ int Viewer::loop()
         const bool uploaded = key.cache != seen_cache_ || key.generation != seen_generation_;
         seen_cache_ = key.cache;
         seen_generation_ = key.generation;
-        const bool defer = uploaded && scene_->valid() && !capture_path && !deferred_;
+        // The running mesh's preview is drawn a part per frame on top of the kept picture (colour
+        // and depth): the facets it kept since that picture first, then the rest, part_budget_
+        // facets a frame. Screenshots draw it whole.
+        const bool in_parts = show_preview && !options_.whole_preview && !capture_path && !coarse && scene_->depth_ok() && !drawn.pending() &&
+                              (drawn.has_wire_ranges() || !state_.view.wireframe);
+        const bool defer = uploaded && scene_->valid() && !capture_path && !deferred_ && !in_parts;
         deferred_ = defer;
         bool scene_drawn = false;
         glViewport(0, 0, fb_width, fb_height);
@@ -347,10 +383,44 @@ int Viewer::loop()
             if (defer)
                 redraw_frames_ = 2;
         }
+        else if (in_parts)
+        {
+            const auto part_start = Clock::now();
+            std::size_t from = 0;
+            if (scene_->same_view(key) && scene_->facets() <= drawn.unchanged_facets_since(scene_->key().generation))
+            {
+                from = scene_->facets();
+                scene_->restore(view_x_pixels_, true);
+            }
+            const std::size_t total = drawn.facet_count();
+            const std::size_t count = std::min(total - std::min(from, total), part_budget_);
+            const bool last = from + count >= total;
+            glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
+            renderer_->draw_part(drawn, state_.camera, state_.view, from, count, last);
+            scene_parts_ = true;
+            scene_->save(key, view_x_pixels_, from + count, last);
+            drawn_facets_ = from + count;
+            part_facets_ = count;
+            scene_drawn = true;
+            MeshFrameStats& stats = state_.mesh_frames;
+            ++stats.part_frames;
+            stats.max_part_facets = std::max(stats.max_part_facets, count);
+            if (!last)
+                redraw_frames_ = 2;
+            // Aim a part at part_target_ms (the rest of a frame: the copy, ImGui, the swap).
+            const double ms = std::max(ms_since(part_start), 0.1);
+            if (count == part_budget_)
+            {
+                const double factor = std::clamp(part_target_ms / ms, 0.5, 2.0);
+                part_budget_ = std::clamp(static_cast<std::size_t>(static_cast<double>(part_budget_) * factor),
+                                          min_part_facets, max_part_facets);
+            }
+        }
         else
         {
             glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
             renderer_->draw(drawn, state_.camera, state_.view, coarse);
+            scene_parts_ = false;
             scene_->save(key, view_x_pixels_);
             drawn_facets_ = coarse ? drawn.lod_facet_count() : drawn.facet_count();
             scene_drawn = true;
@@ -382,10 +452,11 @@ int Viewer::loop()
                              orbit_frames_.max_ms(), drawn_facets_, cache_->facet_count());
         }
         if (frame_log_)
-            std::fprintf(frame_log_, "%zu,%d,%d,%d,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%zu\n", frame_index_,
+            std::fprintf(frame_log_, "%zu,%d,%d,%d,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%zu,%zu,%zu,%zu,%d,%zu\n", frame_index_,
                          meshing_frame ? 1 : 0, orbit_frame ? 1 : 0,
                          state_.mesh_frames.preview_uploads != uploads_before ? 1 : 0, scene_drawn ? 1 : 0, frame_ms,
-                         ui_ms, sync_ms, draw_ms, swap_ms, drawn_facets_, state_.preview_triangles);
+                         ui_ms, sync_ms, draw_ms, swap_ms, drawn_facets_, state_.preview_triangles, upload_bytes_,
+                         upload_facets_, cache_->pending() || preview_cache_->pending() ? 1 : 0, part_facets_);
         ++frame_index_;
     }
     return *exit_code_;
@@ -568,10 +639,12 @@ std::optional<std::string> Viewer::step_batch()
         await_pause_ = false; // held, or the job ended before reaching the phase
     }
     // While held, the preview of the snapshot is made current first (it is built on a worker).
-    if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_))
+    if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_ ||
+                 preview_cache_->pending()))
         return std::nullopt;
     if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || (state_.session.busy() && !held) ||
-        pick_request_ || cache_->revision() != state_.session.document().revision())
+        pick_request_ || cache_->revision() != state_.session.document().revision() || cache_->pending() ||
+        (held && preview_cache_->pending()))
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
     if (settle_frames_ > 0)
     {
@@ -647,6 +720,11 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.corner_points = state_.view.feature_edges ? cache_->corner_point_count() : 0;
     info.preview_triangles = state_.session.mesh_live() ? state_.preview_triangles : 0;
     info.mesh_frames = state_.mesh_frames.frames;
+    info.mesh_stats = &state_.mesh_frames;
+    info.upload = &state_.upload;
+    info.cache_chunks = cache_->chunk_count();
+    // The picture written: restored from one drawn a part per frame, or drawn whole just now.
+    info.scene_parts = scene_parts_;
     info.idle_frames = idle_frames_;
     info.orbit_frames = orbit_frames_;
     info.orbit_drawn_facets = orbit_drawn_facets_;
@@ -681,11 +759,22 @@ void Viewer::sync_preview()
     if (!live)
     {
         preview_job_.reset();
+        preview_arrays_.reset();
         preview_revision_ = 0;
         state_.preview_triangles = 0;
         return;
     }
     MeshFrameStats& stats = state_.mesh_frames;
+    auto pump = [&] {
+        const render::UploadStep step = preview_cache_->pump(upload_budget_ms, upload_budget_bytes);
+        upload_bytes_ += step.bytes;
+        upload_facets_ += step.facets;
+        stats.preview_facets_uploaded += step.facets;
+        stats.preview_bytes += step.bytes;
+        if (preview_cache_->pending())
+            redraw_frames_ = 2;
+    };
+    pump(); // what the last frame's budget left
     if (preview_job_ && preview_job_->is_ready())
     {
         const auto start = std::chrono::steady_clock::now();
@@ -693,10 +782,14 @@ void Viewer::sync_preview()
         try
         {
             PreviewArrays arrays = job->take();
-            preview_cache_->show(arrays.data, arrays.revision);
+            preview_arrays_ = arrays.data;
+            preview_cache_->show(arrays.data, arrays.revision, arrays.kept_facets, arrays.kept_vertices,
+                                 arrays.kept_lines);
             preview_revision_ = arrays.revision;
             state_.preview_triangles = arrays.triangles;
             ++stats.preview_uploads;
+            stats.preview_facets += arrays.triangles;
+            pump();
             redraw_frames_ = 2;
         }
         catch (const std::exception& e)
@@ -711,20 +804,32 @@ void Viewer::sync_preview()
         return;
     // Copy and convert on a worker (a large preview takes longer than a frame); keep the shared
     // state alive with the job, whatever happens to the mesh run meanwhile.
-    preview_job_ = std::make_unique<Job<PreviewArrays>>([live, origin = cache_->origin()](engine::Progress&) {
-        PreviewArrays arrays;
-        const engine::IndexedSoup soup = live->snapshot.take(&arrays.revision);
-        arrays.data = to_draw_data(soup, nullptr);
-        rebase(arrays.data, origin); // the camera is fitted to the document's arrays
-        arrays.triangles = soup.facet_count();
-        return arrays;
-    });
+    preview_job_ = std::make_unique<Job<PreviewArrays>>(
+        [live, origin = cache_->origin(), previous = preview_arrays_](engine::Progress&) {
+            PreviewArrays arrays;
+            const engine::IndexedSoup soup = live->snapshot.take(&arrays.revision);
+            // On the document's origin (the camera is fitted to its arrays).
+            auto data = std::make_shared<DrawData>(to_draw_data(soup, nullptr, &origin));
+            arrays.triangles = soup.facet_count();
+            if (previous)
+            {
+                // What the previous preview already has: the growing mesh appends (a front
+                // recovery or the smoothing changes facets inside, so compare).
+                const PreviewKept kept = preview_kept(*previous, *data);
+                arrays.kept_facets = kept.facets;
+                arrays.kept_vertices = kept.vertices;
+                arrays.kept_lines = kept.lines;
+            }
+            arrays.data = std::move(data);
+            return arrays;
+        });
 }
 
 void Viewer::mesh_ended()
 {
     meshing_ = false;
     preview_job_.reset();
+    preview_arrays_.reset();
     preview_revision_ = 0;
     state_.preview_triangles = 0;
     const MeshFrameStats& stats = state_.mesh_frames;

@@ -109,11 +109,23 @@ private:
     //! The preview's arrays are built off the UI thread; the frame only uploads them.
     struct PreviewArrays
     {
-        DrawData data;
+        std::shared_ptr<const DrawData> data;
         std::uint64_t revision = 0;
         std::size_t triangles = 0;
+        //! What it has in common with preview_arrays_ (preview_kept()).
+        std::size_t kept_facets = 0, kept_vertices = 0, kept_lines = 0;
     };
     std::unique_ptr<Job<PreviewArrays>> preview_job_;
+    //! The arrays last given to preview_cache_ (the next preview is compared with them).
+    std::shared_ptr<const DrawData> preview_arrays_;
+    //! Facets of the preview drawn per frame on top of the kept picture (adapted to the time a
+    //! part takes, within [min_part_facets, max_part_facets]).
+    std::size_t part_budget_ = 8192;
+    std::size_t part_facets_ = 0;   //!< facets drawn as a part in this frame (frame log)
+    bool scene_parts_ = false;      //!< the picture of the 3D view in scene_ was drawn in parts
+    std::size_t upload_bytes_ = 0;  //!< bytes given to GL by the caches' pump() this frame
+    std::size_t upload_facets_ = 0; //!< surface facets uploaded this frame
+    std::size_t current_upload_frames_ = 0, current_upload_bytes_ = 0; //!< the document upload under way
     bool meshing_ = false;      //!< a mesh job was running at the last frame
     bool await_pause_ = false;  //!< batch: a `mesh ... pause-at` waits until the worker is held
     std::unique_ptr<render::Renderer> renderer_;

@@ -491,3 +491,73 @@ if(can_check_pixels)
   set_tests_properties(viewer_large_model_coarse viewer_large_model_full
                        PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_large_files)
 endif()
+
+# --- Work per frame while meshing and while uploading a large model (issue 6 §1, §6) ----------
+# Asserted on work, not on wall time (check_frames.py prints the times). fandisk at h 0.05
+# (~55 k triangles, 4 previews): the previews go to GL incrementally (a grown mesh uploads what
+# it appended) and are drawn a part per frame on top of the kept picture.
+find_program(IMAGEMAGICK_COMPARE compare)
+set(CHECK_FRAMES ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_frames.py --convert ${IMAGEMAGICK_CONVERT}
+    --compare ${IMAGEMAGICK_COMPARE})
+set(FANDISK ${SURFMEND_SHARED_DIR}/data/models/common3d/fandisk.obj)
+set(frames_dir ${CMAKE_CURRENT_BINARY_DIR}/frames)
+file(MAKE_DIRECTORY ${frames_dir})
+if(EXISTS ${FANDISK})
+  file(WRITE ${frames_dir}/preview.txt
+"# written by tests/app/CMakeLists.txt
+open ${FANDISK}
+wireframe on
+mesh 0.05
+screenshot ${frames_dir}/meshed.png
+")
+  add_test(NAME viewer_preview_frames_session
+           COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${frames_dir}/preview.txt --frame-log ${frames_dir}/preview.csv)
+  set_tests_properties(viewer_preview_frames_session PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_preview_frames)
+  # A held preview drawn a part per frame, then the same drawn whole (--whole-preview): the
+  # same picture (the wire's blending order may differ where lines cross).
+  foreach(mode parts whole)
+    set(flag "")
+    if(mode STREQUAL "whole")
+      set(flag --whole-preview)
+    endif()
+    file(WRITE ${frames_dir}/held_${mode}.txt
+"# written by tests/app/CMakeLists.txt
+open ${FANDISK}
+wireframe on
+mesh 0.05 pause-at improvement
+wait 40
+screenshot ${frames_dir}/held_${mode}.png
+cancel
+")
+    add_test(NAME viewer_preview_held_${mode}
+             COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${frames_dir}/held_${mode}.txt ${flag})
+    set_tests_properties(viewer_preview_held_${mode} PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_preview_frames)
+  endforeach()
+  if(can_check_pixels AND IMAGEMAGICK_COMPARE)
+    add_test(NAME viewer_preview_frames
+             COMMAND ${CHECK_FRAMES} preview ${frames_dir}/preview.csv ${frames_dir}/meshed.png.json)
+    add_test(NAME viewer_preview_parts_same_picture
+             COMMAND ${CHECK_FRAMES} same-view ${frames_dir}/held_parts.png ${frames_dir}/held_whole.png)
+    set_tests_properties(viewer_preview_frames viewer_preview_parts_same_picture
+                         PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_preview_frames)
+  endif()
+endif()
+
+# The 480 000-facet cube of viewer_large_model: its arrays (~60 MB) go to GL over several
+# frames, none giving GL more than the per-frame budget plus one step, in 8 chunks.
+file(WRITE ${large_dir}/upload.txt
+"# written by tests/app/CMakeLists.txt
+open ${large_dir}/fine_cube.stl
+expect-facets 480000
+screenshot ${large_dir}/uploaded.png
+quit
+")
+add_test(NAME viewer_large_upload_session
+         COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${large_dir}/upload.txt --frame-log ${large_dir}/upload.csv)
+set_tests_properties(viewer_large_upload_session PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_REQUIRED viewer_large_stl
+                     FIXTURES_SETUP viewer_large_upload)
+if(can_check_pixels AND IMAGEMAGICK_COMPARE)
+  add_test(NAME viewer_large_upload
+           COMMAND ${CHECK_FRAMES} upload ${large_dir}/upload.csv ${large_dir}/uploaded.png.json --min-frames 2 --chunks 8)
+  set_tests_properties(viewer_large_upload PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_large_upload)
+endif()

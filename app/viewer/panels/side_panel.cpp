@@ -64,6 +64,17 @@ void draw_open(SidePanel& panel, AppState& state, PanelActions& actions)
             actions.cancel_load = true;
         ImGui::EndDisabled();
     }
+    if (state.upload.total_bytes > 0)
+    {
+        // A large model's arrays go to the GPU a part per frame (the view shows the part so far).
+        const double mb = 1.0 / (1024.0 * 1024.0);
+        const std::string label = std::to_string(static_cast<long long>(state.upload.done_bytes * mb)) + " / " +
+                                  std::to_string(static_cast<long long>(state.upload.total_bytes * mb)) + " MB";
+        ImGui::Text("Uploading to the GPU");
+        ImGui::ProgressBar(static_cast<float>(static_cast<double>(state.upload.done_bytes) /
+                                              static_cast<double>(state.upload.total_bytes)),
+                           ImVec2(-1.0f, 0.0f), label.c_str());
+    }
     if (!state.error.empty())
     {
         ImGui::PushStyleColor(ImGuiCol_Text, error_color);

@@ -1,6 +1,7 @@
 #include "viewer/render/mesh_cache.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <tuple>
 #include <vector>
@@ -71,47 +72,350 @@ bool MeshCache::sync(const Document& document, const ViewOptions& view, const Mo
     // Vertex ids of the highlight must stay within the vertex buffer: to_draw_data() uploads all.
     if (!use_before && !with_overlay && document.draw_data())
     {
-        upload(*document.draw_data());
+        begin(document.draw_data(), 0, 0, 0);
         return true;
     }
-    DrawData data;
+    auto data = std::make_shared<DrawData>();
     if (!use_before && document.draw_data())
-        data = *document.draw_data();
+        *data = *document.draw_data();
     else if (shown_)
     {
-        data = to_draw_data(shown_->surface, &shown_->diagnosis.report);
-        add_model_draw_data(data, *shown_);
+        *data = to_draw_data(shown_->surface, &shown_->diagnosis.report);
+        add_model_draw_data(*data, *shown_);
     }
     if (use_before) // same place on screen as the stage's output
-        rebase(data, document.draw_data() ? document.draw_data()->origin : draw_origin(model->surface));
+        rebase(*data, document.draw_data() ? document.draw_data()->origin : draw_origin(model->surface));
     if (with_overlay)
-        overlay_ = add_stage_overlay(data, shown_->surface, *report, use_before ? OverlaySide::Before : OverlaySide::After,
+        overlay_ = add_stage_overlay(*data, shown_->surface, *report, use_before ? OverlaySide::Before : OverlaySide::After,
                                      &model->surface);
-    upload(data);
+    begin(std::move(data), 0, 0, 0);
     return true;
 }
 
-void MeshCache::show(const DrawData& data, std::uint64_t tag)
+void MeshCache::show(std::shared_ptr<const DrawData> data, std::uint64_t tag, std::size_t unchanged_facets,
+                     std::size_t unchanged_vertices, std::size_t unchanged_lines)
 {
     revision_ = tag;
     showing_before_ = overlay_on_ = false;
     overlay_ = {};
     shown_ = nullptr;
-    upload(data);
+    begin(std::move(data), unchanged_facets, unchanged_vertices, unchanged_lines);
+}
+
+std::size_t MeshCache::unchanged_facets_since(std::uint64_t generation) const
+{
+    if (generation < history_start_ || generation > generation_)
+        return 0;
+    std::size_t kept = facet_count();
+    for (const auto& [g, facets] : kept_since_)
+        if (g > generation)
+            kept = std::min(kept, facets);
+    return kept;
+}
+
+void MeshCache::make_shared_objects()
+{
+    if (vertex_positions_)
+        return;
+    vertex_positions_ = Buffer::create();
+    highlight_vao_ = VertexArray::create();
+    highlight_indices_ = Buffer::create();
+    glBindVertexArray(highlight_vao_.id());
+    float3_attribute(0, vertex_positions_);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, highlight_indices_.id());
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
+void MeshCache::begin(std::shared_ptr<const DrawData> data, std::size_t keep_facets, std::size_t keep_vertices,
+                      std::size_t keep_lines)
+{
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "tightly packed vertex arrays");
+    make_shared_objects();
+    const bool maps = data->corner_deviation.size() == data->corner_positions.size() &&
+                      data->corner_min_angle.size() == data->corner_positions.size() && !data->corner_positions.empty();
+    // What is in the buffers is the last arrays given, where their upload got to: a new upload
+    // that interrupts one keeps only what both agree on.
+    if (pending_)
+    {
+        keep_facets = std::min(keep_facets, pending_chunk_ * chunk_facets);
+        keep_lines = std::min(keep_lines, pending_line_chunk_ * line_chunk_indices);
+        if (!pending_vertices_done_)
+            keep_vertices = std::min(keep_vertices, pending_vertices_from_);
+    }
+    if (maps != has_maps_)
+        keep_facets = 0; // the chunks' attribute layout changes
+    const std::size_t facets = data->facet_count();
+    keep_facets = std::min({keep_facets, facets, corner_count_ / 3});
+    keep_vertices = std::min({keep_vertices, data->vertex_positions.size(), vertex_count_});
+    pending_line_indices_.clear();
+    if (!data->corner_points.empty())
+    {
+        pending_line_indices_ = data->line_indices;
+        pending_line_indices_.insert(pending_line_indices_.end(), data->corner_points.begin(), data->corner_points.end());
+        keep_lines = 0;
+    }
+    const std::size_t lines = data->line_indices.size() + data->corner_points.size();
+    keep_lines = std::min({keep_lines, data->line_indices.size(), line_index_count_});
+
+    pending_ = std::move(data);
+    const DrawData& d = *pending_;
+    pending_keep_facets_ = keep_facets;
+    pending_chunk_ = keep_facets / chunk_facets;
+    pending_chunk_end_ = (facets + chunk_facets - 1) / chunk_facets;
+    pending_line_chunk_ = keep_lines / line_chunk_indices;
+    pending_line_chunk_end_ = (lines + line_chunk_indices - 1) / line_chunk_indices;
+    pending_vertices_from_ = keep_vertices;
+    pending_vertices_done_ = false;
+    pending_lod_done_ = false;
+    pending_done_bytes_ = 0;
+    pending_total_bytes_ = (d.vertex_positions.size() - keep_vertices) * sizeof(glm::vec3) +
+                           (facets - pending_chunk_ * chunk_facets) * 3 *
+                               (2 * sizeof(glm::vec3) + sizeof(std::uint32_t) + (maps ? 2 * sizeof(float) : 0)) +
+                           (lines - pending_line_chunk_ * line_chunk_indices) * sizeof(std::uint32_t);
+    if (d.lod)
+        pending_total_bytes_ += d.lod->corner_positions.size() * (2 * sizeof(glm::vec3) + sizeof(std::uint32_t));
+
+    // Known at once (the camera is fitted to the box while the buffers fill).
+    corner_count_ = d.corner_positions.size();
+    has_maps_ = maps;
+    max_deviation_ = maps ? d.deviation_scale : 0.0f;
+    bbox_min_ = d.bbox_min;
+    bbox_max_ = d.bbox_max;
+    origin_ = d.origin;
+    base_flags_ = d.corner_flags;
+    drawn_selected_.clear(); // the new chunks are uploaded without selection bits
+    groups_mode_ = ColorMode::Shaded; // computed on demand by sync_groups() for the new surface
+    group_count_ = 0;
+    selection_change_ = ~std::uint64_t{0}; // the next sync_selection() re-uploads
+    highlight_edges_ = highlight_points_ = selected_facets_ = 0;
+    if (chunks_.size() < pending_chunk_end_)
+        chunks_.resize(pending_chunk_end_);
+    if (line_chunks_.size() < pending_line_chunk_end_)
+        line_chunks_.resize(pending_line_chunk_end_);
+}
+
+std::size_t MeshCache::upload_vertices()
+{
+    const DrawData& d = *pending_;
+    const std::size_t count = d.vertex_positions.size();
+    std::size_t from = pending_vertices_from_;
+    glBindBuffer(GL_ARRAY_BUFFER, vertex_positions_.id());
+    if (count > vertex_capacity_ || from == 0)
+    {
+        // A growing preview gets room to grow into; anything else exactly its size.
+        const std::size_t capacity = from > 0 ? std::max(count, 2 * vertex_capacity_) : count;
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(capacity * sizeof(glm::vec3)), nullptr, GL_STATIC_DRAW);
+        vertex_capacity_ = capacity;
+        from = 0;
+    }
+    if (count > from)
+        glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(from * sizeof(glm::vec3)),
+                        static_cast<GLsizeiptr>((count - from) * sizeof(glm::vec3)), d.vertex_positions.data() + from);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    pending_vertices_done_ = true;
+    vertex_count_ = count;
+    return (count - from) * sizeof(glm::vec3);
+}
+
+std::size_t MeshCache::upload_chunk(std::size_t c)
+{
+    const DrawData& d = *pending_;
+    constexpr std::size_t chunk_corners = 3 * chunk_facets;
+    SurfaceChunk& chunk = chunks_[c];
+    const std::size_t first = c * chunk_corners;
+    const std::size_t end = std::min(d.corner_positions.size(), first + chunk_corners);
+    // Corners of this chunk the buffers already hold (the kept prefix ends inside it).
+    std::size_t from = first;
+    if (chunk.vao && pending_keep_facets_ * 3 > first)
+        from = std::min(pending_keep_facets_ * 3, end);
+    std::size_t bytes = 0;
+    auto sub = [&](const Buffer& buffer, const void* base, std::size_t size) {
+        glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
+        glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>((from - first) * size),
+                        static_cast<GLsizeiptr>((end - from) * size), static_cast<const char*>(base) + from * size);
+        bytes += (end - from) * size;
+    };
+    auto storage = [&](const Buffer& buffer, std::size_t size) {
+        glBindBuffer(GL_ARRAY_BUFFER, buffer.id());
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(chunk_corners * size), nullptr, GL_STATIC_DRAW);
+    };
+    if (!chunk.vao)
+    {
+        chunk.vao = VertexArray::create();
+        chunk.positions = Buffer::create();
+        chunk.normals = Buffer::create();
+        chunk.flags = Buffer::create();
+        storage(chunk.positions, sizeof(glm::vec3));
+        storage(chunk.normals, sizeof(glm::vec3));
+        storage(chunk.flags, sizeof(std::uint32_t));
+        surface_attributes(chunk.vao, chunk.positions, chunk.normals, chunk.flags);
+        glBindVertexArray(0);
+    }
+    sub(chunk.positions, d.corner_positions.data(), sizeof(glm::vec3));
+    sub(chunk.normals, d.corner_normals.data(), sizeof(glm::vec3));
+    sub(chunk.flags, d.corner_flags.data(), sizeof(std::uint32_t));
+    glBindVertexArray(chunk.vao.id());
+    if (has_maps_)
+    {
+        if (!chunk.maps)
+        {
+            chunk.deviation = Buffer::create();
+            chunk.min_angle = Buffer::create();
+            storage(chunk.deviation, sizeof(float));
+            storage(chunk.min_angle, sizeof(float));
+            from = first; // new storage: all of it
+            glEnableVertexAttribArray(3);
+            glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+            glBindBuffer(GL_ARRAY_BUFFER, chunk.min_angle.id());
+            glEnableVertexAttribArray(4);
+            glVertexAttribPointer(4, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+            chunk.maps = true;
+        }
+        sub(chunk.deviation, d.corner_deviation.data(), sizeof(float));
+        sub(chunk.min_angle, d.corner_min_angle.data(), sizeof(float));
+    }
+    else
+    {
+        glDisableVertexAttribArray(3);
+        glVertexAttrib1f(3, 0.0f);
+        glDisableVertexAttribArray(4);
+        glVertexAttrib1f(4, 0.0f);
+        chunk.maps = false;
+        chunk.deviation.reset();
+        chunk.min_angle.reset();
+    }
+    glDisableVertexAttribArray(5); // group colours: sync_groups()
+    glVertexAttrib3f(5, 0.0f, 0.0f, 0.0f);
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    chunk.corners = end - first;
+    uploaded_facets_ += (end - from) / 3;
+    return bytes;
+}
+
+std::size_t MeshCache::upload_line_chunk(std::size_t c)
+{
+    const DrawData& d = *pending_;
+    const std::vector<std::uint32_t>& all = pending_line_indices_.empty() ? d.line_indices : pending_line_indices_;
+    LineChunk& chunk = line_chunks_[c];
+    const std::size_t first = c * line_chunk_indices;
+    const std::size_t end = std::min(all.size(), first + line_chunk_indices);
+    if (!chunk.vao)
+    {
+        chunk.vao = VertexArray::create();
+        chunk.indices = Buffer::create();
+        glBindVertexArray(chunk.vao.id());
+        float3_attribute(0, vertex_positions_);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, chunk.indices.id()); // recorded in the VAO
+        glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(line_chunk_indices * sizeof(std::uint32_t)),
+                     nullptr, GL_STATIC_DRAW);
+    }
+    else
+        glBindVertexArray(chunk.vao.id());
+    glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>((end - first) * sizeof(std::uint32_t)),
+                    all.data() + first);
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    chunk.count = end - first;
+    return (end - first) * sizeof(std::uint32_t);
+}
+
+UploadStep MeshCache::pump(double budget_ms, std::size_t budget_bytes)
+{
+    UploadStep step;
+    if (!pending_)
+        return step;
+    const auto start = std::chrono::steady_clock::now();
+    auto spent = [&] {
+        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() >= budget_ms ||
+               step.bytes >= budget_bytes;
+    };
+    bool first = true;
+    while (pending_ && (first || !spent()))
+    {
+        first = false;
+        std::size_t bytes = 0;
+        if (!pending_vertices_done_)
+            bytes = upload_vertices();
+        else if (pending_chunk_ < pending_chunk_end_)
+        {
+            const std::size_t before = uploaded_facets_;
+            bytes = upload_chunk(pending_chunk_++);
+            step.facets += uploaded_facets_ - before;
+        }
+        else if (pending_line_chunk_ < pending_line_chunk_end_)
+            bytes = upload_line_chunk(pending_line_chunk_++);
+        else if (!pending_lod_done_)
+        {
+            upload_lod(*pending_);
+            pending_lod_done_ = true;
+            bytes = lod_corner_count_ * (2 * sizeof(glm::vec3) + sizeof(std::uint32_t));
+        }
+        else
+        {
+            finish_upload();
+            step.finished = true;
+        }
+        step.bytes += bytes;
+        pending_done_bytes_ += bytes;
+    }
+    uploaded_bytes_ += step.bytes;
+    return step;
+}
+
+void MeshCache::finish_upload()
+{
+    const DrawData& d = *pending_;
+    chunks_.resize(pending_chunk_end_);
+    line_chunks_.resize(pending_line_chunk_end_);
+    line_index_count_ = d.line_indices.size();
+    corner_first_ = d.line_indices.size();
+    corner_points_ = d.corner_points.size();
+    for (std::size_t k = 0; k < edge_kind_count; ++k)
+    {
+        line_first_[k] = d.line_offsets[k];
+        line_counts_[k] = d.line_offsets[k + 1] - d.line_offsets[k];
+    }
+    wire_facet_offsets_ = d.wire_facet_offsets;
+    ++generation_;
+    if (pending_keep_facets_ > 0)
+        kept_since_.emplace_back(generation_, pending_keep_facets_);
+    else
+    {
+        kept_since_.clear();
+        history_start_ = generation_;
+    }
+    pending_.reset();
+    pending_line_indices_.clear();
+    pending_line_indices_.shrink_to_fit();
 }
 
 void MeshCache::sync_groups(ColorMode mode)
 {
-    if (!surface_vao_ || !is_group_mode(mode) || mode == groups_mode_ || !shown_ ||
+    if (pending_ || chunks_.empty() || !is_group_mode(mode) || mode == groups_mode_ || !shown_ ||
         shown_->surface.facet_count() * 3 != corner_count_)
         return;
     const FacetGroups groups = facet_groups(shown_->surface, mode);
     std::vector<glm::vec3> colors(corner_count_);
     for (std::size_t f = 0; f < groups.facet_group.size(); ++f)
         colors[3 * f] = colors[3 * f + 1] = colors[3 * f + 2] = group_color(groups.facet_group[f]);
-    upload_array(GL_ARRAY_BUFFER, corner_group_color_, colors);
-    glBindVertexArray(surface_vao_.id());
-    float3_attribute(5, corner_group_color_);
+    for (std::size_t c = 0; c < chunks_.size(); ++c)
+    {
+        SurfaceChunk& chunk = chunks_[c];
+        if (!chunk.group_color)
+        {
+            chunk.group_color = Buffer::create();
+            glBindBuffer(GL_ARRAY_BUFFER, chunk.group_color.id());
+            glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(3 * chunk_facets * sizeof(glm::vec3)), nullptr,
+                         GL_STATIC_DRAW);
+        }
+        glBindBuffer(GL_ARRAY_BUFFER, chunk.group_color.id());
+        glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(chunk.corners * sizeof(glm::vec3)),
+                        colors.data() + c * 3 * chunk_facets);
+        glBindVertexArray(chunk.vao.id());
+        float3_attribute(5, chunk.group_color);
+    }
     if (has_lod())
     {
         upload_array(GL_ARRAY_BUFFER, lod_group_color_, gather_lod(colors));
@@ -123,88 +427,8 @@ void MeshCache::sync_groups(ColorMode mode)
     groups_mode_ = mode;
     group_count_ = groups.count;
     ++generation_;
-}
-
-void MeshCache::upload(const DrawData& data)
-{
-    ++generation_;
-    static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "tightly packed vertex arrays");
-    if (!surface_vao_)
-    {
-        surface_vao_ = VertexArray::create();
-        corner_positions_ = Buffer::create();
-        corner_normals_ = Buffer::create();
-        corner_flags_ = Buffer::create();
-        corner_deviation_ = Buffer::create();
-        corner_min_angle_ = Buffer::create();
-        corner_group_color_ = Buffer::create();
-        lines_vao_ = VertexArray::create();
-        vertex_positions_ = Buffer::create();
-        line_indices_ = Buffer::create();
-
-        surface_attributes(surface_vao_, corner_positions_, corner_normals_, corner_flags_);
-
-        glBindVertexArray(lines_vao_.id());
-        float3_attribute(0, vertex_positions_);
-        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, line_indices_.id()); // recorded in the VAO
-
-        highlight_vao_ = VertexArray::create();
-        highlight_indices_ = Buffer::create();
-        glBindVertexArray(highlight_vao_.id());
-        float3_attribute(0, vertex_positions_);
-        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, highlight_indices_.id());
-        glBindVertexArray(0);
-    }
-
-    // glBufferData on the same names re-specifies the storage; the VAOs keep pointing at them.
-    upload_array(GL_ARRAY_BUFFER, corner_positions_, data.corner_positions);
-    upload_array(GL_ARRAY_BUFFER, corner_normals_, data.corner_normals);
-    upload_array(GL_ARRAY_BUFFER, corner_flags_, data.corner_flags);
-    // Colour-map values: arrays for a mesher result, a constant 0 for anything else.
-    has_maps_ = data.corner_deviation.size() == data.corner_positions.size() &&
-                data.corner_min_angle.size() == data.corner_positions.size() && !data.corner_positions.empty();
-    max_deviation_ = 0.0f;
-    glBindVertexArray(surface_vao_.id());
-    map_attribute(3, corner_deviation_, has_maps_ ? &data.corner_deviation : nullptr);
-    map_attribute(4, corner_min_angle_, has_maps_ ? &data.corner_min_angle : nullptr);
-    // Group colours: computed on demand by sync_groups() for the new surface.
-    glDisableVertexAttribArray(5);
-    glVertexAttrib3f(5, 0.0f, 0.0f, 0.0f);
-    groups_mode_ = ColorMode::Shaded;
-    group_count_ = 0;
-    glBindVertexArray(0);
-    if (has_maps_)
-        max_deviation_ = data.deviation_scale;
-    upload_array(GL_ARRAY_BUFFER, vertex_positions_, data.vertex_positions);
-    glBindBuffer(GL_ARRAY_BUFFER, 0);
-    glBindVertexArray(lines_vao_.id());
-    // The corner points ride at the end of the line index buffer (one element buffer per VAO).
-    if (data.corner_points.empty())
-        upload_array(GL_ELEMENT_ARRAY_BUFFER, line_indices_, data.line_indices);
-    else
-    {
-        std::vector<std::uint32_t> indices = data.line_indices;
-        indices.insert(indices.end(), data.corner_points.begin(), data.corner_points.end());
-        upload_array(GL_ELEMENT_ARRAY_BUFFER, line_indices_, indices);
-    }
-    glBindVertexArray(0);
-    corner_first_ = data.line_indices.size();
-    corner_points_ = data.corner_points.size();
-
-    corner_count_ = data.corner_positions.size();
-    base_flags_ = data.corner_flags;
-    vertex_count_ = data.vertex_positions.size();
-    selection_change_ = ~std::uint64_t{0}; // the next sync_selection() re-uploads
-    highlight_edges_ = highlight_points_ = selected_facets_ = 0;
-    for (std::size_t k = 0; k < edge_kind_count; ++k)
-    {
-        line_first_[k] = data.line_offsets[k];
-        line_counts_[k] = data.line_offsets[k + 1] - data.line_offsets[k];
-    }
-    bbox_min_ = data.bbox_min;
-    bbox_max_ = data.bbox_max;
-    origin_ = data.origin;
-    upload_lod(data);
+    kept_since_.clear();
+    history_start_ = generation_;
 }
 
 template <class T>
@@ -259,25 +483,21 @@ void MeshCache::upload_lod(const DrawData& data)
 
 void MeshCache::sync_selection(const Selection& selection, std::uint64_t document_revision)
 {
-    if (!surface_vao_ || selection.change == selection_change_)
+    if (pending_ || chunks_.empty() || selection.change == selection_change_)
         return;
     selection_change_ = selection.change;
-    ++generation_;
     // The selection's ids are the document's: not drawn on the stage's input.
     const bool current = selection.revision == document_revision && document_revision == revision_ && !showing_before_;
-    std::vector<std::uint32_t> flags = base_flags_;
-    selected_facets_ = 0;
+    const std::size_t facets = facet_count();
+    std::vector<std::uint32_t> selected;
     std::vector<std::uint32_t> indices;
     if (current)
     {
-        const std::size_t facets = flags.size() / 3;
         for (const auto f : selection.facets)
             if (f < facets)
-            {
-                ++selected_facets_;
-                for (std::size_t c = 0; c < 3; ++c)
-                    flags[3 * std::size_t{f} + c] |= facet_selected;
-            }
+                selected.push_back(f);
+        std::sort(selected.begin(), selected.end());
+        selected.erase(std::unique(selected.begin(), selected.end()), selected.end());
         indices = selection.edge_pairs;
         if (selection.edge)
         {
@@ -289,6 +509,8 @@ void MeshCache::sync_selection(const Selection& selection, std::uint64_t documen
             if (indices[i] >= vertex_count_ || indices[i + 1] >= vertex_count_)
                 indices[i] = indices[i + 1] = 0; // out of range: drawn as nothing (zero length)
     }
+    selected_facets_ = selected.size();
+    const bool had_highlight = highlight_edges_ + highlight_points_ > 0;
     highlight_edges_ = indices.size();
     if (current)
     {
@@ -299,13 +521,56 @@ void MeshCache::sync_selection(const Selection& selection, std::uint64_t documen
             indices.push_back(*selection.vertex);
     }
     highlight_points_ = indices.size() - highlight_edges_;
-    upload_array(GL_ARRAY_BUFFER, corner_flags_, flags);
-    if (has_lod())
-        upload_array(GL_ARRAY_BUFFER, lod_flags_, gather_lod(flags));
+    // Only the chunks with selected facets, now or before, go to GL again (no copy of the whole
+    // flag array: a large model with nothing selected costs nothing here).
+    std::vector<std::size_t> touched;
+    for (const auto f : drawn_selected_)
+        touched.push_back(f / chunk_facets);
+    for (const auto f : selected)
+        touched.push_back(f / chunk_facets);
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    constexpr std::size_t chunk_corners = 3 * chunk_facets;
+    std::vector<std::uint32_t> slice;
+    for (const auto c : touched)
+    {
+        if (c >= chunks_.size())
+            continue;
+        const std::size_t first = c * chunk_corners, n = chunks_[c].corners;
+        slice.assign(base_flags_.begin() + static_cast<std::ptrdiff_t>(first),
+                     base_flags_.begin() + static_cast<std::ptrdiff_t>(first + n));
+        const auto lo = std::lower_bound(selected.begin(), selected.end(), static_cast<std::uint32_t>(c * chunk_facets));
+        for (auto it = lo; it != selected.end() && *it < (c + 1) * chunk_facets; ++it)
+            for (std::size_t k = 0; k < 3; ++k)
+                slice[3 * (*it - c * chunk_facets) + k] |= facet_selected;
+        glBindBuffer(GL_ARRAY_BUFFER, chunks_[c].flags.id());
+        glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(n * sizeof(std::uint32_t)), slice.data());
+        uploaded_bytes_ += n * sizeof(std::uint32_t);
+    }
+    if (!touched.empty() && has_lod())
+    {
+        std::vector<std::uint32_t> lod_flags(lod_corner_count_);
+        for (std::size_t f = 0; f < lod_source_.size(); ++f)
+        {
+            const std::uint32_t source = lod_source_[f];
+            std::uint32_t flag = 3 * std::size_t{source} < base_flags_.size() ? base_flags_[3 * std::size_t{source}] : 0u;
+            if (std::binary_search(selected.begin(), selected.end(), source))
+                flag |= facet_selected;
+            lod_flags[3 * f] = lod_flags[3 * f + 1] = lod_flags[3 * f + 2] = flag;
+        }
+        upload_array(GL_ARRAY_BUFFER, lod_flags_, lod_flags);
+    }
     glBindBuffer(GL_ARRAY_BUFFER, 0);
+    drawn_selected_ = std::move(selected);
     glBindVertexArray(highlight_vao_.id());
     upload_array(GL_ELEMENT_ARRAY_BUFFER, highlight_indices_, indices);
     glBindVertexArray(0);
+    if (!touched.empty() || had_highlight || !indices.empty())
+    {
+        ++generation_;
+        kept_since_.clear();
+        history_start_ = generation_;
+    }
 }
 
 void MeshCache::draw_highlight_edges() const
@@ -328,26 +593,72 @@ void MeshCache::draw_highlight_points() const
     glBindVertexArray(0);
 }
 
-void MeshCache::draw_surface(bool coarse) const
+void MeshCache::draw_surface(bool coarse, GLint first_facet_uniform) const
 {
     if (corner_count_ == 0)
         return;
-    const bool lod = coarse && has_lod();
-    glBindVertexArray(lod ? lod_vao_.id() : surface_vao_.id());
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(lod ? lod_corner_count_ : corner_count_));
+    if (coarse && has_lod() && !pending_)
+    {
+        glBindVertexArray(lod_vao_.id());
+        glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(lod_corner_count_));
+        glBindVertexArray(0);
+        return;
+    }
+    draw_surface_range(0, facet_count(), first_facet_uniform);
+}
+
+void MeshCache::draw_surface_range(std::size_t first, std::size_t count, GLint first_facet_uniform) const
+{
+    // While an upload is under way: the chunks of the new arrays uploaded so far.
+    const std::size_t chunks = pending_ ? pending_chunk_ : chunks_.size();
+    const std::size_t end_facet = first + std::min(count, facet_count() - std::min(first, facet_count()));
+    for (std::size_t c = first / chunk_facets; c < chunks && c * chunk_facets < end_facet; ++c)
+    {
+        const SurfaceChunk& chunk = chunks_[c];
+        const std::size_t base = c * chunk_facets;
+        const std::size_t a = std::max(first, base), b = std::min(end_facet, base + chunk.corners / 3);
+        if (a >= b)
+            continue;
+        if (first_facet_uniform >= 0)
+            glUniform1ui(first_facet_uniform, static_cast<GLuint>(base));
+        glBindVertexArray(chunk.vao.id());
+        glDrawArrays(GL_TRIANGLES, static_cast<GLint>(3 * (a - base)), static_cast<GLsizei>(3 * (b - a)));
+    }
+    glBindVertexArray(0);
+}
+
+void MeshCache::draw_indices(GLenum mode, std::size_t first, std::size_t count) const
+{
+    if (pending_ || count == 0)
+        return; // the line chunks may hold another surface's indices until the upload ends
+    const std::size_t end = first + count;
+    for (std::size_t c = first / line_chunk_indices; c < line_chunks_.size() && c * line_chunk_indices < end; ++c)
+    {
+        const std::size_t base = c * line_chunk_indices;
+        const std::size_t a = std::max(first, base), b = std::min(end, base + line_chunks_[c].count);
+        if (a >= b)
+            continue;
+        glBindVertexArray(line_chunks_[c].vao.id());
+        glDrawElements(mode, static_cast<GLsizei>(b - a), GL_UNSIGNED_INT,
+                       reinterpret_cast<const void*>(static_cast<std::uintptr_t>((a - base) * sizeof(std::uint32_t))));
+    }
     glBindVertexArray(0);
 }
 
 void MeshCache::draw_edges(EdgeKind kind) const
 {
     const auto k = static_cast<std::size_t>(kind);
-    if (line_counts_[k] == 0)
+    draw_indices(GL_LINES, line_first_[k], line_counts_[k]);
+}
+
+void MeshCache::draw_wire_range(std::size_t first, std::size_t count) const
+{
+    if (!has_wire_ranges() || first >= facet_count())
         return;
-    glBindVertexArray(lines_vao_.id());
-    const auto offset = static_cast<std::uintptr_t>(line_first_[k] * sizeof(std::uint32_t));
-    glDrawElements(GL_LINES, static_cast<GLsizei>(line_counts_[k]), GL_UNSIGNED_INT,
-                   reinterpret_cast<const void*>(offset));
-    glBindVertexArray(0);
+    const std::size_t last = std::min(facet_count(), first + count);
+    const std::size_t wire = static_cast<std::size_t>(EdgeKind::Wire);
+    draw_indices(GL_LINES, line_first_[wire] + wire_facet_offsets_[first],
+                 wire_facet_offsets_[last] - wire_facet_offsets_[first]);
 }
 
 } // namespace app::render
@@ -356,12 +667,7 @@ namespace app::render {
 
 void MeshCache::draw_corner_points() const
 {
-    if (corner_points_ == 0)
-        return;
-    glBindVertexArray(lines_vao_.id());
-    glDrawElements(GL_POINTS, static_cast<GLsizei>(corner_points_), GL_UNSIGNED_INT,
-                   reinterpret_cast<const void*>(corner_first_ * sizeof(std::uint32_t)));
-    glBindVertexArray(0);
+    draw_indices(GL_POINTS, corner_first_, corner_points_);
 }
 
 } // namespace app::render

@@ -11,6 +11,7 @@ namespace app::render {
 Picker::Picker() : program_(build_program("pick.vert.glsl", "pick.frag.glsl"))
 {
     mvp_location_ = glGetUniformLocation(program_.id(), "u_mvp");
+    first_facet_location_ = glGetUniformLocation(program_.id(), "u_first_facet");
 }
 
 void Picker::resize(int width, int height)
@@ -60,7 +61,7 @@ PickResult Picker::pick(const MeshCache& cache, const glm::mat4& mvp, int width,
     glDisable(GL_CULL_FACE);
     glUseProgram(program_.id());
     glUniformMatrix4fv(mvp_location_, 1, GL_FALSE, glm::value_ptr(mvp));
-    cache.draw_surface();
+    cache.draw_surface(false, first_facet_location_); // one call per chunk
     glUseProgram(0);
 
     const int w = x1 - x0, h = y1 - y0;

@@ -37,6 +37,7 @@ private:
 
     Program program_;
     GLint mvp_location_ = -1;
+    GLint first_facet_location_ = -1; //!< u_first_facet: first facet id of the chunk drawn
     Framebuffer framebuffer_;
     Renderbuffer color_, depth_;
     int width_ = 0, height_ = 0;

@@ -66,6 +66,18 @@ std::string Renderer::reload()
 
 void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options, bool coarse) const
 {
+    draw_facets(cache, camera, options, coarse, 0, cache.facet_count(), true, true);
+}
+
+void Renderer::draw_part(const MeshCache& cache, const Camera& camera, const ViewOptions& options, std::size_t first,
+                         std::size_t count, bool last) const
+{
+    draw_facets(cache, camera, options, false, first, count, false, last);
+}
+
+void Renderer::draw_facets(const MeshCache& cache, const Camera& camera, const ViewOptions& options, bool coarse,
+                           std::size_t first, std::size_t count, bool whole, bool last) const
+{
     coarse = coarse && cache.has_lod();
     if (cache.empty())
         return;
@@ -95,7 +107,10 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
     glUniform1i(programs_.mesh_color_mode, static_cast<GLint>(mode));
     glUniform1f(programs_.mesh_deviation_max,
                 options.deviation_max > 0.0f ? options.deviation_max : cache.max_deviation());
-    cache.draw_surface(coarse);
+    if (whole)
+        cache.draw_surface(coarse);
+    else
+        cache.draw_surface_range(first, count);
 
     glUseProgram(programs_.lines.id());
     glUniformMatrix4fv(programs_.lines_mvp, 1, GL_FALSE, glm::value_ptr(mvp));
@@ -108,7 +123,19 @@ void Renderer::draw(const MeshCache& cache, const Camera& camera, const ViewOpti
         glLineWidth(1.0f);
         const glm::vec4 color(palette::wire, palette::wire_alpha);
         glUniform4fv(programs_.lines_color, 1, glm::value_ptr(color));
-        cache.draw_edges(EdgeKind::Wire);
+        if (whole)
+            cache.draw_edges(EdgeKind::Wire);
+        else
+            cache.draw_wire_range(first, count);
+    }
+    if (!last)
+    {
+        glDepthMask(GL_TRUE);
+        glDepthFunc(GL_LESS);
+        glDisable(GL_BLEND);
+        glDisable(GL_DEPTH_TEST);
+        glUseProgram(0);
+        return;
     }
     glLineWidth(highlight_width_);
     if (options.inconsistent_edges)

@@ -1,6 +1,7 @@
 #pragma once
 //! \file renderer.h
 //! \brief Draws the 3D view: shaded surface, wireframe, flagged edges. Owns the GL programs.
+#include <cstddef>
 #include <string>
 
 #include "viewer/camera.h"
@@ -24,6 +25,13 @@ public:
     //! With \p coarse (the camera is moving) a cache with a coarse stand-in draws that instead of
     //! the surface, and no wireframe.
     void draw(const MeshCache& cache, const Camera& camera, const ViewOptions& options, bool coarse = false) const;
+    //! Draws only facets [first, first + count) with their wire (MeshCache::draw_wire_range()),
+    //! on top of what the framebuffer holds (colour and depth of the facets before \p first):
+    //! drawing a surface a part per frame gives the picture draw() gives. With \p last (the
+    //! part ends the surface) the other edge sets, corners and the selection are drawn too.
+    //! \pre cache.has_wire_ranges() when options.wireframe.
+    void draw_part(const MeshCache& cache, const Camera& camera, const ViewOptions& options, std::size_t first,
+                   std::size_t count, bool last) const;
 
 private:
     struct Programs
@@ -36,6 +44,9 @@ private:
         GLint lines_mvp = -1, lines_color = -1, lines_depth_bias = -1;
     };
     static Programs build();
+    //! draw() and draw_part(): \p count = all facets from 0 for draw().
+    void draw_facets(const MeshCache& cache, const Camera& camera, const ViewOptions& options, bool coarse,
+                     std::size_t first, std::size_t count, bool whole, bool last) const;
     void draw_edge_set(const MeshCache& cache, EdgeKind kind, const glm::vec3& color,
                        bool hidden_too) const;
 

@@ -4,6 +4,7 @@
 //! until something in it changes (issue 6 §1, §6). On a software rasteriser a frame of a large
 //! model costs hundreds of milliseconds; a frame that only moves the mouse over a panel, or
 //! moves a progress bar while the mesher runs, then costs the copy and the ImGui draw.
+#include <cstddef>
 #include <cstdint>
 
 #include <glm/mat4x4.hpp>
@@ -31,25 +32,40 @@ struct SceneKey
 class SceneTarget
 {
 public:
-    //! True if the target holds the picture of \p key.
-    bool holds(const SceneKey& key) const { return valid_ && key == key_; }
+    //! True if the target holds the whole picture of \p key.
+    bool holds(const SceneKey& key) const { return valid_ && complete_ && key == key_; }
     bool valid() const { return valid_; }
     //! Copies the default framebuffer's pixels [x, x + key.width) × [0, key.height), where the
-    //! scene of \p key was just drawn, into the target (made or resized to that size).
+    //! scene of \p key was just drawn, into the target (made or resized to that size); with
+    //! its depth when depth_ok(). \p facets: how many facets of the cache the picture has
+    //! (all, unless \p complete is false: a picture drawn a part per frame, render::Renderer::draw_part()).
     //! (Drawing into the window and copying is three times faster on llvmpipe than drawing
     //! into an offscreen framebuffer.)
-    void save(const SceneKey& key, int x);
-    //! Copies the picture back into the default framebuffer at the same place.
-    void restore(int x) const;
+    void save(const SceneKey& key, int x, std::size_t facets = 0, bool complete = true);
+    //! Copies the picture back into the default framebuffer at the same place; with \p depth
+    //! its depth too (to draw more facets on top of it).
+    void restore(int x, bool depth = false) const;
     //! Forgets the picture (the next frame draws).
     void invalidate() { valid_ = false; }
+    //! True if the target keeps depth (the window's depth format could be matched; checked
+    //! with the first save()). Drawing a part per frame needs it.
+    bool depth_ok() const { return depth_ok_; }
+    //! The picture's key, facets and whether it is complete.
+    const SceneKey& key() const { return key_; }
+    std::size_t facets() const { return facets_; }
+    bool complete() const { return complete_; }
+    //! True if the picture is of the same cache, camera, options and size as \p key (any generation).
+    bool same_view(const SceneKey& key) const;
 
 private:
     Framebuffer framebuffer_;
-    Renderbuffer color_;
+    Renderbuffer color_, depth_;
+    GLenum depth_format_ = 0;
+    bool depth_ok_ = false, depth_checked_ = false;
     int width_ = 0, height_ = 0;
     SceneKey key_;
-    bool valid_ = false;
+    std::size_t facets_ = 0;
+    bool valid_ = false, complete_ = false;
 };
 
 } // namespace app::render
