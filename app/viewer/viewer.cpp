@@ -39,8 +39,10 @@ constexpr int coarse_rest_ms = 250;
 //! storage at 1.3-3.7 ms/MB on this VM, so about 20 ms a frame.
 constexpr double upload_budget_ms = 20.0;
 constexpr std::size_t upload_budget_bytes = std::size_t{24} << 20;
+//! The preview's upload per frame (it shares the frame with a part of its drawing).
+constexpr double preview_upload_budget_ms = 8.0;
 //! The preview drawn a part per frame: the time a part aims at, and the bounds of its size.
-constexpr double part_target_ms = 20.0;
+constexpr double part_target_ms = 12.0;
 constexpr std::size_t min_part_facets = 2048;
 constexpr std::size_t max_part_facets = 65536;
 
@@ -370,17 +372,21 @@ int Viewer::loop()
         // facets a frame. Screenshots draw it whole.
         const bool in_parts = show_preview && !options_.whole_preview && !capture_path && !coarse && scene_->depth_ok() && !drawn.pending() &&
                               (drawn.has_wire_ranges() || !state_.view.wireframe);
-        const bool defer = uploaded && scene_->valid() && !capture_path && !deferred_ && !in_parts;
+        // A frame that uploaded much leaves the next part to the next frame.
+        const bool defer = uploaded && scene_->valid() && !capture_path && !deferred_ &&
+                           (!in_parts || upload_bytes_ > (std::size_t{1} << 20));
         deferred_ = defer;
+        // A preview whose upload is not finished: the last picture until it is.
+        const bool wait_upload = show_preview && drawn.pending() && scene_->valid() && !capture_path;
         bool scene_drawn = false;
         glViewport(0, 0, fb_width, fb_height);
         glDisable(GL_SCISSOR_TEST);
         glClearColor(palette::background.r, palette::background.g, palette::background.b, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        if (defer || scene_->holds(key))
+        if (defer || wait_upload || scene_->holds(key))
         {
             scene_->restore(view_x_pixels_);
-            if (defer)
+            if (defer || wait_upload)
                 redraw_frames_ = 2;
         }
         else if (in_parts)
@@ -388,17 +394,17 @@ int Viewer::loop()
             const auto part_start = Clock::now();
             std::size_t from = 0;
             if (scene_->same_view(key) && scene_->facets() <= drawn.unchanged_facets_since(scene_->key().generation))
-            {
                 from = scene_->facets();
-                scene_->restore(view_x_pixels_, true);
-            }
             const std::size_t total = drawn.facet_count();
             const std::size_t count = std::min(total - std::min(from, total), part_budget_);
             const bool last = from + count >= total;
-            glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
+            // Straight into the target (it keeps colour and depth), then copied to the window.
+            scene_->begin_part(key, from == 0);
             renderer_->draw_part(drawn, state_.camera, state_.view, from, count, last);
             scene_parts_ = true;
-            scene_->save(key, view_x_pixels_, from + count, last);
+            scene_->finish_part(key, from + count, last);
+            glViewport(0, 0, fb_width, fb_height);
+            scene_->restore(view_x_pixels_);
             drawn_facets_ = from + count;
             part_facets_ = count;
             scene_drawn = true;
@@ -411,7 +417,9 @@ int Viewer::loop()
             const double ms = std::max(ms_since(part_start), 0.1);
             if (count == part_budget_)
             {
-                const double factor = std::clamp(part_target_ms / ms, 0.5, 2.0);
+                // Slow to grow, quick to shrink (the cores are shared: a part can cost twice as
+                // much a moment later).
+                const double factor = std::clamp(part_target_ms / ms, 0.5, 1.25);
                 part_budget_ = std::clamp(static_cast<std::size_t>(static_cast<double>(part_budget_) * factor),
                                           min_part_facets, max_part_facets);
             }
@@ -766,7 +774,7 @@ void Viewer::sync_preview()
     }
     MeshFrameStats& stats = state_.mesh_frames;
     auto pump = [&] {
-        const render::UploadStep step = preview_cache_->pump(upload_budget_ms, upload_budget_bytes);
+        const render::UploadStep step = preview_cache_->pump(preview_upload_budget_ms, upload_budget_bytes);
         upload_bytes_ += step.bytes;
         upload_facets_ += step.facets;
         stats.preview_facets_uploaded += step.facets;

@@ -35,7 +35,34 @@ bool SceneTarget::same_view(const SceneKey& key) const
     return a == b;
 }
 
-void SceneTarget::save(const SceneKey& key, int x, std::size_t facets, bool complete)
+bool SceneTarget::begin_part(const SceneKey& key, bool clear)
+{
+    make(key.width, key.height);
+    if (!depth_ok_)
+        return false;
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.id());
+    glViewport(0, 0, width_, height_);
+    glDisable(GL_SCISSOR_TEST);
+    if (clear)
+    {
+        GLfloat color[4] = {0, 0, 0, 1};
+        glGetFloatv(GL_COLOR_CLEAR_VALUE, color);
+        glClearColor(color[0], color[1], color[2], color[3]);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    }
+    return true;
+}
+
+void SceneTarget::finish_part(const SceneKey& key, std::size_t facets, bool complete)
+{
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    key_ = key;
+    facets_ = facets;
+    complete_ = complete;
+    valid_ = true;
+}
+
+void SceneTarget::make(int width, int height)
 {
     if (!depth_checked_)
     {
@@ -43,8 +70,11 @@ void SceneTarget::save(const SceneKey& key, int x, std::size_t facets, bool comp
         depth_checked_ = true;
         depth_ok_ = depth_format_ != 0;
     }
-    if (!framebuffer_ || key.width != width_ || key.height != height_)
+    if (!framebuffer_ || width != width_ || height != height_)
     {
+        SceneKey key;
+        key.width = width;
+        key.height = height;
         framebuffer_ = Framebuffer::create();
         color_ = Renderbuffer::create();
         glBindRenderbuffer(GL_RENDERBUFFER, color_.id());
@@ -67,7 +97,13 @@ void SceneTarget::save(const SceneKey& key, int x, std::size_t facets, bool comp
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         width_ = key.width;
         height_ = key.height;
+        valid_ = false;
     }
+}
+
+void SceneTarget::save(const SceneKey& key, int x, std::size_t facets, bool complete)
+{
+    make(key.width, key.height);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.id());
     glDisable(GL_SCISSOR_TEST);

@@ -45,6 +45,11 @@ public:
     //! Copies the picture back into the default framebuffer at the same place; with \p depth
     //! its depth too (to draw more facets on top of it).
     void restore(int x, bool depth = false) const;
+    //! Binds the target as the draw framebuffer (made or resized to \p key's size, cleared when
+    //! \p clear) to draw a part of \p key's scene into it directly, with its depth; then
+    //! finish_part() and restore(). False if the target has no depth (draw whole then).
+    bool begin_part(const SceneKey& key, bool clear);
+    void finish_part(const SceneKey& key, std::size_t facets, bool complete);
     //! Forgets the picture (the next frame draws).
     void invalidate() { valid_ = false; }
     //! True if the target keeps depth (the window's depth format could be matched; checked
@@ -58,6 +63,7 @@ public:
     bool same_view(const SceneKey& key) const;
 
 private:
+    void make(int width, int height);
     Framebuffer framebuffer_;
     Renderbuffer color_, depth_;
     GLenum depth_format_ = 0;
