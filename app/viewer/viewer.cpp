@@ -36,9 +36,9 @@ constexpr int default_settle_frames = 3;
 //! How long after the last camera move the coarse stand-in stays (ms).
 constexpr int coarse_rest_ms = 250;
 //! GPU upload per frame (render::MeshCache::pump()): llvmpipe allocates and zero-fills buffer
-//! storage at 1.3-3.7 ms/MB on this VM, so about 20 ms a frame.
-constexpr double upload_budget_ms = 20.0;
-constexpr std::size_t upload_budget_bytes = std::size_t{24} << 20;
+//! storage at 1.3-3.7 ms/MB on this VM (a surface chunk is 5.5 MB), so about 12 ms a frame.
+constexpr double upload_budget_ms = 12.0;
+constexpr std::size_t upload_budget_bytes = std::size_t{16} << 20;
 //! The preview's upload per frame (it shares the frame with a part of its drawing).
 constexpr double preview_upload_budget_ms = 8.0;
 //! The preview drawn a part per frame: the time a part aims at, and the bounds of its size.
@@ -383,7 +383,14 @@ int Viewer::loop()
         glDisable(GL_SCISSOR_TEST);
         glClearColor(palette::background.r, palette::background.g, palette::background.b, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        if (defer || wait_upload || scene_->holds(key))
+        if (drawn.pending() && !show_preview)
+        {
+            // The document's arrays are still going to GL (the panel shows how far): nothing
+            // to draw yet, and no picture kept.
+            scene_->invalidate();
+            redraw_frames_ = 2;
+        }
+        else if (defer || wait_upload || scene_->holds(key))
         {
             scene_->restore(view_x_pixels_);
             if (defer || wait_upload)

@@ -544,7 +544,7 @@ cancel
 endif()
 
 # The 480 000-facet cube of viewer_large_model: its arrays (~60 MB) go to GL over several
-# frames, none giving GL more than the per-frame budget plus one step, in 8 chunks.
+# frames, none giving GL more than the per-frame budget plus one step, in 15 chunks of 32 768 facets.
 file(WRITE ${large_dir}/upload.txt
 "# written by tests/app/CMakeLists.txt
 open ${large_dir}/fine_cube.stl
@@ -558,6 +558,6 @@ set_tests_properties(viewer_large_upload_session PROPERTIES LABELS gui TIMEOUT 3
                      FIXTURES_SETUP viewer_large_upload)
 if(can_check_pixels AND IMAGEMAGICK_COMPARE)
   add_test(NAME viewer_large_upload
-           COMMAND ${CHECK_FRAMES} upload ${large_dir}/upload.csv ${large_dir}/uploaded.png.json --min-frames 2 --chunks 8)
+           COMMAND ${CHECK_FRAMES} upload ${large_dir}/upload.csv ${large_dir}/uploaded.png.json --min-frames 2 --chunks 14)
   set_tests_properties(viewer_large_upload PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_large_upload)
 endif()

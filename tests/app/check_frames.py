@@ -38,7 +38,7 @@ def main():
     ap.add_argument("a")
     ap.add_argument("b")
     ap.add_argument("--max-part", type=int, default=65536)
-    ap.add_argument("--max-frame-bytes", type=int, default=(24 << 20) + (12 << 20))
+    ap.add_argument("--max-frame-bytes", type=int, default=(16 << 20) + (7 << 20))
     ap.add_argument("--min-frames", type=int, default=2)
     ap.add_argument("--chunks", type=int, default=1)
     ap.add_argument("--max-fraction", type=float, default=0.002)

@@ -35,7 +35,7 @@ public:
     //! Facets per surface chunk: the surface lives in buffers of this many facets each (a few
     //! MB), so no single glBufferData has to allocate (and llvmpipe zero-fill) hundreds of MB
     //! in one frame (issue 6 §1), and a grown surface re-uploads only the chunks that changed.
-    static constexpr std::size_t chunk_facets = std::size_t{1} << 16;
+    static constexpr std::size_t chunk_facets = std::size_t{1} << 15;
     //! Indices per chunk of the line element buffer (even: whole pairs).
     static constexpr std::size_t line_chunk_indices = std::size_t{1} << 20;
 
