@@ -7,11 +7,26 @@
 #include <functional>
 #include <future>
 #include <thread>
+
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <unistd.h>
+#endif
 #include <utility>
 
 #include "engine/core/progress.h"
 
 namespace app {
+
+//! Makes the calling thread yield to the UI thread: on Linux a thread has its own nice value,
+//! so a worker at +5 leaves the UI thread the core it needs for a frame when the mesher and
+//! other programs share two cores (issue 6 §6). Does nothing elsewhere or when refused.
+inline void lower_thread_priority()
+{
+#if defined(__linux__)
+    setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 5);
+#endif
+}
 
 template <class T>
 class Job
@@ -20,7 +35,10 @@ public:
     using Work = std::function<T(engine::Progress&)>;
 
     explicit Job(Work work)
-        : task_(std::move(work)), future_(task_.get_future()), thread_([this] { task_(progress_); })
+        : task_(std::move(work)), future_(task_.get_future()), thread_([this] {
+              lower_thread_priority();
+              task_(progress_);
+          })
     {
     }
     //! Asks the work to stop and waits for it (the engine stops at its next check).
