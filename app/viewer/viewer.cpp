@@ -436,7 +436,8 @@ int Viewer::loop()
             glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
             renderer_->draw(drawn, state_.camera, state_.view, coarse);
             scene_parts_ = false;
-            scene_->save(key, view_x_pixels_);
+            // The preview's picture keeps its depth: the next parts may continue it.
+            scene_->save(key, view_x_pixels_, show_preview && !coarse ? drawn.facet_count() : 0, true, show_preview);
             drawn_facets_ = coarse ? drawn.lod_facet_count() : drawn.facet_count();
             scene_drawn = true;
         }

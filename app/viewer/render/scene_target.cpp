@@ -101,14 +101,16 @@ void SceneTarget::make(int width, int height)
     }
 }
 
-void SceneTarget::save(const SceneKey& key, int x, std::size_t facets, bool complete)
+void SceneTarget::save(const SceneKey& key, int x, std::size_t facets, bool complete, bool depth)
 {
     make(key.width, key.height);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer_.id());
     glDisable(GL_SCISSOR_TEST);
     glBlitFramebuffer(x, 0, x + width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    if (depth_ok_)
+    if (!depth)
+        facets = 0; // no depth kept: parts cannot continue this picture
+    else if (depth_ok_)
     {
         while (glGetError() != GL_NO_ERROR)
         {

@@ -41,7 +41,8 @@ public:
     //! (all, unless \p complete is false: a picture drawn a part per frame, render::Renderer::draw_part()).
     //! (Drawing into the window and copying is three times faster on llvmpipe than drawing
     //! into an offscreen framebuffer.)
-    void save(const SceneKey& key, int x, std::size_t facets = 0, bool complete = true);
+    //! Its depth is copied only with \p depth (a picture that parts may continue: facets > 0).
+    void save(const SceneKey& key, int x, std::size_t facets = 0, bool complete = true, bool depth = false);
     //! Copies the picture back into the default framebuffer at the same place; with \p depth
     //! its depth too (to draw more facets on top of it).
     void restore(int x, bool depth = false) const;
