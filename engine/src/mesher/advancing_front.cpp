@@ -313,6 +313,8 @@ private:
     bool on_made_triangle(const Vec3& p, const Vec3& q, double tol) const;
     mutable std::uint64_t made_visits_ = 0; // triangles the two tests below looked at
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
+    template <class F>
+    bool for_made_near(const Vec3& p, double r, F&& f) const;
     std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
     void front_remove(std::uint32_t id);
     std::uint32_t front_find(std::uint32_t a, std::uint32_t b) const
@@ -613,36 +615,21 @@ bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
         return false;
     const Vec3 g = (pos_[t[0]] + pos_[t[1]] + pos_[t[2]]) / 3.0;
     const double r = max_len_ + std::max({glm::length(pos_[t[0]] - g), glm::length(pos_[t[1]] - g), glm::length(pos_[t[2]] - g)});
-    int lo[3], hi[3];
-    for (int k = 0; k < 3; ++k)
+    return for_made_near(g, r, [&](std::uint32_t u)
     {
-        lo[k] = std::clamp(static_cast<int>((g[k] - r - glo_[k]) / cell_), 0, gdim_[k] - 1);
-        hi[k] = std::clamp(static_cast<int>((g[k] + r - glo_[k]) / cell_), 0, gdim_[k] - 1);
-    }
-    for (int z = lo[2]; z <= hi[2]; ++z)
-        for (int y = lo[1]; y <= hi[1]; ++y)
-            for (int x = lo[0]; x <= hi[0]; ++x)
-                for (std::uint32_t u = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
-                     u != invalid_id; u = tnext_[u])
-                    if (++made_visits_, talive_[u] && intersect::triangles_cross(pos_, t, tris_[u]))
-                    {
-                        if (!all)
-                            return true;
-                        all->push_back(u);
-                    }
-    return all && !all->empty();
+        if (!intersect::triangles_cross(pos_, t, tris_[u]))
+            return false;
+        if (all)
+            all->push_back(u);
+        return !all; // with a list, go on collecting
+    }) || (all && !all->empty());
 }
 
-bool Mesher::on_made_triangle(const Vec3& p0, const Vec3& q, double tol) const
+template <class F>
+bool Mesher::for_made_near(const Vec3& p, double r, F&& f) const
 {
-    // True if p0 or q lies on a live triangle of this patch, well inside it (barycentric
-    // margin) and within tol of its plane: the front would mesh that area a second time. The
-    // front tests see only front edges; where the front is folded over (a sharp bend that is no
-    // feature curve), a new point or a whole triangle can land on the meshed side behind it.
-    if (thead_.empty())
-        return false; // no front (improvement): nothing to test against
-    const Vec3& p = p0;
-    const double r = max_len_ + glm::length(q - p0);
+    // Calls f on the live triangles of the patch whose centroid cell is within r of p (a box of
+    // cells), until f returns true.
     int lo[3], hi[3];
     for (int k = 0; k < 3; ++k)
     {
@@ -654,33 +641,44 @@ bool Mesher::on_made_triangle(const Vec3& p0, const Vec3& q, double tol) const
             for (int x = lo[0]; x <= hi[0]; ++x)
                 for (std::uint32_t t = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
                      t != invalid_id; t = tnext_[t])
-                {
-                    ++made_visits_;
-                    if (!talive_[t])
-                        continue;
-                    const Ball& ball = tball_[t];
-                    if (glm::dot(p - ball.c, p - ball.c) > ball.r2 && glm::dot(q - ball.c, q - ball.c) > ball.r2)
-                        continue;
-                    const Vec3& t0 = pos_[tris_[t][0]];
-                    const Vec3& t1 = pos_[tris_[t][1]];
-                    const Vec3& t2 = pos_[tris_[t][2]];
-                    const Vec3 nn = glm::cross(t1 - t0, t2 - t0);
-                    const double a2 = glm::dot(nn, nn);
-                    if (!(a2 > 0.0))
-                        continue;
-                    for (const Vec3* pt : {&p, &q})
-                    {
-                        const double dz = glm::dot(*pt - t0, nn);
-                        if (dz * dz > tol * tol * a2)
-                            continue;
-                        // barycentrics of the projection, each at least 10 % inside
-                        const double w0 = glm::dot(glm::cross(t1 - *pt, t2 - *pt), nn) / a2;
-                        const double w1 = glm::dot(glm::cross(t2 - *pt, t0 - *pt), nn) / a2;
-                        if (w0 > 0.1 && w1 > 0.1 && 1.0 - w0 - w1 > 0.1)
-                            return true;
-                    }
-                }
+                    if (++made_visits_, talive_[t] && f(t))
+                        return true;
     return false;
+}
+
+bool Mesher::on_made_triangle(const Vec3& p, const Vec3& q, double tol) const
+{
+    // True if p or q lies on a live triangle of this patch, well inside it (barycentric margin)
+    // and within tol of its plane: the front would mesh that area a second time. The front
+    // tests see only front edges; where the front is folded over (a sharp bend that is no
+    // feature curve), a new point or a whole triangle can land on the meshed side behind it.
+    if (thead_.empty())
+        return false; // no front (improvement): nothing to test against
+    return for_made_near(p, max_len_ + glm::length(q - p), [&](std::uint32_t t)
+    {
+        const Ball& ball = tball_[t];
+        if (glm::dot(p - ball.c, p - ball.c) > ball.r2 && glm::dot(q - ball.c, q - ball.c) > ball.r2)
+            return false;
+        const Vec3& t0 = pos_[tris_[t][0]];
+        const Vec3& t1 = pos_[tris_[t][1]];
+        const Vec3& t2 = pos_[tris_[t][2]];
+        const Vec3 nn = glm::cross(t1 - t0, t2 - t0);
+        const double a2 = glm::dot(nn, nn);
+        if (!(a2 > 0.0))
+            return false;
+        for (const Vec3* pt : {&p, &q})
+        {
+            const double dz = glm::dot(*pt - t0, nn);
+            if (dz * dz > tol * tol * a2)
+                continue;
+            // barycentrics of the projection, each at least 10 % inside
+            const double w0 = glm::dot(glm::cross(t1 - *pt, t2 - *pt), nn) / a2;
+            const double w1 = glm::dot(glm::cross(t2 - *pt, t0 - *pt), nn) / a2;
+            if (w0 > 0.1 && w1 > 0.1 && 1.0 - w0 - w1 > 0.1)
+                return true;
+        }
+        return false;
+    });
 }
 
 std::uint32_t Mesher::front_add(std::uint32_t a, std::uint32_t b)
@@ -766,10 +764,12 @@ void Mesher::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, con
             push(front_add(y, x));
     }
     ++made_;
-    if (trace_ && trace_left_ > 0)
-        trace_triangle(t);
     if (trace_)
+    {
         tinfo_.push_back(std::string(op_) + ": " + trace_info_);
+        if (trace_left_ > 0)
+            trace_triangle(t);
+    }
 }
 
 void Mesher::trace_triangle(std::uint32_t t)
@@ -1563,7 +1563,7 @@ void Mesher::fallback_fill()
                 // pass 1 against the ear's own node normals (a loop around a curved patch is
                 // not planar) and only nearby nodes, pass 2 takes the best-shaped ear left.
                 int best_pass = -1;
-                for (int pass = 0; pass < 3 && best < 0; ++pass, best_pass = pass)
+                for (int pass = 0; pass < 3 && best < 0; ++pass)
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
@@ -1625,6 +1625,7 @@ void Mesher::fallback_fill()
                         {
                             bestq = q;
                             best = static_cast<int>(i);
+                            best_pass = pass;
                         }
                     }
                 if (best < 0)
