@@ -352,13 +352,12 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
     }
 }
 
-TEST_CASE("mesh_surface: a recovery round that crosses the patch and does not converge is rolled back",
-          "[mesher][corpus]")
+namespace {
+// A corpus file repaired as `surfmend-cli mesh` repairs it (union points kept in double), then
+// meshed at diagonal/40 without the Hausdorff measurement.
+MeshResult mesh_repaired_corpus_file(const std::string& file)
 {
-    // thingi10k/1004825: a recovery round at a tight fold left more stuck front than before and
-    // 66 crossing pairs; it was stopped but kept (82 pairs in the end). Its ear clipping from
-    // the front before the round crosses nothing.
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/1004825.stl";
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
     REQUIRE(std::filesystem::exists(path));
     RepairOptions ro;
     ro.intersections.round_to_float = false;
@@ -366,7 +365,17 @@ TEST_CASE("mesh_surface: a recovery round that crosses the patch and does not co
     MeshOptions o;
     o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
     o.hausdorff = false;
-    const MeshResult r = mesh_surface(rr.surface, o);
+    return mesh_surface(rr.surface, o);
+}
+} // namespace
+
+TEST_CASE("mesh_surface: a recovery round that crosses the patch and does not converge is rolled back",
+          "[mesher][corpus]")
+{
+    // thingi10k/1004825: a recovery round at a tight fold left more stuck front than before and
+    // 66 crossing pairs; it was stopped but kept (82 pairs in the end). Its ear clipping from
+    // the front before the round crosses nothing.
+    const MeshResult r = mesh_repaired_corpus_file("thingi10k/1004825.stl");
     check_closed_output(r);
     CHECK(r.quality.self_intersecting_pairs == 0);
     CHECK(r.report.count("recovery_rolled_back_patches") >= 1);
@@ -380,16 +389,8 @@ TEST_CASE("mesh_surface: repaired corpus meshes have no crossing triangles", "[m
     // PLA symbol's are gone (session 5, the made-triangle test); it moved to the case above.
     for (const char* file : {"trimesh/suzanne.ply.stl", "thingi10k/73342.stl", "trimesh/box.STL"})
     {
-        const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
-        REQUIRE(std::filesystem::exists(path));
         INFO(file);
-        RepairOptions ro;
-        ro.intersections.round_to_float = false;
-        const RepairRun rr = run_repair(read_model(path), ro);
-        MeshOptions o;
-        o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
-        o.hausdorff = false;
-        const MeshResult r = mesh_surface(rr.surface, o);
+        const MeshResult r = mesh_repaired_corpus_file(file);
         CHECK(r.quality.self_intersecting_pairs == 0);
     }
 }
