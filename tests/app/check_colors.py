@@ -18,18 +18,16 @@ Pixels are read with ImageMagick (`convert PNG ppm:-`). Exit 0 if every check pa
 """
 import argparse
 import json
-import re
-import subprocess
 import sys
+
+from checks import Checks, read_ppm
 
 
 def load(png, convert):
-    data = subprocess.run([convert, png, "-depth", "8", "ppm:-"], check=True, capture_output=True).stdout
-    m = re.match(rb"P6\s+(\d+)\s+(\d+)\s+(\d+)\s", data)
-    w, h = int(m.group(1)), int(m.group(2))
+    w, h, px = read_ppm(png, convert, "check_colors")
     with open(png + ".json") as f:
         side = json.load(f)
-    return side, w, h, data[m.end():]
+    return side, w, h, px
 
 
 def distance(a, b):
@@ -57,12 +55,7 @@ def main():
     ap.add_argument("--min-pixels", type=int, default=40)
     ap.add_argument("--convert", default="convert")
     a = ap.parse_args()
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checks("check_colors")
 
     def row_runs(side, w, px):
         """Runs of model pixels along the middle row of the 3D view: (first, last) x."""
@@ -93,7 +86,7 @@ def main():
         n = len(a.runs_expect) if a.what == "groups" else 2
         check(len(runs) >= n, f"{len(runs)} runs of model pixels along row {y}: {runs} (>= {n})")
         if len(runs) < n:
-            return finish(failures)
+            return check.finish()
         picks = [runs[0], runs[-1]] if n == 2 else runs[:n]
         colours = [pixel(w, px, (r0 + r1) // 2, y) for r0, r1 in picks]
         if a.what == "shaded":
@@ -101,20 +94,20 @@ def main():
             front = chroma(side["colors"]["front_face"])
             for c in colours:
                 check(distance(chroma(c), front) < 40, f"run colour {c} has the front-face hue {side['colors']['front_face']}")
-            return finish(failures)
+            return check.finish()
         check(side["color_mode"] == a.mode, f"colour mode {side['color_mode']} is {a.mode}")
         groups = side["groups"]
         check(groups["count"] == a.count, f"{groups['count']} groups coloured, expected {a.count}")
         palette = groups["colors"]
         if not palette:
-            return finish(failures)
+            return check.finish()
         for k, (c, want) in enumerate(zip(colours, a.runs_expect)):
             near = min(range(len(palette)), key=lambda i: distance(chroma(c), chroma(palette[i])))
             check(near == want, f"run {k} at x {picks[k]}: {c} nearest to group {near} {palette[near]} (want {want})")
         for i in range(len(colours)):
             for j in range(i):
                 check(distance(colours[i], colours[j]) > 40, f"runs {j} and {i} differ: {colours[j]} / {colours[i]}")
-        return finish(failures)
+        return check.finish()
 
     before, bw, bh, bpx = load(a.files[0], a.convert)
     after, aw, ah, apx = load(a.files[1], a.convert)
@@ -151,14 +144,8 @@ def main():
     check(not greenish(centre_before), f"before: centre pixel {centre_before} is the surface seen through the gap")
     n_green_after = count(after, aw, apx, greenish)
     check(n_green_after >= 10 * a.min_pixels, f"after: {n_green_after} green-tinted pixels")
-    return finish(failures)
+    return check.finish()
 
-
-def finish(failures):
-    if failures:
-        print(f"check_colors: {len(failures)} check(s) failed", file=sys.stderr)
-        return 1
-    return 0
 
 
 if __name__ == "__main__":

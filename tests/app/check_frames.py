@@ -17,6 +17,8 @@ import math
 import subprocess
 import sys
 
+from checks import Checks
+
 
 def frames(log):
     with open(log, newline="") as f:
@@ -46,12 +48,7 @@ def main():
     ap.add_argument("--convert", default="convert")
     ap.add_argument("--compare", default="compare")
     args = ap.parse_args()
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checks("check_frames")
 
     if args.what == "preview":
         rows = frames(args.a)
@@ -116,10 +113,7 @@ def main():
         differ = float(words[0]) if words else float("inf")
         check(differ <= args.max_fraction * w * h,
               "%d of %d view pixels differ (at most %.2f %%)" % (differ, w * h, 100 * args.max_fraction))
-    if failures:
-        print("%d check(s) failed" % len(failures))
-        return 1
-    return 0
+    return check.finish()
 
 
 if __name__ == "__main__":

@@ -20,15 +20,10 @@ Pixels are read with ImageMagick (`convert PNG ppm:-`). Exit 0 if every check pa
 """
 import argparse
 import json
-import re
-import subprocess
 import sys
 
+from checks import Checks, read_ppm
 
-def read_ppm(png, convert):
-    data = subprocess.run([convert, png, "-depth", "8", "ppm:-"], check=True, capture_output=True).stdout
-    m = re.match(rb"P6\s+(\d+)\s+(\d+)\s+(\d+)\s", data)
-    return int(m.group(1)), int(m.group(2)), data[m.end():]
 
 
 def main():
@@ -41,12 +36,7 @@ def main():
     ap.add_argument("--min-pixels", type=int, default=100)
     ap.add_argument("--convert", default="convert")
     a = ap.parse_args()
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checks("check_mesh")
 
     if a.what == "report":
         with open(a.files[0]) as f:
@@ -59,7 +49,7 @@ def main():
         tri = mesher["counts"].get("triangles")
         check(side.get("model") and side["model"].get("mesh") and tri == side["model"]["mesh"]["triangles"],
               f"report triangles {tri} = sidecar {side.get('model', {}).get('mesh', {}).get('triangles')}")
-        return finish(failures)
+        return check.finish()
 
     if a.what == "features-used":
         sides = []
@@ -75,7 +65,7 @@ def main():
             check(meshes[1]["input_feature_edges"] == removed and removed < detected,
                   f"meshed with the edited features: {meshes[1]['input_feature_edges']} = {removed} edges")
             check(meshes[0]["closed_manifold_oriented"], "the mesh with the detected features is closed")
-        return finish(failures)
+        return check.finish()
 
     if a.what == "feature-edit":
         sides = []
@@ -95,12 +85,12 @@ def main():
         check(removed is not None and len(removed["ids"]) == 2 * (drawn[0] - drawn[1]),
               f"report: removed_feature_edge ids {None if removed is None else len(removed['ids'])} "
               f"= 2 x {drawn[0] - drawn[1]}")
-        return finish(failures)
+        return check.finish()
 
     png = a.files[0]
     with open(png + ".json") as f:
         side = json.load(f)
-    w, h, px = read_ppm(png, a.convert)
+    w, h, px = read_ppm(png, a.convert, "check_mesh")
     vx, vy, vw, vh = side["view_rect"]
     bg = side["colors"]["background"]  # 0..255
 
@@ -144,14 +134,8 @@ def main():
         count = sum(1 for x, y, r, g, b in view_pixels()
                     if max(abs(r - fe[0]), abs(g - fe[1]), abs(b - fe[2])) <= 40)
         check(count >= a.min_pixels, f"{count} feature-edge pixels {fe} in the view (>= {a.min_pixels}, every 2nd pixel)")
-    return finish(failures)
+    return check.finish()
 
-
-def finish(failures):
-    if failures:
-        print(f"check_mesh: {len(failures)} check(s) failed", file=sys.stderr)
-        return 1
-    return 0
 
 
 if __name__ == "__main__":

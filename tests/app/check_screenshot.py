@@ -13,22 +13,10 @@ Exit 0 if every check passes, 1 otherwise.
 """
 import argparse
 import json
-import re
-import subprocess
 import sys
 
+from checks import Checks, read_ppm
 
-def read_ppm(png, convert):
-    data = subprocess.run([convert, png, "-depth", "8", "ppm:-"], check=True,
-                          capture_output=True).stdout
-    m = re.match(rb"P6\s+(\d+)\s+(\d+)\s+(\d+)\s", data)
-    if not m or int(m.group(3)) != 255:
-        sys.exit(f"check_screenshot: {png}: unexpected PPM header from convert")
-    w, h = int(m.group(1)), int(m.group(2))
-    pixels = data[m.end():]
-    if len(pixels) != 3 * w * h:
-        sys.exit(f"check_screenshot: {png}: {len(pixels)} bytes of pixels, expected {3 * w * h}")
-    return w, h, pixels
 
 
 def main():
@@ -43,13 +31,8 @@ def main():
 
     with open(args.png + ".json") as f:
         side = json.load(f)
-    w, h, px = read_ppm(args.png, args.convert)
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    w, h, px = read_ppm(args.png, args.convert, "check_screenshot")
+    check = Checks("check_screenshot")
 
     def pixel(x, y):
         i = 3 * (y * w + x)
@@ -104,10 +87,7 @@ def main():
         check(side["wireframe"] == (args.expect_wireframe == "on"),
               f"wireframe is {'on' if side['wireframe'] else 'off'}")
 
-    if failures:
-        print(f"check_screenshot: {len(failures)} check(s) failed for {args.png}", file=sys.stderr)
-        return 1
-    return 0
+    return check.finish(f" for {args.png}")
 
 
 if __name__ == "__main__":

@@ -14,9 +14,10 @@ Exit 0 if every check passes, 1 otherwise.
 """
 import argparse
 import json
-import re
 import subprocess
 import sys
+
+from checks import Checks, read_ppm
 
 
 def meshstats(args, tool, python):
@@ -40,12 +41,7 @@ def main():
     ap.add_argument("--coarse", action="store_true")
     ap.add_argument("--full", action="store_true")
     a = ap.parse_args()
-    failures = []
-
-    def check(ok, what):
-        print(("ok   " if ok else "FAIL ") + what)
-        if not ok:
-            failures.append(what)
+    check = Checks("check_session")
 
     if a.what == "stats":
         stats = json.loads(meshstats(["stats", a.files[0]] + ([] if a.si else ["--no-si"]), a.meshstats, a.python))
@@ -76,10 +72,7 @@ def main():
         if a.expect_selected is not None:
             check(side["selected_facets"] == a.expect_selected,
                   f"{side['selected_facets']} selected facets (expected {a.expect_selected})")
-        data = subprocess.run([a.convert, png, "-depth", "8", "ppm:-"], check=True, capture_output=True).stdout
-        m = re.match(rb"P6\s+(\d+)\s+(\d+)\s+(\d+)\s", data)
-        w, h = int(m.group(1)), int(m.group(2))
-        px = data[m.end():]
+        w, h, px = read_ppm(png, a.convert, "check_session")
         vx, vy, vw, vh = side["view_rect"]
         sel = side["colors"]["selection"]
         count = 0
@@ -91,10 +84,7 @@ def main():
                 if b > 120 and b > r + 60 and b > g + 60 and abs(r - g) < 60:
                     count += 1
         check(count >= a.min_pixels, f"{count} selection-coloured pixels {sel} in the view (>= {a.min_pixels})")
-    if failures:
-        print(f"check_session: {len(failures)} check(s) failed", file=sys.stderr)
-        return 1
-    return 0
+    return check.finish()
 
 
 if __name__ == "__main__":
