@@ -171,6 +171,7 @@ struct MeshCommandOptions
     double size = 0.0;
     double feature_angle = 35.0;
     double h_min = 0.0, h_max = 0.0, gradation = 0.3;
+    int crossing_retries = engine::MeshOptions{}.crossing_retries;
     bool uniform = false, no_repair = false, force = false, hausdorff = false;
 };
 
@@ -192,6 +193,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     mo.size.h_min = m.h_min;
     mo.size.h_max = m.h_max;
     mo.size.gradation = m.gradation;
+    mo.crossing_retries = m.crossing_retries;
     if (m.uniform) {
         mo.size.chord_tolerance = 0.0;
         mo.size.curve_curvature = false;
@@ -216,6 +218,11 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
                 100.0 * q.edge_ratio_in_range);
     if (mo.hausdorff)
         std::printf("  Hausdorff %.3g %% of the diagonal\n", 100.0 * q.hausdorff_relative);
+    if (mesh.report.count("crossing_rounds") > 1)
+        std::printf("  meshed %.0f times: the first round left %.0f crossing triangle pairs; kept round %.0f "
+                    "(smaller sizes at %.0f spots)\n",
+                    mesh.report.count("crossing_rounds"), mesh.report.count("crossing_pairs_first_round"),
+                    mesh.report.count("crossing_round_kept") + 1, mesh.report.count("refinement_spots"));
     std::printf("  output: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets, "
                 "%zu intersecting triangle pairs\n",
                 after.boundary_edges, after.nonmanifold_edges, after.inconsistent_edges, after.degenerate_facets,
@@ -290,6 +297,9 @@ int main(int argc, char** argv)
     mesh->add_option("--gradation", mesh_options.gradation, "size gradation (default 0.3)")
         ->check(CLI::NonNegativeNumber);
     mesh->add_flag("--uniform", mesh_options.uniform, "no curvature refinement");
+    mesh->add_option("--crossing-retries", mesh_options.crossing_retries,
+                     "mesh again with smaller sizes where triangles cross, at most N times (default 2)")
+        ->check(CLI::Range(0, 8));
     mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");
     mesh->add_option("--report", mesh_options.report_path, "write the report as JSON (with the Hausdorff distance)");
     mesh->add_flag("--hausdorff", mesh_options.hausdorff, "measure the Hausdorff distance to the input");

@@ -381,6 +381,36 @@ TEST_CASE("mesh_surface: a recovery round that crosses the patch and does not co
     CHECK(r.report.count("recovery_rolled_back_patches") >= 1);
 }
 
+TEST_CASE("mesh_surface: crossings of the first round are meshed again with smaller sizes there",
+          "[mesher][corpus]")
+{
+    // Session 6. conveyor-nearby-bad: a cylinder wall 4.4 high meets its end cap, and at h =
+    // diag/40 (46) the wall's front closed a triangle over three rim nodes, on the cap: the
+    // first round leaves crossing pairs; the retry (smaller h around them) leaves none, and the
+    // mesh stays closed. (Other files of the corpus that needed it at the yardstick's h, %.9g of
+    // diag/40, do not cross at all at diag/40 in double: the rounds are chaotic in h.)
+    for (const char* file : {"admesh/conveyor-nearby-bad.stl"})
+    {
+        INFO(file);
+        const MeshResult r = mesh_repaired_corpus_file(file);
+        check_closed_output(r);
+        CHECK(r.quality.self_intersecting_pairs == 0);
+        CHECK(r.report.count("crossing_pairs_first_round") > 0);
+        CHECK(r.report.count("crossing_rounds") >= 2);
+        CHECK(r.report.count("refinement_spots") > 0);
+        // Without retries the crossings stay: the retry is what removes them.
+        RepairOptions ro;
+        ro.intersections.round_to_float = false;
+        const RepairRun rr = run_repair(read_model(std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file), ro);
+        MeshOptions o;
+        o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
+        o.hausdorff = false;
+        o.crossing_retries = 0;
+        const MeshResult once = mesh_surface(rr.surface, o);
+        CHECK(once.quality.self_intersecting_pairs == static_cast<std::size_t>(r.report.count("crossing_pairs_first_round")));
+    }
+}
+
 TEST_CASE("mesh_surface: repaired corpus meshes have no crossing triangles", "[mesher][corpus][!mayfail]")
 {
     // Known failure (session 4): the exact self-intersection count of the quality report found

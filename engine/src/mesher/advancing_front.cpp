@@ -140,6 +140,112 @@ struct Side
     bool forward;
 };
 
+// Smaller sizes around the places where a previous meshing round left crossing triangles
+// (run() meshes again with them): a plateau of size h around each spot, graded back to the
+// field at the size field's gradation. Looked up in a hash grid whose cell is the largest reach.
+class Refinement
+{
+public:
+    struct Spot
+    {
+        Vec3 c;
+        double h, plateau;
+    };
+    bool empty() const { return spots_.empty(); }
+    bool built() const { return built_; }
+    std::size_t size() const { return spots_.size(); }
+    double min_h() const { return min_h_; }
+    void add(const Vec3& c, double h, double plateau)
+    {
+        spots_.push_back({c, h, plateau});
+        built_ = false;
+    }
+    //! Builds the lookup grid; a spot whose cone lies above one already kept is dropped (a
+    //! crossing is two triangles, and neighbouring pairs give nearly the same spot).
+    void build(double h_max, double gradation)
+    {
+        gradation_ = std::max(gradation, 1e-3);
+        std::sort(spots_.begin(), spots_.end(), [](const Spot& x, const Spot& y) { return x.h < y.h; });
+        double cell = 0.0;
+        for (const Spot& sp : spots_)
+            cell = std::max(cell, sp.plateau + std::max(0.0, h_max - sp.h) / gradation_);
+        cell_ = cell > 0.0 ? cell : 1.0;
+        cells_.clear();
+        std::vector<Spot> kept;
+        reach_.clear();
+        min_h_ = 1e300;
+        for (const Spot& sp : spots_)
+        {
+            bool dominated = false;
+            for (const std::uint32_t i : lookup(sp.c))
+                dominated = dominated ||
+                            glm::length(sp.c - kept[i].c) <= kept[i].plateau - sp.plateau + (sp.h - kept[i].h) / gradation_;
+            if (dominated)
+                continue;
+            const double r = sp.plateau + std::max(0.0, h_max - sp.h) / gradation_;
+            const auto i = static_cast<std::uint32_t>(kept.size());
+            kept.push_back(sp);
+            reach_.push_back(r);
+            min_h_ = std::min(min_h_, sp.h);
+            const Vec3 lo = (sp.c - Vec3(r)) / cell_, hi = (sp.c + Vec3(r)) / cell_;
+            for (auto x = static_cast<std::int64_t>(std::floor(lo.x)); x <= static_cast<std::int64_t>(std::floor(hi.x)); ++x)
+                for (auto y = static_cast<std::int64_t>(std::floor(lo.y)); y <= static_cast<std::int64_t>(std::floor(hi.y)); ++y)
+                    for (auto z = static_cast<std::int64_t>(std::floor(lo.z)); z <= static_cast<std::int64_t>(std::floor(hi.z)); ++z)
+                        cells_[key(x, y, z)].push_back(i);
+        }
+        spots_.swap(kept);
+        built_ = true;
+    }
+    //! min(h, the spots' sizes at p).
+    double at(const Vec3& p, double h) const
+    {
+        for (const std::uint32_t i : lookup(p))
+        {
+            const Spot& s = spots_[i];
+            const double d = glm::length(p - s.c);
+            if (d < reach_[i])
+                h = std::min(h, s.h + gradation_ * std::max(0.0, d - s.plateau));
+        }
+        return h;
+    }
+
+private:
+    static std::uint64_t key(std::int64_t x, std::int64_t y, std::int64_t z)
+    {
+        const auto m = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };
+        return (m(x) << 42) | (m(y) << 21) | m(z);
+    }
+    const std::vector<std::uint32_t>& lookup(const Vec3& p) const
+    {
+        static const std::vector<std::uint32_t> none;
+        if (cells_.empty())
+            return none;
+        const auto it = cells_.find(key(static_cast<std::int64_t>(std::floor(p.x / cell_)),
+                                        static_cast<std::int64_t>(std::floor(p.y / cell_)),
+                                        static_cast<std::int64_t>(std::floor(p.z / cell_))));
+        return it == cells_.end() ? none : it->second;
+    }
+    std::vector<Spot> spots_;
+    std::vector<double> reach_;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+    double cell_ = 1.0, gradation_ = 0.3, min_h_ = 1e300;
+    bool built_ = false;
+};
+
+// A retry round's Progress: the caller's, plus a stop when the round runs past its deadline.
+class DeadlineProgress final : public Progress
+{
+public:
+    DeadlineProgress(Progress& parent, Clock::time_point deadline) : parent_(parent), deadline_(deadline) {}
+    void begin_phase(std::string_view name, std::uint64_t total_steps) override { parent_.begin_phase(name, total_steps); }
+    void advance(std::uint64_t steps = 1) override { parent_.advance(steps); }
+    bool stop_requested() const noexcept override { return parent_.stop_requested() || Clock::now() > deadline_; }
+
+private:
+    Progress& parent_;
+    Clock::time_point deadline_;
+};
+
 class Mesher
 {
 public:
@@ -148,6 +254,8 @@ public:
         : bg_(bg), feat_(f), size_(sf), vf_(vf), opt_(o), prog_(p), report_(report)
     {
     }
+    //! Smaller sizes where an earlier round crossed (built; not owned; nullptr = none).
+    void set_refinement(const Refinement* r) { ref_ = r && !r->empty() ? r : nullptr; }
 
     void setup();
     std::vector<std::uint8_t> border_; // per facet corner: the edge to the next corner is a patch border
@@ -166,6 +274,7 @@ private:
     const MeshOptions& opt_;
     Progress& prog_;
     StageReport& report_;
+    const Refinement* ref_ = nullptr;
     std::vector<Vec3> bg_normal_;
     std::vector<std::uint32_t> pf_off_, pf_; // patch -> facets
     std::vector<detail::TriangleBvh> bvh_;   // per patch
@@ -279,7 +388,8 @@ private:
     double h_at(const detail::ClosestHit& hit) const
     {
         const Tri& t = bg_.triangles[hit.facet];
-        return size_.at(t, hit.u, hit.v, hit.w) * local_factor(hit.point);
+        const double h = size_.at(t, hit.u, hit.v, hit.w) * local_factor(hit.point);
+        return ref_ ? ref_->at(hit.point, h) : h;
     }
     Vec3 corner_normal(std::uint32_t bv, std::uint32_t patch) const
     {
@@ -312,6 +422,7 @@ private:
     void setup_grid(std::uint32_t patch);
     bool on_made_triangle(const Vec3& p, const Vec3& q, double tol) const;
     mutable std::uint64_t made_visits_ = 0; // triangles the two tests below looked at
+    std::uint64_t made_visit_cap_ = 0;      // fallback_fill's budget of those visits
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
     template <class F>
     bool for_made_near(const Vec3& p, double r, F&& f) const;
@@ -359,7 +470,9 @@ private:
     std::vector<std::uint32_t> recover_removed_; // triangles the current recovery round removed
     void fallback_fill();
     bool split_flat_loop(const std::vector<std::uint32_t>& loop);
-    bool fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln);
+    //! Closes \p loop with a fan from a new node at its centre on the patch. \p checked: only if
+    //! every fan triangle faces like the patch there and crosses no triangle made.
+    bool fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln, bool checked = false);
     void publish();
     void compact();
     void build_adjacency();
@@ -433,6 +546,7 @@ void Mesher::discretize_curves()
 {
     const auto& P = bg_.positions;
     const auto& H = size_.vertex_h;
+    const auto curve_h = [&](const Vec3& p, double h) { return ref_ ? ref_->at(p, h) : h; };
     prog_.begin_phase("curves", feat_.curves.size());
     // Curves sharing both end nodes need >= 2 segments each, or they would give one edge twice.
     std::unordered_map<std::uint64_t, int> ends;
@@ -443,7 +557,7 @@ void Mesher::discretize_curves()
     auto end_node = [&](std::uint32_t bv)
     {
         if (node_of_bg_vertex_[bv] == invalid_id)
-            node_of_bg_vertex_[bv] = add_vertex(P[bv], Vec3(0.0), H[bv], 2);
+            node_of_bg_vertex_[bv] = add_vertex(P[bv], Vec3(0.0), curve_h(P[bv], H[bv]), 2);
         return node_of_bg_vertex_[bv];
     };
     for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
@@ -455,10 +569,23 @@ void Mesher::discretize_curves()
         std::vector<double> integral(m, 0.0);
         for (std::size_t i = 0; i + 1 < m; ++i)
         {
-            const double len = glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
+            const Vec3 &p0 = P[fc.vertices[i]], &p1 = P[fc.vertices[i + 1]];
+            const double len = glm::length(p1 - p0);
             c.cum[i + 1] = c.cum[i] + len;
-            integral[i + 1] =
-                integral[i] + 0.5 * len * (1.0 / H[fc.vertices[i]] + 1.0 / H[fc.vertices[i + 1]]);
+            if (!ref_)
+            {
+                integral[i + 1] = integral[i] + 0.5 * len * (1.0 / H[fc.vertices[i]] + 1.0 / H[fc.vertices[i + 1]]);
+                continue;
+            }
+            // Refined round: midpoint samples no farther apart than half the smallest spot size.
+            const int ns = static_cast<int>(std::clamp(std::ceil(len / (0.5 * ref_->min_h())), 1.0, 64.0));
+            double sum = 0.0;
+            for (int j = 0; j < ns; ++j)
+            {
+                const double t = (j + 0.5) / ns;
+                sum += 1.0 / ref_->at(glm::mix(p0, p1, t), (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]]);
+            }
+            integral[i + 1] = integral[i] + len * sum / ns;
         }
         const bool loop = fc.vertices.front() == fc.vertices.back();
         const int nmin_curve = loop ? 3 : (ends[ukey(fc.vertices.front(), fc.vertices.back())] > 1 ? 2 : 1);
@@ -485,7 +612,7 @@ void Mesher::discretize_curves()
                 int n = static_cast<int>(std::lround(i1 - i0));
                 const int nmin = pins.size() == 2 ? nmin_curve : (loop && pins.size() == 3 ? 2 : 1);
                 n = std::clamp(n, nmin, 1 << 24);
-                nodes.push_back({P[fc.vertices[p0]], H[fc.vertices[p0]], c.cum[p0],
+                nodes.push_back({P[fc.vertices[p0]], curve_h(P[fc.vertices[p0]], H[fc.vertices[p0]]), c.cum[p0],
                                  std::min(p0, m - 2), true});
                 std::size_t i = p0;
                 for (int k = 1; k < n; ++k)
@@ -495,12 +622,13 @@ void Mesher::discretize_curves()
                         ++i;
                     const double span = integral[i + 1] - integral[i];
                     const double t = span > 0.0 ? std::clamp((target - integral[i]) / span, 0.0, 1.0) : 0.5;
-                    nodes.push_back({glm::mix(P[fc.vertices[i]], P[fc.vertices[i + 1]], t),
-                                     (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]],
+                    const Vec3 at = glm::mix(P[fc.vertices[i]], P[fc.vertices[i + 1]], t);
+                    nodes.push_back({at, curve_h(at, (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]]),
                                      c.cum[i] + t * (c.cum[i + 1] - c.cum[i]), i, false});
                 }
             }
-            nodes.push_back({P[fc.vertices[m - 1]], H[fc.vertices[m - 1]], c.cum[m - 1], m - 2, true});
+            nodes.push_back({P[fc.vertices[m - 1]], curve_h(P[fc.vertices[m - 1]], H[fc.vertices[m - 1]]), c.cum[m - 1],
+                             m - 2, true});
             if (!(tol > 0.0) || m <= 2)
                 break;
             // Polyline vertices strictly inside each chord: seg(j)+1 .. seg(j+1) (a node at a
@@ -1409,7 +1537,7 @@ bool Mesher::split_flat_loop(const std::vector<std::uint32_t>& loop)
     return false;
 }
 
-bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln)
+bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln, bool checked)
 {
     const std::size_t k = loop.size();
     if (std::getenv("SURFMEND_MESHER_DEBUG"))
@@ -1435,6 +1563,28 @@ bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln)
     const detail::ClosestHit hit = closest_near(bvh_[patch_], g, pos_[loop[0]]);
     if (hit.facet == invalid_id)
         return false;
+    if (checked)
+    {
+        // Every fan triangle must face like the node normals around it and cross nothing made
+        // (tested on the positions: the centre node is only added once the fan is accepted).
+        const Vec3 cn = bg_normal_[hit.facet];
+        for (std::size_t i = 0; i < k; ++i)
+        {
+            const Vec3 &a = pos_[loop[i]], &b = pos_[loop[(i + 1) % k]];
+            const Vec3 nt = unit_normal(a, b, hit.point);
+            const Vec3 en = nrm_[loop[i]] + nrm_[loop[(i + 1) % k]] + cn;
+            if (!(glm::dot(nt, en) > 0.3 * glm::length(en)) || !(shape_quality(a, b, hit.point) > 0.05))
+                return false;
+        }
+        pos_.push_back(hit.point);
+        const auto c = static_cast<std::uint32_t>(pos_.size() - 1);
+        bool crossing = false;
+        for (std::size_t i = 0; i < k && !crossing && made_visits_ < made_visit_cap_; ++i)
+            crossing = crosses_made({loop[i], loop[(i + 1) % k], c});
+        pos_.pop_back();
+        if (crossing || made_visits_ >= made_visit_cap_)
+            return false;
+    }
     const std::uint32_t c = add_vertex(hit.point, bg_normal_[hit.facet], h_at(hit), 0);
     vpatch_[c] = patch_;
     op_ = "fan";
@@ -1463,6 +1613,7 @@ void Mesher::fallback_fill()
     // The made-triangle tests of the ears have their own budget (~10 s at most: TriLAB's bed
     // left 4 276 front edges, and testing every ear candidate ran for over 10 minutes).
     const std::uint64_t visit_limit = made_visits_ + 50'000'000;
+    made_visit_cap_ = visit_limit;
     // Rounds: an ear can close against a front edge that is not in its loop's list (the front
     // touches itself), and freed front slots are reused by the edges clipping makes, so every
     // round re-reads the whole front; a round that makes no triangle ends it.
@@ -1561,9 +1712,18 @@ void Mesher::fallback_fill()
                 double bestq = -1.0;
                 // Pass 0 tests orientation and containment against the loop's mean normal,
                 // pass 1 against the ear's own node normals (a loop around a curved patch is
-                // not planar) and only nearby nodes, pass 2 takes the best-shaped ear left.
+                // not planar) and only nearby nodes, pass 2 takes the best-shaped ear that does
+                // not lie on or cross the triangles made, pass 3 the best-shaped ear left.
                 int best_pass = -1;
-                for (int pass = 0; pass < 3 && best < 0; ++pass)
+                bool fanned = false;
+                for (int pass = 0; pass < 4 && best < 0 && !fanned; ++pass)
+                {
+                    // Before an unchecked ear: a checked fan from the loop's centre.
+                    if (pass == 3 && fan_loop(loop, ln, true))
+                    {
+                        fanned = true;
+                        break;
+                    }
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
@@ -1610,7 +1770,7 @@ void Mesher::fallback_fill()
                         if (blocked)
                             continue;
                         const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
-                        if (q > bestq && pass < 2 && made_visits_ < visit_limit)
+                        if (q > bestq && pass < 3 && made_visits_ < visit_limit)
                         {
                             // Nor over the meshed part of the patch (a loop that wraps a
                             // fold: the ear would lie on triangles already there).
@@ -1628,6 +1788,12 @@ void Mesher::fallback_fill()
                             best_pass = pass;
                         }
                     }
+                }
+                if (fanned)
+                {
+                    progress = true;
+                    break;
+                }
                 if (best < 0)
                 {
                     // No ear can be cut without giving an edge a third facet (every diagonal
@@ -1802,11 +1968,13 @@ void Mesher::mesh_patch(std::uint32_t patch)
         const Tri& t = bg_.triangles[pf_[i]];
         const double fa = 0.5 * glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
                                                        bg_.positions[t[2]] - bg_.positions[t[0]]));
-        const double hf = std::max(std::min({size_.vertex_h[t[0]], size_.vertex_h[t[1]], size_.vertex_h[t[2]]}),
-                                   hfloor);
+        double hf = std::max(std::min({size_.vertex_h[t[0]], size_.vertex_h[t[1]], size_.vertex_h[t[2]]}), hfloor);
+        if (ref_)
+            hf = std::max(ref_->at((bg_.positions[t[0]] + bg_.positions[t[1]] + bg_.positions[t[2]]) / 3.0, hf),
+                          1e-300);
         expected += fa / (0.433 * hf * hf);
     }
-    const double hmin = std::max(size_.h_min * 0.5, 1e-300);
+    const double hmin = std::max(std::min(size_.h_min, ref_ ? ref_->min_h() : 1e300) * 0.5, 1e-300);
     const double old_limit = 20.0 * area / (0.433 * hmin * hmin);
     const double fb = std::max(opt_.front_budget, 0.0);
     const double budget = fb * (expected + static_cast<double>(initial)) + 64.0 * fb + 16.0;
@@ -2460,19 +2628,139 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     out.report.set_count("seconds_size_field", since(t));
     if (bg.facet_count() == 0)
         return out;
-    t = Clock::now();
-    Mesher m(bg, out.features, out.size, incidence, options, progress, out.report);
-    m.setup();
-    m.discretize_curves();
-    out.report.set_count("seconds_curves", since(t));
-    t = Clock::now();
-    m.mesh_patches();
-    const double front_seconds = since(t);
-    out.report.set_count("seconds_fronts", front_seconds);
-    t = Clock::now();
-    m.improve();
-    out.report.set_count("seconds_improvement", since(t));
-    m.finish(out);
+    // Mesh; where triangles cross (two patches close together, a fold of a fill), mesh again
+    // with smaller sizes around the crossings, at most crossing_retries times, and keep the
+    // round with the fewest defects (crossing pairs + edges not shared by exactly two
+    // triangles). The first round is what a run without retries gives.
+    Refinement refine;
+    const int rounds = 1 + std::max(0, options.crossing_retries);
+    std::size_t best_score = 0, first_pairs = 0;
+    int best_round = -1, rounds_run = 0, timed_out = 0;
+    double first_seconds = 0.0;
+    const double floor_h = 0.25 * std::max(out.size.h_min, 1e-300);
+    const auto base_counts = out.report.counts;
+    for (int round = 0; round < rounds; ++round)
+    {
+        MeshResult cur;
+        cur.report.stage = out.report.stage;
+        cur.report.counts = base_counts;
+        t = Clock::now();
+        const auto round_start = t;
+        // A retry may take as long as the first round (+ 0.5 s): smaller sizes where a front
+        // was stuck can make the last-resort fills far slower, and the best result so far stands.
+        DeadlineProgress limited(progress, round_start + std::chrono::duration_cast<Clock::duration>(
+                                                             std::chrono::duration<double>(first_seconds + 0.5)));
+        Progress& round_progress = round > 0 ? static_cast<Progress&>(limited) : progress;
+        try
+        {
+            Mesher m(bg, out.features, out.size, incidence, options, round_progress, cur.report);
+            m.set_refinement(round > 0 ? &refine : nullptr);
+            m.setup();
+            m.discretize_curves();
+            cur.report.set_count("seconds_curves", since(t));
+            t = Clock::now();
+            m.mesh_patches();
+            cur.report.set_count("seconds_fronts", since(t));
+            t = Clock::now();
+            m.improve();
+            cur.report.set_count("seconds_improvement", since(t));
+            m.finish(cur);
+        }
+        catch (const Cancelled&)
+        {
+            if (round == 0 || progress.stop_requested())
+                throw;
+            ++timed_out;
+            break;
+        }
+        if (round == 0)
+            first_seconds = since(round_start);
+        ++rounds_run;
+        if (rounds == 1)
+        {
+            best_round = 0;
+            std::swap(cur.surface, out.surface);
+            std::swap(cur.patch_of_facet, out.patch_of_facet);
+            std::swap(cur.vertex_kind, out.vertex_kind);
+            std::swap(cur.vertex_h, out.vertex_h);
+            std::swap(cur.feature_edges, out.feature_edges);
+            std::swap(cur.report, out.report);
+            break;
+        }
+        t = Clock::now();
+        const auto pairs = intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
+        std::size_t bad_edges = 0;
+        {
+            std::vector<std::uint64_t> keys;
+            keys.reserve(3 * cur.surface.triangles.size());
+            for (const Tri& tr : cur.surface.triangles)
+                for (int k = 0; k < 3; ++k)
+                    keys.push_back(ukey(tr[k], tr[(k + 1) % 3]));
+            std::sort(keys.begin(), keys.end());
+            for (std::size_t i = 0; i < keys.size();)
+            {
+                std::size_t j = i + 1;
+                while (j < keys.size() && keys[j] == keys[i])
+                    ++j;
+                bad_edges += j - i != 2;
+                i = j;
+            }
+        }
+        const std::size_t score = pairs.size() + bad_edges;
+        const std::size_t made_tris = cur.surface.triangles.size();
+        if (round == 0)
+            first_pairs = pairs.size();
+        cur.report.set_count("seconds_crossing_check", since(t));
+        const bool better = best_round < 0 || score < best_score;
+        if (better)
+        {
+            best_round = round;
+            best_score = score;
+            std::swap(cur.surface, out.surface);
+            std::swap(cur.patch_of_facet, out.patch_of_facet);
+            std::swap(cur.vertex_kind, out.vertex_kind);
+            std::swap(cur.vertex_h, out.vertex_h);
+            std::swap(cur.feature_edges, out.feature_edges);
+            std::swap(cur.report, out.report);
+        }
+        // Crossings everywhere (more than 2 % of the triangles) are not a matter of size: the
+        // surface folds or the fronts ran over each other, and meshing again will not help.
+        const double many = std::max(64.0, 0.02 * static_cast<double>(made_tris));
+        if (pairs.empty() || round + 1 == rounds || static_cast<double>(pairs.size()) > many)
+            break;
+        // Spots for the next round: half the size the pair was meshed with (the smaller of its
+        // longest edge and its nodes' target size), over a plateau as wide as that edge.
+        const MeshResult& made = better ? out : cur;
+        const auto& P = made.surface.positions;
+        const auto& T = made.surface.triangles;
+        for (const auto& [ta, tb] : pairs)
+        {
+            double len = 0.0, hsum = 0.0;
+            for (const std::uint32_t f : {ta, tb})
+                for (int k = 0; k < 3; ++k)
+                {
+                    len = std::max(len, glm::length(P[T[f][k]] - P[T[f][(k + 1) % 3]]));
+                    hsum += made.vertex_h[T[f][k]];
+                }
+            // The first retry halves the pair's longest edge; the second also the target size
+            // there (a pair of short-edged triangles in a coarse field: a knife edge).
+            const double h_spot = std::max(0.5 * (round == 0 ? len : std::min(len, hsum / 6.0)), floor_h);
+            for (const std::uint32_t f : {ta, tb})
+                refine.add((P[T[f][0]] + P[T[f][1]] + P[T[f][2]]) / 3.0, h_spot, len);
+        }
+        refine.build(out.size.h_max > 0.0 ? out.size.h_max : out.size.h, options.size.gradation);
+    }
+    if (rounds > 1)
+    {
+        out.report.set_count("crossing_rounds", static_cast<double>(rounds_run));
+        out.report.set_count("crossing_round_kept", static_cast<double>(best_round));
+        out.report.set_count("crossing_pairs_first_round", static_cast<double>(first_pairs));
+        out.report.set_count("refinement_spots", static_cast<double>(refine.size()));
+        out.report.set_count("crossing_rounds_timed_out", static_cast<double>(timed_out));
+        // The viewer's live copy shows the kept round, not the last one tried.
+        if (options.snapshot)
+            options.snapshot->publish(out.surface.positions, out.surface.triangles);
+    }
     const double total = since(t_all) + out.features.report.seconds;
     out.report.set_count("triangles", static_cast<double>(out.surface.facet_count()));
     out.report.set_count("vertices", static_cast<double>(out.surface.vertex_count()));
