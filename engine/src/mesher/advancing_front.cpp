@@ -2637,6 +2637,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     std::size_t best_score = 0, first_pairs = 0;
     int best_round = -1, rounds_run = 0, timed_out = 0;
     double first_seconds = 0.0;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> best_pairs; // of the kept round, when checked
     const double floor_h = 0.25 * std::max(out.size.h_min, 1e-300);
     const auto base_counts = out.report.counts;
     for (int round = 0; round < rounds; ++round)
@@ -2716,6 +2717,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         {
             best_round = round;
             best_score = score;
+            best_pairs = pairs;
             std::swap(cur.surface, out.surface);
             std::swap(cur.patch_of_facet, out.patch_of_facet);
             std::swap(cur.vertex_kind, out.vertex_kind);
@@ -2774,6 +2776,8 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         QualityOptions q;
         q.vertex_h = &out.vertex_h;
         q.hausdorff = options.hausdorff;
+        if (rounds > 1)
+            q.known_self_intersections = &best_pairs;
         out.quality = evaluate_quality(out.surface, bg, q, progress);
         for (const auto& [name, value] : out.quality.report.counts)
             out.report.set_count("quality_" + name, value);

@@ -98,7 +98,8 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
                      "triangles that intersect another triangle (not in a shared vertex or edge)", {}, {}};
     if (options.self_intersections && nt > 0)
     {
-        const auto pairs = intersect::self_intersections(P, mesh.triangles);
+        const auto pairs = options.known_self_intersections ? *options.known_self_intersections
+                                                            : intersect::self_intersections(P, mesh.triangles);
         q.self_intersecting_pairs = pairs.size();
         for (const auto& [f, g] : pairs)
         {

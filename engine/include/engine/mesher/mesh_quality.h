@@ -4,6 +4,7 @@
 //! histograms, edge length / h, approximate two-sided Hausdorff distance, closedness.
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "engine/core/progress.h"
@@ -18,6 +19,9 @@ struct QualityOptions
     const std::vector<double>* vertex_h = nullptr; //!< or a target size per mesh vertex
     bool hausdorff = true;
     bool self_intersections = true; //!< exact pairwise test of the triangles (box tree)
+    //! The crossing pairs of this mesh when the caller has already found them (the mesher's
+    //! retry check): used instead of testing again. Not owned.
+    const std::vector<std::pair<std::uint32_t, std::uint32_t>>* known_self_intersections = nullptr;
 };
 
 struct MeshQuality
