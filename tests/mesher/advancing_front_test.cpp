@@ -411,6 +411,23 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
     }
 }
 
+TEST_CASE("detect_features: a sliver patch joins the neighbour it bends least against", "[mesher][features][corpus]")
+{
+    // Session 6. 40922 and 61459 have thin strips at a right angle to their largest neighbour
+    // and nearly flat to another; merged into the largest one, the strip was a fold inside its
+    // patch, the front stuck along the whole curve there and a fan over 100+ nodes closed it
+    // (888 and 684 crossing pairs). Merged into the flat one, neither mesh crosses.
+    for (const char* file : {"thingi10k/40922.stl", "thingi10k/61459.stl"})
+    {
+        INFO(file);
+        const MeshResult r = mesh_repaired_corpus_file(file);
+        CHECK(r.features.report.count("sliver_patch_facets") > 0);
+        check_closed_output(r);
+        CHECK(r.quality.self_intersecting_pairs == 0);
+        CHECK(r.report.count("crossing_rounds", 1) == 1);
+    }
+}
+
 TEST_CASE("mesh_surface: repaired corpus meshes have no crossing triangles", "[mesher][corpus][!mayfail]")
 {
     // Known failure (session 4): the exact self-intersection count of the quality report found
