@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <numeric>
 #include <string>
 
@@ -260,7 +259,7 @@ void build_graph(const IndexedSoup& s, Features& out, const FeatureOptions& opti
 // between them (never a boundary, non-manifold, part or user edge). Returns the facets of the
 // merged slivers and the edges dropped; the graph is rebuilt by the caller.
 std::pair<std::vector<std::uint32_t>, std::vector<std::uint32_t>>
-suppress_slivers(const IndexedSoup& s, Features& out, double width, double max_bend_degrees)
+suppress_slivers(const IndexedSoup& s, Features& out, double width)
 {
     std::vector<std::uint32_t> facets, dropped;
     if (!(width > 0.0) || out.patch_count < 2)
@@ -294,11 +293,8 @@ suppress_slivers(const IndexedSoup& s, Features& out, double width, double max_b
             if (2.0 * area[p] < 20.0 * width * perimeter[p])
                 std::fprintf(stderr, "patch %zu: area %.4g perimeter %.4g mean width %.4g (limit %.4g)\n", p,
                              area[p], perimeter[p], 2.0 * area[p] / perimeter[p], width);
-    // The neighbour each sliver joins: the larger patch across plain ridge edges that bends the
-    // least (length-weighted mean angle between the facet normals). A strip at a right angle to
-    // all its neighbours (a chamfer, a thin wall's top) is a real face: merged, it puts a fold
-    // inside one patch that the front cannot cross (40922, 61459: fans over 100+ stuck edges).
-    std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<double, double>> bend; // (x, y) -> (Σ len·angle, Σ len)
+    // The neighbour each sliver joins: the largest patch across a plain ridge edge.
+    std::vector<std::uint32_t> join(np, invalid_id);
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
         if (out.feature[e] != feature_ridge || edges.use_count(e) != 2)
@@ -307,25 +303,10 @@ suppress_slivers(const IndexedSoup& s, Features& out, double width, double max_b
         const std::uint32_t q = out.patch_of_facet[EdgeTable::facet(edges.uses[edges.offsets[e] + 1])];
         if (p == q)
             continue;
-        const double len = glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
         for (const auto& [x, y] : {std::pair{p, q}, std::pair{q, p}})
-            if (perimeter[x] > 0.0 && 2.0 * area[x] < width * perimeter[x] && area[y] > area[x])
-            {
-                auto& b = bend[{x, y}];
-                b.first += len * out.dihedral_degrees[e];
-                b.second += len;
-            }
-    }
-    std::vector<std::uint32_t> join(np, invalid_id);
-    std::vector<double> join_bend(np, max_bend_degrees);
-    for (const auto& [xy, b] : bend)
-    {
-        const double mean = b.second > 0.0 ? b.first / b.second : 180.0;
-        if (mean < join_bend[xy.first])
-        {
-            join_bend[xy.first] = mean;
-            join[xy.first] = xy.second;
-        }
+            if (perimeter[x] > 0.0 && 2.0 * area[x] < width * perimeter[x] && area[y] > area[x] &&
+                (join[x] == invalid_id || area[y] > area[join[x]]))
+                join[x] = y;
     }
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
@@ -479,7 +460,7 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     const double width = options.sliver_width_fraction * bounding_box(s.positions).diagonal();
     for (int round = 0; round < 3; ++round)
     {
-        auto [facets, edges_dropped] = suppress_slivers(s, out, width, options.sliver_max_bend_degrees);
+        auto [facets, edges_dropped] = suppress_slivers(s, out, width);
         if (edges_dropped.empty())
             break;
         sliver.ids.insert(sliver.ids.end(), facets.begin(), facets.end());

@@ -30,15 +30,10 @@ struct FeatureOptions
     bool part_boundaries = true;
     //! A patch whose mean width (2·area/perimeter) is below this fraction of the bounding-box
     //! diagonal is a sliver (a strip between two ridges left by a T-junction repair, a one-facet
-    //! fin): it is merged into the larger neighbour it bends least against by dropping the
-    //! plain ridge edges between them (reported as changed: sliver_patch, sliver_ridge_edge).
-    //! Its curves would otherwise force mesh nodes far closer than h on both sides. 0 = keep
-    //! every patch.
+    //! fin): it is merged into its largest neighbour by dropping the plain ridge edges between
+    //! them (reported as changed: sliver_patch, sliver_ridge_edge). Its curves would otherwise
+    //! force mesh nodes far closer than h on both sides. 0 = keep every patch.
     double sliver_width_fraction = 5e-4;
-    //! A sliver is merged only into a neighbour whose mean angle between facet normals along
-    //! their shared ridge edges is below this (degrees). 180 = always into the one it bends
-    //! least against (60 was tried: thingi10k/40921 then crosses 10× more).
-    double sliver_max_bend_degrees = 180.0;
 };
 
 //! Why an edge is a feature (bit mask; 0 = not a feature).
