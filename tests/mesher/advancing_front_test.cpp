@@ -411,20 +411,23 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
     }
 }
 
-TEST_CASE("detect_features: a sliver patch joins the neighbour it bends least against", "[mesher][features][corpus]")
+TEST_CASE("mesh_surface: curve nodes on a merged needle strip take the normal beyond the needles", "[mesher][corpus]")
 {
-    // Session 6. 40922 and 61459 have thin strips at a right angle to their largest neighbour
-    // and nearly flat to another; merged into the largest one, the strip was a fold inside its
-    // patch, the front stuck along the whole curve there and a fan over 100+ nodes closed it
-    // (888 and 684 crossing pairs). Merged into the flat one, neither mesh crosses.
-    for (const char* file : {"thingi10k/40922.stl", "thingi10k/61459.stl"})
+    // Session 6. thingi10k/40921: a strip 4.5e-6 wide and 110 long (a sliver patch, merged)
+    // bends at a right angle against patch 0. The curve nodes along it took the normal of the
+    // strip's needles, so every front step from that curve projected its point onto facets
+    // whose normal was perpendicular to the frame and failed; 218 stuck front edges were
+    // closed by a fan over 160 nodes (423 crossing pairs, 258 triangles below 30°). 40922 is
+    // the same part at another size (888 crossing pairs, 94.6 % of the triangles at 30°).
+    for (const char* file : {"thingi10k/40921.stl", "thingi10k/40922.stl"})
     {
         INFO(file);
         const MeshResult r = mesh_repaired_corpus_file(file);
         CHECK(r.features.report.count("sliver_patch_facets") > 0);
         check_closed_output(r);
         CHECK(r.quality.self_intersecting_pairs == 0);
-        CHECK(r.report.count("crossing_rounds", 1) == 1);
+        CHECK(r.report.count("fallback_loops") == 0);
+        CHECK(r.quality.min_angle_below_30 < r.quality.triangles / 200);
     }
 }
 
@@ -440,6 +443,23 @@ TEST_CASE("mesh_surface: repaired corpus meshes have no crossing triangles", "[m
         const MeshResult r = mesh_repaired_corpus_file(file);
         CHECK(r.quality.self_intersecting_pairs == 0);
     }
+}
+
+TEST_CASE("evaluate_quality: an exactly collinear facet is left out of the crossing test", "[mesher][quality]")
+{
+    // Degenerate facets are counted as such (selfx.cpp leaves them out of its pair test too);
+    // CGAL's triangle tests require proper triangles (a debug build aborted on a mesh with a
+    // 0.01° needle, common3d/beetle). A needle through the middle of a triangle:
+    IndexedSoup m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -1}, {0.2, 0.2, 0}, {0.2, 0.2, 1}};
+    m.triangles = {{0, 1, 2}, {3, 4, 5}};
+    m.part.assign(2, 0);
+    QualityOptions qo;
+    qo.hausdorff = false;
+    CHECK(evaluate_quality(m, m, qo).self_intersecting_pairs == 0);
+    // The same needle slightly opened is a proper facet, and it crosses.
+    m.positions[4] = {0.2, 0.2001, 0};
+    CHECK(evaluate_quality(m, m, qo).self_intersecting_pairs == 1);
 }
 
 TEST_CASE("evaluate_quality: counts and names crossing triangles", "[mesher][quality]")

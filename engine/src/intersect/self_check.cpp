@@ -45,6 +45,11 @@ bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b)
     auto B = [&](int i) { return pt(V[b[static_cast<std::size_t>((i % 3 + 3) % 3)]]); };
     if (common >= 3)
         return false;
+    // Exactly collinear facets are degenerate, counted as such and left out of the pair test
+    // (as selfx.cpp does); CGAL's triangle tests require proper triangles (a precondition
+    // that only a debug build checks: a mesh with a 0.01° needle aborted there).
+    if (CGAL::collinear(A(0), A(1), A(2)) || CGAL::collinear(B(0), B(1), B(2)))
+        return false;
     if (common == 2) {
         const int oa = 3 - ia - ja, ob = 3 - ib - jb;
         const P3 p = A(ia), q = A(ja), r = A(oa), s = B(ob);

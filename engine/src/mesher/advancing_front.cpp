@@ -391,6 +391,55 @@ private:
         const double h = size_.at(t, hit.u, hit.v, hit.w) * local_factor(hit.point);
         return ref_ ? ref_->at(hit.point, h) : h;
     }
+    //! The facet whose normal a curve node takes: \p f, the patch's facet along curve edge \p e,
+    //! or, where f is a needle narrower than a tenth of h across e (a sliver strip merged into
+    //! the patch, bent against the rest of it), the first facet of the same patch beyond such
+    //! needles, at most 8 steps away (the widest neighbour each step). Else the frame of the
+    //! front along the curve is the strip's, at a right angle to the patch (40921).
+    std::uint32_t broad_facet_from(std::uint32_t f, std::uint32_t e, double h) const
+    {
+        const EdgeTable& et = feat_.edges;
+        const std::uint32_t patch = feat_.patch_of_facet[f];
+        for (int step = 0; step < 8; ++step)
+        {
+            const Tri& t = bg_.triangles[f];
+            const Vec3 &a = bg_.positions[et.edges[e].v0], &b = bg_.positions[et.edges[e].v1];
+            const double len = glm::length(b - a);
+            const double area2 = glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
+                                                        bg_.positions[t[2]] - bg_.positions[t[0]]));
+            if (!(len > 0.0) || area2 / len >= 0.1 * h)
+                return f;
+            // Across the other two edges of f, the widest facet of the same patch.
+            std::uint32_t next = invalid_id, next_e = invalid_id;
+            double best = -1.0;
+            for (int k = 0; k < 3; ++k)
+            {
+                const std::uint32_t ek = find_edge(et, t[k], t[(k + 1) % 3]);
+                if (ek == invalid_id || ek == e || et.use_count(ek) != 2 || feat_.feature[ek])
+                    continue;
+                for (std::uint32_t u = et.offsets[ek]; u < et.offsets[ek + 1]; ++u)
+                {
+                    const std::uint32_t g = EdgeTable::facet(et.uses[u]);
+                    if (g == f || feat_.patch_of_facet[g] != patch)
+                        continue;
+                    const Tri& tg = bg_.triangles[g];
+                    const double ag = glm::length(glm::cross(bg_.positions[tg[1]] - bg_.positions[tg[0]],
+                                                             bg_.positions[tg[2]] - bg_.positions[tg[0]]));
+                    if (ag > best)
+                    {
+                        best = ag;
+                        next = g;
+                        next_e = ek;
+                    }
+                }
+            }
+            if (next == invalid_id)
+                return f;
+            f = next;
+            e = next_e;
+        }
+        return f;
+    }
     Vec3 corner_normal(std::uint32_t bv, std::uint32_t patch) const
     {
         Vec3 n(0.0);
@@ -1892,10 +1941,10 @@ void Mesher::mesh_patch(std::uint32_t patch)
             const std::uint32_t e = fc.edges[c.seg[k]];
             for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
             {
-                const std::uint32_t f = EdgeTable::facet(et.uses[u]);
+                std::uint32_t f = EdgeTable::facet(et.uses[u]);
                 if (feat_.patch_of_facet[f] == patch)
                 {
-                    nrm_[v] = bg_normal_[f];
+                    nrm_[v] = bg_normal_[broad_facet_from(f, e, vh_[v])];
                     break;
                 }
             }
