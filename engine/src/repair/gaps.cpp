@@ -686,8 +686,46 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     progress.begin_phase("gaps: loops", 0);
     IndexedSoup s = surface;
     s.materialize();
+    // 0. A facet that shares no vertex with any other is a sheet on its own: it has no inside,
+    // no fill but its own back face closes it (a zero-volume double layer, or a loop left open),
+    // and it is not part of any solid. Removed when the rest of the surface holds more area
+    // (admesh's block-/conveyor-remove-unconnected-bad: a stray triangle beside a closed solid);
+    // a surface of lone facets only (a single facet, a soup) keeps them.
+    std::size_t isolated_removed = 0;
+    double isolated_area = 0.0;
+    {
+        std::vector<std::uint32_t> uses(s.positions.size(), 0);
+        for (const auto& t : s.triangles)
+            for (const auto v : t)
+                ++uses[v];
+        std::vector<char> lone(s.triangles.size(), 0);
+        double rest_area = 0.0;
+        for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+            const Tri& t = s.triangles[f];
+            lone[f] = !detail::has_repeated_vertex(t) && uses[t[0]] == 1 && uses[t[1]] == 1 && uses[t[2]] == 1;
+            const double a = detail::facet_area(s.positions, t);
+            (lone[f] ? isolated_area : rest_area) += a;
+            isolated_removed += lone[f] ? 1 : 0;
+        }
+        if (isolated_removed > 0 && rest_area > isolated_area) {
+            std::size_t k = 0;
+            for (std::size_t f = 0; f < s.triangles.size(); ++f)
+                if (!lone[f]) {
+                    s.triangles[k] = s.triangles[f];
+                    s.part[k] = s.part[f];
+                    s.source_facet[k] = s.source_facet[f];
+                    ++k;
+                }
+            s.triangles.resize(k);
+            s.part.resize(k);
+            s.source_facet.resize(k);
+        } else {
+            isolated_removed = 0;
+            isolated_area = 0.0;
+        }
+    }
     // The edge table of `s`, carried along as the surface changes (never built twice).
-    EdgeTable table = detail::usable_edges(input_edges, surface)
+    EdgeTable table = isolated_removed == 0 && detail::usable_edges(input_edges, surface)
                           ? *input_edges
                           : build_edge_table(s.triangles, s.positions.size());
     std::size_t merged = 0, collapsed = 0;
@@ -1447,7 +1485,9 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
     report.set_count("fills_refused_crossing", static_cast<double>(refused_cross));
     report.set_count("facets_collapsed_by_merge", static_cast<double>(collapsed + zip_collapsed));
     report.set_count("boundary_edges_left", static_cast<double>(left));
-    detail::report_totals(report, surface, out, collapsed + zip_collapsed, added);
+    report.set_count("isolated_facets_removed", static_cast<double>(isolated_removed));
+    report.set_count("isolated_area_removed", isolated_area);
+    detail::report_totals(report, surface, out, collapsed + zip_collapsed + isolated_removed, added);
     result.edges = std::move(table);
     result.surface = std::move(out);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -65,7 +65,9 @@ struct GapResult
     //! nodes_merged, merge_area_change (area the node merges of step 2 added, negative if they
     //! took some: not part of hole_fill_area), loop_pairs_bridged, facets_added, facets_removed,
     //! boundary_edges_left, hole_fill_area (area of the new hole facets), area_before,
-    //! area_after, fills_refused_fold, fills_refused_crossing.
+    //! area_after, fills_refused_fold, fills_refused_crossing, isolated_facets_removed and
+    //! isolated_area_removed (facets sharing no vertex with any other facet, removed first when
+    //! the rest of the surface holds more area: a lone sheet is part of no solid).
     //! flagged "hole_left_open": loops (vertices, grouped) left open because every fill tried
     //! folded back onto a facet beside the loop (> 160°: a flat single sheet, whose only "fill"
     //! is its own back face) or crossed the surface around it.
