@@ -17,6 +17,7 @@
 #include "engine/repair/overlap.h"
 #include "engine/repair/separate.h"
 #include "engine/repair/sticking.h"
+#include "engine/repair/weld.h"
 #include "fixtures.h"
 
 using namespace engine;
@@ -416,9 +417,9 @@ TEST_CASE("fill_gaps: Fig. 13a/14a a hole in a sphere is covered, sized like its
 
 TEST_CASE("fill_gaps: fills are checked: a crossing fill is flagged, a sheet's back face is not made", "[repair][gaps]")
 {
-    // The sphere without its cap, and a triangle inside it that sticks out through the hole:
+    // The sphere without its cap, and a flat sheet inside it that sticks out through the hole:
     // every cover of the hole is crossed by it (filled, the crossing facets flagged), and the
-    // triangle's own "hole" (its boundary) could only be covered by its back face (left open).
+    // sheet's own "hole" (its boundary) could only be covered by its back face (left open).
     IndexedSoup s = sphere(3);
     std::vector<std::size_t> cap;
     for (std::size_t f = 0; f < s.triangles.size(); ++f) {
@@ -431,7 +432,10 @@ TEST_CASE("fill_gaps: fills are checked: a crossing fill is flagged, a sheet's b
     open.positions.push_back({-0.45, 0, 0.3});
     open.positions.push_back({0.45, 0, 0.3});
     open.positions.push_back({0, 0, 1.5});
+    open.positions.push_back({0, 0, 0.1});
+    // Two facets (a lone one, sharing no vertex, would be removed as part of no solid).
     open.triangles.push_back({base, base + 1, base + 2});
+    open.triangles.push_back({base + 1, base, base + 3});
     const auto r = fill_gaps(open);
     CHECK(r.report.count("holes") == 2);
     CHECK(r.report.count("fills_refused_fold") == 1);
@@ -439,8 +443,8 @@ TEST_CASE("fill_gaps: fills are checked: a crossing fill is flagged, a sheet's b
     CHECK(r.report.count("fills_kept_folding_or_crossing") == 1);
     const auto* left = r.report.find_flagged("hole_left_open");
     REQUIRE(left);
-    CHECK(left->offsets.size() == 2); // one loop: the triangle's
-    CHECK(left->ids.size() == 3);
+    CHECK(left->offsets.size() == 2); // one loop: the sheet's
+    CHECK(left->ids.size() == 4);
     // The flagged fill facets are the ones the triangle passes through: they meet its plane
     // y = 0 on both sides, within its reach.
     const auto* crossing = r.report.find_flagged("fill_fold_or_crossing");
@@ -456,8 +460,8 @@ TEST_CASE("fill_gaps: fills are checked: a crossing fill is flagged, a sheet's b
         CHECK(lo <= 0.0);
         CHECK(hi >= 0.0);
     }
-    // The cap is covered; only the triangle's rim stays open.
-    CHECK(diagnose(r.surface).boundary_edges == 3);
+    // The cap is covered; only the sheet's rim stays open.
+    CHECK(diagnose(r.surface).boundary_edges == 4);
 }
 
 TEST_CASE("fill_gaps: a single flat sheet stays an open sheet (no back face)", "[repair][gaps]")
@@ -469,6 +473,30 @@ TEST_CASE("fill_gaps: a single flat sheet stays an open sheet (no back face)", "
     CHECK(r.surface.triangles == quad.triangles);
     CHECK(area_of(r.surface) == Approx(1.0));
     REQUIRE(r.report.find_flagged("hole_left_open"));
+}
+
+TEST_CASE("fill_gaps: a lone facet beside a closed solid is removed, a lone facet alone is kept", "[repair][gaps]")
+{
+    // admesh/block-remove-unconnected-bad: a stray triangle sharing no vertex with the solid.
+    IndexedSoup s = cube();
+    fixtures::append_part(s, make({{3, 0, 0}, {4, 0, 0}, {3, 1, 0}}, {{0, 1, 2}}), 0, "");
+    const auto r = fill_gaps(s);
+    CHECK(r.report.count("isolated_facets_removed") == 1);
+    CHECK(r.report.count("isolated_area_removed") == Approx(0.5));
+    CHECK(r.surface.facet_count() == 12);
+    CHECK(diagnose(r.surface).topologically_clean());
+    CHECK(area_of(r.surface) == Approx(6.0));
+    // A facet that shares a vertex with the solid is not lone: it is the solid's business.
+    IndexedSoup touching = cube();
+    touching.positions.push_back({2, 0, 0});
+    touching.positions.push_back({2, 1, 0});
+    touching.triangles.push_back({1, 8, 9});
+    CHECK(fill_gaps(touching).report.count("isolated_facets_removed") == 0);
+    // Nothing else: the facet is the model (stl-models/broken/singleFace).
+    const IndexedSoup single = make({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
+    const auto alone = fill_gaps(single);
+    CHECK(alone.report.count("isolated_facets_removed") == 0);
+    CHECK(alone.surface.facet_count() == 1);
 }
 
 TEST_CASE("fill_gaps: a big non-planar loop is cut into pieces and covered without crossings", "[repair][gaps]")
@@ -829,6 +857,72 @@ TEST_CASE("separate_touching: two cubes sharing an edge become two closed solids
     const auto same = separate_touching(cube());
     CHECK(same.report.count("touching_edges_before") == 0);
     CHECK(same.surface.positions == cube().positions);
+}
+
+TEST_CASE("separate_touching: a shared wall triangulated twice and tilted apart is removed", "[repair][separate]")
+{
+    // Two unit cubes side by side; the wall x = 1 is in both, triangulated along the two
+    // different diagonals, and one of its corners is a hair off the plane of the other three
+    // (thingi10k/96582 after float rounding): a sliver gap between the two faces, which the
+    // union keeps as a cavity touching both cubes along the rim. (Moved the other way the faces
+    // overlap by the sliver, and the union would have removed both.)
+    for (const double off : {-1e-9}) {
+        IndexedSoup s = cube();
+        IndexedSoup b = fixtures::cube_surface({1, 0, 0});
+        b.triangles[8] = {0, 4, 6}; // the x = 1 face along the other diagonal, still outward
+        b.triangles[9] = {0, 6, 2};
+        fixtures::append_part(s, b, 0, "");
+        for (auto& t : s.triangles)
+            for (auto& v : t)
+                for (std::uint32_t u = 0; u < v; ++u)
+                    if (s.positions[u] == s.positions[v]) {
+                        v = u;
+                        break;
+                    }
+        s.positions[7].x += off; // (1, 1, 1): shared by both cubes
+        REQUIRE(open_and_touching_by_coordinates(s) == std::pair<std::size_t, std::size_t>{0, 4});
+        const auto r = separate_touching(s);
+        CHECK(r.report.count("sliver_shells_removed") == 1);
+        CHECK(r.report.count("sliver_area_removed") == Approx(2.0));
+        CHECK(r.report.count("touching_edges_after") == 0);
+        CHECK(r.surface.facet_count() == 20);
+        CHECK(open_and_touching_by_coordinates(r.surface) == std::pair<std::size_t, std::size_t>{0, 0});
+        CHECK(diagnose(r.surface).topologically_clean());
+        CHECK(area_of(r.surface) == Approx(10.0).epsilon(1e-6));
+    }
+    // A real wedge between the two faces (0.1 thick at the corner) is not a sliver: it stays.
+    IndexedSoup s = cube();
+    IndexedSoup b = fixtures::cube_surface({1, 0, 0});
+    b.triangles[8] = {0, 4, 6};
+    b.triangles[9] = {0, 6, 2};
+    fixtures::append_part(s, b, 0, "");
+    for (auto& t : s.triangles)
+        for (auto& v : t)
+            for (std::uint32_t u = 0; u < v; ++u)
+                if (s.positions[u] == s.positions[v]) {
+                    v = u;
+                    break;
+                }
+    s.positions[7].x += 0.1;
+    CHECK(separate_touching(s).report.count("sliver_shells_removed") == 0);
+}
+
+TEST_CASE("run_repair: thingi10k/96582 and 68435 (touching solids) are manifold by coordinates as float32", "[repair][separate]")
+{
+    // 96582: shared walls tilted apart by the input's rounding (sliver shells); 68435: touching
+    // edges a float step or two long, which a move of 1 % of the edge cannot separate.
+    for (const char* f : {"thingi10k/96582.stl", "thingi10k/68435.stl"}) {
+        INFO(f);
+        const TriangleSoup raw = read_model(fixtures::corpus(f));
+        const double area_in = diagnose(weld_vertices(raw).surface).area;
+        RepairOptions o;
+        o.intersections.round_to_float = true; // as the CLI does for STL output
+        o.intersections.round_inputs_to_float = true;
+        const auto run = run_repair(raw, o);
+        CHECK(open_and_touching_by_coordinates(run.surface) == std::pair<std::size_t, std::size_t>{0, 0});
+        CHECK(diagnose(run.surface).topologically_clean());
+        CHECK(std::abs(diagnose(run.surface).area - area_in) < 0.03 * area_in);
+    }
 }
 
 TEST_CASE("run_repair: trimesh/shared.STL (cubes touching along an edge) is manifold by coordinates", "[repair][separate]")

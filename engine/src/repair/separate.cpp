@@ -187,7 +187,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     if (!options.enabled)
         return finish();
     progress.begin_phase("separate: touching edges", 0);
-    const auto touching = welded_edges(s.triangles, weld_by_position(s.positions)).touching;
+    auto touching = welded_edges(s.triangles, weld_by_position(s.positions)).touching;
     report.set_count("touching_edges_before", static_cast<double>(touching.size()));
     if (touching.empty()) {
         report.set_count("touching_edges_after", 0.0);
@@ -195,11 +195,75 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     }
     s.materialize();
     // 2. One copy per fan.
+    std::size_t slivers = 0;
+    double sliver_area = 0.0;
     {
         const EdgeTable table = build_edge_table(s.triangles, s.positions.size());
         const detail::Adjacency adj = detail::pair_edges(s, table, false);
         const auto split = detail::split_fans(s, adj);
         report.set_count("vertices_split", static_cast<double>(split.copies.size()));
+        // 2b. A closed shell of its own that encloses next to no volume, on a touching edge: two
+        // triangulations of one slightly non-planar quad (or polygon) facing opposite ways, a wall
+        // two solids share whose sides the float rounding of the input tilted apart (thingi10k/
+        // 96582: quads 3 x 3 with 1e-6 out of plane). The union keeps it as a sliver cavity
+        // touching the rest along the polygon's rim, four facets on each rim edge, and no move
+        // can separate it (its facets are all on the rim). Its facets go; the rim then has the
+        // two facets of the solids around it.
+        std::size_t count = 0;
+        const auto comp = detail::facet_components(adj, s.triangles.size(), count);
+        std::vector<double> area(count, 0.0), volume(count, 0.0);
+        std::vector<char> closed_comp(count, 1), on_rim(count, 0);
+        std::vector<Vec3> origin(count, Vec3(0.0));
+        std::vector<char> has_origin(count, 0);
+        const auto canon0 = weld_by_position(s.positions);
+        for (std::size_t f = 0; f < s.triangles.size(); ++f) {
+            const Tri& t = s.triangles[f];
+            const auto c = comp[f];
+            if (!has_origin[c]) {
+                origin[c] = s.positions[t[0]];
+                has_origin[c] = 1;
+            }
+            // Relative to a point of the shell: the volume of a sliver far from the origin is
+            // the difference of large terms otherwise.
+            const Vec3 a = s.positions[t[0]] - origin[c], b = s.positions[t[1]] - origin[c],
+                       d = s.positions[t[2]] - origin[c];
+            volume[c] += glm::dot(a, glm::cross(b, d)) / 6.0;
+            area[c] += detail::facet_area(s.positions, t);
+            for (int k = 0; k < 3; ++k) {
+                if (adj.across[3 * f + static_cast<std::size_t>(k)] == invalid_id)
+                    closed_comp[c] = 0;
+                const auto x = canon0[t[static_cast<std::size_t>(k)]], y = canon0[t[static_cast<std::size_t>((k + 1) % 3)]];
+                if (std::binary_search(touching.begin(), touching.end(), edge_key(x, y)))
+                    on_rim[c] = 1;
+            }
+        }
+        const double r0 = bounding_box(s.positions).diagonal();
+        std::vector<char> keep(s.triangles.size(), 1);
+        std::vector<char> sliver(count, 0);
+        for (std::size_t c = 0; c < count; ++c)
+            if (closed_comp[c] && on_rim[c] && area[c] > 0.0 &&
+                3.0 * std::abs(volume[c]) / area[c] < options.sliver_thickness * r0) {
+                sliver[c] = 1;
+                ++slivers;
+                sliver_area += area[c];
+            }
+        if (slivers > 0) {
+            for (std::size_t f = 0; f < s.triangles.size(); ++f)
+                keep[f] = !sliver[comp[f]];
+            s = detail::keep_facets(s, keep);
+        }
+    }
+    report.set_count("sliver_shells_removed", static_cast<double>(slivers));
+    report.set_count("sliver_area_removed", sliver_area);
+    if (slivers > 0) {
+        report.warnings.push_back("separate: " + std::to_string(slivers) +
+                                  " closed shells of next to no volume on edges where solids touch removed "
+                                  "(area " + std::to_string(sliver_area) + ")");
+        touching = welded_edges(s.triangles, weld_by_position(s.positions)).touching;
+        if (touching.empty()) {
+            report.set_count("touching_edges_after", 0.0);
+            return finish();
+        }
     }
     progress.throw_if_stopped();
     // 3. Copies on a touching edge, with a closed fan, move into their solid.
@@ -309,9 +373,26 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     };
     std::vector<std::uint32_t> moved;
     std::size_t sent_back = 0;
+    // With float output a move below the float spacing at the vertex rounds back onto it: the
+    // union's rounding leaves touching edges a float step or two long (thingi10k/68435: 1e-7 to
+    // 5e-6 at coordinates ~10), whose 1 % bound is far below that. Such a copy moves by a few
+    // float steps instead (the crossing and degeneracy checks below still decide); a distance
+    // that gives the same point as the previous scale is not tried again.
+    auto float_step = [](const Vec3& p) {
+        const double m = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+        const auto f = static_cast<float>(m);
+        return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity())) - static_cast<double>(f);
+    };
+    std::vector<double> last_distance(P.size(), -1.0);
     for (const double scale : {1.0, 1.0 / 16.0, 1.0 / 256.0}) {
         for (const auto& m : todo) {
-            Vec3 p = before[m.v] + scale * m.d * m.dir;
+            double d = scale * m.d;
+            if (options.to_float)
+                d = std::max(d, 4.0 * float_step(before[m.v]));
+            if (d == last_distance[m.v])
+                continue;
+            last_distance[m.v] = d;
+            Vec3 p = before[m.v] + d * m.dir;
             if (options.to_float)
                 p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
             if (p == before[m.v])

@@ -10,6 +10,10 @@
 //!    the surface is returned as it is.
 //! 2. Every vertex is split into one copy per fan (the radial pairing of overlap: two solids
 //!    touching along an edge stay two solids).
+//! 2b. A closed shell of its own (after the split) with a facet on such an edge and a mean
+//!    thickness 3·|volume|/area below sliver_thickness · r is removed: two triangulations of one
+//!    slightly non-planar polygon facing opposite ways (a wall two solids share), which the union
+//!    keeps as a sliver touching the rest along the polygon's rim.
 //! 3. A copy on such an edge, in a closed shell (every edge of the shell has two facets, in
 //!    opposite directions: an open shell has no inside), moves against the area-weighted normal
 //!    of its fan, i.e. into its own solid, by
@@ -33,6 +37,9 @@ struct SeparateOptions
     double relative_offset = 1e-5;
     //! Round the moved points to float32-representable doubles (the output is float32 STL).
     bool to_float = false;
+    //! A closed shell on a touching edge whose mean thickness 3·|volume|/area is below this
+    //! fraction of the bounding-box diagonal is removed (step 2b).
+    double sliver_thickness = 1e-7;
 };
 
 struct SeparateResult
@@ -40,7 +47,7 @@ struct SeparateResult
     IndexedSoup surface;
     //! counts: touching_edges_before, touching_edges_after (edges by coordinates with more than
     //! two facets), vertices_split, vertices_separated, separation_distance, separation_reverted
-    //! (1 when the check failed and nothing moved). changed: "separated_vertex" (moved copies).
+    //! (1 when the check failed and nothing moved), sliver_shells_removed, sliver_area_removed. changed: "separated_vertex" (moved copies).
     StageReport report;
 };
 
