@@ -534,3 +534,13 @@ TEST_CASE("arrangement union: trimesh/cycloidal stays free of intersections as f
     // were left where the collapse of points rounding to one value moved facets onto others.
     check_float_output("trimesh/cycloidal.ply.stl", false);
 }
+
+TEST_CASE("arrangement union: openfoam/buildings stays free of intersections as float32 (near vertices "
+          "merged within 1e-5 of the diagonal where two float steps were not enough)",
+          "[intersect][arrangement][corpus][slow]")
+{
+    // 26 crossing buildings (400 k facets, double OBJ, ~30 s twice in Release): a cluster of cut
+    // facets 1e-4 to 1e-2 across at z = 40 folded when its corners were rounded (22 pairs), and
+    // 14 patches stayed unclassified (their seed's double normal had the wrong sign).
+    check_float_output("openfoam/buildings.obj.gz", false);
+}

@@ -527,25 +527,15 @@ int Union::winding_front(const std::array<std::uint32_t, 3>& tri, bool& ok)
     double diag = 1.0;
     for (int k = 0; k < 3; ++k)
         diag += all_box_.max(k) - all_box_.min(k);
-    // dominant axis of the normal, from the double approximation (the side is checked exactly)
-    double n[3];
-    {
-        double a[3] = {}, b[3] = {}, c[3] = {}; // (initialised: GCC 12 -Wmaybe-uninitialized)
-        for (int k = 0; k < 3; ++k) {
-            a[k] = CGAL::to_double(A[k]);
-            b[k] = CGAL::to_double(B[k]);
-            c[k] = CGAL::to_double(C[k]);
-        }
-        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        n[0] = u[1] * v[2] - u[2] * v[1];
-        n[1] = u[2] * v[0] - u[0] * v[2];
-        n[2] = u[0] * v[1] - u[1] * v[0];
-    }
+    // Dominant axis of the normal and its sign, exactly: a sub-triangle between intersection
+    // points a hair apart has a double normal of the wrong sign or none, and then every ray
+    // points to its back and the patch stays unresolved (openfoam/buildings: 14 patches).
+    const EK::Vector_3 N = CGAL::cross_product(B - A, C - A);
     int k = 0;
     for (int i = 1; i < 3; ++i)
-        if (std::abs(n[i]) > std::abs(n[k]))
+        if (CGAL::abs(N.cartesian(i)) > CGAL::abs(N.cartesian(k)))
             k = i;
-    const double sign = n[k] >= 0 ? 1.0 : -1.0;
+    const double sign = CGAL::sign(N.cartesian(k)) == CGAL::NEGATIVE ? -1.0 : 1.0;
     for (int attempt = 0; attempt < 32; ++attempt) {
         double d[3];
         for (auto& x : d) {
@@ -831,7 +821,7 @@ void Union::output()
     // one vertex, and the facets between them, of no area once rounded, go. This collapses
     // edges shorter than the rounding only; the check is then redone on the whole output.
     std::size_t collapsed = 0, rounding_rounds = 1, near_merges = 0;
-    bool near_tried = false;
+    int near_pass = 0; // merges of near vertices tried: 0, 1 (two float steps), 2 (wide)
     for (bool again = true; again;) {
         again = false;
         std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
@@ -854,12 +844,23 @@ void Union::output()
         // vertex, or two curve points a hair apart): merged into that neighbour, as the collapse
         // above merges points that round to the same value. Input vertices never move; the link
         // condition keeps the surface manifold; the check below sees the result.
-        if (!any && !near_tried && to_float && !rounding.bad_facets.empty()) {
-            near_tried = true;
+        // A second pass (session 6), only where bad facets are still left after the first and
+        // the snap rounds: merges within 1e-5 of the diagonal, the distance separate_touching
+        // moves solids apart by, and never one that turns a facet around v over
+        // (openfoam/buildings: a cluster of cut facets 1e-4 to 1e-2 across, 7 to 700 float steps,
+        // folded by the rounding of its corners).
+        if (!any && near_pass < 2 && to_float && !rounding.bad_facets.empty()) {
+            const bool wide = near_pass == 1;
+            ++near_pass;
             double big = 0;
-            for (const auto& p : out.positions)
+            Vec3 lo_box(1e300), hi_box(-1e300);
+            for (const auto& p : out.positions) {
                 big = std::max({big, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-            const double near = std::ldexp(big, -22);
+                lo_box = glm::min(lo_box, p);
+                hi_box = glm::max(hi_box, p);
+            }
+            const double near = wide ? std::max(std::ldexp(big, -22), 1e-5 * glm::length(hi_box - lo_box))
+                                     : std::ldexp(big, -22);
             std::vector<std::vector<std::uint32_t>> around(out.positions.size());
             for (std::uint32_t f = 0; f < out.triangles.size(); ++f)
                 for (const auto v : out.triangles[f])
@@ -929,6 +930,24 @@ void Union::output()
                         std::set_intersection(nv.begin(), nv.end(), nw.begin(), nw.end(), std::back_inserter(common));
                         if (third.size() != 2 || common != third || !manifold_after(v, w))
                             continue;
+                        if (wide) { // no facet around v turned over (or flattened) by the move
+                            bool turns = false;
+                            for (const auto f : around[v]) {
+                                const auto& t = out.triangles[f];
+                                if (t[0] == w || t[1] == w || t[2] == w)
+                                    continue;
+                                Tri nt = t;
+                                for (auto& x : nt)
+                                    if (x == v)
+                                        x = w;
+                                const auto& P = out.positions;
+                                const Vec3 n0 = glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]);
+                                const Vec3 n1 = glm::cross(P[nt[1]] - P[nt[0]], P[nt[2]] - P[nt[0]]);
+                                turns = turns || !(glm::dot(n0, n1) > 0.0);
+                            }
+                            if (turns)
+                                continue;
+                        }
                         best = w;
                         best_d = d;
                     }
@@ -939,6 +958,8 @@ void Union::output()
                     any = true;
                     ++near_merges;
                 }
+            if (!any && near_pass == 1)
+                again = true; // nothing within two float steps: the wide pass next
         }
         if (any) {
             std::vector<std::uint32_t> new_index(out.triangles.size(), invalid_id);
@@ -1021,7 +1042,7 @@ void Union::output()
                 rounding.kept_double = std::move(again_out.kept_double);
                 rounding.bad_facets = std::move(again_out.bad_facets);
                 again = true;
-            } else if (!bad.empty() && to_float && !near_tried) {
+            } else if (!bad.empty() && to_float && near_pass < 2) {
                 again = true; // one more round, for the merges of near vertices below
             }
         }
