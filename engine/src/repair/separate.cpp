@@ -375,7 +375,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     std::size_t sent_back = 0;
     // With float output a move below the float spacing at the vertex rounds back onto it: the
     // union's rounding leaves touching edges a float step or two long (thingi10k/68435: 1e-7 to
-    // 5e-6 at coordinates ~10), whose 1 % bound is far below that. Such a copy moves by a few
+    // 5e-6 at coordinates ~10), whose 1 % bound is far below that. Such a copy moves by two
     // float steps instead (the crossing and degeneracy checks below still decide); a distance
     // that gives the same point as the previous scale is not tried again.
     auto float_step = [](const Vec3& p) {
@@ -386,17 +386,21 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     std::vector<double> last_distance(P.size(), -1.0);
     for (const double scale : {1.0, 1.0 / 16.0, 1.0 / 256.0}) {
         for (const auto& m : todo) {
+            auto place = [&](double d) {
+                Vec3 p = before[m.v] + d * m.dir;
+                if (options.to_float)
+                    p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
+                return p;
+            };
             double d = scale * m.d;
-            if (options.to_float)
-                d = std::max(d, 4.0 * float_step(before[m.v]));
-            if (d == last_distance[m.v])
+            Vec3 p = place(d);
+            if (p == before[m.v] && options.to_float) {
+                d = std::max(d, 2.0 * float_step(before[m.v]));
+                p = place(d);
+            }
+            if (p == before[m.v] || d == last_distance[m.v])
                 continue;
             last_distance[m.v] = d;
-            Vec3 p = before[m.v] + d * m.dir;
-            if (options.to_float)
-                p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
-            if (p == before[m.v])
-                continue;
             P[m.v] = p;
             is_moved[m.v] = 1;
             moved.push_back(m.v);
