@@ -18,7 +18,8 @@
 //!    opposite directions: an open shell has no inside), moves against the area-weighted normal
 //!    of its fan, i.e. into its own solid, by
 //!    min(relative_offset · r, 1 % of its shortest edge) (r: bounding-box diagonal), rounded to
-//!    float32 with to_float.
+//!    float32 with to_float; where that rounds back onto the vertex (an edge a float step long),
+//!    by two float steps of its largest coordinate instead.
 //! 4. The facets around the moved vertices are checked exactly on the surface welded by
 //!    coordinates (no crossing, no degenerate facet); the corners of a failing facet go back and
 //!    are tried again at 1/16 and 1/256 of the distance. Then the edges by coordinates are
