@@ -197,6 +197,9 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     // 2. One copy per fan.
     std::size_t slivers = 0;
     double sliver_area = 0.0;
+    // The welding by position after the split (copies keep their positions; nothing moves until
+    // step 3, so every step until then shares it).
+    std::vector<std::uint32_t> canon;
     {
         const EdgeTable table = build_edge_table(s.triangles, s.positions.size());
         const detail::Adjacency adj = detail::pair_edges(s, table, false);
@@ -215,7 +218,8 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         std::vector<char> closed_comp(count, 1), on_rim(count, 0);
         std::vector<Vec3> origin(count, Vec3(0.0));
         std::vector<char> has_origin(count, 0);
-        const auto canon0 = weld_by_position(s.positions);
+        canon = weld_by_position(s.positions);
+        const auto& canon0 = canon;
         for (std::size_t f = 0; f < s.triangles.size(); ++f) {
             const Tri& t = s.triangles[f];
             const auto c = comp[f];
@@ -259,7 +263,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         report.warnings.push_back("separate: " + std::to_string(slivers) +
                                   " closed shells of next to no volume on edges where solids touch removed "
                                   "(area " + std::to_string(sliver_area) + ")");
-        touching = welded_edges(s.triangles, weld_by_position(s.positions)).touching;
+        touching = welded_edges(s.triangles, canon).touching; // keep_facets keeps the positions
         if (touching.empty()) {
             report.set_count("touching_edges_after", 0.0);
             return finish();
@@ -269,7 +273,6 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     // 3. Copies on a touching edge, with a closed fan, move into their solid.
     auto& P = s.positions;
     const auto& T = s.triangles;
-    const auto canon = weld_by_position(P);
     std::vector<std::uint32_t> members(P.size(), 0); // vertices per welded position
     for (std::uint32_t v = 0; v < P.size(); ++v)
         ++members[canon[v]];
@@ -334,7 +337,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     // vertex that crosses another or degenerates sends its moved corners back, to be tried again
     // closer (1/16 of the distance, twice); what is left must have fewer touching edges and no
     // more open ones, else nothing moves.
-    const auto canon_before = weld_by_position(before);
+    const auto& canon_before = canon; // P == before here
     // Only vertices at the candidates' positions can change their welding (the moves are far
     // below every edge): the welding of the others is computed once.
     std::vector<std::uint32_t> group_vertices;
