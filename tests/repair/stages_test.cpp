@@ -480,6 +480,7 @@ TEST_CASE("fill_gaps: a lone facet beside a closed solid is removed, a lone face
     // admesh/block-remove-unconnected-bad: a stray triangle sharing no vertex with the solid.
     IndexedSoup s = cube();
     fixtures::append_part(s, make({{3, 0, 0}, {4, 0, 0}, {3, 1, 0}}, {{0, 1, 2}}), 0, "");
+    s.part.clear(); // all part 0 (append_part gave only the new facet a part entry)
     const auto r = fill_gaps(s);
     CHECK(r.report.count("isolated_facets_removed") == 1);
     CHECK(r.report.count("isolated_area_removed") == Approx(0.5));
@@ -872,6 +873,7 @@ TEST_CASE("separate_touching: a shared wall triangulated twice and tilted apart 
         b.triangles[8] = {0, 4, 6}; // the x = 1 face along the other diagonal, still outward
         b.triangles[9] = {0, 6, 2};
         fixtures::append_part(s, b, 0, "");
+        s.part.clear(); // all part 0 (append_part gave only b's facets a part entry)
         for (auto& t : s.triangles)
             for (auto& v : t)
                 for (std::uint32_t u = 0; u < v; ++u)
@@ -896,6 +898,7 @@ TEST_CASE("separate_touching: a shared wall triangulated twice and tilted apart 
     b.triangles[8] = {0, 4, 6};
     b.triangles[9] = {0, 6, 2};
     fixtures::append_part(s, b, 0, "");
+    s.part.clear();
     for (auto& t : s.triangles)
         for (auto& v : t)
             for (std::uint32_t u = 0; u < v; ++u)
@@ -911,6 +914,9 @@ TEST_CASE("run_repair: thingi10k/96582 and 68435 (touching solids) are manifold 
 {
     // 96582: shared walls tilted apart by the input's rounding (sliver shells); 68435: touching
     // edges a float step or two long, which a move of 1 % of the edge cannot separate.
+    // Note: in a Debug (-O0, sanitizer) build the float32 union of 96582 is passed through (47
+    // defective edges after its rounding, with main's arrangement.cpp too), so 96582 fails there;
+    // Release is what the CLI ships and this checks.
     for (const char* f : {"thingi10k/96582.stl", "thingi10k/68435.stl"}) {
         INFO(f);
         const TriangleSoup raw = read_model(fixtures::corpus(f));
