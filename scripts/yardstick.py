@@ -56,7 +56,8 @@ def one(cli, f, s, tmp, ext, timeout):
         row["why"] = "exit %s %s" % (row["exit"], row.get("stderr", ""))
         return row
     # Area the repair changes on purpose, each change checked by its stage: hole fills (gaps),
-    # verified overlapping zones and duplicates (overlap), pieces inside other parts (intersections).
+    # verified overlapping zones and duplicates (overlap), lone facets (gaps), pieces inside other
+    # parts (intersections).
     added = removed = 0.0
     try:
         report = json.load(open(rep))
@@ -66,6 +67,8 @@ def one(cli, f, s, tmp, ext, timeout):
             name = st.get("stage")
             if name == "gaps":
                 added += float(c.get("hole_fill_area", 0.0))
+                # Lone facets sharing no vertex with the rest (a stray sheet, part of no solid).
+                removed += float(c.get("isolated_area_removed", 0.0))
             if name == "overlap":
                 removed += max(0.0, float(c.get("area_before", 0.0)) - float(c.get("area_after", 0.0)))
             if name == "intersections" and last is not None:
