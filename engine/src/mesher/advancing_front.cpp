@@ -367,6 +367,20 @@ private:
     void smooth_pass();
     void split_pass();
     Vec3 curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const;
+    // improvement (quality6)
+    void apply_swap(std::uint32_t t0, std::uint32_t k0, std::uint32_t t1, std::uint32_t k1);
+    bool swap_keeps_surface(std::uint32_t t0, std::uint32_t t1, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                            std::uint32_t d) const;
+    std::vector<int> valence_excess() const;
+    void valence_swap_pass();
+    std::size_t collapse_pass();
+    std::size_t curve_split_pass();
+    std::size_t curve_splits_ = 0, collapses_ = 0, valence_swaps_ = 0, curve_slides_ = 0;
+    bool cleanup_ = false; // in the clean-up rounds: smoothing searches curve nodes along their curve
+    std::vector<std::uint8_t> focus_; // clean-up rounds: the nodes near triangles below 30° (the only ones smoothed)
+    void mark_focus();
+    bool qstat_ = std::getenv("SURFMEND_MESHER_QSTAT") != nullptr;
+    void quality_stats(const char* when) const;
 };
 
 // ------------------------------------------------------------------------------ setup
@@ -2045,12 +2059,6 @@ void Mesher::swap_pass(int)
 {
     const std::uint32_t nt = static_cast<std::uint32_t>(tris_.size());
     std::vector<std::uint8_t> touched(nt, 0);
-    auto link = [&](std::uint32_t x, std::uint32_t y)
-    {
-        opp_[x] = y;
-        if (y != invalid_id)
-            opp_[y] = x;
-    };
     for (std::uint32_t t0 = 0; t0 < nt; ++t0)
     {
         if ((t0 & 511u) == 0)
@@ -2074,28 +2082,10 @@ void Mesher::swap_pass(int)
             const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
             if (after <= before + 1e-3)
                 continue;
-            const Vec3 ref = glm::normalize(tref_[t0] + tref_[t1]);
-            const Vec3 n0 = unit_normal(A, D, C), n1 = unit_normal(D, B, C);
-            if (glm::dot(n0, ref) < 0.5 || glm::dot(n1, ref) < 0.5)
+            if (!swap_keeps_surface(t0, t1, a, b, c, d))
                 continue;
-            const double dot_before = glm::dot(unit_normal(A, B, C), unit_normal(B, A, D));
-            if (glm::dot(n0, n1) < std::min(dot_before, 0.9))
-                continue;
-            if (edge_used(c, d))
-                continue; // the new diagonal exists elsewhere: the swap would make it non-manifold
-            const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
-            const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
-            tris_[t0] = {a, d, c}; // corners: a→d, d→c (diagonal), c→a
-            tris_[t1] = {d, b, c}; // corners: d→b, b→c, c→d (diagonal)
-            link(3 * t0 + 0, o_ad);
-            link(3 * t0 + 1, 3 * t1 + 2);
-            link(3 * t0 + 2, o_ca);
-            link(3 * t1 + 0, o_db);
-            link(3 * t1 + 1, o_bc);
-            ecount_.erase(ukey(a, b));
-            ecount_[ukey(c, d)] = 2;
+            apply_swap(t0, k0, t1, k1);
             touched[t0] = touched[t1] = 1;
-            ++swaps_;
         }
     }
 }
@@ -2221,6 +2211,7 @@ void Mesher::smooth_pass()
     auto worst = [&](std::uint32_t v, const Vec3& p, bool check_normals)
     {
         double q = -1.0;
+        int nbad = 0;
         for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
         {
             const Tri& t = tris_[inc[i]];
@@ -2228,16 +2219,19 @@ void Mesher::smooth_pass()
             for (int k = 0; k < 3; ++k)
                 c[k] = t[k] == v ? p : pos_[t[k]];
             if (check_normals && glm::dot(unit_normal(c[0], c[1], c[2]), tref_[inc[i]]) < 0.5)
-                return -2.0;
-            q = std::max(q, min_angle_cos(c[0], c[1], c[2]));
+                return cleanup_ ? -1e9 : -2.0;
+            const double cs = min_angle_cos(c[0], c[1], c[2]);
+            q = std::max(q, cs);
+            nbad += cs > 0.8660254037844386;
         }
-        return -q;
+        // Clean-up rounds: fewer ring triangles below 30° first, then the worst angle.
+        return cleanup_ ? -q - 4.0 * nbad : -q;
     };
     for (std::uint32_t v = 0; v < nv; ++v)
     {
         if ((v & 255u) == 0)
             prog_.throw_if_stopped();
-        if (off[v] == off[v + 1] || kind_[v] == 2 || vpinned_[v])
+        if (off[v] == off[v + 1] || kind_[v] == 2 || vpinned_[v] || (cleanup_ && !focus_[v]))
             continue;
         Vec3 target(0.0);
         if (kind_[v] == 0)
@@ -2266,7 +2260,7 @@ void Mesher::smooth_pass()
             // costs a second projection: only where the ring has an angle below 40° (cos 0.766).
             Vec3 apex(0.0);
             int napex = 0;
-            for (std::uint32_t i = off[v]; i < off[v + 1] && -before > 0.766; ++i)
+            for (std::uint32_t i = off[v]; i < off[v + 1] && (cleanup_ || -before > 0.766); ++i)
             {
                 const Tri& t = tris_[inc[i]];
                 const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
@@ -2312,20 +2306,503 @@ void Mesher::smooth_pass()
             if (k == 0 || k + 1 >= c.nodes.size())
                 continue;
             const double mid = 0.5 * (c.arc[k - 1] + c.arc[k + 1]);
-            const double arc = 0.5 * (c.arc[k] + mid);
+            double arc = 0.5 * (c.arc[k] + mid);
             std::uint32_t seg;
             target = curve_point(c, vcurve_[v], arc, seg);
             const double before = worst(v, pos_[v], false);
-            const double after = worst(v, target, true);
+            double after = worst(v, target, true);
+            if (cleanup_)
+            {
+                // Clean-up rounds, a ring angle below 30°: search along the curve, towards each
+                // neighbour in steps of 1/8 of the way (a node across a narrow strip from
+                // another curve wants to sit between that curve's nodes, not in the middle of
+                // its own neighbours).
+                for (const double f : {-0.375, -0.25, -0.125, 0.125, 0.25, 0.375})
+                {
+                    const double a2 = c.arc[k] + std::fabs(f) * ((f < 0 ? c.arc[k - 1] : c.arc[k + 1]) - c.arc[k]);
+                    std::uint32_t s2;
+                    const Vec3 p2 = curve_point(c, vcurve_[v], a2, s2);
+                    const double q2 = worst(v, p2, true);
+                    if (q2 > after)
+                        after = q2, arc = a2, seg = s2, target = p2;
+                }
+            }
             if (after > before)
             {
                 pos_[v] = target;
                 c.arc[k] = arc;
                 c.seg[k] = seg;
                 ++smoothed_;
+                curve_slides_ += cleanup_;
             }
         }
     }
+}
+
+void Mesher::apply_swap(std::uint32_t t0, std::uint32_t k0, std::uint32_t t1, std::uint32_t k1)
+{
+    // t0 = (a, b, c), t1 = (b, a, d) → (a, d, c), (d, b, c); opp_ and the mesh-edge map follow.
+    auto link = [&](std::uint32_t x, std::uint32_t y)
+    {
+        opp_[x] = y;
+        if (y != invalid_id)
+            opp_[y] = x;
+    };
+    const Tri T0 = tris_[t0];
+    const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
+    const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
+    const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
+    const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
+    tris_[t0] = {a, d, c}; // corners: a→d, d→c (diagonal), c→a
+    tris_[t1] = {d, b, c}; // corners: d→b, b→c, c→d (diagonal)
+    link(3 * t0 + 0, o_ad);
+    link(3 * t0 + 1, 3 * t1 + 2);
+    link(3 * t0 + 2, o_ca);
+    link(3 * t1 + 0, o_db);
+    link(3 * t1 + 1, o_bc);
+    ecount_.erase(ukey(a, b));
+    ecount_[ukey(c, d)] = 2;
+    ++swaps_;
+}
+
+bool Mesher::swap_keeps_surface(std::uint32_t t0, std::uint32_t t1, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                                std::uint32_t d) const
+{
+    // The two new triangles face like the old ones (within 60° of their reference normal), the
+    // fold between them is not worse than before (or stays within 25°), and the new diagonal
+    // is not an edge elsewhere already (the swap would make it non-manifold).
+    const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
+    const Vec3 ref = glm::normalize(tref_[t0] + tref_[t1]);
+    const Vec3 n0 = unit_normal(A, D, C), n1 = unit_normal(D, B, C);
+    if (glm::dot(n0, ref) < 0.5 || glm::dot(n1, ref) < 0.5)
+        return false;
+    const double dot_before = glm::dot(unit_normal(A, B, C), unit_normal(B, A, D));
+    if (glm::dot(n0, n1) < std::min(dot_before, 0.9))
+        return false;
+    return !edge_used(c, d);
+}
+
+std::vector<int> Mesher::valence_excess() const
+{
+    // Triangles at each node minus the ideal count: 6 inside a patch; at curve nodes and
+    // corners, per patch around them, the angle the patch has there over 60° (at least 1).
+    const std::size_t nv = pos_.size();
+    std::vector<int> ex(nv, 0);
+    std::unordered_map<std::uint64_t, double> fan; // (fixed node, patch) -> angle
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+    {
+        if (!talive_[t])
+            continue;
+        const Tri& T = tris_[t];
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t v = T[k];
+            ++ex[v];
+            if (kind_[v] == 0)
+                continue;
+            const Vec3 e1 = pos_[T[(k + 1) % 3]] - pos_[v], e2 = pos_[T[(k + 2) % 3]] - pos_[v];
+            const double l = glm::length(e1) * glm::length(e2);
+            if (l > 0.0)
+                fan[dkey(v, tpatch_[t])] += std::acos(std::clamp(glm::dot(e1, e2) / l, -1.0, 1.0));
+        }
+    }
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (kind_[v] == 0 && ex[v] > 0)
+            ex[v] -= 6;
+    for (const auto& [key, angle] : fan)
+        ex[static_cast<std::uint32_t>(key >> 32)] -=
+            std::max(1, static_cast<int>(std::lround(angle / (3.14159265358979323846 / 3.0))));
+    return ex;
+}
+
+void Mesher::valence_swap_pass()
+{
+    // Swaps that bring the four nodes of the pair closer to their ideal valence (sum of squared
+    // excess), where the worst angle of the pair stays above min(before, 25°): nodes of valence
+    // 8–9 next to ones of 4–5 (where fronts met) are the usual seat of the angles below 30° that
+    // the angle-driven swaps cannot remove. The smoothing after it fixes the shapes.
+    const double floor_angle = 25.0 * 3.14159265358979323846 / 180.0;
+    std::vector<int> ex = valence_excess();
+    const std::uint32_t nt = static_cast<std::uint32_t>(tris_.size());
+    std::vector<std::uint8_t> touched(nt, 0);
+    for (std::uint32_t t0 = 0; t0 < nt; ++t0)
+    {
+        if ((t0 & 511u) == 0)
+            prog_.throw_if_stopped();
+        for (std::uint32_t k0 = 0; k0 < 3 && !touched[t0]; ++k0)
+        {
+            const std::uint32_t cj = opp_[3 * t0 + k0];
+            if (cj == invalid_id || cj < 3 * t0 + k0)
+                continue;
+            const std::uint32_t t1 = cj / 3, k1 = cj % 3;
+            if (touched[t1])
+                continue;
+            const Tri T0 = tris_[t0];
+            const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
+            const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
+            if (c == d || ex[a] + ex[b] - ex[c] - ex[d] <= 2)
+                continue; // (squared excess after − before = 4 − 2·(that sum))
+            const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
+            const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
+            const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
+            if (after < std::min(before, floor_angle))
+                continue;
+            if (!swap_keeps_surface(t0, t1, a, b, c, d))
+                continue;
+            apply_swap(t0, k0, t1, k1);
+            --ex[a], --ex[b], ++ex[c], ++ex[d];
+            touched[t0] = touched[t1] = 1;
+            ++valence_swaps_;
+        }
+    }
+}
+
+std::size_t Mesher::collapse_pass()
+{
+    // Needles: a triangle below 30° whose shortest edge is short against its middle edge or
+    // against h loses that edge, when it is swappable (same patch, not on a curve): the free
+    // end (an interior node, never a curve node or corner) goes onto the other end, or both
+    // onto the re-projected midpoint when both are free. Kept only when the worst angle of the
+    // two rings gets better, every new triangle faces like its reference (within 60°) and the
+    // rings share exactly the two nodes across the edge (link condition: stays manifold).
+    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
+    const std::uint32_t nt = static_cast<std::uint32_t>(tris_.size());
+    const VertexIncidence ring = build_vertex_incidence(tris_, pos_.size());
+    std::vector<std::uint8_t> touched(nt, 0);
+    std::vector<std::uint32_t> nr, nk;
+    std::size_t done = 0;
+    auto fan_ok = [&](std::uint32_t x, std::uint32_t patch)
+    {
+        // x has a closed manifold fan of swappable edges in one patch, nothing touched yet.
+        for (std::uint32_t i = ring.begin(x); i < ring.end(x); ++i)
+        {
+            const std::uint32_t t = VertexIncidence::facet(ring.corners[i]);
+            const std::uint32_t k = static_cast<std::uint32_t>(VertexIncidence::corner_index(ring.corners[i]));
+            if (touched[t] || !talive_[t] || tpatch_[t] != patch || opp_[3 * t + k] == invalid_id ||
+                opp_[3 * t + (k + 2) % 3] == invalid_id)
+                return false;
+        }
+        return true;
+    };
+    auto neighbours = [&](std::uint32_t x, std::vector<std::uint32_t>& out)
+    {
+        out.clear();
+        for (std::uint32_t i = ring.begin(x); i < ring.end(x); ++i)
+            for (const std::uint32_t y : tris_[VertexIncidence::facet(ring.corners[i])])
+                if (y != x)
+                    out.push_back(y);
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+    };
+    for (std::uint32_t t = 0; t < nt; ++t)
+    {
+        if ((t & 511u) == 0)
+            prog_.throw_if_stopped();
+        if (touched[t] || !talive_[t])
+            continue;
+        const Tri T = tris_[t];
+        if (min_angle(pos_[T[0]], pos_[T[1]], pos_[T[2]]) >= bad)
+            continue;
+        // Candidates: (removed, kept, kept's new position) on each swappable edge of t.
+        struct Cand
+        {
+            std::uint32_t r, k;
+            Vec3 p;
+            bool moves;
+        };
+        Cand cand[9];
+        int nc = 0;
+        const std::uint32_t patch = tpatch_[t];
+        for (std::uint32_t e = 0; e < 3; ++e)
+        {
+            if (opp_[3 * t + e] == invalid_id)
+                continue; // a curve, border or boundary edge: never collapsed
+            const std::uint32_t v = T[e], w = T[(e + 1) % 3];
+            const bool fv = kind_[v] == 0 && !vpinned_[v], fw = kind_[w] == 0 && !vpinned_[w];
+            if (fv)
+                cand[nc++] = {v, w, pos_[w], false};
+            if (fw)
+                cand[nc++] = {w, v, pos_[v], false};
+            if (fv && fw)
+            {
+                const detail::ClosestHit hit = closest_near(bvh_[patch], 0.5 * (pos_[v] + pos_[w]), pos_[v]);
+                if (hit.facet != invalid_id)
+                    cand[nc++] = {v, w, hit.point, true};
+            }
+        }
+        if (nc == 0)
+            continue;
+        int best = -1;
+        double best_q = 0.0;
+        for (int ci = 0; ci < nc; ++ci)
+        {
+            const Cand& C = cand[ci];
+            if (!fan_ok(C.r, patch) || (C.moves && !fan_ok(C.k, patch)))
+                continue;
+            // Every triangle of the kept node's ring must be untouched too.
+            bool clean = true;
+            for (std::uint32_t i = ring.begin(C.k); i < ring.end(C.k) && clean; ++i)
+                clean = !touched[VertexIncidence::facet(ring.corners[i])] &&
+                        talive_[VertexIncidence::facet(ring.corners[i])];
+            if (!clean)
+                continue;
+            neighbours(C.r, nr);
+            neighbours(C.k, nk);
+            std::size_t common = 0;
+            for (std::size_t i = 0, j = 0; i < nr.size() && j < nk.size();)
+            {
+                if (nr[i] < nk[j])
+                    ++i;
+                else if (nk[j] < nr[i])
+                    ++j;
+                else
+                    ++common, ++i, ++j;
+            }
+            if (common != 2)
+                continue;
+            // Fewer triangles below 30° in the two rings first, then a better worst angle.
+            double before = 4.0;
+            int bad_before = 0, bad_after = 0;
+            for (const std::uint32_t x : {C.r, C.k})
+                for (std::uint32_t i = ring.begin(x); i < ring.end(x); ++i)
+                {
+                    const Tri& R = tris_[VertexIncidence::facet(ring.corners[i])];
+                    if (x == C.k && (R[0] == C.r || R[1] == C.r || R[2] == C.r))
+                        continue; // counted from r
+                    const double ma = min_angle(pos_[R[0]], pos_[R[1]], pos_[R[2]]);
+                    before = std::min(before, ma);
+                    bad_before += ma < bad;
+                }
+            before -= 4.0 * bad_before;
+            double q = 4.0;
+            bool ok = true;
+            for (const std::uint32_t x : {C.r, C.k})
+                for (std::uint32_t i = ring.begin(x); i < ring.end(x) && ok; ++i)
+                {
+                    const std::uint32_t f = VertexIncidence::facet(ring.corners[i]);
+                    const Tri& R = tris_[f];
+                    const bool has_r = R[0] == C.r || R[1] == C.r || R[2] == C.r;
+                    const bool has_k = R[0] == C.k || R[1] == C.k || R[2] == C.k;
+                    if (has_r && has_k)
+                        continue; // dies
+                    if (x == C.k && has_r)
+                        continue; // seen from r
+                    Vec3 P[3];
+                    for (int k = 0; k < 3; ++k)
+                        P[k] = (R[k] == C.r || R[k] == C.k) ? C.p : pos_[R[k]];
+                    const Vec3 n = unit_normal(P[0], P[1], P[2]);
+                    const Vec3 n_old = unit_normal(pos_[R[0]], pos_[R[1]], pos_[R[2]]);
+                    if (glm::dot(n, tref_[f]) < 0.5 || (glm::dot(n_old, n_old) > 0.0 && glm::dot(n, n_old) < 0.5))
+                        ok = false;
+                    const double ma = min_angle(P[0], P[1], P[2]);
+                    q = std::min(q, ma);
+                    bad_after += ma < bad;
+                }
+            q -= 4.0 * bad_after;
+            if (ok && q > before + 1e-3 && (best < 0 || q > best_q))
+                best_q = q, best = ci;
+        }
+        if (best < 0)
+            continue;
+        const Cand C = cand[best];
+        neighbours(C.r, nr);
+        // The two triangles on the edge die; their outer neighbours meet.
+        for (std::uint32_t i = ring.begin(C.r); i < ring.end(C.r); ++i)
+        {
+            const std::uint32_t f = VertexIncidence::facet(ring.corners[i]);
+            const Tri& R = tris_[f];
+            if (R[0] != C.k && R[1] != C.k && R[2] != C.k)
+                continue;
+            const std::uint32_t kr = static_cast<std::uint32_t>(VertexIncidence::corner_index(ring.corners[i]));
+            // Corner kr: edge r→next; corner kr+2: edge prev→r. One of next/prev is k.
+            // Corner kr is the edge r→next, kr+1 the edge between k and the third node x (stays),
+            // kr+2 the edge prev→r; the one of those two between x and r merges with k–x.
+            const bool next_is_k = R[(kr + 1) % 3] == C.k;
+            const std::uint32_t o_kx = opp_[3 * f + (kr + 1) % 3];
+            const std::uint32_t o_xr = next_is_k ? opp_[3 * f + (kr + 2) % 3] : opp_[3 * f + kr];
+            if (o_kx != invalid_id)
+                opp_[o_kx] = o_xr;
+            if (o_xr != invalid_id)
+                opp_[o_xr] = o_kx;
+            for (std::uint32_t k = 0; k < 3; ++k)
+                opp_[3 * f + k] = invalid_id;
+            talive_[f] = 0;
+        }
+        for (const std::uint32_t x : {C.r, C.k})
+            for (std::uint32_t i = ring.begin(x); i < ring.end(x); ++i)
+                touched[VertexIncidence::facet(ring.corners[i])] = 1;
+        for (std::uint32_t i = ring.begin(C.r); i < ring.end(C.r); ++i)
+        {
+            const std::uint32_t f = VertexIncidence::facet(ring.corners[i]);
+            if (talive_[f])
+                tris_[f][static_cast<std::size_t>(VertexIncidence::corner_index(ring.corners[i]))] = C.k;
+        }
+        for (const std::uint32_t x : nr)
+        {
+            ecount_.erase(ukey(C.r, x));
+            if (x != C.k && !edge_used(C.k, x))
+                ecount_[ukey(C.k, x)] = 2;
+        }
+        if (C.moves)
+        {
+            const detail::ClosestHit hit = closest_near(bvh_[patch], C.p, C.p);
+            pos_[C.k] = C.p;
+            if (hit.facet != invalid_id)
+                vh_[C.k] = size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w);
+        }
+        ++done;
+    }
+    collapses_ += done;
+    return done;
+}
+
+std::size_t Mesher::curve_split_pass()
+{
+    // Caps and strips on feature curves: a triangle below 30° whose longest edge is a curve edge
+    // at least 1.5 times as long as the triangle's height over it (a strip between two curves
+    // narrower than the curves' node spacing, or an interior node close to a long curve
+    // segment) gets that edge split at its arc-length midpoint, on the curve's polyline; the
+    // triangle on the other side of the curve (any patch) is split with it, so the mesh stays
+    // conforming. Curve nodes never move off their curve and the new one is a curve node
+    // (it slides along the curve in smoothing). Refused when a new triangle would face away
+    // from its reference or get a smaller angle than min(the two old ones, 20°).
+    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
+    const std::uint32_t nt0 = static_cast<std::uint32_t>(tris_.size());
+    const EdgeTable et = build_edge_table(tris_, pos_.size());
+    std::unordered_map<std::uint64_t, std::uint32_t> fedge; // curve edge -> its edge-table index
+    for (std::uint32_t e = 0; e < et.size(); ++e)
+        if (et.use_count(e) == 2 && feature_edges_.count(ukey(et.edges[e].v0, et.edges[e].v1)))
+            fedge.emplace(ukey(et.edges[e].v0, et.edges[e].v1), e);
+    std::vector<std::uint8_t> touched(nt0, 0);
+    auto link = [&](std::uint32_t x, std::uint32_t y)
+    {
+        opp_[x] = y;
+        if (y != invalid_id)
+            opp_[y] = x;
+    };
+    std::size_t done = 0;
+    for (std::uint32_t t0 = 0; t0 < nt0; ++t0)
+    {
+        if ((t0 & 511u) == 0)
+            prog_.throw_if_stopped();
+        if (touched[t0] || !talive_[t0])
+            continue;
+        const Tri T0 = tris_[t0];
+        if (min_angle(pos_[T0[0]], pos_[T0[1]], pos_[T0[2]]) >= bad)
+            continue;
+        double l[3];
+        for (int k = 0; k < 3; ++k)
+            l[k] = glm::length(pos_[T0[(k + 1) % 3]] - pos_[T0[k]]);
+        const std::uint32_t k0 = static_cast<std::uint32_t>(std::max_element(l, l + 3) - l);
+        const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
+        const auto it = fedge.find(ukey(a, b));
+        if (it == fedge.end())
+            continue;
+        const double height = glm::length(glm::cross(pos_[b] - pos_[a], pos_[c] - pos_[a])) / l[k0];
+        if (!(l[k0] > 1.5 * height) || l[k0] > (std::getenv("Q6_RATIO") ? std::atof(std::getenv("Q6_RATIO")) : opt_.cleanup_split_ratio) * height)
+            continue; // (a strip much narrower than the node spacing gets no better from one split)
+        // The other triangle on the curve edge, traversing it b → a.
+        std::uint32_t t1 = invalid_id, k1 = 0;
+        for (std::uint32_t u = et.offsets[it->second]; u < et.offsets[it->second + 1]; ++u)
+        {
+            const std::uint32_t f = EdgeTable::facet(et.uses[u]);
+            const std::uint32_t k = static_cast<std::uint32_t>(EdgeTable::corner(et.uses[u]));
+            if (f != t0 && tris_[f][k] == b && tris_[f][(k + 1) % 3] == a)
+                t1 = f, k1 = k;
+        }
+        if (t1 == invalid_id || t1 >= nt0 || touched[t1] || !talive_[t1])
+            continue;
+        const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
+        if (c == d)
+            continue;
+        // Which curve, and where on it: a and b are consecutive nodes of one curve.
+        const std::uint32_t cv = kind_[a] == 1 ? a : (kind_[b] == 1 ? b : invalid_id);
+        if (cv == invalid_id)
+            continue; // two corners (a one-segment curve): not found cheaply, left alone
+        const std::uint32_t ci = vcurve_[cv];
+        Curve& cu = curves_[ci];
+        const std::uint32_t kc = vindex_[cv], other = cv == a ? b : a;
+        std::uint32_t lo;
+        if (kc + 1 < cu.nodes.size() && cu.nodes[kc + 1] == other)
+            lo = kc;
+        else if (kc > 0 && cu.nodes[kc - 1] == other)
+            lo = kc - 1;
+        else
+            continue;
+        std::uint32_t seg;
+        const double arc = 0.5 * (cu.arc[lo] + cu.arc[lo + 1]);
+        const Vec3 M = curve_point(cu, ci, arc, seg);
+        const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
+        const Vec3 r0 = tref_[t0], r1 = tref_[t1];
+        if (glm::dot(unit_normal(A, M, C), r0) < 0.5 || glm::dot(unit_normal(M, B, C), r0) < 0.5 ||
+            glm::dot(unit_normal(B, M, D), r1) < 0.5 || glm::dot(unit_normal(M, A, D), r1) < 0.5)
+            continue;
+        const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
+        const double after = std::min({min_angle(A, M, C), min_angle(M, B, C), min_angle(B, M, D), min_angle(M, A, D)});
+        if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
+            continue;
+        const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
+        const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
+        const std::uint32_t m = add_vertex(M, Vec3(0.0), 0.5 * (vh_[a] + vh_[b]), 1);
+        vcurve_[m] = ci;
+        cu.nodes.insert(cu.nodes.begin() + lo + 1, m);
+        cu.arc.insert(cu.arc.begin() + lo + 1, arc);
+        cu.seg.insert(cu.seg.begin() + lo + 1, seg);
+        for (std::size_t j = lo + 1; j < cu.nodes.size(); ++j)
+            if (kind_[cu.nodes[j]] == 1)
+                vindex_[cu.nodes[j]] = static_cast<std::uint32_t>(j);
+        feature_edges_.erase(ukey(a, b));
+        feature_edges_.insert(ukey(a, m));
+        feature_edges_.insert(ukey(m, b));
+        const std::uint32_t t2 = static_cast<std::uint32_t>(tris_.size()), t3 = t2 + 1;
+        tris_[t0] = {a, m, c};
+        tris_[t1] = {b, m, d};
+        tris_.push_back({m, b, c});
+        tris_.push_back({m, a, d});
+        for (const std::uint32_t src : {t0, t1})
+        {
+            tpatch_.push_back(tpatch_[src]);
+            tsrc_.push_back(tsrc_[src]);
+            tref_.push_back(tref_[src]);
+            talive_.push_back(1);
+            if (trace_)
+                tinfo_.push_back("curve split");
+        }
+        opp_.resize(3 * tris_.size(), invalid_id);
+        link(3 * t0 + 0, invalid_id); // a-m: curve
+        link(3 * t0 + 1, 3 * t2 + 2); // m-c
+        link(3 * t0 + 2, o_ca);
+        link(3 * t2 + 0, invalid_id); // m-b: curve
+        link(3 * t2 + 1, o_bc);
+        link(3 * t1 + 0, invalid_id); // b-m: curve
+        link(3 * t1 + 1, 3 * t3 + 2); // m-d
+        link(3 * t1 + 2, o_db);
+        link(3 * t3 + 0, invalid_id); // m-a: curve
+        link(3 * t3 + 1, o_ad);
+        ecount_.erase(ukey(a, b));
+        for (const std::uint32_t x : {a, b, c, d})
+            ecount_[ukey(m, x)] = 2;
+        touched[t0] = touched[t1] = 1;
+        ++done;
+    }
+    curve_splits_ += done;
+    return done;
+}
+
+void Mesher::mark_focus()
+{
+    // The corners of the triangles below 30° and their neighbours (one ring).
+    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
+    std::vector<std::uint8_t> seed(pos_.size(), 0);
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+        if (talive_[t] && min_angle(pos_[tris_[t][0]], pos_[tris_[t][1]], pos_[tris_[t][2]]) < bad)
+            for (const std::uint32_t v : tris_[t])
+                seed[v] = 1;
+    focus_.assign(pos_.size(), 0);
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+        if (talive_[t] && (seed[tris_[t][0]] || seed[tris_[t][1]] || seed[tris_[t][2]]))
+            for (const std::uint32_t v : tris_[t])
+                focus_[v] = 1;
 }
 
 void Mesher::improve()
@@ -2350,6 +2827,8 @@ void Mesher::improve()
                 }
     };
     debug_crossing("after the fronts");
+    if (qstat_)
+        quality_stats("after the fronts");
     prog_.begin_phase("improvement", static_cast<std::uint64_t>(opt_.swap_passes + opt_.smoothing_passes));
     const int passes = std::max(opt_.swap_passes, opt_.smoothing_passes);
     for (int i = 0; i < passes; ++i)
@@ -2375,6 +2854,96 @@ void Mesher::improve()
     if (opt_.swap_passes > 0)
         swap_pass(passes);
     debug_crossing("after the last swap pass");
+    // Clean-up rounds (session 6) for the triangles still below 30°: most of them have two or
+    // three curve nodes (strips between curves, caps on curve segments), where the passes
+    // above cannot reach. Needles lose their short edge, curve nodes search along their curve,
+    // then swaps and smoothing as before.
+    for (int r = 0; r < opt_.cleanup_passes; ++r)
+    {
+        if (!std::getenv("Q6_NOSPLIT"))
+            curve_split_pass();
+        debug_crossing("after a curve split pass");
+        if (!std::getenv("Q6_NOCOLLAPSE") && collapse_pass() > 0)
+        {
+            compact();
+            build_adjacency();
+        }
+        debug_crossing("after a collapse pass");
+        if (std::getenv("SURFMEND_Q6_VALENCE"))
+            valence_swap_pass();
+        swap_pass(passes + 1 + r);
+        mark_focus();
+        cleanup_ = true;
+        smooth_pass();
+        cleanup_ = false;
+        swap_pass(passes + 1 + r);
+        debug_crossing("after a clean-up round");
+    }
+    if (qstat_)
+        quality_stats("after the improvement");
+}
+
+void Mesher::quality_stats(const char* when) const
+{
+    // SURFMEND_MESHER_QSTAT: what the triangles below 30° are made of (kinds of their corners,
+    // feature edges, valences), to see which improvement operation could reach them.
+    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
+    std::vector<std::uint32_t> val(pos_.size(), 0);
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+        if (talive_[t])
+            for (const std::uint32_t v : tris_[t])
+                ++val[v];
+    std::size_t n = 0, below15 = 0, by_fixed[4] = {0, 0, 0, 0}, with_feature = 0, short_fixed = 0, by_val[4] = {0, 0, 0, 0};
+    std::size_t needle = 0, cap = 0;
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+    {
+        if (!talive_[t])
+            continue;
+        const Tri& T = tris_[t];
+        const double m = min_angle(pos_[T[0]], pos_[T[1]], pos_[T[2]]);
+        if (m >= bad)
+            continue;
+        ++n;
+        below15 += m < bad / 2;
+        int fixed = 0;
+        std::uint32_t mv = 0;
+        bool feat = false;
+        double l[3];
+        for (int k = 0; k < 3; ++k)
+        {
+            fixed += kind_[T[k]] != 0;
+            mv = std::max(mv, val[T[k]]);
+            feat = feat || feature_edges_.count(ukey(T[k], T[(k + 1) % 3]));
+            l[k] = glm::length(pos_[T[(k + 1) % 3]] - pos_[T[k]]);
+        }
+        const int ks = static_cast<int>(std::min_element(l, l + 3) - l);
+        short_fixed += opp_.size() > 3 * t + 2 && opp_[3 * t + static_cast<std::uint32_t>(ks)] == invalid_id;
+        const double lmax = std::max({l[0], l[1], l[2]}), lmin = l[ks];
+        const double mid = l[0] + l[1] + l[2] - lmax - lmin;
+        needle += mid > 0.0 && lmin < 0.5 * mid; // one short edge
+        cap += mid > 0.0 && lmin >= 0.5 * mid;   // a flat obtuse triangle
+        ++by_fixed[fixed];
+        if (std::getenv("SURFMEND_MESHER_QSTAT")[0] == '2' && fixed >= 2 && n % 10 == 0)
+        {
+            std::fprintf(stderr, "  bad %u patch %u min %.2f:", t, tpatch_[t], m * 180 / 3.14159265358979323846);
+            for (int k = 0; k < 3; ++k)
+            {
+                const Vec3 e1 = pos_[T[(k + 1) % 3]] - pos_[T[k]], e2 = pos_[T[(k + 2) % 3]] - pos_[T[k]];
+                const double ang = std::acos(std::clamp(glm::dot(e1, e2) / (glm::length(e1) * glm::length(e2)), -1.0, 1.0));
+                std::fprintf(stderr, " [v%u k%d c%d ang %.1f val %u h %.3g edge->next %.3g%s]", T[k], kind_[T[k]],
+                             kind_[T[k]] ? static_cast<int>(vcurve_[T[k]]) : -1, ang * 180 / 3.14159265358979323846, val[T[k]], vh_[T[k]], l[k],
+                             feature_edges_.count(ukey(T[k], T[(k + 1) % 3])) ? " F" : "");
+            }
+            std::fprintf(stderr, "\n");
+        }
+        with_feature += feat;
+        ++by_val[mv <= 7 ? 0 : mv == 8 ? 1 : mv == 9 ? 2 : 3];
+    }
+    std::fprintf(stderr,
+                 "qstat %s: %zu triangles, %zu below 30 (%zu below 15); fixed corners 0/1/2/3: %zu/%zu/%zu/%zu; with a curve "
+                 "edge %zu; shortest edge not swappable %zu; max valence <=7/8/9/>=10: %zu/%zu/%zu/%zu; needles %zu caps %zu\n",
+                 when, tris_.size(), n, below15, by_fixed[0], by_fixed[1], by_fixed[2], by_fixed[3], with_feature, short_fixed,
+                 by_val[0], by_val[1], by_val[2], by_val[3], needle, cap);
 }
 
 void Mesher::finish(MeshResult& out)
@@ -2438,6 +3007,10 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("swaps", static_cast<double>(swaps_));
     report_.set_count("splits", static_cast<double>(splits_));
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
+    report_.set_count("collapses", static_cast<double>(collapses_));
+    report_.set_count("curve_splits", static_cast<double>(curve_splits_));
+    report_.set_count("valence_swaps", static_cast<double>(valence_swaps_));
+    report_.set_count("curve_slides", static_cast<double>(curve_slides_));
     if (opt_.snapshot)
         opt_.snapshot->publish(s.positions, s.triangles);
 }

@@ -42,6 +42,11 @@ struct MeshOptions
     int swap_passes = 4;
     //! Passes of smoothing with re-projection (nodes on curves slide along them, corners stay).
     int smoothing_passes = 4;
+    //! Rounds of the clean-up after the swap and smoothing passes, aimed at the triangles below
+    //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
+    //! docs/mesher.md, session 6). 0 = the improvement phase of session 5.
+    int cleanup_passes = 2;
+    double cleanup_split_ratio = 10.0; // (experiment)
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
     //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
