@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -432,4 +433,56 @@ TEST_CASE("evaluate_quality: counts and names crossing triangles", "[mesher][qua
                 CHECK(b.positions[v].x == Approx(1.0));
     }
     CHECK(crossed.report.count("self_intersecting_pairs") == static_cast<double>(crossed.self_intersecting_pairs));
+}
+
+TEST_CASE("mesh_surface: the clean-up rounds lift the triangles below 30° in narrow strips and keep the features",
+          "[mesher][corpus]")
+{
+    // thingi10k/68251 at diagonal/40: strips between two feature curves narrower than the
+    // curves' node spacing. Without the clean-up rounds (session 6) 95.4 % of the triangles
+    // were at 30° or more and 230 below 15° (caps of an interior node between the curves).
+    // The rounds split the curve edges there on both sides, collapse the needles and caps onto
+    // the new curve nodes and slide curve nodes along their curve.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/68251.stl";
+    REQUIRE(std::filesystem::exists(path));
+    RepairOptions ro;
+    ro.intersections.round_to_float = false;
+    const RepairRun rr = run_repair(read_model(path), ro);
+    const double diag = bounding_box(rr.surface.positions).diagonal();
+    MeshOptions o;
+    o.size.h = diag / 40.0;
+    MeshOptions old = o;
+    old.cleanup_passes = 0;
+    const MeshResult r0 = mesh_surface(rr.surface, old);
+    const MeshResult r = mesh_surface(rr.surface, o);
+    INFO("before " << fraction_ge_30(r0) << " (" << r0.quality.min_angle_below_15 << " below 15), after "
+                   << fraction_ge_30(r) << " (" << r.quality.min_angle_below_15 << ")");
+    CHECK(fraction_ge_30(r0) < 0.97);
+    CHECK(fraction_ge_30(r) >= 0.985);
+    CHECK(r0.quality.min_angle_below_15 >= 100);
+    CHECK(r.quality.min_angle_below_15 <= 10);
+    CHECK(r.report.count("curve_splits") > 0);
+    CHECK(r.report.count("collapses") > 0);
+    check_closed_output(r);
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    CHECK(r.quality.hausdorff_relative <= 1e-3);
+    // Features kept: every input feature edge is still followed by output feature edges (as
+    // closely as before), and every corner is still exactly at an input vertex.
+    const double tol = 2e-4 * diag;
+    CHECK(unfollowed_feature_edges(rr.surface, r0, tol) == 0);
+    CHECK(unfollowed_feature_edges(rr.surface, r, tol) == 0);
+    std::vector<std::array<double, 3>> input;
+    for (const Vec3& p : rr.surface.positions)
+        input.push_back({p.x, p.y, p.z});
+    std::sort(input.begin(), input.end());
+    std::size_t corners = 0, moved = 0;
+    for (std::size_t v = 0; v < r.surface.positions.size(); ++v)
+        if (r.vertex_kind[v] == 2)
+        {
+            ++corners;
+            const Vec3& p = r.surface.positions[v];
+            moved += !std::binary_search(input.begin(), input.end(), std::array<double, 3>{p.x, p.y, p.z});
+        }
+    CHECK(corners > 0);
+    CHECK(moved == 0);
 }

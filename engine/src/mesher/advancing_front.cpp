@@ -378,7 +378,12 @@ private:
     std::size_t curve_splits_ = 0, collapses_ = 0, valence_swaps_ = 0, curve_slides_ = 0;
     bool cleanup_ = false; // in the clean-up rounds: smoothing searches curve nodes along their curve
     std::vector<std::uint8_t> focus_; // clean-up rounds: the nodes near triangles below 30° (the only ones smoothed)
-    void mark_focus();
+    std::size_t mark_focus();
+    bool below_30(std::uint32_t t) const
+    {
+        const Tri& T = tris_[t];
+        return min_angle_cos(pos_[T[0]], pos_[T[1]], pos_[T[2]]) > 0.8660254037844386;
+    }
     bool qstat_ = std::getenv("SURFMEND_MESHER_QSTAT") != nullptr;
     void quality_stats(const char* when) const;
 };
@@ -2075,7 +2080,7 @@ void Mesher::swap_pass(int)
             const Tri T0 = tris_[t0];
             const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
             const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
-            if (c == d)
+            if (c == d || (cleanup_ && !focus_[a] && !focus_[b] && !focus_[c] && !focus_[d]))
                 continue;
             const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
             const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
@@ -2222,7 +2227,7 @@ void Mesher::smooth_pass()
                 return cleanup_ ? -1e9 : -2.0;
             const double cs = min_angle_cos(c[0], c[1], c[2]);
             q = std::max(q, cs);
-            nbad += cs > 0.8660254037844386;
+            nbad += (cs > 0.8660254037844386) + 2 * (cs > 0.9659258262890683);
         }
         // Clean-up rounds: fewer ring triangles below 30° first, then the worst angle.
         return cleanup_ ? -q - 4.0 * nbad : -q;
@@ -2258,8 +2263,9 @@ void Mesher::smooth_pass()
             // equilateral over its edge opposite v (pulls v away from the short edges that the
             // centroid leaves it near; better for the worst angle next to feature curves). It
             // costs a second projection: only where the ring has an angle below 40° (cos 0.766).
-            Vec3 apex(0.0);
+            Vec3 apex(0.0), worst_apex(0.0);
             int napex = 0;
+            double worst_cos = -1.0;
             for (std::uint32_t i = off[v]; i < off[v + 1] && (cleanup_ || -before > 0.766); ++i)
             {
                 const Tri& t = tris_[inc[i]];
@@ -2272,13 +2278,29 @@ void Mesher::smooth_pass()
                 const double lo = glm::length(out);
                 if (!(lo > 0.0))
                     continue;
-                apex += 0.5 * (P + Q) + (0.8660254037844386 * glm::length(pq) / lo) * out;
+                const Vec3 ideal = 0.5 * (P + Q) + (0.8660254037844386 * glm::length(pq) / lo) * out;
+                apex += ideal;
                 ++napex;
+                const double cs = min_angle_cos(pos_[v], P, Q);
+                if (cs > worst_cos)
+                    worst_cos = cs, worst_apex = ideal;
             }
-            const int ncand = napex > 0 ? 2 : 1;
+            // Clean-up rounds: also the apex that makes the worst ring triangle equilateral, and
+            // halfway towards each of the three (a short line search).
+            Vec3 aims[6];
+            int ncand = 0;
+            aims[ncand++] = g;
+            if (napex > 0)
+                aims[ncand++] = apex / static_cast<double>(napex);
+            if (cleanup_ && napex > 0)
+            {
+                aims[ncand++] = worst_apex;
+                for (int j = 0, n0 = ncand; j < n0; ++j)
+                    aims[ncand++] = 0.5 * (pos_[v] + aims[j]);
+            }
             for (int cand = 0; cand < ncand; ++cand)
             {
-                const Vec3 aim = cand == 0 ? g : apex / static_cast<double>(napex);
+                const Vec3 aim = aims[cand];
                 const detail::ClosestHit hit = closest_near(bvh_[vpatch_[v]], aim, pos_[v]);
                 if (hit.facet == invalid_id)
                     continue;
@@ -2500,9 +2522,9 @@ std::size_t Mesher::collapse_pass()
             prog_.throw_if_stopped();
         if (touched[t] || !talive_[t])
             continue;
-        const Tri T = tris_[t];
-        if (min_angle(pos_[T[0]], pos_[T[1]], pos_[T[2]]) >= bad)
+        if (!below_30(t))
             continue;
+        const Tri T = tris_[t];
         // Candidates: (removed, kept, kept's new position) on each swappable edge of t.
         struct Cand
         {
@@ -2571,7 +2593,7 @@ std::size_t Mesher::collapse_pass()
                         continue; // counted from r
                     const double ma = min_angle(pos_[R[0]], pos_[R[1]], pos_[R[2]]);
                     before = std::min(before, ma);
-                    bad_before += ma < bad;
+                    bad_before += (ma < bad) + 2 * (ma < 0.5 * bad);
                 }
             before -= 4.0 * bad_before;
             double q = 4.0;
@@ -2596,7 +2618,7 @@ std::size_t Mesher::collapse_pass()
                         ok = false;
                     const double ma = min_angle(P[0], P[1], P[2]);
                     q = std::min(q, ma);
-                    bad_after += ma < bad;
+                    bad_after += (ma < bad) + 2 * (ma < 0.5 * bad);
                 }
             q -= 4.0 * bad_after;
             if (ok && q > before + 1e-3 && (best < 0 || q > best_q))
@@ -2666,7 +2688,6 @@ std::size_t Mesher::curve_split_pass()
     // conforming. Curve nodes never move off their curve and the new one is a curve node
     // (it slides along the curve in smoothing). Refused when a new triangle would face away
     // from its reference or get a smaller angle than min(the two old ones, 20°).
-    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
     const std::uint32_t nt0 = static_cast<std::uint32_t>(tris_.size());
     const EdgeTable et = build_edge_table(tris_, pos_.size());
     std::unordered_map<std::uint64_t, std::uint32_t> fedge; // curve edge -> its edge-table index
@@ -2687,9 +2708,9 @@ std::size_t Mesher::curve_split_pass()
             prog_.throw_if_stopped();
         if (touched[t0] || !talive_[t0])
             continue;
-        const Tri T0 = tris_[t0];
-        if (min_angle(pos_[T0[0]], pos_[T0[1]], pos_[T0[2]]) >= bad)
+        if (!below_30(t0))
             continue;
+        const Tri T0 = tris_[t0];
         double l[3];
         for (int k = 0; k < 3; ++k)
             l[k] = glm::length(pos_[T0[(k + 1) % 3]] - pos_[T0[k]]);
@@ -2789,20 +2810,25 @@ std::size_t Mesher::curve_split_pass()
     return done;
 }
 
-void Mesher::mark_focus()
+std::size_t Mesher::mark_focus()
 {
-    // The corners of the triangles below 30° and their neighbours (one ring).
-    const double bad = 30.0 * 3.14159265358979323846 / 180.0;
+    // The corners of the triangles below 30° and their neighbours (one ring); returns how many
+    // triangles are below 30°.
     std::vector<std::uint8_t> seed(pos_.size(), 0);
+    std::size_t n = 0;
     for (std::uint32_t t = 0; t < tris_.size(); ++t)
-        if (talive_[t] && min_angle(pos_[tris_[t][0]], pos_[tris_[t][1]], pos_[tris_[t][2]]) < bad)
+        if (talive_[t] && below_30(t))
+        {
+            ++n;
             for (const std::uint32_t v : tris_[t])
                 seed[v] = 1;
+        }
     focus_.assign(pos_.size(), 0);
     for (std::uint32_t t = 0; t < tris_.size(); ++t)
         if (talive_[t] && (seed[tris_[t][0]] || seed[tris_[t][1]] || seed[tris_[t][2]]))
             for (const std::uint32_t v : tris_[t])
                 focus_[v] = 1;
+    return n;
 }
 
 void Mesher::improve()
@@ -2858,8 +2884,11 @@ void Mesher::improve()
     // three curve nodes (strips between curves, caps on curve segments), where the passes
     // above cannot reach. Needles lose their short edge, curve nodes search along their curve,
     // then swaps and smoothing as before.
-    for (int r = 0; r < opt_.cleanup_passes; ++r)
+    const int cleanup_passes = std::getenv("Q6_PASSES") ? std::atoi(std::getenv("Q6_PASSES")) : opt_.cleanup_passes;
+    for (int r = 0; r < cleanup_passes; ++r)
     {
+        if (mark_focus() == 0)
+            break;
         if (!std::getenv("Q6_NOSPLIT"))
             curve_split_pass();
         debug_crossing("after a curve split pass");
@@ -2871,12 +2900,12 @@ void Mesher::improve()
         debug_crossing("after a collapse pass");
         if (std::getenv("SURFMEND_Q6_VALENCE"))
             valence_swap_pass();
-        swap_pass(passes + 1 + r);
         mark_focus();
         cleanup_ = true;
-        smooth_pass();
-        cleanup_ = false;
         swap_pass(passes + 1 + r);
+        smooth_pass();
+        swap_pass(passes + 1 + r);
+        cleanup_ = false;
         debug_crossing("after a clean-up round");
     }
     if (qstat_)

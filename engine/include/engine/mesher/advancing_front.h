@@ -45,7 +45,7 @@ struct MeshOptions
     //! Rounds of the clean-up after the swap and smoothing passes, aimed at the triangles below
     //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
     //! docs/mesher.md, session 6). 0 = the improvement phase of session 5.
-    int cleanup_passes = 2;
+    int cleanup_passes = 3;
     double cleanup_split_ratio = 10.0; // (experiment)
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
