@@ -371,11 +371,9 @@ private:
     void apply_swap(std::uint32_t t0, std::uint32_t k0, std::uint32_t t1, std::uint32_t k1);
     bool swap_keeps_surface(std::uint32_t t0, std::uint32_t t1, std::uint32_t a, std::uint32_t b, std::uint32_t c,
                             std::uint32_t d) const;
-    std::vector<int> valence_excess() const;
-    void valence_swap_pass();
     std::size_t collapse_pass();
     std::size_t curve_split_pass();
-    std::size_t curve_splits_ = 0, collapses_ = 0, valence_swaps_ = 0, curve_slides_ = 0;
+    std::size_t curve_splits_ = 0, collapses_ = 0, curve_slides_ = 0;
     bool cleanup_ = false; // in the clean-up rounds: smoothing searches curve nodes along their curve
     std::vector<std::uint8_t> focus_; // clean-up rounds: the nodes near triangles below 30° (the only ones smoothed)
     std::size_t mark_focus();
@@ -2404,81 +2402,6 @@ bool Mesher::swap_keeps_surface(std::uint32_t t0, std::uint32_t t1, std::uint32_
     return !edge_used(c, d);
 }
 
-std::vector<int> Mesher::valence_excess() const
-{
-    // Triangles at each node minus the ideal count: 6 inside a patch; at curve nodes and
-    // corners, per patch around them, the angle the patch has there over 60° (at least 1).
-    const std::size_t nv = pos_.size();
-    std::vector<int> ex(nv, 0);
-    std::unordered_map<std::uint64_t, double> fan; // (fixed node, patch) -> angle
-    for (std::uint32_t t = 0; t < tris_.size(); ++t)
-    {
-        if (!talive_[t])
-            continue;
-        const Tri& T = tris_[t];
-        for (int k = 0; k < 3; ++k)
-        {
-            const std::uint32_t v = T[k];
-            ++ex[v];
-            if (kind_[v] == 0)
-                continue;
-            const Vec3 e1 = pos_[T[(k + 1) % 3]] - pos_[v], e2 = pos_[T[(k + 2) % 3]] - pos_[v];
-            const double l = glm::length(e1) * glm::length(e2);
-            if (l > 0.0)
-                fan[dkey(v, tpatch_[t])] += std::acos(std::clamp(glm::dot(e1, e2) / l, -1.0, 1.0));
-        }
-    }
-    for (std::uint32_t v = 0; v < nv; ++v)
-        if (kind_[v] == 0 && ex[v] > 0)
-            ex[v] -= 6;
-    for (const auto& [key, angle] : fan)
-        ex[static_cast<std::uint32_t>(key >> 32)] -=
-            std::max(1, static_cast<int>(std::lround(angle / (3.14159265358979323846 / 3.0))));
-    return ex;
-}
-
-void Mesher::valence_swap_pass()
-{
-    // Swaps that bring the four nodes of the pair closer to their ideal valence (sum of squared
-    // excess), where the worst angle of the pair stays above min(before, 25°): nodes of valence
-    // 8–9 next to ones of 4–5 (where fronts met) are the usual seat of the angles below 30° that
-    // the angle-driven swaps cannot remove. The smoothing after it fixes the shapes.
-    const double floor_angle = 25.0 * 3.14159265358979323846 / 180.0;
-    std::vector<int> ex = valence_excess();
-    const std::uint32_t nt = static_cast<std::uint32_t>(tris_.size());
-    std::vector<std::uint8_t> touched(nt, 0);
-    for (std::uint32_t t0 = 0; t0 < nt; ++t0)
-    {
-        if ((t0 & 511u) == 0)
-            prog_.throw_if_stopped();
-        for (std::uint32_t k0 = 0; k0 < 3 && !touched[t0]; ++k0)
-        {
-            const std::uint32_t cj = opp_[3 * t0 + k0];
-            if (cj == invalid_id || cj < 3 * t0 + k0)
-                continue;
-            const std::uint32_t t1 = cj / 3, k1 = cj % 3;
-            if (touched[t1])
-                continue;
-            const Tri T0 = tris_[t0];
-            const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
-            const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
-            if (c == d || ex[a] + ex[b] - ex[c] - ex[d] <= 2)
-                continue; // (squared excess after − before = 4 − 2·(that sum))
-            const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
-            const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
-            const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
-            if (after < std::min(before, floor_angle))
-                continue;
-            if (!swap_keeps_surface(t0, t1, a, b, c, d))
-                continue;
-            apply_swap(t0, k0, t1, k1);
-            --ex[a], --ex[b], ++ex[c], ++ex[d];
-            touched[t0] = touched[t1] = 1;
-            ++valence_swaps_;
-        }
-    }
-}
-
 std::size_t Mesher::collapse_pass()
 {
     // Needles: a triangle below 30° whose shortest edge is short against its middle edge or
@@ -2720,7 +2643,7 @@ std::size_t Mesher::curve_split_pass()
         if (it == fedge.end())
             continue;
         const double height = glm::length(glm::cross(pos_[b] - pos_[a], pos_[c] - pos_[a])) / l[k0];
-        if (!(l[k0] > 1.5 * height) || l[k0] > (std::getenv("Q6_RATIO") ? std::atof(std::getenv("Q6_RATIO")) : opt_.cleanup_split_ratio) * height)
+        if (!(l[k0] > 1.5 * height) || l[k0] > opt_.cleanup_split_ratio * height)
             continue; // (a strip much narrower than the node spacing gets no better from one split)
         // The other triangle on the curve edge, traversing it b → a.
         std::uint32_t t1 = invalid_id, k1 = 0;
@@ -2884,22 +2807,18 @@ void Mesher::improve()
     // three curve nodes (strips between curves, caps on curve segments), where the passes
     // above cannot reach. Needles lose their short edge, curve nodes search along their curve,
     // then swaps and smoothing as before.
-    const int cleanup_passes = std::getenv("Q6_PASSES") ? std::atoi(std::getenv("Q6_PASSES")) : opt_.cleanup_passes;
-    for (int r = 0; r < cleanup_passes; ++r)
+    for (int r = 0; r < opt_.cleanup_passes; ++r)
     {
         if (mark_focus() == 0)
             break;
-        if (!std::getenv("Q6_NOSPLIT"))
-            curve_split_pass();
+        curve_split_pass();
         debug_crossing("after a curve split pass");
-        if (!std::getenv("Q6_NOCOLLAPSE") && collapse_pass() > 0)
+        if (collapse_pass() > 0)
         {
             compact();
             build_adjacency();
         }
         debug_crossing("after a collapse pass");
-        if (std::getenv("SURFMEND_Q6_VALENCE"))
-            valence_swap_pass();
         mark_focus();
         cleanup_ = true;
         swap_pass(passes + 1 + r);
@@ -3038,7 +2957,6 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
     report_.set_count("collapses", static_cast<double>(collapses_));
     report_.set_count("curve_splits", static_cast<double>(curve_splits_));
-    report_.set_count("valence_swaps", static_cast<double>(valence_swaps_));
     report_.set_count("curve_slides", static_cast<double>(curve_slides_));
     if (opt_.snapshot)
         opt_.snapshot->publish(s.positions, s.triangles);

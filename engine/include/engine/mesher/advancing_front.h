@@ -46,7 +46,11 @@ struct MeshOptions
     //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
     //! docs/mesher.md, session 6). 0 = the improvement phase of session 5.
     int cleanup_passes = 3;
-    double cleanup_split_ratio = 10.0; // (experiment)
+    //! Clean-up rounds: a curve edge under a triangle below 30° is split when it is 1.5 to this
+    //! many times as long as the triangle's height over it (a strip between two curves, a cap on
+    //! a long curve segment). Narrower strips get no better from a split per round (tried up to
+    //! 40: more triangles, a smaller share at 30°).
+    double cleanup_split_ratio = 10.0;
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
     //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
