@@ -2404,12 +2404,14 @@ bool Mesher::swap_keeps_surface(std::uint32_t t0, std::uint32_t t1, std::uint32_
 
 std::size_t Mesher::collapse_pass()
 {
-    // Needles: a triangle below 30° whose shortest edge is short against its middle edge or
-    // against h loses that edge, when it is swappable (same patch, not on a curve): the free
-    // end (an interior node, never a curve node or corner) goes onto the other end, or both
-    // onto the re-projected midpoint when both are free. Kept only when the worst angle of the
-    // two rings gets better, every new triangle faces like its reference (within 60°) and the
-    // rings share exactly the two nodes across the edge (link condition: stays manifold).
+    // Needles and caps: every swappable edge (same patch, not on a curve) of a triangle below
+    // 30° is a candidate; its free end (an interior node, never a curve node, corner or pinned
+    // node) goes onto the other end, or both free ends onto the re-projected midpoint. The best
+    // candidate is kept when the two rings get fewer bad triangles (below 15° counts 3, below
+    // 30° 1) or as many and a better worst angle, every new triangle faces its reference within
+    // 60° (or no worse than the old one), and the rings share exactly the two nodes across the
+    // edge (link condition: stays manifold). Returns the collapses; the dead triangles stay in
+    // tris_ (talive_ 0) until compact().
     const double bad = 30.0 * 3.14159265358979323846 / 180.0;
     const std::uint32_t nt = static_cast<std::uint32_t>(tris_.size());
     const VertexIncidence ring = build_vertex_incidence(tris_, pos_.size());
@@ -2537,7 +2539,10 @@ std::size_t Mesher::collapse_pass()
                         P[k] = (R[k] == C.r || R[k] == C.k) ? C.p : pos_[R[k]];
                     const Vec3 n = unit_normal(P[0], P[1], P[2]);
                     const Vec3 n_old = unit_normal(pos_[R[0]], pos_[R[1]], pos_[R[2]]);
-                    if (glm::dot(n, tref_[f]) < 0.5 || (glm::dot(n_old, n_old) > 0.0 && glm::dot(n, n_old) < 0.5))
+                    // Within 60° of the reference, or not further from it than before (in a
+                    // region already folded, e.g. common3d/teapot's spout, every ring has such
+                    // a triangle and nothing could be collapsed at all).
+                    if (glm::dot(n, tref_[f]) < std::min(0.5, glm::dot(n_old, tref_[f])))
                         ok = false;
                     const double ma = min_angle(P[0], P[1], P[2]);
                     q = std::min(q, ma);
@@ -2871,7 +2876,7 @@ void Mesher::quality_stats(const char* when) const
         needle += mid > 0.0 && lmin < 0.5 * mid; // one short edge
         cap += mid > 0.0 && lmin >= 0.5 * mid;   // a flat obtuse triangle
         ++by_fixed[fixed];
-        if (std::getenv("SURFMEND_MESHER_QSTAT")[0] == '2' && fixed >= 2 && n % 10 == 0)
+        if ((std::getenv("SURFMEND_MESHER_QSTAT")[0] == '2' && fixed >= 2 && n % 10 == 0) || std::getenv("SURFMEND_MESHER_QSTAT")[0] == '3')
         {
             std::fprintf(stderr, "  bad %u patch %u min %.2f:", t, tpatch_[t], m * 180 / 3.14159265358979323846);
             for (int k = 0; k < 3; ++k)
