@@ -2617,12 +2617,12 @@ std::size_t Mesher::curve_split_pass()
     // (it slides along the curve in smoothing). Refused when a new triangle would face away
     // from its reference or get a smaller angle than min(the two old ones, 20°).
     const std::uint32_t nt0 = static_cast<std::uint32_t>(tris_.size());
-    const EdgeTable et = build_edge_table(tris_, pos_.size());
-    std::unordered_map<std::uint64_t, std::uint32_t> fedge; // curve edge -> its edge-table index
-    for (std::uint32_t e = 0; e < et.size(); ++e)
-        if (et.use_count(e) == 2 && feature_edges_.count(ukey(et.edges[e].v0, et.edges[e].v1)))
-            fedge.emplace(ukey(et.edges[e].v0, et.edges[e].v1), e);
+    // Vertex rings of the triangles as they are now. A split moves two edges into its new
+    // triangles (b–c and a–d below); those wait for the next round, so every other edge still
+    // has all its triangles in the rings (checked by their corners: changed ones no longer match).
+    const VertexIncidence ring = build_vertex_incidence(tris_, pos_.size());
     std::vector<std::uint8_t> touched(nt0, 0);
+    std::unordered_set<std::uint64_t> moved;
     auto link = [&](std::uint32_t x, std::uint32_t y)
     {
         opp_[x] = y;
@@ -2644,22 +2644,28 @@ std::size_t Mesher::curve_split_pass()
             l[k] = glm::length(pos_[T0[(k + 1) % 3]] - pos_[T0[k]]);
         const std::uint32_t k0 = static_cast<std::uint32_t>(std::max_element(l, l + 3) - l);
         const std::uint32_t a = T0[k0], b = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3];
-        const auto it = fedge.find(ukey(a, b));
-        if (it == fedge.end())
+        if (!feature_edges_.count(ukey(a, b)) || moved.count(ukey(a, b)))
             continue;
         const double height = glm::length(glm::cross(pos_[b] - pos_[a], pos_[c] - pos_[a])) / l[k0];
         if (!(l[k0] > 1.5 * height) || l[k0] > opt_.cleanup_split_ratio * height)
             continue; // (a strip much narrower than the node spacing gets no better from one split)
-        // The other triangle on the curve edge, traversing it b → a.
-        std::uint32_t t1 = invalid_id, k1 = 0;
-        for (std::uint32_t u = et.offsets[it->second]; u < et.offsets[it->second + 1]; ++u)
+        // The other triangle on the curve edge, traversing it b → a; exactly one (a curve
+        // edge with more triangles, or one traversed the same way twice, is left alone).
+        std::uint32_t t1 = invalid_id, k1 = 0, uses = 0;
+        for (std::uint32_t i = ring.begin(a); i < ring.end(a); ++i)
         {
-            const std::uint32_t f = EdgeTable::facet(et.uses[u]);
-            const std::uint32_t k = static_cast<std::uint32_t>(EdgeTable::corner(et.uses[u]));
-            if (f != t0 && tris_[f][k] == b && tris_[f][(k + 1) % 3] == a)
-                t1 = f, k1 = k;
+            const std::uint32_t f = VertexIncidence::facet(ring.corners[i]);
+            if (f == t0)
+                continue;
+            for (std::uint32_t k = 0; k < 3; ++k)
+                if ((tris_[f][k] == a && tris_[f][(k + 1) % 3] == b) || (tris_[f][k] == b && tris_[f][(k + 1) % 3] == a))
+                {
+                    ++uses;
+                    if (tris_[f][k] == b)
+                        t1 = f, k1 = k;
+                }
         }
-        if (t1 == invalid_id || t1 >= nt0 || touched[t1] || !talive_[t1])
+        if (uses != 1 || t1 == invalid_id || t1 >= nt0 || touched[t1] || !talive_[t1])
             continue;
         const std::uint32_t d = tris_[t1][(k1 + 2) % 3];
         if (c == d)
@@ -2732,6 +2738,8 @@ std::size_t Mesher::curve_split_pass()
         for (const std::uint32_t x : {a, b, c, d})
             ecount_[ukey(m, x)] = 2;
         touched[t0] = touched[t1] = 1;
+        moved.insert(ukey(b, c));
+        moved.insert(ukey(a, d));
         ++done;
     }
     curve_splits_ += done;
