@@ -42,6 +42,15 @@ struct MeshOptions
     int swap_passes = 4;
     //! Passes of smoothing with re-projection (nodes on curves slide along them, corners stay).
     int smoothing_passes = 4;
+    //! Rounds of the clean-up after the swap and smoothing passes, aimed at the triangles below
+    //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
+    //! docs/mesher.md, session 6). 0 = the improvement phase of session 5.
+    int cleanup_passes = 3;
+    //! Clean-up rounds: a curve edge under a triangle below 30° is split when it is 1.5 to this
+    //! many times as long as the triangle's height over it (a strip between two curves, a cap on
+    //! a long curve segment). Narrower strips get no better from a split per round (tried up to
+    //! 40: more triangles, a smaller share at 30°).
+    double cleanup_split_ratio = 10.0;
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
     //! Where the finished mesh has crossing triangles, mesh again (at most this many times)
