@@ -19,3 +19,8 @@ catch_discover_tests(repair_corpus_tests PROPERTIES TIMEOUT 600)
 # The repair branch's developer tool (reads STL with the test-only reader): corpus script, bench.
 add_executable(repair_tool repair_tool.cpp)
 target_link_libraries(repair_tool PRIVATE test_support surfmend_warnings)
+
+# rediagnose() == diagnose() after each kind of hand edit, on corpus models (branch viewer6).
+add_executable(rediagnose_tests rediagnose_test.cpp)
+target_link_libraries(rediagnose_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(rediagnose_tests)

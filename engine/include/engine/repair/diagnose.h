@@ -56,6 +56,49 @@ struct Diagnosis
 Diagnosis diagnose(const IndexedSoup& surface, const DiagnoseOptions& options = {},
                    Progress& progress = no_progress());
 
+//! What an edit did to a surface, for rediagnose(): which facets it kept (and where), which
+//! it changed or appended, which vertices it moved. A superset of the changed facets or moved
+//! vertices is always allowed (it only costs time).
+struct SurfaceChange
+{
+    //! Per facet of the old surface: its id in the new one, or invalid_id if it was removed.
+    //! Kept facets keep their order, so they are the new facets 0..kept-1. Empty = every old
+    //! facet kept under its own id.
+    std::vector<std::uint32_t> new_facet_id;
+    //! New ids of kept facets whose corners changed, in any order, repeats allowed. Facets
+    //! appended after the kept ones (ids >= kept count) are changed without being listed.
+    std::vector<std::uint32_t> changed_facets;
+    //! Vertices whose position changed, any order, repeats allowed. Vertices appended by the
+    //! edit need not be listed (only changed facets can use them).
+    std::vector<std::uint32_t> moved_vertices;
+
+    //! Number of old facets kept (\p old_facets = facet count of the old surface).
+    std::size_t kept_count(std::size_t old_facets) const;
+};
+
+//! \brief The change \p first then \p second: \p first takes a surface of \p old_facets
+//! facets to one of \p middle_facets, \p second takes that one on. Lets a replay of several
+//! edits be re-diagnosed once.
+SurfaceChange compose_changes(const SurfaceChange& first, const SurfaceChange& second,
+                              std::size_t old_facets, std::size_t middle_facets);
+
+//! \brief diagnose(\p after) from \p diagnosis = diagnose(\p before, \p options), where
+//! \p change took \p before to \p after. Equal to the full diagnosis field by field (floating
+//! sums included: they are re-added in facet order), report.seconds apart. Cost: O(n) counting
+//! passes (a vertex -> facet incidence, shells, area and volume sums, bounding box) plus work
+//! in the size of the change: the edges of changed and removed facets are re-classified from
+//! the incidence, the per-facet tests run on changed facets and on the facets of moved
+//! vertices only, duplicates are looked up among the keys of changed and removed facets. No
+//! sort of the whole surface (diagnose() sorts its edges and facet keys).
+//! Falls back to diagnose(\p after) when \p after has fewer vertices than \p before.
+//! \pre \p diagnosis is the diagnosis of \p before with \p options.
+//! \throw InvalidInput if \p diagnosis does not match \p before's facet count, if the change
+//! does not fit the two surfaces (map size, order, ids out of range) or if a changed facet
+//! refers to a vertex out of range. \throw Cancelled.
+Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, const IndexedSoup& after,
+                     const SurfaceChange& change, const DiagnoseOptions& options = {},
+                     Progress& progress = no_progress());
+
 //! The paper's eq. 4 on one facet's corners (see DiagnoseOptions::alpha_degrees).
 bool is_high_aspect(const Vec3& a, const Vec3& b, const Vec3& c, double cos_alpha);
 
