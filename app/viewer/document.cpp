@@ -46,10 +46,10 @@ std::size_t Model::byte_size() const
     return bytes;
 }
 
-std::shared_ptr<Model> derive_model(const Model& base, engine::IndexedSoup surface, std::string step,
-                      engine::Progress& progress)
+namespace {
+
+std::shared_ptr<Model> model_like(const Model& base)
 {
-    const auto start = std::chrono::steady_clock::now();
     auto model = std::make_shared<Model>();
     model->path = base.path;
     model->format = base.format;
@@ -57,9 +57,45 @@ std::shared_ptr<Model> derive_model(const Model& base, engine::IndexedSoup surfa
     model->warnings = base.warnings;
     model->weld_report = base.weld_report;
     model->load_seconds = base.load_seconds;
+    return model;
+}
+
+} // namespace
+
+std::shared_ptr<Model> derive_model(const Model& base, engine::IndexedSoup surface, std::string step,
+                                    engine::Progress& progress)
+{
+    const auto start = std::chrono::steady_clock::now();
+    auto model = model_like(base);
     model->surface = std::move(surface);
     model->diagnosis = engine::diagnose(model->surface, {}, progress);
-    model->boundary_loops = boundary_loops(model->surface);
+    model->boundary_loops = boundary_loops(model->surface, model->diagnosis);
+    model->step = std::move(step);
+    model->step_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return model;
+}
+
+std::shared_ptr<Model> derive_edited_model(const Model& base, engine::IndexedSoup surface,
+                                           const engine::SurfaceChange& change, std::string step,
+                                           engine::Progress& progress)
+{
+    const std::size_t old_facets = base.surface.facet_count();
+    const std::size_t kept = change.kept_count(old_facets);
+    // Facets the incremental form works on: removed, changed and appended ones.
+    const std::size_t touched = (old_facets - std::min(kept, old_facets)) + change.changed_facets.size() +
+                                (surface.facet_count() - std::min(kept, surface.facet_count()));
+    const bool applies = base.diagnosis.facets == old_facets &&
+                         base.diagnosis.shell_of_facet.size() == old_facets &&
+                         (change.new_facet_id.empty() || change.new_facet_id.size() == old_facets) &&
+                         kept <= surface.facet_count() && 2 * touched <= std::max(old_facets, surface.facet_count());
+    if (!applies)
+        return derive_model(base, std::move(surface), std::move(step), progress);
+    const auto start = std::chrono::steady_clock::now();
+    auto model = model_like(base);
+    model->surface = std::move(surface);
+    model->diagnosis = engine::rediagnose(base.surface, base.diagnosis, model->surface, change, {}, progress);
+    model->boundary_loops = boundary_loops(model->surface, model->diagnosis);
+    model->rediagnosed = true;
     model->step = std::move(step);
     model->step_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return model;

@@ -43,6 +43,8 @@ struct Model
     //! The detected (and maybe hand-edited) features of surface, once the features step ran;
     //! the mesher then uses them. Dropped by edits of the surface (derive_model()).
     std::shared_ptr<const engine::Features> features;
+    //! True when the diagnosis was updated from the previous model's (derive_edited_model()).
+    bool rediagnosed = false;
 
     //! The file name without its folder.
     std::string file_name() const;
@@ -57,6 +59,15 @@ using ModelPtr = std::shared_ptr<const Model>;
 //! \throw engine::Cancelled on a stop request.
 std::shared_ptr<Model> derive_model(const Model& base, engine::IndexedSoup surface, std::string step,
                                      engine::Progress& progress);
+
+//! \brief The model \p change made of \p base: like derive_model(), but the diagnosis is
+//! engine::rediagnose() of base's (equal to a full one, in a fraction of the time on a large
+//! surface) and the holes come from it. Falls back to the full diagnosis when the change
+//! touches more than half the facets (then the full one is no slower) or base's diagnosis is
+//! not of base's surface. \throw engine::Cancelled.
+std::shared_ptr<Model> derive_edited_model(const Model& base, engine::IndexedSoup surface,
+                                           const engine::SurfaceChange& change, std::string step,
+                                           engine::Progress& progress);
 
 class Document
 {

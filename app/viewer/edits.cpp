@@ -65,8 +65,12 @@ std::vector<std::uint32_t> edge_facets(const engine::IndexedSoup& s, std::uint32
 }
 
 //! Removes the facets whose flag is set, keeping the others (and part/source) in order.
-void remove_facets(engine::IndexedSoup& s, const std::vector<char>& removed)
+//! Returns old id -> new id (invalid_id = removed), or an empty map when none was removed.
+std::vector<std::uint32_t> remove_facets(engine::IndexedSoup& s, const std::vector<char>& removed)
 {
+    if (std::find(removed.begin(), removed.end(), char{1}) == removed.end())
+        return {};
+    std::vector<std::uint32_t> new_id(s.triangles.size(), engine::invalid_id);
     std::size_t kept = 0;
     for (std::size_t f = 0; f < s.triangles.size(); ++f)
     {
@@ -75,11 +79,13 @@ void remove_facets(engine::IndexedSoup& s, const std::vector<char>& removed)
         s.triangles[kept] = s.triangles[f];
         s.part[kept] = s.part[f];
         s.source_facet[kept] = s.source_facet[f];
+        new_id[f] = static_cast<std::uint32_t>(kept);
         ++kept;
     }
     s.triangles.resize(kept);
     s.part.resize(kept);
     s.source_facet.resize(kept);
+    return new_id;
 }
 
 void append_facet(engine::IndexedSoup& s, const Tri& t, std::size_t like)
@@ -96,18 +102,28 @@ std::uint32_t append_vertex(engine::IndexedSoup& s, const Vec3& p)
 }
 
 //! Replaces \p from by \p to in every facet; removes the facets left with a repeated vertex.
-void merge_into(engine::IndexedSoup& s, std::uint32_t to, std::uint32_t from)
+//! Returns the change (the facets that had \p from and stay are changed).
+engine::SurfaceChange merge_into(engine::IndexedSoup& s, std::uint32_t to, std::uint32_t from)
 {
     std::vector<char> removed(s.triangles.size(), 0);
+    std::vector<std::uint32_t> touched;
     for (std::size_t f = 0; f < s.triangles.size(); ++f)
     {
         Tri& t = s.triangles[f];
+        const bool had = has(t, from);
         for (auto& v : t)
             if (v == from)
                 v = to;
+        // Any facet with a repeated vertex goes, also one that had it before the merge.
         removed[f] = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+        if (had && !removed[f])
+            touched.push_back(static_cast<std::uint32_t>(f));
     }
-    remove_facets(s, removed);
+    engine::SurfaceChange change;
+    change.new_facet_id = remove_facets(s, removed);
+    for (const auto f : touched)
+        change.changed_facets.push_back(change.new_facet_id.empty() ? f : change.new_facet_id[f]);
+    return change;
 }
 
 //! Ear clipping of a planar-ish polygon (vertex ids in order) projected on its Newell plane.
@@ -282,10 +298,11 @@ Edit fill_hole(std::vector<std::uint32_t> loop)
     return e;
 }
 
-void apply_edit(engine::IndexedSoup& s, Edit& edit)
+engine::SurfaceChange apply_edit(engine::IndexedSoup& s, Edit& edit)
 {
     const std::string what = edit.label();
     s.materialize();
+    engine::SurfaceChange change;
     switch (edit.kind)
     {
     case Edit::Kind::DeleteFacets:
@@ -294,7 +311,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         std::vector<char> removed(s.triangles.size(), 0);
         for (const auto f : ids)
             removed[f] = 1;
-        remove_facets(s, removed);
+        change.new_facet_id = remove_facets(s, removed);
         break;
     }
     case Edit::Kind::FlipFacets:
@@ -302,6 +319,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         const auto ids = checked_facets(s, edit.facets, what);
         for (const auto f : ids)
             std::swap(s.triangles[f][1], s.triangles[f][2]);
+        change.changed_facets = ids;
         break;
     }
     case Edit::Kind::MergeVertices:
@@ -310,7 +328,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         check_vertex(s, edit.v1, what);
         if (edit.v0 == edit.v1)
             throw EditError(what + ": the two vertices are the same");
-        merge_into(s, edit.v0, edit.v1);
+        change = merge_into(s, edit.v0, edit.v1);
         break;
     }
     case Edit::Kind::CollapseEdge:
@@ -320,7 +338,8 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         if (edit.v0 == edit.v1 || edge_facets(s, edit.v0, edit.v1).empty())
             throw EditError(what + ": no such edge");
         s.positions[edit.v0] = 0.5 * (s.positions[edit.v0] + s.positions[edit.v1]);
-        merge_into(s, edit.v0, edit.v1);
+        change = merge_into(s, edit.v0, edit.v1);
+        change.moved_vertices = {edit.v0};
         break;
     }
     case Edit::Kind::SwapEdge:
@@ -350,6 +369,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         const std::uint32_t a = t1[0], b = t1[1];
         s.triangles[faces[0]] = {a, q, p};
         s.triangles[faces[1]] = {q, b, p};
+        change.changed_facets = faces;
         break;
     }
     case Edit::Kind::SplitEdge:
@@ -368,6 +388,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
             s.triangles[f] = {t[0], m, t[2]};
             append_facet(s, {m, t[1], t[2]}, f);
         }
+        change.changed_facets = faces; // the halves appended after them are changed anyway
         break;
     }
     case Edit::Kind::SplitFacet:
@@ -380,6 +401,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         s.triangles[f] = {t[0], t[1], m};
         append_facet(s, {t[1], t[2], m}, f);
         append_facet(s, {t[2], t[0], m}, f);
+        change.changed_facets = {f};
         break;
     }
     case Edit::Kind::MoveVertex:
@@ -390,6 +412,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
             throw EditError(what + ": the position is not finite");
         edit.before = s.positions[edit.v0];
         s.positions[edit.v0] = edit.position;
+        change.moved_vertices = {edit.v0};
         break;
     }
     case Edit::Kind::FillHole:
@@ -410,6 +433,7 @@ void apply_edit(engine::IndexedSoup& s, Edit& edit)
         break;
     }
     }
+    return change;
 }
 
 void revert_edit(engine::IndexedSoup& s, const Edit& edit)
@@ -421,24 +445,17 @@ void revert_edit(engine::IndexedSoup& s, const Edit& edit)
             std::swap(s.triangles[f][1], s.triangles[f][2]);
 }
 
-std::vector<std::vector<std::uint32_t>> boundary_loops(const engine::IndexedSoup& s)
+namespace {
+
+//! Fill-order half-edges of the boundary: the facet goes a -> b, the hole's facets go b -> a.
+struct Half
 {
-    const engine::EdgeTable table = engine::build_edge_table(s.triangles, s.vertex_count());
-    // Fill-order half-edges: the facet goes a -> b, the hole's facets must go b -> a.
-    struct Half
-    {
-        std::uint32_t from, to;
-    };
-    std::vector<Half> halves;
-    for (std::size_t e = 0; e < table.size(); ++e)
-    {
-        if (table.use_count(e) != 1)
-            continue;
-        const std::uint32_t use = table.uses[table.offsets[e]];
-        const Tri& t = s.triangles[engine::EdgeTable::facet(use)];
-        const int c = engine::EdgeTable::corner(use);
-        halves.push_back({t[static_cast<std::size_t>((c + 1) % 3)], t[static_cast<std::size_t>(c)]});
-    }
+    std::uint32_t from, to;
+};
+
+//! Chains the halves (in edge-table order) into closed loops.
+std::vector<std::vector<std::uint32_t>> chain_loops(const std::vector<Half>& halves)
+{
     std::multimap<std::uint32_t, std::size_t> outgoing;
     for (std::size_t i = 0; i < halves.size(); ++i)
         outgoing.emplace(halves[i].from, i);
@@ -478,6 +495,53 @@ std::vector<std::vector<std::uint32_t>> boundary_loops(const engine::IndexedSoup
             loops.push_back(std::move(loop));
     }
     return loops;
+}
+
+} // namespace
+
+std::vector<std::vector<std::uint32_t>> boundary_loops(const engine::IndexedSoup& s)
+{
+    const engine::EdgeTable table = engine::build_edge_table(s.triangles, s.vertex_count());
+    std::vector<Half> halves;
+    for (std::size_t e = 0; e < table.size(); ++e)
+    {
+        if (table.use_count(e) != 1)
+            continue;
+        const std::uint32_t use = table.uses[table.offsets[e]];
+        const Tri& t = s.triangles[engine::EdgeTable::facet(use)];
+        const int c = engine::EdgeTable::corner(use);
+        halves.push_back({t[static_cast<std::size_t>((c + 1) % 3)], t[static_cast<std::size_t>(c)]});
+    }
+    return chain_loops(halves);
+}
+
+std::vector<std::vector<std::uint32_t>> boundary_loops(const engine::IndexedSoup& s, const engine::Diagnosis& d)
+{
+    const engine::ElementSet* boundary = d.report.find_flagged("boundary_edge");
+    if (!boundary || boundary->ids.empty())
+        return {};
+    // The boundary edges in edge-table order (v0 < v1, sorted); find each one's only use by
+    // one pass over the facets, looking up only corners whose both ends are on the boundary.
+    std::vector<std::uint64_t> keys;
+    std::vector<char> on_boundary(s.vertex_count(), 0);
+    for (std::size_t i = 0; i + 1 < boundary->ids.size(); i += 2)
+    {
+        keys.push_back((std::uint64_t{boundary->ids[i]} << 32) | boundary->ids[i + 1]);
+        on_boundary[boundary->ids[i]] = on_boundary[boundary->ids[i + 1]] = 1;
+    }
+    std::vector<Half> halves(keys.size(), Half{engine::invalid_id, engine::invalid_id});
+    for (const Tri& t : s.triangles)
+        for (std::size_t c = 0; c < 3; ++c)
+        {
+            const std::uint32_t a = t[c], b = t[(c + 1) % 3];
+            if (a == b || !on_boundary[a] || !on_boundary[b])
+                continue;
+            const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+            const auto it = std::lower_bound(keys.begin(), keys.end(), key);
+            if (it != keys.end() && *it == key)
+                halves[static_cast<std::size_t>(it - keys.begin())] = {b, a};
+        }
+    return chain_loops(halves);
 }
 
 } // namespace app

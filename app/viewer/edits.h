@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "engine/core/soup.h"
+#include "engine/repair/diagnose.h"
 
 namespace app {
 
@@ -70,7 +71,12 @@ Edit fill_hole(std::vector<std::uint32_t> loop);
 
 //! \brief Applies \p edit to \p surface in place (materializes part/source_facet first).
 //! For MoveVertex, edit.before is set to the old position. \throw EditError, surface unchanged.
-void apply_edit(engine::IndexedSoup& surface, Edit& edit);
+//! \return What the edit did, for engine::rediagnose(): the facets kept (old -> new id; a
+//! delete, merge or collapse removes facets and keeps the others in order; the map is empty
+//! when none was removed), the kept facets whose corners changed (flip, swap, the facets of a
+//! merged vertex, the split facets; appended facets are implied) and the moved vertices (move,
+//! the kept vertex of a collapse).
+engine::SurfaceChange apply_edit(engine::IndexedSoup& surface, Edit& edit);
 
 //! \brief Undoes a count-preserving edit (can_revert()) applied last. \pre edit.can_revert().
 void revert_edit(engine::IndexedSoup& surface, const Edit& edit);
@@ -81,5 +87,9 @@ void revert_edit(engine::IndexedSoup& surface, const Edit& edit);
 //! boundary edge (v0 < v1 order of the edge table) each loop starts from. Open chains (at
 //! non-manifold vertices that do not close) are left out.
 std::vector<std::vector<std::uint32_t>> boundary_loops(const engine::IndexedSoup& surface);
+//! The same loops from \p diagnosis = engine::diagnose(\p surface) (its boundary_edge set):
+//! one pass over the facets, no edge table; nothing at all for a closed surface.
+std::vector<std::vector<std::uint32_t>> boundary_loops(const engine::IndexedSoup& surface,
+                                                       const engine::Diagnosis& diagnosis);
 
 } // namespace app

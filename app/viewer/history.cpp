@@ -110,13 +110,18 @@ ModelPtr History::rebuild(const Plan& plan, engine::Progress& progress)
 {
     if (plan.edits.empty())
         return plan.base;
+    // The edits' changes composed into one, so the replay is re-diagnosed once from the
+    // checkpoint's diagnosis.
     engine::IndexedSoup surface = plan.base->surface;
+    engine::SurfaceChange change;
     for (Edit edit : plan.edits)
     {
         progress.throw_if_stopped();
-        apply_edit(surface, edit);
+        const std::size_t facets = surface.facet_count();
+        const engine::SurfaceChange step = apply_edit(surface, edit);
+        change = engine::compose_changes(change, step, plan.base->surface.facet_count(), facets);
     }
-    return derive_model(*plan.base, std::move(surface), plan.label, progress);
+    return derive_edited_model(*plan.base, std::move(surface), change, plan.label, progress);
 }
 
 void History::move_to(std::size_t index, ModelPtr model)

@@ -325,9 +325,9 @@ std::string Session::edit(Edit edit)
     return start(
         [base = document_.share_model(), edit = std::move(edit)](engine::Progress& progress) mutable {
             engine::IndexedSoup surface = base->surface;
-            apply_edit(surface, edit);
+            const engine::SurfaceChange change = apply_edit(surface, edit);
             WorkResult result;
-            result.model = derive_model(*base, std::move(surface), edit.label(), progress);
+            result.model = derive_edited_model(*base, std::move(surface), change, edit.label(), progress);
             result.edit = std::move(edit);
             add_draw_data(result);
             return result;

@@ -4,7 +4,10 @@
 
 #include "engine/repair/diagnose.h"
 #include "fixtures.h"
+#include "viewer/document.h"
 #include "viewer/edits.h"
+#include "viewer/history.h"
+#include "viewer/load.h"
 
 namespace {
 
@@ -163,4 +166,151 @@ TEST_CASE("boundary_loops: a closed surface has none, two holes give two loops",
     for (const auto& l : loops)
         edges += l.size();
     CHECK(edges == engine::diagnose(s).boundary_edges);
+}
+
+// ---- the diagnosis after an edit: engine::rediagnose from the edit's reported change ----
+
+namespace {
+
+//! Every field of two diagnoses, the floating sums bit for bit (report.seconds apart).
+void require_same(const engine::Diagnosis& inc, const engine::Diagnosis& full)
+{
+    REQUIRE(inc.facets == full.facets);
+    REQUIRE(inc.vertices == full.vertices);
+    REQUIRE(inc.parts == full.parts);
+    REQUIRE(inc.edges == full.edges);
+    REQUIRE(inc.boundary_edges == full.boundary_edges);
+    REQUIRE(inc.nonmanifold_edges == full.nonmanifold_edges);
+    REQUIRE(inc.inconsistent_edges == full.inconsistent_edges);
+    REQUIRE(inc.shells == full.shells);
+    REQUIRE(inc.degenerate_facets == full.degenerate_facets);
+    REQUIRE(inc.duplicate_facets == full.duplicate_facets);
+    REQUIRE(inc.high_aspect_facets == full.high_aspect_facets);
+    REQUIRE(inc.slivers == full.slivers);
+    REQUIRE(inc.area == full.area);
+    REQUIRE(inc.signed_volume == full.signed_volume);
+    REQUIRE(inc.bbox.min == full.bbox.min);
+    REQUIRE(inc.bbox.max == full.bbox.max);
+    REQUIRE(inc.shell_of_facet == full.shell_of_facet);
+    REQUIRE(inc.report.counts == full.report.counts);
+    REQUIRE(inc.report.flagged.size() == full.report.flagged.size());
+    for (std::size_t i = 0; i < full.report.flagged.size(); ++i)
+    {
+        INFO("set " << full.report.flagged[i].kind);
+        REQUIRE(inc.report.flagged[i].kind == full.report.flagged[i].kind);
+        REQUIRE(inc.report.flagged[i].ids == full.report.flagged[i].ids);
+    }
+}
+
+//! The first edge (v0, v1) of a facet that \p make accepts on \p s (tries facets in order).
+app::Edit first_applicable(const IndexedSoup& s, app::Edit (*make)(std::uint32_t, std::uint32_t))
+{
+    for (std::size_t f = 0; f < s.facet_count(); ++f)
+        for (std::size_t c = 0; c < 3; ++c)
+        {
+            app::Edit e = make(s.triangles[f][c], s.triangles[f][(c + 1) % 3]);
+            IndexedSoup copy = s;
+            try
+            {
+                app::apply_edit(copy, e);
+                return e;
+            }
+            catch (const app::EditError&)
+            {
+            }
+        }
+    FAIL("no edge accepts the edit");
+    return {};
+}
+
+//! Each kind of viewer edit on \p model: derive_edited_model() (rediagnose from the reported
+//! change) against a full diagnosis, and the holes from the diagnosis against boundary_loops().
+void check_edits_on(const std::string& relative)
+{
+    const app::ModelPtr loaded = app::load_model(fixtures::corpus(relative), engine::no_progress());
+    const IndexedSoup& s = loaded->surface;
+    const std::uint32_t n = static_cast<std::uint32_t>(s.facet_count());
+    std::vector<app::Edit> edits = {
+        app::delete_facets({1, n / 3, n / 2, n - 1}),
+        app::flip_facets({0, n / 4}),
+        app::merge_vertices(s.triangles[n / 5][0], s.triangles[n / 5][1]),
+        app::merge_vertices(s.triangles[n / 7][0], s.triangles[n / 2][2]), // far apart: a pinch
+        app::collapse_edge(s.triangles[n / 6][1], s.triangles[n / 6][2]),
+        first_applicable(s, app::swap_edge),
+        app::split_edge(s.triangles[n / 8][0], s.triangles[n / 8][1]),
+        app::split_facet(n / 9),
+        app::move_vertex(s.triangles[n / 10][0], s.positions[s.triangles[n / 10][1]]),
+        app::move_vertex(s.triangles[n / 11][2], {0.25, -3.0, 7.5}),
+    };
+    for (const auto& loop : loaded->boundary_loops)
+        edits.push_back(app::fill_hole(loop));
+    if (const auto* degenerate = loaded->diagnosis.report.find_flagged("degenerate_facet"))
+        edits.push_back(app::delete_facets({degenerate->ids.begin(), degenerate->ids.end()}));
+    std::size_t incremental = 0;
+    for (app::Edit edit : edits)
+    {
+        INFO(relative << ": " << edit.label());
+        IndexedSoup after = s;
+        const engine::SurfaceChange change = app::apply_edit(after, edit);
+        const auto model = app::derive_edited_model(*loaded, after, change, edit.label(), engine::no_progress());
+        const engine::Diagnosis full = engine::diagnose(after);
+        require_same(model->diagnosis, full);
+        REQUIRE(model->boundary_loops == app::boundary_loops(after));
+        incremental += model->rediagnosed ? 1 : 0;
+    }
+    CHECK(incremental == edits.size()); // none of these touches half the surface
+}
+
+} // namespace
+
+TEST_CASE("derive_edited_model: the diagnosis after each edit equals a full one (fandisk)", "[app][edit]")
+{
+    check_edits_on("common3d/fandisk.obj");
+}
+
+TEST_CASE("derive_edited_model: the diagnosis after each edit equals a full one, open and "
+          "degenerate surfaces (conveyor-fill-holes-bad, thingi10k 96727)",
+          "[app][edit]")
+{
+    check_edits_on("admesh/conveyor-fill-holes-bad.stl");
+    check_edits_on("thingi10k/96727.stl");
+}
+
+TEST_CASE("boundary_loops from the diagnosis: the same loops as from the edge table", "[app][edit]")
+{
+    for (const char* model : {"admesh/conveyor-fill-holes-bad.stl", "thingi10k/50736.stl", "thingi10k/69166.stl"})
+    {
+        INFO(model);
+        const app::ModelPtr loaded = app::load_model(fixtures::corpus(model), engine::no_progress());
+        const auto loops = app::boundary_loops(loaded->surface);
+        CHECK(!loops.empty());
+        CHECK(app::boundary_loops(loaded->surface, loaded->diagnosis) == loops);
+    }
+    CHECK(app::boundary_loops(fixtures::cube_surface(), engine::diagnose(fixtures::cube_surface())).empty());
+}
+
+TEST_CASE("History::rebuild: a replay of several edits is re-diagnosed once, equal to a full "
+          "diagnosis", "[app][edit][history]")
+{
+    const app::ModelPtr loaded =
+        app::load_model(fixtures::corpus("admesh/conveyor-fill-holes-bad.stl"), engine::no_progress());
+    const IndexedSoup& s = loaded->surface;
+    REQUIRE(!loaded->boundary_loops.empty());
+    app::History::Plan plan;
+    plan.base = loaded;
+    plan.label = "replay";
+    plan.edits = {app::fill_hole(loaded->boundary_loops.front()), app::delete_facets({3, 40, 41}),
+                  app::split_facet(7), app::flip_facets({7, 8}),
+                  app::collapse_edge(s.triangles[100][0], s.triangles[100][1]),
+                  app::move_vertex(s.triangles[200][2], {1.0, 2.0, 3.0}),
+                  app::split_edge(s.triangles[300][0], s.triangles[300][1])};
+    const app::ModelPtr rebuilt = app::History::rebuild(plan, engine::no_progress());
+    CHECK(rebuilt->rediagnosed);
+    require_same(rebuilt->diagnosis, engine::diagnose(rebuilt->surface));
+    CHECK(rebuilt->boundary_loops == app::boundary_loops(rebuilt->surface));
+    // the same edits one at a time give the same surface
+    IndexedSoup stepwise = s;
+    for (app::Edit e : plan.edits)
+        app::apply_edit(stepwise, e);
+    CHECK(stepwise.triangles == rebuilt->surface.triangles);
 }
