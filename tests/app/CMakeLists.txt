@@ -19,6 +19,11 @@ target_link_libraries(app_tests PRIVATE surfmend_viewer_core test_support Catch2
                       surfmend_warnings)
 catch_discover_tests(app_tests)
 
+# One edit's re-diagnosis, full vs incremental (a benchmark, not a test):
+#   rediagnose_bench MODEL [REPEAT]   (see app/viewer/README.md for the 2.1 M-facet figures)
+add_executable(rediagnose_bench rediagnose_bench.cpp)
+target_link_libraries(rediagnose_bench PRIVATE surfmend_viewer_core surfmend_warnings)
+
 if(NOT SURFMEND_BUILD_APP)
   return()
 endif()

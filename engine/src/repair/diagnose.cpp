@@ -6,7 +6,6 @@
 #include <numeric>
 
 #include "engine/core/edges.h"
-#include "engine/core/incidence.h"
 #include "engine/core/predicates.h"
 
 namespace engine {
@@ -378,6 +377,64 @@ std::vector<std::uint32_t> merge_facet_set(const ElementSet* old, const std::vec
     return ids;
 }
 
+// Vertex -> facet-corner incidence (CSR) of the few vertices the update looks at: one pass
+// over the facets collects their corners (in facet order), a counting pass files them by
+// vertex. The same pass marks the used vertices. No sort of the surface, nothing allocated per
+// vertex of the surface but two byte flags.
+struct LocalIncidence
+{
+    std::vector<std::uint32_t> vertices; // sorted
+    std::vector<std::uint32_t> offsets;  // vertices.size() + 1
+    std::vector<std::uint32_t> corners;  // facet * 3 + corner
+
+    std::pair<std::uint32_t, std::uint32_t> range(std::uint32_t v) const
+    {
+        const auto it = std::lower_bound(vertices.begin(), vertices.end(), v);
+        if (it == vertices.end() || *it != v)
+            return {0, 0};
+        const auto i = static_cast<std::size_t>(it - vertices.begin());
+        return {offsets[i], offsets[i + 1]};
+    }
+    static std::uint32_t facet(std::uint32_t corner) { return corner / 3; }
+    static std::size_t corner_index(std::uint32_t corner) { return corner % 3; }
+};
+
+LocalIncidence build_local_incidence(const std::vector<Tri>& T, std::size_t vertex_count,
+                                     std::vector<std::uint32_t> marked, std::vector<char>& used)
+{
+    LocalIncidence inc;
+    std::sort(marked.begin(), marked.end());
+    marked.erase(std::unique(marked.begin(), marked.end()), marked.end());
+    std::vector<char> mark(vertex_count, 0);
+    for (const auto v : marked)
+        mark[v] = 1;
+    used.assign(vertex_count, 0);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> hits; // (vertex, corner)
+    const auto nf = static_cast<std::uint32_t>(T.size());
+    for (std::uint32_t f = 0; f < nf; ++f)
+        for (std::uint32_t c = 0; c < 3; ++c) {
+            const std::uint32_t v = T[f][c];
+            used[v] = 1;
+            if (mark[v])
+                hits.push_back({v, f * 3 + c});
+        }
+    inc.vertices = std::move(marked);
+    inc.offsets.assign(inc.vertices.size() + 1, 0);
+    std::vector<std::uint32_t> slot(hits.size());
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+        slot[i] = static_cast<std::uint32_t>(
+            std::lower_bound(inc.vertices.begin(), inc.vertices.end(), hits[i].first) - inc.vertices.begin());
+        ++inc.offsets[slot[i] + 1];
+    }
+    for (std::size_t i = 0; i + 1 < inc.offsets.size(); ++i)
+        inc.offsets[i + 1] += inc.offsets[i];
+    inc.corners.resize(hits.size());
+    std::vector<std::uint32_t> fill(inc.offsets.begin(), inc.offsets.end() - 1);
+    for (std::size_t i = 0; i < hits.size(); ++i)
+        inc.corners[fill[slot[i]]++] = hits[i].second;
+    return inc;
+}
+
 } // namespace
 
 Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, const IndexedSoup& after,
@@ -436,18 +493,6 @@ Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, cons
             gone_facets.push_back(f);
     }
 
-    const VertexIncidence inc = build_vertex_incidence(T, P.size());
-    progress.throw_if_stopped();
-
-    Diagnosis d;
-    d.facets = nf;
-    d.parts = after.part_count();
-    for (std::size_t v = 0; v < P.size(); ++v)
-        if (inc.offsets[v + 1] > inc.offsets[v]) {
-            ++d.vertices;
-            d.bbox.add(P[v]);
-        }
-
     // Edges: the edges of new and gone facets, each with the net change of its use count.
     std::vector<std::pair<std::uint64_t, int>> deltas;
     for (const auto g : fresh_facets)
@@ -459,6 +504,39 @@ Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, cons
             if (T0[f][c] != T0[f][(c + 1) % 3])
                 deltas.push_back({edge_key(T0[f][c], T0[f][(c + 1) % 3]), -1});
     std::sort(deltas.begin(), deltas.end());
+    // Duplicate keys (sorted corners) of new and gone facets.
+    std::vector<Tri> keys;
+    keys.reserve(fresh_facets.size() + gone_facets.size());
+    for (const auto g : fresh_facets)
+        keys.push_back(sorted_key(T[g]));
+    for (const auto f : gone_facets)
+        keys.push_back(sorted_key(T0[f]));
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+    // The incidence of the vertices looked at: each affected edge's smaller vertex, each key's
+    // smallest, each moved vertex.
+    std::vector<std::uint32_t> marked;
+    for (const auto& [key, delta] : deltas)
+        marked.push_back(static_cast<std::uint32_t>(key >> 32));
+    for (const Tri& key : keys)
+        marked.push_back(key[0]);
+    for (const auto v : change.moved_vertices)
+        if (v < P.size())
+            marked.push_back(v);
+    std::vector<char> used;
+    const LocalIncidence inc = build_local_incidence(T, P.size(), std::move(marked), used);
+    progress.throw_if_stopped();
+
+    Diagnosis d;
+    d.facets = nf;
+    d.parts = after.part_count();
+    for (std::size_t v = 0; v < P.size(); ++v)
+        if (used[v]) {
+            ++d.vertices;
+            d.bbox.add(P[v]);
+        }
+
     std::vector<std::uint64_t> affected, fresh_boundary, fresh_nonmanifold, fresh_inconsistent;
     std::ptrdiff_t edges = static_cast<std::ptrdiff_t>(diagnosis.edges);
     for (std::size_t i = 0; i < deltas.size();) {
@@ -471,9 +549,10 @@ Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, cons
         const auto v0 = static_cast<std::uint32_t>(key >> 32), v1 = static_cast<std::uint32_t>(key);
         std::uint32_t uses = 0;
         bool forward[2] = {false, false};
-        for (std::uint32_t k = inc.begin(v0); k < inc.end(v0); ++k) {
-            const Tri& t = T[VertexIncidence::facet(inc.corners[k])];
-            const auto c = static_cast<std::size_t>(VertexIncidence::corner_index(inc.corners[k]));
+        const auto [first0, last0] = inc.range(v0);
+        for (std::uint32_t k = first0; k < last0; ++k) {
+            const Tri& t = T[LocalIncidence::facet(inc.corners[k])];
+            const std::size_t c = LocalIncidence::corner_index(inc.corners[k]);
             if (t[(c + 1) % 3] == v1) { // v0 -> v1: forward
                 if (uses < 2)
                     forward[uses] = true;
@@ -511,9 +590,11 @@ Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, cons
     // Per-facet tests on the new facets and the facets of moved vertices; sums over all.
     std::vector<char> retested = is_new;
     for (const auto v : change.moved_vertices)
-        if (v < P.size())
-            for (std::uint32_t k = inc.begin(v); k < inc.end(v); ++k)
-                retested[VertexIncidence::facet(inc.corners[k])] = 1;
+        if (v < P.size()) {
+            const auto [first, last] = inc.range(v);
+            for (std::uint32_t k = first; k < last; ++k)
+                retested[LocalIncidence::facet(inc.corners[k])] = 1;
+        }
     const double cos_alpha = cos_alpha_of(options);
     std::vector<std::uint32_t> fresh_degenerate, fresh_high_aspect, fresh_slivers;
     for (std::uint32_t f = 0; f < nf; ++f) {
@@ -542,20 +623,13 @@ Diagnosis rediagnose(const IndexedSoup& before, const Diagnosis& diagnosis, cons
 
     // Duplicates: only groups of facets with the key of a new or gone facet can have changed;
     // every other group is the same facets in the same order (the map keeps order).
-    std::vector<Tri> keys;
-    keys.reserve(fresh_facets.size() + gone_facets.size());
-    for (const auto g : fresh_facets)
-        keys.push_back(sorted_key(T[g]));
-    for (const auto f : gone_facets)
-        keys.push_back(sorted_key(T0[f]));
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     std::vector<std::uint32_t> fresh_duplicates;
     for (const Tri& key : keys) {
         bool first = true;
         std::uint32_t last = invalid_id;
-        for (std::uint32_t k = inc.begin(key[0]); k < inc.end(key[0]); ++k) {
-            const std::uint32_t f = VertexIncidence::facet(inc.corners[k]);
+        const auto [first_k, last_k] = inc.range(key[0]);
+        for (std::uint32_t k = first_k; k < last_k; ++k) {
+            const std::uint32_t f = LocalIncidence::facet(inc.corners[k]);
             if (f == last || sorted_key(T[f]) != key)
                 continue; // a facet is listed once per corner at key[0]
             last = f;

@@ -84,12 +84,13 @@ SurfaceChange compose_changes(const SurfaceChange& first, const SurfaceChange& s
 
 //! \brief diagnose(\p after) from \p diagnosis = diagnose(\p before, \p options), where
 //! \p change took \p before to \p after. Equal to the full diagnosis field by field (floating
-//! sums included: they are re-added in facet order), report.seconds apart. Cost: O(n) counting
-//! passes (a vertex -> facet incidence, shells, area and volume sums, bounding box) plus work
-//! in the size of the change: the edges of changed and removed facets are re-classified from
-//! the incidence, the per-facet tests run on changed facets and on the facets of moved
-//! vertices only, duplicates are looked up among the keys of changed and removed facets. No
-//! sort of the whole surface (diagnose() sorts its edges and facet keys).
+//! sums included: they are re-added in facet order), report.seconds apart. Cost: a few linear
+//! passes (one over the facets builds the vertex -> facet incidence of the vertices the change
+//! touches by counting, and marks the used vertices; shells; area and volume sums; bounding
+//! box) plus work in the size of the change: the edges of changed and removed facets are
+//! re-classified from that incidence, the per-facet tests run on changed facets and on the
+//! facets of moved vertices only, duplicates are looked up among the keys of changed and
+//! removed facets. No sort of the whole surface (diagnose() sorts its edges and facet keys).
 //! Falls back to diagnose(\p after) when \p after has fewer vertices than \p before.
 //! \pre \p diagnosis is the diagnosis of \p before with \p options.
 //! \throw InvalidInput if \p diagnosis does not match \p before's facet count, if the change

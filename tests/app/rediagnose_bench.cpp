@@ -1,0 +1,99 @@
+// rediagnose_bench MODEL [REPEAT]: the time of one edit's re-diagnosis in the viewer, before
+// (what derive_model did: engine::diagnose + boundary_loops from an edge table) and after
+// (derive_edited_model: engine::rediagnose from the edit's change + holes from the diagnosis),
+// for each kind of edit on MODEL. Prints a table; no assertion (tests check equality).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "viewer/document.h"
+#include "viewer/edits.h"
+#include "viewer/load.h"
+
+namespace {
+
+double seconds_of(const std::function<void()>& f)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    if (argc < 2)
+    {
+        std::fprintf(stderr, "usage: rediagnose_bench MODEL [REPEAT]\n");
+        return 2;
+    }
+    const int repeat = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+    double load_s = 0.0;
+    app::ModelPtr model;
+    load_s = seconds_of([&] { model = app::load_model(argv[1], engine::no_progress()); });
+    const engine::IndexedSoup& s = model->surface;
+    const auto n = static_cast<std::uint32_t>(s.facet_count());
+    std::printf("%s: %u facets, %zu vertices, loaded in %.2f s (diagnose %.3f s)\n", argv[1], n,
+                s.vertex_count(), load_s, model->diagnosis.report.seconds);
+    std::vector<app::Edit> edits = {
+        app::delete_facets({n / 3, n / 3 + 1, n / 2}),
+        app::flip_facets({n / 4}),
+        app::split_facet(n / 5),
+        app::split_edge(s.triangles[n / 6][0], s.triangles[n / 6][1]),
+        app::collapse_edge(s.triangles[n / 7][0], s.triangles[n / 7][1]),
+        app::move_vertex(s.triangles[n / 8][0], s.positions[s.triangles[n / 8][0]] * 1.01),
+    };
+    if (!model->boundary_loops.empty())
+        edits.push_back(app::fill_hole(model->boundary_loops.front()));
+    std::printf("%-28s %10s %10s %10s %10s %8s\n", "edit (median of runs)", "full ms", "diag ms", "incr ms",
+                "rediag ms", "speedup");
+    for (app::Edit edit : edits)
+    {
+        engine::IndexedSoup after = s;
+        const engine::SurfaceChange change = app::apply_edit(after, edit);
+        std::vector<double> full, incremental, diag, rediag;
+        bool same = true, rediagnosed = true;
+        for (int r = 0; r < repeat; ++r)
+        {
+            app::ModelPtr a, b;
+            engine::IndexedSoup for_full = after, for_incremental = after; // copies not timed
+            // Before: what derive_model() did for every edit until rediagnose (main b962309).
+            full.push_back(seconds_of([&] {
+                auto m = std::make_shared<app::Model>();
+                m->surface = std::move(for_full);
+                m->diagnosis = engine::diagnose(m->surface);
+                m->boundary_loops = app::boundary_loops(m->surface);
+                a = std::move(m);
+            }));
+            incremental.push_back(seconds_of([&] {
+                b = app::derive_edited_model(*model, std::move(for_incremental), change, edit.label(),
+                                             engine::no_progress());
+            }));
+            diag.push_back(a->diagnosis.report.seconds);
+            rediag.push_back(b->diagnosis.report.seconds);
+            same = same && a->diagnosis.report.counts == b->diagnosis.report.counts &&
+                   a->diagnosis.shell_of_facet == b->diagnosis.shell_of_facet &&
+                   a->boundary_loops == b->boundary_loops;
+            rediagnosed = rediagnosed && b->rediagnosed;
+        }
+        std::printf("%-28s %10.2f %10.2f %10.2f %10.2f %7.1fx%s%s\n", edit.label().substr(0, 28).c_str(),
+                    1e3 * median(full), 1e3 * median(diag), 1e3 * median(incremental), 1e3 * median(rediag),
+                    median(full) / median(incremental), same ? "" : "  DIFFERENT", rediagnosed ? "" : "  (full)");
+    }
+    std::printf("full = diagnose + boundary_loops(edge table), as derive_model did before; incr = "
+                "derive_edited_model (surface moved in, not copied); diag/rediag = the diagnosis alone "
+                "(report.seconds)\n");
+    return 0;
+}
