@@ -131,6 +131,7 @@ std::string capture_report_json(const CaptureInfo& info)
             {"path", info.model->path},
             {"step", info.model->step},
             {"holes", info.model->boundary_loops.size()},
+            {"rediagnosed", info.model->rediagnosed},
             {"format", info.model->format},
             {"facets", d.facets},
             {"vertices", d.vertices},

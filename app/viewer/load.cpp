@@ -24,7 +24,7 @@ ModelPtr load_model(const std::string& path, engine::Progress& progress)
         model->weld_report = std::move(weld.report);
     }
     model->diagnosis = engine::diagnose(model->surface, {}, progress);
-    model->boundary_loops = boundary_loops(model->surface);
+    model->boundary_loops = boundary_loops(model->surface, model->diagnosis);
     model->load_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return model;

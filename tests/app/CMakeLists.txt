@@ -137,6 +137,7 @@ export ${edit_dir}/before.stl
 expect-facets 165
 fill-hole 0
 expect-facets 170
+screenshot ${edit_dir}/filled.png
 undo
 expect-facets 165
 redo
@@ -193,9 +194,14 @@ if(can_check_pixels AND MESHSTATS_PYTHON)
            COMMAND ${Python3_EXECUTABLE} -c
                    "import json,sys; j=json.load(open(sys.argv[1])); r=j['reports'][-1]; sys.exit(0 if r['stage']=='diagnose' and r['counts']['boundary_edges']==0 else 1)"
                    ${edit_dir}/fixed.json)
+  # the fill was re-diagnosed incrementally (derive_edited_model), and counted the same facets
+  add_test(NAME viewer_edit_rediagnosed
+           COMMAND ${Python3_EXECUTABLE} -c
+                   "import json,sys; m=json.load(open(sys.argv[1]))['model']; sys.exit(0 if m['rediagnosed'] is True and m['facets']==170 and m['step'].startswith('fill hole') else 1)"
+                   ${edit_dir}/filled.png.json)
   set_tests_properties(viewer_edit_exported_closed viewer_edit_exported_obj_closed
                        viewer_edit_undo_restores_facets viewer_edit_pick_pixels viewer_edit_report_json
-                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_session_files)
+                       viewer_edit_rediagnosed PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_session_files)
 endif()
 
 # Box select and grow by zone select the whole (single-shell) model; the count is in the sidecar.

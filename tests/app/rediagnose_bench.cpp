@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "viewer/document.h"
+#include "viewer/draw_data.h"
 #include "viewer/edits.h"
 #include "viewer/load.h"
 
@@ -91,6 +92,24 @@ int main(int argc, char** argv)
         std::printf("%-28s %10.2f %10.2f %10.2f %10.2f %7.1fx%s%s\n", edit.label().substr(0, 28).c_str(),
                     1e3 * median(full), 1e3 * median(diag), 1e3 * median(incremental), 1e3 * median(rediag),
                     median(full) / median(incremental), same ? "" : "  DIFFERENT", rediagnosed ? "" : "  (full)");
+    }
+    {
+        // The rest of an edit's worker job (Session::edit), for scale: the copy of the surface,
+        // apply_edit, and the draw arrays (to_draw_data + the coarse stand-in), all of the surface.
+        app::Edit edit = app::flip_facets({n / 4});
+        engine::IndexedSoup copy;
+        engine::SurfaceChange change;
+        const double copy_s = seconds_of([&] {
+            copy = s;
+            change = app::apply_edit(copy, edit);
+        });
+        const auto edited = app::derive_edited_model(*model, std::move(copy), change, edit.label(), engine::no_progress());
+        const double draw_s = seconds_of([&] {
+            app::DrawData data = app::to_draw_data(edited->surface, &edited->diagnosis.report);
+            app::add_lod(data, edited->surface);
+        });
+        std::printf("rest of the edit's job (flip): copy + apply_edit %.2f ms, draw arrays + stand-in %.2f ms\n",
+                    1e3 * copy_s, 1e3 * draw_s);
     }
     std::printf("full = diagnose + boundary_loops(edge table), as derive_model did before; incr = "
                 "derive_edited_model (surface moved in, not copied); diag/rediag = the diagnosis alone "
