@@ -19,6 +19,11 @@ target_link_libraries(app_tests PRIVATE surfmend_viewer_core test_support Catch2
                       surfmend_warnings)
 catch_discover_tests(app_tests)
 
+# One edit's re-diagnosis, full vs incremental (a benchmark, not a test):
+#   rediagnose_bench MODEL [REPEAT]   (see app/viewer/README.md for the 2.1 M-facet figures)
+add_executable(rediagnose_bench rediagnose_bench.cpp)
+target_link_libraries(rediagnose_bench PRIVATE surfmend_viewer_core surfmend_warnings)
+
 if(NOT SURFMEND_BUILD_APP)
   return()
 endif()
@@ -132,6 +137,7 @@ export ${edit_dir}/before.stl
 expect-facets 165
 fill-hole 0
 expect-facets 170
+screenshot ${edit_dir}/filled.png
 undo
 expect-facets 165
 redo
@@ -188,9 +194,14 @@ if(can_check_pixels AND MESHSTATS_PYTHON)
            COMMAND ${Python3_EXECUTABLE} -c
                    "import json,sys; j=json.load(open(sys.argv[1])); r=j['reports'][-1]; sys.exit(0 if r['stage']=='diagnose' and r['counts']['boundary_edges']==0 else 1)"
                    ${edit_dir}/fixed.json)
+  # the fill was re-diagnosed incrementally (derive_edited_model), and counted the same facets
+  add_test(NAME viewer_edit_rediagnosed
+           COMMAND ${Python3_EXECUTABLE} -c
+                   "import json,sys; m=json.load(open(sys.argv[1]))['model']; sys.exit(0 if m['rediagnosed'] is True and m['facets']==170 and m['step'].startswith('fill hole') else 1)"
+                   ${edit_dir}/filled.png.json)
   set_tests_properties(viewer_edit_exported_closed viewer_edit_exported_obj_closed
                        viewer_edit_undo_restores_facets viewer_edit_pick_pixels viewer_edit_report_json
-                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_session_files)
+                       viewer_edit_rediagnosed PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_session_files)
 endif()
 
 # Box select and grow by zone select the whole (single-shell) model; the count is in the sidecar.
