@@ -53,9 +53,10 @@ struct MeshOptions
     double cleanup_split_ratio = 10.0;
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
-    //! Where the finished mesh has crossing triangles, mesh again (at most this many times)
-    //! with smaller sizes around them (half the crossing triangles' longest edge, graded) and
-    //! keep the round with the fewest crossing pairs + edges not shared by two triangles.
+    //! Where the finished mesh has crossing triangles (not more than 2 % of them), mesh again
+    //! (at most this many times, each retry within the first round's time) with smaller sizes
+    //! around them (half the pair's longest edge, then half of min(edge, target size), graded)
+    //! and keep the round with the fewest crossing pairs + edges not shared by two triangles.
     int crossing_retries = 2;
     //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
     //! per initial front edge). Running out ends the patch (ear clipping) with a warning and
