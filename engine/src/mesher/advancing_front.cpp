@@ -528,6 +528,13 @@ private:
     void swap_pass(int pass);
     void smooth_pass();
     void split_pass();
+    //! Splits edge a-b of t0 = (a, b, c) and t1 = (b, a, d) at the new vertex m:
+    //! t0 = (a, m, c), t1 = (b, m, d) and two new (m, b, c), (m, a, d); opp_ and the mesh-edge
+    //! map follow, the halves of a-b stay unswappable when \p on_curve. \p o_* are the
+    //! corners across b-c, c-a, a-d and d-b before the split.
+    void split_pair(std::uint32_t t0, std::uint32_t t1, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                    std::uint32_t d, std::uint32_t m, std::uint32_t o_bc, std::uint32_t o_ca, std::uint32_t o_ad,
+                    std::uint32_t o_db, bool on_curve, const char* info);
     Vec3 curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const;
     // improvement (quality6)
     void apply_swap(std::uint32_t t0, std::uint32_t k0, std::uint32_t t1, std::uint32_t k1);
@@ -2319,12 +2326,6 @@ void Mesher::split_pass()
     const double bad = 30.0 * 3.14159265358979323846 / 180.0;
     const std::uint32_t nt0 = static_cast<std::uint32_t>(tris_.size());
     std::vector<std::uint8_t> touched(nt0, 0);
-    auto link = [&](std::uint32_t x, std::uint32_t y)
-    {
-        opp_[x] = y;
-        if (y != invalid_id)
-            opp_[y] = x;
-    };
     for (std::uint32_t t0 = 0; t0 < nt0; ++t0)
     {
         if ((t0 & 511u) == 0)
@@ -2376,33 +2377,54 @@ void Mesher::split_pass()
         const std::uint32_t m = add_vertex(M, bg_normal_[hit.facet],
                                            size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w), 0);
         vpatch_[m] = patch;
-        const std::uint32_t t2 = static_cast<std::uint32_t>(tris_.size()), t3 = t2 + 1;
-        tris_[t0] = {a, m, c};
-        tris_[t1] = {b, m, d};
-        tris_.push_back({m, b, c});
-        tris_.push_back({m, a, d});
-        for (const std::uint32_t src : {t0, t1})
-        {
-            tpatch_.push_back(tpatch_[src]);
-            tsrc_.push_back(tsrc_[src]);
-            tref_.push_back(tref_[src]);
-            talive_.push_back(1);
-        }
-        opp_.resize(3 * tris_.size(), invalid_id);
-        link(3 * t0 + 0, 3 * t3 + 0); // a-m
-        link(3 * t0 + 1, 3 * t2 + 2); // m-c
-        link(3 * t0 + 2, o_ca);
-        link(3 * t2 + 0, 3 * t1 + 0); // m-b
-        link(3 * t2 + 1, o_bc);
-        link(3 * t1 + 1, 3 * t3 + 2); // m-d
-        link(3 * t1 + 2, o_db);
-        link(3 * t3 + 1, o_ad);
-        ecount_.erase(ukey(a, b));
-        for (const std::uint32_t x : {a, b, c, d})
-            ecount_[ukey(m, x)] = 2;
+        split_pair(t0, t1, a, b, c, d, m, o_bc, o_ca, o_ad, o_db, false, "split");
         touched[t0] = touched[t1] = 1;
         ++splits_;
     }
+}
+
+void Mesher::split_pair(std::uint32_t t0, std::uint32_t t1, std::uint32_t a, std::uint32_t b, std::uint32_t c,
+                        std::uint32_t d, std::uint32_t m, std::uint32_t o_bc, std::uint32_t o_ca, std::uint32_t o_ad,
+                        std::uint32_t o_db, bool on_curve, const char* info)
+{
+    auto link = [&](std::uint32_t x, std::uint32_t y)
+    {
+        opp_[x] = y;
+        if (y != invalid_id)
+            opp_[y] = x;
+    };
+    const std::uint32_t t2 = static_cast<std::uint32_t>(tris_.size()), t3 = t2 + 1;
+    tris_[t0] = {a, m, c};
+    tris_[t1] = {b, m, d};
+    tris_.push_back({m, b, c});
+    tris_.push_back({m, a, d});
+    for (const std::uint32_t src : {t0, t1})
+    {
+        tpatch_.push_back(tpatch_[src]);
+        tsrc_.push_back(tsrc_[src]);
+        tref_.push_back(tref_[src]);
+        talive_.push_back(1);
+        if (trace_)
+            tinfo_.push_back(info);
+    }
+    opp_.resize(3 * tris_.size(), invalid_id);
+    // The halves of a-b: across each other inside a patch, unswappable on a curve.
+    link(3 * t0 + 0, on_curve ? invalid_id : 3 * t3 + 0); // a-m
+    link(3 * t0 + 1, 3 * t2 + 2);                         // m-c
+    link(3 * t0 + 2, o_ca);
+    link(3 * t2 + 0, on_curve ? invalid_id : 3 * t1 + 0); // m-b
+    link(3 * t2 + 1, o_bc);
+    if (on_curve)
+    {
+        link(3 * t1 + 0, invalid_id); // b-m
+        link(3 * t3 + 0, invalid_id); // m-a
+    }
+    link(3 * t1 + 1, 3 * t3 + 2); // m-d
+    link(3 * t1 + 2, o_db);
+    link(3 * t3 + 1, o_ad);
+    ecount_.erase(ukey(a, b));
+    for (const std::uint32_t x : {a, b, c, d})
+        ecount_[ukey(m, x)] = 2;
 }
 
 Vec3 Mesher::curve_point(const Curve& c, std::uint32_t curve_id, double arc, std::uint32_t& seg) const
@@ -2840,12 +2862,6 @@ std::size_t Mesher::curve_split_pass()
     const VertexIncidence ring = build_vertex_incidence(tris_, pos_.size());
     std::vector<std::uint8_t> touched(nt0, 0);
     std::unordered_set<std::uint64_t> moved;
-    auto link = [&](std::uint32_t x, std::uint32_t y)
-    {
-        opp_[x] = y;
-        if (y != invalid_id)
-            opp_[y] = x;
-    };
     std::size_t done = 0;
     for (std::uint32_t t0 = 0; t0 < nt0; ++t0)
     {
@@ -2926,34 +2942,7 @@ std::size_t Mesher::curve_split_pass()
         feature_edges_.erase(ukey(a, b));
         feature_edges_.insert(ukey(a, m));
         feature_edges_.insert(ukey(m, b));
-        const std::uint32_t t2 = static_cast<std::uint32_t>(tris_.size()), t3 = t2 + 1;
-        tris_[t0] = {a, m, c};
-        tris_[t1] = {b, m, d};
-        tris_.push_back({m, b, c});
-        tris_.push_back({m, a, d});
-        for (const std::uint32_t src : {t0, t1})
-        {
-            tpatch_.push_back(tpatch_[src]);
-            tsrc_.push_back(tsrc_[src]);
-            tref_.push_back(tref_[src]);
-            talive_.push_back(1);
-            if (trace_)
-                tinfo_.push_back("curve split");
-        }
-        opp_.resize(3 * tris_.size(), invalid_id);
-        link(3 * t0 + 0, invalid_id); // a-m: curve
-        link(3 * t0 + 1, 3 * t2 + 2); // m-c
-        link(3 * t0 + 2, o_ca);
-        link(3 * t2 + 0, invalid_id); // m-b: curve
-        link(3 * t2 + 1, o_bc);
-        link(3 * t1 + 0, invalid_id); // b-m: curve
-        link(3 * t1 + 1, 3 * t3 + 2); // m-d
-        link(3 * t1 + 2, o_db);
-        link(3 * t3 + 0, invalid_id); // m-a: curve
-        link(3 * t3 + 1, o_ad);
-        ecount_.erase(ukey(a, b));
-        for (const std::uint32_t x : {a, b, c, d})
-            ecount_[ukey(m, x)] = 2;
+        split_pair(t0, t1, a, b, c, d, m, o_bc, o_ca, o_ad, o_db, true, "curve split");
         touched[t0] = touched[t1] = 1;
         moved.insert(ukey(b, c));
         moved.insert(ukey(a, d));
