@@ -339,7 +339,8 @@ endif()
 # thingi10k/55581.stl: the automatic repair (run-all) leaves a messy region, two clusters of
 # overlapping slivers and inner walls at y = -0.6 .. -1.2 beside the bore (scripts/yardstick.py:
 # not clean; meshstats after the repair: 2 boundary, 28 non-manifold edges, 4 duplicate facets,
-# 7 self-intersecting pairs). By hand: weld the split vertices again, delete the 66 facets on
+# 7 self-intersecting pairs; session 6: the gaps stage now removes 4 lone facets first). By hand:
+# weld the split vertices again, delete the 62 facets on
 # non-manifold / open / inconsistent edges, then the 2 facets left hanging by a corner, let the
 # gaps stage fill the two clean holes, mesh, export. The expect-facets lines stop the script
 # with a clear message if the automatic stages change the ids the selections name.
@@ -351,8 +352,8 @@ file(WRITE ${handfix_dir}/session.txt
 open ${HANDFIX_MODEL}
 run-all
 run weld
-expect-facets 258
-select facets 26 27 28 30 31 32 46 47 48 49 50 51 52 53 54 56 58 60 63 64 65 66 67 68 69 70 72 73 74 75 84 86 88 90 91 92 93 121 134 139 163 168 172 174 176 177 178 179 180 183 184 185 186 187 212 213 214 215 220 221 231 235 254 255 256 257
+expect-facets 254
+select facets 26 27 28 30 31 32 46 47 48 49 50 51 52 53 54 56 58 60 63 64 65 66 67 68 70 71 72 81 83 85 87 88 89 90 118 131 136 160 165 169 171 173 174 175 176 177 180 181 182 183 184 209 210 211 212 217 227 231 250 251 252 253
 delete
 expect-facets 192
 select facets 45 131
