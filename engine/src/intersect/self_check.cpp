@@ -57,6 +57,14 @@ bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b)
     }
     const K::Triangle_3 ta(A(0), A(1), A(2)), tb(B(0), B(1), B(2));
     if (common == 1) {
+        // The other two corners of one facet strictly on one side of the other's plane: they
+        // meet in the shared vertex only (most neighbours; cheap filtered predicates first).
+        const auto ob = CGAL::orientation(A(0), A(1), A(2), B(ib + 1));
+        if (ob != CGAL::COPLANAR && ob == CGAL::orientation(A(0), A(1), A(2), B(ib + 2)))
+            return false;
+        const auto oa = CGAL::orientation(B(0), B(1), B(2), A(ia + 1));
+        if (oa != CGAL::COPLANAR && oa == CGAL::orientation(B(0), B(1), B(2), A(ia + 2)))
+            return false;
         const K::Segment_3 sa(A(ia + 1), A(ia + 2)), sb(B(ib + 1), B(ib + 2));
         return CGAL::do_intersect(ta, sb) || CGAL::do_intersect(tb, sa);
     }
