@@ -4,7 +4,7 @@ include(Catch)
 # Shared fixtures and corpus helpers (generated meshes, the path of ../shared/data/models).
 get_filename_component(SURFMEND_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 set(SURFMEND_SHARED_DIR "${SURFMEND_SHARED_DIR}" CACHE PATH "the shared/ folder (corpus, tools)")
-add_library(test_support STATIC support/fixtures.cpp)
+add_library(test_support STATIC support/fixtures.cpp support/diagnosis_check.cpp)
 target_include_directories(test_support PUBLIC support)
 target_compile_definitions(test_support PUBLIC
   SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}"

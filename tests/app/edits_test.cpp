@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/repair/diagnose.h"
+#include "diagnosis_check.h"
 #include "fixtures.h"
 #include "viewer/document.h"
 #include "viewer/edits.h"
@@ -172,36 +173,6 @@ TEST_CASE("boundary_loops: a closed surface has none, two holes give two loops",
 
 namespace {
 
-//! Every field of two diagnoses, the floating sums bit for bit (report.seconds apart).
-void require_same(const engine::Diagnosis& inc, const engine::Diagnosis& full)
-{
-    REQUIRE(inc.facets == full.facets);
-    REQUIRE(inc.vertices == full.vertices);
-    REQUIRE(inc.parts == full.parts);
-    REQUIRE(inc.edges == full.edges);
-    REQUIRE(inc.boundary_edges == full.boundary_edges);
-    REQUIRE(inc.nonmanifold_edges == full.nonmanifold_edges);
-    REQUIRE(inc.inconsistent_edges == full.inconsistent_edges);
-    REQUIRE(inc.shells == full.shells);
-    REQUIRE(inc.degenerate_facets == full.degenerate_facets);
-    REQUIRE(inc.duplicate_facets == full.duplicate_facets);
-    REQUIRE(inc.high_aspect_facets == full.high_aspect_facets);
-    REQUIRE(inc.slivers == full.slivers);
-    REQUIRE(inc.area == full.area);
-    REQUIRE(inc.signed_volume == full.signed_volume);
-    REQUIRE(inc.bbox.min == full.bbox.min);
-    REQUIRE(inc.bbox.max == full.bbox.max);
-    REQUIRE(inc.shell_of_facet == full.shell_of_facet);
-    REQUIRE(inc.report.counts == full.report.counts);
-    REQUIRE(inc.report.flagged.size() == full.report.flagged.size());
-    for (std::size_t i = 0; i < full.report.flagged.size(); ++i)
-    {
-        INFO("set " << full.report.flagged[i].kind);
-        REQUIRE(inc.report.flagged[i].kind == full.report.flagged[i].kind);
-        REQUIRE(inc.report.flagged[i].ids == full.report.flagged[i].ids);
-    }
-}
-
 //! The first edge (v0, v1) of a facet that \p make accepts on \p s (tries facets in order).
 app::Edit first_applicable(const IndexedSoup& s, app::Edit (*make)(std::uint32_t, std::uint32_t))
 {
@@ -254,7 +225,7 @@ void check_edits_on(const std::string& relative)
         const engine::SurfaceChange change = app::apply_edit(after, edit);
         const auto model = app::derive_edited_model(*loaded, after, change, edit.label(), engine::no_progress());
         const engine::Diagnosis full = engine::diagnose(after);
-        require_same(model->diagnosis, full);
+        fixtures::require_same_diagnosis(model->diagnosis, full);
         REQUIRE(model->boundary_loops == app::boundary_loops(after));
         incremental += model->rediagnosed ? 1 : 0;
     }
@@ -306,7 +277,7 @@ TEST_CASE("History::rebuild: a replay of several edits is re-diagnosed once, equ
                   app::split_edge(s.triangles[300][0], s.triangles[300][1])};
     const app::ModelPtr rebuilt = app::History::rebuild(plan, engine::no_progress());
     CHECK(rebuilt->rediagnosed);
-    require_same(rebuilt->diagnosis, engine::diagnose(rebuilt->surface));
+    fixtures::require_same_diagnosis(rebuilt->diagnosis, engine::diagnose(rebuilt->surface));
     CHECK(rebuilt->boundary_loops == app::boundary_loops(rebuilt->surface));
     // the same edits one at a time give the same surface
     IndexedSoup stepwise = s;

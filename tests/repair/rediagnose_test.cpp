@@ -10,6 +10,7 @@
 #include "engine/io/read.h"
 #include "engine/repair/diagnose.h"
 #include "engine/repair/weld.h"
+#include "diagnosis_check.h"
 #include "fixtures.h"
 
 using namespace engine;
@@ -19,45 +20,6 @@ namespace {
 IndexedSoup load(const std::string& relative)
 {
     return weld_vertices(read_model(fixtures::corpus(relative))).surface;
-}
-
-void require_same_set(const ElementSet& a, const ElementSet& b)
-{
-    INFO("set " << b.kind);
-    REQUIRE(a.kind == b.kind);
-    REQUIRE(a.type == b.type);
-    REQUIRE(a.description == b.description);
-    REQUIRE(a.ids == b.ids);
-    REQUIRE(a.offsets == b.offsets);
-}
-
-//! Every field of the two diagnoses, the floating sums bit for bit (report.seconds apart).
-void require_same(const Diagnosis& inc, const Diagnosis& full)
-{
-    REQUIRE(inc.facets == full.facets);
-    REQUIRE(inc.vertices == full.vertices);
-    REQUIRE(inc.parts == full.parts);
-    REQUIRE(inc.edges == full.edges);
-    REQUIRE(inc.boundary_edges == full.boundary_edges);
-    REQUIRE(inc.nonmanifold_edges == full.nonmanifold_edges);
-    REQUIRE(inc.inconsistent_edges == full.inconsistent_edges);
-    REQUIRE(inc.shells == full.shells);
-    REQUIRE(inc.degenerate_facets == full.degenerate_facets);
-    REQUIRE(inc.duplicate_facets == full.duplicate_facets);
-    REQUIRE(inc.high_aspect_facets == full.high_aspect_facets);
-    REQUIRE(inc.slivers == full.slivers);
-    REQUIRE(inc.area == full.area);
-    REQUIRE(inc.signed_volume == full.signed_volume);
-    REQUIRE(inc.bbox.min == full.bbox.min);
-    REQUIRE(inc.bbox.max == full.bbox.max);
-    REQUIRE(inc.shell_of_facet == full.shell_of_facet);
-    REQUIRE(inc.report.stage == full.report.stage);
-    REQUIRE(inc.report.counts == full.report.counts);
-    REQUIRE(inc.report.warnings == full.report.warnings);
-    REQUIRE(inc.report.changed.empty());
-    REQUIRE(inc.report.flagged.size() == full.report.flagged.size());
-    for (std::size_t i = 0; i < full.report.flagged.size(); ++i)
-        require_same_set(inc.report.flagged[i], full.report.flagged[i]);
 }
 
 // ---- the edits, as the viewer makes them (app/viewer/edits.cpp), each with its change ----
@@ -353,7 +315,7 @@ void check_model(const std::string& relative)
         IndexedSoup after = start;
         const SurfaceChange change = edit.apply(after, start_diagnosis);
         const Diagnosis full = diagnose(after);
-        require_same(rediagnose(start, start_diagnosis, after, change), full);
+        fixtures::require_same_diagnosis(rediagnose(start, start_diagnosis, after, change), full);
     }
     // All of them in a row, each re-diagnosed from the previous incremental diagnosis, and
     // the whole sequence at once through the composed change (a history replay).
@@ -365,13 +327,13 @@ void check_model(const std::string& relative)
         IndexedSoup after = current;
         const SurfaceChange change = edit.apply(after, current_diagnosis);
         const Diagnosis inc = rediagnose(current, current_diagnosis, after, change);
-        require_same(inc, diagnose(after));
+        fixtures::require_same_diagnosis(inc, diagnose(after));
         composed = compose_changes(composed, change, start.triangles.size(), current.triangles.size());
         current = std::move(after);
         current_diagnosis = inc;
     }
     INFO(relative << ": composed");
-    require_same(rediagnose(start, start_diagnosis, current, composed), current_diagnosis);
+    fixtures::require_same_diagnosis(rediagnose(start, start_diagnosis, current, composed), current_diagnosis);
 }
 
 } // namespace
@@ -411,7 +373,7 @@ TEST_CASE("rediagnose: the edit's effect shows (the incremental result is not th
     const Diagnosis d2 = rediagnose(open, d1, flipped, flip(flipped, {5}));
     CHECK(d2.inconsistent_edges > 0);
     CHECK(d2.inconsistent_edges + d2.boundary_edges > d1.boundary_edges);
-    require_same(d2, diagnose(flipped));
+    fixtures::require_same_diagnosis(d2, diagnose(flipped));
 }
 
 TEST_CASE("rediagnose: a change that does not fit is refused", "[repair][diagnose][rediagnose]")
