@@ -177,7 +177,7 @@ struct MeshCommandOptions
 
 int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
 {
-    engine::write_format_from_path(m.out_path); // an unknown extension fails before any work
+    const engine::WriteFormat format = engine::write_format_from_path(m.out_path); // unknown: fails before any work
     const engine::TriangleSoup raw = engine::read_model(o.model);
     engine::RepairOptions ro;
     ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
@@ -194,6 +194,9 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     mo.size.h_max = m.h_max;
     mo.size.gradation = m.gradation;
     mo.crossing_retries = m.crossing_retries;
+    // An STL holds float32: the crossing check and the retries must see the rounded mesh.
+    // Formats that hold doubles keep the mesher's positions.
+    mo.round_to_float = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
     if (m.uniform) {
         mo.size.chord_tolerance = 0.0;
         mo.size.curve_curvature = false;

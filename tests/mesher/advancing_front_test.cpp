@@ -534,13 +534,20 @@ TEST_CASE("mesh_surface: the clean-up rounds lift the triangles below 30° in na
     CHECK(r.quality.self_intersecting_pairs == 0);
     CHECK(r.quality.hausdorff_relative <= 1e-3);
     // Features kept: every input feature edge is still followed by output feature edges (as
-    // closely as before), and every corner is still exactly at an input vertex.
+    // closely as before), and every corner is still exactly at an input vertex (as float32
+    // holds it: the mesher rounds its output, MeshOptions::round_to_float).
     const double tol = 2e-4 * diag;
     CHECK(unfollowed_feature_edges(rr.surface, r0, tol) == 0);
     CHECK(unfollowed_feature_edges(rr.surface, r, tol) == 0);
+    REQUIRE(o.round_to_float);
+    const auto f32 = [](double x)
+    {
+        volatile float f = static_cast<float>(x); // GCC 12 -O3 can fold double(float(x)) into x
+        return static_cast<double>(f);
+    };
     std::vector<std::array<double, 3>> input;
     for (const Vec3& p : rr.surface.positions)
-        input.push_back({p.x, p.y, p.z});
+        input.push_back({f32(p.x), f32(p.y), f32(p.z)});
     std::sort(input.begin(), input.end());
     std::size_t corners = 0, moved = 0;
     for (std::size_t v = 0; v < r.surface.positions.size(); ++v)
@@ -552,4 +559,50 @@ TEST_CASE("mesh_surface: the clean-up rounds lift the triangles below 30° in na
         }
     CHECK(corners > 0);
     CHECK(moved == 0);
+}
+
+TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds", "[mesher][corpus]")
+{
+    // trimesh/rabbit at diagonal/40 (session 7): the CLI reported no crossing pairs in its
+    // double mesh, the float32 file it wrote had 6, and TetGen refused it. With
+    // round_to_float (the default) the output is rounded before the check, so the retries see
+    // those pairs too, and what the report says is what the file holds.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/rabbit.obj.stl";
+    REQUIRE(std::filesystem::exists(path));
+    RepairOptions ro;
+    ro.intersections.round_to_float = false;
+    const RepairRun rr = run_repair(read_model(path), ro);
+    MeshOptions o;
+    o.size.h = 0.144373591; // the yardstick's h: MANIFEST diagonal / 40 as %.9g
+    o.hausdorff = false;
+    REQUIRE(o.round_to_float);
+    const MeshResult r = mesh_surface(rr.surface, o);
+    check_closed_output(r);
+    // Through a volatile float: GCC 12 at -O3 can fold double(float(x)) into x.
+    const auto f32 = [](double x)
+    {
+        volatile float f = static_cast<float>(x);
+        return static_cast<double>(f);
+    };
+    std::size_t not_float = 0;
+    for (const Vec3& p : r.surface.positions)
+        for (const double x : {p.x, p.y, p.z})
+            not_float += f32(x) != x;
+    CHECK(not_float == 0);
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    // The same check on a double mesh rounded afterwards: what an unrounded run wrote.
+    MeshOptions d = o;
+    d.round_to_float = false;
+    const MeshResult rd = mesh_surface(rr.surface, d);
+    IndexedSoup rounded = rd.surface;
+    for (Vec3& p : rounded.positions)
+        p = Vec3(f32(p.x), f32(p.y), f32(p.z));
+    QualityOptions q;
+    q.hausdorff = false;
+    const MeshQuality after = evaluate_quality(rounded, rr.surface, q);
+    INFO("double mesh: " << rd.quality.self_intersecting_pairs << " crossing pairs, " << after.self_intersecting_pairs
+                         << " once rounded to float32; rounded mesh: " << r.quality.self_intersecting_pairs);
+    // At this h the unrounded run's file has crossing pairs and the rounded run's has none
+    // (a fixture: re-derive if the mesher's output here changes).
+    CHECK(after.self_intersecting_pairs > 0);
 }

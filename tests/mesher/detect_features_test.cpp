@@ -125,3 +125,23 @@ TEST_CASE("detect_features: a sliver patch is merged into its largest neighbour"
     CHECK(wide.patch_count == 7);
     CHECK(wide.report.count("sliver_patch_facets") == 0);
 }
+
+TEST_CASE("detect_features: a sliver patch joins across its long side, not its end", "[mesher][features]")
+{
+    // The chamfer's largest neighbours are the pentagonal end faces (x = 0 and x = 1, area
+    // ~1), which it touches only at its two short ends (length 1.4e-4); top and back (area
+    // 0.9999) run along its long sides. Joining an end face kept both long ridges, so the
+    // strip was still meshed as a strip (thingi10k/61460: 1° triangles along a 30-long strip).
+    // Joining across a long side drops that side's ridge: length 1.
+    const IndexedSoup thin = chamfered_cube(1e-4);
+    const Features f = detect_features(thin);
+    REQUIRE(f.report.find_changed("sliver_ridge_edge"));
+    const auto& ids = f.report.find_changed("sliver_ridge_edge")->ids; // vertex pairs
+    REQUIRE(ids.size() % 2 == 0);
+    double dropped = 0.0;
+    for (std::size_t i = 0; i < ids.size(); i += 2)
+        dropped += glm::length(thin.positions[ids[i + 1]] - thin.positions[ids[i]]);
+    CHECK(dropped == Approx(1.0).epsilon(1e-9));
+    // Both end faces keep their whole border: still ridges all round.
+    CHECK(f.patch_count == 6);
+}

@@ -1,6 +1,7 @@
 #include "engine/features/detect_features.h"
 
 #include <algorithm>
+#include <map>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -293,8 +294,12 @@ suppress_slivers(const IndexedSoup& s, Features& out, double width)
             if (2.0 * area[p] < 20.0 * width * perimeter[p])
                 std::fprintf(stderr, "patch %zu: area %.4g perimeter %.4g mean width %.4g (limit %.4g)\n", p,
                              area[p], perimeter[p], 2.0 * area[p] / perimeter[p], width);
-    // The neighbour each sliver joins: the largest patch across a plain ridge edge.
-    std::vector<std::uint32_t> join(np, invalid_id);
+    // The neighbour each sliver joins: the one it shares the longest plain ridge with (then the
+    // larger). Joining across the strip's long side removes that side's curve; the largest
+    // neighbour was often the one at the strip's end (thingi10k/61460: a 30-long strip 0.0085
+    // wide joined its neighbour across a 0.003 end edge and kept both long curves, so it was
+    // still meshed as a strip of 1° triangles).
+    std::map<std::pair<std::uint32_t, std::uint32_t>, double> shared; // (sliver, neighbour) -> length
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
         if (out.feature[e] != feature_ridge || edges.use_count(e) != 2)
@@ -303,10 +308,22 @@ suppress_slivers(const IndexedSoup& s, Features& out, double width)
         const std::uint32_t q = out.patch_of_facet[EdgeTable::facet(edges.uses[edges.offsets[e] + 1])];
         if (p == q)
             continue;
+        const double len = glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
         for (const auto& [x, y] : {std::pair{p, q}, std::pair{q, p}})
-            if (perimeter[x] > 0.0 && 2.0 * area[x] < width * perimeter[x] && area[y] > area[x] &&
-                (join[x] == invalid_id || area[y] > area[join[x]]))
-                join[x] = y;
+            if (perimeter[x] > 0.0 && 2.0 * area[x] < width * perimeter[x] && area[y] > area[x])
+                shared[{x, y}] += len;
+    }
+    std::vector<std::uint32_t> join(np, invalid_id);
+    std::vector<double> join_len(np, 0.0);
+    for (const auto& [xy, len] : shared)
+    {
+        const auto [x, y] = xy;
+        if (join[x] == invalid_id || len > 1.0001 * join_len[x] ||
+            (len >= 0.9999 * join_len[x] && area[y] > area[join[x]]))
+        {
+            join[x] = y;
+            join_len[x] = len;
+        }
     }
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
@@ -320,6 +337,33 @@ suppress_slivers(const IndexedSoup& s, Features& out, double width)
             dropped.push_back(e);
         }
     }
+    if (std::getenv("SURFMEND_FEATURES_DEBUG"))
+        for (std::size_t p = 0; p < np; ++p)
+            if (perimeter[p] > 0.0 && 2.0 * area[p] < width * perimeter[p])
+            {
+                std::map<std::pair<int, int>, double> by;
+                for (std::uint32_t e = 0; e < edges.size(); ++e)
+                {
+                    if (!out.feature[e])
+                        continue;
+                    bool mine = false;
+                    int other = -1;
+                    for (std::uint32_t u = edges.offsets[e]; u < edges.offsets[e + 1]; ++u)
+                    {
+                        const std::uint32_t q = out.patch_of_facet[EdgeTable::facet(edges.uses[u])];
+                        if (q == p)
+                            mine = true;
+                        else
+                            other = static_cast<int>(q);
+                    }
+                    if (mine)
+                        by[{out.feature[e], other}] += glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
+                }
+                std::fprintf(stderr, "sliver patch %zu joins %d:", p, join[p] == invalid_id ? -1 : static_cast<int>(join[p]));
+                for (const auto& [k, len] : by)
+                    std::fprintf(stderr, " [kind %d to %d: %.4g]", k.first, k.second, len);
+                std::fprintf(stderr, "\n");
+            }
     for (std::uint32_t f = 0; f < nf; ++f)
         if (join[out.patch_of_facet[f]] != invalid_id)
             facets.push_back(f);

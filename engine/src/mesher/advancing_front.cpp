@@ -52,6 +52,44 @@ inline std::uint64_t dkey(std::uint32_t a, std::uint32_t b)
 }
 inline std::uint64_t ukey(std::uint32_t a, std::uint32_t b) { return a < b ? dkey(a, b) : dkey(b, a); }
 
+// Folds: two triangles sharing an edge whose normals are nearly opposite (the angle between
+// them within max_fold_degrees of 180°): a flap lying back on its neighbour. No crossing test
+// sees it (they meet in their shared edge only), but TetGen stops on it ("two facets nearly
+// overlap"): openfoam/propellerTip at diagonal/40 had 12, from curve nodes 1e-3 apart at a
+// 9.7° wedge that both patches triangulated. `alive` may be null (all triangles count).
+std::vector<std::pair<std::uint32_t, std::uint32_t>> folded_pairs(const std::vector<Vec3>& P, const std::vector<Tri>& T,
+                                                                  const std::vector<std::uint8_t>* alive,
+                                                                  double max_fold_degrees)
+{
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+    const double c = std::cos(max_fold_degrees * 3.14159265358979323846 / 180.0);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
+    uses.reserve(3 * T.size());
+    for (std::uint32_t t = 0; t < T.size(); ++t)
+        if (!alive || (*alive)[t])
+            for (int k = 0; k < 3; ++k)
+                uses.push_back({ukey(T[t][k], T[t][(k + 1) % 3]), t});
+    std::sort(uses.begin(), uses.end());
+    for (std::size_t i = 0; i + 1 < uses.size(); ++i)
+    {
+        // Only edges with exactly two triangles: a non-manifold edge is counted elsewhere.
+        if (uses[i].first != uses[i + 1].first || (i + 2 < uses.size() && uses[i + 2].first == uses[i].first) ||
+            (i > 0 && uses[i - 1].first == uses[i].first))
+            continue;
+        const Tri& a = T[uses[i].second];
+        const Tri& b = T[uses[i + 1].second];
+        const Vec3 na = glm::cross(P[a[1]] - P[a[0]], P[a[2]] - P[a[0]]);
+        const Vec3 nb = glm::cross(P[b[1]] - P[b[0]], P[b[2]] - P[b[0]]);
+        const double la = glm::length(na), lb = glm::length(nb);
+        if (la > 0.0 && lb > 0.0 && glm::dot(na, nb) < -c * la * lb)
+            out.push_back({uses[i].second, uses[i + 1].second});
+    }
+    return out;
+}
+
+// A fold sharper than this counts as a defect of a meshing round, like a crossing pair.
+constexpr double kMaxFoldDegrees = 2.0;
+
 struct P2
 {
     double x, y;
@@ -2982,7 +3020,18 @@ void Mesher::improve()
         if (!trace_)
             return;
         const auto pairs = intersect::self_intersections(pos_, tris_);
-        std::fprintf(stderr, "crossing pairs %s: %zu\n", when, pairs.size());
+        const auto folds = folded_pairs(pos_, tris_, &talive_, kMaxFoldDegrees);
+        if (std::string(when) == "after the fronts")
+            for (std::size_t i = 0; i < folds.size() && i < 3; ++i)
+                for (const std::uint32_t u : {folds[i].first, folds[i].second})
+                {
+                    std::fprintf(stderr, "   fold tri %u patch %u kinds %d%d%d made by %s\n     ", u, tpatch_[u], kind_[tris_[u][0]],
+                                 kind_[tris_[u][1]], kind_[tris_[u][2]], u < tinfo_.size() ? tinfo_[u].c_str() : "?");
+                    for (const std::uint32_t v : tris_[u])
+                        std::fprintf(stderr, " %u (%.6g %.6g %.6g)", v, pos_[v].x, pos_[v].y, pos_[v].z);
+                    std::fprintf(stderr, "\n");
+                }
+        std::fprintf(stderr, "crossing pairs %s: %zu, folds %zu\n", when, pairs.size(), folds.size());
         if (std::string(when) == "after the fronts")
             for (std::size_t i = 0; i < pairs.size() && i < 10; ++i)
                 for (const std::uint32_t t : {pairs[i].first, pairs[i].second})
@@ -3205,7 +3254,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     // triangles). The first round is what a run without retries gives.
     Refinement refine;
     const int rounds = 1 + std::max(0, options.crossing_retries);
-    std::size_t best_score = 0, first_pairs = 0;
+    std::size_t best_score = 0, first_pairs = 0, first_folds = 0, best_folds = 0;
     int best_round = -1, rounds_run = 0, timed_out = 0;
     double first_seconds = 0.0;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> best_pairs; // of the kept round, when checked
@@ -3237,6 +3286,11 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             m.improve();
             cur.report.set_count("seconds_improvement", since(t));
             m.finish(cur);
+            // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
+            // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
+            if (options.round_to_float)
+                for (Vec3& p : cur.surface.positions)
+                    p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
         }
         catch (const Cancelled&)
         {
@@ -3260,7 +3314,11 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             break;
         }
         t = Clock::now();
-        const auto pairs = intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
+        const auto crossing = intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
+        // Folds count as crossings: TetGen refuses both.
+        const auto folds = folded_pairs(cur.surface.positions, cur.surface.triangles, nullptr, kMaxFoldDegrees);
+        auto pairs = crossing;
+        pairs.insert(pairs.end(), folds.begin(), folds.end());
         std::size_t bad_edges = 0;
         {
             std::vector<std::uint64_t> keys;
@@ -3281,14 +3339,18 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         const std::size_t score = pairs.size() + bad_edges;
         const std::size_t made_tris = cur.surface.triangles.size();
         if (round == 0)
-            first_pairs = pairs.size();
+        {
+            first_pairs = crossing.size();
+            first_folds = folds.size();
+        }
         cur.report.set_count("seconds_crossing_check", since(t));
         const bool better = best_round < 0 || score < best_score;
         if (better)
         {
             best_round = round;
             best_score = score;
-            best_pairs = pairs;
+            best_pairs = crossing;
+            best_folds = folds.size();
             std::swap(cur.surface, out.surface);
             std::swap(cur.patch_of_facet, out.patch_of_facet);
             std::swap(cur.vertex_kind, out.vertex_kind);
@@ -3328,6 +3390,8 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         out.report.set_count("crossing_rounds", static_cast<double>(rounds_run));
         out.report.set_count("crossing_round_kept", static_cast<double>(best_round));
         out.report.set_count("crossing_pairs_first_round", static_cast<double>(first_pairs));
+        out.report.set_count("folded_pairs_first_round", static_cast<double>(first_folds));
+        out.report.set_count("folded_pairs", static_cast<double>(best_folds));
         out.report.set_count("refinement_spots", static_cast<double>(refine.size()));
         out.report.set_count("crossing_rounds_timed_out", static_cast<double>(timed_out));
         // The viewer's live copy shows the kept round, not the last one tried.

@@ -58,6 +58,12 @@ struct MeshOptions
     //! around them (half the pair's longest edge, then half of min(edge, target size), graded)
     //! and keep the round with the fewest crossing pairs + edges not shared by two triangles.
     int crossing_retries = 2;
+    //! Round every output position to a float32 value before the crossing check, so the
+    //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
+    //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0
+    //! pairs in double, 6 in the float32 file that TetGen then refused). Float32 values are
+    //! written exactly by every writer, so this is safe for any output format.
+    bool round_to_float = true;
     //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
     //! per initial front edge). Running out ends the patch (ear clipping) with a warning and
     //! the flagged set "front_budget_exhausted": the front never runs unbounded.
