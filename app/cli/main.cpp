@@ -222,10 +222,11 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     if (mo.hausdorff)
         std::printf("  Hausdorff %.3g %% of the diagonal\n", 100.0 * q.hausdorff_relative);
     if (mesh.report.count("crossing_rounds") > 1)
-        std::printf("  meshed %.0f times: the first round left %.0f crossing triangle pairs; kept round %.0f "
-                    "(smaller sizes at %.0f spots)\n",
+        std::printf("  meshed %.0f times: the first round left %.0f crossing and %.0f folded triangle pairs; kept "
+                    "round %.0f (smaller sizes at %.0f spots)\n",
                     mesh.report.count("crossing_rounds"), mesh.report.count("crossing_pairs_first_round"),
-                    mesh.report.count("crossing_round_kept") + 1, mesh.report.count("refinement_spots"));
+                    mesh.report.count("folded_pairs_first_round"), mesh.report.count("crossing_round_kept") + 1,
+                    mesh.report.count("refinement_spots"));
     std::printf("  output: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets, "
                 "%zu intersecting triangle pairs\n",
                 after.boundary_edges, after.nonmanifold_edges, after.inconsistent_edges, after.degenerate_facets,

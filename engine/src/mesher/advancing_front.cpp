@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <numeric>
 #include <queue>
 #include <string>
@@ -271,17 +272,28 @@ private:
 };
 
 // A retry round's Progress: the caller's, plus a stop when the round runs past its deadline.
+// CPU time of the calling thread in seconds: a retry's budget must not depend on the load
+// of the machine (with wall time, a loaded machine timed out the retries that an idle one ran,
+// and conveyor-nearby's test failed under load). The mesher runs on one thread.
+double thread_cpu_seconds()
+{
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 class DeadlineProgress final : public Progress
 {
 public:
-    DeadlineProgress(Progress& parent, Clock::time_point deadline) : parent_(parent), deadline_(deadline) {}
+    //! Stops once the calling thread has used \p deadline seconds of CPU time (thread_cpu_seconds()).
+    DeadlineProgress(Progress& parent, double deadline) : parent_(parent), deadline_(deadline) {}
     void begin_phase(std::string_view name, std::uint64_t total_steps) override { parent_.begin_phase(name, total_steps); }
     void advance(std::uint64_t steps = 1) override { parent_.advance(steps); }
-    bool stop_requested() const noexcept override { return parent_.stop_requested() || Clock::now() > deadline_; }
+    bool stop_requested() const noexcept override { return parent_.stop_requested() || thread_cpu_seconds() > deadline_; }
 
 private:
     Progress& parent_;
-    Clock::time_point deadline_;
+    double deadline_;
 };
 
 class Mesher
@@ -3266,11 +3278,11 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         cur.report.stage = out.report.stage;
         cur.report.counts = base_counts;
         t = Clock::now();
-        const auto round_start = t;
-        // A retry may take as long as the first round (+ 0.5 s): smaller sizes where a front
-        // was stuck can make the last-resort fills far slower, and the best result so far stands.
-        DeadlineProgress limited(progress, round_start + std::chrono::duration_cast<Clock::duration>(
-                                                             std::chrono::duration<double>(first_seconds + 0.5)));
+        const double round_cpu_start = thread_cpu_seconds();
+        // A retry may take as long as the first round (+ 0.5 s), in CPU time of this thread:
+        // smaller sizes where a front was stuck can make the last-resort fills far slower, and
+        // the best result so far stands.
+        DeadlineProgress limited(progress, round_cpu_start + first_seconds + 0.5);
         Progress& round_progress = round > 0 ? static_cast<Progress&>(limited) : progress;
         try
         {
@@ -3300,7 +3312,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             break;
         }
         if (round == 0)
-            first_seconds = since(round_start);
+            first_seconds = thread_cpu_seconds() - round_cpu_start;
         ++rounds_run;
         if (rounds == 1)
         {
@@ -3394,6 +3406,10 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         out.report.set_count("folded_pairs", static_cast<double>(best_folds));
         out.report.set_count("refinement_spots", static_cast<double>(refine.size()));
         out.report.set_count("crossing_rounds_timed_out", static_cast<double>(timed_out));
+        if (best_folds > 0)
+            out.report.warnings.push_back(std::to_string(best_folds) +
+                                          " pairs of neighbouring triangles fold onto each other (within 2°): "
+                                          "TetGen may stop on them (\"two facets nearly overlap\")");
         // The viewer's live copy shows the kept round, not the last one tried.
         if (options.snapshot)
             options.snapshot->publish(out.surface.positions, out.surface.triangles);

@@ -54,7 +54,7 @@ struct MeshOptions
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
     //! Where the finished mesh has crossing triangles (not more than 2 % of them), mesh again
-    //! (at most this many times, each retry within the first round's time) with smaller sizes
+    //! (at most this many times, each retry within the first round's CPU time + 0.5 s) with smaller sizes
     //! around them (half the pair's longest edge, then half of min(edge, target size), graded)
     //! and keep the round with the fewest crossing pairs + edges not shared by two triangles.
     int crossing_retries = 2;
@@ -62,7 +62,8 @@ struct MeshOptions
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
     //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0
     //! pairs in double, 6 in the float32 file that TetGen then refused). Float32 values are
-    //! written exactly by every writer, so this is safe for any output format.
+    //! written exactly by every writer, so it is on by default (the viewer exports after
+    //! meshing, to any format); the CLI turns it off for formats that hold doubles.
     bool round_to_float = true;
     //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
     //! per initial front edge). Running out ends the patch (ear clipping) with a warning and
