@@ -46,12 +46,14 @@ nlohmann::json diagnosis_json(const engine::Diagnosis& d)
     j["duplicate_facets"] = d.duplicate_facets;
     j["high_aspect_facets"] = d.high_aspect_facets;
     j["slivers"] = d.slivers;
+    if (d.self_intersections_tested)
+        j["self_intersecting_pairs"] = d.self_intersecting_pairs;
     j["area"] = d.area;
     j["signed_volume"] = d.signed_volume;
     const bool has_box = !d.bbox.empty();
     j["bbox_min"] = has_box ? nlohmann::json{d.bbox.min.x, d.bbox.min.y, d.bbox.min.z} : nlohmann::json::array();
     j["bbox_max"] = has_box ? nlohmann::json{d.bbox.max.x, d.bbox.max.y, d.bbox.max.z} : nlohmann::json::array();
-    j["clean"] = d.topologically_clean() && d.shells <= 1;
+    j["clean"] = d.clean() && d.shells <= 1;
     return j;
 }
 
@@ -140,7 +142,9 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
     ro.intersections.round_to_float = float_output;
     ro.intersections.round_inputs_to_float = float_output;
     engine::RepairRun run = engine::run_repair(raw, ro);
-    const engine::Diagnosis d = engine::diagnose(run.surface);
+    // What the file will hold, as a checker reads it: float32 for STL, vertices joined by
+    // position, and the self-intersecting pairs (exit 0 only if all of it is clean).
+    const engine::Diagnosis d = engine::diagnose_written(run.surface, {.float32 = float_output});
     engine::WriteOptions wo;
     wo.protected_paths = {o.model};
     wo.force = force;
@@ -149,8 +153,10 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
                 d.vertices);
     for (std::size_t i = 1; i < run.reports.size(); ++i)
         std::printf(" %s", run.reports[i].stage.c_str());
-    std::printf("\n  left: %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate facets\n",
-                d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges, d.degenerate_facets);
+    std::printf("\n  left (by position%s): %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate "
+                "facets, %zu self-intersecting pairs\n",
+                float_output ? ", float32" : "", d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges,
+                d.degenerate_facets, d.self_intersecting_pairs);
     if (!report_path.empty()) {
         nlohmann::json j;
         j["file"] = o.model;
@@ -162,7 +168,7 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
         j["result"]["report"] = engine::to_json(d.report, o.max_ids);
         write_json(report_path, j, o.model);
     }
-    return d.topologically_clean() ? exit_ok : exit_defects;
+    return d.clean() ? exit_ok : exit_defects;
 }
 
 struct MeshCommandOptions

@@ -1,6 +1,9 @@
 #include "engine/pipeline.h"
 
 #include <algorithm>
+#include <chrono>
+#include <array>
+#include <bit>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -13,6 +16,7 @@
 
 #include "engine/core/report_json.h"
 #include "engine/repair/diagnose.h"
+#include "intersect/arrangement.h"
 
 namespace engine {
 
@@ -248,6 +252,91 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
         return r;
     });
     return run;
+}
+
+Diagnosis diagnose_written(const IndexedSoup& surface, const WrittenForm& form, Progress& progress)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto& P = surface.positions;
+    const auto& T = surface.triangles;
+    for (const auto& t : T)
+        for (const auto v : t)
+            if (v >= P.size())
+                throw InvalidInput("diagnose: a triangle refers to vertex " + std::to_string(v) + " of " +
+                                   std::to_string(P.size()));
+    progress.begin_phase("diagnose: vertices by position", 0);
+    progress.throw_if_stopped();
+    // The coordinates as the file holds them, as bits (+0.0 for -0.0: x + 0.0), for the join.
+    const auto stored = [&](double x) { return (form.float32 ? intersect::float_value(x) : x) + 0.0; };
+    std::vector<char> used(P.size(), 0);
+    for (const auto& t : T)
+        for (const auto v : t)
+            used[v] = 1;
+    struct Key
+    {
+        std::array<std::uint64_t, 3> bits;
+        std::uint32_t vertex;
+    };
+    std::vector<Key> keys;
+    keys.reserve(P.size());
+    for (std::uint32_t v = 0; v < P.size(); ++v)
+        if (used[v])
+            keys.push_back({{std::bit_cast<std::uint64_t>(stored(P[v].x)), std::bit_cast<std::uint64_t>(stored(P[v].y)),
+                             std::bit_cast<std::uint64_t>(stored(P[v].z))},
+                            v});
+    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+        return a.bits != b.bits ? a.bits < b.bits : a.vertex < b.vertex;
+    });
+    IndexedSoup welded;
+    welded.part = surface.part;
+    welded.source_facet = surface.source_facet;
+    welded.part_names = surface.part_names;
+    std::vector<std::uint32_t> joined(P.size(), invalid_id); // vertex -> welded vertex
+    std::vector<std::uint32_t> representative;               // welded vertex -> lowest vertex
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        if (i == 0 || keys[i].bits != keys[i - 1].bits) {
+            const Vec3& p = P[keys[i].vertex];
+            welded.positions.push_back({stored(p.x), stored(p.y), stored(p.z)});
+            representative.push_back(keys[i].vertex);
+        }
+        joined[keys[i].vertex] = static_cast<std::uint32_t>(welded.positions.size() - 1);
+    }
+    keys = {};
+    welded.triangles.resize(T.size());
+    for (std::size_t f = 0; f < T.size(); ++f)
+        for (std::size_t c = 0; c < 3; ++c)
+            welded.triangles[f][c] = joined[T[f][c]];
+
+    Diagnosis d = diagnose(welded, {}, progress);
+    // Vertex ids back to the surface's own (the lowest-numbered one at each position).
+    for (auto& set : d.report.flagged)
+        if (set.type == ElementType::Edge || set.type == ElementType::Vertex)
+            for (auto& id : set.ids)
+                id = representative[id];
+    if (form.self_intersections) {
+        progress.begin_phase("diagnose: self-intersections", 0);
+        progress.throw_if_stopped();
+        const auto t1 = std::chrono::steady_clock::now();
+        const auto pairs = intersect::self_intersections(welded.positions, welded.triangles);
+        d.report.set_count("seconds_self_intersections",
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+        d.self_intersecting_pairs = pairs.size();
+        d.self_intersections_tested = true;
+        d.report.set_count("self_intersecting_pairs", static_cast<double>(pairs.size()));
+        if (!pairs.empty()) {
+            ElementSet set{"self_intersecting_pair", ElementType::Facet,
+                           "pairs of facets that meet other than in a shared vertex or edge", {}, {0}};
+            for (const auto& [f, g] : pairs) {
+                set.ids.push_back(f);
+                set.ids.push_back(g);
+                set.offsets.push_back(static_cast<std::uint32_t>(set.ids.size()));
+            }
+            d.report.flagged.push_back(std::move(set));
+        }
+    }
+    d.report.set_count("float32", form.float32 ? 1.0 : 0.0);
+    d.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return d;
 }
 
 } // namespace engine

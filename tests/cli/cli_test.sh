@@ -109,6 +109,37 @@ repair_corpus)
   done < <(find "$MODELS" -type f -print0 | sort -z)
   echo "repaired $n files"
   ;;
+exit_means_clean)
+  # exit 0 only if the written file is clean as a coordinate-joining checker reads it:
+  # thingi10k/73338's repaired STL has 2 edges of four facets by position (not by our vertex ids).
+  expect 1 "$CLI" repair "$MODELS/thingi10k/73338.stl" -o "$T/o.stl" --report "$T/r.json"
+  python3 -c "import json; r=json.load(open('$T/r.json'))['result']; assert r['nonmanifold_edges'] == 2 and not r['clean'], r" \
+    || fail "73338 report"
+  # Two closed tetrahedra through each other, stopped before the union: topologically clean,
+  # but self-intersecting, so not clean.
+  python3 - "$T/x.stl" <<'PY'
+import sys
+def tet(o):
+    p = [(o[0], o[1], o[2]), (o[0] + 1, o[1], o[2]), (o[0], o[1] + 1, o[2]), (o[0], o[1], o[2] + 1)]
+    return [(p[0], p[2], p[1]), (p[0], p[1], p[3]), (p[0], p[3], p[2]), (p[1], p[2], p[3])]
+with open(sys.argv[1], "w") as f:
+    f.write("solid x\n")
+    for t in tet((0, 0, 0)) + tet((0.25, 0.25, 0.25)):
+        f.write("facet normal 0 0 0\nouter loop\n")
+        for v in t:
+            f.write("vertex %r %r %r\n" % v)
+        f.write("endloop\nendfacet\n")
+    f.write("endsolid x\n")
+PY
+  expect 1 "$CLI" repair "$T/x.stl" -o "$T/xo.stl" --until orient --report "$T/xr.json"
+  python3 -c "import json; r=json.load(open('$T/xr.json'))['result']; assert r['self_intersecting_pairs'] > 0 and r['nonmanifold_edges'] == 0 and r['boundary_edges'] == 0, r" \
+    || fail "self-intersections counted"
+  grep -q "self-intersecting pairs" "$T/out" || fail "summary line"
+  # and a clean model still exits 0, its report saying 0 pairs
+  expect 0 "$CLI" repair "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/c.stl" --report "$T/cr.json"
+  python3 -c "import json; r=json.load(open('$T/cr.json'))['result']; assert r['self_intersecting_pairs'] == 0, r" \
+    || fail "clean cube"
+  ;;
 *) fail "unknown case $CASE" ;;
 esac
 echo "ok: $CASE"

@@ -24,3 +24,8 @@ target_link_libraries(repair_tool PRIVATE test_support surfmend_warnings)
 add_executable(rediagnose_tests rediagnose_test.cpp)
 target_link_libraries(rediagnose_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(rediagnose_tests)
+
+# diagnose_written(): what a written file holds, joined by position, self-intersections counted.
+add_executable(written_tests written_test.cpp)
+target_link_libraries(written_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(written_tests)

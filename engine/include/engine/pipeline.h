@@ -9,6 +9,7 @@
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
 #include "engine/repair/aspect.h"
+#include "engine/repair/diagnose.h"
 #include "engine/repair/gaps.h"
 #include "engine/repair/orient.h"
 #include "engine/repair/overlap.h"
@@ -53,5 +54,27 @@ StageReport read_report(const TriangleSoup& raw);
 //! \throw InvalidInput for an unknown stage name; whatever the stages throw (Cancelled...).
 RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options = {},
                      Progress& progress = no_progress());
+
+//! How an output file stores a surface, for diagnose_written().
+struct WrittenForm
+{
+    //! The file holds float32 coordinates (STL): each is rounded to the nearest float first.
+    bool float32 = false;
+    //! Count the self-intersecting facet pairs (exact, a box tree over every facet).
+    bool self_intersections = true;
+};
+
+//! \brief The diagnosis of \p surface as its file holds it and as a checker that joins vertices
+//! by their exact coordinates reads it (../shared/tools/meshstats.py): coordinates rounded as
+//! \p form says, vertices with bit-equal coordinates (-0 = +0) joined, then diagnose() on that,
+//! plus the self-intersecting pairs (Diagnosis::self_intersecting_pairs, flagged as
+//! "self_intersecting_pair": items of two facet ids). Facet ids are those of \p surface; a
+//! vertex id in an edge set is the lowest-numbered vertex of \p surface at that position. So an
+//! edge two vertices of one position make non-manifold, or a facet degenerate only in float32,
+//! counts here although diagnose(\p surface) does not see it. Pure.
+//! Cost: a hash of the vertices, diagnose(), and (with self_intersections) the exact pair test.
+//! \throw InvalidInput as diagnose(). \throw Cancelled.
+Diagnosis diagnose_written(const IndexedSoup& surface, const WrittenForm& form = {},
+                           Progress& progress = no_progress());
 
 } // namespace engine

@@ -34,6 +34,11 @@ struct Diagnosis
     std::size_t duplicate_facets = 0;   //!< same three vertices as an earlier facet, any order
     std::size_t high_aspect_facets = 0; //!< paper eq. 4, degenerate ones included
     std::size_t slivers = 0;
+    //! Pairs of facets that meet other than in a shared vertex or edge (exact; the definition of
+    //! ../shared/tools/meshstats.py). Counted only by diagnose_written() (engine/pipeline.h),
+    //! which sets self_intersections_tested; diagnose() leaves it 0.
+    std::size_t self_intersecting_pairs = 0;
+    bool self_intersections_tested = false;
     double area = 0.0;
     double signed_volume = 0.0; //!< meaningful for closed, oriented shells
     Box3 bbox;
@@ -49,6 +54,8 @@ struct Diagnosis
         return boundary_edges == 0 && nonmanifold_edges == 0 && inconsistent_edges == 0 &&
                degenerate_facets == 0;
     }
+    //! topologically_clean() and no self-intersecting pair (where they were tested).
+    bool clean() const { return topologically_clean() && self_intersecting_pairs == 0; }
 };
 
 //! \brief Diagnoses \p surface; pure. O(n) apart from the duplicate-facet sort (O(n log n)).
