@@ -142,9 +142,11 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
     ro.intersections.round_to_float = float_output;
     ro.intersections.round_inputs_to_float = float_output;
     engine::RepairRun run = engine::run_repair(raw, ro);
-    // What the file will hold, as a checker reads it: float32 for STL, vertices joined by
-    // position, and the self-intersecting pairs (exit 0 only if all of it is clean).
-    const engine::Diagnosis d = engine::diagnose_written(run.surface, {.float32 = float_output});
+    // What the file will hold, as a checker reads it: float32 for binary STL (the ASCII writer
+    // prints every double), vertices joined by position, and the self-intersecting pairs (exit 0
+    // only if all of it is clean).
+    const bool float32_file = format == engine::WriteFormat::StlBinary;
+    const engine::Diagnosis d = engine::diagnose_written(run.surface, {.float32 = float32_file});
     engine::WriteOptions wo;
     wo.protected_paths = {o.model};
     wo.force = force;
@@ -155,7 +157,7 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
         std::printf(" %s", run.reports[i].stage.c_str());
     std::printf("\n  left (by position%s): %zu boundary, %zu non-manifold, %zu inconsistent edges, %zu degenerate "
                 "facets, %zu self-intersecting pairs\n",
-                float_output ? ", float32" : "", d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges,
+                float32_file ? ", float32" : "", d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges,
                 d.degenerate_facets, d.self_intersecting_pairs);
     if (!report_path.empty()) {
         nlohmann::json j;
