@@ -89,7 +89,7 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> folded_pairs(const std::vec
 }
 
 // A fold sharper than this counts as a defect of a meshing round, like a crossing pair.
-constexpr double kMaxFoldDegrees = 2.0;
+constexpr double kMaxFoldDegrees = 1.0; // a CAD knife edge may be sharper than a few degrees; TetGen fails at 1e-4°
 
 struct P2
 {
@@ -3408,7 +3408,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         out.report.set_count("crossing_rounds_timed_out", static_cast<double>(timed_out));
         if (best_folds > 0)
             out.report.warnings.push_back(std::to_string(best_folds) +
-                                          " pairs of neighbouring triangles fold onto each other (within 2°): "
+                                          " pairs of neighbouring triangles fold onto each other (within 1°): "
                                           "TetGen may stop on them (\"two facets nearly overlap\")");
         // The viewer's live copy shows the kept round, not the last one tried.
         if (options.snapshot)
