@@ -8,3 +8,15 @@ catch_discover_tests(intersect_tests)
 # one model against CGAL's corefinement union of the same parts, both timed in the same run.
 add_executable(intersect_bench intersect_bench.cpp)
 target_link_libraries(intersect_bench PRIVATE surfmend::engine CGAL::CGAL surfmend_warnings)
+
+# Diagnosis aid (not a test): what the float32 rounding and the separation leave on one model.
+add_executable(intersect_probe intersect_probe.cpp)
+target_include_directories(intersect_probe PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_probe PRIVATE surfmend::engine CGAL::CGAL surfmend_warnings)
+
+# Session 7: float32 output of corpus models (second union of the rounded surface; separation
+# where a short edge keeps four facets).
+add_executable(intersect_rounding_tests rounding_session7_test.cpp)
+target_include_directories(intersect_rounding_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_rounding_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_rounding_tests)

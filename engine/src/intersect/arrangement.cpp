@@ -1220,10 +1220,142 @@ IntersectionResult Union::run()
 
 } // namespace
 
+namespace {
+
+// Facets of pass 1 (\p first) are the input of pass 2 (\p second): the result in terms of the
+// stage's input. Report: pass 1's, with what pass 2 found and left (curves of pass 1 carried over
+// by vertex position, which pass 2 keeps for every vertex it did not create).
+IntersectionResult compose_passes(IntersectionResult first, IntersectionResult second)
+{
+    IntersectionResult r;
+    r.surface = std::move(second.surface);
+    r.all_fixed = second.all_fixed;
+    r.input_facet.reserve(second.input_facet.size());
+    for (const auto f : second.input_facet)
+        r.input_facet.push_back(first.input_facet[f]);
+    StageReport& rep = r.report;
+    rep = first.report;
+    const StageReport& b = second.report;
+    for (const char* k : {"intersecting_facet_pairs", "facets_cut", "new_vertices", "pieces_removed_inside",
+                          "shells_removed_inside", "coincident_groups", "ray_retries", "rounded_to_float",
+                          "rounded_to_other_float", "collapsed_facets", "needles_split", "rounding_near_merges"})
+        rep.set_count(k, rep.count(k) + b.count(k));
+    for (const char* k : {"unresolved_patches", "unresolved_facets", "output_facets", "kept_double",
+                          "nonmanifold_edges_by_contact", "all_fixed", "step6_slivers_before", "step6_slivers_after",
+                          "step6_collapses", "step6_flips", "step6_reverted"})
+        rep.set_count(k, b.count(k));
+    for (const auto& [k, v] : b.counts)
+        if (k.rfind("seconds_", 0) == 0)
+            rep.set_count(k, rep.count(k) + v);
+    rep.seconds += b.seconds;
+    // Warnings about what is left come from the last pass.
+    auto about_result = [](const std::string& w) {
+        return w.find("could not be resolved") != std::string::npos || w.find("non-manifold") != std::string::npos ||
+               w.find("keep their double value") != std::string::npos;
+    };
+    rep.warnings.erase(std::remove_if(rep.warnings.begin(), rep.warnings.end(), about_result), rep.warnings.end());
+    for (const auto& w : b.warnings)
+        if (about_result(w) && std::find(rep.warnings.begin(), rep.warnings.end(), w) == rep.warnings.end())
+            rep.warnings.push_back(w);
+    // Vertex ids of pass 1 -> pass 2, by position.
+    std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
+    for (std::uint32_t v = 0; v < r.surface.positions.size(); ++v) {
+        const auto& p = r.surface.positions[v];
+        at.try_emplace(std::array<double, 3>{p.x + 0.0, p.y + 0.0, p.z + 0.0}, v);
+    }
+    const auto& P1 = first.surface.positions;
+    auto find_set = [](std::vector<ElementSet>& sets, const std::string& kind) -> ElementSet* {
+        for (auto& e : sets)
+            if (e.kind == kind)
+                return &e;
+        return nullptr;
+    };
+    std::vector<ElementSet> flagged;
+    if (ElementSet* c1 = find_set(first.report.flagged, "intersection_curve")) {
+        ElementSet c = *c1;
+        c.ids.clear();
+        c.offsets = {0};
+        auto close = [&] {
+            if (c.ids.size() - c.offsets.back() >= 2)
+                c.offsets.push_back(static_cast<std::uint32_t>(c.ids.size()));
+            else
+                c.ids.resize(c.offsets.back());
+        };
+        for (std::size_t i = 0; i + 1 < c1->offsets.size(); ++i) {
+            for (auto j = c1->offsets[i]; j < c1->offsets[i + 1]; ++j) {
+                const auto& p = P1[c1->ids[j]];
+                const auto it = at.find(std::array<double, 3>{p.x + 0.0, p.y + 0.0, p.z + 0.0});
+                if (it == at.end()) {
+                    close(); // removed with a piece inside: the curve is cut there
+                    continue;
+                }
+                c.ids.push_back(it->second);
+            }
+            close();
+        }
+        if (const ElementSet* c2 = find_set(second.report.flagged, "intersection_curve"))
+            for (std::size_t i = 0; i + 1 < c2->offsets.size(); ++i) {
+                c.ids.insert(c.ids.end(), c2->ids.begin() + c2->offsets[i], c2->ids.begin() + c2->offsets[i + 1]);
+                c.offsets.push_back(static_cast<std::uint32_t>(c.ids.size()));
+            }
+        rep.set_count("curves", static_cast<double>(c.offsets.size() - 1));
+        flagged.push_back(std::move(c));
+    }
+    if (ElementSet* pp = find_set(first.report.flagged, "part_pair"))
+        flagged.push_back(*pp);
+    if (ElementSet* u = find_set(second.report.flagged, "unresolved_facet"))
+        flagged.push_back(*u);
+    rep.flagged = std::move(flagged);
+    // Cut facets: pieces of a facet pass 1 cut, or pass 2 did.
+    std::vector<char> cut1(first.surface.triangles.size(), 0), cut2(r.surface.triangles.size(), 0);
+    if (ElementSet* c = find_set(first.report.changed, "cut_facet"))
+        for (const auto f : c->ids)
+            cut1[f] = 1;
+    if (ElementSet* c = find_set(second.report.changed, "cut_facet"))
+        for (const auto f : c->ids)
+            cut2[f] = 1;
+    for (auto& e : rep.changed)
+        if (e.kind == "cut_facet") {
+            e.ids.clear();
+            for (std::uint32_t f = 0; f < cut2.size(); ++f)
+                if (cut2[f] || cut1[second.input_facet[f]])
+                    e.ids.push_back(f);
+        }
+    return r;
+}
+
+} // namespace
+
 IntersectionResult arrangement_union(const IndexedSoup& input, const IntersectionOptions& options, Progress& progress)
 {
-    Union u(input, options, progress);
-    return u.run();
+    IntersectionResult r;
+    {
+        Union u(input, options, progress);
+        r = u.run();
+    }
+    // Session 7: where the float32 rounding left facets crossing (a fold the rounding of nearby
+    // curve points made, manifold/Offset1), the union is taken once more, of the rounded
+    // surface itself: its points are float32 now and never move, the new crossings are cut and
+    // the pieces inside go, and only the few new points are rounded. A pass is kept only if it
+    // leaves fewer bad facets (at most two more passes; on openscad-nonmanifold-crash a third
+    // pass made more).
+    const bool to_float = options.round_to_float && r.report.count("float_input") + (options.round_inputs_to_float ? 1 : 0) > 0;
+    for (int pass = 0; pass < options.rounding_reunions && to_float; ++pass) {
+        const double bad = r.report.count("unresolved_facets");
+        if (bad == 0 || r.report.count("unresolved_patches") > 0)
+            break;
+        IntersectionResult again;
+        {
+            Union u(r.surface, options, progress);
+            again = u.run();
+        }
+        if (!(again.report.count("unresolved_facets") < bad))
+            break;
+        const double passes = r.report.count("rounding_reunions") + 1;
+        r = compose_passes(std::move(r), std::move(again));
+        r.report.set_count("rounding_reunions", passes);
+    }
+    return r;
 }
 
 } // namespace engine::intersect

@@ -281,11 +281,13 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     std::vector<double> shortest(P.size(), std::numeric_limits<double>::max());
     for (std::size_t e = 0; e < table.size(); ++e) {
         const auto a = table.edges[e].v0, b = table.edges[e].v1;
-        bool ok = table.use_count(e) == 2;
-        if (ok) {
-            const auto u0 = table.uses[table.offsets[e]], u1 = table.uses[table.offsets[e] + 1];
-            ok = traverses_forward(T, u0) != traverses_forward(T, u1);
-        }
+        // Balanced: as many facets traverse the edge one way as the other (an edge where the
+        // rounding left two sheets meeting, four facets, still bounds an inside).
+        const auto n = table.use_count(e);
+        std::size_t forward = 0;
+        for (std::size_t k = 0; k < n; ++k)
+            forward += traverses_forward(T, table.uses[table.offsets[e] + k]) ? 1 : 0;
+        const bool ok = n >= 2 && 2 * forward == n;
         if (!ok)
             closed[a] = closed[b] = 0;
         const double l = glm::length(P[b] - P[a]);

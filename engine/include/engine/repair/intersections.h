@@ -44,6 +44,11 @@ struct IntersectionOptions
     //! double input (OBJ, OFF, PLY), points earlier stages made (hole fills, moved nodes).
     //! Vertices that are float32 already never move.
     bool round_inputs_to_float = false;
+    //! With float32 rounding: where the rounded union still has crossing facets, the union is
+    //! taken again of the rounded surface (its points then never move; only the few new points
+    //! of the new cuts are rounded), up to this many times, each pass kept only if it leaves
+    //! fewer bad facets (count "rounding_reunions"). 0 = never.
+    int rounding_reunions = 2;
     //! Also check the whole output for self-intersections and degenerate facets, exactly, on the
     //! coordinates as returned (facets with a new vertex are always checked: only they can be
     //! wrong); what is found is flagged "unresolved_facet".

@@ -14,8 +14,9 @@
 //!    thickness 3·|volume|/area below sliver_thickness · r is removed: two triangulations of one
 //!    slightly non-planar polygon facing opposite ways (a wall two solids share), which the union
 //!    keeps as a sliver touching the rest along the polygon's rim.
-//! 3. A copy on such an edge, in a closed shell (every edge of the shell has two facets, in
-//!    opposite directions: an open shell has no inside), moves against the area-weighted normal
+//! 3. A copy on such an edge, in a closed shell (every edge of the shell is used as often in one
+//!    direction as in the other, e.g. two facets in opposite directions, or four where the
+//!    rounding left two sheets on one short edge: an open shell has no inside), moves against the area-weighted normal
 //!    of its fan, i.e. into its own solid, by
 //!    min(relative_offset · r, 1 % of its shortest edge) (r: bounding-box diagonal), rounded to
 //!    float32 with to_float; where that rounds back onto the vertex (an edge a float step long),
