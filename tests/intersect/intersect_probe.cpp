@@ -25,7 +25,9 @@ int main(int argc, char** argv)
     const bool to_float = !(argc > 2 && std::strcmp(argv[2], "double") == 0);
     const engine::TriangleSoup raw = engine::read_model(argv[1]);
     engine::RepairOptions ro;
-    ro.until = "orient";
+    ro.until = std::getenv("PROBE_UNTIL") ? std::getenv("PROBE_UNTIL") : "orient";
+    if (std::getenv("PROBE_NO_STICKING"))
+        ro.sticking.max_iterations = 0;
     engine::RepairRun run = engine::run_repair(raw, ro);
     const engine::IndexedSoup& in = run.surface;
     std::set<std::uint32_t> float_in;
@@ -35,6 +37,13 @@ int main(int argc, char** argv)
     if (std::getenv("PROBE_NO_REUNION"))
         io.rounding_reunions = 0;
     engine::IntersectionResult r = engine::remove_intersections(in, io);
+    {
+        double a = 0.0;
+        for (const auto& t : r.surface.triangles)
+            a += 0.5 * glm::length(glm::cross(r.surface.positions[t[1]] - r.surface.positions[t[0]],
+                                              r.surface.positions[t[2]] - r.surface.positions[t[0]]));
+        std::printf("union area %.9g\n", a);
+    }
     std::printf("stage counts:");
     for (const auto& [k, v] : r.report.counts)
         if (v != 0 && k.rfind("seconds", 0) != 0)

@@ -121,3 +121,30 @@ TEST_CASE("intersections: manifold/openscad-nonmanifold-crash.obj as float32: ro
     CHECK(d.degenerate_facets == 0);
     CHECK(d.nonmanifold_edges <= static_cast<std::size_t>(rep.count("touching_edges_after")));
 }
+
+TEST_CASE("separate: solids touching along an edge where one is a thin plate are moved apart along the plate",
+          "[intersect][separate][corpus]")
+{
+    // thingi10k/73338: two solids touch along two edges; at one end of each, one solid is a
+    // plate of next to no thickness (facets facing up and down), so the mean normal of its fan
+    // points through the plate and every distance along -normal crossed it (2 non-manifold
+    // edges by coordinates were left). Along the plate, towards its inside, the tip retracts.
+    const auto run = repair_as_float_stl("thingi10k/73338.stl", 2);
+    const auto& rep = run.reports.back();
+    INFO("touching " << rep.count("touching_edges_before") << " -> " << rep.count("touching_edges_after"));
+    CHECK(rep.count("touching_edges_before") > 0);
+    CHECK(rep.count("touching_edges_after") == 0);
+    CHECK(rep.count("vertices_separated") > 0);
+    const IndexedSoup w = welded(run.surface);
+    CHECK(intersect::self_intersections(w.positions, w.triangles).empty());
+    const auto d = diagnose(w);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    // the moves are far below the model's size: the enclosed volume is the double union's
+    RepairOptions exact;
+    exact.intersections.round_to_float = false;
+    const auto ref = run_repair(read_model(fixtures::corpus("thingi10k/73338.stl")), exact);
+    CHECK(signed_volume(run.surface) == Approx(signed_volume(ref.surface)).epsilon(1e-5));
+}

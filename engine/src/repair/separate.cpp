@@ -325,15 +325,30 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         std::uint32_t v;
         Vec3 dir;
         double d;
+        Vec3 along; // second choice: towards the mean of the fan's other corners
     };
+    // The mean of the neighbours: where the fan is a thin plate (two sheets facing opposite
+    // ways, thingi10k/73338), the normals cancel and -normal points through a sheet, while
+    // the way along the plate towards its inside retracts the tip from the other solid.
+    std::vector<Vec3> corner_sum(P.size(), Vec3(0.0));
+    std::vector<std::uint32_t> corner_count(P.size(), 0);
+    for (const auto& t : T)
+        for (int c = 0; c < 3; ++c) {
+            const auto v = t[static_cast<std::size_t>(c)];
+            for (int k = 1; k < 3; ++k) {
+                corner_sum[v] += P[t[static_cast<std::size_t>((c + k) % 3)]];
+                ++corner_count[v];
+            }
+        }
     std::vector<Move> todo;
     for (std::uint32_t v = 0; v < P.size(); ++v) {
         if (!used[v] || !on_touching[v] || !closed[v] || members[canon[v]] < 2)
             continue;
         const Vec3 dir = -detail::unit_or_zero(normal[v]);
         const double d = std::min(options.relative_offset * r, 0.01 * shortest[v]);
+        const Vec3 along = detail::unit_or_zero(corner_sum[v] / static_cast<double>(corner_count[v]) - P[v]);
         if (dir != Vec3(0.0) && d > 0.0)
-            todo.push_back({v, dir, d});
+            todo.push_back({v, dir, d, along});
     }
     // 4. Checked as a checker sees the file: facets welded by position. A facet around a moved
     // vertex that crosses another or degenerates sends its moved corners back, to be tried again
@@ -389,8 +404,17 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity())) - static_cast<double>(f);
     };
     std::vector<double> last_distance(P.size(), -1.0);
-    for (const double scale : {1.0, 1.0 / 16.0, 1.0 / 256.0}) {
+    // Three distances along -normal; what still crosses then, three along the fan.
+    for (int phase = 0; phase < 6; ++phase) {
+        const double scale = phase % 3 == 0 ? 1.0 : phase % 3 == 1 ? 1.0 / 16.0 : 1.0 / 256.0;
+        if (phase == 3)
+            for (auto& m : todo) {
+                m.dir = m.along;
+                last_distance[m.v] = -1.0;
+            }
         for (const auto& m : todo) {
+            if (m.dir == Vec3(0.0))
+                continue;
             auto place = [&](double d) {
                 Vec3 p = before[m.v] + d * m.dir;
                 if (options.to_float)

@@ -23,8 +23,11 @@
 //!    by two float steps of its largest coordinate instead.
 //! 4. The facets around the moved vertices are checked exactly on the surface welded by
 //!    coordinates (no crossing, no degenerate facet); the corners of a failing facet go back and
-//!    are tried again at 1/16 and 1/256 of the distance. Then the edges by coordinates are
-//!    counted again: fewer touching, no more open, or no vertex moves.
+//!    are tried again at 1/16 and 1/256 of the distance; a copy that still crosses is then tried
+//!    at the same three distances towards the mean of its neighbours instead (along the surface:
+//!    where the fan is a thin plate its normals cancel and -normal points through a sheet).
+//!    Then the edges by coordinates are counted again: fewer touching, no more open, or no
+//!    vertex moves.
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
