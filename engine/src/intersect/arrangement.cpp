@@ -1339,18 +1339,31 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
     // the pieces inside go, and only the few new points are rounded. A pass is kept only if it
     // leaves fewer bad facets (at most two more passes; on openscad-nonmanifold-crash a third
     // pass made more).
+    // Judged on the whole output (crossing pairs and degenerate facets, exactly), open shells
+    // included: the stage's own count covers only facets with a movable vertex, and there are
+    // fewer of those in a second pass.
+    auto defects = [](const IndexedSoup& s) {
+        std::size_t n = self_intersections(s.positions, s.triangles).size();
+        for (const auto& t : s.triangles)
+            n += degenerate(s.positions, t) ? 1 : 0;
+        return n;
+    };
     const bool to_float = options.round_to_float && r.report.count("float_input") + (options.round_inputs_to_float ? 1 : 0) > 0;
+    std::size_t bad = 0;
     for (int pass = 0; pass < options.rounding_reunions && to_float; ++pass) {
-        const double bad = r.report.count("unresolved_facets");
-        if (bad == 0 || r.report.count("unresolved_patches") > 0)
+        if (r.report.count("unresolved_facets") == 0 || r.report.count("unresolved_patches") > 0)
             break;
+        if (pass == 0)
+            bad = defects(r.surface);
         IntersectionResult again;
         {
             Union u(r.surface, options, progress);
             again = u.run();
         }
-        if (!(again.report.count("unresolved_facets") < bad))
+        const std::size_t bad_again = defects(again.surface);
+        if (!(bad_again < bad))
             break;
+        bad = bad_again;
         const double passes = r.report.count("rounding_reunions") + 1;
         r = compose_passes(std::move(r), std::move(again));
         r.report.set_count("rounding_reunions", passes);
