@@ -5,11 +5,13 @@
 
 #include <array>
 #include <map>
+#include <set>
 #include <string>
 
 #include "engine/io/read.h"
 #include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
+#include "engine/repair/intersections.h"
 #include "fixtures.h"
 #include "intersect/arrangement.h"
 
@@ -147,4 +149,47 @@ TEST_CASE("separate: solids touching along an edge where one is a thin plate are
     exact.intersections.round_to_float = false;
     const auto ref = run_repair(read_model(fixtures::corpus("thingi10k/73338.stl")), exact);
     CHECK(signed_volume(run.surface) == Approx(signed_volume(ref.surface)).epsilon(1e-5));
+}
+
+TEST_CASE("intersections: crossings involving an open shell are reported pair by pair",
+          "[intersect][arrangement]")
+{
+    // A closed cube, an open flap (two triangles, no inside) through it, and a single triangle
+    // crossing the flap: nothing can be resolved there (no winding number), so every crossing
+    // pair with an open-shell facet is flagged, and none of the cube's own facets alone.
+    IndexedSoup in = fixtures::cube_surface({0, 0, 0}, 1.0);
+    auto add = [&](std::vector<Vec3> pts, std::vector<Tri> tris) {
+        const auto base = static_cast<std::uint32_t>(in.positions.size());
+        for (const auto& p : pts)
+            in.positions.push_back(p);
+        for (auto t : tris) {
+            for (auto& v : t)
+                v += base;
+            in.triangles.push_back(t);
+        }
+    };
+    // flap in the plane y = 0.5, from x = 0.5 to 2.5 (crosses the cube's face x = 1)
+    add({{0.5, 0.5, 0.3}, {2.5, 0.5, 0.3}, {2.5, 0.5, 0.7}, {0.5, 0.5, 0.7}}, {{0, 1, 2}, {0, 2, 3}});
+    // a triangle in the plane x = 2, through the flap, outside the cube
+    add({{2.0, 0.2, 0.5}, {2.0, 0.8, 0.4}, {2.0, 0.8, 0.6}}, {{0, 1, 2}});
+    IntersectionOptions o;
+    o.round_to_float = false;
+    const auto r = remove_intersections(in, o);
+    REQUIRE(r.report.count("open_shells_untouched") == 2);
+    const ElementSet* set = nullptr;
+    for (const auto& e : r.report.flagged)
+        if (e.kind == "open_shell_crossing")
+            set = &e;
+    REQUIRE(set != nullptr);
+    CHECK(r.report.count("open_shell_crossing_pairs") == static_cast<double>(set->ids.size() / 2));
+    // the exact pairs of the output that involve a pass-through facet, and only those
+    const auto& T = r.surface.triangles;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> expected, got;
+    for (const auto& [f, g] : intersect::self_intersections(r.surface.positions, T))
+        if (r.input_facet[f] >= 12 || r.input_facet[g] >= 12)
+            expected.insert({f, g});
+    for (std::size_t i = 0; i + 1 < set->ids.size(); i += 2)
+        got.insert({std::min(set->ids[i], set->ids[i + 1]), std::max(set->ids[i], set->ids[i + 1])});
+    CHECK(expected.size() >= 3); // the flap with the cube's face x = 1 (both its triangles may) and the triangle
+    CHECK(got == expected);
 }

@@ -1181,6 +1181,35 @@ void Union::output()
             cut_set.ids.push_back(f);
     report().changed.push_back(std::move(cut_set));
 
+    // Issue #4 item 4, where it cannot be resolved: an open shell has no inside, so its own
+    // folds and crossings (and those with the solids) stay; they are reported pair by pair.
+    // The collapses and step 6 renumber the facets: pass-through ones are known by their input
+    // facet.
+    {
+        std::vector<char> open_facet(out.triangles.size(), 0);
+        bool any_open = false;
+        for (std::uint32_t f = 0; f < out.triangles.size(); ++f) {
+            const auto g = result_.input_facet[f];
+            open_facet[f] = g < passthrough_.size() && passthrough_[g] ? 1 : 0;
+            any_open = any_open || open_facet[f];
+        }
+        ElementSet open_pairs{"open_shell_crossing", ElementType::Facet,
+                              "pairs of facets that cross where one is in an open shell (no inside: not "
+                              "resolved), two ids per pair",
+                              {}, {}};
+        if (any_open)
+            for (const auto& [f, g] : self_intersections(out.positions, out.triangles, &open_facet)) {
+                open_pairs.ids.push_back(f);
+                open_pairs.ids.push_back(g);
+            }
+        const auto n = open_pairs.ids.size() / 2;
+        report().set_count("open_shell_crossing_pairs", static_cast<double>(n));
+        if (n > 0) {
+            report().warnings.push_back("intersections: " + std::to_string(n) +
+                                        " crossing facet pairs involve an open shell and are left as they are");
+            report().flagged.push_back(std::move(open_pairs));
+        }
+    }
     std::set<std::uint32_t> bad(unresolved_out.begin(), unresolved_out.end());
     bad.insert(rounding.bad_facets.begin(), rounding.bad_facets.end());
     if (!bad.empty()) {
@@ -1241,7 +1270,7 @@ IntersectionResult compose_passes(IntersectionResult first, IntersectionResult s
                           "rounded_to_other_float", "collapsed_facets", "needles_split", "rounding_near_merges"})
         rep.set_count(k, rep.count(k) + b.count(k));
     for (const char* k : {"unresolved_patches", "unresolved_facets", "output_facets", "kept_double",
-                          "nonmanifold_edges_by_contact", "all_fixed", "step6_slivers_before", "step6_slivers_after",
+                          "nonmanifold_edges_by_contact", "all_fixed", "open_shell_crossing_pairs", "step6_slivers_before", "step6_slivers_after",
                           "step6_collapses", "step6_flips", "step6_reverted"})
         rep.set_count(k, b.count(k));
     for (const auto& [k, v] : b.counts)
@@ -1251,6 +1280,7 @@ IntersectionResult compose_passes(IntersectionResult first, IntersectionResult s
     // Warnings about what is left come from the last pass.
     auto about_result = [](const std::string& w) {
         return w.find("could not be resolved") != std::string::npos || w.find("non-manifold") != std::string::npos ||
+               w.find("involve an open shell") != std::string::npos ||
                w.find("keep their double value") != std::string::npos;
     };
     rep.warnings.erase(std::remove_if(rep.warnings.begin(), rep.warnings.end(), about_result), rep.warnings.end());
@@ -1305,6 +1335,8 @@ IntersectionResult compose_passes(IntersectionResult first, IntersectionResult s
         flagged.push_back(*pp);
     if (ElementSet* u = find_set(second.report.flagged, "unresolved_facet"))
         flagged.push_back(*u);
+    if (ElementSet* o = find_set(second.report.flagged, "open_shell_crossing"))
+        flagged.push_back(*o);
     rep.flagged = std::move(flagged);
     // Cut facets: pieces of a facet pass 1 cut, or pass 2 did.
     std::vector<char> cut1(first.surface.triangles.size(), 0), cut2(r.surface.triangles.size(), 0);
