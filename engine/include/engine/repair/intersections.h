@@ -66,7 +66,9 @@ struct IntersectionResult
     //! Flagged: "intersection_curve" (vertex polylines in the output, via offsets; closed loops
     //! repeat their first vertex), "part_pair" (Part ids, two per pair: the parts that met;
     //! shell ids when a single-part input was split into shells), "unresolved_facet" (output
-    //! facets that still intersect; only when some intersection could not be removed).
+    //! facets that still intersect; only when some intersection could not be removed),
+    //! "open_shell_crossing" (Facet ids, two per pair: crossing pairs where a facet of an open
+    //! shell, passed through unresolved, takes part; only when there are any).
     //! Changed: "cut_facet" (output facets that are pieces of a cut input facet).
     //! Counts: input_facets, degenerate_dropped, parts, shells, intersecting_pairs,
     //! facets_cut, intersection_edges, curves, pieces_removed_inside, shells_removed_inside,
@@ -76,7 +78,9 @@ struct IntersectionResult
     //! coincident_groups, patches, ray_retries, unresolved_patches, unresolved_facets,
     //! open_shells_untouched, open_facets_untouched, nonmanifold_edges_by_contact, float_input,
     //! rounded_to_float, rounded_to_other_float, kept_double, seconds_intersect/rounding,
-    //! step6_slivers_before/after, step6_collapses, step6_flips, step6_reverted;
+    //! step6_slivers_before/after, step6_collapses, step6_flips, step6_reverted,
+    //! rounding_reunions (second union passes of the rounded surface that were kept),
+    //! open_shell_crossing_pairs;
     //! arrangement_failed when it threw and the CGAL method ran instead.
     StageReport report;
     //! Input facet id per output facet (same as surface.source_facet, before source_of()).
