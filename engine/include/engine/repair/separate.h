@@ -14,16 +14,20 @@
 //!    thickness 3·|volume|/area below sliver_thickness · r is removed: two triangulations of one
 //!    slightly non-planar polygon facing opposite ways (a wall two solids share), which the union
 //!    keeps as a sliver touching the rest along the polygon's rim.
-//! 3. A copy on such an edge, in a closed shell (every edge of the shell has two facets, in
-//!    opposite directions: an open shell has no inside), moves against the area-weighted normal
+//! 3. A copy on such an edge, in a closed shell (every edge of the shell is used as often in one
+//!    direction as in the other, e.g. two facets in opposite directions, or four where the
+//!    rounding left two sheets on one short edge: an open shell has no inside), moves against the area-weighted normal
 //!    of its fan, i.e. into its own solid, by
 //!    min(relative_offset · r, 1 % of its shortest edge) (r: bounding-box diagonal), rounded to
 //!    float32 with to_float; where that rounds back onto the vertex (an edge a float step long),
 //!    by two float steps of its largest coordinate instead.
 //! 4. The facets around the moved vertices are checked exactly on the surface welded by
 //!    coordinates (no crossing, no degenerate facet); the corners of a failing facet go back and
-//!    are tried again at 1/16 and 1/256 of the distance. Then the edges by coordinates are
-//!    counted again: fewer touching, no more open, or no vertex moves.
+//!    are tried again at 1/16 and 1/256 of the distance; a copy that still crosses is then tried
+//!    at the same three distances towards the mean of its neighbours instead (along the surface:
+//!    where the fan is a thin plate its normals cancel and -normal points through a sheet).
+//!    Then the edges by coordinates are counted again: fewer touching, no more open, or no
+//!    vertex moves.
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
