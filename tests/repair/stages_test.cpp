@@ -249,6 +249,21 @@ TEST_CASE("revise_sticking: a clean sphere flags nothing", "[repair][sticking]")
     CHECK(r.surface.triangles == sphere(2).triangles);
 }
 
+TEST_CASE("revise_sticking: a swap may not fold a thin V flat (the surface keeps its area)", "[repair][sticking]")
+{
+    // manifold/Offset1.obj (session 7): three of its sticking swaps turned pairs folded back
+    // far into flat pairs over new ground and added 1.1 % to the model's area; the area of
+    // every other stage stayed within 0.06 %. A swap may now grow its pair's area by 25 % at most.
+    RepairOptions o;
+    o.until = "aspect";
+    const auto before = run_repair(read_model(fixtures::corpus("manifold/Offset1.obj")), o);
+    const auto r = revise_sticking(before.surface);
+    const double a0 = r.report.count("area_before"), a1 = r.report.count("area_after");
+    REQUIRE(a0 > 0.0);
+    CHECK(std::abs(a1 / a0 - 1.0) <= 1e-3);
+    CHECK(r.report.count("flagged_edges_before") > 0); // it still has sticking edges to revise
+}
+
 // ---- §4.2.1 overlap -----------------------------------------------------------------------
 
 TEST_CASE("remove_overlaps: exact duplicate facets go, the cube stays closed", "[repair][overlap]")

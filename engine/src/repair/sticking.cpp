@@ -14,6 +14,9 @@ namespace engine {
 
 namespace {
 
+// A sticking swap may grow the pair's area by at most this factor (see the swap below).
+constexpr double kMaxSwapAreaGrowth = 1.25;
+
 struct FlagEdge
 {
     std::uint32_t f, g; // f uses the edge at corner c
@@ -223,8 +226,15 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
             const int before = local_flags(region);
             const Tri of = T[e.f], og = T[e.g];
             const Vec3 ref = detail::unit_or_zero(m.normal(e.f) + m.normal(e.g));
+            // The swap must keep the surface: a pair folded back far (the two facets of a thin
+            // V) swapped flat covers a new region. manifold/Offset1: three swaps added 1.1 %
+            // to the model's area.
+            auto area = [&](const Tri& t) {
+                return 0.5 * glm::length(glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]));
+            };
+            const double area_before = area(of) + area(og);
             const bool ok = m.swap_diagonal(e.f, c, e.g, ref, -2.0, [&](const Tri& n1, const Tri& n2) {
-                return !bad(n1) && !bad(n2);
+                return !bad(n1) && !bad(n2) && area(n1) + area(n2) <= kMaxSwapAreaGrowth * area_before;
             });
             if (!ok)
                 continue;
