@@ -126,10 +126,10 @@ int main(int argc, char** argv)
     std::printf("output triangles %zu  vertices %zu\n", result.surface.facet_count(),
                 result.surface.vertex_count());
     std::printf("seconds: features %.4f  size %.4f  curves %.4f  fronts %.4f  improve %.4f  "
-                "(best total %.4f)\n",
+                "crossing check %.4f  (best total %.4f)\n",
                 rep.count("seconds_features"), rep.count("seconds_size_field"),
                 rep.count("seconds_curves"), rep.count("seconds_fronts"),
-                rep.count("seconds_improvement"), best);
+                rep.count("seconds_improvement"), rep.count("seconds_crossing_check"), best);
     std::printf("triangles/s %.0f (front only %.0f)\n",
                 static_cast<double>(result.surface.facet_count()) / best,
                 static_cast<double>(result.surface.facet_count()) / rep.count("seconds_fronts"));

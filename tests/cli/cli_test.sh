@@ -110,11 +110,10 @@ repair_corpus)
   echo "repaired $n files"
   ;;
 exit_means_clean)
-  # exit 0 only if the written file is clean as a coordinate-joining checker reads it:
-  # thingi10k/73338's repaired STL has 2 edges of four facets by position (not by our vertex ids).
-  expect 1 "$CLI" repair "$MODELS/thingi10k/73338.stl" -o "$T/o.stl" --report "$T/r.json"
-  python3 -c "import json; r=json.load(open('$T/r.json'))['result']; assert r['nonmanifold_edges'] == 2 and not r['clean'], r" \
-    || fail "73338 report"
+  # exit 0 only if the written file is clean as a coordinate-joining checker reads it.
+  # (thingi10k/73338's repaired STL had 2 edges of four facets by position, not by our vertex
+  # ids, and exited 0; since session 7 the repair makes it clean, and the engine test
+  # "diagnose_written: two cubes touching along an edge" keeps the by-position case.)
   # Two closed tetrahedra through each other, stopped before the union: topologically clean,
   # but self-intersecting, so not clean.
   python3 - "$T/x.stl" <<'PY'

@@ -2,7 +2,14 @@
 // vertices by exact coordinates (../shared/tools/meshstats.py) reads it, self-intersections counted.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
+
 #include "engine/io/read.h"
+#include "engine/io/write.h"
+#include "engine/repair/weld.h"
 #include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 #include "fixtures.h"
@@ -87,18 +94,29 @@ TEST_CASE("diagnose_written: overlapping cubes have self-intersecting pairs", "[
     CHECK(untested.clean());
 }
 
-TEST_CASE("diagnose_written: thingi10k/73338 repaired to float32 keeps its 2 non-manifold edges",
-          "[repair][written][corpus]")
+TEST_CASE("diagnose_written: thingi10k/73338 as its float32 STL reads back", "[repair][written][corpus]")
 {
-    // meshstats finds 2 non-manifold edges in this model's repaired STL; diagnose() on our own
-    // vertex ids found none (exit 0 with a defect).
+    // Session 7: meshstats found 2 non-manifold edges in this model's repaired STL where
+    // diagnose() on our own vertex ids found none (exit 0 with a defect); the repair now
+    // leaves none at all. diagnose_written() must count what the written file, read back and
+    // joined by exact coordinates, holds.
     RepairOptions ro;
     ro.intersections.round_to_float = true;
     ro.intersections.round_inputs_to_float = true;
     const RepairRun run = run_repair(read_model(fixtures::corpus("thingi10k/73338.stl")), ro);
     const Diagnosis d = diagnose_written(run.surface, {.float32 = true});
-    CHECK(d.nonmanifold_edges > 0);
-    CHECK_FALSE(d.clean());
+    const std::string path = (std::filesystem::temp_directory_path() /
+                              ("surfmend_written_" + std::to_string(::getpid()) + ".stl")).string();
+    write_model(run.surface, path);
+    const IndexedSoup back = weld_vertices(read_model(path)).surface;
+    std::filesystem::remove(path);
+    const Diagnosis r = diagnose(back);
+    CHECK(d.boundary_edges == r.boundary_edges);
+    CHECK(d.nonmanifold_edges == r.nonmanifold_edges);
+    CHECK(d.inconsistent_edges == r.inconsistent_edges);
+    CHECK(d.degenerate_facets == r.degenerate_facets);
+    CHECK(d.vertices == r.vertices);
+    CHECK(d.clean());
 }
 
 TEST_CASE("diagnose_written: a triangle out of range is an error", "[repair][written]")
