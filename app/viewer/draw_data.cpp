@@ -152,25 +152,11 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
     else if (!box.empty())
         out.origin = 0.5 * (box.min + box.max);
 
-    out.corner_positions.reserve(3 * triangles.size());
-    out.corner_normals.reserve(3 * triangles.size());
     out.corner_flags.assign(3 * triangles.size(), 0u);
-    for (const auto& t : triangles)
-    {
-        const engine::Vec3& a = positions[t[0]];
-        const engine::Vec3& b = positions[t[1]];
-        const engine::Vec3& c = positions[t[2]];
-        // Normal in double: slivers of large CAD parts would lose it in float.
-        const engine::Vec3 n = glm::cross(b - a, c - a);
-        const double length = glm::length(n);
-        const glm::vec3 normal = (length > 0.0 && std::isfinite(length)) ? glm::vec3(n / length)
-                                                                           : glm::vec3(0.0f);
-        for (const auto v : t)
-        {
-            out.corner_positions.push_back(relative(positions[v], out.origin));
-            out.corner_normals.push_back(normal);
-        }
-    }
+    out.corner_positions.resize(3 * triangles.size());
+    out.corner_normals.resize(3 * triangles.size());
+    for (std::size_t f = 0; f < triangles.size(); ++f)
+        facet_corners(positions, triangles[f], out.origin, &out.corner_positions[3 * f], &out.corner_normals[3 * f]);
     if (!box.empty())
     {
         out.bbox_min = relative(box.min, out.origin);
@@ -219,6 +205,32 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
             o *= 2; // pairs -> indices
     }
     out.line_offsets[1] = out.line_indices.size();
+    add_diagnosis_draw_data(out, surface, diagnosis);
+    return out;
+}
+
+void facet_corners(const std::vector<engine::Vec3>& positions, const engine::Tri& t, const glm::dvec3& origin,
+                   glm::vec3* corner_positions, glm::vec3* corner_normals)
+{
+    const engine::Vec3& a = positions[t[0]];
+    const engine::Vec3& b = positions[t[1]];
+    const engine::Vec3& c = positions[t[2]];
+    // Normal in double: slivers of large CAD parts would lose it in float.
+    const engine::Vec3 n = glm::cross(b - a, c - a);
+    const double length = glm::length(n);
+    const glm::vec3 normal = (length > 0.0 && std::isfinite(length)) ? glm::vec3(n / length) : glm::vec3(0.0f);
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+        corner_positions[k] = relative(positions[t[k]], origin);
+        corner_normals[k] = normal;
+    }
+}
+
+void add_diagnosis_draw_data(DrawData& out, const engine::IndexedSoup& surface, const engine::StageReport* diagnosis)
+{
+    const auto& positions = surface.positions;
+    const auto& triangles = surface.triangles;
+    out.line_indices.resize(out.line_offsets[1]);
     for (const EdgeKind kind : {EdgeKind::Boundary, EdgeKind::NonManifold, EdgeKind::Inconsistent})
     {
         if (diagnosis)
@@ -237,7 +249,6 @@ DrawData to_draw_data(const engine::IndexedSoup& surface, const engine::StageRep
         flag_facets(diagnosis->find_flagged("degenerate_facet"), facet_degenerate, out);
         flag_facets(diagnosis->find_flagged("duplicate_facet"), facet_duplicate, out);
     }
-    return out;
 }
 
 PreviewKept preview_kept(const DrawData& previous, const DrawData& next)

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -62,6 +63,10 @@ struct LodSurface
     //! cluster onto it), whose flags and colours it is drawn with.
     std::vector<std::uint32_t> source_facet;
     std::size_t cells = 0; //!< grid cells along the longest side of the box
+    //! Facets of the full surface touched (changed, appended, removed) by edits since the
+    //! stand-in was clustered: it is kept through small edits (update_draw_data()) and made
+    //! again when this passes lod_stale_fraction of the surface.
+    std::size_t stale_facets = 0;
 
     std::size_t facet_count() const { return source_facet.size(); }
 };
@@ -70,6 +75,28 @@ struct LodSurface
 inline constexpr std::size_t lod_min_facets = 400'000;
 //! Facets the coarse stand-in aims at (~50 ms a frame on llvmpipe, this 2-core VM).
 inline constexpr std::size_t lod_target_facets = 100'000;
+
+struct DrawData;
+
+//! What an in-place update (update_draw_data(), draw_update.h) changed in the arrays it was made
+//! from, so the GPU copy of those arrays re-uploads only that (render::MeshCache).
+struct DrawDelta
+{
+    //! The arrays this one was made from (identity only; never locked for their content).
+    std::weak_ptr<const DrawData> base;
+    //! Facet ranges [first, last), sorted and disjoint, whose corner arrays (positions,
+    //! normals, flags) differ from base's at the same index; facets past base's count are in them.
+    std::vector<std::pair<std::size_t, std::size_t>> facets;
+    //! Vertices below base's vertex count whose position changed (sorted, unique); those past it
+    //! are new.
+    std::vector<std::uint32_t> vertices;
+    //! line_indices (and corner_points after them) equal base's up to this index.
+    std::size_t first_line = 0;
+    //! Facets the update rebuilt (changed, appended, moved-vertex facets) and removed.
+    std::size_t touched_facets = 0;
+    //! The coarse stand-in's geometry is base's (the same corners; its flags may differ).
+    bool lod_kept = false;
+};
 
 struct DrawData
 {
@@ -116,6 +143,14 @@ struct DrawData
     //! Coarse surface drawn while the camera moves; null for a surface up to lod_min_facets.
     std::shared_ptr<const LodSurface> lod;
 
+    //! Wall time the job took to make these arrays (add_draw_data(), add_edited_draw_data()).
+    double build_seconds = 0.0;
+    double build_cpu_seconds = 0.0; //!< the CPU time of that (the cores are shared)
+
+    //! Set by update_draw_data(): what differs from the arrays it started from. Null for arrays
+    //! built whole (and to be reset by anyone who changes a copy).
+    std::shared_ptr<const DrawDelta> delta;
+
     std::size_t facet_count() const { return corner_positions.size() / 3; }
     std::size_t edge_count(EdgeKind kind) const;
     //! First index of kind's edges in line_indices.
@@ -142,6 +177,17 @@ void rebase(DrawData& data, const glm::dvec3& origin);
 //! \pre every triangle of \p surface refers to an existing vertex.
 DrawData to_draw_data(const engine::IndexedSoup& surface,
                       const engine::StageReport* diagnosis = nullptr, const glm::dvec3* origin = nullptr);
+
+//! The three corners of facet \p t as to_draw_data() makes them (positions relative to
+//! \p origin, the facet's unit normal in double, zero when degenerate).
+void facet_corners(const std::vector<engine::Vec3>& positions, const engine::Tri& t, const glm::dvec3& origin,
+                   glm::vec3* corner_positions, glm::vec3* corner_normals);
+
+//! The part of to_draw_data() that comes from the diagnosis, on arrays whose Wire set is done
+//! (line_offsets[1]): drops the line sets after Wire and appends the boundary, non-manifold,
+//! inconsistent and degenerate-side sets, empty Feature..StageChanged sets, and ORs the
+//! degenerate / duplicate flags into corner_flags (counting ids out of range in skipped_ids).
+void add_diagnosis_draw_data(DrawData& data, const engine::IndexedSoup& surface, const engine::StageReport* diagnosis);
 
 //! How much of one DrawData another starts with: facets (corner positions, normals and flags
 //! equal), vertices (positions equal) and line indices (both only Wire edges). All 0 if the

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <time.h>
 
 #include <nlohmann/json.hpp>
 
@@ -12,10 +13,23 @@
 #include "engine/core/report_json.h"
 #include "engine/analysis/deviation.h"
 #include "engine/pipeline.h"
+#include "viewer/draw_update.h"
 
 namespace app {
 
 namespace {
+
+//! CPU seconds of the calling thread (the worker's own work, whatever else shares the cores).
+double thread_cpu_seconds()
+{
+#if defined(__linux__)
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+#else
+    return 0.0;
+#endif
+}
 
 const char* const diagnose_stage = "diagnose";
 
@@ -41,10 +55,32 @@ void add_draw_data(WorkResult& result)
 {
     if (!result.model)
         return;
+    const auto begin = std::chrono::steady_clock::now();
+    const double cpu = thread_cpu_seconds();
     DrawData data = to_draw_data(result.model->surface, &result.model->diagnosis.report);
     add_model_draw_data(data, *result.model);
     add_lod(data, result.model->surface); // a large model's coarse stand-in, on the worker too
+    data.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    data.build_cpu_seconds = thread_cpu_seconds() - cpu;
     result.draw = std::make_shared<const DrawData>(std::move(data));
+}
+
+void add_edited_draw_data(WorkResult& result, const Model& before, const std::shared_ptr<const DrawData>& before_draw,
+                          const engine::SurfaceChange& change)
+{
+    if (result.model)
+    {
+        const auto begin = std::chrono::steady_clock::now();
+        const double cpu = thread_cpu_seconds();
+        if (std::shared_ptr<DrawData> data = update_draw_data(before_draw, before, *result.model, change))
+        {
+            data->build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+            data->build_cpu_seconds = thread_cpu_seconds() - cpu;
+            result.draw = std::move(data);
+            return;
+        }
+    }
+    add_draw_data(result);
 }
 
 Session::Session(std::size_t history_budget) : history_(history_budget) {}
@@ -323,13 +359,14 @@ std::string Session::edit(Edit edit)
         return "no model loaded";
     Pending pending{Pending::Kind::Edit, edit.label(), 0};
     return start(
-        [base = document_.share_model(), edit = std::move(edit)](engine::Progress& progress) mutable {
+        [base = document_.share_model(), base_draw = update_draw_arrays ? document_.draw_data() : nullptr,
+         edit = std::move(edit)](engine::Progress& progress) mutable {
             engine::IndexedSoup surface = base->surface;
             const engine::SurfaceChange change = apply_edit(surface, edit);
             WorkResult result;
             result.model = derive_edited_model(*base, std::move(surface), change, edit.label(), progress);
             result.edit = std::move(edit);
-            add_draw_data(result);
+            add_edited_draw_data(result, *base, base_draw, change);
             return result;
         },
         std::move(pending));

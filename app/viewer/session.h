@@ -35,6 +35,10 @@ struct WorkResult
 
 //! Fills result.draw from result.model (call at the end of a job's work).
 void add_draw_data(WorkResult& result);
+//! Fills result.draw for result.model, made by \p change from \p before whose arrays are
+//! \p before_draw: updated in place of those (update_draw_data()) when it applies, else whole.
+void add_edited_draw_data(WorkResult& result, const Model& before, const std::shared_ptr<const DrawData>& before_draw,
+                          const engine::SurfaceChange& change);
 
 class Session
 {
@@ -109,6 +113,9 @@ public:
     int current_stage() const;
     //! Facets up to which operations run on the calling thread.
     std::size_t sync_limit = 200'000;
+    //! Edits update the document's draw arrays from the previous ones (update_draw_data()); off:
+    //! they are built whole (--whole-arrays).
+    bool update_draw_arrays = true;
     //! The last status line (what was done last).
     std::string status;
 

@@ -9,6 +9,7 @@ add_library(surfmend_viewer_core STATIC
   ${_viewer_dir}/capture_report.cpp
   ${_viewer_dir}/document.cpp
   ${_viewer_dir}/draw_data.cpp
+  ${_viewer_dir}/draw_update.cpp
   ${_viewer_dir}/edits.cpp
   ${_viewer_dir}/files.cpp
   ${_viewer_dir}/history.cpp

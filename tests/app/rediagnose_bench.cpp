@@ -11,10 +11,16 @@
 #include <string>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "viewer/document.h"
 #include "viewer/draw_data.h"
+#include "viewer/draw_update.h"
 #include "viewer/edits.h"
 #include "viewer/load.h"
+#include "viewer/mesher.h"
 
 namespace {
 
@@ -40,6 +46,13 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "usage: rediagnose_bench MODEL [REPEAT]\n");
         return 2;
     }
+#if defined(__GLIBC__)
+    // The viewer's heap settings (app/viewer/main.cpp), so the figures are the viewer's; run with
+    // GLIBC_TUNABLES=glibc.malloc.hugetlb=1 as the viewer restarts itself with.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+    mallopt(M_TOP_PAD, 32 << 20);
+#endif
     const int repeat = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
     double load_s = 0.0;
     app::ModelPtr model;
@@ -58,9 +71,11 @@ int main(int argc, char** argv)
     };
     if (!model->boundary_loops.empty())
         edits.push_back(app::fill_hole(model->boundary_loops.front()));
+    const bool draw_only = argc > 3 && std::string(argv[3]) == "draw"; // the draw-array table only
+    if (!draw_only)
     std::printf("%-28s %10s %10s %10s %10s %8s\n", "edit (median of runs)", "full ms", "diag ms", "incr ms",
                 "rediag ms", "speedup");
-    for (app::Edit edit : edits)
+    for (app::Edit edit : draw_only ? std::vector<app::Edit>{} : edits)
     {
         engine::IndexedSoup after = s;
         const engine::SurfaceChange change = app::apply_edit(after, edit);
@@ -110,6 +125,40 @@ int main(int argc, char** argv)
         });
         std::printf("rest of the edit's job (flip): copy + apply_edit %.2f ms, draw arrays + stand-in %.2f ms\n",
                     1e3 * copy_s, 1e3 * draw_s);
+    }
+    {
+        // The edit's draw arrays: built whole (to_draw_data + add_model_draw_data + the stand-in,
+        // what every edit did until session 7) against update_draw_data from the arrays before.
+        auto base = std::make_shared<app::DrawData>(app::to_draw_data(s, &model->diagnosis.report));
+        app::add_model_draw_data(*base, *model);
+        app::add_lod(*base, s);
+        const std::shared_ptr<const app::DrawData> base_arrays = base;
+        std::printf("%-28s %10s %10s %8s %12s %12s\n", "draw arrays (median)", "whole ms", "update ms", "speedup",
+                    "dirty facets", "first line");
+        for (app::Edit edit : edits)
+        {
+            engine::IndexedSoup after = s;
+            const engine::SurfaceChange change = app::apply_edit(after, edit);
+            const auto edited = app::derive_edited_model(*model, std::move(after), change, edit.label(), engine::no_progress());
+            std::vector<double> whole, update;
+            std::shared_ptr<app::DrawData> updated;
+            for (int r = 0; r < repeat; ++r)
+            {
+                whole.push_back(seconds_of([&] {
+                    app::DrawData data = app::to_draw_data(edited->surface, &edited->diagnosis.report);
+                    app::add_model_draw_data(data, *edited);
+                    app::add_lod(data, edited->surface);
+                }));
+                update.push_back(seconds_of([&] { updated = app::update_draw_data(base_arrays, *model, *edited, change); }));
+            }
+            std::size_t dirty = 0;
+            if (updated && updated->delta)
+                for (const auto& [a, b] : updated->delta->facets)
+                    dirty += b - a;
+            std::printf("%-28s %10.2f %10.2f %7.1fx %12zu %12zu%s\n", edit.label().substr(0, 28).c_str(),
+                        1e3 * median(whole), 1e3 * median(update), median(whole) / median(update), dirty,
+                        updated && updated->delta ? updated->delta->first_line : 0, updated ? "" : "  (whole)");
+        }
     }
     std::printf("full = diagnose + boundary_loops(edge table), as derive_model did before; incr = "
                 "derive_edited_model (surface moved in, not copied); diag/rediag = the diagnosis alone "

@@ -1,0 +1,41 @@
+#pragma once
+//! \file draw_update.h
+//! \brief The draw arrays of an edited surface made from those of the surface before the edit
+//! and the edit's engine::SurfaceChange, instead of from scratch (issue 6 §1, §5: on 2 M facets
+//! the full build was most of an edit's time). GL-free; runs on the edit's worker.
+#include <cstddef>
+#include <memory>
+
+#include "engine/repair/diagnose.h"
+#include "viewer/document.h"
+#include "viewer/draw_data.h"
+
+namespace app {
+
+//! Changes touching more than this share of the facets (removed + changed + appended) are built
+//! whole: the update would copy nearly everything anyway.
+inline constexpr double draw_update_max_fraction = 0.25;
+//! A kept coarse stand-in is clustered again once edits have touched this share of the facets.
+inline constexpr double lod_stale_fraction = 1.0 / 64.0;
+
+//! \brief The arrays of \p after, made from \p base = the arrays of \p before (to_draw_data()
+//! with before's diagnosis, add_model_draw_data(), maybe add_lod()), where \p change took
+//! before's surface to after's. Equal field by field to
+//! `to_draw_data(after.surface, &after.diagnosis.report, &base->origin)` +
+//! `add_model_draw_data(..., after)`: the origin stays base's, so the picture does not move and
+//! the unchanged facets keep their floats. Facets are copied from base (kept ones under their new
+//! id); changed and appended facets and the facets of moved vertices are made again; the
+//! wireframe is copied per facet except for the facets using an edge of a changed or removed
+//! facet, whose owned edges are found again from the incidence of those edges' vertices. The line
+//! sets of the diagnosis and the model are rebuilt (small). The stand-in (lod) is base's (its
+//! source facets remapped when facets were removed) until the edits since it was made pass
+//! lod_stale_fraction, then add_lod() again; it is not part of the equality.
+//! The result's `delta` says what differs from base (for the GPU copy).
+//! \return null when it does not apply (then build whole): base does not fit before (counts),
+//! base has colour maps (a mesher result), or the change touches more than
+//! draw_update_max_fraction of the facets.
+//! \throw engine::InvalidInput if \p change does not fit the two surfaces.
+std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>& base, const Model& before,
+                                           const Model& after, const engine::SurfaceChange& change);
+
+} // namespace app
