@@ -45,6 +45,18 @@ struct UploadStats
     std::size_t max_frame_bytes = 0; //!< the most bytes one frame gave to GL
     std::size_t last_frames = 0;     //!< frames the last finished upload took
     std::size_t last_bytes = 0;      //!< its bytes
+    //! Finished uploads that took only what an edit changed (render::MeshCache::begin_delta()).
+    std::size_t delta_uploads = 0;
+    //! A worker builds the arrays to upload (overlay, stage input) / the group colours.
+    bool preparing = false, groups_pending = false;
+};
+
+//! A large document drawn a part per frame into a second picture (Viewer, doc_parts_min_facets).
+struct DocPartStats
+{
+    std::size_t part_frames = 0;     //!< frames that drew a part
+    std::size_t max_part_facets = 0; //!< the most facets one part had
+    std::size_t pictures = 0;        //!< pictures completed that way (each then shown whole)
 };
 
 struct AppState
@@ -68,6 +80,7 @@ struct AppState
     //! Of the running mesh, or of the last one once it ended.
     MeshFrameStats mesh_frames;
     UploadStats upload;
+    DocPartStats doc_parts;
     //! What the 3D view drew last frame (set by the Viewer after the cache sync; the legend).
     std::size_t drawn_groups = 0;        //!< parts / zones / shells coloured, 0 = none
     StageOverlayInfo drawn_overlay;      //!< the stage overlay

@@ -87,6 +87,7 @@ std::string capture_report_json(const CaptureInfo& info)
             {"max_frame_bytes", info.upload->max_frame_bytes},
             {"last_frames", info.upload->last_frames},
             {"last_bytes", info.upload->last_bytes},
+            {"delta_uploads", info.upload->delta_uploads},
             {"pending_bytes", info.upload->total_bytes - info.upload->done_bytes},
             {"chunks", info.cache_chunks},
         };
@@ -99,6 +100,10 @@ std::string capture_report_json(const CaptureInfo& info)
     };
     j["drawn_facets"] = info.drawn_facets;
     j["scene_parts"] = info.scene_parts;
+    if (info.doc_parts)
+        j["doc_parts"] = {{"part_frames", info.doc_parts->part_frames},
+                          {"max_part_facets", info.doc_parts->max_part_facets},
+                          {"pictures", info.doc_parts->pictures}};
     j["wireframe"] = info.view.wireframe;
     // Colour by part / zone / shell: how many groups, and the colours of the first ones (id order).
     nlohmann::json groups = nlohmann::json::array();
@@ -124,6 +129,11 @@ std::string capture_report_json(const CaptureInfo& info)
     for (std::size_t k = 1; k < edge_kind_count; ++k)
         drawn[report_kind(static_cast<EdgeKind>(k))] = info.drawn_edges[k];
     j["drawn_edges"] = drawn;
+    if (info.draw)
+        j["draw_arrays"] = {{"seconds", info.draw->build_seconds},
+                            {"cpu_seconds", info.draw->build_cpu_seconds},
+                            {"updated", info.draw->delta != nullptr},
+                            {"touched_facets", info.draw->delta ? info.draw->delta->touched_facets : 0}};
     if (info.model)
     {
         const engine::Diagnosis& d = info.model->diagnosis;

@@ -16,6 +16,7 @@ namespace app {
 
 struct MeshFrameStats;
 struct UploadStats;
+struct DocPartStats;
 
 struct CaptureInfo
 {
@@ -27,6 +28,7 @@ struct CaptureInfo
     std::size_t highlighted_edges = 0;
     double max_frame_ms = 0.0; //!< slowest frame since the previous screenshot
     const Model* model = nullptr;
+    const DrawData* draw = nullptr; //!< the document's arrays (how they were made)
     ViewOptions view;
     //! The running mesh (null if none), the preview's triangles and the frame times.
     const MeshLive* mesh_live = nullptr;
@@ -35,6 +37,7 @@ struct CaptureInfo
     FrameStats mesh_frames; //!< of the running mesh, or the last one
     const MeshFrameStats* mesh_stats = nullptr; //!< preview upload / part-drawing counters
     const UploadStats* upload = nullptr;       //!< the document's GPU upload
+    const DocPartStats* doc_parts = nullptr;   //!< a large document drawn in parts
     std::size_t cache_chunks = 0;              //!< surface chunks of the document's buffers
     bool scene_parts = false; //!< the 3D view's picture was drawn a part per frame (Viewer)
     FrameStats idle_frames; //!< frames with no job, for comparison (screenshot frames left out)

@@ -20,7 +20,10 @@ std::optional<int> parse_options(int argc, char** argv, Options& options)
     cli.add_option("--frame-log", options.frame_log,
                    "write one CSV line per frame: the time of each part of the frame in ms");
     cli.add_flag("--whole-preview", options.whole_preview,
-                 "draw the mesher's live preview whole each time instead of a part per frame");
+                 "draw the mesher's live preview (and a large model at rest) whole each time instead of a part per "
+                 "frame");
+    cli.add_flag("--whole-arrays", options.whole_arrays,
+                 "after an edit, rebuild and upload the draw arrays whole instead of updating what changed");
     try
     {
         cli.parse(argc, argv);

@@ -18,9 +18,12 @@ struct Options
     int frames = 0;
     //! --frame-log FILE: one CSV line per frame with the time of each part of the frame (ms).
     std::string frame_log;
-    //! Draw the mesher's preview whole every time it changes instead of a part per frame
-    //! (to compare the two pictures in tests).
+    //! Draw the mesher's preview whole every time it changes, and a large model whole at rest,
+    //! instead of a part per frame (to compare the two pictures in tests).
     bool whole_preview = false;
+    //! After an edit, build the draw arrays whole and upload them whole instead of updating
+    //! what the edit changed (update_draw_data(); to compare the two in tests and figures).
+    bool whole_arrays = false;
 
     //! True when the viewer runs unattended (errors go to stderr and end it with exit 2).
     bool batch() const { return !screenshot.empty() || !script.empty() || frames > 0; }

@@ -45,6 +45,11 @@ constexpr double preview_upload_budget_ms = 8.0;
 constexpr double part_target_ms = 12.0;
 constexpr std::size_t min_part_facets = 2048;
 constexpr std::size_t max_part_facets = 65536;
+//! A document of at least this many facets is drawn a part per frame into a second picture
+//! while the last whole one (at rest after a move: the coarse stand-in's) stays on screen, so no
+//! frame draws it whole (issue 6 §1: a 2 M-facet draw is ~1 s on llvmpipe). The models that have
+//! a stand-in.
+constexpr std::size_t doc_parts_min_facets = lod_min_facets;
 
 template <class F>
 class ScopeExit
@@ -171,6 +176,7 @@ int Viewer::run()
         picker_.reset();
         renderer_.reset();
         scene_.reset();
+        back_scene_.reset();
     });
 
     try
@@ -186,6 +192,8 @@ int Viewer::run()
     cache_ = std::make_unique<render::MeshCache>();
     preview_cache_ = std::make_unique<render::MeshCache>();
     scene_ = std::make_unique<render::SceneTarget>();
+    back_scene_ = std::make_unique<render::SceneTarget>();
+    state_.session.update_draw_arrays = !options_.whole_arrays;
     if (!options_.frame_log.empty())
     {
         frame_log_ = std::fopen(options_.frame_log.c_str(), "w");
@@ -318,6 +326,7 @@ int Viewer::loop()
             {
                 state_.upload.last_frames = std::exchange(current_upload_frames_, 0);
                 state_.upload.last_bytes = std::exchange(current_upload_bytes_, 0);
+                state_.upload.delta_uploads = cache_->delta_uploads();
             }
             state_.upload.done_bytes = cache_->pending_done_bytes();
             state_.upload.total_bytes = cache_->pending_total_bytes();
@@ -326,6 +335,10 @@ int Viewer::loop()
         }
         cache_->sync_selection(state_.session.selection(), state_.session.document().revision());
         cache_->sync_groups(state_.view.color_mode);
+        if (cache_->groups_pending())
+            redraw_frames_ = 2; // polled each frame until the worker is done
+        state_.upload.preparing = cache_->preparing();
+        state_.upload.groups_pending = cache_->groups_pending();
         state_.drawn_groups = cache_->has_groups(state_.view.color_mode) ? cache_->group_count() : 0;
         state_.drawn_overlay = cache_->overlay();
         state_.drawn_before = cache_->showing_before();
@@ -378,23 +391,81 @@ int Viewer::loop()
         deferred_ = defer;
         // A preview whose upload is not finished: the last picture until it is.
         const bool wait_upload = show_preview && drawn.pending() && scene_->valid() && !capture_path;
+        // A large document at rest: drawn in parts into back_scene_ (see doc_parts_min_facets).
+        const bool doc_parts = !show_preview && !options_.whole_preview && !capture_path && !coarse && !moving &&
+                               drawn.facet_count() >= doc_parts_min_facets && !drawn.pending() &&
+                               (drawn.has_wire_ranges() || !state_.view.wireframe);
+        // An edit's update of the arrays going to GL: the last picture until it is there.
+        const bool wait_update = !show_preview && drawn.pending() && drawn.pending_is_delta() && scene_->valid() &&
+                                 scene_->key().cache == &drawn && !capture_path;
+        // Continue the picture under way if it is of this view and its facets are unchanged.
+        std::size_t doc_from = 0;
+        if (doc_parts && back_scene_->same_view(key) && !back_scene_->complete() &&
+            back_scene_->facets() <= drawn.unchanged_facets_since(back_scene_->key().generation))
+            doc_from = back_scene_->facets();
         bool scene_drawn = false;
         glViewport(0, 0, fb_width, fb_height);
         glDisable(GL_SCISSOR_TEST);
         glClearColor(palette::background.r, palette::background.g, palette::background.b, 1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-        if (drawn.pending() && !show_preview)
+        if (drawn.pending() && !show_preview && !wait_update)
         {
             // The document's arrays are still going to GL (the panel shows how far): nothing
             // to draw yet, and no picture kept.
             scene_->invalidate();
             redraw_frames_ = 2;
         }
-        else if (defer || wait_upload || scene_->holds(key))
+        else if (defer || wait_upload || wait_update || scene_->holds(key))
         {
             scene_->restore(view_x_pixels_);
-            if (defer || wait_upload)
+            if (defer || wait_upload || wait_update)
                 redraw_frames_ = 2;
+        }
+        else if (doc_parts && !scene_->valid() && drawn.has_lod())
+        {
+            // Nothing on screen yet (a load): the stand-in first, the parts from the next frame.
+            glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
+            renderer_->draw(drawn, state_.camera, state_.view, true);
+            render::SceneKey coarse_key = key;
+            coarse_key.coarse = true;
+            scene_->save(coarse_key, view_x_pixels_);
+            drawn_facets_ = drawn.lod_facet_count();
+            scene_parts_ = false;
+            scene_drawn = true;
+            redraw_frames_ = 2;
+        }
+        else if (doc_parts && back_scene_->begin_part(key, doc_from == 0))
+        {
+            const auto part_start = Clock::now();
+            render::SceneTarget& back = *back_scene_;
+            const std::size_t from = doc_from;
+            const std::size_t total = drawn.facet_count();
+            const std::size_t count = std::min(total - std::min(from, total), doc_part_budget_);
+            const bool last = from + count >= total;
+            renderer_->draw_part(drawn, state_.camera, state_.view, from, count, last);
+            back.finish_part(key, from + count, last);
+            glViewport(0, 0, fb_width, fb_height);
+            if (last)
+                std::swap(scene_, back_scene_); // the new picture is whole: it is the one shown
+            // The last whole picture until the new one is done (or, if there is none, the new one).
+            (scene_->valid() ? *scene_ : *back_scene_).restore(view_x_pixels_);
+            drawn_facets_ = from + count;
+            part_facets_ = count;
+            scene_parts_ = true;
+            scene_drawn = true;
+            ++state_.doc_parts.part_frames;
+            state_.doc_parts.max_part_facets = std::max(state_.doc_parts.max_part_facets, count);
+            if (last)
+                ++state_.doc_parts.pictures;
+            else
+                redraw_frames_ = 2;
+            const double ms = std::max(ms_since(part_start), 0.1);
+            if (count == doc_part_budget_)
+            {
+                const double factor = std::clamp(part_target_ms / ms, 0.5, 1.25);
+                doc_part_budget_ = std::clamp(static_cast<std::size_t>(static_cast<double>(doc_part_budget_) * factor),
+                                              min_part_facets, max_part_facets);
+            }
         }
         else if (in_parts)
         {
@@ -660,7 +731,7 @@ std::optional<std::string> Viewer::step_batch()
         return std::nullopt;
     if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || (state_.session.busy() && !held) ||
         pick_request_ || cache_->revision() != state_.session.document().revision() || cache_->pending() ||
-        (held && preview_cache_->pending()))
+        cache_->groups_pending() || (held && preview_cache_->pending()))
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
     if (settle_frames_ > 0)
     {
@@ -728,6 +799,7 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.selected_facets = cache_->selected_facet_count();
     info.highlighted_edges = cache_->highlight_edge_count();
     info.model = state_.session.model();
+    info.draw = state_.session.document().draw_data().get();
     info.view = state_.view;
     info.showing_before = cache_->showing_before();
     info.overlay = cache_->overlay();
@@ -738,6 +810,7 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.mesh_frames = state_.mesh_frames.frames;
     info.mesh_stats = &state_.mesh_frames;
     info.upload = &state_.upload;
+    info.doc_parts = &state_.doc_parts;
     info.cache_chunks = cache_->chunk_count();
     // The picture written: restored from one drawn a part per frame, or drawn whole just now.
     info.scene_parts = scene_parts_;

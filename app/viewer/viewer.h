@@ -121,6 +121,8 @@ private:
     //! Facets of the preview drawn per frame on top of the kept picture (adapted to the time a
     //! part takes, within [min_part_facets, max_part_facets]).
     std::size_t part_budget_ = 8192;
+    //! The same for a large document drawn in parts (viewer.cpp doc_parts_min_facets).
+    std::size_t doc_part_budget_ = 16384;
     std::size_t part_facets_ = 0;   //!< facets drawn as a part in this frame (frame log)
     bool scene_parts_ = false;      //!< the picture of the 3D view in scene_ was drawn in parts
     std::size_t upload_bytes_ = 0;  //!< bytes given to GL by the caches' pump() this frame
@@ -150,6 +152,8 @@ private:
     glm::mat4 last_view_{0.0f};    //!< the camera's view matrix of the last frame
     std::chrono::steady_clock::time_point moved_at_{}; //!< when the camera last moved
     std::unique_ptr<render::SceneTarget> scene_; //!< the last picture of the 3D view
+    //! A large document's next picture while it is drawn in parts (then swapped with scene_).
+    std::unique_ptr<render::SceneTarget> back_scene_;
     const render::MeshCache* seen_cache_ = nullptr; //!< cache and generation drawn from last frame
     std::uint64_t seen_generation_ = 0;
     bool deferred_ = false; //!< the last frame showed the old picture after an upload

@@ -5,6 +5,7 @@ include(${PROJECT_SOURCE_DIR}/app/viewer/viewer_core.cmake)
 add_executable(app_tests
   camera_test.cpp
   draw_data_test.cpp
+  draw_update_test.cpp
   edits_test.cpp
   frame_stats_test.cpp
   history_test.cpp
@@ -572,4 +573,74 @@ if(can_check_pixels AND IMAGEMAGICK_COMPARE)
   add_test(NAME viewer_large_upload
            COMMAND ${CHECK_FRAMES} upload ${large_dir}/upload.csv ${large_dir}/uploaded.png.json --min-frames 2 --chunks 14)
   set_tests_properties(viewer_large_upload PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_large_upload)
+endif()
+
+# --- Session 7: a large model drawn a part per frame at rest; an edit's arrays updated in place --
+# The 480 000-facet cube: once uploaded, no frame draws all of it (the stand-in first, then parts
+# into a second picture, shown when whole); the picture made in parts is the whole-drawn one.
+# Then a flip and a delete: their arrays are updated from the previous ones (update_draw_data)
+# and only what changed goes to GL (check_frames.py delta: at most a quarter of the bytes of the
+# same edit with --whole-arrays), with the same picture.
+set(s7_dir ${CMAKE_CURRENT_BINARY_DIR}/session7)
+file(MAKE_DIRECTORY ${s7_dir})
+foreach(mode parts whole)
+  file(WRITE ${s7_dir}/rest_${mode}.txt
+"# written by tests/app/CMakeLists.txt
+open ${large_dir}/fine_cube.stl
+expect-facets 480000
+view iso
+wait 400
+screenshot ${s7_dir}/rest_${mode}.png
+quit
+")
+  set(flag "")
+  if(mode STREQUAL "whole")
+    set(flag --whole-preview)
+  endif()
+  add_test(NAME viewer_doc_parts_${mode}
+           COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s7_dir}/rest_${mode}.txt ${flag}
+                   --frame-log ${s7_dir}/rest_${mode}.csv)
+  set_tests_properties(viewer_doc_parts_${mode} PROPERTIES LABELS gui TIMEOUT 400 FIXTURES_REQUIRED viewer_large_stl
+                       FIXTURES_SETUP viewer_doc_parts)
+endforeach()
+# A delete shifts the facets after the first deleted one (their ids change): near the end here.
+set(facets_flip "240000 240001 240002 250000")
+set(facets_delete "400000 400001 450000")
+foreach(mode update whole)
+  foreach(edit flip delete)
+    file(WRITE ${s7_dir}/${edit}_${mode}.txt
+"# written by tests/app/CMakeLists.txt
+open ${large_dir}/fine_cube.stl
+view iso
+select facets ${facets_${edit}}
+${edit}
+wait 400
+screenshot ${s7_dir}/${edit}_${mode}.png
+quit
+")
+    set(flag "")
+    if(mode STREQUAL "whole")
+      set(flag --whole-arrays)
+    endif()
+    add_test(NAME viewer_edit_arrays_${edit}_${mode}
+             COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s7_dir}/${edit}_${mode}.txt ${flag})
+    set_tests_properties(viewer_edit_arrays_${edit}_${mode} PROPERTIES LABELS gui TIMEOUT 400
+                         FIXTURES_REQUIRED viewer_large_stl FIXTURES_SETUP viewer_edit_arrays)
+  endforeach()
+endforeach()
+if(can_check_pixels AND IMAGEMAGICK_COMPARE)
+  add_test(NAME viewer_doc_parts
+           COMMAND ${CHECK_FRAMES} doc-parts ${s7_dir}/rest_parts.csv ${s7_dir}/rest_parts.png.json --facets 480000)
+  add_test(NAME viewer_doc_parts_same_picture
+           COMMAND ${CHECK_FRAMES} same-view ${s7_dir}/rest_parts.png ${s7_dir}/rest_whole.png)
+  set_tests_properties(viewer_doc_parts viewer_doc_parts_same_picture
+                       PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_doc_parts)
+  foreach(edit flip delete)
+    add_test(NAME viewer_edit_arrays_${edit}
+             COMMAND ${CHECK_FRAMES} delta ${s7_dir}/${edit}_update.png.json ${s7_dir}/${edit}_whole.png.json)
+    add_test(NAME viewer_edit_arrays_${edit}_same_picture
+             COMMAND ${CHECK_FRAMES} same-view ${s7_dir}/${edit}_update.png ${s7_dir}/${edit}_whole.png --parts none)
+    set_tests_properties(viewer_edit_arrays_${edit} viewer_edit_arrays_${edit}_same_picture
+                         PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_arrays)
+  endforeach()
 endif()

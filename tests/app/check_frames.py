@@ -7,6 +7,11 @@ Asserts on work, never on wall time (timings are printed only):
                            --max-part facets, no frame uploading more than --max-frame-bytes
   upload LOG SIDECAR       the document's arrays went to GL over several frames (--min-frames), no
                            frame more than --max-frame-bytes, in --chunks surface chunks or more
+  doc-parts LOG SIDECAR    a large document at rest was drawn a part per frame into a second
+                           picture (sidecar doc_parts), >= --min-frames part frames, none over
+                           --max-part facets, and no frame drew all --facets facets at once
+  delta A.json B.json      A (an edit's arrays updated in place) gave GL at most --max-share of
+                           what B (the same edit with --whole-arrays) gave it, in an update upload
   same-view A.png B.png    the 3D views of two screenshots (their sidecars give the view columns)
                            differ in at most --max-fraction of the pixels (--fuzz per channel)
 """
@@ -36,7 +41,7 @@ def stats(values):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=["preview", "upload", "same-view"])
+    ap.add_argument("what", choices=["preview", "upload", "same-view", "doc-parts", "delta"])
     ap.add_argument("a")
     ap.add_argument("b")
     ap.add_argument("--max-part", type=int, default=65536)
@@ -47,6 +52,10 @@ def main():
     ap.add_argument("--fuzz", default="3%")
     ap.add_argument("--convert", default="convert")
     ap.add_argument("--compare", default="compare")
+    ap.add_argument("--facets", type=int, default=0)
+    ap.add_argument("--max-share", type=float, default=0.25)
+    ap.add_argument("--parts", choices=["a", "none"], default="a",
+                    help="same-view: which screenshot must have been drawn in parts (a), or no check (none)")
     args = ap.parse_args()
     check = Checks("check_frames")
 
@@ -89,6 +98,33 @@ def main():
               "the frame log agrees")
         check(u["chunks"] >= args.chunks, "%d surface chunks (>= %d)" % (u["chunks"], args.chunks))
         check(side["drawn_facets"] > 0, "the screenshot drew the model (%d facets)" % side["drawn_facets"])
+    elif args.what == "doc-parts":
+        rows = frames(args.a)
+        side = json.load(open(args.b))
+        d = side["doc_parts"]
+        parts = [r for r in rows if int(r["part_facets"]) > 0]
+        print("part frames: " + stats([float(r["total_ms"]) for r in parts]))
+        print("all frames after the upload: " +
+              stats([float(r["total_ms"]) for r in rows if r["upload_pending"] == "0" and int(r["upload_bytes"]) == 0]))
+        check(d["pictures"] >= 1, "%d pictures completed in parts" % d["pictures"])
+        check(len(parts) >= args.min_frames and d["part_frames"] >= args.min_frames,
+              "%d frames drew a part (>= %d)" % (len(parts), args.min_frames))
+        check(max((int(r["part_facets"]) for r in parts), default=0) <= args.max_part,
+              "no part over %d facets (largest %d)" % (args.max_part, max((int(r["part_facets"]) for r in parts), default=0)))
+        whole = [r for r in rows if r["scene_drawn"] == "1" and int(r["part_facets"]) == 0 and
+                 int(r["drawn_facets"]) >= args.facets]
+        check(args.facets > 0 and not whole, "no frame drew all %d facets at once (%d did)" % (args.facets, len(whole)))
+        check(side["drawn_facets"] >= args.facets, "the screenshot has all facets (%d)" % side["drawn_facets"])
+    elif args.what == "delta":
+        a = json.load(open(args.a))["upload"]
+        b = json.load(open(args.b))["upload"]
+        print("edit upload: %d bytes in %d frames (update) vs %d bytes in %d frames (whole)" %
+              (a["last_bytes"], a["last_frames"], b["last_bytes"], b["last_frames"]))
+        check(a["delta_uploads"] >= 1, "%d update uploads (>= 1)" % a["delta_uploads"])
+        check(b["delta_uploads"] == 0, "none with --whole-arrays (%d)" % b["delta_uploads"])
+        check(0 < a["last_bytes"] <= args.max_share * b["last_bytes"],
+              "the update gave GL %d bytes, at most %.0f %% of %d" % (a["last_bytes"], 100 * args.max_share,
+                                                                    b["last_bytes"]))
     else:
         import os
         import tempfile
@@ -99,8 +135,9 @@ def main():
             crops.append((vr[0], vr[2], vr[3], side))
         x, w, h, sa = crops[0]
         check(crops[1][:3] == (x, w, h), "same view rectangle %s" % ((x, w, h),))
-        check(sa.get("scene_parts") is True, "%s was drawn a part per frame" % args.a)
-        check(crops[1][3].get("scene_parts") is False, "%s was drawn whole" % args.b)
+        if args.parts == "a":
+            check(sa.get("scene_parts") is True, "%s was drawn a part per frame" % args.a)
+            check(crops[1][3].get("scene_parts") is False, "%s was drawn whole" % args.b)
         with tempfile.TemporaryDirectory() as tmp:
             cut = []
             for i, png in enumerate((args.a, args.b)):

@@ -75,6 +75,10 @@ void draw_open(SidePanel& panel, AppState& state, PanelActions& actions)
                                               static_cast<double>(state.upload.total_bytes)),
                            ImVec2(-1.0f, 0.0f), label.c_str());
     }
+    if (state.upload.preparing)
+        ImGui::TextDisabled("Preparing the view's arrays...");
+    if (state.upload.groups_pending)
+        ImGui::TextDisabled("Colouring by group...");
     if (!state.error.empty())
     {
         ImGui::PushStyleColor(ImGuiCol_Text, error_color);

@@ -72,29 +72,88 @@ bool MeshCache::sync(const Document& document, const ViewOptions& view, const Mo
     // Vertex ids of the highlight must stay within the vertex buffer: to_draw_data() uploads all.
     if (!use_before && !with_overlay && document.draw_data())
     {
-        begin(document.draw_data(), 0, 0, 0);
+        if (prepare_job_)
+            retired_jobs_.push_back(std::move(prepare_job_));
+        if (!begin_delta(document.draw_data()))
+            begin(document.draw_data(), 0, 0, 0);
         return true;
     }
-    auto data = std::make_shared<DrawData>();
-    if (!use_before && document.draw_data())
-        *data = *document.draw_data();
-    else if (shown_)
+    // The arrays with the overlay (a copy of the document's) or of the stage's input: built here
+    // for a small surface, on a worker for a large one (a copy of 2 M facets' arrays, or their
+    // build, would block a frame for seconds); pump() uploads them once they are ready.
+    auto prepare = [document_draw = document.draw_data(), shown = shown_, model = document.share_model(), use_before,
+                    with_overlay](engine::Progress&) {
+        Prepared out;
+        auto data = std::make_shared<DrawData>();
+        if (!use_before && document_draw)
+        {
+            *data = *document_draw;
+            data->delta.reset(); // the overlay changes the copy
+        }
+        else if (shown)
+        {
+            *data = to_draw_data(shown->surface, &shown->diagnosis.report);
+            add_model_draw_data(*data, *shown);
+        }
+        if (use_before) // same place on screen as the stage's output
+            rebase(*data, document_draw ? document_draw->origin : draw_origin(model->surface));
+        if (with_overlay)
+            if (const engine::StageReport* stage = stage_report_of(*model))
+                out.overlay = add_stage_overlay(*data, shown->surface, *stage,
+                                                use_before ? OverlaySide::Before : OverlaySide::After, &model->surface);
+        out.data = std::move(data);
+        return out;
+    };
+    if (prepare_job_)
+        retired_jobs_.push_back(std::move(prepare_job_)); // its result is not wanted any more
+    const std::size_t facets = shown_ ? shown_->surface.facet_count() : 0;
+    if (facets < async_prepare_min_facets)
     {
-        *data = to_draw_data(shown_->surface, &shown_->diagnosis.report);
-        add_model_draw_data(*data, *shown_);
+        Prepared ready = prepare(engine::no_progress());
+        overlay_ = ready.overlay;
+        begin(std::move(ready.data), 0, 0, 0);
+        return true;
     }
-    if (use_before) // same place on screen as the stage's output
-        rebase(*data, document.draw_data() ? document.draw_data()->origin : draw_origin(model->surface));
-    if (with_overlay)
-        overlay_ = add_stage_overlay(*data, shown_->surface, *report, use_before ? OverlaySide::Before : OverlaySide::After,
-                                     &model->surface);
-    begin(std::move(data), 0, 0, 0);
+    prepare_job_ = std::make_unique<Job<Prepared>>(std::move(prepare));
+    if (const DrawData* d = document.draw_data().get())
+    {
+        // Known at once, near enough, so the camera can be fitted while the worker builds.
+        bbox_min_ = d->bbox_min;
+        bbox_max_ = d->bbox_max;
+        origin_ = d->origin;
+    }
+    return true;
+}
+
+bool MeshCache::take_prepared()
+{
+    retired_jobs_.erase(std::remove_if(retired_jobs_.begin(), retired_jobs_.end(),
+                                       [](const std::unique_ptr<Job<Prepared>>& job) { return job->is_ready(); }),
+                        retired_jobs_.end());
+    if (!prepare_job_)
+        return true;
+    if (!prepare_job_->is_ready())
+        return false;
+    Prepared ready;
+    try
+    {
+        ready = prepare_job_->take();
+    }
+    catch (const std::exception&)
+    {
+        ready.data = std::make_shared<DrawData>(); // nothing to draw rather than a crash
+    }
+    prepare_job_.reset();
+    overlay_ = ready.overlay;
+    begin(std::move(ready.data), 0, 0, 0);
     return true;
 }
 
 void MeshCache::show(std::shared_ptr<const DrawData> data, std::uint64_t tag, std::size_t unchanged_facets,
                      std::size_t unchanged_vertices, std::size_t unchanged_lines)
 {
+    if (prepare_job_)
+        retired_jobs_.push_back(std::move(prepare_job_));
     revision_ = tag;
     showing_before_ = overlay_on_ = false;
     overlay_ = {};
@@ -111,6 +170,54 @@ std::size_t MeshCache::unchanged_facets_since(std::uint64_t generation) const
         if (g > generation)
             kept = std::min(kept, facets);
     return kept;
+}
+
+bool MeshCache::begin_delta(const std::shared_ptr<const DrawData>& data)
+{
+    // Only onto the arrays whose upload finished last, as they were given (no overlay copy).
+    const DrawDelta* delta = data->delta.get();
+    if (!delta || pending_ || has_maps_ || !data->corner_points.empty() || corner_points_ > 0 ||
+        delta->base.owner_before(drawn_) || drawn_.owner_before(delta->base) || drawn_uncertain_)
+        return false;
+    const std::size_t facets = data->facet_count();
+    const std::size_t first_dirty = delta->facets.empty() ? facets : delta->facets.front().first;
+    std::vector<std::uint32_t> keep_selected = std::move(drawn_selected_);
+    begin(data, first_dirty, vertex_count_, delta->first_line);
+    // The kept chunks still hold the old selection bits: sync_selection() clears them.
+    drawn_selected_ = std::move(keep_selected);
+    pending_chunk_list_.clear();
+    for (const auto& [first, last] : delta->facets)
+        for (std::size_t c = first / chunk_facets; c <= (last - 1) / chunk_facets; ++c)
+            if (pending_chunk_list_.empty() || pending_chunk_list_.back() < c)
+                pending_chunk_list_.push_back(c);
+    // Facets removed at the end: the new last chunk holds fewer corners than before.
+    const std::size_t old_facets = chunks_.empty() ? 0 : (chunks_.size() - 1) * chunk_facets + chunks_.back().corners / 3;
+    if (facets > 0 && facets < old_facets)
+    {
+        const std::size_t last = (facets - 1) / chunk_facets;
+        if (pending_chunk_list_.empty() || pending_chunk_list_.back() < last)
+            pending_chunk_list_.push_back(last);
+    }
+    pending_chunk_ = std::min(first_dirty / chunk_facets, pending_chunk_list_.empty() ? first_dirty / chunk_facets
+                                                                                       : pending_chunk_list_.front());
+    pending_list_pos_ = 0;
+    pending_vertex_list_ = delta->vertices;
+    // What is left to give GL: the listed chunks, the moved and new vertices, the lines, the stand-in.
+    constexpr std::size_t corner_bytes = 2 * sizeof(glm::vec3) + sizeof(std::uint32_t);
+    pending_total_bytes_ = (pending_vertex_list_.size() + data->vertex_positions.size() - pending_vertices_from_) *
+                               sizeof(glm::vec3) +
+                           (data->line_indices.size() - pending_line_chunk_ * line_chunk_indices) * sizeof(std::uint32_t);
+    for (const auto c : pending_chunk_list_)
+    {
+        const std::size_t end = std::min(facets, (c + 1) * chunk_facets), from = std::max(c * chunk_facets, first_dirty);
+        pending_total_bytes_ += (end > from ? end - from : 0) * 3 * corner_bytes;
+    }
+    if (data->lod)
+        pending_total_bytes_ += data->lod->corner_positions.size() *
+                                (delta->lod_kept ? sizeof(std::uint32_t) : corner_bytes);
+    ++delta_uploads_;
+    pending_delta_ = true;
+    return true;
 }
 
 void MeshCache::make_shared_objects()
@@ -159,6 +266,11 @@ void MeshCache::begin(std::shared_ptr<const DrawData> data, std::size_t keep_fac
     keep_lines = std::min({keep_lines, data->line_indices.size(), line_index_count_});
 
     pending_ = std::move(data);
+    pending_chunk_list_.clear();
+    pending_list_pos_ = 0;
+    pending_vertex_list_.clear();
+    drawn_uncertain_ = true; // until finish_upload(): the buffers hold a mix
+    pending_delta_ = false;
     const DrawData& d = *pending_;
     pending_keep_facets_ = keep_facets;
     pending_chunk_ = keep_facets / chunk_facets;
@@ -183,7 +295,7 @@ void MeshCache::begin(std::shared_ptr<const DrawData> data, std::size_t keep_fac
     bbox_min_ = d.bbox_min;
     bbox_max_ = d.bbox_max;
     origin_ = d.origin;
-    base_flags_ = d.corner_flags;
+    flags_source_ = pending_; // no copy of the flags: the arrays are immutable
     drawn_selected_.clear(); // the new chunks are uploaded without selection bits
     groups_mode_ = ColorMode::Shaded; // computed on demand by sync_groups() for the new surface
     group_count_ = 0;
@@ -209,13 +321,30 @@ std::size_t MeshCache::upload_vertices()
         vertex_capacity_ = capacity;
         from = 0;
     }
+    std::size_t moved = 0;
+    if (from > 0) // the moved vertices of an update (DrawDelta::vertices), in runs
+        for (std::size_t i = 0; i < pending_vertex_list_.size();)
+        {
+            std::size_t j = i + 1;
+            while (j < pending_vertex_list_.size() && pending_vertex_list_[j] == pending_vertex_list_[j - 1] + 1)
+                ++j;
+            const std::size_t v = pending_vertex_list_[i];
+            if (v < from)
+            {
+                const std::size_t n = std::min(j - i, from - v);
+                glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(v * sizeof(glm::vec3)),
+                                static_cast<GLsizeiptr>(n * sizeof(glm::vec3)), d.vertex_positions.data() + v);
+                moved += n;
+            }
+            i = j;
+        }
     if (count > from)
         glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(from * sizeof(glm::vec3)),
                         static_cast<GLsizeiptr>((count - from) * sizeof(glm::vec3)), d.vertex_positions.data() + from);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     pending_vertices_done_ = true;
     vertex_count_ = count;
-    return (count - from) * sizeof(glm::vec3);
+    return (count - from + moved) * sizeof(glm::vec3);
 }
 
 std::size_t MeshCache::upload_chunk(std::size_t c)
@@ -324,7 +453,7 @@ std::size_t MeshCache::upload_line_chunk(std::size_t c)
 UploadStep MeshCache::pump(double budget_ms, std::size_t budget_bytes)
 {
     UploadStep step;
-    if (!pending_)
+    if (!take_prepared() || !pending_)
         return step;
     const auto start = std::chrono::steady_clock::now();
     auto spent = [&] {
@@ -338,7 +467,13 @@ UploadStep MeshCache::pump(double budget_ms, std::size_t budget_bytes)
         std::size_t bytes = 0;
         if (!pending_vertices_done_)
             bytes = upload_vertices();
-        else if (pending_chunk_ < pending_chunk_end_)
+        else if (pending_list_pos_ < pending_chunk_list_.size())
+        {
+            const std::size_t before = uploaded_facets_;
+            bytes = upload_chunk(pending_chunk_list_[pending_list_pos_++]);
+            step.facets += uploaded_facets_ - before;
+        }
+        else if (pending_chunk_list_.empty() && pending_chunk_ < pending_chunk_end_)
         {
             const std::size_t before = uploaded_facets_;
             bytes = upload_chunk(pending_chunk_++);
@@ -348,9 +483,22 @@ UploadStep MeshCache::pump(double budget_ms, std::size_t budget_bytes)
             bytes = upload_line_chunk(pending_line_chunk_++);
         else if (!pending_lod_done_)
         {
-            upload_lod(*pending_);
+            const DrawData& d = *pending_;
+            if (pending_delta_ && d.delta && d.delta->lod_kept && d.lod && lod_vao_ &&
+                d.lod->corner_positions.size() == lod_corner_count_)
+            {
+                // An edit kept the stand-in's corners: only its flags (gathered again) go to GL.
+                lod_source_ = d.lod->source_facet;
+                upload_array(GL_ARRAY_BUFFER, lod_flags_, gather_lod(d.corner_flags));
+                glBindBuffer(GL_ARRAY_BUFFER, 0);
+                bytes = lod_corner_count_ * sizeof(std::uint32_t);
+            }
+            else
+            {
+                upload_lod(d);
+                bytes = lod_corner_count_ * (2 * sizeof(glm::vec3) + sizeof(std::uint32_t));
+            }
             pending_lod_done_ = true;
-            bytes = lod_corner_count_ * (2 * sizeof(glm::vec3) + sizeof(std::uint32_t));
         }
         else
         {
@@ -378,6 +526,10 @@ void MeshCache::finish_upload()
         line_counts_[k] = d.line_offsets[k + 1] - d.line_offsets[k];
     }
     wire_facet_offsets_ = d.wire_facet_offsets;
+    drawn_ = pending_;
+    drawn_uncertain_ = false;
+    pending_chunk_list_.clear();
+    pending_vertex_list_.clear();
     ++generation_;
     if (pending_keep_facets_ > 0)
         kept_since_.emplace_back(generation_, pending_keep_facets_);
@@ -393,13 +545,49 @@ void MeshCache::finish_upload()
 
 void MeshCache::sync_groups(ColorMode mode)
 {
-    if (pending_ || chunks_.empty() || !is_group_mode(mode) || mode == groups_mode_ || !shown_ ||
+    if (pending() || chunks_.empty() || !is_group_mode(mode) || mode == groups_mode_ || !shown_ ||
         shown_->surface.facet_count() * 3 != corner_count_)
         return;
-    const FacetGroups groups = facet_groups(shown_->surface, mode);
-    std::vector<glm::vec3> colors(corner_count_);
-    for (std::size_t f = 0; f < groups.facet_group.size(); ++f)
-        colors[3 * f] = colors[3 * f + 1] = colors[3 * f + 2] = group_color(groups.facet_group[f]);
+    // The groups need an edge table of the surface: on a worker for a large one.
+    auto compute = [model = shown_, mode](engine::Progress&) {
+        GroupColors out;
+        const FacetGroups groups = facet_groups(model->surface, mode);
+        out.colors.resize(3 * groups.facet_group.size());
+        for (std::size_t f = 0; f < groups.facet_group.size(); ++f)
+            out.colors[3 * f] = out.colors[3 * f + 1] = out.colors[3 * f + 2] = group_color(groups.facet_group[f]);
+        out.count = groups.count;
+        return out;
+    };
+    GroupColors ready;
+    if (shown_->surface.facet_count() < async_prepare_min_facets)
+        ready = compute(engine::no_progress());
+    else
+    {
+        if (groups_job_ && (groups_job_mode_ != mode || groups_job_model_ != shown_))
+            retired_groups_.push_back(std::move(groups_job_));
+        retired_groups_.erase(std::remove_if(retired_groups_.begin(), retired_groups_.end(),
+                                             [](const std::unique_ptr<Job<GroupColors>>& job) { return job->is_ready(); }),
+                              retired_groups_.end());
+        if (!groups_job_)
+        {
+            groups_job_ = std::make_unique<Job<GroupColors>>(std::move(compute));
+            groups_job_mode_ = mode;
+            groups_job_model_ = shown_;
+        }
+        if (!groups_job_->is_ready())
+            return;
+        try
+        {
+            ready = groups_job_->take();
+        }
+        catch (const std::exception&)
+        {
+        }
+        groups_job_.reset();
+        if (ready.colors.size() != corner_count_)
+            return;
+    }
+    const std::vector<glm::vec3>& colors = ready.colors;
     for (std::size_t c = 0; c < chunks_.size(); ++c)
     {
         SurfaceChunk& chunk = chunks_[c];
@@ -425,7 +613,7 @@ void MeshCache::sync_groups(ColorMode mode)
     glBindVertexArray(0);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     groups_mode_ = mode;
-    group_count_ = groups.count;
+    group_count_ = ready.count;
     ++generation_;
     kept_since_.clear();
     history_start_ = generation_;
@@ -483,7 +671,7 @@ void MeshCache::upload_lod(const DrawData& data)
 
 void MeshCache::sync_selection(const Selection& selection, std::uint64_t document_revision)
 {
-    if (pending_ || chunks_.empty() || selection.change == selection_change_)
+    if (pending() || chunks_.empty() || selection.change == selection_change_)
         return;
     selection_change_ = selection.change;
     // The selection's ids are the document's: not drawn on the stage's input.
@@ -531,6 +719,7 @@ void MeshCache::sync_selection(const Selection& selection, std::uint64_t documen
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     constexpr std::size_t chunk_corners = 3 * chunk_facets;
+    const std::vector<std::uint32_t>& base_flags_ = flags_source_->corner_flags;
     std::vector<std::uint32_t> slice;
     for (const auto c : touched)
     {

@@ -14,6 +14,7 @@
 
 #include "viewer/document.h"
 #include "viewer/draw_data.h"
+#include "viewer/job.h"
 #include "viewer/overlays.h"
 #include "viewer/selection.h"
 #include "viewer/view_options.h"
@@ -51,7 +52,11 @@ public:
     //! least one step: a surface chunk, a line chunk, the vertex positions or the stand-in).
     UploadStep pump(double budget_ms, std::size_t budget_bytes);
     //! True while an upload is under way (sync() or show() started it, pump() has not ended it).
-    bool pending() const { return pending_ != nullptr; }
+    bool pending() const { return pending_ != nullptr || prepare_job_ != nullptr; }
+    //! True while a worker builds the arrays to upload (an overlay copy, a stage's input).
+    bool preparing() const { return prepare_job_ != nullptr; }
+    //! True while the pending upload is an update's (begin_delta(): only what an edit changed).
+    bool pending_is_delta() const { return pending_ != nullptr && pending_delta_; }
     //! Bytes of the pending upload done and in all (0 / 0 when none is pending).
     std::size_t pending_done_bytes() const { return pending_ ? pending_done_bytes_ : 0; }
     std::size_t pending_total_bytes() const { return pending_ ? pending_total_bytes_ : 0; }
@@ -61,6 +66,8 @@ public:
     void sync_groups(ColorMode mode);
     //! True if group colours of \p mode are uploaded.
     bool has_groups(ColorMode mode) const { return groups_mode_ == mode && is_group_mode(mode); }
+    //! True while a worker computes group colours (a large surface).
+    bool groups_pending() const { return groups_job_ != nullptr; }
     std::size_t group_count() const { return group_count_; }
     //! True while the stage's input is drawn instead of the document's model (picks are off).
     bool showing_before() const { return showing_before_; }
@@ -126,6 +133,8 @@ public:
     std::size_t chunk_count() const { return chunks_.size(); }
     //! Totals since the cache was made: bytes given to GL and surface facets uploaded.
     std::size_t uploaded_bytes() const { return uploaded_bytes_; }
+    //! Uploads that took only an update's changes (DrawDelta), since the cache was made.
+    std::size_t delta_uploads() const { return delta_uploads_; }
     std::size_t uploaded_facets() const { return uploaded_facets_; }
 
 private:
@@ -143,8 +152,19 @@ private:
         std::size_t count = 0;
     };
 
+    struct Prepared
+    {
+        std::shared_ptr<const DrawData> data;
+        StageOverlayInfo overlay;
+    };
+    //! Surfaces of at least this many facets get their overlay / stage-input arrays built on a worker.
+    static constexpr std::size_t async_prepare_min_facets = 200'000;
+    //! Starts the upload of the worker's arrays once they are ready; false while it still works.
+    bool take_prepared();
     void begin(std::shared_ptr<const DrawData> data, std::size_t keep_facets, std::size_t keep_vertices,
                std::size_t keep_lines);
+    //! Starts an upload of only what \p data's delta names, if its base is what the buffers hold.
+    bool begin_delta(const std::shared_ptr<const DrawData>& data);
     void finish_upload();
     std::size_t upload_chunk(std::size_t chunk);
     std::size_t upload_line_chunk(std::size_t chunk);
@@ -179,7 +199,8 @@ private:
     std::array<std::size_t, edge_kind_count> line_first_{}, line_counts_{};
     glm::vec3 bbox_min_{1.0f}, bbox_max_{-1.0f};
     glm::dvec3 origin_{0.0};
-    std::vector<std::uint32_t> base_flags_; //!< corner flags without the selection bit
+    //! The drawn arrays, for their corner flags (without the selection bit).
+    std::shared_ptr<const DrawData> flags_source_;
     std::vector<std::uint32_t> drawn_selected_; //!< facets uploaded with the selection bit (sorted)
     std::vector<std::uint32_t> wire_facet_offsets_;
     VertexArray highlight_vao_;
@@ -198,6 +219,29 @@ private:
     std::size_t pending_keep_facets_ = 0;
     std::size_t pending_done_bytes_ = 0, pending_total_bytes_ = 0;
     bool pending_lod_done_ = false;
+    //! An update's upload (begin_delta()): the surface chunks to upload, in order, and where it
+    //! is; the moved vertices below pending_vertices_from_.
+    std::vector<std::size_t> pending_chunk_list_;
+    std::size_t pending_list_pos_ = 0;
+    std::vector<std::uint32_t> pending_vertex_list_;
+    //! The arrays of the last finished upload (identity only), and whether anything else went to
+    //! the buffers since (an interrupted upload, group colours do not count).
+    std::weak_ptr<const DrawData> drawn_;
+    bool drawn_uncertain_ = true;
+    std::size_t delta_uploads_ = 0;
+    std::unique_ptr<Job<Prepared>> prepare_job_;
+    struct GroupColors
+    {
+        std::vector<glm::vec3> colors; //!< per corner
+        std::size_t count = 0;
+    };
+    std::unique_ptr<Job<GroupColors>> groups_job_;
+    ColorMode groups_job_mode_ = ColorMode::Shaded;
+    ModelPtr groups_job_model_;
+    std::vector<std::unique_ptr<Job<GroupColors>>> retired_groups_;
+    //! Jobs whose result was overtaken by a newer sync(): dropped once they end (no join wait).
+    std::vector<std::unique_ptr<Job<Prepared>>> retired_jobs_;
+    bool pending_delta_ = false;
     std::size_t uploaded_bytes_ = 0, uploaded_facets_ = 0;
     //! The coarse stand-in: its own VAO; lod_source_ = DrawData::lod->source_facet.
     VertexArray lod_vao_;
