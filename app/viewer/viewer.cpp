@@ -421,19 +421,6 @@ int Viewer::loop()
             if (defer || wait_upload || wait_update)
                 redraw_frames_ = 2;
         }
-        else if (doc_parts && !scene_->valid() && drawn.has_lod())
-        {
-            // Nothing on screen yet (a load): the stand-in first, the parts from the next frame.
-            glViewport(view_x_pixels_, 0, view_w_pixels_, fb_height);
-            renderer_->draw(drawn, state_.camera, state_.view, true);
-            render::SceneKey coarse_key = key;
-            coarse_key.coarse = true;
-            scene_->save(coarse_key, view_x_pixels_);
-            drawn_facets_ = drawn.lod_facet_count();
-            scene_parts_ = false;
-            scene_drawn = true;
-            redraw_frames_ = 2;
-        }
         else if (doc_parts && back_scene_->begin_part(key, doc_from == 0))
         {
             const auto part_start = Clock::now();

@@ -644,3 +644,21 @@ if(can_check_pixels AND IMAGEMAGICK_COMPARE)
                          PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_arrays)
   endforeach()
 endif()
+# The 480 000-facet cube after `run weld`: the stage's input with its overlay and the zone colours
+# are built on a worker (MeshCache, async_prepare_min_facets) and drawn.
+file(WRITE ${s7_dir}/worker.txt
+"# written by tests/app/CMakeLists.txt
+open ${large_dir}/fine_cube.stl
+run weld
+show-before on
+color zone
+screenshot ${s7_dir}/worker.png
+quit
+")
+add_test(NAME viewer_worker_arrays_session COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s7_dir}/worker.txt)
+set_tests_properties(viewer_worker_arrays_session PROPERTIES LABELS gui TIMEOUT 400 FIXTURES_REQUIRED viewer_large_stl
+                     FIXTURES_SETUP viewer_worker_arrays)
+if(can_check_pixels)
+  add_test(NAME viewer_worker_arrays COMMAND ${CHECK_FRAMES} worker ${s7_dir}/worker.png.json --facets 480000 --groups 1)
+  set_tests_properties(viewer_worker_arrays PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_worker_arrays)
+endif()

@@ -12,6 +12,8 @@ Asserts on work, never on wall time (timings are printed only):
                            --max-part facets, and no frame drew all --facets facets at once
   delta A.json B.json      A (an edit's arrays updated in place) gave GL at most --max-share of
                            what B (the same edit with --whole-arrays) gave it, in an update upload
+  worker A.json            a large model's stage-input arrays and group colours (built on a worker)
+                           were drawn: show_before, --groups groups, --facets facets drawn
   same-view A.png B.png    the 3D views of two screenshots (their sidecars give the view columns)
                            differ in at most --max-fraction of the pixels (--fuzz per channel)
 """
@@ -41,9 +43,9 @@ def stats(values):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=["preview", "upload", "same-view", "doc-parts", "delta"])
+    ap.add_argument("what", choices=["preview", "upload", "same-view", "doc-parts", "delta", "worker"])
     ap.add_argument("a")
-    ap.add_argument("b")
+    ap.add_argument("b", nargs="?")
     ap.add_argument("--max-part", type=int, default=65536)
     ap.add_argument("--max-frame-bytes", type=int, default=(16 << 20) + (7 << 20))
     ap.add_argument("--min-frames", type=int, default=2)
@@ -53,6 +55,7 @@ def main():
     ap.add_argument("--convert", default="convert")
     ap.add_argument("--compare", default="compare")
     ap.add_argument("--facets", type=int, default=0)
+    ap.add_argument("--groups", type=int, default=1)
     ap.add_argument("--max-share", type=float, default=0.25)
     ap.add_argument("--parts", choices=["a", "none"], default="a",
                     help="same-view: which screenshot must have been drawn in parts (a), or no check (none)")
@@ -115,6 +118,11 @@ def main():
                  int(r["drawn_facets"]) >= args.facets]
         check(args.facets > 0 and not whole, "no frame drew all %d facets at once (%d did)" % (args.facets, len(whole)))
         check(side["drawn_facets"] >= args.facets, "the screenshot has all facets (%d)" % side["drawn_facets"])
+    elif args.what == "worker":
+        side = json.load(open(args.a))
+        check(side["show_before"] is True, "the stage's input was drawn")
+        check(side["groups"]["count"] == args.groups, "%d groups coloured (%d)" % (side["groups"]["count"], args.groups))
+        check(side["drawn_facets"] >= args.facets, "%d facets drawn (>= %d)" % (side["drawn_facets"], args.facets))
     elif args.what == "delta":
         a = json.load(open(args.a))["upload"]
         b = json.load(open(args.b))["upload"]
