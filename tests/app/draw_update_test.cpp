@@ -270,3 +270,29 @@ TEST_CASE("Session::edit: large surfaces' edits update the document's arrays", "
     REQUIRE(!after->delta->facets.empty());
     CHECK(after->delta->facets.front().first == 10);
 }
+
+TEST_CASE("add_model_draw_data: intersection curves of a stage report are drawn as their polylines "
+          "(issue 6 §2, magenta)",
+          "[app][draw]")
+{
+    app::Model model;
+    model.surface = fixtures::cube_surface();
+    model.diagnosis = engine::diagnose(model.surface);
+    engine::StageReport report;
+    report.stage = "intersections";
+    engine::ElementSet curves;
+    curves.kind = "intersection_curve";
+    curves.type = engine::ElementType::Vertex;
+    curves.ids = {0, 1, 2, 3, 4, 5, 99}; // two curves: 0-1-2-3 and 4-5-99 (99 is no vertex)
+    curves.offsets = {0, 4};
+    report.flagged.push_back(curves);
+    model.stage_reports.push_back(report);
+    app::DrawData data = app::to_draw_data(model.surface, &model.diagnosis.report);
+    const std::size_t wire = data.edge_count(app::EdgeKind::Wire);
+    app::add_model_draw_data(data, model);
+    REQUIRE(data.edge_count(app::EdgeKind::Intersection) == 4); // 3 + 1 (the pair naming 99 is skipped)
+    CHECK(data.edge_count(app::EdgeKind::Wire) == wire);
+    const std::size_t first = data.first_index(app::EdgeKind::Intersection);
+    CHECK(std::vector<std::uint32_t>(data.line_indices.begin() + static_cast<std::ptrdiff_t>(first),
+                                     data.line_indices.end()) == std::vector<std::uint32_t>{0, 1, 1, 2, 2, 3, 4, 5});
+}
