@@ -344,8 +344,7 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
             CHECK(r.quality.self_intersecting_pairs == 0);
         for (const std::string& w : r.report.warnings)
             CHECK((w.find("leaves the input surface") != std::string::npos ||
-                   w.find("pairs of triangles intersect") != std::string::npos ||
-                   (c.crossing_known && w.find("fold onto each other") != std::string::npos)));
+                   w.find("pairs of triangles intersect") != std::string::npos));
         if (c.max_hausdorff <= 0.01 && !crossing_warned)
             CHECK(r.report.warnings.empty());
         CHECK(fraction_ge_30(r) >= c.min_ge_30);

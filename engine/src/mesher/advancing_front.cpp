@@ -3406,10 +3406,9 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         out.report.set_count("folded_pairs", static_cast<double>(best_folds));
         out.report.set_count("refinement_spots", static_cast<double>(refine.size()));
         out.report.set_count("crossing_rounds_timed_out", static_cast<double>(timed_out));
-        if (best_folds > 0)
-            out.report.warnings.push_back(std::to_string(best_folds) +
-                                          " pairs of neighbouring triangles fold onto each other (within 1°): "
-                                          "TetGen may stop on them (\"two facets nearly overlap\")");
+        // Folds left are counted (folded_pairs), not warned about: TetGen stopped on
+        // propellerTip's (1e-4°) but accepts thingi10k/375236 with 41 within 1°, and a warning
+        // makes `surfmend-cli mesh` exit 1.
         // The viewer's live copy shows the kept round, not the last one tried.
         if (options.snapshot)
             options.snapshot->publish(out.surface.positions, out.surface.triangles);
