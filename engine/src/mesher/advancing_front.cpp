@@ -53,16 +53,22 @@ inline std::uint64_t dkey(std::uint32_t a, std::uint32_t b)
 }
 inline std::uint64_t ukey(std::uint32_t a, std::uint32_t b) { return a < b ? dkey(a, b) : dkey(b, a); }
 
-// Folds: two triangles sharing an edge whose normals are nearly opposite (the angle between
-// them within max_fold_degrees of 180°): a flap lying back on its neighbour. No crossing test
-// sees it (they meet in their shared edge only), but TetGen stops on it ("two facets nearly
-// overlap"): openfoam/propellerTip at diagonal/40 had 12, from curve nodes 1e-3 apart at a
-// 9.7° wedge that both patches triangulated. `alive` may be null (all triangles count).
-std::vector<std::pair<std::uint32_t, std::uint32_t>> folded_pairs(const std::vector<Vec3>& P, const std::vector<Tri>& T,
-                                                                  const std::vector<std::uint8_t>* alive,
-                                                                  double max_fold_degrees)
+// The edge defects of a meshing round, from one sort of its edge uses: folds, two triangles
+// sharing an edge whose normals are nearly opposite (the angle between them within
+// max_fold_degrees of 180°), a flap lying back on its neighbour, which no crossing test sees
+// (they meet in their shared edge only) but TetGen stops on ("two facets nearly overlap":
+// openfoam/propellerTip at diagonal/40 had 12, from corners 1e-3 apart at a 9.7° wedge that
+// both patches triangulated); and the edges not shared by exactly two triangles.
+// `alive` may be null (all triangles count).
+struct EdgeDefects
 {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> folds;
+    std::size_t not_two = 0;
+};
+EdgeDefects edge_defects(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std::vector<std::uint8_t>* alive,
+                         double max_fold_degrees)
+{
+    EdgeDefects out;
     const double c = std::cos(max_fold_degrees * 3.14159265358979323846 / 180.0);
     std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
     uses.reserve(3 * T.size());
@@ -71,19 +77,25 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> folded_pairs(const std::vec
             for (int k = 0; k < 3; ++k)
                 uses.push_back({ukey(T[t][k], T[t][(k + 1) % 3]), t});
     std::sort(uses.begin(), uses.end());
-    for (std::size_t i = 0; i + 1 < uses.size(); ++i)
+    for (std::size_t i = 0; i < uses.size();)
     {
-        // Only edges with exactly two triangles: a non-manifold edge is counted elsewhere.
-        if (uses[i].first != uses[i + 1].first || (i + 2 < uses.size() && uses[i + 2].first == uses[i].first) ||
-            (i > 0 && uses[i - 1].first == uses[i].first))
+        std::size_t j = i + 1;
+        while (j < uses.size() && uses[j].first == uses[i].first)
+            ++j;
+        if (j - i != 2)
+        {
+            ++out.not_two; // a non-manifold edge has no fold test
+            i = j;
             continue;
+        }
         const Tri& a = T[uses[i].second];
         const Tri& b = T[uses[i + 1].second];
         const Vec3 na = glm::cross(P[a[1]] - P[a[0]], P[a[2]] - P[a[0]]);
         const Vec3 nb = glm::cross(P[b[1]] - P[b[0]], P[b[2]] - P[b[0]]);
         const double la = glm::length(na), lb = glm::length(nb);
         if (la > 0.0 && lb > 0.0 && glm::dot(na, nb) < -c * la * lb)
-            out.push_back({uses[i].second, uses[i + 1].second});
+            out.folds.push_back({uses[i].second, uses[i + 1].second});
+        i = j;
     }
     return out;
 }
@@ -3032,7 +3044,7 @@ void Mesher::improve()
         if (!trace_)
             return;
         const auto pairs = intersect::self_intersections(pos_, tris_);
-        const auto folds = folded_pairs(pos_, tris_, &talive_, kMaxFoldDegrees);
+        const auto folds = edge_defects(pos_, tris_, &talive_, kMaxFoldDegrees).folds;
         if (std::string(when) == "after the fronts")
             for (std::size_t i = 0; i < folds.size() && i < 3; ++i)
                 for (const std::uint32_t u : {folds[i].first, folds[i].second})
@@ -3272,6 +3284,16 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     std::vector<std::pair<std::uint32_t, std::uint32_t>> best_pairs; // of the kept round, when checked
     const double floor_h = 0.25 * std::max(out.size.h_min, 1e-300);
     const auto base_counts = out.report.counts;
+    // The round's mesh becomes the result (the features and size field stay out's own).
+    auto take = [&out](MeshResult& cur)
+    {
+        std::swap(cur.surface, out.surface);
+        std::swap(cur.patch_of_facet, out.patch_of_facet);
+        std::swap(cur.vertex_kind, out.vertex_kind);
+        std::swap(cur.vertex_h, out.vertex_h);
+        std::swap(cur.feature_edges, out.feature_edges);
+        std::swap(cur.report, out.report);
+    };
     for (int round = 0; round < rounds; ++round)
     {
         MeshResult cur;
@@ -3317,37 +3339,17 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         if (rounds == 1)
         {
             best_round = 0;
-            std::swap(cur.surface, out.surface);
-            std::swap(cur.patch_of_facet, out.patch_of_facet);
-            std::swap(cur.vertex_kind, out.vertex_kind);
-            std::swap(cur.vertex_h, out.vertex_h);
-            std::swap(cur.feature_edges, out.feature_edges);
-            std::swap(cur.report, out.report);
+            take(cur);
             break;
         }
         t = Clock::now();
         const auto crossing = intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
         // Folds count as crossings: TetGen refuses both.
-        const auto folds = folded_pairs(cur.surface.positions, cur.surface.triangles, nullptr, kMaxFoldDegrees);
+        const EdgeDefects edge = edge_defects(cur.surface.positions, cur.surface.triangles, nullptr, kMaxFoldDegrees);
+        const auto& folds = edge.folds;
         auto pairs = crossing;
         pairs.insert(pairs.end(), folds.begin(), folds.end());
-        std::size_t bad_edges = 0;
-        {
-            std::vector<std::uint64_t> keys;
-            keys.reserve(3 * cur.surface.triangles.size());
-            for (const Tri& tr : cur.surface.triangles)
-                for (int k = 0; k < 3; ++k)
-                    keys.push_back(ukey(tr[k], tr[(k + 1) % 3]));
-            std::sort(keys.begin(), keys.end());
-            for (std::size_t i = 0; i < keys.size();)
-            {
-                std::size_t j = i + 1;
-                while (j < keys.size() && keys[j] == keys[i])
-                    ++j;
-                bad_edges += j - i != 2;
-                i = j;
-            }
-        }
+        const std::size_t bad_edges = edge.not_two;
         const std::size_t score = pairs.size() + bad_edges;
         const std::size_t made_tris = cur.surface.triangles.size();
         if (round == 0)
@@ -3363,12 +3365,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             best_score = score;
             best_pairs = crossing;
             best_folds = folds.size();
-            std::swap(cur.surface, out.surface);
-            std::swap(cur.patch_of_facet, out.patch_of_facet);
-            std::swap(cur.vertex_kind, out.vertex_kind);
-            std::swap(cur.vertex_h, out.vertex_h);
-            std::swap(cur.feature_edges, out.feature_edges);
-            std::swap(cur.report, out.report);
+            take(cur);
         }
         // Crossings everywhere (more than 2 % of the triangles) are not a matter of size: the
         // surface folds or the fronts ran over each other, and meshing again will not help.
