@@ -54,19 +54,6 @@ bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b, bo
         return false;
     if (common == 2) {
         const int oa = 3 - ia - ja, ob = 3 - ib - jb;
-        // Fast path: r and s plainly on opposite sides of the shared edge (the normals of the
-        // two half-planes at more than ~105°) cannot be a coplanar fold. In doubles, with a
-        // margin no rounding error reaches; on planar faces every edge pair is exactly
-        // coplanar, and CGAL's coplanar() then needs its exact fallback (most of the check's
-        // time on a CAD plate).
-        {
-            const Vec3 &P = V[a[static_cast<std::size_t>(ia)]], &Q = V[a[static_cast<std::size_t>(ja)]];
-            const Vec3 &R = V[a[static_cast<std::size_t>(oa)]], &S = V[b[static_cast<std::size_t>(ob)]];
-            const Vec3 e = Q - P;
-            const Vec3 n1 = glm::cross(e, R - P), n2 = glm::cross(e, S - P);
-            if (glm::dot(n1, n2) < -0.25 * glm::length(n1) * glm::length(n2))
-                return false;
-        }
         const P3 p = A(ia), q = A(ja), r = A(oa), s = B(ob);
         return CGAL::coplanar(p, q, r, s) && CGAL::coplanar_orientation(p, q, r, s) == CGAL::POSITIVE;
     }
@@ -83,12 +70,6 @@ bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b, bo
         const K::Segment_3 sa(A(ia + 1), A(ia + 2)), sb(B(ib + 1), B(ib + 2));
         return CGAL::do_intersect(ta, sb) || CGAL::do_intersect(tb, sa);
     }
-    // No shared vertex: all of one facet strictly on one side of the other's plane is the
-    // common case among box neighbours (filtered orientations, before the triangle test).
-    const auto o0 = CGAL::orientation(A(0), A(1), A(2), B(0));
-    if (o0 != CGAL::COPLANAR && o0 == CGAL::orientation(A(0), A(1), A(2), B(1)) &&
-        o0 == CGAL::orientation(A(0), A(1), A(2), B(2)))
-        return false;
     return CGAL::do_intersect(ta, tb);
 }
 
