@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/core/error.h"
+#include "edit_search.h"
 #include "fixtures.h"
 #include "viewer/document.h"
 #include "viewer/draw_update.h"
@@ -84,25 +85,6 @@ void require_delta_covers(const app::DrawData& base, const app::DrawData& next)
                        base.line_indices.begin()));
 }
 
-std::optional<app::Edit> first_applicable(const IndexedSoup& s, app::Edit (*make)(std::uint32_t, std::uint32_t))
-{
-    for (std::size_t f = 0; f < s.facet_count(); ++f)
-        for (std::size_t c = 0; c < 3; ++c)
-        {
-            app::Edit e = make(s.triangles[f][c], s.triangles[f][(c + 1) % 3]);
-            IndexedSoup copy = s;
-            try
-            {
-                app::apply_edit(copy, e);
-                return e;
-            }
-            catch (const app::EditError&)
-            {
-            }
-        }
-    return std::nullopt; // e.g. no edge of two facets to swap
-}
-
 std::vector<app::Edit> edits_for(const app::Model& loaded)
 {
     const IndexedSoup& s = loaded.surface;
@@ -118,7 +100,7 @@ std::vector<app::Edit> edits_for(const app::Model& loaded)
         app::move_vertex(s.triangles[n / 10][0], s.positions[s.triangles[n / 10][1]]),
         app::move_vertex(s.triangles[n / 11][2], {0.25, -3.0, 7.5}), // off the surface: the box grows
     };
-    if (auto swap = first_applicable(s, app::swap_edge))
+    if (auto swap = test_support::first_applicable(s, app::swap_edge))
         edits.push_back(std::move(*swap));
     for (const auto& loop : loaded.boundary_loops)
         edits.push_back(app::fill_hole(loop));

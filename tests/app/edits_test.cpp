@@ -4,6 +4,7 @@
 
 #include "engine/repair/diagnose.h"
 #include "diagnosis_check.h"
+#include "edit_search.h"
 #include "fixtures.h"
 #include "viewer/document.h"
 #include "viewer/edits.h"
@@ -173,25 +174,13 @@ TEST_CASE("boundary_loops: a closed surface has none, two holes give two loops",
 
 namespace {
 
-//! The first edge (v0, v1) of a facet that \p make accepts on \p s (tries facets in order).
+//! The first edge of a facet that \p make accepts on \p s; the test fails if there is none.
 app::Edit first_applicable(const IndexedSoup& s, app::Edit (*make)(std::uint32_t, std::uint32_t))
 {
-    for (std::size_t f = 0; f < s.facet_count(); ++f)
-        for (std::size_t c = 0; c < 3; ++c)
-        {
-            app::Edit e = make(s.triangles[f][c], s.triangles[f][(c + 1) % 3]);
-            IndexedSoup copy = s;
-            try
-            {
-                app::apply_edit(copy, e);
-                return e;
-            }
-            catch (const app::EditError&)
-            {
-            }
-        }
-    FAIL("no edge accepts the edit");
-    return {};
+    const auto e = test_support::first_applicable(s, make);
+    if (!e)
+        FAIL("no edge accepts the edit");
+    return *e;
 }
 
 //! Each kind of viewer edit on \p model: derive_edited_model() (rediagnose from the reported
