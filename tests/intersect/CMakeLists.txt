@@ -20,3 +20,10 @@ add_executable(intersect_rounding_tests rounding_session7_test.cpp)
 target_include_directories(intersect_rounding_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_rounding_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_rounding_tests)
+
+# Session 8: the pair test's projection certificate and the grid broad phase against plain
+# all-pairs 3D tests (random coplanar-heavy pairs, a folded grid with huge facets, corpus models).
+add_executable(intersect_pair_tests pair_test_session8.cpp)
+target_include_directories(intersect_pair_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_pair_tests PRIVATE test_support surfmend::engine CGAL::CGAL Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_pair_tests)

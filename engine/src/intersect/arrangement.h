@@ -37,6 +37,9 @@ self_intersections(const std::vector<Vec3>& points, const std::vector<Tri>& tris
 //! True if the two facets intersect other than in a shared vertex or edge (the pair test of
 //! self_intersections(), exact predicates).
 bool triangles_cross(const std::vector<Vec3>& points, const Tri& a, const Tri& b);
+//! The same test with 3D predicates only, without the 2D projection certificate that
+//! triangles_cross() tries first (tests compare the two).
+bool triangles_cross_3d(const std::vector<Vec3>& points, const Tri& a, const Tri& b);
 
 //! The float32 value nearest to \p x, as a double. Through a volatile float: GCC 12's SLP
 //! vectorizer at -O3 folds static_cast<double>(static_cast<float>(x)) on glm vectors into x.

@@ -8,7 +8,9 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <set>
@@ -24,9 +26,80 @@ using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::uint32_t>;
 
 P3 pt(const Vec3& v) { return {v.x, v.y, v.z}; }
 
+// A certificate that two proper facets meet in their shared corners only, from exact 2D
+// orientations in the projection that drops the dominant axis of a's normal (dropping a
+// coordinate is exact, and the filtered 2D predicates seldom need exact arithmetic). It is what
+// makes the check cheap on planar faces: there every neighbouring pair is exactly coplanar, and
+// the 3D predicates below (orientation == 0 cannot be certified by a filter) fall back to exact
+// arithmetic for each. When a's projection is a proper triangle, the projection is one-to-one on
+// a's plane, so
+// - sharing edge pq: the other corners strictly on opposite sides of p'q' means no fold (were the
+//   facets coplanar, the projection would keep their sides);
+// - sharing vertex v: a line through v' along one of the four edges at v' with one facet's other
+//   corners strictly on one side and the other's strictly on the other side (or on the line at
+//   the edge itself) means the projections meet in v' only, and a point of a projecting to v' is
+//   v;
+// - sharing nothing: an edge line of a' or b' with the other triangle strictly outside means the
+//   projections, and so the facets, are disjoint.
+// False means "not decided here" (the exact 3D test follows), never "they intersect".
+bool apart_in_projection(const std::vector<Vec3>& V, const Tri& a, const Tri& b, int common, int ia, int ib,
+                         int ja, int jb)
+{
+    const Vec3 &a0 = V[a[0]], &a1 = V[a[1]], &a2 = V[a[2]];
+    const Vec3 n = glm::cross(a1 - a0, a2 - a0);
+    const Vec3 m = glm::abs(n);
+    const int k = m.x >= m.y && m.x >= m.z ? 0 : (m.y >= m.z ? 1 : 2);
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    using P2 = K::Point_2;
+    auto q = [&](const Vec3& v) { return P2(v[i], v[j]); };
+    const P2 A2[3] = {q(a0), q(a1), q(a2)};
+    const P2 B2[3] = {q(V[b[0]]), q(V[b[1]]), q(V[b[2]])};
+    const auto sa = CGAL::orientation(A2[0], A2[1], A2[2]);
+    if (sa == CGAL::COLLINEAR)
+        return false;
+    auto at = [](const P2* t, int c) -> const P2& { return t[(c % 3 + 3) % 3]; };
+    if (common == 2) {
+        const P2 &p = at(A2, ia), &r = at(A2, 3 - ia - ja), &s = at(B2, 3 - ib - jb);
+        const P2& pq = at(A2, ja);
+        const auto orr = CGAL::orientation(p, pq, r), os = CGAL::orientation(p, pq, s);
+        return orr != CGAL::COLLINEAR && os != CGAL::COLLINEAR && orr != os;
+    }
+    if (common == 1) {
+        const P2& v = at(A2, ia);
+        const P2 *ao[2] = {&at(A2, ia + 1), &at(A2, ia + 2)}, *bo[2] = {&at(B2, ib + 1), &at(B2, ib + 2)};
+        // the line v-e (e a corner of one facet): the facet's other corner f strictly on one
+        // side, both other corners of the second facet strictly on the other
+        auto splits = [&](const P2& e, const P2& f, const P2* const* other) {
+            const auto sf = CGAL::orientation(v, e, f);
+            if (sf == CGAL::COLLINEAR)
+                return false;
+            const auto o = CGAL::opposite(sf);
+            return CGAL::orientation(v, e, *other[0]) == o && CGAL::orientation(v, e, *other[1]) == o;
+        };
+        return splits(*ao[0], *ao[1], bo) || splits(*ao[1], *ao[0], bo) || splits(*bo[0], *bo[1], ao) ||
+               splits(*bo[1], *bo[0], ao);
+    }
+    // the edge c -> c+1 of t (orientation st) with all of u strictly outside
+    auto outside = [](const P2* t, CGAL::Orientation st, const P2* u) {
+        const auto o = CGAL::opposite(st);
+        for (int c = 0; c < 3; ++c) {
+            const P2 &e0 = t[c], &e1 = t[(c + 1) % 3];
+            if (CGAL::orientation(e0, e1, u[0]) == o && CGAL::orientation(e0, e1, u[1]) == o &&
+                CGAL::orientation(e0, e1, u[2]) == o)
+                return true;
+        }
+        return false;
+    };
+    if (outside(A2, sa, B2))
+        return true;
+    const auto sb = CGAL::orientation(B2[0], B2[1], B2[2]);
+    return sb != CGAL::COLLINEAR && outside(B2, sb, A2);
+}
+
 // The definition of ../shared/tools/selfx.cpp: sharing an edge, only a coplanar fold counts;
 // sharing a vertex, an opposite edge through the other facet; else any common point.
-bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b, bool known_proper = false)
+bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b, bool known_proper = false,
+                      bool projection = true)
 {
     int common = 0, ia = -1, ib = -1, ja = -1, jb = -1;
     for (int i = 0; i < 3; ++i)
@@ -51,6 +124,8 @@ bool facets_intersect(const std::vector<Vec3>& V, const Tri& a, const Tri& b, bo
     // (self_intersections() leaves them out before the boxes: known_proper skips the two tests,
     // which were most of the cost of a pair.)
     if (!known_proper && (CGAL::collinear(A(0), A(1), A(2)) || CGAL::collinear(B(0), B(1), B(2))))
+        return false;
+    if (projection && apart_in_projection(V, a, b, common, ia, ib, ja, jb))
         return false;
     if (common == 2) {
         const int oa = 3 - ia - ja, ob = 3 - ib - jb;
@@ -78,11 +153,122 @@ CGAL::Bbox_3 box_of(const std::vector<Vec3>& V, const Tri& t)
     return pt(V[t[0]]).bbox() + pt(V[t[1]]).bbox() + pt(V[t[2]]).bbox();
 }
 
+// Every pair of overlapping closed boxes, each once, through a uniform grid whose cell is the
+// median of the boxes' largest extents: a box goes into each cell it overlaps, and a pair is
+// reported by the one cell holding the low corner of the two boxes' overlap. On a mesh of
+// triangles of similar size this is several times faster than CGAL's box_self_intersection_d
+// (plate_holes meshed at h = 2, 87 k boxes on planar faces: 0.40 s there; its segment tree gets
+// no help from the many boxes that share one flat interval). Boxes spanning more than 64 cells,
+// or not finite, are paired with everything by box_intersection_d instead, so a few huge facets
+// cannot make a cell quadratic.
+void box_pairs(std::vector<Box>& boxes, const std::function<void(const Box&, const Box&)>& cb)
+{
+    const std::size_t n = boxes.size();
+    if (n < 2)
+        return;
+    std::vector<double> ext(n);
+    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+    for (std::size_t i = 0; i < n; ++i) {
+        double e = 0.0;
+        for (int d = 0; d < 3; ++d) {
+            e = std::max(e, boxes[i].max_coord(d) - boxes[i].min_coord(d));
+            if (std::isfinite(boxes[i].min_coord(d)))
+                lo[d] = std::min(lo[d], boxes[i].min_coord(d));
+        }
+        ext[i] = e;
+    }
+    std::nth_element(ext.begin(), ext.begin() + static_cast<std::ptrdiff_t>(n / 2), ext.end());
+    const double cell = ext[n / 2];
+    if (!(cell > 0.0) || !std::isfinite(cell) || !std::isfinite(lo[0] + lo[1] + lo[2])) {
+        CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), cb);
+        return;
+    }
+    constexpr std::uint64_t mask = 0x1fffff; // 21 bits per axis: far cells may share a key
+    auto key = [&](std::uint64_t i, std::uint64_t j, std::uint64_t k) {
+        return ((i & mask) << 42) | ((j & mask) << 21) | (k & mask);
+    };
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
+    entries.reserve(4 * n);
+    std::vector<std::array<std::uint64_t, 3>> first(n); // a box's lowest cell
+    std::vector<Box> big;
+    for (std::uint32_t b = 0; b < n; ++b) {
+        const Box& x = boxes[b];
+        std::uint64_t i1[3];
+        double span = 1.0;
+        bool finite = true;
+        for (int d = 0; d < 3; ++d) {
+            const double a = (x.min_coord(d) - lo[d]) / cell, z = (x.max_coord(d) - lo[d]) / cell;
+            finite = finite && std::isfinite(a) && std::isfinite(z) && a >= 0.0 && z < 1e15;
+            if (!finite)
+                break;
+            first[b][static_cast<std::size_t>(d)] = static_cast<std::uint64_t>(a);
+            i1[d] = static_cast<std::uint64_t>(z);
+            span *= static_cast<double>(i1[d] - first[b][static_cast<std::size_t>(d)] + 1);
+        }
+        if (!finite || span > 64.0) {
+            big.push_back(x);
+            continue;
+        }
+        for (std::uint64_t i = first[b][0]; i <= i1[0]; ++i)
+            for (std::uint64_t j = first[b][1]; j <= i1[1]; ++j)
+                for (std::uint64_t k = first[b][2]; k <= i1[2]; ++k)
+                    entries.emplace_back(key(i, j, k), b);
+    }
+    std::sort(entries.begin(), entries.end());
+    entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
+    for (std::size_t s = 0; s < entries.size();) {
+        std::size_t e = s + 1;
+        while (e < entries.size() && entries[e].first == entries[s].first)
+            ++e;
+        const std::uint64_t here = entries[s].first;
+        for (std::size_t u = s; u < e; ++u) {
+            const std::uint32_t bx = entries[u].second;
+            const Box& x = boxes[bx];
+            for (std::size_t w = u + 1; w < e; ++w) {
+                const std::uint32_t by = entries[w].second;
+                // the overlap's low corner lies in the cell of the larger of the two lowest
+                // cells on each axis (floor is monotone)
+                if (key(std::max(first[bx][0], first[by][0]), std::max(first[bx][1], first[by][1]),
+                        std::max(first[bx][2], first[by][2])) != here)
+                    continue;
+                const Box& y = boxes[by];
+                if (x.min_coord(0) <= y.max_coord(0) && y.min_coord(0) <= x.max_coord(0) &&
+                    x.min_coord(1) <= y.max_coord(1) && y.min_coord(1) <= x.max_coord(1) &&
+                    x.min_coord(2) <= y.max_coord(2) && y.min_coord(2) <= x.max_coord(2))
+                    cb(x, y);
+            }
+        }
+        s = e;
+    }
+    if (big.empty())
+        return;
+    // the big ones against all (big pairs met in both orders: once)
+    std::vector<char> is_big;
+    for (const Box& x : big) {
+        if (x.info() >= is_big.size())
+            is_big.resize(x.info() + 1, 0);
+        is_big[x.info()] = 1;
+    }
+    auto big_info = [&](std::uint32_t f) { return f < is_big.size() && is_big[f]; };
+    std::vector<Box> others(boxes);
+    CGAL::box_intersection_d(big.begin(), big.end(), others.begin(), others.end(), [&](const Box& x, const Box& y) {
+        if (x.info() == y.info() || (big_info(y.info()) && x.info() > y.info()))
+            return;
+        cb(x, y);
+    });
+}
+
 } // namespace
 
 bool triangles_cross(const std::vector<Vec3>& points, const Tri& a, const Tri& b)
 {
     return facets_intersect(points, a, b);
+}
+
+bool triangles_cross_3d(const std::vector<Vec3>& points, const Tri& a, const Tri& b)
+{
+    return facets_intersect(points, a, b, false, false);
 }
 
 double float_value(double x)
@@ -122,7 +308,7 @@ self_intersections(const std::vector<Vec3>& V, const std::vector<Tri>& T, const 
     if (subset)
         CGAL::box_intersection_d(sub.begin(), sub.end(), all.begin(), all.end(), cb);
     else
-        CGAL::box_self_intersection_d(all.begin(), all.end(), cb);
+        box_pairs(all, cb);
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
     return out;
