@@ -361,6 +361,7 @@ private:
     struct FrontEdge
     {
         std::uint32_t a, b, fails, gen, cell, next, prev;
+        std::uint8_t level;
         bool alive;
     };
     std::vector<FrontEdge> fe_;
@@ -379,20 +380,31 @@ private:
     };
     std::priority_queue<QItem> queue_;
     std::size_t front_alive_ = 0;
-    // dense grid of front-edge midpoints
+    // Dense grids of the front-edge midpoints and of the patch's triangles (by centroid; singly
+    // linked, dead ones skipped), one pair per size level: level l holds the items that reach at
+    // most cell_ * 2^l from their point (the last level any farther one) in cells of that size.
+    // A query looks as far as the items of each level reach, not as far as the longest item of
+    // the patch: with one grid and the patch's longest edge as the reach, a patch graded from
+    // h to h/100 (thingi10k/1004825 with --h-min 0.004) spent half its time in the triangle
+    // test's cell scans.
+    struct Grid
+    {
+        double cell = 1.0;
+        int dim[3] = {1, 1, 1};
+        double front_reach = 0.0, tri_reach = 0.0; // farthest an item of this level reaches
+        std::vector<std::uint32_t> ghead, thead;
+    };
+    static constexpr int kGridLevels = 8;
+    std::vector<Grid> grids_; // empty: no front (improvement)
     Vec3 glo_{0.0};
     double cell_ = 1.0;
-    int gdim_[3] = {1, 1, 1};
-    std::vector<std::uint32_t> ghead_;
-    // the patch's triangles in the same cells (by centroid; singly linked, dead ones skipped)
-    std::vector<std::uint32_t> thead_, tnext_;
+    std::vector<std::uint32_t> tnext_;
     struct Ball
     {
         Vec3 c;
         double r2;
     };
     std::vector<Ball> tball_; // centroid and squared radius of each triangle (cheap reject)
-    double max_len_ = 0.0;
     std::uint32_t patch_ = 0;
     struct Shrink
     {
@@ -523,12 +535,47 @@ private:
     }
 
     // grid
-    std::uint32_t cell_of(const Vec3& p) const
+    std::uint32_t cell_of(const Grid& g, const Vec3& p) const
     {
         int i[3];
         for (int k = 0; k < 3; ++k)
-            i[k] = std::clamp(static_cast<int>((p[k] - glo_[k]) / cell_), 0, gdim_[k] - 1);
-        return static_cast<std::uint32_t>((i[2] * gdim_[1] + i[1]) * gdim_[0] + i[0]);
+            i[k] = std::clamp(static_cast<int>((p[k] - glo_[k]) / g.cell), 0, g.dim[k] - 1);
+        return static_cast<std::uint32_t>((i[2] * g.dim[1] + i[1]) * g.dim[0] + i[0]);
+    }
+    //! The level whose cells are at least \p reach (the last one for any farther reach).
+    std::uint8_t level_of(double reach) const
+    {
+        std::uint8_t l = 0;
+        for (double c = cell_; l + 1 < kGridLevels && reach > c; c *= 2.0)
+            ++l;
+        return l;
+    }
+    //! Calls f(grid, cell index) on the cells of each level within r + that level's reach
+    //! (\p front: of the front-edge midpoints, else of the triangles) of p, until f is true.
+    template <class F>
+    bool for_cells_near(const Vec3& p, double r, bool front, F&& f) const
+    {
+        for (const Grid& g : grids_)
+        {
+            const double reach = front ? g.front_reach : g.tri_reach;
+            if (front ? g.ghead.empty() : g.thead.empty())
+                continue;
+            if (reach < 0.0)
+                continue; // nothing on this level
+            const double rr = r + reach;
+            int lo[3], hi[3];
+            for (int k = 0; k < 3; ++k)
+            {
+                lo[k] = std::clamp(static_cast<int>((p[k] - rr - glo_[k]) / g.cell), 0, g.dim[k] - 1);
+                hi[k] = std::clamp(static_cast<int>((p[k] + rr - glo_[k]) / g.cell), 0, g.dim[k] - 1);
+            }
+            for (int z = lo[2]; z <= hi[2]; ++z)
+                for (int y = lo[1]; y <= hi[1]; ++y)
+                    for (int x = lo[0]; x <= hi[0]; ++x)
+                        if (f(g, (static_cast<std::size_t>(z) * g.dim[1] + y) * g.dim[0] + x))
+                            return true;
+        }
+        return false;
     }
     void setup_grid(std::uint32_t patch);
     bool on_made_triangle(const Vec3& p, const Vec3& q, double tol) const;
@@ -864,20 +911,27 @@ void Mesher::setup_grid(std::uint32_t patch)
     }
     const double pad = 0.5 * cell_;
     glo_ = lo - Vec3(pad);
-    for (int k = 0; k < 3; ++k)
-        gdim_[k] = static_cast<int>(std::floor((ext[k] + 2 * pad) / cell_)) + 1;
-    ghead_.assign(static_cast<std::size_t>(gdim_[0]) * gdim_[1] * gdim_[2], invalid_id);
-    thead_.assign(ghead_.size(), invalid_id);
-    max_len_ = 0.0;
+    grids_.resize(kGridLevels);
+    double c = cell_;
+    for (Grid& g : grids_)
+    {
+        g.cell = c;
+        for (int k = 0; k < 3; ++k)
+            g.dim[k] = static_cast<int>(std::floor((ext[k] + 2 * pad) / c)) + 1;
+        g.ghead.assign(static_cast<std::size_t>(g.dim[0]) * g.dim[1] * g.dim[2], invalid_id);
+        g.thead.assign(g.ghead.size(), invalid_id);
+        g.front_reach = g.tri_reach = -1.0;
+        c *= 2.0;
+    }
 }
 
 bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
 {
     // Exact: the triangle t (its corners in pos_) crosses a live triangle of this patch.
-    if (thead_.empty())
+    if (grids_.empty())
         return false;
     const Vec3 g = (pos_[t[0]] + pos_[t[1]] + pos_[t[2]]) / 3.0;
-    const double r = max_len_ + std::max({glm::length(pos_[t[0]] - g), glm::length(pos_[t[1]] - g), glm::length(pos_[t[2]] - g)});
+    const double r = std::max({glm::length(pos_[t[0]] - g), glm::length(pos_[t[1]] - g), glm::length(pos_[t[2]] - g)});
     return for_made_near(g, r, [&](std::uint32_t u)
     {
         if (!intersect::triangles_cross(pos_, t, tris_[u]))
@@ -891,22 +945,15 @@ bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
 template <class F>
 bool Mesher::for_made_near(const Vec3& p, double r, F&& f) const
 {
-    // Calls f on the live triangles of the patch whose centroid cell is within r of p (a box of
-    // cells), until f returns true.
-    int lo[3], hi[3];
-    for (int k = 0; k < 3; ++k)
+    // Calls f on the live triangles of the patch that may come within r of p (their centroid
+    // cell within r + their reach: a box of cells per level), until f returns true.
+    return for_cells_near(p, r, false, [&](const Grid& g, std::size_t cell)
     {
-        lo[k] = std::clamp(static_cast<int>((p[k] - r - glo_[k]) / cell_), 0, gdim_[k] - 1);
-        hi[k] = std::clamp(static_cast<int>((p[k] + r - glo_[k]) / cell_), 0, gdim_[k] - 1);
-    }
-    for (int z = lo[2]; z <= hi[2]; ++z)
-        for (int y = lo[1]; y <= hi[1]; ++y)
-            for (int x = lo[0]; x <= hi[0]; ++x)
-                for (std::uint32_t t = thead_[(static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x];
-                     t != invalid_id; t = tnext_[t])
-                    if (++made_visits_, talive_[t] && f(t))
-                        return true;
-    return false;
+        for (std::uint32_t t = g.thead[cell]; t != invalid_id; t = tnext_[t])
+            if (++made_visits_, talive_[t] && f(t))
+                return true;
+        return false;
+    });
 }
 
 bool Mesher::on_made_triangle(const Vec3& p, const Vec3& q, double tol) const
@@ -915,9 +962,9 @@ bool Mesher::on_made_triangle(const Vec3& p, const Vec3& q, double tol) const
     // and within tol of its plane: the front would mesh that area a second time. The front
     // tests see only front edges; where the front is folded over (a sharp bend that is no
     // feature curve), a new point or a whole triangle can land on the meshed side behind it.
-    if (thead_.empty())
+    if (grids_.empty())
         return false; // no front (improvement): nothing to test against
-    return for_made_near(p, max_len_ + glm::length(q - p), [&](std::uint32_t t)
+    return for_made_near(p, glm::length(q - p), [&](std::uint32_t t)
     {
         const Ball& ball = tball_[t];
         if (glm::dot(p - ball.c, p - ball.c) > ball.r2 && glm::dot(q - ball.c, q - ball.c) > ball.r2)
@@ -965,13 +1012,16 @@ std::uint32_t Mesher::front_add(std::uint32_t a, std::uint32_t b)
     e.fails = 0;
     e.alive = true;
     const Vec3 m = 0.5 * (pos_[a] + pos_[b]);
-    max_len_ = std::max(max_len_, glm::length(pos_[b] - pos_[a]));
-    e.cell = cell_of(m);
+    const double reach = 0.5 * glm::length(pos_[b] - pos_[a]);
+    e.level = level_of(reach);
+    Grid& g = grids_[e.level];
+    g.front_reach = std::max(g.front_reach, reach);
+    e.cell = cell_of(g, m);
     e.prev = invalid_id;
-    e.next = ghead_[e.cell];
+    e.next = g.ghead[e.cell];
     if (e.next != invalid_id)
         fe_[e.next].prev = id;
-    ghead_[e.cell] = id;
+    g.ghead[e.cell] = id;
     fmap_[dkey(a, b)] = id;
     ++front_alive_;
     return id;
@@ -986,7 +1036,7 @@ void Mesher::front_remove(std::uint32_t id)
     if (e.prev != invalid_id)
         fe_[e.prev].next = e.next;
     else
-        ghead_[e.cell] = e.next;
+        grids_[e.level].ghead[e.cell] = e.next;
     if (e.next != invalid_id)
         fe_[e.next].prev = e.prev;
     fmap_.erase(dkey(e.a, e.b));
@@ -1009,10 +1059,17 @@ void Mesher::add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, con
         const double r2 = std::max({glm::dot(pos_[a] - g, pos_[a] - g), glm::dot(pos_[b] - g, pos_[b] - g),
                                     glm::dot(pos_[c] - g, pos_[c] - g)});
         tball_.push_back({g, r2});
-        const std::uint32_t cell = cell_of(g);
-        tnext_.push_back(thead_.empty() ? invalid_id : thead_[cell]);
-        if (!thead_.empty())
-            thead_[cell] = t;
+        if (grids_.empty())
+            tnext_.push_back(invalid_id);
+        else
+        {
+            const double reach = std::sqrt(r2);
+            Grid& grid = grids_[level_of(reach)];
+            grid.tri_reach = std::max(grid.tri_reach, reach);
+            const std::uint32_t cell = cell_of(grid, g);
+            tnext_.push_back(grid.thead[cell]);
+            grid.thead[cell] = t;
+        }
     }
     const std::uint32_t v[3] = {a, b, c};
     for (int k = 0; k < 3; ++k)
@@ -1089,41 +1146,32 @@ void Mesher::gather(const Vec3& m, double radius, const Vec3& o, const Vec3& e1,
     near_.clear();
     nearv_.clear();
     ++stamp_;
-    const double r = radius + 0.5 * max_len_;
-    int lo[3], hi[3];
-    for (int k = 0; k < 3; ++k)
-    {
-        lo[k] = std::clamp(static_cast<int>((m[k] - r - glo_[k]) / cell_), 0, gdim_[k] - 1);
-        hi[k] = std::clamp(static_cast<int>((m[k] + r - glo_[k]) / cell_), 0, gdim_[k] - 1);
-    }
     const double zlim = std::max(radius, 1e-300);
     auto to2 = [&](const Vec3& p) { return P2{glm::dot(p - o, e1), glm::dot(p - o, e2)}; };
-    for (int z = lo[2]; z <= hi[2]; ++z)
-        for (int y = lo[1]; y <= hi[1]; ++y)
-            for (int x = lo[0]; x <= hi[0]; ++x)
-            {
-                const std::size_t cell = (static_cast<std::size_t>(z) * gdim_[1] + y) * gdim_[0] + x;
-                for (std::uint32_t id = ghead_[cell]; id != invalid_id; id = fe_[id].next)
+    for_cells_near(m, radius, true, [&](const Grid& g, std::size_t cell)
+    {
+        for (std::uint32_t id = g.ghead[cell]; id != invalid_id; id = fe_[id].next)
+        {
+            const FrontEdge& e = fe_[id];
+            const Vec3& pu = pos_[e.a];
+            const Vec3& pv = pos_[e.b];
+            // Another sheet (the far side of a thin wall) is not part of this front.
+            const double zu = glm::dot(pu - o, n), zv = glm::dot(pv - o, n);
+            if (std::abs(zu) > zlim && std::abs(zv) > zlim)
+                continue;
+            if (glm::dot(nrm_[e.a], n) < 0.3 && glm::dot(nrm_[e.b], n) < 0.3)
+                continue;
+            const P2 qu = to2(pu), qv = to2(pv);
+            near_.push_back({e.a, e.b, qu, qv});
+            for (const auto& [w, q] : {std::pair{e.a, qu}, std::pair{e.b, qv}})
+                if (vmark_[w] != stamp_)
                 {
-                    const FrontEdge& e = fe_[id];
-                    const Vec3& pu = pos_[e.a];
-                    const Vec3& pv = pos_[e.b];
-                    // Another sheet (the far side of a thin wall) is not part of this front.
-                    const double zu = glm::dot(pu - o, n), zv = glm::dot(pv - o, n);
-                    if (std::abs(zu) > zlim && std::abs(zv) > zlim)
-                        continue;
-                    if (glm::dot(nrm_[e.a], n) < 0.3 && glm::dot(nrm_[e.b], n) < 0.3)
-                        continue;
-                    const P2 qu = to2(pu), qv = to2(pv);
-                    near_.push_back({e.a, e.b, qu, qv});
-                    for (const auto& [w, q] : {std::pair{e.a, qu}, std::pair{e.b, qv}})
-                        if (vmark_[w] != stamp_)
-                        {
-                            vmark_[w] = stamp_;
-                            nearv_.push_back({w, q});
-                        }
+                    vmark_[w] = stamp_;
+                    nearv_.push_back({w, q});
                 }
-            }
+        }
+        return false;
+    });
 }
 
 namespace {
@@ -2316,7 +2364,7 @@ void Mesher::compact()
     tsrc_.swap(s2);
     tref_.swap(r2);
     talive_.assign(tris_.size(), 1);
-    thead_.clear(); // the front's triangle grid is done with
+    grids_.clear(); // the front's grids are done with
     tnext_.assign(tris_.size(), invalid_id);
     tball_.assign(tris_.size(), Ball{Vec3(0.0), 0.0});
 }
@@ -3301,10 +3349,12 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         cur.report.counts = base_counts;
         t = Clock::now();
         const double round_cpu_start = thread_cpu_seconds();
-        // A retry may take as long as the first round (+ 0.5 s), in CPU time of this thread:
-        // smaller sizes where a front was stuck can make the last-resort fills far slower, and
-        // the best result so far stands.
-        DeadlineProgress limited(progress, round_cpu_start + first_seconds + 0.5);
+        // A retry may take as long as the first round and half of it more (at least + 0.5 s),
+        // in CPU time of this thread: smaller sizes where a front was stuck can make the
+        // last-resort fills far slower, and the best result so far stands. (A fixed + 0.5 s
+        // margin was too thin under ASan, where everything takes ~10 times as long: a retry
+        // test failed 1 run in 5 there.)
+        DeadlineProgress limited(progress, round_cpu_start + std::max(first_seconds + 0.5, 1.5 * first_seconds));
         Progress& round_progress = round > 0 ? static_cast<Progress&>(limited) : progress;
         try
         {
