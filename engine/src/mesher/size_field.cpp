@@ -343,14 +343,34 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             h[v] = std::min(h[v], curvature_size(radius, tol, options.elements_per_radian));
         }
     }
+    // The narrow rule may go below h_min (unless h_min was given): a strip narrower than h_min
+    // cannot be meshed across with good triangles at h_min (thingi10k/1004825: 99.40 % of the
+    // triangles >= 30° at h / 10, 99.99 % at h / 137), while curvature below h_min only costs
+    // accuracy. Its own floor is h / 100.
+    std::vector<double> before_narrow;
     if (options.narrow_factor > 0.0)
+    {
+        before_narrow = h;
         limited += narrow_patches(s, features, options.narrow_factor, out.h_max, h, progress);
+    }
+    const double narrow_floor = options.h_min > 0.0 ? out.h_min : std::min(out.h_min, out.h / 100.0);
+    double lowest = out.h_min;
+    std::size_t narrow_below = 0;
     for (std::uint32_t v = 0; v < nv; ++v)
     {
         if (h[v] < out.h)
             ++limited;
-        h[v] = std::clamp(h[v], out.h_min, out.h_max);
+        const bool narrow =
+            narrow_floor < out.h_min && !before_narrow.empty() && h[v] < before_narrow[v] && h[v] < out.h_min;
+        h[v] = std::clamp(h[v], narrow ? narrow_floor : out.h_min, out.h_max);
+        if (narrow)
+        {
+            ++narrow_below;
+            lowest = std::min(lowest, h[v]);
+        }
     }
+    out.h_min = lowest; // what the field holds: the mesher's budgets and floors start from it
+    out.report.set_count("narrow_below_h_min_vertices", static_cast<double>(narrow_below));
     progress.advance();
     progress.throw_if_stopped();
 
