@@ -178,7 +178,7 @@ struct MeshCommandOptions
     std::string out_path, report_path;
     double size = 0.0;
     double feature_angle = 35.0;
-    double h_min = 0.0, h_max = 0.0, gradation = 0.3;
+    double h_min = 0.0, h_max = 0.0, gradation = 0.3, narrow_h_min = 0.0;
     int crossing_retries = engine::MeshOptions{}.crossing_retries;
     bool uniform = false, no_repair = false, force = false, hausdorff = false;
 };
@@ -200,6 +200,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     mo.size.h = m.size;
     mo.size.h_min = m.h_min;
     mo.size.h_max = m.h_max;
+    mo.size.narrow_h_min = m.narrow_h_min;
     mo.size.gradation = m.gradation;
     mo.crossing_retries = m.crossing_retries;
     // An STL holds float32: the crossing check and the retries must see the rounded mesh.
@@ -306,6 +307,8 @@ int main(int argc, char** argv)
         ->check(CLI::Range(0.0, 180.0));
     mesh->add_option("--h-min", mesh_options.h_min, "smallest edge length (default size/10)");
     mesh->add_option("--h-max", mesh_options.h_max, "largest edge length (default size)");
+    mesh->add_option("--narrow-h-min", mesh_options.narrow_h_min,
+                     "smallest edge length across a strip narrower than --h-min (default: --h-min)");
     mesh->add_option("--gradation", mesh_options.gradation, "size gradation (default 0.3)")
         ->check(CLI::NonNegativeNumber);
     mesh->add_flag("--uniform", mesh_options.uniform, "no curvature refinement");

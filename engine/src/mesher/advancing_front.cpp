@@ -15,6 +15,7 @@
 
 #include "detail/bvh.h"
 #include "detail/flat_map.h"
+#include "detail/untangle.h"
 #include "engine/core/incidence.h"
 #include "engine/core/error.h"
 
@@ -3443,6 +3444,32 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
                 refine.add((P[T[f][0]] + P[T[f][1]] + P[T[f][2]]) / 3.0, h_spot, len);
         }
         refine.build(out.size.h_max > 0.0 ? out.size.h_max : out.size.h, options.size.gradation);
+    }
+    // Crossings left in the kept round: a local pass moves interior vertices onto the
+    // background and swaps interior edges around them, each change checked exactly.
+    if (rounds > 1 && !best_pairs.empty() && options.untangle)
+    {
+        t = Clock::now();
+        detail::UntangleInput ui;
+        ui.positions = &out.surface.positions;
+        ui.triangles = &out.surface.triangles;
+        ui.patch_of_facet = &out.patch_of_facet;
+        ui.vertex_kind = &out.vertex_kind;
+        ui.feature_edges = &out.feature_edges;
+        ui.background = &bg;
+        ui.background_patch = &out.features.patch_of_facet;
+        ui.round_to_float = options.round_to_float;
+        const detail::UntangleResult u = detail::untangle(ui, best_pairs);
+        if (u.moves + u.swaps > 0)
+        {
+            best_pairs = intersect::self_intersections(out.surface.positions, out.surface.triangles);
+            best_folds =
+                edge_defects(out.surface.positions, out.surface.triangles, nullptr, kMaxFoldDegrees).folds.size();
+        }
+        out.report.set_count("untangle_pairs_before", static_cast<double>(u.pairs_before));
+        out.report.set_count("untangle_moves", static_cast<double>(u.moves));
+        out.report.set_count("untangle_swaps", static_cast<double>(u.swaps));
+        out.report.set_count("seconds_untangle", since(t));
     }
     if (rounds > 1)
     {

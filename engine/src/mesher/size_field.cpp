@@ -343,17 +343,19 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             h[v] = std::min(h[v], curvature_size(radius, tol, options.elements_per_radian));
         }
     }
-    // The narrow rule may go below h_min (unless h_min was given): a strip narrower than h_min
-    // cannot be meshed across with good triangles at h_min (thingi10k/1004825: 99.40 % of the
-    // triangles >= 30° at h / 10, 99.99 % at h / 137), while curvature below h_min only costs
-    // accuracy. Its own floor is h / 100.
+    // The narrow rule may go below h_min down to narrow_h_min when that is set smaller: a
+    // strip narrower than h_min cannot be meshed across with good triangles at h_min
+    // (thingi10k/1004825: 99.40 % of the triangles >= 30° at h / 10, 99.9 % with h / 100 for
+    // the narrow rule), while curvature below h_min only costs accuracy. Not the default: on
+    // the corpus at diagonal/40 it fires on 40-odd models (CAD slivers) and made two worse
+    // (thingi10k/61459: 2 -> 406 crossing pairs; libigl/camelhead 0 -> 3).
     std::vector<double> before_narrow;
     if (options.narrow_factor > 0.0)
     {
         before_narrow = h;
         limited += narrow_patches(s, features, options.narrow_factor, out.h_max, h, progress);
     }
-    const double narrow_floor = options.h_min > 0.0 ? out.h_min : std::min(out.h_min, out.h / 100.0);
+    const double narrow_floor = options.narrow_h_min > 0.0 ? std::min(out.h_min, options.narrow_h_min) : out.h_min;
     double lowest = out.h_min;
     std::size_t narrow_below = 0;
     for (std::uint32_t v = 0; v < nv; ++v)

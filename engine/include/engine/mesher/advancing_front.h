@@ -58,6 +58,11 @@ struct MeshOptions
     //! around them (half the pair's longest edge, then half of min(edge, target size), graded)
     //! and keep the round with the fewest crossing pairs + edges not shared by two triangles.
     int crossing_retries = 2;
+    //! After the retries, a local pass on the crossing pairs left: interior vertices moved onto
+    //! the background of their patch and interior edges swapped, each change kept only if the
+    //! triangles it touches cross fewer others (exact test) with no angle made worse than
+    //! min(before, 20°). Needs crossing_retries > 0 (it runs on the crossing check's pairs).
+    bool untangle = true;
     //! Round every output position to a float32 value before the crossing check, so the
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
     //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0

@@ -38,6 +38,10 @@ struct SizeOptions
     //! Narrow patches: h <= narrow_factor × the distance across the patch between facing
     //! boundary edges (a gear tooth's flank, a slot). 0 = off.
     double narrow_factor = 1.0;
+    //! Smallest size the narrow rule may ask for, when below h_min; <= 0 means h_min. (For a
+    //! strip narrower than h_min: h / 100 lifts thingi10k/1004825 from 99.40 % to 99.9 % of
+    //! the triangles at 30° or more at diagonal/40.)
+    double narrow_h_min = 0.0;
     //! Gradation: h(x) <= h(y) + gradation·|x − y| (Dijkstra over the background edges).
     double gradation = 0.3;
     //! Feature curves are followed to within curve_tolerance × diagonal: where a chord of the
