@@ -29,3 +29,8 @@ catch_discover_tests(rediagnose_tests)
 add_executable(written_tests written_test.cpp)
 target_link_libraries(written_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(written_tests)
+
+# Session 8 fixes on the corpus files they were made for (repair8a).
+add_executable(repair8_tests session8_test.cpp)
+target_link_libraries(repair8_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair8_tests PROPERTIES TIMEOUT 600)

@@ -73,6 +73,111 @@ void split_simple(Loop loop, std::vector<Loop>& out)
     }
 }
 
+// A gap edge: from -> to is the direction a new facet traverses it; facet is the facet it is an
+// edge of.
+struct Half
+{
+    std::uint32_t from, to, facet;
+};
+
+// The edges a directed walk leaves in open chains, taken as an undirected graph: every simple
+// cycle in it becomes a loop, run the way most of its edges run. A facet whose internal parity
+// disagrees with its neighbours' around a hole (parity is propagated breadth-first, so on a
+// non-orientable patch, or on a piece the fan split cut off, one edge of the rim points the other
+// way) stops the directed walk at that edge although the rim is closed (`trimesh/bunny.ply.stl`).
+// The fill then follows the majority; `orient` settles the facets across the reversed edges.
+// Edges on no cycle stay open chains.
+void undirected_cycles(const std::vector<Half>& half, const std::vector<std::size_t>& rest,
+                       LoopSet& out)
+{
+    if (rest.empty())
+        return;
+    std::unordered_map<std::uint32_t, std::vector<std::size_t>> at; // vertex -> its edges (in rest)
+    for (std::size_t i = 0; i < rest.size(); ++i) {
+        at[half[rest[i]].from].push_back(i);
+        at[half[rest[i]].to].push_back(i);
+    }
+    std::vector<char> state(rest.size(), 0); // 0 free, 1 on the path, 2 done (in a cycle or dead)
+    std::vector<char> dead(rest.size(), 0);
+    std::unordered_map<std::uint32_t, std::size_t> on_path; // vertex -> its index in path_v
+    std::vector<std::uint32_t> path_v;
+    std::vector<std::size_t> path_e;
+    for (std::size_t s0 = 0; s0 < rest.size(); ++s0) {
+        if (state[s0] != 0)
+            continue;
+        path_v.assign(1, half[rest[s0]].from);
+        path_e.clear();
+        on_path.clear();
+        on_path[path_v[0]] = 0;
+        while (!path_v.empty()) {
+            const std::uint32_t cur = path_v.back();
+            // The next edge: a free one at cur, one that leaves cur first (the majority direction
+            // of a rim with one reversed edge).
+            std::size_t pick = rest.size();
+            for (const std::size_t i : at[cur]) {
+                if (state[i] != 0)
+                    continue;
+                if (pick == rest.size() || (half[rest[i]].from == cur && half[rest[pick]].from != cur))
+                    pick = i;
+            }
+            if (pick == rest.size()) { // dead end: step back, the edge behind is on no cycle
+                if (path_e.empty())
+                    break;
+                state[path_e.back()] = 2;
+                dead[path_e.back()] = 1;
+                path_e.pop_back();
+                on_path.erase(cur);
+                path_v.pop_back();
+                continue;
+            }
+            const Half& e = half[rest[pick]];
+            const std::uint32_t next = e.from == cur ? e.to : e.from;
+            state[pick] = 1;
+            const auto hit = on_path.find(next);
+            if (hit == on_path.end()) {
+                on_path[next] = path_v.size();
+                path_v.push_back(next);
+                path_e.push_back(pick);
+                continue;
+            }
+            // A cycle: path_v[j..] back to next.
+            const std::size_t j = hit->second;
+            std::vector<std::size_t> cyc(path_e.begin() + static_cast<std::ptrdiff_t>(j), path_e.end());
+            cyc.push_back(pick);
+            std::vector<std::uint32_t> cv(path_v.begin() + static_cast<std::ptrdiff_t>(j), path_v.end());
+            std::size_t forward = 0;
+            for (std::size_t k = 0; k < cyc.size(); ++k)
+                forward += half[rest[cyc[k]]].from == cv[k] ? 1 : 0;
+            for (std::size_t k = j + 1; k < path_v.size(); ++k)
+                on_path.erase(path_v[k]);
+            path_v.resize(j + 1);
+            path_e.resize(j);
+            for (const std::size_t i : cyc)
+                state[i] = 2;
+            if (cyc.size() < 3) { // two edges between the same two vertices: no area to cover
+                for (const std::size_t i : cyc)
+                    dead[i] = 1;
+                continue;
+            }
+            Loop loop;
+            const bool reverse = 2 * forward < cyc.size();
+            for (std::size_t k = 0; k < cyc.size(); ++k) {
+                const std::size_t kk = reverse ? cyc.size() - 1 - k : k;
+                loop.v.push_back(reverse ? cv[(kk + 1) % cv.size()] : cv[kk]);
+                loop.facet.push_back(half[rest[cyc[kk]]].facet);
+            }
+            out.loops.push_back(std::move(loop));
+        }
+        for (const std::size_t i : path_e) // what is left on the path when the walk ends
+            dead[i] = 1, state[i] = 2;
+    }
+    for (std::size_t i = 0; i < rest.size(); ++i)
+        if (dead[i] || state[i] != 2) {
+            out.open_edges.push_back(half[rest[i]].from);
+            out.open_edges.push_back(half[rest[i]].to);
+        }
+}
+
 LoopSet find_loops(const IndexedSoup& s, const EdgeTable& table)
 {
     const auto& T = s.triangles;
@@ -84,10 +189,6 @@ LoopSet find_loops(const IndexedSoup& s, const EdgeTable& table)
     out.edge_keys.reserve(table.size());
     for (const auto& e : table.edges)
         out.edge_keys.push_back(edge_key(e.v0, e.v1));
-    struct Half
-    {
-        std::uint32_t from, to, facet;
-    };
     std::vector<Half> half;
     for (std::uint32_t f = 0; f < T.size(); ++f) {
         if (detail::has_repeated_vertex(T[f]))
@@ -112,14 +213,17 @@ LoopSet find_loops(const IndexedSoup& s, const EdgeTable& table)
                 return static_cast<std::size_t>(it - half.begin());
         return half.size();
     };
+    std::vector<std::size_t> rest, walked; // half edges of chains the directed walk left open
     for (std::size_t h0 = 0; h0 < half.size(); ++h0) {
         if (used[h0])
             continue;
         Loop loop;
         std::size_t h = h0;
         bool closed = false;
+        walked.clear();
         while (true) {
             used[h] = 1;
+            walked.push_back(h);
             loop.v.push_back(half[h].from);
             loop.facet.push_back(half[h].facet);
             const std::uint32_t next_v = half[h].to;
@@ -134,12 +238,10 @@ LoopSet find_loops(const IndexedSoup& s, const EdgeTable& table)
         if (closed && loop.v.size() >= 3)
             split_simple(std::move(loop), out.loops);
         else {
-            for (std::size_t i = 0; i < loop.v.size(); ++i) {
-                out.open_edges.push_back(loop.v[i]);
-                out.open_edges.push_back(i + 1 < loop.v.size() ? loop.v[i + 1] : loop.v[i]);
-            }
+            rest.insert(rest.end(), walked.begin(), walked.end());
         }
     }
+    undirected_cycles(half, rest, out);
     return out;
 }
 

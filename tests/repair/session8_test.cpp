@@ -1,0 +1,55 @@
+// Session 8 repair fixes, each on the corpus file it was made for (needs ../shared).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "engine/io/read.h"
+#include "engine/pipeline.h"
+#include "engine/repair/diagnose.h"
+#include "engine/repair/weld.h"
+#include "fixtures.h"
+
+using namespace engine;
+
+namespace {
+
+double count_of(const RepairRun& run, const std::string& stage, const std::string& key)
+{
+    for (const auto& r : run.reports)
+        if (r.stage == stage)
+            return r.count(key);
+    return -1.0;
+}
+
+RepairRun repaired_as_stl(const TriangleSoup& raw, const std::string& until = "")
+{
+    RepairOptions o;
+    o.until = until;
+    o.intersections.round_to_float = true; // as the CLI does for STL output
+    o.intersections.round_inputs_to_float = true;
+    return run_repair(raw, o);
+}
+
+} // namespace
+
+TEST_CASE("fill_gaps: a rim the directed walk cannot close (one edge the other way) is still a loop",
+          "[repair][gaps][corpus]")
+{
+    // trimesh/bunny.ply.stl: around one hole of its base the fan split cuts a piece off whose
+    // propagated parity disagrees with the rest, so one rim edge points against the others and the
+    // directed walk ran into a vertex with no outgoing gap edge: 15 edges stayed open chains, the
+    // union skipped the open model and 76 non-manifold edges and 7 pairs were left in the file.
+    const TriangleSoup raw = read_model(fixtures::corpus("trimesh/bunny.ply.stl"));
+    const double area_in = diagnose(weld_vertices(raw).surface).area;
+    const RepairRun gaps = repaired_as_stl(raw, "gaps");
+    CHECK(count_of(gaps, "gaps", "boundary_edges_left") == 0.0);
+    const RepairRun run = repaired_as_stl(raw);
+    const Diagnosis d = diagnose_written(run.surface, {.float32 = true});
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(d.self_intersecting_pairs == 0);
+    CHECK(std::abs(d.area - area_in) < 0.03 * area_in); // the base's holes are small (fills ~2 %)
+}
