@@ -86,7 +86,10 @@ struct Half
 // non-orientable patch, or on a piece the fan split cut off, one edge of the rim points the other
 // way) stops the directed walk at that edge although the rim is closed (`trimesh/bunny.ply.stl`).
 // The fill then follows the majority; `orient` settles the facets across the reversed edges.
-// Edges on no cycle stay open chains.
+// Cycles with more than a few edges against them are not taken (below). Edges on no cycle stay
+// open chains.
+constexpr std::size_t kMaxAgainst = 2; // edges of a cycle that may run against it
+
 void undirected_cycles(const std::vector<Half>& half, const std::vector<std::size_t>& rest,
                        LoopSet& out)
 {
@@ -154,7 +157,12 @@ void undirected_cycles(const std::vector<Half>& half, const std::vector<std::siz
             path_e.resize(j);
             for (const std::size_t i : cyc)
                 state[i] = 2;
-            if (cyc.size() < 3) { // two edges between the same two vertices: no area to cover
+            const std::size_t against = std::min(forward, cyc.size() - forward);
+            // Two edges between the same two vertices have no area to cover. A cycle with more
+            // edges against it than a disagreeing piece of rim gives is no rim: open chains of
+            // touching parts (motorBike) close into cycles a third of whose edges run the other
+            // way, and covering those covered the gaps between parts (+1.9 area, 66 k facets).
+            if (cyc.size() < 3 || against > kMaxAgainst) {
                 for (const std::size_t i : cyc)
                     dead[i] = 1;
                 continue;
