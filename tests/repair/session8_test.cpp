@@ -53,3 +53,17 @@ TEST_CASE("fill_gaps: a rim the directed walk cannot close (one edge the other w
     CHECK(d.self_intersecting_pairs == 0);
     CHECK(std::abs(d.area - area_in) < 0.03 * area_in); // the base's holes are small (fills ~2 %)
 }
+
+TEST_CASE("fill_gaps: a rim found with an edge against it is covered only by a fill that passes the checks",
+          "[repair][gaps][corpus]")
+{
+    // thingi10k/49220 (coincident layers): the undirected search finds an 8-edge rim with one
+    // edge against it whose every cover crosses the layers; kept like an ordinary hole's fill
+    // it added 1 068 of area (10 %) and 41 self-intersecting pairs. It stays open instead.
+    const TriangleSoup raw = read_model(fixtures::corpus("thingi10k/49220.stl"));
+    const RepairRun run = repaired_as_stl(raw, "gaps");
+    const double area = count_of(run, "gaps", "area_before");
+    REQUIRE(area > 0.0);
+    CHECK(count_of(run, "gaps", "hole_fill_area") < 0.03 * area);
+    CHECK(count_of(run, "gaps", "boundary_edges_left") == 8.0);
+}

@@ -27,6 +27,7 @@ using detail::edge_key;
 struct Loop
 {
     std::vector<std::uint32_t> v, facet;
+    bool undirected = false; // found by undirected_cycles(): a hole fill must pass the checks
 };
 
 struct LoopSet
@@ -168,6 +169,7 @@ void undirected_cycles(const std::vector<Half>& half, const std::vector<std::siz
                 continue;
             }
             Loop loop;
+            loop.undirected = true;
             const bool reverse = 2 * forward < cyc.size();
             for (std::size_t k = 0; k < cyc.size(); ++k) {
                 const std::size_t kk = reverse ? cyc.size() - 1 - k : k;
@@ -1294,6 +1296,8 @@ GapResult fill_gaps(const IndexedSoup& surface, const GapOptions& options, Progr
             rollback();
             if (attempt == 1 && sheet)
                 break; // a sheet's back face: nothing to keep
+            if (attempt == 1 && loop.undirected)
+                break; // a rim with edges both ways whose cover folds or crosses: left open
         }
         w.journal = nullptr;
         (sheet ? refused_fold : refused_cross)++;
