@@ -20,3 +20,9 @@ add_executable(intersect_rounding_tests rounding_session7_test.cpp)
 target_include_directories(intersect_rounding_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_rounding_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_rounding_tests)
+
+# Session 8: open shells re-oriented across their non-manifold edges, then united.
+add_executable(intersect_reorient_tests reorient_session8_test.cpp)
+target_include_directories(intersect_reorient_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_reorient_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_reorient_tests)

@@ -126,6 +126,7 @@ private:
     }
     StageReport& report() { return result_.report; }
     void prepare();
+    void reorient_open_shells(const std::vector<std::uint32_t>& shell, std::vector<char>& open_shell);
     void intersect_pairs();
     void add_result(std::uint32_t f, std::uint32_t g, const EK::Triangle_3& tf, const EK::Triangle_3& tg);
     void triangulate();
@@ -227,6 +228,8 @@ void Union::prepare()
             if (a != b && balance[edge_key(a, b)] != 0)
                 open_shell[shell[f]] = 1;
         }
+    if (options_.reorient_open_shells)
+        reorient_open_shells(shell, open_shell);
     const bool by_part = in_.part_count() > 1 || !options_.shells_as_parts;
     group_.resize(T.size());
     for (std::size_t f = 0; f < T.size(); ++f)
@@ -265,6 +268,209 @@ void Union::prepare()
             " facets) have no inside; they are kept as they are and not intersected with the rest");
     constraints_.resize(T.size());
     cut_.assign(T.size(), 0);
+}
+
+// Session 8. A shell whose edges do not balance may still be a cycle once oriented: Repair I
+// orients across edges of two facets, and where manifold patches meet only at edges of three or
+// more facets (a wall meeting a fin, sheets touching along an edge) it cannot tell which way a
+// patch goes (common3d/beetle: 5 inconsistent edges, one open shell of 2 654 facets). Here each
+// patch (facets joined across edges of exactly two facets, made consistent across them) gets a
+// sign, chosen so that every other edge balances; a local search flips one patch at a time while
+// that lowers the number of unbalanced edges. Only an assignment that balances every edge of the
+// shell is used, and of its two global signs the one that keeps the larger area as Repair I
+// oriented it. The shell is then a cycle and is united like the others; otherwise it stays open.
+void Union::reorient_open_shells(const std::vector<std::uint32_t>& shell, std::vector<char>& open_shell)
+{
+    const auto& P = in_.positions;
+    const auto& T = in_.triangles;
+    const auto F = static_cast<std::uint32_t>(T.size());
+    if (std::find(open_shell.begin(), open_shell.end(), char(1)) == open_shell.end())
+        return;
+    struct Use
+    {
+        std::uint64_t key;
+        std::uint32_t facet;
+        int dir;
+    };
+    std::vector<Use> uses;
+    for (std::uint32_t f = 0; f < F; ++f) {
+        if (!open_shell[shell[f]])
+            continue;
+        for (int c = 0; c < 3; ++c) {
+            const auto a = tri_[f][static_cast<std::size_t>(c)], b = tri_[f][static_cast<std::size_t>((c + 1) % 3)];
+            if (a != b)
+                uses.push_back({edge_key(a, b), f, a < b ? 1 : -1});
+        }
+    }
+    std::sort(uses.begin(), uses.end(), [](const Use& x, const Use& y) { return x.key < y.key; });
+    // Facets joined across two-facet edges, with the parity of each facet against its root.
+    std::vector<std::uint32_t> parent(F);
+    std::iota(parent.begin(), parent.end(), 0u);
+    std::vector<signed char> parity(F, 1);
+    const auto root = [&](std::uint32_t f, int& sign) {
+        sign = 1;
+        std::uint32_t r = f;
+        while (parent[r] != r) {
+            sign *= parity[r];
+            r = parent[r];
+        }
+        // path compression with the parities composed
+        int s = sign;
+        while (parent[f] != r) {
+            const auto next = parent[f];
+            const int ps = parity[f];
+            parent[f] = r;
+            parity[f] = static_cast<signed char>(s);
+            s *= ps;
+            f = next;
+        }
+        return r;
+    };
+    std::vector<char> bad_shell(open_shell.size(), 0);
+    std::vector<std::pair<std::size_t, std::size_t>> other; // ranges of uses: edges not of two facets
+    for (std::size_t i = 0; i < uses.size();) {
+        std::size_t j = i + 1;
+        while (j < uses.size() && uses[j].key == uses[i].key)
+            ++j;
+        if (j - i == 2) {
+            // s_f d_f + s_g d_g = 0
+            const auto f = uses[i].facet, g = uses[i + 1].facet;
+            const int want = -uses[i].dir * uses[i + 1].dir; // s_g / s_f
+            int sf = 1, sg = 1;
+            const auto rf = root(f, sf), rg = root(g, sg);
+            if (rf == rg) {
+                if (sf * sg != want)
+                    bad_shell[shell[f]] = 1; // not orientable across its manifold edges
+            } else {
+                parent[rg] = rf;
+                parity[rg] = static_cast<signed char>(sf * sg * want);
+            }
+        } else {
+            other.push_back({i, j});
+        }
+        i = j;
+    }
+    // Patch signs, first as the majority (by area) of each patch has it.
+    std::vector<double> area(F, 0.0), towards(F, 0.0);
+    std::vector<int> face_sign(F, 1);
+    for (std::uint32_t f = 0; f < F; ++f) {
+        if (!open_shell[shell[f]])
+            continue;
+        int s = 1;
+        const auto r = root(f, s);
+        face_sign[f] = s;
+        area[f] = 0.5 * glm::length(glm::cross(P[T[f][1]] - P[T[f][0]], P[T[f][2]] - P[T[f][0]]));
+        towards[r] += s * area[f];
+    }
+    std::vector<int> patch_sign(F, 1);
+    for (std::uint32_t f = 0; f < F; ++f)
+        if (parent[f] == f && towards[f] < 0.0)
+            patch_sign[f] = -1;
+    // Constraints: each other edge's balance as a sum of patch signs.
+    struct Term
+    {
+        std::uint32_t patch;
+        int coef;
+    };
+    std::vector<std::vector<Term>> cons(other.size());
+    std::vector<std::vector<std::uint32_t>> cons_of(F);
+    for (std::size_t e = 0; e < other.size(); ++e) {
+        auto& c = cons[e];
+        for (std::size_t i = other[e].first; i < other[e].second; ++i) {
+            const auto f = uses[i].facet;
+            int s = 1;
+            const auto r = root(f, s);
+            const int coef = s * uses[i].dir;
+            auto it = std::find_if(c.begin(), c.end(), [&](const Term& t) { return t.patch == r; });
+            if (it == c.end())
+                c.push_back({r, coef});
+            else
+                it->coef += coef;
+        }
+        for (const auto& t : c)
+            cons_of[t.patch].push_back(static_cast<std::uint32_t>(e));
+    }
+    const auto unbalanced = [&](std::size_t e) {
+        int b = 0;
+        for (const auto& t : cons[e])
+            b += t.coef * patch_sign[t.patch];
+        return b != 0;
+    };
+    std::vector<std::size_t> left(open_shell.size(), 0);
+    for (std::size_t e = 0; e < cons.size(); ++e)
+        if (unbalanced(e))
+            ++left[shell[uses[other[e].first].facet]];
+    // Small patches first: Repair I orients the large ones from the outside; what it cannot
+    // settle are the few facets between non-manifold edges.
+    std::vector<double> patch_area(F, 0.0);
+    std::vector<std::uint32_t> order;
+    for (std::uint32_t f = 0; f < F; ++f)
+        if (open_shell[shell[f]]) {
+            int dummy = 1;
+            patch_area[root(f, dummy)] += area[f];
+        }
+    for (std::uint32_t p = 0; p < F; ++p)
+        if (parent[p] == p && !cons_of[p].empty() && open_shell[shell[p]] && !bad_shell[shell[p]])
+            order.push_back(p);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return patch_area[a] < patch_area[b]; });
+    for (int pass = 0; pass < 64; ++pass) {
+        bool improved = false;
+        for (const auto p : order) {
+            if (left[shell[p]] == 0)
+                continue;
+            int before = 0, after = 0;
+            for (const auto e : cons_of[p])
+                before += unbalanced(e);
+            patch_sign[p] = -patch_sign[p];
+            for (const auto e : cons_of[p])
+                after += unbalanced(e);
+            if (after < before) {
+                left[shell[p]] -= static_cast<std::size_t>(before - after);
+                improved = true;
+            } else {
+                patch_sign[p] = -patch_sign[p];
+            }
+        }
+        if (!improved)
+            break;
+    }
+    // Shells that balance now: flip what the signs say (or the complement, if that keeps more).
+    std::vector<double> flipped_area(open_shell.size(), 0.0), shell_area(open_shell.size(), 0.0);
+    for (std::uint32_t f = 0; f < F; ++f) {
+        const auto s = shell[f];
+        if (!open_shell[s] || bad_shell[s] || left[s] != 0)
+            continue;
+        int dummy = 1;
+        const auto r = root(f, dummy);
+        shell_area[s] += area[f];
+        if (face_sign[f] * patch_sign[r] < 0)
+            flipped_area[s] += area[f];
+    }
+    std::size_t shells = 0, facets = 0;
+    for (std::uint32_t f = 0; f < F; ++f) {
+        const auto s = shell[f];
+        if (!open_shell[s] || bad_shell[s] || left[s] != 0)
+            continue;
+        int dummy = 1;
+        const auto r = root(f, dummy);
+        const bool complement = flipped_area[s] > 0.5 * shell_area[s];
+        if ((face_sign[f] * patch_sign[r] < 0) != complement) {
+            std::swap(tri_[f][1], tri_[f][2]);
+            ++facets;
+        }
+    }
+    for (std::size_t s = 0; s < open_shell.size(); ++s)
+        if (open_shell[s] && !bad_shell[s] && left[s] == 0) {
+            open_shell[s] = 0;
+            ++shells;
+        }
+    report().set_count("open_shells_reoriented", static_cast<double>(shells));
+    report().set_count("facets_reoriented", static_cast<double>(facets));
+    if (shells > 0)
+        report().warnings.push_back("intersections: " + std::to_string(shells) +
+                                    " shell(s) oriented across their non-manifold edges (" + std::to_string(facets) +
+                                    " facets flipped) so that every edge balances; united as closed shells");
 }
 
 void Union::add_result(std::uint32_t f, std::uint32_t g, const EK::Triangle_3& tf, const EK::Triangle_3& tg)

@@ -29,6 +29,11 @@ struct IntersectionOptions
     //! When true, a single-part input is split into its closed shells (paper: parts may be
     //! shells); when false, shells of one part are only intersected if they cross.
     bool shells_as_parts = true;
+    //! A shell whose edges do not balance only because Repair I could not orient it across its
+    //! non-manifold edges (each of its manifold patches is consistent, but patches meeting at an
+    //! edge of three or more facets disagree) is re-oriented patch by patch so that every edge
+    //! balances, and then united like any closed shell (count "open_shells_reoriented").
+    bool reorient_open_shells = true;
     //! Uncut input facets (half kept, half removed) whose inside/outside decision is checked
     //! against the generalized winding number of the input; any disagreement and the stage
     //! returns its input unchanged, flagged unresolved. 0 = no check.
