@@ -214,20 +214,29 @@ void Union::prepare()
         shell[f] = shell_of_root[r];
     }
     report().set_count("shells", shells);
-    std::unordered_map<std::uint64_t, int> balance;
-    for (const auto& t : tri_)
-        for (int c = 0; c < 3; ++c) {
-            const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
-            if (a != b)
-                balance[edge_key(a, b)] += a < b ? 1 : -1;
-        }
-    std::vector<char> open_shell(shells, 0);
+    // Balance of every undirected edge, by sorting (an unordered_map of the ~3F/2 edges took
+    // 0.19 s of counter's 0.3 s preparation; session 8).
+    std::vector<std::pair<std::uint64_t, std::int32_t>> uses; // (edge, +-(facet + 1))
+    uses.reserve(3 * T.size());
     for (std::size_t f = 0; f < T.size(); ++f)
         for (int c = 0; c < 3; ++c) {
             const auto a = tri_[f][static_cast<std::size_t>(c)], b = tri_[f][static_cast<std::size_t>((c + 1) % 3)];
-            if (a != b && balance[edge_key(a, b)] != 0)
-                open_shell[shell[f]] = 1;
+            if (a != b)
+                uses.push_back({edge_key(a, b), a < b ? static_cast<std::int32_t>(f + 1) : -static_cast<std::int32_t>(f + 1)});
         }
+    std::sort(uses.begin(), uses.end());
+    std::vector<char> open_shell(shells, 0);
+    for (std::size_t i = 0; i < uses.size();) {
+        std::size_t j = i;
+        int balance = 0;
+        for (; j < uses.size() && uses[j].first == uses[i].first; ++j)
+            balance += uses[j].second > 0 ? 1 : -1;
+        if (balance != 0)
+            for (std::size_t k = i; k < j; ++k)
+                open_shell[shell[static_cast<std::size_t>(std::abs(uses[k].second) - 1)]] = 1;
+        i = j;
+    }
+    uses = {};
     if (options_.reorient_open_shells)
         reorient_open_shells(shell, open_shell);
     const bool by_part = in_.part_count() > 1 || !options_.shells_as_parts;
@@ -525,6 +534,7 @@ void Union::intersect_pairs()
     CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& a, const Box& b) {
         pairs.emplace_back(a.info(), b.info());
     });
+    report().set_count("box_pairs", static_cast<double>(pairs.size()));
     progress_.begin_phase("intersections: facet pairs", pairs.size());
     auto ip = [&](std::uint32_t f, int c) {
         const Vec3& p = P[T[f][static_cast<std::size_t>(c)]];
@@ -1347,21 +1357,29 @@ void Union::output()
     // Intersection curves: arrangement edges where patches meet, between kept facets.
     std::map<std::uint32_t, std::vector<std::uint32_t>> adjacency;
     {
+        // Edge uses by sorting, not an unordered_map (0.12-0.3 s on counter; session 8).
         std::set<std::uint64_t> seen;
-        std::unordered_map<std::uint64_t, int> uses;
+        std::vector<std::uint64_t> uses;
+        uses.reserve(3 * out.triangles.size());
         for (const auto& t : out.triangles)
             for (int c = 0; c < 3; ++c) {
                 const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
-                ++uses[edge_key(a, b)];
+                uses.push_back(edge_key(a, b));
                 if (!curve_out.count((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b)) ||
                     !seen.insert(edge_key(a, b)).second)
                     continue;
                 adjacency[a].push_back(b);
                 adjacency[b].push_back(a);
             }
+        std::sort(uses.begin(), uses.end());
         std::size_t nm = 0;
-        for (const auto& [k, n] : uses)
-            nm += n > 2;
+        for (std::size_t i = 0; i < uses.size();) {
+            std::size_t j = i + 1;
+            while (j < uses.size() && uses[j] == uses[i])
+                ++j;
+            nm += j - i > 2;
+            i = j;
+        }
         report().set_count("nonmanifold_edges_by_contact", static_cast<double>(nm));
         if (nm > 0)
             report().warnings.push_back("intersections: " + std::to_string(nm) +
@@ -1428,6 +1446,7 @@ void Union::output()
                                     std::to_string(bad.size()) + " facets flagged)");
     }
     report().set_count("unresolved_facets", static_cast<double>(bad.size()));
+    lap("seconds_report");
 }
 
 IntersectionResult Union::run()
@@ -1566,11 +1585,15 @@ IntersectionResult compose_passes(IntersectionResult first, IntersectionResult s
 
 IntersectionResult arrangement_union(const IndexedSoup& input, const IntersectionOptions& options, Progress& progress)
 {
+    auto t_release = std::chrono::steady_clock::now();
     IntersectionResult r;
     {
         Union u(input, options, progress);
         r = u.run();
+        t_release = std::chrono::steady_clock::now();
     }
+    r.report.set_count("seconds_release",
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_release).count());
     // Session 7: where the float32 rounding left facets crossing (a fold the rounding of nearby
     // curve points made, manifold/Offset1), the union is taken once more, of the rounded
     // surface itself: its points are float32 now and never move, the new crossings are cut and
