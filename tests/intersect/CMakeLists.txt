@@ -27,3 +27,9 @@ add_executable(intersect_pair_tests pair_test_session8.cpp)
 target_include_directories(intersect_pair_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_pair_tests PRIVATE test_support surfmend::engine CGAL::CGAL Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_pair_tests)
+
+# Session 8: open shells re-oriented across their non-manifold edges, then united.
+add_executable(intersect_reorient_tests reorient_session8_test.cpp)
+target_include_directories(intersect_reorient_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_reorient_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_reorient_tests)
