@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "detail/angles.h"
 #include "detail/bvh.h"
 #include "detail/flat_map.h"
 #include "detail/untangle.h"
@@ -122,21 +123,7 @@ double shape_quality(const Vec3& a, const Vec3& b, const Vec3& c)
     return 2.0 * std::sqrt(3.0) * glm::length(glm::cross(b - a, c - a)) / s;
 }
 
-//! Smallest angle of a triangle, in radians.
-double min_angle(const Vec3& a, const Vec3& b, const Vec3& c)
-{
-    const double la = glm::length(b - c), lb = glm::length(c - a), lc = glm::length(a - b);
-    if (!(la > 0) || !(lb > 0) || !(lc > 0))
-        return 0.0;
-    // Smallest angle is opposite the shortest edge.
-    double s0 = la, s1 = lb, s2 = lc;
-    if (s1 < s0)
-        std::swap(s0, s1);
-    if (s2 < s0)
-        std::swap(s0, s2);
-    const double cosv = (s1 * s1 + s2 * s2 - s0 * s0) / (2.0 * s1 * s2);
-    return std::acos(std::clamp(cosv, -1.0, 1.0));
-}
+using detail::min_angle; // smallest angle of a triangle, in radians
 
 //! Cosine of the smallest angle of a triangle (in [0.5, 1]; 1 for a degenerate one): a larger
 //! value is a worse triangle. No acos: for comparisons in the smoothing loop.

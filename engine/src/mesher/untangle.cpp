@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "intersect/arrangement.h"
+#include "detail/angles.h"
 #include "detail/bvh.h"
 
 namespace engine::detail {
@@ -18,19 +19,6 @@ namespace {
 std::uint64_t ekey(std::uint32_t a, std::uint32_t b)
 {
     return a < b ? (static_cast<std::uint64_t>(a) << 32) | b : (static_cast<std::uint64_t>(b) << 32) | a;
-}
-
-double min_angle(const Vec3& a, const Vec3& b, const Vec3& c)
-{
-    const double la = glm::length(b - c), lb = glm::length(c - a), lc = glm::length(a - b);
-    if (!(la > 0) || !(lb > 0) || !(lc > 0))
-        return 0.0;
-    double s0 = la, s1 = lb, s2 = lc;
-    if (s1 < s0)
-        std::swap(s0, s1);
-    if (s2 < s0)
-        std::swap(s0, s2);
-    return std::acos(std::clamp((s1 * s1 + s2 * s2 - s0 * s0) / (2.0 * s1 * s2), -1.0, 1.0));
 }
 
 Vec3 normal_of(const std::vector<Vec3>& V, const Tri& t)
