@@ -132,6 +132,8 @@ std::string capture_report_json(const CaptureInfo& info)
     if (info.draw)
         j["draw_arrays"] = {{"seconds", info.draw->build_seconds},
                             {"cpu_seconds", info.draw->build_cpu_seconds},
+                            {"system_seconds", info.draw->build_system_seconds},
+                            {"page_faults", info.draw->build_page_faults},
                             {"updated", info.draw->delta != nullptr},
                             {"touched_facets", info.draw->delta ? info.draw->delta->touched_facets : 0}};
     if (info.model)

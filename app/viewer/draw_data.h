@@ -146,6 +146,8 @@ struct DrawData
     //! Wall time the job took to make these arrays (add_draw_data(), add_edited_draw_data()).
     double build_seconds = 0.0;
     double build_cpu_seconds = 0.0; //!< the CPU time of that (the cores are shared)
+    double build_system_seconds = 0.0; //!< the kernel's part of it (page faults, mmap)
+    std::size_t build_page_faults = 0; //!< page faults the making thread took meanwhile
 
     //! Set by update_draw_data(): what differs from the arrays it started from. Null for arrays
     //! built whole (and to be reset by anyone who changes a copy).

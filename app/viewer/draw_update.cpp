@@ -32,8 +32,125 @@ void add_edges(const engine::Tri& t, std::vector<Pair>& out)
 
 } // namespace
 
+FacetMatch match_of_change(const engine::SurfaceChange& change, std::size_t facets_before, std::size_t facets_after,
+                           std::size_t vertices_before, std::size_t vertices_after)
+{
+    FacetMatch m;
+    m.facets_before = facets_before;
+    m.facets_after = facets_after;
+    m.vertices_before = vertices_before;
+    m.vertices_after = vertices_after;
+    m.old_of_new.assign(facets_after, engine::invalid_id);
+    const bool identity = change.new_facet_id.empty();
+    if (!identity && change.new_facet_id.size() != facets_before)
+        throw engine::InvalidInput("draw update: the facet map has " + std::to_string(change.new_facet_id.size()) +
+                                   " entries for " + std::to_string(facets_before) + " facets");
+    std::size_t kept = 0;
+    for (std::size_t g = 0; g < facets_before; ++g)
+    {
+        const std::uint32_t n = identity ? static_cast<std::uint32_t>(g) : change.new_facet_id[g];
+        if (n == engine::invalid_id)
+            continue;
+        if (n != kept)
+            throw engine::InvalidInput("draw update: the facet map does not keep the facets' order");
+        if (n >= facets_after)
+            throw engine::InvalidInput("draw update: more facets kept than the new surface has");
+        m.old_of_new[n] = static_cast<std::uint32_t>(g);
+        ++kept;
+    }
+    for (const auto f : change.changed_facets)
+    {
+        if (f >= facets_after)
+            throw engine::InvalidInput("draw update: changed facet " + std::to_string(f) + " out of range");
+        if (m.old_of_new[f] != engine::invalid_id)
+            m.changed.push_back(f);
+    }
+    std::sort(m.changed.begin(), m.changed.end());
+    m.changed.erase(std::unique(m.changed.begin(), m.changed.end()), m.changed.end());
+    for (const auto v : change.moved_vertices)
+    {
+        if (v >= vertices_after)
+            throw engine::InvalidInput("draw update: moved vertex " + std::to_string(v) + " out of range");
+        if (v < vertices_before)
+            m.moved_vertices.push_back(v);
+    }
+    std::sort(m.moved_vertices.begin(), m.moved_vertices.end());
+    m.moved_vertices.erase(std::unique(m.moved_vertices.begin(), m.moved_vertices.end()), m.moved_vertices.end());
+    return m;
+}
+
+FacetMatch compose_matches(const FacetMatch& first, const FacetMatch& second)
+{
+    if (first.facets_after != second.facets_before || first.vertices_after != second.vertices_before)
+        throw engine::InvalidInput("draw update: the two matches do not meet");
+    FacetMatch m;
+    m.facets_before = first.facets_before;
+    m.facets_after = second.facets_after;
+    m.vertices_before = first.vertices_before;
+    m.vertices_after = second.vertices_after;
+    std::vector<char> changed_middle(first.facets_after, 0);
+    for (const auto f : first.changed)
+        changed_middle[f] = 1;
+    std::vector<char> changed_last(second.facets_after, 0);
+    for (const auto f : second.changed)
+        changed_last[f] = 1;
+    m.old_of_new.assign(second.facets_after, engine::invalid_id);
+    for (std::size_t c = 0; c < second.facets_after; ++c)
+    {
+        const std::uint32_t b = second.old_of_new[c];
+        if (b == engine::invalid_id)
+            continue;
+        m.old_of_new[c] = first.old_of_new[b];
+        if (m.old_of_new[c] != engine::invalid_id && (changed_last[c] || changed_middle[b]))
+            m.changed.push_back(static_cast<std::uint32_t>(c));
+    }
+    // Vertices that exist at both ends but not in the middle were made again: count them moved.
+    const std::size_t both = std::min(m.vertices_before, m.vertices_after);
+    for (const auto* list : {&first.moved_vertices, &second.moved_vertices})
+        for (const auto v : *list)
+            if (v < both)
+                m.moved_vertices.push_back(v);
+    for (std::size_t v = first.vertices_after; v < both; ++v)
+        m.moved_vertices.push_back(static_cast<std::uint32_t>(v));
+    std::sort(m.moved_vertices.begin(), m.moved_vertices.end());
+    m.moved_vertices.erase(std::unique(m.moved_vertices.begin(), m.moved_vertices.end()), m.moved_vertices.end());
+    return m;
+}
+
+FacetMatch invert_match(const FacetMatch& match)
+{
+    FacetMatch m;
+    m.facets_before = match.facets_after;
+    m.facets_after = match.facets_before;
+    m.vertices_before = match.vertices_after;
+    m.vertices_after = match.vertices_before;
+    m.old_of_new.assign(match.facets_before, engine::invalid_id);
+    for (std::size_t n = 0; n < match.old_of_new.size(); ++n)
+        if (const std::uint32_t g = match.old_of_new[n]; g != engine::invalid_id)
+        {
+            if (g >= match.facets_before || m.old_of_new[g] != engine::invalid_id)
+                throw engine::InvalidInput("draw update: the facet match is not one to one");
+            m.old_of_new[g] = static_cast<std::uint32_t>(n);
+        }
+    for (const auto f : match.changed)
+        m.changed.push_back(match.old_of_new[f]);
+    std::sort(m.changed.begin(), m.changed.end());
+    m.moved_vertices = match.moved_vertices;
+    return m;
+}
+
 std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>& base_ptr, const Model& before,
                                            const Model& after, const engine::SurfaceChange& change)
+{
+    if (!base_ptr)
+        return nullptr;
+    return update_draw_data(base_ptr, before, after,
+                            match_of_change(change, before.surface.facet_count(), after.surface.facet_count(),
+                                            before.surface.vertex_count(), after.surface.vertex_count()));
+}
+
+std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>& base_ptr, const Model& before,
+                                           const Model& after, const FacetMatch& match)
 {
     if (!base_ptr)
         return nullptr;
@@ -44,66 +161,60 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
     const std::size_t f0 = t0.size(), f1 = t1.size();
     const std::size_t v0 = before.surface.vertex_count(), v1 = after.surface.vertex_count();
     if (base.facet_count() != f0 || base.vertex_positions.size() != v0 || base.wire_facet_offsets.size() != f0 + 1 ||
-        base.corner_flags.size() != 3 * f0 || !base.corner_deviation.empty() || v1 < v0 ||
+        base.corner_flags.size() != 3 * f0 || !base.corner_deviation.empty() ||
         base.line_offsets[1] > base.line_indices.size() || base.wire_facet_offsets.back() != base.line_offsets[1])
         return nullptr;
+    if (match.facets_before != f0 || match.facets_after != f1 || match.old_of_new.size() != f1 ||
+        match.vertices_before != v0 || match.vertices_after != v1)
+        throw engine::InvalidInput("draw update: the facet match does not fit the two surfaces");
 
-    // Old id of each kept facet (kept facets keep their order: the map is increasing).
-    const bool identity = change.new_facet_id.empty();
-    if (!identity && change.new_facet_id.size() != f0)
-        throw engine::InvalidInput("draw update: the facet map has " + std::to_string(change.new_facet_id.size()) +
-                                   " entries for " + std::to_string(f0) + " facets");
-    std::vector<std::uint32_t> old_of_new;
-    std::size_t first_shift = f0; // new id from which kept facets sit at another index than before
-    if (!identity)
-    {
-        old_of_new.reserve(f0);
-        for (std::size_t g = 0; g < f0; ++g)
+    // Old id of each facet of after (invalid: made anew); new id of each old facet (invalid: removed).
+    const std::vector<std::uint32_t>& old_of_new = match.old_of_new;
+    std::vector<std::uint32_t> new_of_old(f0, engine::invalid_id);
+    std::size_t matched = 0;
+    for (std::size_t n = 0; n < f1; ++n)
+        if (const std::uint32_t g = old_of_new[n]; g != engine::invalid_id)
         {
-            const std::uint32_t n = change.new_facet_id[g];
-            if (n == engine::invalid_id)
-            {
-                first_shift = std::min(first_shift, old_of_new.size());
-                continue;
-            }
-            if (n != old_of_new.size())
-                throw engine::InvalidInput("draw update: the facet map does not keep the facets' order");
-            old_of_new.push_back(static_cast<std::uint32_t>(g));
+            if (g >= f0 || new_of_old[g] != engine::invalid_id)
+                throw engine::InvalidInput("draw update: the facet match is not one to one");
+            new_of_old[g] = static_cast<std::uint32_t>(n);
+            ++matched;
         }
-    }
-    const std::size_t kept = identity ? f0 : old_of_new.size();
-    if (kept > f1)
-        throw engine::InvalidInput("draw update: more facets kept than the new surface has");
-    first_shift = std::min(first_shift, kept);
-    auto old_id = [&](std::size_t n) { return identity ? n : std::size_t{old_of_new[n]}; };
+    auto has_old = [&](std::size_t n) { return old_of_new[n] != engine::invalid_id; };
+    auto old_id = [&](std::size_t n) { return std::size_t{old_of_new[n]}; };
 
-    // Facets whose corners are made again: changed, appended, and (below) those of moved vertices.
+    // Facets whose corners are made again: changed, new, and (below) those of moved vertices.
     std::vector<char> rebuilt(f1, 0);
     std::size_t changed = 0;
-    for (const auto f : change.changed_facets)
+    for (const auto f : match.changed)
     {
         if (f >= f1)
             throw engine::InvalidInput("draw update: changed facet " + std::to_string(f) + " out of range");
-        if (f < kept && !rebuilt[f])
+        if (has_old(f) && !rebuilt[f])
             ++changed;
         rebuilt[f] = 1;
     }
-    std::fill(rebuilt.begin() + static_cast<std::ptrdiff_t>(kept), rebuilt.end(), char{1});
-    const std::size_t touched = (f0 - kept) + changed + (f1 - kept);
+    for (std::size_t n = 0; n < f1; ++n)
+        if (!has_old(n))
+            rebuilt[n] = 1;
+    const std::size_t touched = (f0 - matched) + changed + (f1 - matched);
     if (static_cast<double>(touched) > draw_update_max_fraction * static_cast<double>(std::max(f0, f1)))
         return nullptr;
 
+    // Vertices whose position may differ: the moved ones and the new ones (past v0).
     std::vector<char> moved(v1, 0);
     std::vector<std::uint32_t> moved_list;
-    for (const auto v : change.moved_vertices)
+    for (const auto v : match.moved_vertices)
     {
-        if (v >= v1)
+        if (v >= std::min(v0, v1))
             throw engine::InvalidInput("draw update: moved vertex " + std::to_string(v) + " out of range");
-        if (!moved[v] && v < v0)
+        if (!moved[v])
             moved_list.push_back(v);
         moved[v] = 1;
     }
     std::sort(moved_list.begin(), moved_list.end());
+    for (std::size_t v = v0; v < v1; ++v)
+        moved[v] = 1; // only facets made anew use them, unless vertex ids were reused
 
     // Edges whose uses change: those of changed and appended facets (new corners) and of changed
     // and removed facets (old corners). Every other edge keeps its uses, under the new ids.
@@ -112,16 +223,15 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
         if (rebuilt[f])
         {
             add_edges(t1[f], edges);
-            if (f < kept)
+            if (has_old(f))
                 add_edges(t0[old_id(f)], edges);
         }
-    if (!identity)
-        for (std::size_t g = 0; g < f0; ++g)
-            if (change.new_facet_id[g] == engine::invalid_id)
-                add_edges(t0[g], edges);
+    for (std::size_t g = 0; g < f0; ++g)
+        if (new_of_old[g] == engine::invalid_id)
+            add_edges(t0[g], edges);
     std::sort(edges.begin(), edges.end());
     edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    std::vector<char> end_vertex(v1, 0);
+    std::vector<char> end_vertex(std::max(v0, v1), 0); // removed facets may use vertices past v1 (an undone split)
     for (const auto& [a, b] : edges)
         end_vertex[a] = end_vertex[b] = 1;
 
@@ -156,9 +266,10 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
     constexpr std::uint32_t none = ~std::uint32_t{0};
     std::vector<std::uint32_t> owner(edges.size(), none);
     std::vector<char> rewire(f1, 0);
-    for (std::size_t f = kept; f < f1; ++f)
-        rewire[f] = 1;
-    for (const auto f : change.changed_facets)
+    for (std::size_t f = 0; f < f1; ++f)
+        if (!has_old(f))
+            rewire[f] = 1;
+    for (const auto f : match.changed)
         rewire[f] = 1;
     for (std::size_t e = 0; e < edges.size(); ++e)
     {
@@ -189,10 +300,15 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
     engine::resize_huge(d.corner_positions, 3 * f1);
     engine::resize_huge(d.corner_normals, 3 * f1);
     engine::resize_huge(d.corner_flags, 3 * f1);
-    for (std::size_t n = 0; n < kept;)
+    for (std::size_t n = 0; n < f1;)
     {
+        if (!has_old(n))
+        {
+            ++n;
+            continue;
+        }
         std::size_t end = n + 1;
-        while (end < kept && old_id(end) == old_id(end - 1) + 1)
+        while (end < f1 && has_old(end) && old_id(end) == old_id(end - 1) + 1)
             ++end;
         const auto from = static_cast<std::ptrdiff_t>(3 * old_id(n)), count = static_cast<std::ptrdiff_t>(3 * (end - n));
         const auto to = static_cast<std::ptrdiff_t>(3 * n);
@@ -220,7 +336,7 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
             {
                 if (g >= f0)
                     continue;
-                const std::uint32_t n = identity ? g : change.new_facet_id[g];
+                const std::uint32_t n = new_of_old[g];
                 if (n == engine::invalid_id)
                     continue;
                 for (std::size_t c = 0; c < 3; ++c)
@@ -236,7 +352,8 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
 
     // Vertices: all of base's, the moved ones again, the new ones.
     engine::reserve_huge(d.vertex_positions, v1);
-    d.vertex_positions.assign(base.vertex_positions.begin(), base.vertex_positions.end());
+    d.vertex_positions.assign(base.vertex_positions.begin(),
+                              base.vertex_positions.begin() + static_cast<std::ptrdiff_t>(std::min(v0, v1)));
     d.vertex_positions.resize(v1);
     for (const auto v : moved_list)
         d.vertex_positions[v] = glm::vec3(p1[v] - d.origin);
@@ -249,7 +366,7 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
     }
 
     // Wireframe, facet by facet in the order of the owners (to_draw_data()).
-    engine::reserve_huge(d.line_indices, base.line_indices.size() + 6 * (f1 - kept) + 64);
+    engine::reserve_huge(d.line_indices, base.line_indices.size() + 6 * (f1 - matched) + 64);
     engine::resize_huge(d.wire_facet_offsets, f1 + 1);
     d.wire_facet_offsets[0] = 0;
     for (std::size_t f = 0; f < f1; ++f)
@@ -315,25 +432,26 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
     delta->base = base_ptr;
     delta->touched_facets = touched;
     delta->vertices = std::move(moved_list);
-    // Every facet from first_shift on sits at another index than in base (a removal before it).
-    const std::size_t shifted_from = first_shift < kept ? first_shift : f1;
-    dirty.erase(std::remove_if(dirty.begin(), dirty.end(), [&](std::uint32_t f) { return f >= shifted_from; }),
-                dirty.end());
-    std::sort(dirty.begin(), dirty.end());
-    dirty.erase(std::unique(dirty.begin(), dirty.end()), dirty.end());
+    // Facets at another index than their old one (after a removal or an undone one before them),
+    // made anew, rebuilt or with other flags: in ranges, one pass.
+    std::vector<char> differs(f1, 0);
     for (const auto f : dirty)
+        differs[f] = 1;
+    for (std::size_t n = 0; n < f1; ++n)
+        if (!has_old(n) || old_id(n) != n)
+            differs[n] = 1;
+    for (std::size_t n = 0; n < f1;)
     {
-        if (!delta->facets.empty() && delta->facets.back().second == f)
-            ++delta->facets.back().second;
-        else
-            delta->facets.emplace_back(f, std::size_t{f} + 1);
-    }
-    if (shifted_from < f1)
-    {
-        if (!delta->facets.empty() && delta->facets.back().second == shifted_from)
-            delta->facets.back().second = f1;
-        else
-            delta->facets.emplace_back(shifted_from, f1);
+        if (!differs[n])
+        {
+            ++n;
+            continue;
+        }
+        std::size_t end = n + 1;
+        while (end < f1 && differs[end])
+            ++end;
+        delta->facets.emplace_back(n, end);
+        n = end;
     }
     if (base.corner_points.empty() && d.corner_points.empty())
     {
@@ -363,7 +481,7 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
             for (std::size_t k = 0; k < from.facet_count(); ++k)
             {
                 const std::uint32_t g = from.source_facet[k];
-                const std::uint32_t n = identity ? g : (g < f0 ? change.new_facet_id[g] : engine::invalid_id);
+                const std::uint32_t n = g < f0 ? new_of_old[g] : engine::invalid_id;
                 if (n == engine::invalid_id || n >= f1)
                     continue; // stood for removed facets only as far as the stand-in knows
                 lod->source_facet.push_back(n);

@@ -38,4 +38,37 @@ inline constexpr double lod_stale_fraction = 1.0 / 64.0;
 std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>& base, const Model& before,
                                            const Model& after, const engine::SurfaceChange& change);
 
+//! \brief Which facet of a surface "before" each facet of a surface "after" is, in any order
+//! (an engine::SurfaceChange only appends and keeps the order, so it cannot say what an undo
+//! does: an undone delete puts facets back between the others). Used for undo/redo, which move
+//! the document between two models whose arrays differ by a few edits (issue 6 §5).
+struct FacetMatch
+{
+    //! Per facet of after: its facet in before (same or changed corners), or engine::invalid_id
+    //! for a facet made anew. Injective. Facets of before not listed are removed.
+    std::vector<std::uint32_t> old_of_new;
+    //! Facets of after (sorted, unique) that have an old facet but other corners.
+    std::vector<std::uint32_t> changed;
+    //! Vertices below both surfaces' vertex counts whose position may differ (sorted, unique).
+    std::vector<std::uint32_t> moved_vertices;
+    std::size_t facets_before = 0, facets_after = 0;
+    std::size_t vertices_before = 0, vertices_after = 0;
+};
+
+//! The match of \p change, which took a surface of \p facets_before facets and \p vertices_before
+//! vertices to one of \p facets_after / \p vertices_after. \throw engine::InvalidInput if it does not fit.
+FacetMatch match_of_change(const engine::SurfaceChange& change, std::size_t facets_before, std::size_t facets_after,
+                           std::size_t vertices_before, std::size_t vertices_after);
+//! \p first (A to B) then \p second (B to C): A to C.
+FacetMatch compose_matches(const FacetMatch& first, const FacetMatch& second);
+//! B to A from A to B (undo).
+FacetMatch invert_match(const FacetMatch& match);
+
+//! update_draw_data() for any match of \p before's facets to \p after's (undo/redo): equal field
+//! by field to the full build of \p after on base's origin. Null when it does not apply (as
+//! above: base does not fit, colour maps, more than draw_update_max_fraction of the facets made
+//! again or removed). \throw engine::InvalidInput if \p match does not fit the two surfaces.
+std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>& base, const Model& before,
+                                           const Model& after, const FacetMatch& match);
+
 } // namespace app

@@ -43,7 +43,8 @@ struct Edit
         SplitEdge,    //!< a new vertex at the midpoint of v0-v1; every facet on the edge is split in two
         SplitFacet,   //!< facets[0]: a new vertex at its centroid, the facet becomes three
         MoveVertex,   //!< v0 moves to position (before = its old position, for revert)
-        FillHole,     //!< loop: vertex ids in fill order (see boundary_loops()); ear-clipped
+        FillHole,     //!< loop: vertex ids in fill order (see boundary_loops()); filled by the
+                      //!< engine's gap filler (unrefined: n - 2 facets), ear clipping if it gives none
     };
     Kind kind = Kind::DeleteFacets;
     std::vector<std::uint32_t> facets;
@@ -52,6 +53,8 @@ struct Edit
     engine::Vec3 position{0.0};
     engine::Vec3 before{0.0};
     std::vector<std::uint32_t> loop;
+    //! Set by apply_edit() when there is something to say (a fill: which filler made it).
+    std::string note;
 
     //! "delete 3 facets", "merge vertices 4 5"... for the history list.
     std::string label() const;

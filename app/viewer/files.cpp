@@ -96,8 +96,16 @@ std::string RecentFiles::save(const std::string& file) const
     return {};
 }
 
+bool recent_file_from_env()
+{
+    const char* file = std::getenv("SURFMEND_RECENT_FILE");
+    return file && *file;
+}
+
 std::string recent_files_path()
 {
+    if (recent_file_from_env())
+        return std::getenv("SURFMEND_RECENT_FILE");
     const char* xdg = std::getenv("XDG_CONFIG_HOME");
     if (xdg && *xdg)
         return (fs::path(xdg) / "surfmend" / "recent.txt").string();

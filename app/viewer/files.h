@@ -40,7 +40,10 @@ private:
     std::vector<std::string> paths_;
 };
 
-//! $XDG_CONFIG_HOME/surfmend/recent.txt, else $HOME/.config/surfmend/recent.txt, else "".
+//! $SURFMEND_RECENT_FILE, else $XDG_CONFIG_HOME/surfmend/recent.txt, else
+//! $HOME/.config/surfmend/recent.txt, else "".
 std::string recent_files_path();
+//! True when SURFMEND_RECENT_FILE names the file (then scripts persist the list too).
+bool recent_file_from_env();
 
 } // namespace app

@@ -160,6 +160,13 @@ bool parse_edit_line(std::string_view word, std::string_view argument, Command& 
         const std::string usage = name + (name == "split-facet" ? " F" : name == "fill-hole" ? " LOOP" : " N");
         ids(0, 1, usage.c_str());
     }
+    else if (name == "recent")
+    {
+        command.op = Op::Recent;
+        ids(0, 1, "recent N");
+        if (command.ids[0] == 0)
+            throw fail("recent N counts from 1 (the newest)");
+    }
     else if (name == "show")
     {
         command.op = Op::Show;
@@ -315,10 +322,10 @@ Command parse_line(std::string_view line, const std::string& where)
 
     Command command;
     command.where = where;
-    if (word == "open" || word == "screenshot")
+    if (word == "open" || word == "screenshot" || word == "drop")
     {
-        need_argument(word == "open" ? "open PATH" : "screenshot PATH");
-        command.op = word == "open" ? Command::Op::Open : Command::Op::Screenshot;
+        need_argument(word == "open" ? "open PATH" : word == "drop" ? "drop PATH" : "screenshot PATH");
+        command.op = word == "open" ? Command::Op::Open : word == "drop" ? Command::Op::Drop : Command::Op::Screenshot;
         command.text = std::string(argument);
     }
     else if (word == "view")

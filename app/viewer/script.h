@@ -14,6 +14,10 @@
 //!                        (`surfmend: orbit: ...`) and go to the next screenshot's sidecar
 //!   wait FRAMES          draw FRAMES frames doing nothing
 //!   lod on|off           a large model's coarse stand-in while the camera moves (default on)
+//!   drop PATH            as if PATH were dropped on the window (through the GLFW drop callback);
+//!                        waits until it is loaded
+//!   recent N             File -> Recent files, entry N (1 = newest), as the menu does; the list
+//!                        is the file named by SURFMEND_RECENT_FILE in scripts (none without it)
 //! Selection and edits (ids are those of the current surface; see app_state / viewer README):
 //!   select facets ID...  select these facets (select add ID... adds to the selection)
 //!   select none | select zone | select angle DEG   clear / grow the selection
@@ -105,6 +109,8 @@ struct Command
         CurveRemove,    //!< ids = curves
         Orbit,          //!< frames; numbers[0] = degrees per frame
         Lod,            //!< on
+        Drop,           //!< text = path: as if dropped on the window (the GLFW drop callback)
+        Recent,         //!< ids[0] = N: File -> Recent files, entry N (1 = newest)
     };
     Op op = Op::Quit;
     std::string text;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <sys/resource.h>
 #include <time.h>
 
 #include <nlohmann/json.hpp>
@@ -19,17 +20,41 @@ namespace app {
 
 namespace {
 
-//! CPU seconds of the calling thread (the worker's own work, whatever else shares the cores).
-double thread_cpu_seconds()
+//! Wall and CPU time (user + system, the kernel's page faults included) and minor page faults of
+//! the calling thread since construction: the worker's own cost, whatever else shares the cores.
+struct ThreadClock
 {
+    struct Sample
+    {
+        double cpu = 0.0, system = 0.0;
+        long faults = 0;
+    };
+    static Sample now()
+    {
+        Sample out;
 #if defined(__linux__)
-    timespec t{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-#else
-    return 0.0;
+        timespec t{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+        out.cpu = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+        rusage r{};
+        getrusage(RUSAGE_THREAD, &r);
+        out.system = static_cast<double>(r.ru_stime.tv_sec) + 1e-6 * static_cast<double>(r.ru_stime.tv_usec);
+        out.faults = r.ru_minflt + r.ru_majflt;
 #endif
-}
+        return out;
+    }
+    std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+    Sample start = now();
+
+    void stamp(DrawData& data) const
+    {
+        const Sample end = now();
+        data.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count();
+        data.build_cpu_seconds = end.cpu - start.cpu;
+        data.build_system_seconds = end.system - start.system;
+        data.build_page_faults = static_cast<std::size_t>(std::max(0L, end.faults - start.faults));
+    }
+};
 
 const char* const diagnose_stage = "diagnose";
 
@@ -55,13 +80,11 @@ void add_draw_data(WorkResult& result)
 {
     if (!result.model)
         return;
-    const auto begin = std::chrono::steady_clock::now();
-    const double cpu = thread_cpu_seconds();
+    const ThreadClock clock;
     DrawData data = to_draw_data(result.model->surface, &result.model->diagnosis.report);
     add_model_draw_data(data, *result.model);
     add_lod(data, result.model->surface); // a large model's coarse stand-in, on the worker too
-    data.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    data.build_cpu_seconds = thread_cpu_seconds() - cpu;
+    clock.stamp(data);
     result.draw = std::make_shared<const DrawData>(std::move(data));
 }
 
@@ -70,15 +93,45 @@ void add_edited_draw_data(WorkResult& result, const Model& before, const std::sh
 {
     if (result.model)
     {
-        const auto begin = std::chrono::steady_clock::now();
-        const double cpu = thread_cpu_seconds();
+        const ThreadClock clock;
         if (std::shared_ptr<DrawData> data = update_draw_data(before_draw, before, *result.model, change))
         {
-            data->build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-            data->build_cpu_seconds = thread_cpu_seconds() - cpu;
+            clock.stamp(*data);
             result.draw = std::move(data);
             return;
         }
+    }
+    add_draw_data(result);
+}
+
+void add_restored_draw_data(WorkResult& result, const Model& before, const std::shared_ptr<const DrawData>& before_draw,
+                            const std::vector<Edit>& edits, bool forward)
+{
+    if (result.model && before_draw)
+    {
+        const ThreadClock clock;
+        // The edits between the two entries replayed from the earlier one's surface, each
+        // change's facet match composed; an undo inverts it.
+        const Model& earlier = forward ? before : *result.model;
+        const Model& later = forward ? *result.model : before;
+        engine::IndexedSoup surface = earlier.surface;
+        std::optional<FacetMatch> match;
+        for (Edit edit : edits)
+        {
+            const std::size_t facets = surface.facet_count(), vertices = surface.vertex_count();
+            const engine::SurfaceChange change = apply_edit(surface, edit);
+            FacetMatch step = match_of_change(change, facets, surface.facet_count(), vertices, surface.vertex_count());
+            match = match ? compose_matches(*match, step) : std::move(step);
+        }
+        // Replays are deterministic; should they ever not give the later surface, build whole.
+        if (match && surface.triangles == later.surface.triangles && surface.positions == later.surface.positions)
+            if (std::shared_ptr<DrawData> data =
+                    update_draw_data(before_draw, before, *result.model, forward ? *match : invert_match(*match)))
+            {
+                clock.stamp(*data);
+                result.draw = std::move(data);
+                return;
+            }
     }
     add_draw_data(result);
 }
@@ -176,9 +229,11 @@ std::string Session::start(Work work, Pending pending, bool always_job)
 
 void Session::finish(WorkResult result, const Pending& pending)
 {
+    std::string note;
     switch (pending.kind)
     {
     case Pending::Kind::Edit:
+        note = result.edit->note;
         history_.push_edit(std::move(*result.edit), result.model);
         break;
     case Pending::Kind::Stage:
@@ -196,7 +251,8 @@ void Session::finish(WorkResult result, const Pending& pending)
     document_.set_model(std::move(result.model), std::move(result.draw));
     selection_.clear();
     selection_.revision = document_.revision();
-    status = pending.label;
+    status = note.empty() ? pending.label : pending.label + ": " + note;
+    last_note = std::move(note);
 }
 
 std::string Session::poll()
@@ -380,11 +436,26 @@ std::string Session::go_to(std::size_t index)
         return "no such history entry";
     History::Plan plan = history_.plan(index);
     Pending pending{Pending::Kind::Restore, "back to: " + plan.label, index};
+    // Only edits between the two entries: the arrays are updated from the shown ones.
+    const std::size_t current = history_.current();
+    const std::size_t low = std::min(current, index), high = std::max(current, index);
+    std::vector<Edit> between;
+    for (std::size_t i = low + 1; i <= high && update_draw_arrays; ++i)
+    {
+        if (!history_.entry(i).edit)
+        {
+            between.clear();
+            break;
+        }
+        between.push_back(*history_.entry(i).edit);
+    }
     return start(
-        [plan = std::move(plan)](engine::Progress& progress) {
+        [plan = std::move(plan), base = document_.share_model(),
+         base_draw = between.empty() ? nullptr : document_.draw_data(), between = std::move(between),
+         forward = index > current](engine::Progress& progress) {
             WorkResult result;
             result.model = History::rebuild(plan, progress);
-            add_draw_data(result);
+            add_restored_draw_data(result, *base, base_draw, between, forward);
             return result;
         },
         std::move(pending));

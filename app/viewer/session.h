@@ -40,6 +40,12 @@ void add_draw_data(WorkResult& result);
 void add_edited_draw_data(WorkResult& result, const Model& before, const std::shared_ptr<const DrawData>& before_draw,
                           const engine::SurfaceChange& change);
 
+//! Fills result.draw for result.model, an undo (\p forward false) or redo of \p edits away from
+//! \p before whose arrays are \p before_draw: updated from those (the edits replayed from the
+//! earlier of the two surfaces give the facet match) when it applies, else built whole.
+void add_restored_draw_data(WorkResult& result, const Model& before, const std::shared_ptr<const DrawData>& before_draw,
+                            const std::vector<Edit>& edits, bool forward);
+
 class Session
 {
 public:
@@ -118,6 +124,8 @@ public:
     bool update_draw_arrays = true;
     //! The last status line (what was done last).
     std::string status;
+    //! The note of the last edit done (Edit::note, e.g. which filler filled a hole), else "".
+    std::string last_note;
 
 private:
     struct Pending

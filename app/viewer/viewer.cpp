@@ -211,8 +211,9 @@ int Viewer::run()
         frame_log_ = nullptr;
     });
 
-    // Recent files persist only in interactive sessions (never from a script or a screenshot).
-    state_.persist_recent = !batch_ && !recent_files_path().empty();
+    // Recent files persist only in interactive sessions, or in any run that names the file
+    // (SURFMEND_RECENT_FILE: tests, never the user's own list).
+    state_.persist_recent = (!batch_ || recent_file_from_env()) && !recent_files_path().empty();
     if (state_.persist_recent)
         state_.recent.load(recent_files_path());
     if (!batch_ && !options_.model.empty())
@@ -254,6 +255,12 @@ int Viewer::loop()
             const std::string failure = state_.session.poll();
             if (!failure.empty())
                 report_failure("", failure);
+            if (!state_.session.last_note.empty())
+            {
+                if (batch_) // which filler filled a hole, for the script's log
+                    std::fprintf(stderr, "surfmend: %s\n", state_.session.status.c_str());
+                state_.session.last_note.clear();
+            }
             if (state_.session.document().revision() != cache_->revision())
                 redraw_frames_ = 2;
             if (meshing_ && !state_.session.mesh_live())
@@ -716,7 +723,7 @@ std::optional<std::string> Viewer::step_batch()
     if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_ ||
                  preview_cache_->pending()))
         return std::nullopt;
-    if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || (state_.session.busy() && !held) ||
+    if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || dropped_path_ || (state_.session.busy() && !held) ||
         pick_request_ || cache_->revision() != state_.session.document().revision() || cache_->pending() ||
         cache_->groups_pending() || (held && preview_cache_->pending()))
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
@@ -735,6 +742,23 @@ std::optional<std::string> Viewer::step_batch()
         case Command::Op::Open:
             start_load(command.text);
             return std::nullopt;
+        case Command::Op::Drop:
+        {
+            // Through the callback GLFW calls for a drop; the loop then loads it.
+            const char* paths[] = {command.text.c_str()};
+            on_drop(window_, 1, paths);
+            return std::nullopt;
+        }
+        case Command::Op::Recent:
+        {
+            const std::string error = open_recent(command.ids[0] - 1);
+            if (!error.empty())
+            {
+                report_failure(command.where, error);
+                return std::nullopt;
+            }
+            return std::nullopt;
+        }
         case Command::Op::Screenshot:
             pending_capture_ = command.text;
             settle_frames_ = frames;
@@ -962,13 +986,13 @@ void Viewer::draw_menu()
             browser_.show(FileChoice::Mode::ExportReport, dir);
         if (ImGui::BeginMenu("Recent files", !state_.recent.paths().empty()))
         {
-            std::optional<std::string> chosen;
-            for (const auto& path : state_.recent.paths())
-                if (ImGui::MenuItem(path.c_str()))
-                    chosen = path;
+            std::optional<std::size_t> chosen;
+            for (std::size_t i = 0; i < state_.recent.paths().size(); ++i)
+                if (ImGui::MenuItem(state_.recent.paths()[i].c_str()))
+                    chosen = i;
             ImGui::EndMenu();
             if (chosen)
-                start_load(*chosen);
+                open_recent(*chosen);
         }
         ImGui::Separator();
         if (ImGui::MenuItem("Quit"))
@@ -1002,6 +1026,16 @@ void Viewer::handle_file_choice(const FileChoice& choice)
         tools_.report(state_.session.export_report(choice.path), state_);
         break;
     }
+}
+
+std::string Viewer::open_recent(std::size_t index)
+{
+    const auto& paths = state_.recent.paths();
+    if (index >= paths.size())
+        return "recent: no entry " + std::to_string(index + 1) + " (the list has " + std::to_string(paths.size()) + ")";
+    const std::string path = paths[index]; // start_load() moves it to the front
+    start_load(path);
+    return {};
 }
 
 void Viewer::remember_recent(const std::string& path)

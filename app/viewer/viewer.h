@@ -67,6 +67,8 @@ private:
     void report_failure(const std::string& where, const std::string& message);
     void do_pick(int fb_width, int fb_height);
     void remember_recent(const std::string& path);
+    //! File -> Recent files, entry \p index (0 = newest): what the menu and `recent N` do.
+    std::string open_recent(std::size_t index);
     //! Advances the batch; returns the PNG path to write at the end of this frame, if any.
     std::optional<std::string> step_batch();
     void finish(int code);

@@ -1,5 +1,5 @@
 # Viewer tests. app_tests: the GL-free half (draw arrays, camera, scripts, jobs), headless.
-# The window tests need the surfmend target, xvfb-run, ImageMagick and python3.
+# The window tests need the surfmend target, Xvfb (tests/app/xvfb_run.sh), ImageMagick and python3.
 include(${PROJECT_SOURCE_DIR}/app/viewer/viewer_core.cmake)
 
 add_executable(app_tests
@@ -29,11 +29,11 @@ if(NOT SURFMEND_BUILD_APP)
   return()
 endif()
 
-find_program(XVFB_RUN xvfb-run)
+find_program(XVFB_SERVER Xvfb)
 find_program(IMAGEMAGICK_CONVERT convert)
 find_package(Python3 COMPONENTS Interpreter)
-if(NOT XVFB_RUN)
-  message(STATUS "xvfb-run not found: the viewer window tests are skipped")
+if(NOT XVFB_SERVER)
+  message(STATUS "Xvfb not found: the viewer window tests are skipped")
   return()
 endif()
 
@@ -44,7 +44,8 @@ if(NOT EXISTS ${VIEWER_TEST_MODEL})
   message(STATUS "assets/octagonal_pocket.stl missing: viewer tests use ${VIEWER_TEST_MODEL}")
 endif()
 set(VIEWER_BOUNDARY_EDGES 54) # of octagonal_pocket.stl
-set(XVFB ${XVFB_RUN} -a -s "-screen 0 1280x800x24")
+# xvfb_run.sh, not xvfb-run -a: the latter can hang on a loaded machine (see the script).
+set(XVFB ${CMAKE_CURRENT_SOURCE_DIR}/xvfb_run.sh)
 set(EXPECT_EXIT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.sh)
 set(CHECK_SCREENSHOT ${CMAKE_CURRENT_SOURCE_DIR}/check_screenshot.py --convert ${IMAGEMAGICK_CONVERT})
 set(can_check_pixels FALSE)
@@ -612,10 +613,14 @@ foreach(mode update whole)
 "# written by tests/app/CMakeLists.txt
 open ${large_dir}/fine_cube.stl
 view iso
+screenshot ${s7_dir}/${edit}_${mode}_before.png
 select facets ${facets_${edit}}
 ${edit}
 wait 400
 screenshot ${s7_dir}/${edit}_${mode}.png
+undo
+wait 400
+screenshot ${s7_dir}/${edit}_${mode}_undo.png
 quit
 ")
     set(flag "")
@@ -640,7 +645,16 @@ if(can_check_pixels AND IMAGEMAGICK_COMPARE)
              COMMAND ${CHECK_FRAMES} delta ${s7_dir}/${edit}_update.png.json ${s7_dir}/${edit}_whole.png.json)
     add_test(NAME viewer_edit_arrays_${edit}_same_picture
              COMMAND ${CHECK_FRAMES} same-view ${s7_dir}/${edit}_update.png ${s7_dir}/${edit}_whole.png --parts none)
+    # Undo (session 8): a second update upload, a fraction of the whole one, and the picture
+    # before the edit again.
+    add_test(NAME viewer_undo_arrays_${edit}
+             COMMAND ${CHECK_FRAMES} delta ${s7_dir}/${edit}_update_undo.png.json ${s7_dir}/${edit}_whole_undo.png.json
+                     --deltas 2)
+    add_test(NAME viewer_undo_arrays_${edit}_same_picture
+             COMMAND ${CHECK_FRAMES} same-view ${s7_dir}/${edit}_update_undo.png ${s7_dir}/${edit}_update_before.png
+                     --parts none --max-fraction 0)
     set_tests_properties(viewer_edit_arrays_${edit} viewer_edit_arrays_${edit}_same_picture
+                         viewer_undo_arrays_${edit} viewer_undo_arrays_${edit}_same_picture
                          PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_edit_arrays)
   endforeach()
 endif()
@@ -681,3 +695,94 @@ quit
 ")
 add_test(NAME viewer_export_ply_off COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s7_dir}/export.txt)
 set_tests_properties(viewer_export_ply_off PROPERTIES LABELS gui TIMEOUT 120)
+
+# --- Session 8 (viewer8): a bent hole filled by the engine's gap filler, drag and drop, recent
+# files ----------------------------------------------------------------------------------------
+set(s8_dir ${CMAKE_CURRENT_BINARY_DIR}/session8)
+file(MAKE_DIRECTORY ${s8_dir})
+# The hand-fix session of 55581 (above), but the two holes left after the deletes are filled by
+# hand (`fill-hole`): they bend round the block's edge, which the viewer's old ear clipping on
+# the loop's plane filled with facets overlapping the surface. The engine's gap filler must make
+# them (FAIL_REGULAR_EXPRESSION: not the ear-clipping fallback, whose note names it), and the
+# result is clean by meshstats, self-intersections included.
+file(WRITE ${s8_dir}/bent_fill.txt
+"# written by tests/app/CMakeLists.txt
+open ${HANDFIX_MODEL}
+run-all
+run weld
+expect-facets 254
+select facets 26 27 28 30 31 32 46 47 48 49 50 51 52 53 54 56 58 60 63 64 65 66 67 68 70 71 72 81 83 85 87 88 89 90 118 131 136 160 165 169 171 173 174 175 176 177 180 181 182 183 184 209 210 211 212 217 227 231 250 251 252 253
+delete
+expect-facets 192
+select facets 45 131
+delete
+fill-hole 0
+fill-hole 0
+expect-closed
+export ${s8_dir}/bent_fill.stl
+undo
+undo
+expect-facets 190
+redo
+redo
+expect-closed
+quit
+")
+add_test(NAME viewer_fill_bent_hole COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s8_dir}/bent_fill.txt)
+set_tests_properties(viewer_fill_bent_hole PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_fill_bent
+                     FAIL_REGULAR_EXPRESSION "ear clipping")
+if(can_check_pixels AND MESHSTATS_PYTHON)
+  add_test(NAME viewer_fill_bent_hole_clean
+           COMMAND ${CHECK_SESSION} stats ${s8_dir}/bent_fill.stl --si --expect boundary_edges=0
+                   --expect nonmanifold_edges=0 --expect inconsistent_edges=0 --expect duplicate_facets=0
+                   --expect degenerate=0 --expect si_pairs=0 --expect components=1)
+  set_tests_properties(viewer_fill_bent_hole_clean PROPERTIES LABELS gui TIMEOUT 120
+                       FIXTURES_REQUIRED viewer_fill_bent)
+endif()
+
+# Drag and drop and recent files (issue 6 §1). `drop PATH` goes through the GLFW drop callback
+# (Viewer::on_drop) and the loop's load of a dropped file; `recent N` through the File -> Recent
+# files code (Viewer::open_recent). The list is the file SURFMEND_RECENT_FILE names (scripts
+# persist nothing without it, so no test writes into a home directory).
+set(recent_file ${s8_dir}/recent.txt)
+set(RECENT_A ${VIEWER_TEST_MODEL})
+set(RECENT_B ${CMAKE_CURRENT_SOURCE_DIR}/open_top_box.stl)
+file(WRITE ${s8_dir}/recent_write.txt
+"# written by tests/app/CMakeLists.txt
+open ${RECENT_A}
+expect-facets 3262
+drop ${RECENT_B}
+expect-facets 10
+quit
+")
+file(WRITE ${s8_dir}/recent_expected.txt "${RECENT_B}\n${RECENT_A}\n")
+file(WRITE ${s8_dir}/recent_open.txt
+"# written by tests/app/CMakeLists.txt
+recent 2
+expect-facets 3262
+screenshot ${s8_dir}/recent_a.png
+recent 2
+expect-facets 10
+quit
+")
+add_test(NAME viewer_recent_reset COMMAND ${CMAKE_COMMAND} -E rm -f ${recent_file})
+set_tests_properties(viewer_recent_reset PROPERTIES FIXTURES_SETUP viewer_recent_reset)
+add_test(NAME viewer_drop_and_recent COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s8_dir}/recent_write.txt)
+set_tests_properties(viewer_drop_and_recent PROPERTIES LABELS gui TIMEOUT 120 ENVIRONMENT SURFMEND_RECENT_FILE=${recent_file}
+                     FIXTURES_REQUIRED viewer_recent_reset FIXTURES_SETUP viewer_recent_written)
+add_test(NAME viewer_recent_persisted COMMAND ${CMAKE_COMMAND} -E compare_files ${recent_file} ${s8_dir}/recent_expected.txt)
+set_tests_properties(viewer_recent_persisted PROPERTIES FIXTURES_REQUIRED viewer_recent_written
+                     FIXTURES_SETUP viewer_recent_checked)
+add_test(NAME viewer_recent_open COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s8_dir}/recent_open.txt)
+set_tests_properties(viewer_recent_open PROPERTIES LABELS gui TIMEOUT 120 ENVIRONMENT SURFMEND_RECENT_FILE=${recent_file}
+                     FIXTURES_REQUIRED "viewer_recent_written;viewer_recent_checked")
+# A dropped file that cannot be read: the reader's one line, exit 2.
+file(WRITE ${s8_dir}/drop_bad.txt "open ${RECENT_A}\ndrop ${s8_dir}/no_such_dropped.stl\nquit\n")
+add_test(NAME viewer_drop_unreadable
+         COMMAND ${EXPECT_EXIT} 2 "^surfmend: .*no_such_dropped\\.stl" ${XVFB} $<TARGET_FILE:surfmend> --script ${s8_dir}/drop_bad.txt)
+set_tests_properties(viewer_drop_unreadable PROPERTIES LABELS gui TIMEOUT 120)
+# Without SURFMEND_RECENT_FILE a script writes no list, wherever HOME and XDG_CONFIG_HOME point.
+add_test(NAME viewer_recent_not_in_scripts
+         COMMAND sh -c "rm -rf \"$0/home\" && mkdir -p \"$0/home\" && HOME=\"$0/home\" XDG_CONFIG_HOME=\"$0/home/xdg\" \"$@\" && test ! -e \"$0/home/.config/surfmend/recent.txt\" && test ! -e \"$0/home/xdg/surfmend/recent.txt\""
+                 ${s8_dir} ${XVFB} $<TARGET_FILE:surfmend> --script ${s8_dir}/recent_write.txt)
+set_tests_properties(viewer_recent_not_in_scripts PROPERTIES LABELS gui TIMEOUT 120)

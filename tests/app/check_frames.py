@@ -12,6 +12,7 @@ Asserts on work, never on wall time (timings are printed only):
                            --max-part facets, and no frame drew all --facets facets at once
   delta A.json B.json      A (an edit's arrays updated in place) gave GL at most --max-share of
                            what B (the same edit with --whole-arrays) gave it, in an update upload
+                           (--deltas: how many update uploads A has had, e.g. 2 for an edit + undo)
   worker A.json            a large model's stage-input arrays and group colours (built on a worker)
                            were drawn: show_before, --groups groups, --facets facets drawn
   same-view A.png B.png    the 3D views of two screenshots (their sidecars give the view columns)
@@ -57,6 +58,7 @@ def main():
     ap.add_argument("--facets", type=int, default=0)
     ap.add_argument("--groups", type=int, default=1)
     ap.add_argument("--max-share", type=float, default=0.25)
+    ap.add_argument("--deltas", type=int, default=1, help="delta: update uploads A must have had (an undo after an edit: 2)")
     ap.add_argument("--parts", choices=["a", "none"], default="a",
                     help="same-view: which screenshot must have been drawn in parts (a), or no check (none)")
     args = ap.parse_args()
@@ -128,7 +130,7 @@ def main():
         b = json.load(open(args.b))["upload"]
         print("edit upload: %d bytes in %d frames (update) vs %d bytes in %d frames (whole)" %
               (a["last_bytes"], a["last_frames"], b["last_bytes"], b["last_frames"]))
-        check(a["delta_uploads"] >= 1, "%d update uploads (>= 1)" % a["delta_uploads"])
+        check(a["delta_uploads"] >= args.deltas, "%d update uploads (>= %d)" % (a["delta_uploads"], args.deltas))
         check(b["delta_uploads"] == 0, "none with --whole-arrays (%d)" % b["delta_uploads"])
         check(0 < a["last_bytes"] <= args.max_share * b["last_bytes"],
               "the update gave GL %d bytes, at most %.0f %% of %d" % (a["last_bytes"], 100 * args.max_share,

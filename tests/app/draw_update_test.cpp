@@ -130,6 +130,18 @@ void check_updates_on(const std::string& relative)
         REQUIRE(updated);
         require_same(*updated, *full_arrays(*model, &base->origin));
         require_delta_covers(*base, *updated);
+        // Undone: the inverse match takes the edited arrays back to the loaded ones exactly.
+        const app::FacetMatch forward =
+            app::match_of_change(change, loaded->surface.facet_count(), model->surface.facet_count(),
+                                 loaded->surface.vertex_count(), model->surface.vertex_count());
+        const auto undone = app::update_draw_data(updated, *model, *loaded, app::invert_match(forward));
+        REQUIRE(undone);
+        require_same(*undone, *base);
+        require_delta_covers(*updated, *undone);
+        // Redone from there: the edited arrays again.
+        const auto redone = app::update_draw_data(undone, *loaded, *model, forward);
+        REQUIRE(redone);
+        require_same(*redone, *updated);
     }
     app::ModelPtr current = loaded;
     std::shared_ptr<const app::DrawData> arrays = base;
@@ -251,6 +263,74 @@ TEST_CASE("Session::edit: large surfaces' edits update the document's arrays", "
     // the facets before the first deleted one are not re-uploaded
     REQUIRE(!after->delta->facets.empty());
     CHECK(after->delta->facets.front().first == 10);
+}
+
+TEST_CASE("Session undo/redo: the arrays are updated from the shown ones, not built whole (issue 6 §5)",
+          "[app][draw][edit][history]")
+{
+    app::Session session;
+    session.sync_limit = 0; // every step on a job, as for a large model
+    const app::ModelPtr loaded = app::load_model(fixtures::corpus("common3d/fandisk.obj"), engine::no_progress());
+    app::WorkResult load;
+    load.model = loaded;
+    app::add_draw_data(load);
+    session.loaded(loaded, load.draw);
+    const auto a0 = session.document().draw_data();
+    const auto n = static_cast<std::uint32_t>(loaded->surface.facet_count());
+    REQUIRE(session.edit(app::delete_facets({100, 101, n / 2})).empty());
+    REQUIRE(session.wait().empty());
+    const auto a1 = session.document().draw_data();
+    REQUIRE(session.edit(app::split_facet(7)).empty());
+    REQUIRE(session.wait().empty());
+    const auto a2 = session.document().draw_data();
+    REQUIRE(session.edit(app::flip_facets({3, 4})).empty());
+    REQUIRE(session.wait().empty());
+    const auto a3 = session.document().draw_data();
+    auto step = [&](const char* what, const std::shared_ptr<const app::DrawData>& from,
+                    const std::shared_ptr<const app::DrawData>& expected) {
+        INFO(what);
+        REQUIRE(session.wait().empty());
+        const auto now = session.document().draw_data();
+        REQUIRE(now);
+        REQUIRE(now->delta); // an update of the shown arrays
+        CHECK(now->delta->base.lock() == from);
+        require_same(*now, *expected);
+        require_delta_covers(*from, *now);
+    };
+    REQUIRE(session.undo().empty());
+    step("undo the flip", a3, a2);
+    const auto b2 = session.document().draw_data();
+    REQUIRE(session.undo().empty());
+    step("undo the split (vertices go)", b2, a1);
+    const auto b1 = session.document().draw_data();
+    REQUIRE(session.undo().empty());
+    step("undo the delete (facets back between the others)", b1, a0);
+    // The facets before the first deleted one stay on the GPU.
+    CHECK(session.document().draw_data()->delta->facets.front().first == 100);
+    const auto b0 = session.document().draw_data();
+    REQUIRE(session.redo().empty());
+    step("redo the delete", b0, a1);
+    const auto c1 = session.document().draw_data();
+    REQUIRE(session.go_to(3).empty()); // two edits at once
+    step("go to the flip", c1, a3);
+    const auto c3 = session.document().draw_data();
+    REQUIRE(session.go_to(0).empty()); // three back at once, through replay from the load
+    step("back to the load", c3, a0);
+    // A stage run between: built whole.
+    REQUIRE(session.run_stage("weld").empty());
+    REQUIRE(session.wait().empty());
+    REQUIRE(session.undo().empty());
+    REQUIRE(session.wait().empty());
+    CHECK(!session.document().draw_data()->delta);
+    // --whole-arrays: undo builds whole.
+    session.update_draw_arrays = false;
+    REQUIRE(session.redo().empty());
+    REQUIRE(session.wait().empty());
+    REQUIRE(session.edit(app::flip_facets({9})).empty());
+    REQUIRE(session.wait().empty());
+    REQUIRE(session.undo().empty());
+    REQUIRE(session.wait().empty());
+    CHECK(!session.document().draw_data()->delta);
 }
 
 TEST_CASE("add_model_draw_data: intersection curves of a stage report are drawn as their polylines "
