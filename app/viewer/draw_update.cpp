@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,7 +31,93 @@ void add_edges(const engine::Tri& t, std::vector<Pair>& out)
             out.push_back(key_of(t[c], t[(c + 1) % 3]));
 }
 
+//! The buffers of dropped arrays, kept for the next update (make_recycled_draw_data()).
+struct SpareBuffers
+{
+    std::mutex mutex;
+    std::vector<glm::vec3> positions, normals, vertices;
+    std::vector<std::uint32_t> flags, lines, wire;
+
+    std::size_t bytes() const
+    {
+        return (positions.capacity() + normals.capacity() + vertices.capacity()) * sizeof(glm::vec3) +
+               (flags.capacity() + lines.capacity() + wire.capacity()) * sizeof(std::uint32_t);
+    }
+};
+
+SpareBuffers& spare()
+{
+    static SpareBuffers buffers;
+    return buffers;
+}
+
+//! Buffers below this stay with malloc (small ones are cheap to get again).
+constexpr std::size_t spare_min_bytes = std::size_t{8} << 20;
+
+template <class T>
+void donate(std::vector<T>& from, std::vector<T>& slot)
+{
+    if (from.capacity() * sizeof(T) >= spare_min_bytes && from.capacity() > slot.capacity())
+    {
+        from.clear();
+        slot.swap(from); // the slot's smaller one is freed with `from`
+    }
+}
+
+//! \p v (empty) gets the spare buffer of its kind when that holds at least \p n elements.
+template <class T>
+void take_spare(std::vector<T>& v, std::vector<T>& slot, std::size_t n)
+{
+    if (v.capacity() < n && slot.capacity() >= n)
+    {
+        v.swap(slot);
+        v.clear();
+    }
+}
+
+struct RecyclingDelete
+{
+    void operator()(DrawData* d) const
+    {
+        {
+            SpareBuffers& s = spare();
+            const std::lock_guard<std::mutex> lock(s.mutex);
+            donate(d->corner_positions, s.positions);
+            donate(d->corner_normals, s.normals);
+            donate(d->vertex_positions, s.vertices);
+            donate(d->corner_flags, s.flags);
+            donate(d->line_indices, s.lines);
+            donate(d->wire_facet_offsets, s.wire);
+        }
+        delete d;
+    }
+};
+
 } // namespace
+
+std::shared_ptr<DrawData> make_recycled_draw_data()
+{
+    return std::shared_ptr<DrawData>(new DrawData, RecyclingDelete{});
+}
+
+void release_spare_draw_buffers()
+{
+    SpareBuffers& s = spare();
+    const std::lock_guard<std::mutex> lock(s.mutex);
+    s.positions = {};
+    s.normals = {};
+    s.vertices = {};
+    s.flags = {};
+    s.lines = {};
+    s.wire = {};
+}
+
+std::size_t spare_draw_buffer_bytes()
+{
+    SpareBuffers& s = spare();
+    const std::lock_guard<std::mutex> lock(s.mutex);
+    return s.bytes();
+}
 
 FacetMatch match_of_change(const engine::SurfaceChange& change, std::size_t facets_before, std::size_t facets_after,
                            std::size_t vertices_before, std::size_t vertices_after)
@@ -291,9 +378,20 @@ std::shared_ptr<DrawData> update_draw_data(const std::shared_ptr<const DrawData>
         return it != edges.end() && *it == key ? static_cast<std::size_t>(it - edges.begin()) : edges.size();
     };
 
-    auto out = std::make_shared<DrawData>();
+    auto out = make_recycled_draw_data();
     DrawData& d = *out;
     d.origin = base.origin;
+    {
+        // The buffers of arrays dropped since (the previous edit's): no fresh pages to fault in.
+        SpareBuffers& s = spare();
+        const std::lock_guard<std::mutex> lock(s.mutex);
+        take_spare(d.corner_positions, s.positions, 3 * f1);
+        take_spare(d.corner_normals, s.normals, 3 * f1);
+        take_spare(d.corner_flags, s.flags, 3 * f1);
+        take_spare(d.vertex_positions, s.vertices, v1);
+        take_spare(d.line_indices, s.lines, base.line_indices.size() + 6 * (f1 - matched) + 64);
+        take_spare(d.wire_facet_offsets, s.wire, f1 + 1);
+    }
 
     // Corner arrays: copied from base in runs of consecutive old ids, then the rebuilt facets.
     // Fresh memory faults in 4 KB pages on these VMs (architecture.md): ask for huge pages.

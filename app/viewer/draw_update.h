@@ -18,6 +18,16 @@ inline constexpr double draw_update_max_fraction = 0.25;
 //! A kept coarse stand-in is clustered again once edits have touched this share of the facets.
 inline constexpr double lod_stale_fraction = 1.0 / 64.0;
 
+//! \brief New, empty draw arrays whose big buffers go to a spare slot when the last reference
+//! drops (instead of back to the kernel), for the next update_draw_data() to fill: on 2 M facets
+//! the kernel zeroing ~300 MB of fresh huge pages was 85 % of an edit's draw-array CPU time in
+//! the viewer (session 8). One set of buffers is kept at most (memory-bounded); thread-safe.
+std::shared_ptr<DrawData> make_recycled_draw_data();
+//! Frees the spare buffers (a new model is loaded; tests).
+void release_spare_draw_buffers();
+//! Bytes held in the spare slot.
+std::size_t spare_draw_buffer_bytes();
+
 //! \brief The arrays of \p after, made from \p base = the arrays of \p before (to_draw_data()
 //! with before's diagnosis, add_model_draw_data(), maybe add_lod()), where \p change took
 //! before's surface to after's. Equal field by field to

@@ -81,11 +81,12 @@ void add_draw_data(WorkResult& result)
     if (!result.model)
         return;
     const ThreadClock clock;
-    DrawData data = to_draw_data(result.model->surface, &result.model->diagnosis.report);
-    add_model_draw_data(data, *result.model);
-    add_lod(data, result.model->surface); // a large model's coarse stand-in, on the worker too
-    clock.stamp(data);
-    result.draw = std::make_shared<const DrawData>(std::move(data));
+    std::shared_ptr<DrawData> data = make_recycled_draw_data(); // its buffers serve a later edit
+    *data = to_draw_data(result.model->surface, &result.model->diagnosis.report);
+    add_model_draw_data(*data, *result.model);
+    add_lod(*data, result.model->surface); // a large model's coarse stand-in, on the worker too
+    clock.stamp(*data);
+    result.draw = std::move(data);
 }
 
 void add_edited_draw_data(WorkResult& result, const Model& before, const std::shared_ptr<const DrawData>& before_draw,
@@ -145,6 +146,7 @@ Session::~Session()
 
 void Session::loaded(ModelPtr model, std::shared_ptr<const DrawData> draw)
 {
+    release_spare_draw_buffers(); // the buffers of the last model's arrays
     job_.reset();
     mesh_live_.reset();
     history_.reset(model);

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -149,7 +151,15 @@ int main(int argc, char** argv)
                     app::add_model_draw_data(data, *edited);
                     app::add_lod(data, edited->surface);
                 }));
+                rusage r0{}, r1{};
+                getrusage(RUSAGE_THREAD, &r0);
                 update.push_back(seconds_of([&] { updated = app::update_draw_data(base_arrays, *model, *edited, change); }));
+                getrusage(RUSAGE_THREAD, &r1);
+                auto secs = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+                if (std::getenv("BENCH_RUSAGE")) // session 8: where an update's CPU goes (user / kernel, page faults)
+                    std::printf("  update %d: wall %.1f ms, user %.1f ms, system %.1f ms, %ld page faults\n", r,
+                                1e3 * update.back(), 1e3 * (secs(r1.ru_utime) - secs(r0.ru_utime)),
+                                1e3 * (secs(r1.ru_stime) - secs(r0.ru_stime)), r1.ru_minflt - r0.ru_minflt);
             }
             std::size_t dirty = 0;
             if (updated && updated->delta)
