@@ -128,6 +128,22 @@ def main():
         fraction = coloured / model if model else 0.0
         check(model > 1000, f"{model} model pixels in the view")
         check(fraction >= a.min_fraction, f"{fraction:.2f} of them in ramp colours (>= {a.min_fraction})")
+        if a.mode == "deviation":
+            # Most vertices lie far below the largest deviation (the mean is a small share of the
+            # max): the low end of the ramp (blue, cyan, green) must then be most of the picture,
+            # not the red top (session 8: the attribute read the min angles, all red).
+            mesh = side["model"]["mesh"]
+            if mesh["max_deviation"] > 0 and mesh["mean_deviation"] < 0.1 * mesh["max_deviation"]:
+                low = high = 0
+                for x, y, r, g, b in view_pixels():
+                    if is_background(r, g, b) or max(r, g, b) - min(r, g, b) < 70:
+                        continue
+                    if r > g and r > b:
+                        high += 1
+                    else:
+                        low += 1
+                check(low > high, f"{low} low-deviation (blue..green) against {high} red pixels "
+                      f"(mean deviation {mesh['mean_deviation']:.3g} of max {mesh['max_deviation']:.3g})")
     else:
         fe = side["colors"]["feature_edge"]
         check(side["drawn_edges"].get("feature_edge", 0) > 0, f"{side['drawn_edges'].get('feature_edge')} feature edges drawn")

@@ -394,6 +394,9 @@ std::size_t MeshCache::upload_chunk(std::size_t c)
             storage(chunk.deviation, sizeof(float));
             storage(chunk.min_angle, sizeof(float));
             from = first; // new storage: all of it
+            // Attribute 3 reads the deviation buffer (storage() left min_angle bound: every
+            // vertex showed its min angle as a deviation, all red, until session 8).
+            glBindBuffer(GL_ARRAY_BUFFER, chunk.deviation.id());
             glEnableVertexAttribArray(3);
             glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
             glBindBuffer(GL_ARRAY_BUFFER, chunk.min_angle.id());
