@@ -161,3 +161,17 @@ TEST_CASE("parse_script: orbit and wait", "[app][script]")
     CHECK_THROWS_WITH(app::parse_script("orbit 5 fast\n", "s.txt"), "s.txt:1: usage: orbit FRAMES [DEG]");
     CHECK_THROWS_WITH(app::parse_script("wait 3 4\n", "s.txt"), "s.txt:1: usage: wait FRAMES");
 }
+
+TEST_CASE("parse_script: drop and recent (session 8)", "[app][script]")
+{
+    const auto c = app::parse_script("drop /tmp/a b.stl\nrecent 2\n", "s.txt");
+    REQUIRE(c.size() == 2);
+    CHECK(c[0].op == Command::Op::Drop);
+    CHECK(c[0].text == "/tmp/a b.stl"); // the rest of the line: paths may have spaces
+    CHECK(c[1].op == Command::Op::Recent);
+    REQUIRE(c[1].ids.size() == 1);
+    CHECK(c[1].ids[0] == 2);
+    CHECK_THROWS_WITH(app::parse_script("drop\n", "s.txt"), "s.txt:1: 'drop' needs an argument: drop PATH");
+    CHECK_THROWS_WITH(app::parse_script("recent 0\n", "s.txt"), "s.txt:1: recent N counts from 1 (the newest)");
+    CHECK_THROWS_WITH(app::parse_script("recent\n", "s.txt"), "s.txt:1: usage: recent N");
+}
