@@ -21,6 +21,7 @@ cleanup() {
     rm -rf "$dir"
 }
 trap cleanup EXIT
+trap 'exit 143' TERM INT HUP # a timeout's kill still stops the server (through the EXIT trap)
 Xvfb -displayfd 3 -screen 0 1280x800x24 -nolisten tcp 3>"$dir/display" 2>"$dir/xvfb.log" &
 pid=$!
 for _ in $(seq 1 1200); do # up to 120 s on a very loaded machine
