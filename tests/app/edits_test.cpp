@@ -57,6 +57,42 @@ TEST_CASE("apply_edit: delete and fill a hole closes the cube again", "[app][edi
     CHECK(d.signed_volume == Approx(1.0));
 }
 
+TEST_CASE("fill_hole: a loop bent round an edge is filled by the engine's gap filler (session 8)", "[app][edit]")
+{
+    // The unit cube without its z = 1 and x = 1 sides: one 6-vertex loop bent by 90 degrees
+    // round the edge x = z = 1 (the viewer's fill used to be ear clipping on the loop's plane).
+    IndexedSoup s = fixtures::cube_surface();
+    std::vector<std::uint32_t> removed;
+    for (std::uint32_t f = 0; f < s.facet_count(); ++f)
+    {
+        const auto& t = s.triangles[f];
+        auto all = [&](int axis) {
+            return s.positions[t[0]][axis] == 1.0 && s.positions[t[1]][axis] == 1.0 && s.positions[t[2]][axis] == 1.0;
+        };
+        if (all(2) || all(0))
+            removed.push_back(f);
+    }
+    REQUIRE(removed.size() == 4);
+    app::Edit remove = app::delete_facets(removed);
+    app::apply_edit(s, remove);
+    const auto loops = app::boundary_loops(s);
+    REQUIRE(loops.size() == 1);
+    REQUIRE(loops[0].size() == 6);
+    app::Edit fill = app::fill_hole(loops[0]);
+    const engine::SurfaceChange change = app::apply_edit(s, fill);
+    INFO(fill.note);
+    CHECK(fill.note.find("filled by the gap filler") == 0);
+    CHECK(s.facet_count() == 8 + 4); // n - 2 facets, no new vertex (not refined)
+    CHECK(s.vertex_count() == 8);
+    CHECK(change.new_facet_id.empty());
+    const auto d = diagnosis(s);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0); // oriented like its neighbours
+    CHECK(d.signed_volume > 0.49);    // at least the chamfer's half cube, the outside out
+    CHECK(d.signed_volume < 1.0 + 1e-9);
+}
+
 TEST_CASE("apply_edit: flip twice is the identity, flip once makes inconsistent edges", "[app][edit]")
 {
     IndexedSoup s = fixtures::cube_surface();
