@@ -3434,7 +3434,10 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     }
     // Crossings left in the kept round: a local pass moves interior vertices onto the
     // background and swaps interior edges around them, each change checked exactly.
-    if (rounds > 1 && !best_pairs.empty() && options.untangle)
+    // Not where crossings are everywhere (more than the retries' 2 %): the surface itself
+    // folds there (trimesh/soup.stl: 66 k pairs, the pass ran past the yardstick's timeout).
+    const double many_pairs = std::max(64.0, 0.02 * static_cast<double>(out.surface.triangles.size()));
+    if (rounds > 1 && !best_pairs.empty() && static_cast<double>(best_pairs.size()) <= many_pairs && options.untangle)
     {
         t = Clock::now();
         detail::UntangleInput ui;

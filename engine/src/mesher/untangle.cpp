@@ -79,6 +79,7 @@ public:
         Vec3 lo, hi;
         box(t, lo, hi);
         auto test = [&](std::uint32_t u) {
+            ++work_;
             if (stamp_[u] == now_)
                 return;
             stamp_[u] = now_;
@@ -107,6 +108,9 @@ public:
                 test(u);
         });
     }
+
+    //! Triangles looked at so far (the pass's work budget).
+    std::uint64_t work() const { return work_; }
 
 private:
     bool spans_many(std::uint32_t t) const
@@ -149,6 +153,7 @@ private:
     std::vector<std::uint32_t> big_; // triangles over more than 4 cells on an axis: met by every query
     std::vector<std::uint32_t> stamp_;
     std::uint32_t now_ = 0;
+    std::uint64_t work_ = 0;
 };
 
 } // namespace
@@ -341,12 +346,17 @@ UntangleResult untangle(const UntangleInput& in, const std::vector<std::pair<std
         return true;
     };
 
+    // A bound on the triangles looked at (a few seconds at most): the pass is an extra, and a
+    // graded mesh with many triangles over several cells makes each look dearer.
+    const std::uint64_t budget = 200'000'000ull;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> work = pairs;
-    for (int sweep = 0; sweep < 4 && !work.empty(); ++sweep)
+    for (int sweep = 0; sweep < 4 && !work.empty() && grid.work() < budget; ++sweep)
     {
         bool changed = false;
         for (const auto& [a, b] : work)
         {
+            if (grid.work() >= budget)
+                break;
             if (!intersect::triangles_cross(V, T[a], T[b]))
                 continue;
             bool done = false;

@@ -61,7 +61,8 @@ struct MeshOptions
     //! After the retries, a local pass on the crossing pairs left: interior vertices moved onto
     //! the background of their patch and interior edges swapped, each change kept only if the
     //! triangles it touches cross fewer others (exact test) with no angle made worse than
-    //! min(before, 20°). Needs crossing_retries > 0 (it runs on the crossing check's pairs).
+    //! min(before, 20°). Needs crossing_retries > 0 (it runs on the crossing check's pairs);
+    //! skipped where more than 2 % of the triangles (at least 64 pairs) cross, as the retries are.
     bool untangle = true;
     //! Round every output position to a float32 value before the crossing check, so the
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a

@@ -40,7 +40,7 @@ struct UntangleResult
 //! Removes what it can of the crossing pairs \p pairs (triangle indices) of the mesh; the
 //! caller checks the whole mesh again afterwards. Changes only triangles near the pairs; a
 //! change is kept only if the triangles it touches cross strictly fewer triangles than before
-//! (counted exactly) and keep their orientation.
+//! (counted exactly) and keep their orientation. Stops after looking at 2e8 triangles.
 UntangleResult untangle(const UntangleInput& in, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& pairs);
 
 } // namespace engine::detail
