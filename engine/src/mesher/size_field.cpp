@@ -184,7 +184,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     if (features.patch_of_facet.size() != s.facet_count())
         throw InvalidInput("compute_size_field: the features do not belong to this surface");
     for (const double x : {options.h, options.h_min, options.h_max, options.chord_tolerance,
-                           options.elements_per_radian, options.gradation, options.curve_tolerance})
+                           options.elements_per_radian, options.gradation, options.curve_tolerance, options.narrow_h_min})
         if (!std::isfinite(x))
             throw InvalidInput("compute_size_field: options must be finite");
     progress.begin_phase("size field", 4);
