@@ -1000,16 +1000,20 @@ std::uint32_t Mesher::front_add(std::uint32_t a, std::uint32_t b)
     e.fails = 0;
     e.alive = true;
     const Vec3 m = 0.5 * (pos_[a] + pos_[b]);
-    const double reach = 0.5 * glm::length(pos_[b] - pos_[a]);
-    e.level = level_of(reach);
-    Grid& g = grids_[e.level];
-    g.front_reach = std::max(g.front_reach, reach);
-    e.cell = cell_of(g, m);
-    e.prev = invalid_id;
-    e.next = g.ghead[e.cell];
-    if (e.next != invalid_id)
-        fe_[e.next].prev = id;
-    g.ghead[e.cell] = id;
+    e.prev = e.next = e.cell = invalid_id;
+    e.level = 0;
+    if (!grids_.empty()) // none after the fronts (compact()): the edge is in no grid
+    {
+        const double reach = 0.5 * glm::length(pos_[b] - pos_[a]);
+        e.level = level_of(reach);
+        Grid& g = grids_[e.level];
+        g.front_reach = std::max(g.front_reach, reach);
+        e.cell = cell_of(g, m);
+        e.next = g.ghead[e.cell];
+        if (e.next != invalid_id)
+            fe_[e.next].prev = id;
+        g.ghead[e.cell] = id;
+    }
     fmap_[dkey(a, b)] = id;
     ++front_alive_;
     return id;
@@ -1024,7 +1028,10 @@ void Mesher::front_remove(std::uint32_t id)
     if (e.prev != invalid_id)
         fe_[e.prev].next = e.next;
     else
-        grids_[e.level].ghead[e.cell] = e.next;
+    {
+        if (!grids_.empty() && e.cell != invalid_id)
+            grids_[e.level].ghead[e.cell] = e.next;
+    }
     if (e.next != invalid_id)
         fe_[e.next].prev = e.prev;
     fmap_.erase(dkey(e.a, e.b));
