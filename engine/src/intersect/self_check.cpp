@@ -251,8 +251,8 @@ void box_pairs(std::vector<Box>& boxes, const std::function<void(const Box&, con
         is_big[x.info()] = 1;
     }
     auto big_info = [&](std::uint32_t f) { return f < is_big.size() && is_big[f]; };
-    std::vector<Box> others(boxes);
-    CGAL::box_intersection_d(big.begin(), big.end(), others.begin(), others.end(), [&](const Box& x, const Box& y) {
+    // (box_intersection_d reorders its ranges: the grid pass above is done with this order)
+    CGAL::box_intersection_d(big.begin(), big.end(), boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
         if (x.info() == y.info() || (big_info(y.info()) && x.info() > y.info()))
             return;
         cb(x, y);

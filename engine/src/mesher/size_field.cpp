@@ -349,21 +349,21 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     // the narrow rule), while curvature below h_min only costs accuracy. Not the default: on
     // the corpus at diagonal/40 it fires on 40-odd models (CAD slivers) and made two worse
     // (thingi10k/61459: 2 -> 406 crossing pairs; libigl/camelhead 0 -> 3).
-    std::vector<double> before_narrow;
+    const double narrow_floor = options.narrow_h_min > 0.0 ? std::min(out.h_min, options.narrow_h_min) : out.h_min;
+    std::vector<double> before_narrow; // only when the narrow rule has a floor of its own
     if (options.narrow_factor > 0.0)
     {
-        before_narrow = h;
+        if (narrow_floor < out.h_min)
+            before_narrow = h;
         limited += narrow_patches(s, features, options.narrow_factor, out.h_max, h, progress);
     }
-    const double narrow_floor = options.narrow_h_min > 0.0 ? std::min(out.h_min, options.narrow_h_min) : out.h_min;
     double lowest = out.h_min;
     std::size_t narrow_below = 0;
     for (std::uint32_t v = 0; v < nv; ++v)
     {
         if (h[v] < out.h)
             ++limited;
-        const bool narrow =
-            narrow_floor < out.h_min && !before_narrow.empty() && h[v] < before_narrow[v] && h[v] < out.h_min;
+        const bool narrow = !before_narrow.empty() && h[v] < before_narrow[v] && h[v] < out.h_min;
         h[v] = std::clamp(h[v], narrow ? narrow_floor : out.h_min, out.h_max);
         if (narrow)
         {
