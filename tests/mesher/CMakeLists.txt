@@ -14,3 +14,10 @@ target_include_directories(mesher_session8_tests PRIVATE ${PROJECT_SOURCE_DIR}/e
 target_link_libraries(mesher_session8_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session8_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session8_tests PROPERTIES TIMEOUT 300)
+
+# Session 9: the other patches' triangles in the front and ear tests.
+add_executable(mesher_session9_tests session9_test.cpp)
+target_include_directories(mesher_session9_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(mesher_session9_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session9_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session9_tests PROPERTIES TIMEOUT 300)

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <map>
 #include <numeric>
 #include <queue>
 #include <string>
@@ -570,6 +571,22 @@ private:
     mutable std::uint64_t made_visits_ = 0; // triangles the two tests below looked at
     std::uint64_t made_visit_cap_ = 0;      // fallback_fill's budget of those visits
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
+    // Triangles of the patches meshed before this one, in a hashed grid (cell ocell_, keyed by
+    // cell coordinates; triangles over more than 64 cells in obig_): a new triangle of this
+    // patch must not cross them (two patches close together, or meeting at an acute angle).
+    std::unordered_map<std::uint64_t, std::uint32_t> ohead_;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> oent_; // (triangle, next entry)
+    std::vector<std::uint32_t> obig_;
+    double ocell_ = 0.0;
+    mutable std::uint64_t other_tests_ = 0, other_refused_ = 0;
+    bool other_off_ = false; // the ear clipping's second try of each pass: without that test
+    void other_insert(std::size_t first_tri);
+    bool crosses_other(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
+    std::uint64_t okey(const Vec3& p) const
+    {
+        const auto c = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / ocell_)) + (1 << 20)) & 0x1fffff; };
+        return c(p.x) | c(p.y) << 21 | c(p.z) << 42;
+    }
     template <class F>
     bool for_made_near(const Vec3& p, double r, F&& f) const;
     std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
@@ -913,11 +930,117 @@ void Mesher::setup_grid(std::uint32_t patch)
     }
 }
 
+void Mesher::other_insert(std::size_t first_tri)
+{
+    if (!(ocell_ > 0.0))
+        return;
+    for (std::size_t t = first_tri; t < tris_.size(); ++t)
+    {
+        if (!talive_[t])
+            continue;
+        Vec3 lo = pos_[tris_[t][0]], hi = lo;
+        for (int k = 1; k < 3; ++k)
+        {
+            lo = glm::min(lo, pos_[tris_[t][k]]);
+            hi = glm::max(hi, pos_[tris_[t][k]]);
+        }
+        double cells = 1.0;
+        for (int k = 0; k < 3; ++k)
+            cells *= std::floor(hi[k] / ocell_) - std::floor(lo[k] / ocell_) + 1.0;
+        if (!(cells <= 64.0))
+        {
+            obig_.push_back(static_cast<std::uint32_t>(t));
+            continue;
+        }
+        for (double z = std::floor(lo.z / ocell_); z <= std::floor(hi.z / ocell_); z += 1.0)
+            for (double y = std::floor(lo.y / ocell_); y <= std::floor(hi.y / ocell_); y += 1.0)
+                for (double x = std::floor(lo.x / ocell_); x <= std::floor(hi.x / ocell_); x += 1.0)
+                {
+                    const std::uint64_t key = okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_));
+                    auto [it, fresh] = ohead_.try_emplace(key, invalid_id);
+                    oent_.push_back({static_cast<std::uint32_t>(t), it->second});
+                    it->second = static_cast<std::uint32_t>(oent_.size() - 1);
+                }
+    }
+}
+
+bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
+{
+    // Exact: the triangle t crosses a live triangle of a patch meshed before this one.
+    if (other_off_ || (ohead_.empty() && obig_.empty()))
+        return false;
+    Vec3 lo = pos_[t[0]], hi = lo;
+    for (int k = 1; k < 3; ++k)
+    {
+        lo = glm::min(lo, pos_[t[k]]);
+        hi = glm::max(hi, pos_[t[k]]);
+    }
+    auto test = [&](std::uint32_t u)
+    {
+        if (!talive_[u] || tpatch_[u] == patch_)
+            return false;
+        const Tri& v = tris_[u];
+        for (int k = 0; k < 3; ++k)
+        {
+            const double a = std::min({pos_[v[0]][k], pos_[v[1]][k], pos_[v[2]][k]});
+            const double b = std::max({pos_[v[0]][k], pos_[v[1]][k], pos_[v[2]][k]});
+            if (b < lo[k] || a > hi[k])
+                return false;
+        }
+        ++other_tests_;
+        if (!intersect::triangles_cross(pos_, t, v))
+            return false;
+        if (debug_ && other_refused_ < 40)
+        {
+            std::fprintf(stderr, "patch %u: triangle %u %u %u crosses %u (patch %u, kinds %d%d%d):", patch_, t[0], t[1], t[2], u,
+                         tpatch_[u], kind_[v[0]], kind_[v[1]], kind_[v[2]]);
+            for (int k = 0; k < 3; ++k)
+                std::fprintf(stderr, " (%.5g %.5g %.5g)", pos_[t[k]].x, pos_[t[k]].y, pos_[t[k]].z);
+            std::fprintf(stderr, " x");
+            for (int k = 0; k < 3; ++k)
+                std::fprintf(stderr, " (%.5g %.5g %.5g)", pos_[v[k]].x, pos_[v[k]].y, pos_[v[k]].z);
+            std::fprintf(stderr, "\n");
+        }
+        if (all)
+            all->push_back(u);
+        return !all;
+    };
+    for (const std::uint32_t u : obig_)
+        if (test(u))
+            return true;
+    double cells = 1.0;
+    for (int k = 0; k < 3; ++k)
+        cells *= std::floor(hi[k] / ocell_) - std::floor(lo[k] / ocell_) + 1.0;
+    if (cells > 4096.0)
+    {
+        // A huge candidate (a last-resort ear across a large loop): every entry once.
+        for (const auto& [u, next] : oent_)
+            if (test(u))
+                return true;
+        return all && !all->empty();
+    }
+    for (double z = std::floor(lo.z / ocell_); z <= std::floor(hi.z / ocell_); z += 1.0)
+        for (double y = std::floor(lo.y / ocell_); y <= std::floor(hi.y / ocell_); y += 1.0)
+            for (double x = std::floor(lo.x / ocell_); x <= std::floor(hi.x / ocell_); x += 1.0)
+            {
+                const auto it = ohead_.find(okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_)));
+                if (it == ohead_.end())
+                    continue;
+                for (std::uint32_t e = it->second; e != invalid_id; e = oent_[e].second)
+                    if (test(oent_[e].first))
+                        return true;
+            }
+    return all && !all->empty();
+}
+
 bool Mesher::crosses_made(const Tri& t, std::vector<std::uint32_t>* all) const
 {
-    // Exact: the triangle t (its corners in pos_) crosses a live triangle of this patch.
+    // Exact: the triangle t (its corners in pos_) crosses a live triangle of this patch, or
+    // of a patch meshed before it.
+    if (crosses_other(t, all) && !all)
+        return true;
     if (grids_.empty())
-        return false;
+        return all && !all->empty();
     const Vec3 g = (pos_[t[0]] + pos_[t[1]] + pos_[t[2]]) / 3.0;
     const double r = std::max({glm::length(pos_[t[0]] - g), glm::length(pos_[t[1]] - g), glm::length(pos_[t[2]] - g)});
     return for_made_near(g, r, [&](std::uint32_t u)
@@ -1318,6 +1441,10 @@ bool Mesher::advance(std::uint32_t id)
     const double L = glm::length(B - A);
     if (!(L > 0.0))
         return false;
+    // The first two tries of an edge refuse triangles that cross another patch's; the later
+    // ones do not (two patches that touch along a line, thingi10k/96582: a refusal there only
+    // leaves the front stuck, and the ear clipping fills it worse).
+    const bool check_other = fe_[id].fails < 2;
     Vec3 n = nrm_[a] + nrm_[b];
     if (glm::dot(n, n) < 1e-12)
         n = nrm_[a];
@@ -1485,8 +1612,16 @@ bool Mesher::advance(std::uint32_t id)
             new_tried = true;
             why_ = 0;
             // Nor on (or a triangle over) the part of the patch that is meshed already.
-            const bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n) &&
-                            !on_made_triangle(newp, (A + B + newp) / 3.0, 0.1 * s);
+            bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n) &&
+                      !on_made_triangle(newp, (A + B + newp) / 3.0, 0.1 * s);
+            if (ok && check_other && !(ohead_.empty() && obig_.empty()))
+            {
+                pos_.push_back(newp);
+                const bool crossing = crosses_other({a, b, static_cast<std::uint32_t>(pos_.size() - 1)});
+                pos_.pop_back();
+                if (crossing)
+                    ok = false, why_ = 8, ++other_refused_;
+            }
             if (debug)
                 whys_ += " new:" + std::to_string(why_);
             if (ok)
@@ -1503,8 +1638,10 @@ bool Mesher::advance(std::uint32_t id)
             break;
         const Cand& c = cands[i];
         why_ = 0;
-        const bool ok = valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n) &&
-                        !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s);
+        bool ok = valid(a, b, c.v, pa, pb, c.p, false, pos_[c.v], n) &&
+                  !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s);
+        if (ok && check_other && crosses_other({a, b, c.v}))
+            ok = false, why_ = 8, ++other_refused_;
         if (debug)
             whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
         if (ok)
@@ -1894,14 +2031,20 @@ void Mesher::fallback_fill()
                 // not lie on or cross the triangles made, pass 3 the best-shaped ear left.
                 int best_pass = -1;
                 bool fanned = false;
-                for (int pass = 0; pass < 4 && best < 0 && !fanned; ++pass)
+                // Passes 0-2 go twice: first refusing ears that cross another patch's
+                // triangles, then (other_off_) as before that test existed.
+                for (int step = 0; step < 7 && best < 0 && !fanned; ++step)
                 {
+                    const int pass = step < 3 ? step : step < 6 ? step - 3 : 3;
+                    other_off_ = step >= 3 && step < 6;
                     // Before an unchecked ear: a checked fan from the loop's centre.
-                    if (pass == 3 && fan_loop(loop, ln, true))
+                    if (pass == 3 && (fan_loop(loop, ln, true) || (other_off_ = true, fan_loop(loop, ln, true))))
                     {
+                        other_off_ = false;
                         fanned = true;
                         break;
                     }
+                    other_off_ = step >= 3 && step < 6;
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
@@ -1967,6 +2110,7 @@ void Mesher::fallback_fill()
                         }
                     }
                 }
+                other_off_ = false;
                 if (fanned)
                 {
                     progress = true;
@@ -2313,11 +2457,30 @@ void Mesher::mesh_patches()
 {
     prog_.begin_phase("fronts", 0);
     ecount_.reserve(4 * pos_.size() + 1024);
+    // The other patches' grid: cells of the target size (at least a thousandth of the model's
+    // extent, so a tiny h cannot make the keys wrap).
+    if (opt_.check_other_patches)
+    {
+        Vec3 lo(1e300), hi(-1e300);
+        for (const Vec3& p : bg_.positions)
+        {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        const double ext = bg_.positions.empty() ? 0.0 : std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+        ocell_ = std::max({2.0 * size_.h, 1e-3 * ext, 1e-300});
+        if (!std::isfinite(ocell_) || !(ext / ocell_ < 1e6))
+            ocell_ = 0.0;
+    }
     for (std::uint32_t p = 0; p < feat_.patch_count; ++p)
     {
         prog_.throw_if_stopped();
+        const std::size_t first = tris_.size();
         mesh_patch(p);
+        other_insert(first);
     }
+    report_.set_count("other_patch_tests", static_cast<double>(other_tests_));
+    report_.set_count("other_patch_refusals", static_cast<double>(other_refused_));
 }
 
 // ------------------------------------------------------------------------------ improvement
@@ -3099,6 +3262,38 @@ void Mesher::improve()
                     std::fprintf(stderr, "\n");
                 }
         std::fprintf(stderr, "crossing pairs %s: %zu, folds %zu\n", when, pairs.size(), folds.size());
+        {
+            // What made the triangles of the pairs: same or other patch, and the maker (front,
+            // ear pass, fan, flat) of each side.
+            std::map<std::string, int> tally;
+            auto maker = [&](std::uint32_t t) -> std::string
+            {
+                if (t >= tinfo_.size())
+                    return "?";
+                const std::string& s = tinfo_[t];
+                const auto colon = s.find(':');
+                std::string m = s.substr(0, colon);
+                const auto pass = s.find("pass ");
+                if (m == "ear" && pass != std::string::npos)
+                    m += s.substr(pass + 5, 1);
+                return m;
+            };
+            for (const auto& [a, b] : pairs)
+            {
+                std::string ma = maker(a), mb = maker(b);
+                if (mb < ma)
+                    std::swap(ma, mb);
+                ++tally[std::string(tpatch_[a] == tpatch_[b] ? "same " : "other ") + ma + "+" + mb];
+            }
+            for (std::uint32_t t = 0; t < tris_.size(); ++t)
+                if (talive_[t] && intersect::degenerate(pos_, tris_[t]))
+                    ++tally["degenerate " + maker(t)];
+                else if (talive_[t] && min_angle_cos(pos_[tris_[t][0]], pos_[tris_[t][1]], pos_[tris_[t][2]]) > 0.99985)
+                    ++tally["below 1 degree " + maker(t) + " kinds " + std::to_string(kind_[tris_[t][0]]) +
+                            std::to_string(kind_[tris_[t][1]]) + std::to_string(kind_[tris_[t][2]])];
+            for (const auto& [k, n] : tally)
+                std::fprintf(stderr, "   %s: %d\n", k.c_str(), n);
+        }
         if (std::string(when) == "after the fronts")
             for (std::size_t i = 0; i < pairs.size() && i < 10; ++i)
                 for (const std::uint32_t t : {pairs[i].first, pairs[i].second})

@@ -64,6 +64,10 @@ struct MeshOptions
     //! min(before, 20°). Needs crossing_retries > 0 (it runs on the crossing check's pairs);
     //! skipped where more than 2 % of the triangles (at least 64 pairs) cross, as the retries are.
     bool untangle = true;
+    //! A front triangle (and a checked ear or fan) must not cross the triangles of the patches
+    //! meshed before its own (exact test): two patches close together, or meeting at an acute
+    //! angle, are otherwise meshed blind to each other.
+    bool check_other_patches = true;
     //! Round every output position to a float32 value before the crossing check, so the
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
     //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0
