@@ -593,6 +593,9 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     // The same check on a double mesh rounded afterwards: what an unrounded run wrote.
     MeshOptions d = o;
     d.round_to_float = false;
+    // (Session 9: the rabbit's crossing pairs were between patches; the other-patch test now
+    // avoids them, so this derivation runs without it, as session 7's mesher did.)
+    d.check_other_patches = false;
     const MeshResult rd = mesh_surface(rr.surface, d);
     IndexedSoup rounded = rd.surface;
     for (Vec3& p : rounded.positions)

@@ -41,3 +41,29 @@ TEST_CASE("mesher: ears and fronts refuse triangles that cross another patch's",
     CHECK(without.report.count("other_patch_tests") == 0);
     CHECK(without.quality.self_intersecting_pairs > 0);
 }
+
+TEST_CASE("mesher: feature curves far shorter than the size merge their end corners", "[mesher][corpus]")
+{
+    // thingi10k/61459: three corners within 1e-5 of each other (h = 2.1); the fronts made
+    // needles between them that crossed (2 pairs). thingi10k/68254: ears across three corners
+    // of a sliver patch became degenerate once rounded to float32 (2 degenerate facets).
+    for (const char* name : {"61459", "68254"})
+    {
+        const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/" + name + ".stl";
+        REQUIRE(std::filesystem::exists(path));
+        const RepairRun rr = run_repair(read_model(path));
+        MeshOptions o;
+        o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
+        const MeshResult r = mesh_surface(rr.surface, o);
+        CAPTURE(name, r.report.count("tiny_curves_merged"), r.quality.self_intersecting_pairs, r.quality.min_angle);
+        CHECK(r.report.count("tiny_curves_merged") > 0);
+        CHECK(r.quality.self_intersecting_pairs == 0);
+        const Diagnosis d = diagnose(r.surface);
+        CHECK(d.degenerate_facets == 0);
+        CHECK(d.boundary_edges == 0);
+        CHECK(d.nonmanifold_edges == 0);
+        CHECK(d.inconsistent_edges == 0);
+        CHECK(r.quality.hausdorff_relative < 0.001);
+        CHECK(double(r.quality.min_angle_below_30) <= 0.005 * double(r.quality.triangles));
+    }
+}

@@ -741,8 +741,63 @@ void Mesher::discretize_curves()
         ++ends[ukey(c.vertices.front(), c.vertices.back())];
     curves_.resize(feat_.curves.size());
     std::size_t pinned_nodes = 0;
+    // Curves far shorter than the size there (under 1 % of it: a CAD export's corners 1e-5
+    // apart, thingi10k/61459) cannot be meshed with good triangles and hold no shape at this
+    // size: their end corners become one node (union-find over the background vertices), and
+    // the curve is left out.
+    std::unordered_map<std::uint32_t, std::uint32_t> merged; // background vertex -> its representative
+    auto rep = [&](std::uint32_t v)
+    {
+        for (auto it = merged.find(v); it != merged.end() && it->second != v; it = merged.find(v))
+            v = it->second;
+        return v;
+    };
+    std::vector<std::uint8_t> tiny(feat_.curves.size(), 0);
+    for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
+    {
+        const FeatureCurve& fc = feat_.curves[ci];
+        double len = 0.0;
+        for (std::size_t i = 0; i + 1 < fc.vertices.size(); ++i)
+            len += glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
+        const double hh = std::min(H[fc.vertices.front()], H[fc.vertices.back()]);
+        if (!(len < 0.01 * hh))
+            continue;
+        tiny[ci] = 1;
+        const std::uint32_t a = rep(fc.vertices.front()), b = rep(fc.vertices.back());
+        if (a != b)
+            merged[std::max(a, b)] = std::min(a, b);
+    }
+    std::size_t tiny_curves = 0;
+    for (const std::uint8_t t : tiny)
+        tiny_curves += t;
+    if (tiny_curves > 0)
+    {
+        ends.clear();
+        for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
+            if (!tiny[ci])
+                ++ends[ukey(rep(feat_.curves[ci].vertices.front()), rep(feat_.curves[ci].vertices.back()))];
+    }
+    // Which patches a curve bounds, and in which direction their fronts run.
+    auto add_sides = [&](std::uint32_t ci)
+    {
+        const FeatureCurve& fc = feat_.curves[ci];
+        const std::uint32_t e = fc.edges.front();
+        const EdgeTable& et = feat_.edges;
+        for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
+        {
+            const std::uint32_t use = et.uses[u];
+            const std::uint32_t f = EdgeTable::facet(use);
+            const bool fwd = bg_.triangles[f][EdgeTable::corner(use)] == fc.vertices[0];
+            auto& list = sides_[feat_.patch_of_facet[f]];
+            const bool dup = std::any_of(list.begin(), list.end(), [&](const Side& s)
+                                         { return s.curve == ci && s.forward == fwd; });
+            if (!dup)
+                list.push_back({ci, fwd});
+        }
+    };
     auto end_node = [&](std::uint32_t bv)
     {
+        bv = rep(bv);
         if (node_of_bg_vertex_[bv] == invalid_id)
             node_of_bg_vertex_[bv] = add_vertex(P[bv], Vec3(0.0), curve_h(P[bv], H[bv]), 2);
         return node_of_bg_vertex_[bv];
@@ -753,6 +808,19 @@ void Mesher::discretize_curves()
         Curve& c = curves_[ci];
         const std::size_t m = fc.vertices.size();
         c.cum.assign(m, 0.0);
+        if (tiny[ci])
+        {
+            // One node at both ends: no front edge, no feature edge (its patches' fronts skip it).
+            for (std::size_t i = 0; i + 1 < m; ++i)
+                c.cum[i + 1] = c.cum[i] + glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
+            const std::uint32_t v = end_node(fc.vertices.front());
+            c.nodes = {v, v};
+            c.seg = {0, static_cast<std::uint32_t>(m - 2)};
+            c.arc = {0.0, c.cum.back()};
+            add_sides(ci);
+            prog_.advance();
+            continue;
+        }
         std::vector<double> integral(m, 0.0);
         for (std::size_t i = 0; i + 1 < m; ++i)
         {
@@ -774,8 +842,8 @@ void Mesher::discretize_curves()
             }
             integral[i + 1] = integral[i] + len * sum / ns;
         }
-        const bool loop = fc.vertices.front() == fc.vertices.back();
-        const int nmin_curve = loop ? 3 : (ends[ukey(fc.vertices.front(), fc.vertices.back())] > 1 ? 2 : 1);
+        const bool loop = rep(fc.vertices.front()) == rep(fc.vertices.back());
+        const int nmin_curve = loop ? 3 : (ends[ukey(rep(fc.vertices.front()), rep(fc.vertices.back()))] > 1 ? 2 : 1);
         // Nodes at equal ∫ds/h between pinned polyline vertices (first the two ends). Where a
         // chord leaves the polyline by more than the tolerance, its farthest polyline vertex is
         // pinned and the pieces are redistributed: the curve is followed to within tol.
@@ -865,26 +933,14 @@ void Mesher::discretize_curves()
         c.arc.push_back(c.cum.back());
         for (std::size_t k = 0; k + 1 < c.nodes.size(); ++k)
             feature_edges_.insert(ukey(c.nodes[k], c.nodes[k + 1]));
-        // Which patches the curve bounds, and in which direction their fronts run.
-        const std::uint32_t e = fc.edges.front();
-        const EdgeTable& et = feat_.edges;
-        for (std::uint32_t u = et.offsets[e]; u < et.offsets[e + 1]; ++u)
-        {
-            const std::uint32_t use = et.uses[u];
-            const std::uint32_t f = EdgeTable::facet(use);
-            const bool fwd = bg_.triangles[f][EdgeTable::corner(use)] == fc.vertices[0];
-            auto& list = sides_[feat_.patch_of_facet[f]];
-            const bool dup = std::any_of(list.begin(), list.end(), [&](const Side& s)
-                                         { return s.curve == ci && s.forward == fwd; });
-            if (!dup)
-                list.push_back({ci, fwd});
-        }
+        add_sides(ci);
         prog_.advance();
         if ((ci & 255u) == 0)
             prog_.throw_if_stopped();
     }
     report_.set_count("curve_nodes", static_cast<double>(pos_.size()));
     report_.set_count("curve_pinned_nodes", static_cast<double>(pinned_nodes));
+    report_.set_count("tiny_curves_merged", static_cast<double>(tiny_curves));
 }
 
 // ------------------------------------------------------------------------------ front
@@ -2245,6 +2301,8 @@ void Mesher::mesh_patch(std::uint32_t patch)
         area += 0.5 * glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
                                              bg_.positions[t[2]] - bg_.positions[t[0]]));
     }
+    if (initial == 0 && !sides_[patch].empty())
+        return; // bounded only by curves merged into corners (tiny_curves_merged): no area to mesh
     if (initial == 0)
     {
         // A closed smooth patch (sphere, torus): seed it with one triangle of the target size
