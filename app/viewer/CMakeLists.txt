@@ -32,6 +32,7 @@ add_executable(surfmend
   main.cpp
   options.cpp
   viewer.cpp
+  ui_driver.cpp
   panels/file_browser.cpp
   panels/mesher_panel.cpp
   panels/side_panel.cpp

@@ -189,6 +189,7 @@ std::string capture_report_json(const CaptureInfo& info)
     {
         j["model"] = nullptr;
     }
+    j["browser"] = {{"visible", info.browser_visible}, {"dir", info.browser_dir}, {"name", info.browser_name}};
     return j.dump(2) + "\n";
 }
 

@@ -54,6 +54,9 @@ struct CaptureInfo
     StageOverlayInfo overlay;
     //! Parts / zones / shells coloured (0 unless a group colour mode is drawn).
     std::size_t group_count = 0;
+    //! File -> Open / Export: whether the browser window shows, its folder and name field.
+    bool browser_visible = false;
+    std::string browser_dir, browser_name;
 };
 
 //! The sidecar as JSON text.

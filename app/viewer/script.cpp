@@ -328,6 +328,12 @@ Command parse_line(std::string_view line, const std::string& where)
         command.op = word == "open" ? Command::Op::Open : word == "drop" ? Command::Op::Drop : Command::Op::Screenshot;
         command.text = std::string(argument);
     }
+    else if (word == "click")
+    {
+        need_argument("click ITEM (e.g. File, File/Open..., browser/Open, browser/entry/NAME)");
+        command.op = Command::Op::Click;
+        command.text = std::string(argument);
+    }
     else if (word == "view")
     {
         need_argument("view iso|x|y|z");

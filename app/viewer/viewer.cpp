@@ -27,6 +27,7 @@
 #include "viewer/render/scene_target.h"
 #include "viewer/render/screenshot.h"
 #include "viewer/render/shaders.h"
+#include "viewer/ui_driver.h"
 
 namespace app {
 
@@ -295,6 +296,7 @@ int Viewer::loop()
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
+        ui_driver::begin_frame(); // a script's mouse, where the backend puts GLFW's
         ImGui::NewFrame();
         view_x_ = std::min(panel_.width, static_cast<float>(win_width) - 1.0f);
         view_w_ = std::max(static_cast<float>(win_width) - view_x_ - tools_.width, 1.0f);
@@ -305,6 +307,9 @@ int Viewer::loop()
         apply(tools_.draw(state_));
         if (const auto choice = browser_.draw(state_.session))
             handle_file_choice(*choice);
+        ui_driver::end_frame();
+        if (!ui_driver::failure().empty() && !exit_code_)
+            report_failure(click_where_, ui_driver::failure());
         const std::optional<std::string> capture_path = step_batch();
         ImGui::Render();
         const double ui_ms = ms_since(frame_start);
@@ -723,7 +728,7 @@ std::optional<std::string> Viewer::step_batch()
     if (held && (preview_job_ || state_.session.mesh_live()->snapshot.revision() != preview_revision_ ||
                  preview_cache_->pending()))
         return std::nullopt;
-    if (!batch_ || exit_code_ || orbit_left_ > 0 || state_.load_job || dropped_path_ || (state_.session.busy() && !held) ||
+    if (!batch_ || exit_code_ || orbit_left_ > 0 || ui_driver::busy() || state_.load_job || dropped_path_ || (state_.session.busy() && !held) ||
         pick_request_ || cache_->revision() != state_.session.document().revision() || cache_->pending() ||
         cache_->groups_pending() || (held && preview_cache_->pending()))
         return std::nullopt; // a load, a job, a pick or an upload in progress: wait for it
@@ -749,6 +754,10 @@ std::optional<std::string> Viewer::step_batch()
             on_drop(window_, 1, paths);
             return std::nullopt;
         }
+        case Command::Op::Click:
+            click_where_ = command.where;
+            ui_driver::click(command.text);
+            return std::nullopt;
         case Command::Op::Recent:
         {
             const std::string error = open_recent(command.ids[0] - 1);
@@ -813,6 +822,9 @@ bool Viewer::capture(const std::string& path, int fb_width, int fb_height)
     info.draw = state_.session.document().draw_data().get();
     info.view = state_.view;
     info.showing_before = cache_->showing_before();
+    info.browser_visible = browser_.visible;
+    info.browser_dir = browser_.dir;
+    info.browser_name = browser_.name.data();
     info.overlay = cache_->overlay();
     info.group_count = cache_->has_groups(state_.view.color_mode) ? cache_->group_count() : 0;
     info.mesh_live = state_.session.mesh_live().get();
@@ -976,11 +988,18 @@ void Viewer::draw_menu()
     std::string dir;
     if (model)
         dir = std::filesystem::path(model->path).parent_path().string();
-    if (ImGui::BeginMenu("File"))
+    const bool file_menu = ImGui::BeginMenu("File");
+    if (!file_menu)
+        ui_driver::note("File"); // (once open, ImGui's last item is the menu's window)
+    if (file_menu)
     {
-        if (ImGui::MenuItem("Open..."))
+        const bool open = ImGui::MenuItem("Open...");
+        ui_driver::note("File/Open...");
+        if (open)
             browser_.show(FileChoice::Mode::Open, dir);
-        if (ImGui::MenuItem("Export...", nullptr, false, model != nullptr && !session.busy()))
+        const bool save = ImGui::MenuItem("Export...", nullptr, false, model != nullptr && !session.busy());
+        ui_driver::note("File/Export...");
+        if (save)
             browser_.show(FileChoice::Mode::Export, dir);
         if (ImGui::MenuItem("Export report...", nullptr, false, model != nullptr))
             browser_.show(FileChoice::Mode::ExportReport, dir);

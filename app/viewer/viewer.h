@@ -101,6 +101,7 @@ private:
     ToolsPanel tools_;
     FileBrowser browser_;
     std::optional<PickRequest> pick_request_;
+    std::string click_where_; //!< the script line of the `click` under way (for its failure)
     bool view_press_ = false; //!< the left button went down over the 3D view
     bool box_drag_ = false;   //!< that press is a box selection
     std::unique_ptr<render::Picker> picker_;

@@ -786,3 +786,70 @@ add_test(NAME viewer_recent_not_in_scripts
          COMMAND sh -c "rm -rf \"$0/home\" && mkdir -p \"$0/home\" && HOME=\"$0/home\" XDG_CONFIG_HOME=\"$0/home/xdg\" \"$@\" && test ! -e \"$0/home/.config/surfmend/recent.txt\" && test ! -e \"$0/home/xdg/surfmend/recent.txt\""
                  ${s8_dir} ${XVFB} $<TARGET_FILE:surfmend> --script ${s8_dir}/recent_write.txt)
 set_tests_properties(viewer_recent_not_in_scripts PROPERTIES LABELS gui TIMEOUT 120)
+
+# --- Session 9 (viewer9): File -> Open through the ImGui browser, clicked by the script's mouse
+# ----------------------------------------------------------------------------------------------
+# `click ITEM` moves ImGui's mouse onto a widget and clicks it (app/viewer/ui_driver.h): the
+# menu, the browser's Up button, its list entries (scrolled to with the wheel) and its Open
+# button run their own code, as for a user's clicks. From a corpus model in trimesh/: File ->
+# Open (the browser starts in the model's folder), Up, thingi10k/ (111 entries: 88566.stl is
+# below the visible part), the file, Open.
+set(s9_dir ${CMAKE_CURRENT_BINARY_DIR}/session9)
+file(MAKE_DIRECTORY ${s9_dir})
+set(CORPUS_DIR ${SURFMEND_SHARED_DIR}/data/models)
+set(BROWSE_START ${CORPUS_DIR}/trimesh/octagonal_pocket.stl)
+set(BROWSE_MODEL thingi10k/88566.stl)
+file(WRITE ${s9_dir}/browse_open.txt
+"# written by tests/app/CMakeLists.txt
+open ${BROWSE_START}
+expect-facets 3262
+click File
+click File/Open...
+screenshot ${s9_dir}/browse_start.png
+click browser/Up
+click browser/entry/thingi10k
+click browser/entry/88566.stl
+screenshot ${s9_dir}/browse_chosen.png
+click browser/Open
+screenshot ${s9_dir}/browse_opened.png
+quit
+")
+add_test(NAME viewer_browse_open COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s9_dir}/browse_open.txt)
+set_tests_properties(viewer_browse_open PROPERTIES LABELS gui TIMEOUT 180 FIXTURES_SETUP viewer_browse_open)
+if(can_check_pixels)
+  add_test(NAME viewer_browse_start
+           COMMAND ${CHECK_SESSION} browser ${s9_dir}/browse_start.png --visible --dir-suffix trimesh)
+  add_test(NAME viewer_browse_chosen
+           COMMAND ${CHECK_SESSION} browser ${s9_dir}/browse_chosen.png --visible --dir-suffix thingi10k
+                   --name 88566.stl)
+  # The chosen model is the one loaded (its MANIFEST facet count, all drawn) and in the picture.
+  add_test(NAME viewer_browse_opened
+           COMMAND ${CHECK_SESSION} browser ${s9_dir}/browse_opened.png --closed --manifest ${CORPUS_DIR}/MANIFEST.json
+                   --model ${BROWSE_MODEL})
+  add_test(NAME viewer_browse_opened_pixels COMMAND ${CHECK_SCREENSHOT} ${s9_dir}/browse_opened.png)
+  set_tests_properties(viewer_browse_start viewer_browse_chosen viewer_browse_opened viewer_browse_opened_pixels
+                       PROPERTIES LABELS gui TIMEOUT 60 FIXTURES_REQUIRED viewer_browse_open)
+endif()
+# A file the browser lists (a model extension) that is not a model: chosen and opened through
+# the browser, it gives the reader's one-line message naming it (exit 2 in a script), no crash.
+# The session starts with no model: the browser opens in the working folder.
+file(MAKE_DIRECTORY ${s9_dir}/browse/bad)
+file(WRITE ${s9_dir}/browse/bad/not_a_model.stl "this is a text file, not an STL\n")
+file(WRITE ${s9_dir}/browse_bad.txt
+"# written by tests/app/CMakeLists.txt
+click File
+click File/Open...
+click browser/entry/bad
+click browser/entry/not_a_model.stl
+click browser/Open
+quit
+")
+add_test(NAME viewer_browse_not_a_model
+         COMMAND ${EXPECT_EXIT} 2 "^surfmend: .*bad/not_a_model\\.stl" ${XVFB} $<TARGET_FILE:surfmend> --script ${s9_dir}/browse_bad.txt)
+set_tests_properties(viewer_browse_not_a_model PROPERTIES LABELS gui TIMEOUT 120 WORKING_DIRECTORY ${s9_dir}/browse)
+# An item that never shows: the click gives up with a message naming it.
+file(WRITE ${s9_dir}/browse_missing.txt "click File\nclick File/Open...\nclick browser/entry/no_such_entry.stl\nquit\n")
+add_test(NAME viewer_click_missing_item
+         COMMAND ${EXPECT_EXIT} 2 "^surfmend: .*browse_missing\\.txt:3: click: no item 'browser/entry/no_such_entry\\.stl'"
+                 ${XVFB} $<TARGET_FILE:surfmend> --script ${s9_dir}/browse_missing.txt)
+set_tests_properties(viewer_click_missing_item PROPERTIES LABELS gui TIMEOUT 120 WORKING_DIRECTORY ${s9_dir}/browse)

@@ -10,6 +10,11 @@
   check_session.py orbit PNG --facets N --frames F [--coarse | --full]
       the sidecar's last `orbit` turned F frames drawing fewer than N/2 facets (--coarse: the
       coarse stand-in) or all N (--full); the screenshot itself (the camera at rest) drew all N
+  check_session.py browser PNG [--visible | --closed] [--dir-suffix D] [--name N]
+                   [--manifest MANIFEST.json --model FILE]
+      the sidecar's File -> Open browser state (shown or not, its folder ends with D, its name
+      field is N); with --model: the loaded model is FILE (path ends with it) with the facet
+      count MANIFEST gives it, and all of them were drawn
 Exit 0 if every check passes, 1 otherwise.
 """
 import argparse
@@ -27,7 +32,7 @@ def meshstats(args, tool, python):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=["stats", "same-facets", "selection", "orbit"])
+    ap.add_argument("what", choices=["stats", "same-facets", "selection", "orbit", "browser"])
     ap.add_argument("files", nargs="+")
     ap.add_argument("--meshstats", default="meshstats.py")
     ap.add_argument("--python", default=sys.executable, help="python with numpy, for meshstats")
@@ -40,6 +45,12 @@ def main():
     ap.add_argument("--frames", type=int)
     ap.add_argument("--coarse", action="store_true")
     ap.add_argument("--full", action="store_true")
+    ap.add_argument("--visible", action="store_true")
+    ap.add_argument("--closed", action="store_true")
+    ap.add_argument("--dir-suffix")
+    ap.add_argument("--name")
+    ap.add_argument("--manifest")
+    ap.add_argument("--model")
     a = ap.parse_args()
     check = Checks("check_session")
 
@@ -61,6 +72,27 @@ def main():
         check(side["drawn_facets"] == a.facets, f"{side['drawn_facets']} facets in the picture at rest (expected {a.facets})")
         print(f"info orbit frames: mean {orbit['frame_mean_ms']:.1f} ms, p95 {orbit['frame_p95_ms']:.1f} ms, "
               f"max {orbit['frame_max_ms']:.1f} ms")
+    elif a.what == "browser":
+        with open(a.files[0] + ".json") as f:
+            side = json.load(f)
+        browser = side["browser"]
+        if a.visible or a.closed:
+            check(browser["visible"] == a.visible, f"browser visible = {browser['visible']} (expected {a.visible})")
+        if a.dir_suffix is not None:
+            check(browser["dir"].rstrip("/").endswith(a.dir_suffix),
+                  f"browser folder {browser['dir']} (expected .../{a.dir_suffix})")
+        if a.name is not None:
+            check(browser["name"] == a.name, f"browser name field '{browser['name']}' (expected '{a.name}')")
+        if a.model:
+            with open(a.manifest) as f:
+                entry = next(e for e in json.load(f) if e["file"] == a.model)
+            facets = entry["stats"]["facets"]
+            model = side["model"]
+            check(model is not None and model["path"].endswith("/" + a.model),
+                  f"loaded {model and model['path']} (expected .../{a.model})")
+            if model is not None:
+                check(model["facets"] == facets, f"{model['facets']} facets loaded (MANIFEST: {facets})")
+            check(side["drawn_facets"] == facets, f"{side['drawn_facets']} facets drawn (expected {facets})")
     elif a.what == "same-facets":
         out = meshstats(["facethash"] + a.files[:2], a.meshstats, a.python).split()
         hashes = out[0::2]

@@ -175,3 +175,15 @@ TEST_CASE("parse_script: drop and recent (session 8)", "[app][script]")
     CHECK_THROWS_WITH(app::parse_script("recent 0\n", "s.txt"), "s.txt:1: recent N counts from 1 (the newest)");
     CHECK_THROWS_WITH(app::parse_script("recent\n", "s.txt"), "s.txt:1: usage: recent N");
 }
+
+TEST_CASE("parse_script: click (session 9)", "[app][script]")
+{
+    const auto c = app::parse_script("click File/Open...\nclick browser/entry/my model.stl\n", "s.txt");
+    REQUIRE(c.size() == 2);
+    CHECK(c[0].op == Command::Op::Click);
+    CHECK(c[0].text == "File/Open...");
+    CHECK(c[0].where == "s.txt:1");
+    CHECK(c[1].text == "browser/entry/my model.stl"); // the rest of the line, spaces included
+    CHECK_THROWS_WITH(app::parse_script("click\n", "s.txt"),
+                      Catch::StartsWith("s.txt:1: 'click' needs an argument: click ITEM"));
+}

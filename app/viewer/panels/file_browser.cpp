@@ -5,6 +5,7 @@
 #include "imgui.h"
 
 #include "viewer/session.h"
+#include "viewer/ui_driver.h"
 
 namespace app {
 
@@ -63,7 +64,9 @@ std::optional<FileChoice> FileBrowser::draw(const Session& session)
     if (ImGui::Begin(title, &open, ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoCollapse))
     {
         ImGui::TextWrapped("%s", dir.c_str());
-        if (ImGui::Button("Up"))
+        const bool up = ImGui::Button("Up");
+        ui_driver::note("browser/Up");
+        if (up)
         {
             dir = std::filesystem::path(dir).parent_path().string();
             stale = true;
@@ -76,7 +79,10 @@ std::optional<FileChoice> FileBrowser::draw(const Session& session)
             for (const auto& entry : entries)
             {
                 const std::string label = (entry.directory ? "[dir] " : "      ") + entry.name;
-                if (ImGui::Selectable(label.c_str(), false, ImGuiSelectableFlags_AllowDoubleClick))
+                const bool clicked = ImGui::Selectable(label.c_str(), name.data() == entry.name && !entry.directory,
+                                                       ImGuiSelectableFlags_AllowDoubleClick);
+                ui_driver::note("browser/entry/" + entry.name);
+                if (clicked)
                 {
                     if (entry.directory)
                     {
@@ -123,7 +129,9 @@ std::optional<FileChoice> FileBrowser::draw(const Session& session)
         else
         {
             ImGui::BeginDisabled(name[0] == '\0');
-            if (ImGui::Button(mode == FileChoice::Mode::Open ? "Open" : "Save"))
+            const bool pressed = ImGui::Button(mode == FileChoice::Mode::Open ? "Open" : "Save");
+            ui_driver::note(mode == FileChoice::Mode::Open ? "browser/Open" : "browser/Save");
+            if (pressed)
             {
                 if (mode == FileChoice::Mode::Export && session.is_input_file(path))
                     confirm_path = path;
@@ -136,6 +144,7 @@ std::optional<FileChoice> FileBrowser::draw(const Session& session)
             ImGui::SameLine();
             if (ImGui::Button("Cancel"))
                 open = false;
+            ui_driver::note("browser/Cancel");
         }
     }
     ImGui::End();
