@@ -39,6 +39,7 @@ add_library(engine_repair STATIC
   src/repair/sticking.cpp
   src/repair/overlap.cpp
   src/repair/gaps.cpp
+  src/repair/fill_loop.cpp
   src/repair/orient.cpp
   src/repair/detail/surface_ops.cpp
   src/repair/detail/mutable_surface.cpp

@@ -34,3 +34,9 @@ catch_discover_tests(written_tests)
 add_executable(repair8_tests session8_test.cpp)
 target_link_libraries(repair8_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(repair8_tests PROPERTIES TIMEOUT 600)
+
+# fill_loop(): one chosen loop filled by the gaps stage's filler, checked on the whole surface
+# (viewer9; generated fixtures and two corpus holes).
+add_executable(fill_loop_tests fill_loop_test.cpp)
+target_link_libraries(fill_loop_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(fill_loop_tests)
