@@ -7,7 +7,8 @@
 #include <glm/geometric.hpp>
 
 #include "engine/core/edges.h"
-#include "engine/repair/gaps.h"
+#include "engine/core/error.h"
+#include "engine/repair/fill_loop.h"
 
 namespace app {
 
@@ -127,178 +128,6 @@ engine::SurfaceChange merge_into(engine::IndexedSoup& s, std::uint32_t to, std::
     return change;
 }
 
-//! What engine_fill() made: facets over the loop, in the surface's vertex ids, where ids from
-//! the surface's vertex count on are \p new_positions (refinement vertices), in order.
-struct EngineFill
-{
-    std::vector<Tri> facets;
-    std::vector<Vec3> new_positions;
-    std::string why_not; //!< set when the engine gave no fill of this loop
-};
-
-//! \brief The engine's hole filler (engine::fill_gaps: Liepa's dynamic programme, folds against
-//! the neighbouring facets penalised; not refined) on the loop alone: the
-//! engine has no per-loop entry, so it runs on the two rings of facets around the loop (a small
-//! surface whose other boundary is far from the loop), with node merging and crack zipping off
-//! and every loop a hole, and the fill whose boundary is the loop is taken. Pure.
-EngineFill engine_fill(const engine::IndexedSoup& s, const std::vector<std::uint32_t>& loop)
-{
-    EngineFill out;
-    const std::size_t nv = s.vertex_count();
-    // Two rings of facets around the loop's vertices.
-    std::vector<char> near(nv, 0);
-    for (const auto v : loop)
-        near[v] = 1;
-    std::vector<char> in_patch(s.triangles.size(), 0);
-    for (int ring = 0; ring < 2; ++ring)
-    {
-        for (std::size_t f = 0; f < s.triangles.size(); ++f)
-            for (const auto v : s.triangles[f])
-                if (v < nv && near[v])
-                    in_patch[f] = 1;
-        for (std::size_t f = 0; f < s.triangles.size(); ++f)
-            if (in_patch[f])
-                for (const auto v : s.triangles[f])
-                    near[v] = 1;
-    }
-    engine::IndexedSoup patch;
-    std::vector<std::uint32_t> local(nv, engine::invalid_id), global;
-    auto local_of = [&](std::uint32_t v) {
-        if (local[v] == engine::invalid_id)
-        {
-            local[v] = static_cast<std::uint32_t>(global.size());
-            global.push_back(v);
-            patch.positions.push_back(s.positions[v]);
-        }
-        return local[v];
-    };
-    for (const auto v : loop)
-        local_of(v);
-    for (std::size_t f = 0; f < s.triangles.size(); ++f)
-        if (in_patch[f])
-        {
-            const Tri& t = s.triangles[f];
-            patch.triangles.push_back({local_of(t[0]), local_of(t[1]), local_of(t[2])});
-        }
-    if (patch.triangles.empty())
-    {
-        out.why_not = "no facet beside the loop";
-        return out;
-    }
-    engine::GapOptions options;
-    options.merge_nodes = false;  // the hand fill covers the loop as it is
-    options.close_cracks = false;
-    options.crack_ratio = 0.0;    // every loop is a hole
-    options.refine = false;       // the loop's own vertices: n - 2 facets, as a hand fill is expected
-    engine::GapResult filled;
-    try
-    {
-        filled = engine::fill_gaps(patch, options);
-    }
-    catch (const std::exception& e)
-    {
-        out.why_not = std::string("the gap filler failed: ") + e.what();
-        return out;
-    }
-    // The fill whose edges used once are the loop's.
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> loop_edges;
-    for (std::size_t i = 0; i < loop.size(); ++i)
-    {
-        const std::uint32_t a = local[loop[i]], b = local[loop[(i + 1) % loop.size()]];
-        loop_edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-    std::sort(loop_edges.begin(), loop_edges.end());
-    const engine::ElementSet* fills = filled.report.find_changed("hole_fill");
-    // Output vertices are the patch's where the position is the same (the patch's ids first).
-    auto patch_vertex = [&](std::uint32_t v) -> std::uint32_t {
-        if (v < patch.positions.size() && v < filled.surface.positions.size() &&
-            filled.surface.positions[v] == patch.positions[v])
-            return v;
-        return engine::invalid_id;
-    };
-    using Pair = std::pair<std::uint32_t, std::uint32_t>;
-    // The edges used once by \p ids (facets of the output), in patch ids (sorted).
-    auto single_edges = [&](const std::vector<std::uint32_t>& ids) {
-        std::vector<Pair> used;
-        for (const auto f : ids)
-        {
-            const Tri& t = filled.surface.triangles[f];
-            for (std::size_t c = 0; c < 3; ++c)
-            {
-                const std::uint32_t a = patch_vertex(t[c]), b = patch_vertex(t[(c + 1) % 3]);
-                if (a != engine::invalid_id && b != engine::invalid_id)
-                    used.emplace_back(std::min(a, b), std::max(a, b));
-            }
-        }
-        std::sort(used.begin(), used.end());
-        std::vector<Pair> single;
-        for (std::size_t i = 0; i < used.size();)
-        {
-            std::size_t j = i + 1;
-            while (j < used.size() && used[j] == used[i])
-                ++j;
-            if (j - i == 1)
-                single.push_back(used[i]);
-            i = j;
-        }
-        return single;
-    };
-    // The fills on the loop: those whose outline is part of it (the stage splits a loop through a
-    // vertex twice into simple loops and fills each), together outlined by exactly the loop.
-    std::vector<std::uint32_t> chosen;
-    if (fills)
-        for (std::size_t g = 0; g < fills->item_count(); ++g)
-        {
-            std::vector<std::uint32_t> ids;
-            if (fills->offsets.empty())
-                ids = {fills->ids[g]};
-            else
-                ids.assign(fills->ids.begin() + fills->offsets[g], fills->ids.begin() + fills->offsets[g + 1]);
-            const std::vector<Pair> outline = single_edges(ids);
-            if (!ids.empty() && std::includes(loop_edges.begin(), loop_edges.end(), outline.begin(), outline.end()))
-                chosen.insert(chosen.end(), ids.begin(), ids.end());
-        }
-    if (!chosen.empty() && single_edges(chosen) == loop_edges)
-    {
-        // Map back: patch vertices to the surface's, the filler's new ones appended.
-        std::map<std::uint32_t, std::uint32_t> added;
-        for (const auto f : chosen)
-        {
-            Tri t = filled.surface.triangles[f];
-            for (auto& v : t)
-            {
-                const std::uint32_t p = patch_vertex(v);
-                if (p != engine::invalid_id)
-                    v = global[p];
-                else
-                {
-                    auto [it, fresh] = added.emplace(v, static_cast<std::uint32_t>(nv + out.new_positions.size()));
-                    if (fresh)
-                        out.new_positions.push_back(filled.surface.positions[v]);
-                    v = it->second;
-                }
-            }
-            out.facets.push_back(t);
-        }
-        // Oriented like the neighbours: the fill runs along the loop in its fill order.
-        bool along = false, against = false;
-        for (const Tri& t : out.facets)
-            for (std::size_t c = 0; c < 3; ++c)
-                for (std::size_t i = 0; i < loop.size(); ++i)
-                    if (t[c] == loop[i] && t[(c + 1) % 3] == loop[(i + 1) % loop.size()])
-                        along = true;
-                    else if (t[c] == loop[(i + 1) % loop.size()] && t[(c + 1) % 3] == loop[i])
-                        against = true;
-        if (against && !along)
-            for (Tri& t : out.facets)
-                std::swap(t[1], t[2]);
-        return out;
-    }
-    const engine::ElementSet* open = filled.report.find_flagged("hole_left_open");
-    out.why_not = open && open->item_count() > 0 ? "the gap filler left the loop open (every fill folded or crossed)"
-                                                   : "the gap filler gave no fill of this loop";
-    return out;
-}
 
 //! Ear clipping of a planar-ish polygon (vertex ids in order) projected on its Newell plane.
 std::vector<Tri> ear_clip(const engine::IndexedSoup& s, const std::vector<std::uint32_t>& loop)
@@ -602,8 +431,21 @@ engine::SurfaceChange apply_edit(engine::IndexedSoup& s, Edit& edit)
             like = neighbours.front();
         else if (s.triangles.empty())
             throw EditError(what + ": the surface has no facet");
-        EngineFill fill = engine_fill(s, edit.loop);
-        if (fill.facets.empty())
+        // The engine's per-loop filler (the gaps stage's, on the facets around the loop; not
+        // refined: n - 2 facets, as a hand fill is expected). A loop that is not a boundary loop
+        // of the surface (a hand-typed one) is not its input: ear clipping below.
+        engine::FillLoopResult fill;
+        engine::FillLoopOptions options;
+        options.refine = false;
+        try
+        {
+            fill = engine::fill_loop(s, edit.loop, options);
+        }
+        catch (const engine::InvalidInput& e)
+        {
+            fill.why_not = e.what();
+        }
+        if (!fill.filled())
         {
             // The fallback: ear clipping on the loop's plane (fine for flat loops only).
             edit.note = "filled by ear clipping on the loop's plane: " + fill.why_not;
@@ -613,10 +455,16 @@ engine::SurfaceChange apply_edit(engine::IndexedSoup& s, Edit& edit)
         }
         edit.note = "filled by the gap filler (" + std::to_string(fill.facets.size()) + " facets, " +
                     std::to_string(fill.new_positions.size()) + " new vertices)";
+        if (!fill.fold_check_passed)
+            edit.note += "; " + std::to_string(fill.report.find_flagged("fill_folded")->ids.size()) +
+                         " fold back onto the surface";
+        if (!fill.crossing_check_passed)
+            edit.note += "; " + std::to_string(fill.report.find_flagged("fill_crossing")->ids.size()) +
+                         " cross the surface";
         for (const Vec3& p : fill.new_positions)
             append_vertex(s, p);
-        for (const Tri& t : fill.facets)
-            append_facet(s, t, like);
+        for (std::size_t k = 0; k < fill.facets.size(); ++k)
+            append_facet(s, fill.facets[k], fill.like_facet[k]);
         break;
     }
     }
