@@ -20,11 +20,13 @@
 //!                        is the file named by SURFMEND_RECENT_FILE in scripts (none without it)
 //!   click ITEM           move the mouse onto the UI item ITEM and click it: ImGui gets the
 //!                        mouse as from the GLFW backend (ui_driver.h), so the widget's own
-//!                        code runs as for a user's click. Items: "File" (the menu), "File/Open..."
-//!                        "File/Export..." (its entries), "browser/Up", "browser/Open",
-//!                        "browser/Cancel", "browser/entry/NAME" (a listed file or folder; the
-//!                        list is scrolled with the wheel first when NAME is out of sight). Fails
-//!                        (exit 2) if the item does not show within 120 frames.
+//!                        code runs as for a user's click. Items: "File" (the menu, while
+//!                        closed), "File/Open...", "File/Export..." (its entries), "browser/Up",
+//!                        "browser/Open", "browser/Save", "browser/Cancel", "browser/Overwrite
+//!                        it", "browser/Keep it" (the input-file question), "browser/entry/NAME"
+//!                        (a listed file or folder; the list is scrolled with the wheel first
+//!                        when NAME is out of sight). Fails (exit 2) if the item does not show
+//!                        within 120 frames.
 //! Selection and edits (ids are those of the current surface; see app_state / viewer README):
 //!   select facets ID...  select these facets (select add ID... adds to the selection)
 //!   select none | select zone | select angle DEG   clear / grow the selection

@@ -853,3 +853,42 @@ add_test(NAME viewer_click_missing_item
          COMMAND ${EXPECT_EXIT} 2 "^surfmend: .*browse_missing\\.txt:3: click: no item 'browser/entry/no_such_entry\\.stl'"
                  ${XVFB} $<TARGET_FILE:surfmend> --script ${s9_dir}/browse_missing.txt)
 set_tests_properties(viewer_click_missing_item PROPERTIES LABELS gui TIMEOUT 120 WORKING_DIRECTORY ${s9_dir}/browse)
+# File -> Export through the browser (issue 6 §8): an entry clicked gives the name, Save writes
+# the surface there; Save on the input file asks first, and "Keep it" writes nothing. The
+# target starts as a text file each run (viewer_browse_export_reset), so only a real export
+# makes it a 10-facet STL; the input must stay byte for byte the model it was copied from.
+set(s9_export ${s9_dir}/export)
+file(MAKE_DIRECTORY ${s9_export})
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/open_top_box.stl ${s9_export}/box.stl COPYONLY)
+file(WRITE ${s9_dir}/export_placeholder.txt "not yet exported\n")
+file(WRITE ${s9_dir}/browse_export.txt
+"# written by tests/app/CMakeLists.txt
+open ${s9_export}/box.stl
+expect-facets 10
+click File
+click File/Export...
+click browser/entry/target.stl
+click browser/Save
+click File
+click File/Export...
+click browser/entry/box.stl
+click browser/Save
+click browser/Keep it
+screenshot ${s9_dir}/browse_export.png
+quit
+")
+add_test(NAME viewer_browse_export_reset
+         COMMAND ${CMAKE_COMMAND} -E copy ${s9_dir}/export_placeholder.txt ${s9_export}/target.stl)
+set_tests_properties(viewer_browse_export_reset PROPERTIES FIXTURES_SETUP viewer_browse_export_reset)
+add_test(NAME viewer_browse_export COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${s9_dir}/browse_export.txt)
+set_tests_properties(viewer_browse_export PROPERTIES LABELS gui TIMEOUT 180
+                     FIXTURES_REQUIRED viewer_browse_export_reset FIXTURES_SETUP viewer_browse_export)
+add_test(NAME viewer_browse_export_kept_input
+         COMMAND ${CMAKE_COMMAND} -E compare_files ${s9_export}/box.stl ${CMAKE_CURRENT_SOURCE_DIR}/open_top_box.stl)
+set_tests_properties(viewer_browse_export_kept_input PROPERTIES LABELS gui FIXTURES_REQUIRED viewer_browse_export)
+if(can_check_pixels AND MESHSTATS_PYTHON)
+  add_test(NAME viewer_browse_export_written
+           COMMAND ${CHECK_SESSION} stats ${s9_export}/target.stl --expect facets=10 --expect boundary_edges=4)
+  set_tests_properties(viewer_browse_export_written PROPERTIES LABELS gui TIMEOUT 60
+                       FIXTURES_REQUIRED viewer_browse_export)
+endif()

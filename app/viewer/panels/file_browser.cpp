@@ -117,7 +117,9 @@ std::optional<FileChoice> FileBrowser::draw(const Session& session)
         if (!confirm_path.empty())
         {
             ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.0f, 1.0f), "%s is the input file.", confirm_path.c_str());
-            if (ImGui::Button("Overwrite it"))
+            const bool overwrite = ImGui::Button("Overwrite it");
+            ui_driver::note("browser/Overwrite it");
+            if (overwrite)
             {
                 choice = FileChoice{mode, confirm_path, formats[format].format, true};
                 confirm_path.clear();
@@ -125,6 +127,7 @@ std::optional<FileChoice> FileBrowser::draw(const Session& session)
             ImGui::SameLine();
             if (ImGui::Button("Keep it"))
                 confirm_path.clear();
+            ui_driver::note("browser/Keep it");
         }
         else
         {
