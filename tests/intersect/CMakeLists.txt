@@ -33,3 +33,9 @@ add_executable(intersect_reorient_tests reorient_session8_test.cpp)
 target_include_directories(intersect_reorient_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_reorient_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_reorient_tests)
+
+# Session 9: layers glued without their contact face closed before the union.
+add_executable(intersect_layers_tests layers_session9_test.cpp)
+target_include_directories(intersect_layers_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_layers_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_layers_tests)

@@ -6,6 +6,7 @@
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
@@ -13,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <deque>
 #include <cmath>
 #include <iterator>
 #include <map>
@@ -1476,6 +1478,376 @@ IntersectionResult Union::run()
 
 namespace {
 
+// Session 9: stacked layers (thingi10k/42722, 49220, 55581). A CAD export that glues one body
+// onto another sometimes drops the contact face of one of them and does not split the other's
+// face where the first one ends: the shell then has edges used an odd number of times, no
+// orientation balances them and the union passed the shell through as open. Before the union,
+// where (and only where) edges are odd:
+// - T-junctions: an odd edge with a vertex of another odd edge on it (exactly, or within
+//   1e-6 of the diagonal of the line) is split there: every facet on the edge becomes two, on
+//   the existing vertex (no point moves; the facet's edge is snapped onto the vertex).
+// - caps: what is left of the odd edges forms cycles (every vertex has an even number of odd
+//   edges). A cycle component that is planar within 2e-4 of the diagonal is the rim of a body
+//   whose contact face is missing: it is closed by the constrained triangulation of its rim
+//   (existing vertices only, even-odd inside), oriented to balance the rim. The cap lies on the
+//   face the body was glued to; the union then removes both as a wall of multiplicity 0.
+// A shell without odd edges is not touched, so clean models are unchanged.
+struct LayerClosing
+{
+    IndexedSoup soup;
+    std::vector<std::uint32_t> origin; // facet of soup -> facet of the input
+    std::size_t splits = 0, snapped = 0, caps = 0, cap_facets = 0, odd_before = 0, odd_after = 0;
+    bool changed = false;
+};
+
+LayerClosing close_layers(const IndexedSoup& in)
+{
+    LayerClosing r;
+    const auto& P = in.positions;
+    std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
+    std::vector<std::uint32_t> canon(P.size());
+    for (std::uint32_t v = 0; v < P.size(); ++v)
+        canon[v] = at.try_emplace(std::array<double, 3>{P[v].x + 0.0, P[v].y + 0.0, P[v].z + 0.0}, v).first->second;
+    std::vector<Tri> tris(in.triangles.size());
+    for (std::size_t f = 0; f < tris.size(); ++f)
+        for (int c = 0; c < 3; ++c)
+            tris[f][static_cast<std::size_t>(c)] = canon[in.triangles[f][static_cast<std::size_t>(c)]];
+    std::vector<std::uint32_t> origin(tris.size());
+    std::iota(origin.begin(), origin.end(), 0u);
+    // Odd edges (undirected use count), by sorting.
+    auto odd_edges = [&]() {
+        std::vector<std::uint64_t> keys;
+        keys.reserve(3 * tris.size());
+        for (const auto& t : tris)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+                if (a != b)
+                    keys.push_back(edge_key(a, b));
+            }
+        std::sort(keys.begin(), keys.end());
+        std::vector<std::uint64_t> odd;
+        for (std::size_t i = 0; i < keys.size();) {
+            std::size_t j = i;
+            while (j < keys.size() && keys[j] == keys[i])
+                ++j;
+            if ((j - i) % 2 == 1)
+                odd.push_back(keys[i]);
+            i = j;
+        }
+        return odd;
+    };
+    auto odd = odd_edges();
+    r.odd_before = odd.size();
+    if (odd.empty() || odd.size() > 4096)
+        return r; // nothing to close, or not a few layers but a broken soup
+    const double diag = bounding_box(P).diagonal();
+    const double eps_line = 1e-6 * diag, eps_plane = 2e-4 * diag;
+    const auto ip = [&](std::uint32_t v) { return IK::Point_3(P[v].x, P[v].y, P[v].z); };
+
+    // T-junctions: per pass, each odd edge is split at the vertex of another odd edge nearest
+    // to its first end that lies on it; a facet takes at most one split per pass.
+    for (int pass = 0; pass < 64 && !odd.empty(); ++pass) {
+        std::vector<std::pair<double, std::uint32_t>> verts; // by x
+        for (const auto k : odd) {
+            verts.push_back({P[k >> 32].x, static_cast<std::uint32_t>(k >> 32)});
+            verts.push_back({P[k & 0xffffffffu].x, static_cast<std::uint32_t>(k & 0xffffffffu)});
+        }
+        std::sort(verts.begin(), verts.end());
+        verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+        struct Plan
+        {
+            std::uint32_t a, b, v;
+            bool exact;
+        };
+        std::vector<Plan> plans;
+        for (const auto k : odd) {
+            const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+            const Vec3 d = P[b] - P[a];
+            const double len2 = glm::dot(d, d);
+            std::uint32_t best = invalid_id;
+            double best_t = 2.0;
+            bool exact = false;
+            const double lo = std::min(P[a].x, P[b].x) - eps_line, hi = std::max(P[a].x, P[b].x) + eps_line;
+            for (auto it = std::lower_bound(verts.begin(), verts.end(), std::make_pair(lo, std::uint32_t{0}));
+                 it != verts.end() && it->first <= hi; ++it) {
+                const auto v = it->second;
+                if (v == a || v == b)
+                    continue;
+                const double t = glm::dot(P[v] - P[a], d) / len2;
+                const bool on_line = CGAL::collinear(ip(a), ip(v), ip(b));
+                if (on_line ? !CGAL::collinear_are_strictly_ordered_along_line(ip(a), ip(v), ip(b))
+                            : !(t > 0.0 && t < 1.0))
+                    continue;
+                const double off = glm::length(P[v] - (P[a] + t * d));
+                const double along = std::sqrt(len2) * std::min(t, 1.0 - t);
+                if (!on_line && (off > eps_line || along <= eps_line))
+                    continue;
+                if (t < best_t) {
+                    best_t = t;
+                    best = v;
+                    exact = on_line;
+                }
+            }
+            if (best != invalid_id)
+                plans.push_back({a, b, best, exact});
+        }
+        if (plans.empty())
+            break;
+        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> on_edge;
+        for (const auto& pl : plans)
+            on_edge[edge_key(pl.a, pl.b)];
+        for (std::uint32_t f = 0; f < tris.size(); ++f)
+            for (int c = 0; c < 3; ++c) {
+                const auto it = on_edge.find(edge_key(tris[f][static_cast<std::size_t>(c)], tris[f][static_cast<std::size_t>((c + 1) % 3)]));
+                if (it != on_edge.end())
+                    it->second.push_back(f);
+            }
+        std::vector<char> touched(tris.size(), 0);
+        bool split = false;
+        for (const auto& pl : plans) {
+            const auto& fs = on_edge[edge_key(pl.a, pl.b)];
+            if (std::any_of(fs.begin(), fs.end(), [&](std::uint32_t f) { return touched[f] != 0; }))
+                continue; // next pass
+            for (const auto f : fs) {
+                touched[f] = 1;
+                Tri t1 = tris[f], t2 = tris[f];
+                for (std::size_t c = 0; c < 3; ++c) {
+                    if (t1[c] == pl.b)
+                        t1[c] = pl.v;
+                    if (t2[c] == pl.a)
+                        t2[c] = pl.v;
+                }
+                tris[f] = t1;
+                tris.push_back(t2);
+                origin.push_back(origin[f]);
+                ++r.splits;
+            }
+            if (!pl.exact)
+                ++r.snapped;
+            split = true;
+        }
+        if (!split)
+            break;
+        odd = odd_edges();
+    }
+
+    // Caps over planar cycles of odd edges.
+    std::map<std::uint32_t, std::vector<std::uint32_t>> adj;
+    for (const auto k : odd) {
+        const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+        adj[a].push_back(b);
+        adj[b].push_back(a);
+    }
+    std::set<std::uint32_t> seen;
+    std::vector<Tri> caps;
+    std::vector<std::uint32_t> cap_origin;
+    struct RimId
+    {
+        std::uint32_t v = 0; // vertex + 1; 0 = not a rim vertex
+    };
+    using CB = CGAL::Constrained_triangulation_face_base_2<IK, CGAL::Triangulation_face_base_with_info_2<int, IK>>;
+    using VB = CGAL::Triangulation_vertex_base_with_info_2<RimId, IK>;
+    using CTDS = CGAL::Triangulation_data_structure_2<VB, CB>;
+    using CapCDT = CGAL::Constrained_Delaunay_triangulation_2<IK, CTDS, CGAL::No_constraint_intersection_tag>;
+    for (const auto& [start, unused] : adj) {
+        (void)unused;
+        if (seen.count(start))
+            continue;
+        std::vector<std::uint32_t> comp{start};
+        seen.insert(start);
+        for (std::size_t i = 0; i < comp.size(); ++i)
+            for (const auto w : adj[comp[i]])
+                if (seen.insert(w).second)
+                    comp.push_back(w);
+        bool even = true;
+        for (const auto v : comp)
+            even = even && adj[v].size() % 2 == 0;
+        if (!even || comp.size() < 3 || comp.size() > 4096)
+            continue;
+        // Plane: the largest cross product from the first point.
+        Vec3 normal{0.0};
+        for (std::size_t i = 1; i < comp.size(); ++i)
+            for (std::size_t j = i + 1; j < comp.size(); ++j) {
+                const Vec3 n = glm::cross(P[comp[i]] - P[comp[0]], P[comp[j]] - P[comp[0]]);
+                if (glm::dot(n, n) > glm::dot(normal, normal))
+                    normal = n;
+            }
+        if (glm::dot(normal, normal) == 0.0)
+            continue;
+        normal = glm::normalize(normal);
+        bool planar = true;
+        for (const auto v : comp)
+            planar = planar && std::abs(glm::dot(P[v] - P[comp[0]], normal)) <= eps_plane;
+        if (!planar)
+            continue;
+        int axis = 0;
+        for (int k = 1; k < 3; ++k)
+            if (std::abs(normal[k]) > std::abs(normal[axis]))
+                axis = k;
+        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+        CapCDT cdt;
+        std::unordered_map<std::uint32_t, CapCDT::Vertex_handle> vh;
+        bool ok = true;
+        for (const auto v : comp) {
+            const auto h = cdt.insert(IK::Point_2(P[v][u], P[v][w]));
+            if (h->info().v != 0 && h->info().v != v + 1) {
+                ok = false; // two rim points project onto one
+                break;
+            }
+            h->info().v = v + 1;
+            vh[v] = h;
+        }
+        if (!ok)
+            continue;
+        try {
+            for (const auto v : comp)
+                for (const auto x : adj[v])
+                    if (v < x)
+                        cdt.insert_constraint(vh[v], vh[x]);
+        } catch (const std::exception&) {
+            continue; // rim edges cross in projection: not a simple planar rim
+        }
+        if (cdt.number_of_vertices() != comp.size())
+            continue;
+        // Even-odd inside: levels by flood fill, +1 across each rim edge.
+        for (auto fh = cdt.all_faces_begin(); fh != cdt.all_faces_end(); ++fh)
+            fh->info() = -1;
+        std::deque<std::pair<CapCDT::Face_handle, int>> border{{cdt.infinite_face(), 0}};
+        while (!border.empty()) {
+            const auto [f0, lv] = border.front();
+            border.pop_front();
+            if (f0->info() >= 0)
+                continue;
+            f0->info() = lv;
+            std::vector<CapCDT::Face_handle> st{f0};
+            while (!st.empty()) {
+                const auto fh = st.back();
+                st.pop_back();
+                for (int i = 0; i < 3; ++i) {
+                    const auto nb = fh->neighbor(i);
+                    if (nb->info() >= 0)
+                        continue;
+                    if (cdt.is_constrained(CapCDT::Edge(fh, i))) {
+                        border.push_back({nb, lv + 1});
+                    } else {
+                        nb->info() = lv;
+                        st.push_back(nb);
+                    }
+                }
+            }
+        }
+        std::vector<Tri> cap;
+        for (auto fh = cdt.finite_faces_begin(); fh != cdt.finite_faces_end(); ++fh)
+            if (fh->info() % 2 == 1)
+                cap.push_back({fh->vertex(0)->info().v - 1, fh->vertex(1)->info().v - 1, fh->vertex(2)->info().v - 1});
+        // The cap's rim must be exactly the odd edges of this component, each once.
+        std::map<std::uint64_t, int> rim;
+        for (const auto& t : cap)
+            for (int c = 0; c < 3; ++c)
+                rim[edge_key(t[static_cast<std::size_t>(c)], t[static_cast<std::size_t>((c + 1) % 3)])] += 1;
+        std::size_t once = 0, comp_edges = 0;
+        for (const auto v : comp)
+            comp_edges += adj[v].size();
+        comp_edges /= 2;
+        for (const auto& [k, n] : rim) {
+            const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+            const bool on_rim = std::find(adj[a].begin(), adj[a].end(), b) != adj[a].end();
+            if (n == 1 && on_rim)
+                ++once;
+            else if (n != 2 || on_rim)
+                ok = false;
+        }
+        if (!ok || once != comp_edges || cap.empty())
+            continue;
+        // Only a rim on other surface is a missing contact face: every cap facet's centroid must
+        // lie on an existing facet parallel to the cap (within eps_plane). A hole whose area
+        // nothing covers is Repair I's (gaps), not filled here.
+        if (static_cast<double>(cap.size()) * static_cast<double>(tris.size()) > 5e7)
+            continue;
+        const auto covered = [&](const Vec3& q) {
+            for (const auto& t : tris) {
+                const Vec3 a = P[t[0]], b = P[t[1]], c = P[t[2]];
+                Vec3 n = glm::cross(b - a, c - a);
+                const double l = glm::length(n);
+                if (l == 0.0)
+                    continue;
+                n /= l;
+                if (std::abs(glm::dot(n, normal)) < 0.999 || std::abs(glm::dot(q - a, n)) > eps_plane)
+                    continue;
+                // inside, by the signs of the sub-areas (a little slack for points on an edge)
+                const double slack = -1e-9 * l;
+                if (glm::dot(glm::cross(b - a, q - a), n) >= slack && glm::dot(glm::cross(c - b, q - b), n) >= slack &&
+                    glm::dot(glm::cross(a - c, q - c), n) >= slack)
+                    return true;
+            }
+            return false;
+        };
+        if (!std::all_of(cap.begin(), cap.end(), [&](const Tri& t) { return covered((P[t[0]] + P[t[1]] + P[t[2]]) / 3.0); }))
+            continue;
+        // Orientation: the one that lowers the directed imbalance of the rim edges.
+        std::map<std::uint64_t, int> balance;
+        for (const auto& [k, n] : rim)
+            if (n == 1)
+                balance[k] = 0;
+        for (const auto& t : tris)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+                const auto it = balance.find(edge_key(a, b));
+                if (it != balance.end())
+                    it->second += a < b ? 1 : -1;
+            }
+        int plus = 0, minus = 0;
+        for (const auto& t : cap)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+                const auto it = balance.find(edge_key(a, b));
+                if (it == balance.end())
+                    continue;
+                const int d = a < b ? 1 : -1;
+                plus += std::abs(it->second + d) - std::abs(it->second);
+                minus += std::abs(it->second - d) - std::abs(it->second);
+            }
+        // The facet the cap takes its part and provenance from: one on its rim.
+        std::uint32_t donor = invalid_id;
+        for (std::size_t f = 0; f < tris.size() && donor == invalid_id; ++f)
+            for (int c = 0; c < 3; ++c)
+                if (balance.count(edge_key(tris[f][static_cast<std::size_t>(c)], tris[f][static_cast<std::size_t>((c + 1) % 3)])))
+                    donor = origin[f];
+        for (auto t : cap) {
+            if (minus < plus)
+                std::swap(t[1], t[2]);
+            caps.push_back(t);
+            cap_origin.push_back(donor);
+        }
+        ++r.caps;
+        r.cap_facets += cap.size();
+    }
+    tris.insert(tris.end(), caps.begin(), caps.end());
+    origin.insert(origin.end(), cap_origin.begin(), cap_origin.end());
+    odd = odd_edges();
+    r.odd_after = odd.size();
+    if (r.splits == 0 && r.caps == 0)
+        return r;
+    r.changed = true;
+    r.soup.positions = P;
+    r.soup.part_names = in.part_names;
+    r.soup.triangles.reserve(tris.size());
+    for (std::size_t f = 0; f < tris.size(); ++f) {
+        // Unchanged facets keep their own vertex ids.
+        const bool same = f < in.triangles.size() && tris[f][0] == canon[in.triangles[f][0]] &&
+                          tris[f][1] == canon[in.triangles[f][1]] && tris[f][2] == canon[in.triangles[f][2]];
+        r.soup.triangles.push_back(same ? in.triangles[f] : tris[f]);
+        r.soup.part.push_back(in.part_of(origin[f]));
+        r.soup.source_facet.push_back(in.source_of(origin[f]));
+    }
+    r.origin = std::move(origin);
+    return r;
+}
+
+} // namespace
+
+namespace {
+
 // Facets of pass 1 (\p first) are the input of pass 2 (\p second): the result in terms of the
 // stage's input. Report: pass 1's, with what pass 2 found and left (curves of pass 1 carried over
 // by vertex position, which pass 2 keeps for every vertex it did not create).
@@ -1587,10 +1959,30 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
 {
     auto t_release = std::chrono::steady_clock::now();
     IntersectionResult r;
+    LayerClosing layers;
+    if (options.close_layers)
+        layers = close_layers(input);
     {
-        Union u(input, options, progress);
+        Union u(layers.changed ? layers.soup : input, options, progress);
         r = u.run();
         t_release = std::chrono::steady_clock::now();
+    }
+    if (layers.changed) {
+        for (auto& f : r.input_facet)
+            f = layers.origin[f];
+        r.report.set_count("input_facets", static_cast<double>(input.triangles.size()));
+        r.report.warnings.push_back(
+            "intersections: " + std::to_string(layers.odd_before) + " edges of an odd number of facets (layers glued "
+            "without their contact face): " + std::to_string(layers.splits) + " facets split at T-junctions, " +
+            std::to_string(layers.caps) + " rim(s) capped with " + std::to_string(layers.cap_facets) + " facets before the union");
+    }
+    if (layers.odd_before > 0) {
+        r.report.set_count("layer_odd_edges_before", static_cast<double>(layers.odd_before));
+        r.report.set_count("layer_odd_edges_after", static_cast<double>(layers.changed ? layers.odd_after : layers.odd_before));
+        r.report.set_count("layer_tjunction_splits", static_cast<double>(layers.splits));
+        r.report.set_count("layer_edges_snapped", static_cast<double>(layers.snapped));
+        r.report.set_count("layer_caps", static_cast<double>(layers.caps));
+        r.report.set_count("layer_cap_facets", static_cast<double>(layers.cap_facets));
     }
     r.report.set_count("seconds_release",
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_release).count());

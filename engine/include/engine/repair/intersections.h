@@ -34,6 +34,13 @@ struct IntersectionOptions
     //! edge of three or more facets disagree) is re-oriented patch by patch so that every edge
     //! balances, and then united like any closed shell (count "open_shells_reoriented").
     bool reorient_open_shells = true;
+    //! Session 9: before the union, where edges are used by an odd number of facets (layers
+    //! glued without their contact face), split facets at T-junctions (a vertex of another odd
+    //! edge on the edge, exactly or within 1e-6 of the diagonal) and cap planar rims of odd edges
+    //! (within 2e-4 of the diagonal) with a triangulation on their own vertices. Shells without
+    //! odd edges are not touched. Counts layer_odd_edges_before/after, layer_tjunction_splits,
+    //! layer_edges_snapped, layer_caps, layer_cap_facets (only when there were odd edges).
+    bool close_layers = true;
     //! Uncut input facets (half kept, half removed) whose inside/outside decision is checked
     //! against the generalized winding number of the input; any disagreement and the stage
     //! returns its input unchanged, flagged unresolved. 0 = no check.

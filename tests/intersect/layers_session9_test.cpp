@@ -1,0 +1,256 @@
+// Session 9: layers glued without their contact face (stacked CAD bodies). Edges used by an odd
+// number of facets are closed before the union: T-junctions split, planar rims on other surface
+// capped. Without that the shell is open and passed through as it is.
+#include <catch2/catch.hpp>
+
+#include <map>
+#include <string>
+
+#include "engine/io/read.h"
+#include "engine/pipeline.h"
+#include "engine/repair/diagnose.h"
+#include "engine/repair/intersections.h"
+#include "fixtures.h"
+
+using namespace engine;
+
+namespace {
+
+// A soup built facet by facet, vertices shared by exact coordinates, each triangle turned so its
+// normal points along the outward direction given.
+struct Builder
+{
+    IndexedSoup s;
+    std::map<std::array<double, 3>, std::uint32_t> at;
+    std::uint32_t v(const Vec3& p)
+    {
+        auto [it, fresh] = at.try_emplace({p.x, p.y, p.z}, static_cast<std::uint32_t>(s.positions.size()));
+        if (fresh)
+            s.positions.push_back(p);
+        return it->second;
+    }
+    void tri(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& out)
+    {
+        Tri t{v(a), v(b), v(c)};
+        if (glm::dot(glm::cross(b - a, c - a), out) < 0.0)
+            std::swap(t[1], t[2]);
+        s.triangles.push_back(t);
+    }
+    void quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, const Vec3& out)
+    {
+        tri(a, b, c, out);
+        tri(a, c, d, out);
+    }
+    // The faces of the box [lo, hi] except those named in skip ("-z", "+z", ...).
+    void box(const Vec3& lo, const Vec3& hi, const std::string& skip)
+    {
+        for (int axis = 0; axis < 3; ++axis)
+            for (int side = 0; side < 2; ++side) {
+                const std::string name = std::string(side ? "+" : "-") + "xyz"[axis];
+                if (skip.find(name) != std::string::npos)
+                    continue;
+                const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+                Vec3 c[4];
+                for (int k = 0; k < 4; ++k) {
+                    c[k][axis] = side ? hi[axis] : lo[axis];
+                    c[k][u] = (k == 1 || k == 2) ? hi[u] : lo[u];
+                    c[k][w] = (k >= 2) ? hi[w] : lo[w];
+                }
+                Vec3 out{0.0};
+                out[axis] = side ? 1.0 : -1.0;
+                quad(c[0], c[1], c[2], c[3], out);
+            }
+    }
+};
+
+std::size_t odd_edges(const IndexedSoup& s)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+    for (const auto& t : s.triangles)
+        for (int k = 0; k < 3; ++k) {
+            const auto a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
+            uses[{std::min(a, b), std::max(a, b)}] += 1;
+        }
+    std::size_t n = 0;
+    for (const auto& [e, u] : uses)
+        n += u % 2;
+    return n;
+}
+
+double area(const IndexedSoup& s)
+{
+    double a = 0.0;
+    for (const auto& t : s.triangles)
+        a += 0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]));
+    return a;
+}
+
+void check_closed_and_free(const IndexedSoup& s)
+{
+    const Diagnosis d = diagnose_written(s, {false, true});
+    INFO("b/nm/inc/deg/si " << d.boundary_edges << "/" << d.nonmanifold_edges << "/" << d.inconsistent_edges << "/"
+                            << d.degenerate_facets << "/" << d.self_intersecting_pairs);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(d.self_intersecting_pairs == 0);
+}
+
+// Two unit boxes stacked along z, both contact faces dropped; the upper box's x = 0 side has an
+// extra vertex on its lower edge (lifted by `lift`), the lower box's side does not: a T-junction.
+IndexedSoup stacked_with_t_junction(double lift)
+{
+    Builder b;
+    b.box({0, 0, 0}, {1, 1, 1}, "+z -x");
+    b.box({0, 0, 1}, {1, 1, 2}, "-z -x");
+    const Vec3 out{-1, 0, 0};
+    b.quad({0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}, out);
+    const Vec3 m{0, 0.5, 1 + lift};
+    b.tri({0, 0, 1}, m, {0, 0, 2}, out);
+    b.tri(m, {0, 1, 2}, {0, 0, 2}, out);
+    b.tri(m, {0, 1, 1}, {0, 1, 2}, out);
+    return b.s;
+}
+
+} // namespace
+
+TEST_CASE("intersections: a T-junction between glued layers is split and the stack united",
+          "[intersect][union][layers]")
+{
+    for (const double lift : {0.0, 1e-7}) {
+        INFO("lift " << lift);
+        const IndexedSoup in = stacked_with_t_junction(lift);
+        REQUIRE(odd_edges(in) == 3); // the long edge below, the two short ones above
+        IntersectionOptions o;
+        o.round_to_float = false;
+
+        o.close_layers = false;
+        const auto before = remove_intersections(in, o);
+        CHECK(before.report.count("open_shells_untouched") == 1);
+        CHECK(odd_edges(before.surface) == 3);
+
+        o.close_layers = true;
+        const auto r = remove_intersections(in, o);
+        CHECK(r.report.count("layer_odd_edges_before") == 3);
+        CHECK(r.report.count("layer_odd_edges_after") == 0);
+        CHECK(r.report.count("layer_tjunction_splits") == 1);
+        CHECK(r.report.count("layer_edges_snapped") == (lift == 0.0 ? 0 : 1));
+        CHECK(r.report.count("open_shells_untouched") == 0);
+        check_closed_and_free(r.surface);
+        CHECK(diagnose(r.surface).signed_volume == Approx(2.0).epsilon(1e-6));
+        CHECK(area(r.surface) == Approx(10.0).epsilon(1e-6));
+        REQUIRE(r.input_facet.size() == r.surface.triangles.size());
+        for (const auto f : r.input_facet)
+            CHECK(f < in.triangles.size());
+    }
+}
+
+TEST_CASE("intersections: a body glued onto a face without its own bottom is capped and united",
+          "[intersect][union][layers]")
+{
+    // A 4 x 4 x 1 slab, closed; on its top a 2 x 2 x 1 box without its bottom face, whose rim
+    // runs through the interior of the slab's top facets (four edges of one facet each).
+    Builder b;
+    b.box({0, 0, 0}, {4, 4, 1}, "");
+    b.box({1, 1, 1}, {3, 3, 2}, "-z");
+    const IndexedSoup in = b.s;
+    REQUIRE(odd_edges(in) == 4);
+    IntersectionOptions o;
+    o.round_to_float = false;
+
+    o.close_layers = false;
+    const auto before = remove_intersections(in, o);
+    CHECK(before.report.count("open_shells_untouched") == 1);
+
+    o.close_layers = true;
+    const auto r = remove_intersections(in, o);
+    CHECK(r.report.count("layer_caps") == 1);
+    CHECK(r.report.count("layer_cap_facets") == 2);
+    CHECK(r.report.count("layer_odd_edges_after") == 0);
+    check_closed_and_free(r.surface);
+    // slab + box; the slab's top under the box goes with the cap (a wall of multiplicity 0)
+    CHECK(diagnose(r.surface).signed_volume == Approx(20.0).epsilon(1e-12));
+    CHECK(area(r.surface) == Approx(48.0 - 4.0 + 8.0 + 4.0).epsilon(1e-12));
+    for (const auto f : r.input_facet)
+        CHECK(f < in.triangles.size());
+}
+
+TEST_CASE("intersections: a hole that no other surface covers is not capped", "[intersect][union][layers]")
+{
+    IndexedSoup in = fixtures::cube_surface();
+    in.triangles.pop_back();
+    IntersectionOptions o;
+    o.round_to_float = false;
+    const auto r = remove_intersections(in, o);
+    CHECK(r.report.count("layer_caps") == 0);
+    CHECK(r.report.count("open_shells_untouched") == 1);
+    CHECK(r.surface.triangles.size() == in.triangles.size());
+}
+
+TEST_CASE("intersections: a closed model is not touched by the layer step", "[intersect][union][layers]")
+{
+    const IndexedSoup in = fixtures::cube_surface();
+    IntersectionOptions o;
+    o.round_to_float = false;
+    const auto r = remove_intersections(in, o);
+    CHECK(r.report.count("layer_odd_edges_before") == 0);
+    CHECK(r.report.count("layer_tjunction_splits") == 0);
+    CHECK(r.surface.triangles.size() == in.triangles.size());
+}
+
+namespace {
+
+double stage_area(const RepairRun& run, const std::string& stage)
+{
+    for (const auto& r : run.reports)
+        if (r.stage == stage)
+            return r.count("area_after");
+    return 0.0;
+}
+
+} // namespace
+
+TEST_CASE("intersections: thingi10k/55581 is clean as float32 once its layers are closed",
+          "[intersect][union][layers][corpus]")
+{
+    // After Repair I one shell with 22 odd edges in the plane y = -0.6209: a chain of vertices
+    // 1.5e-7 of the diagonal off the long edge x = -6.7395 of the other layer (T-junctions), and
+    // the rim of a body glued onto that face without its own. Passed through open before
+    // (7 boundary, 23 non-manifold edges, 7 crossing pairs in the STL).
+    const TriangleSoup raw = read_model(fixtures::corpus("thingi10k/55581.stl"));
+    RepairOptions o;
+    o.intersections.round_to_float = true; // as the CLI does for STL output
+    o.intersections.round_inputs_to_float = true;
+
+    o.intersections.close_layers = false;
+    const RepairRun without = run_repair(raw, o);
+    CHECK_FALSE(diagnose_written(without.surface, {true, true}).clean());
+
+    o.intersections.close_layers = true;
+    const RepairRun run = run_repair(raw, o);
+    const StageReport& rep = run.reports.back();
+    CHECK(rep.count("layer_odd_edges_before") == 22);
+    CHECK(rep.count("layer_odd_edges_after") == 0);
+    CHECK(rep.count("layer_tjunction_splits") > 0);
+    CHECK(rep.count("layer_caps") >= 1);
+    CHECK(rep.count("open_shells_untouched") == 0);
+    const Diagnosis d = diagnose_written(run.surface, {true, true});
+    INFO("b/nm/inc/deg/si " << d.boundary_edges << "/" << d.nonmanifold_edges << "/" << d.inconsistent_edges << "/"
+                            << d.degenerate_facets << "/" << d.self_intersecting_pairs);
+    CHECK(d.clean());
+    // The union removes the walls inside (the cap and the face under it); it adds nothing.
+    const double given = stage_area(run, "orient");
+    const double kept = area(run.surface);
+    INFO("area given " << given << " kept " << kept);
+    CHECK(kept <= given * (1.0 + 1e-6));
+    CHECK(kept >= 0.9 * given);
+    // Float32 rounding moves the volume by next to nothing: the double union's to 1e-5.
+    RepairOptions od = o;
+    od.intersections.round_to_float = false;
+    od.intersections.round_inputs_to_float = false;
+    const RepairRun dbl = run_repair(raw, od);
+    INFO("volume float " << d.signed_volume << " double " << diagnose(dbl.surface).signed_volume);
+    CHECK(d.signed_volume > 0.0);
+    CHECK(d.signed_volume == Approx(diagnose(dbl.surface).signed_volume).epsilon(1e-5));
+}
