@@ -1967,6 +1967,33 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         r = u.run();
         t_release = std::chrono::steady_clock::now();
     }
+    if (layers.caps > 0) {
+        // A cap balances its rim either way once the patches around it are re-oriented to it
+        // (thingi10k/49220: both give a closed union). The right one lies opposite the face the
+        // body was glued to, so that the union removes both (a wall of multiplicity 0); the other
+        // keeps the cap and that face as a sliver solid between them. Both are tried; the one
+        // with less surface is kept (ties: the first).
+        const auto area = [](const IndexedSoup& s) {
+            double a = 0.0;
+            for (const auto& t : s.triangles)
+                a += 0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]));
+            return a;
+        };
+        IndexedSoup turned = layers.soup;
+        for (std::size_t f = turned.triangles.size() - layers.cap_facets; f < turned.triangles.size(); ++f)
+            std::swap(turned.triangles[f][1], turned.triangles[f][2]);
+        IntersectionResult other;
+        {
+            Union u(turned, options, progress);
+            other = u.run();
+            t_release = std::chrono::steady_clock::now();
+        }
+        const double a0 = area(r.surface), a1 = area(other.surface);
+        const bool take = a1 < a0 * (1.0 - 1e-9) && other.report.count("open_shells_untouched") <= r.report.count("open_shells_untouched");
+        if (take)
+            r = std::move(other);
+        r.report.set_count("layer_caps_turned", take ? 1.0 : 0.0);
+    }
     if (layers.changed) {
         for (auto& f : r.input_facet)
             f = layers.origin[f];
