@@ -144,6 +144,12 @@ TEST_CASE("intersections: a T-junction between glued layers is split and the sta
         for (const auto f : r.input_facet)
             CHECK(f < in.triangles.size());
     }
+    // A closed model has no odd edge: the step does nothing.
+    IntersectionOptions oc;
+    oc.round_to_float = false;
+    const auto c = remove_intersections(fixtures::cube_surface(), oc);
+    CHECK(c.report.count("layer_odd_edges_before") == 0);
+    CHECK(c.surface.triangles.size() == 12);
 }
 
 TEST_CASE("intersections: a body glued onto a face without its own bottom is capped and united",
@@ -174,29 +180,15 @@ TEST_CASE("intersections: a body glued onto a face without its own bottom is cap
     CHECK(area(r.surface) == Approx(48.0 - 4.0 + 8.0 + 4.0).epsilon(1e-12));
     for (const auto f : r.input_facet)
         CHECK(f < in.triangles.size());
-}
 
-TEST_CASE("intersections: a hole that no other surface covers is not capped", "[intersect][union][layers]")
-{
-    IndexedSoup in = fixtures::cube_surface();
-    in.triangles.pop_back();
-    IntersectionOptions o;
-    o.round_to_float = false;
-    const auto r = remove_intersections(in, o);
-    CHECK(r.report.count("layer_caps") == 0);
-    CHECK(r.report.count("open_shells_untouched") == 1);
-    CHECK(r.surface.triangles.size() == in.triangles.size());
-}
-
-TEST_CASE("intersections: a closed model is not touched by the layer step", "[intersect][union][layers]")
-{
-    const IndexedSoup in = fixtures::cube_surface();
-    IntersectionOptions o;
-    o.round_to_float = false;
-    const auto r = remove_intersections(in, o);
-    CHECK(r.report.count("layer_odd_edges_before") == 0);
-    CHECK(r.report.count("layer_tjunction_splits") == 0);
-    CHECK(r.surface.triangles.size() == in.triangles.size());
+    // A hole that no other surface covers is Repair I's: not capped, the shell stays open.
+    IndexedSoup holed = fixtures::cube_surface();
+    holed.triangles.pop_back();
+    const auto h = remove_intersections(holed, o);
+    CHECK(h.report.count("layer_odd_edges_before") == 3);
+    CHECK(h.report.count("layer_caps") == 0);
+    CHECK(h.report.count("open_shells_untouched") == 1);
+    CHECK(h.surface.triangles.size() == holed.triangles.size());
 }
 
 namespace {
