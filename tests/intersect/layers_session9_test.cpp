@@ -189,6 +189,14 @@ TEST_CASE("intersections: a body glued onto a face without its own bottom is cap
     CHECK(h.report.count("layer_caps") == 0);
     CHECK(h.report.count("open_shells_untouched") == 1);
     CHECK(h.surface.triangles.size() == holed.triangles.size());
+
+    // Nor the free edge of a flat sheet (no body meets its rim): a lone triangle stays as it is.
+    IndexedSoup sheet;
+    sheet.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    sheet.triangles = {{0, 1, 2}};
+    const auto one = remove_intersections(sheet, o);
+    CHECK(one.report.count("layer_caps") == 0);
+    CHECK(one.surface.triangles.size() == 1);
 }
 
 namespace {

@@ -1514,6 +1514,10 @@ LayerClosing close_layers(const IndexedSoup& in)
             tris[f][static_cast<std::size_t>(c)] = canon[in.triangles[f][static_cast<std::size_t>(c)]];
     std::vector<std::uint32_t> origin(tris.size());
     std::iota(origin.begin(), origin.end(), 0u);
+    const std::size_t n0 = tris.size();
+    // Per facet added (index - n0): the T-junction plan it comes from (>= 0), or -(cap + 1).
+    std::vector<std::int64_t> tag;
+    std::vector<char> plan_exact;
     // Odd edges (undirected use count), by sorting.
     auto odd_edges = [&]() {
         std::vector<std::uint64_t> keys;
@@ -1608,6 +1612,8 @@ LayerClosing close_layers(const IndexedSoup& in)
             const auto& fs = on_edge[edge_key(pl.a, pl.b)];
             if (std::any_of(fs.begin(), fs.end(), [&](std::uint32_t f) { return touched[f] != 0; }))
                 continue; // next pass
+            const auto plan_id = static_cast<std::int64_t>(plan_exact.size());
+            plan_exact.push_back(pl.exact ? 1 : 0);
             for (const auto f : fs) {
                 touched[f] = 1;
                 Tri t1 = tris[f], t2 = tris[f];
@@ -1620,10 +1626,8 @@ LayerClosing close_layers(const IndexedSoup& in)
                 tris[f] = t1;
                 tris.push_back(t2);
                 origin.push_back(origin[f]);
-                ++r.splits;
+                tag.push_back(plan_id);
             }
-            if (!pl.exact)
-                ++r.snapped;
             split = true;
         }
         if (!split)
@@ -1641,6 +1645,8 @@ LayerClosing close_layers(const IndexedSoup& in)
     std::set<std::uint32_t> seen;
     std::vector<Tri> caps;
     std::vector<std::uint32_t> cap_origin;
+    std::vector<std::int64_t> cap_tag;
+    std::size_t cap_count = 0;
     struct RimId
     {
         std::uint32_t v = 0; // vertex + 1; 0 = not a rim vertex
@@ -1679,6 +1685,25 @@ LayerClosing close_layers(const IndexedSoup& in)
         for (const auto v : comp)
             planar = planar && std::abs(glm::dot(P[v] - P[comp[0]], normal)) <= eps_plane;
         if (!planar)
+            continue;
+        // A body must meet the rim: some facet on a rim edge leaves the plane. The free edge of a
+        // flat sheet (stl-models/broken/singleFace: one triangle) is not a missing contact face;
+        // capping it would cancel the sheet.
+        std::set<std::uint64_t> rim_keys;
+        for (const auto v : comp)
+            for (const auto x : adj[v])
+                rim_keys.insert(edge_key(v, x));
+        bool attached = false;
+        for (std::size_t f = 0; f < tris.size() && !attached; ++f) {
+            const auto& t = tris[f];
+            if (!rim_keys.count(edge_key(t[0], t[1])) && !rim_keys.count(edge_key(t[1], t[2])) &&
+                !rim_keys.count(edge_key(t[2], t[0])))
+                continue;
+            const Vec3 n = glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]);
+            const double l = glm::length(n);
+            attached = l > 0.0 && std::abs(glm::dot(n, normal)) < 0.999 * l;
+        }
+        if (!attached)
             continue;
         int axis = 0;
         for (int k = 1; k < 3; ++k)
@@ -1818,16 +1843,61 @@ LayerClosing close_layers(const IndexedSoup& in)
                 std::swap(t[1], t[2]);
             caps.push_back(t);
             cap_origin.push_back(donor);
+            cap_tag.push_back(-static_cast<std::int64_t>(cap_count + 1));
         }
-        ++r.caps;
-        r.cap_facets += cap.size();
+        ++cap_count;
     }
     tris.insert(tris.end(), caps.begin(), caps.end());
     origin.insert(origin.end(), cap_origin.begin(), cap_origin.end());
-    odd = odd_edges();
-    r.odd_after = odd.size();
-    if (r.splits == 0 && r.caps == 0)
+    tag.insert(tag.end(), cap_tag.begin(), cap_tag.end());
+    if (tris.size() == n0)
         return r;
+    // Only components that are even everywhere now keep what was done to them; the others
+    // (motorBike: one cap in a shell of 2 619 odd edges) are left exactly as they came.
+    {
+        std::vector<std::uint32_t> parent(P.size());
+        std::iota(parent.begin(), parent.end(), 0u);
+        for (const auto& t : tris) {
+            unite(parent, t[0], t[1]);
+            unite(parent, t[0], t[2]);
+        }
+        std::vector<char> bad(P.size(), 0);
+        for (const auto k : odd_edges())
+            bad[find_root(parent, static_cast<std::uint32_t>(k >> 32))] = 1;
+        std::vector<Tri> kept;
+        std::vector<std::uint32_t> kept_origin;
+        std::set<std::int64_t> plans_kept, caps_kept;
+        for (std::size_t f = 0; f < tris.size(); ++f) {
+            const bool undo = bad[find_root(parent, tris[f][0])] != 0;
+            if (f < n0) {
+                kept.push_back(undo ? Tri{canon[in.triangles[f][0]], canon[in.triangles[f][1]], canon[in.triangles[f][2]]} : tris[f]);
+                kept_origin.push_back(origin[f]);
+                continue;
+            }
+            if (undo)
+                continue;
+            kept.push_back(tris[f]);
+            kept_origin.push_back(origin[f]);
+            const auto g = tag[f - n0];
+            if (g >= 0) {
+                ++r.splits;
+                plans_kept.insert(g);
+            } else {
+                ++r.cap_facets;
+                caps_kept.insert(g);
+            }
+        }
+        for (const auto g : plans_kept)
+            r.snapped += plan_exact[static_cast<std::size_t>(g)] ? 0 : 1;
+        r.caps = caps_kept.size();
+        tris = std::move(kept);
+        origin = std::move(kept_origin);
+    }
+    r.odd_after = odd_edges().size();
+    if (r.splits == 0 && r.caps == 0) {
+        r.odd_after = r.odd_before;
+        return r;
+    }
     r.changed = true;
     r.soup.positions = P;
     r.soup.part_names = in.part_names;
