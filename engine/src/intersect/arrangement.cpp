@@ -1504,6 +1504,29 @@ LayerClosing close_layers(const IndexedSoup& in)
 {
     LayerClosing r;
     const auto& P = in.positions;
+    // Fast exit on the ids as they are: identifying equal points only adds even counts together,
+    // so a soup whose edges are all even on its own ids is even on the canonical ones too.
+    {
+        std::vector<std::uint64_t> keys;
+        keys.reserve(3 * in.triangles.size());
+        for (const auto& t : in.triangles)
+            for (int c = 0; c < 3; ++c) {
+                const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+                if (a != b)
+                    keys.push_back(edge_key(a, b));
+            }
+        std::sort(keys.begin(), keys.end());
+        bool all_even = true;
+        for (std::size_t i = 0; i < keys.size() && all_even;) {
+            std::size_t j = i;
+            while (j < keys.size() && keys[j] == keys[i])
+                ++j;
+            all_even = (j - i) % 2 == 0;
+            i = j;
+        }
+        if (all_even)
+            return r;
+    }
     std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
     std::vector<std::uint32_t> canon(P.size());
     for (std::uint32_t v = 0; v < P.size(); ++v)
@@ -2030,8 +2053,12 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
     auto t_release = std::chrono::steady_clock::now();
     IntersectionResult r;
     LayerClosing layers;
-    if (options.close_layers)
+    double layer_seconds = 0.0;
+    if (options.close_layers) {
+        const auto t0 = std::chrono::steady_clock::now();
         layers = close_layers(input);
+        layer_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
     {
         Union u(layers.changed ? layers.soup : input, options, progress);
         r = u.run();
@@ -2081,6 +2108,7 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         r.report.set_count("layer_caps", static_cast<double>(layers.caps));
         r.report.set_count("layer_cap_facets", static_cast<double>(layers.cap_facets));
     }
+    r.report.set_count("seconds_layers", layer_seconds);
     r.report.set_count("seconds_release",
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_release).count());
     // Session 7: where the float32 rounding left facets crossing (a fold the rounding of nearby
