@@ -1033,6 +1033,7 @@ bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
     }
     auto test = [&](std::uint32_t u)
     {
+        ++made_visits_; // counts against the ear clipping's budget of these visits
         if (!talive_[u] || tpatch_[u] == patch_)
             return false;
         const Tri& v = tris_[u];
@@ -1069,7 +1070,8 @@ bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
         cells *= std::floor(hi[k] / ocell_) - std::floor(lo[k] / ocell_) + 1.0;
     if (cells > 4096.0)
     {
-        // A huge candidate (a last-resort ear across a large loop): every entry once.
+        // A huge candidate (a last-resort ear across a large loop): every entry (the ear
+        // clipping's visit budget bounds how often).
         for (const auto& [u, next] : oent_)
             if (test(u))
                 return true;
