@@ -574,8 +574,8 @@ private:
     // Triangles of the patches meshed before this one, in a hashed grid (cell ocell_, keyed by
     // cell coordinates; triangles over more than 64 cells in obig_): a new triangle of this
     // patch must not cross them (two patches close together, or meeting at an acute angle).
-    std::unordered_map<std::uint64_t, std::uint32_t> ohead_;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> oent_; // (triangle, next entry)
+    detail::FlatEdgeMap ohead_; // cell key -> its last entry + 1 (0: none)
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> oent_; // (triangle, next entry + 1)
     std::vector<std::uint32_t> obig_;
     double ocell_ = 0.0;
     mutable std::uint64_t other_tests_ = 0, other_refused_ = 0;
@@ -1012,10 +1012,9 @@ void Mesher::other_insert(std::size_t first_tri)
             for (double y = std::floor(lo.y / ocell_); y <= std::floor(hi.y / ocell_); y += 1.0)
                 for (double x = std::floor(lo.x / ocell_); x <= std::floor(hi.x / ocell_); x += 1.0)
                 {
-                    const std::uint64_t key = okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_));
-                    auto [it, fresh] = ohead_.try_emplace(key, invalid_id);
-                    oent_.push_back({static_cast<std::uint32_t>(t), it->second});
-                    it->second = static_cast<std::uint32_t>(oent_.size() - 1);
+                    std::uint32_t& head = ohead_[okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_))];
+                    oent_.push_back({static_cast<std::uint32_t>(t), head});
+                    head = static_cast<std::uint32_t>(oent_.size());
                 }
     }
 }
@@ -1023,7 +1022,7 @@ void Mesher::other_insert(std::size_t first_tri)
 bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
 {
     // Exact: the triangle t crosses a live triangle of a patch meshed before this one.
-    if (other_off_ || (ohead_.empty() && obig_.empty()))
+    if (other_off_ || (oent_.empty() && obig_.empty()))
         return false;
     Vec3 lo = pos_[t[0]], hi = lo;
     for (int k = 1; k < 3; ++k)
@@ -1081,11 +1080,9 @@ bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
         for (double y = std::floor(lo.y / ocell_); y <= std::floor(hi.y / ocell_); y += 1.0)
             for (double x = std::floor(lo.x / ocell_); x <= std::floor(hi.x / ocell_); x += 1.0)
             {
-                const auto it = ohead_.find(okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_)));
-                if (it == ohead_.end())
-                    continue;
-                for (std::uint32_t e = it->second; e != invalid_id; e = oent_[e].second)
-                    if (test(oent_[e].first))
+                const std::uint32_t* head = ohead_.find(okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_)));
+                for (std::uint32_t e = head ? *head : 0; e != 0; e = oent_[e - 1].second)
+                    if (test(oent_[e - 1].first))
                         return true;
             }
     return all && !all->empty();
@@ -1672,7 +1669,7 @@ bool Mesher::advance(std::uint32_t id)
             // Nor on (or a triangle over) the part of the patch that is meshed already.
             bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n) &&
                       !on_made_triangle(newp, (A + B + newp) / 3.0, 0.1 * s);
-            if (ok && check_other && !(ohead_.empty() && obig_.empty()))
+            if (ok && check_other && !(oent_.empty() && obig_.empty()))
             {
                 pos_.push_back(newp);
                 const bool crossing = crosses_other({a, b, static_cast<std::uint32_t>(pos_.size() - 1)});
