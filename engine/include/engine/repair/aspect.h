@@ -24,6 +24,17 @@ struct AspectOptions
     double alpha_degrees = 1.5;     //!< α of eq. 4
     double connecting_ratio = 0.05; //!< l3 ≤ ratio·l1: connecting type (Fig. 5)
     int max_passes = 4;             //!< a fix can expose a neighbour: repeat, at most this often
+    //! A collapse u <- v may move the surface by at most this fraction of |uv|: v's distance to
+    //! the facets that replace its star, plus what earlier collapses moved there, and the swept
+    //! volume over the star's area. Exactly zero-area needles are exempt. Negative: no bound
+    //! (the rule before session 9, which lost 29 % of Generic_Twin_left's volume).
+    double max_displacement = 0.01;
+    //! ... but a move of up to this many float32 steps of the coordinates is always allowed
+    //! (below what writing a binary STL rounds by).
+    double float_steps = 2.0;
+    //! ... and so is a move of up to this fraction of the bounding-box diagonal (without it
+    //! manifold/Offset1.obj's float32 union kept a touching edge).
+    double max_displacement_diagonal = 1e-5;
 };
 
 struct AspectResult

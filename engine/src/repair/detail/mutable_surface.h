@@ -20,6 +20,8 @@ public:
 
     //! Alive facets using vertex v.
     std::vector<std::uint32_t> facets_of(std::uint32_t v) const;
+    //! Entries of v's incidence lists, stale ones included (an upper bound of its valence).
+    std::size_t incidence_count(std::uint32_t v) const;
     //! Alive facets other than \p except that use both a and b.
     std::vector<std::uint32_t> facets_on_edge(std::uint32_t a, std::uint32_t b, std::uint32_t except) const;
     //! Corner c of f whose edge c -> c+1 joins {a, b}, or -1.
