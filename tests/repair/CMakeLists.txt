@@ -34,3 +34,8 @@ catch_discover_tests(written_tests)
 add_executable(repair8_tests session8_test.cpp)
 target_link_libraries(repair8_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(repair8_tests PROPERTIES TIMEOUT 600)
+
+# Session 9 fixes on the corpus files they were made for (repair9a).
+add_executable(repair9_tests session9_test.cpp)
+target_link_libraries(repair9_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair9_tests PROPERTIES TIMEOUT 600)

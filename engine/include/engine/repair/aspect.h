@@ -34,7 +34,7 @@ struct AspectOptions
     double float_steps = 2.0;
     //! ... and so is a move of up to this fraction of the bounding-box diagonal (without it
     //! manifold/Offset1.obj's float32 union kept a touching edge).
-    double max_displacement_diagonal = 1e-5;
+    double max_displacement_diagonal = 2e-6;
 };
 
 struct AspectResult
