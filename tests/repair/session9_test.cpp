@@ -97,3 +97,21 @@ TEST_CASE("revise_high_aspect: a needle on a curved strip is not collapsed acros
     off.max_displacement = -1.0;
     CHECK(revise_high_aspect(strip, off).report.count("collapsed") >= 1);
 }
+
+TEST_CASE("revise_sticking: a node move may not grow the area around the node", "[repair][sticking][corpus]")
+{
+    // manifold/openscad-nonmanifold-crash.obj.stl: two Fig. 6 node moves (to the centroid of
+    // the neighbours) spread their stars over new ground: +13.4 of 1 275.8 area in the stage
+    // (the yardstick's +1.74 %), and the union's float32 output kept 41 crossing pairs.
+    const TriangleSoup raw = read_model(fixtures::corpus("manifold/openscad-nonmanifold-crash.obj.stl"));
+    const RepairRun sticking = repaired_as_stl(raw, "sticking");
+    const double before = count_of(sticking, "sticking", "area_before");
+    REQUIRE(before > 0.0);
+    CHECK(count_of(sticking, "sticking", "area_after") <= before);
+    const RepairRun run = repaired_as_stl(raw);
+    const Diagnosis d = diagnose_written(run.surface, {.float32 = true});
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(d.self_intersecting_pairs == 0);
+}

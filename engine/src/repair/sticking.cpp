@@ -16,6 +16,8 @@ namespace {
 
 // A sticking swap may grow the pair's area by at most this factor (see the swap below).
 constexpr double kMaxSwapAreaGrowth = 1.25;
+// A node move (Fig. 6) may grow the area of the node's star by at most this factor.
+constexpr double kMaxMoveAreaGrowth = 1.0;
 
 struct FlagEdge
 {
@@ -199,6 +201,13 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
                     const auto region = ring({f});
                     const int before = local_flags(region);
                     const Vec3 candidates[2] = {old - n * glm::dot(old - cen, n), cen};
+                    auto star_area = [&] {
+                        double a = 0.0;
+                        for (const auto g : around)
+                            a += 0.5 * glm::length(detail::facet_cross(P, T[g]));
+                        return a;
+                    };
+                    const double area_before = star_area();
                     bool ok = false;
                     for (int k = 0; k < (all_flagged ? 2 : 1) && !ok; ++k) {
                         if (candidates[k] == old)
@@ -207,6 +216,9 @@ StickingResult revise_sticking(const IndexedSoup& surface, const StickingOptions
                         ok = local_flags(region) < before;
                         for (const auto g : around)
                             ok = ok && !bad(T[g]);
+                        // A misplaced node put back shrinks its star; one that grows it covers
+                        // new ground (openscad-nonmanifold-crash: 2 moves added 1 % of the area).
+                        ok = ok && star_area() <= kMaxMoveAreaGrowth * area_before;
                         if (!ok)
                             P[v] = old;
                     }
