@@ -40,3 +40,8 @@ catch_discover_tests(repair8_tests PROPERTIES TIMEOUT 600)
 add_executable(fill_loop_tests fill_loop_test.cpp)
 target_link_libraries(fill_loop_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(fill_loop_tests)
+
+# Session 9 fixes on the corpus files they were made for (repair9a).
+add_executable(repair9_tests session9_test.cpp)
+target_link_libraries(repair9_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair9_tests PROPERTIES TIMEOUT 600)
