@@ -67,3 +67,26 @@ TEST_CASE("mesher: feature curves far shorter than the size merge their end corn
         CHECK(double(r.quality.min_angle_below_30) <= 0.005 * double(r.quality.triangles));
     }
 }
+
+TEST_CASE("mesher: a front crowded with gathered edges ends on its work bound", "[mesher][corpus]")
+{
+    // manifold/Generic_Twin_7081.1.t0_left at diagonal/40 (h 424, h_min 42 on walls about 1
+    // thick), once the repair kept its needles: patch 0's front made a triangle every ~300
+    // steps, each gathering ~1 500 front edges and nodes, and the run went on for over 7
+    // minutes. The front now stops on its work bound (the rest is closed by ear clipping and
+    // reported): the call returns, with the warning naming the bound.
+    const std::string path =
+        std::string(SURFMEND_SHARED_DIR) + "/data/models/manifold/Generic_Twin_7081.1.t0_left.obj.stl";
+    REQUIRE(std::filesystem::exists(path));
+    const RepairRun rr = run_repair(read_model(path));
+    MeshOptions o;
+    o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
+    o.crossing_retries = 0;
+    o.hausdorff = false;
+    const MeshResult r = mesh_surface(rr.surface, o);
+    bool work_warning = false;
+    for (const std::string& w : r.report.warnings)
+        work_warning = work_warning || w.find("too much front work") != std::string::npos;
+    CHECK(work_warning);
+    CHECK(r.surface.facet_count() > 0);
+}

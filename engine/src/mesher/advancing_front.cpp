@@ -579,6 +579,7 @@ private:
     std::vector<std::uint32_t> obig_;
     double ocell_ = 0.0;
     mutable std::uint64_t other_tests_ = 0, other_refused_ = 0;
+    std::uint64_t front_work_ = 0; // gathered front edges and nodes over the front steps
     bool other_off_ = false; // the ear clipping's second try of each pass: without that test
     void other_insert(std::size_t first_tri);
     bool crosses_other(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
@@ -1544,6 +1545,9 @@ bool Mesher::advance(std::uint32_t id)
     const Vec3 newp = hit.point;
     const double reach = std::max(2.3 * s, 1.2 * L);
     gather(m, reach, m, e1, e2, n);
+    // What the validity tests will look at: bounded per patch (front_work_), so fronts crowded
+    // with gathered edges (Generic_Twin: 1-thick walls meshed at h 42) cannot run for hours.
+    front_work_ += 16 + near_.size() + nearv_.size();
     auto to2 = [&](const Vec3& p) { return P2{glm::dot(p - m, e1), glm::dot(p - m, e2)}; };
     const P2 pa = to2(A), pb = to2(B), pnew = to2(newp);
 
@@ -2363,6 +2367,13 @@ void Mesher::mesh_patch(std::uint32_t patch)
     const std::uint64_t made_start = made_;
     const std::uint64_t made_limit =
         static_cast<std::uint64_t>(std::min(1e9, 16.0 * expected + 4.0 * static_cast<double>(initial) + 1024.0));
+    // And what the steps gather (front edges and nodes near each base edge): ~150 per expected
+    // triangle on plate_holes and fandisk; Generic_Twin_left's 1-thick walls at h 42 gathered
+    // ~1 500 per step and made a triangle every 300 steps (a retry round after each one), and
+    // ran for over 7 minutes.
+    const std::uint64_t work_start = front_work_;
+    const std::uint64_t work_limit =
+        static_cast<std::uint64_t>(std::min(1e13, 2000.0 * (expected + static_cast<double>(initial)) + 1e7));
     bool made_exhausted = false;
     std::uint64_t iterations = 0;
     int rounds = 0;
@@ -2410,7 +2421,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
             }
             if (iterations > limit)
                 break;
-            if (made_ - made_start > made_limit)
+            if (made_ - made_start > made_limit || front_work_ - work_start > work_limit)
             {
                 made_exhausted = true;
                 break;
@@ -2497,7 +2508,9 @@ void Mesher::mesh_patch(std::uint32_t patch)
         std::snprintf(buf, sizeof buf,
                       "patch %u: front budget exhausted (%s: %llu steps of %llu, %llu triangles of %llu, "
                       "%zu front edges left, %d recovery rounds); closed by ear clipping",
-                      patch, made_exhausted ? "too many triangles" : "too many steps",
+                      patch,
+                      made_exhausted ? (front_work_ - work_start > work_limit ? "too much front work" : "too many triangles")
+                                     : "too many steps",
                       static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(limit),
                       static_cast<unsigned long long>(made_ - made_start),
                       static_cast<unsigned long long>(made_limit), front_alive_, rounds);
