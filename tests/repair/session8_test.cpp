@@ -12,26 +12,8 @@
 
 using namespace engine;
 
-namespace {
-
-double count_of(const RepairRun& run, const std::string& stage, const std::string& key)
-{
-    for (const auto& r : run.reports)
-        if (r.stage == stage)
-            return r.count(key);
-    return -1.0;
-}
-
-RepairRun repaired_as_stl(const TriangleSoup& raw, const std::string& until = "")
-{
-    RepairOptions o;
-    o.until = until;
-    o.intersections.round_to_float = true; // as the CLI does for STL output
-    o.intersections.round_inputs_to_float = true;
-    return run_repair(raw, o);
-}
-
-} // namespace
+using fixtures::repaired_as_stl;
+using fixtures::stage_count;
 
 TEST_CASE("fill_gaps: a rim the directed walk cannot close (one edge the other way) is still a loop",
           "[repair][gaps][corpus]")
@@ -43,7 +25,7 @@ TEST_CASE("fill_gaps: a rim the directed walk cannot close (one edge the other w
     const TriangleSoup raw = read_model(fixtures::corpus("trimesh/bunny.ply.stl"));
     const double area_in = diagnose(weld_vertices(raw).surface).area;
     const RepairRun gaps = repaired_as_stl(raw, "gaps");
-    CHECK(count_of(gaps, "gaps", "boundary_edges_left") == 0.0);
+    CHECK(stage_count(gaps, "gaps", "boundary_edges_left") == 0.0);
     const RepairRun run = repaired_as_stl(raw);
     const Diagnosis d = diagnose_written(run.surface, {.float32 = true});
     CHECK(d.boundary_edges == 0);
@@ -62,8 +44,8 @@ TEST_CASE("fill_gaps: a rim found with an edge against it is covered only by a f
     // it added 1 068 of area (10 %) and 41 self-intersecting pairs. It stays open instead.
     const TriangleSoup raw = read_model(fixtures::corpus("thingi10k/49220.stl"));
     const RepairRun run = repaired_as_stl(raw, "gaps");
-    const double area = count_of(run, "gaps", "area_before");
+    const double area = stage_count(run, "gaps", "area_before");
     REQUIRE(area > 0.0);
-    CHECK(count_of(run, "gaps", "hole_fill_area") < 0.03 * area);
-    CHECK(count_of(run, "gaps", "boundary_edges_left") == 8.0);
+    CHECK(stage_count(run, "gaps", "hole_fill_area") < 0.03 * area);
+    CHECK(stage_count(run, "gaps", "boundary_edges_left") == 8.0);
 }

@@ -13,26 +13,8 @@
 
 using namespace engine;
 
-namespace {
-
-double count_of(const RepairRun& run, const std::string& stage, const std::string& key)
-{
-    for (const auto& r : run.reports)
-        if (r.stage == stage)
-            return r.count(key);
-    return -1.0;
-}
-
-RepairRun repaired_as_stl(const TriangleSoup& raw, const std::string& until = "")
-{
-    RepairOptions o;
-    o.until = until;
-    o.intersections.round_to_float = true; // as the CLI does for STL output
-    o.intersections.round_inputs_to_float = true;
-    return run_repair(raw, o);
-}
-
-} // namespace
+using fixtures::repaired_as_stl;
+using fixtures::stage_count;
 
 TEST_CASE("revise_high_aspect: needle collapses keep Generic_Twin_left's surface and volume",
           "[repair][aspect][corpus]")
@@ -46,7 +28,7 @@ TEST_CASE("revise_high_aspect: needle collapses keep Generic_Twin_left's surface
     REQUIRE(in.signed_volume > 0.0);
 
     const RepairRun aspect = repaired_as_stl(raw, "aspect");
-    CHECK(count_of(aspect, "aspect", "collapses_refused_moving") > 0.0);
+    CHECK(stage_count(aspect, "aspect", "collapses_refused_moving") > 0.0);
     const Diagnosis after_aspect = diagnose(aspect.surface);
     CHECK(std::abs(after_aspect.area - in.area) < 0.005 * in.area);
     CHECK(std::abs(after_aspect.signed_volume - in.signed_volume) < 0.005 * in.signed_volume);
@@ -105,9 +87,9 @@ TEST_CASE("revise_sticking: a node move may not grow the area around the node", 
     // (the yardstick's +1.74 %), and the union's float32 output kept 41 crossing pairs.
     const TriangleSoup raw = read_model(fixtures::corpus("manifold/openscad-nonmanifold-crash.obj.stl"));
     const RepairRun sticking = repaired_as_stl(raw, "sticking");
-    const double before = count_of(sticking, "sticking", "area_before");
+    const double before = stage_count(sticking, "sticking", "area_before");
     REQUIRE(before > 0.0);
-    CHECK(count_of(sticking, "sticking", "area_after") <= before);
+    CHECK(stage_count(sticking, "sticking", "area_after") <= before);
     const RepairRun run = repaired_as_stl(raw);
     const Diagnosis d = diagnose_written(run.surface, {.float32 = true});
     CHECK(d.boundary_edges == 0);

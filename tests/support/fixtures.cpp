@@ -116,4 +116,21 @@ void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::
         s.part_names.push_back(name);
 }
 
+engine::RepairRun repaired_as_stl(const engine::TriangleSoup& raw, const std::string& until)
+{
+    engine::RepairOptions o;
+    o.until = until;
+    o.intersections.round_to_float = true; // as the CLI does for STL output
+    o.intersections.round_inputs_to_float = true;
+    return engine::run_repair(raw, o);
+}
+
+double stage_count(const engine::RepairRun& run, const std::string& stage, const std::string& key)
+{
+    for (const auto& r : run.reports)
+        if (r.stage == stage)
+            return r.count(key);
+    return -1.0;
+}
+
 } // namespace fixtures

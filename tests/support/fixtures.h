@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "engine/core/soup.h"
+#include "engine/pipeline.h"
 
 namespace fixtures {
 
@@ -27,5 +28,11 @@ void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::
                  const std::string& name);
 //! Makes a raw soup from an indexed surface (3 points per facet).
 engine::TriangleSoup to_soup(const engine::IndexedSoup& surface);
+
+//! The repair as `surfmend-cli repair` runs it for an STL output (the union's points and its
+//! inputs rounded to float32), stopping after \p until when given.
+engine::RepairRun repaired_as_stl(const engine::TriangleSoup& raw, const std::string& until = "");
+//! The count \p key of the report of \p stage in \p run; -1 when that stage did not run.
+double stage_count(const engine::RepairRun& run, const std::string& stage, const std::string& key);
 
 } // namespace fixtures
