@@ -338,13 +338,15 @@ if(can_check_pixels)
 endif()
 
 # --- A scripted hand-fix session (issue 6, Testing §3) ----------------------------------------
-# thingi10k/55581.stl: the automatic repair (run-all) leaves a messy region, two clusters of
+# thingi10k/55581.stl (session 9: the intersections stage now closes its glued layers, so
+# run-all makes it clean; the session runs the stages before it, which leave the mess below).
+# The automatic repair up to orient leaves a messy region, two clusters of
 # overlapping slivers and inner walls at y = -0.6 .. -1.2 beside the bore (scripts/yardstick.py:
 # not clean; meshstats after the repair: 2 boundary, 28 non-manifold edges, 4 duplicate facets,
 # 7 self-intersecting pairs; session 6: the gaps stage now removes 4 lone facets first). By hand:
-# weld the split vertices again, delete the 62 facets on
-# non-manifold / open / inconsistent edges, then the 2 facets left hanging by a corner, let the
-# gaps stage fill the two clean holes, mesh, export. The expect-facets lines stop the script
+# weld the split vertices again, delete the 66 facets on
+# non-manifold / open / inconsistent edges (session 9 ids; 62 + 2 hanging ones before), let the
+# gaps stage fill the holes, mesh, export. The expect-facets lines stop the script
 # with a clear message if the automatic stages change the ids the selections name.
 set(HANDFIX_MODEL ${SURFMEND_SHARED_DIR}/data/models/thingi10k/55581.stl)
 set(handfix_dir ${CMAKE_CURRENT_BINARY_DIR}/handfix_session)
@@ -352,14 +354,16 @@ file(MAKE_DIRECTORY ${handfix_dir})
 file(WRITE ${handfix_dir}/session.txt
 "# written by tests/app/CMakeLists.txt
 open ${HANDFIX_MODEL}
-run-all
+run aspect
+run sticking
+run overlap
+run gaps
+run orient
 run weld
-expect-facets 254
-select facets 26 27 28 30 31 32 46 47 48 49 50 51 52 53 54 56 58 60 63 64 65 66 67 68 70 71 72 81 83 85 87 88 89 90 118 131 136 160 165 169 171 173 174 175 176 177 180 181 182 183 184 209 210 211 212 217 227 231 250 251 252 253
+expect-facets 258
+select facets 1 26 27 28 30 31 32 47 48 49 50 51 52 53 54 55 57 59 61 64 65 66 67 68 69 70 71 73 74 75 76 86 88 90 92 93 94 95 124 126 129 137 142 154 166 171 175 177 179 180 181 182 185 186 187 188 189 214 215 216 217 222 223 233 237 257
 delete
 expect-facets 192
-select facets 45 131
-delete
 run gaps
 expect-closed
 export ${handfix_dir}/fixed.stl
@@ -700,30 +704,36 @@ set_tests_properties(viewer_export_ply_off PROPERTIES LABELS gui TIMEOUT 120)
 # files ----------------------------------------------------------------------------------------
 set(s8_dir ${CMAKE_CURRENT_BINARY_DIR}/session8)
 file(MAKE_DIRECTORY ${s8_dir})
-# The hand-fix session of 55581 (above), but the two holes left after the deletes are filled by
-# hand (`fill-hole`): they bend round the block's edge, which the viewer's old ear clipping on
-# the loop's plane filled with facets overlapping the surface. The engine's gap filler must make
+# The hand-fix session of 55581 (above), then the two facets on a 90-degree edge of the block
+# deleted and the hole they leave, which bends round the edge, filled by hand (`fill-hole`): the
+# viewer's old ear clipping on the loop's plane filled such holes with facets overlapping the
+# surface. (Session 9: the session-8 holes are gone with the new stage output; this one is made.) The engine's gap filler must make
 # them (FAIL_REGULAR_EXPRESSION: not the ear-clipping fallback, whose note names it), and the
 # result is clean by meshstats, self-intersections included.
 file(WRITE ${s8_dir}/bent_fill.txt
 "# written by tests/app/CMakeLists.txt
 open ${HANDFIX_MODEL}
-run-all
+run aspect
+run sticking
+run overlap
+run gaps
+run orient
 run weld
-expect-facets 254
-select facets 26 27 28 30 31 32 46 47 48 49 50 51 52 53 54 56 58 60 63 64 65 66 67 68 70 71 72 81 83 85 87 88 89 90 118 131 136 160 165 169 171 173 174 175 176 177 180 181 182 183 184 209 210 211 212 217 227 231 250 251 252 253
+expect-facets 258
+select facets 1 26 27 28 30 31 32 47 48 49 50 51 52 53 54 55 57 59 61 64 65 66 67 68 69 70 71 73 74 75 76 86 88 90 92 93 94 95 124 126 129 137 142 154 166 171 175 177 179 180 181 182 185 186 187 188 189 214 215 216 217 222 223 233 237 257
 delete
 expect-facets 192
-select facets 45 131
+run gaps
+expect-closed
+expect-facets 206
+select facets 97 183
 delete
-fill-hole 0
+expect-facets 204
 fill-hole 0
 expect-closed
 export ${s8_dir}/bent_fill.stl
 undo
-undo
-expect-facets 190
-redo
+expect-facets 204
 redo
 expect-closed
 quit
