@@ -506,6 +506,11 @@ std::string Session::run_stage(const std::string& name)
             {
                 engine::RepairOptions options;
                 options.until = name;
+                // Exports are float32 more often than not (STL): like `surfmend-cli repair` for an
+                // STL output, the union rounds every point float32 cannot hold and checks the
+                // rounded surface, so an exported STL is as clean as the report says (55581
+                // after run-all: 5 crossing pairs in the STL otherwise).
+                options.intersections.round_inputs_to_float = true;
                 engine::RepairRun run = engine::run_repair(to_raw(*base), options, progress);
                 model = derive_model(*base, std::move(run.surface), label, progress);
                 model->stage_reports = std::move(run.reports);

@@ -390,6 +390,27 @@ if(can_check_pixels AND MESHSTATS_PYTHON)
                        PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_REQUIRED viewer_handfix_files)
 endif()
 
+# Session 9: the viewer's run-all on 55581 exported as STL is as clean as `surfmend-cli repair`
+# writes it (the union rounds every point float32 cannot hold, as the CLI asks for STL output;
+# before, the float32 file had 5 crossing pairs).
+file(WRITE ${handfix_dir}/runall_export.txt
+"# written by tests/app/CMakeLists.txt
+open ${HANDFIX_MODEL}
+run-all
+expect-closed
+export ${handfix_dir}/runall.stl
+quit
+")
+add_test(NAME viewer_runall_export COMMAND ${XVFB} $<TARGET_FILE:surfmend> --script ${handfix_dir}/runall_export.txt)
+set_tests_properties(viewer_runall_export PROPERTIES LABELS gui TIMEOUT 300 FIXTURES_SETUP viewer_runall_files)
+if(can_check_pixels AND MESHSTATS_PYTHON)
+  add_test(NAME viewer_runall_export_clean
+           COMMAND ${CHECK_SESSION} stats ${handfix_dir}/runall.stl --si --expect boundary_edges=0
+                   --expect nonmanifold_edges=0 --expect inconsistent_edges=0 --expect degenerate=0
+                   --expect si_pairs=0)
+  set_tests_properties(viewer_runall_export_clean PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_runall_files)
+endif()
+
 # --- Colour by part / zone / shell, and the before/after toggle of a stage (issue 6) ---------
 # Two unit cubes 4 apart, one STL solid each: seen along z they are two squares on the middle
 # row of the view, left part 0, right part 1. Coloured on the loaded surface and again on a
