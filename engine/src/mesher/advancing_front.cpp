@@ -581,12 +581,31 @@ private:
     mutable std::uint64_t other_tests_ = 0, other_refused_ = 0;
     std::uint64_t front_work_ = 0; // gathered front edges and nodes over the front steps
     bool other_off_ = false; // the ear clipping's second try of each pass: without that test
+    template <class F>
+    bool without_other_check(F&& f)
+    {
+        const bool was = other_off_;
+        other_off_ = true;
+        const bool r = f();
+        other_off_ = was;
+        return r;
+    }
     void other_insert(std::size_t first_tri);
     bool crosses_other(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
-    std::uint64_t okey(const Vec3& p) const
+    // Calls f(key) for the key of every grid cell the box [lo, hi] overlaps; returns true as
+    // soon as f does.
+    template <class F>
+    bool for_other_cells(const Vec3& lo, const Vec3& hi, F&& f) const
     {
-        const auto c = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / ocell_)) + (1 << 20)) & 0x1fffff; };
-        return c(p.x) | c(p.y) << 21 | c(p.z) << 42;
+        const auto cell = [&](double x) { return static_cast<std::int64_t>(std::floor(x / ocell_)); };
+        const auto key = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
+        const std::int64_t x0 = cell(lo.x), x1 = cell(hi.x), y0 = cell(lo.y), y1 = cell(hi.y), z0 = cell(lo.z), z1 = cell(hi.z);
+        for (std::int64_t z = z0; z <= z1; ++z)
+            for (std::int64_t y = y0; y <= y1; ++y)
+                for (std::int64_t x = x0; x <= x1; ++x)
+                    if (f(key(x) | key(y) << 21 | key(z) << 42))
+                        return true;
+        return false;
     }
     template <class F>
     bool for_made_near(const Vec3& p, double r, F&& f) const;
@@ -1009,14 +1028,13 @@ void Mesher::other_insert(std::size_t first_tri)
             obig_.push_back(static_cast<std::uint32_t>(t));
             continue;
         }
-        for (double z = std::floor(lo.z / ocell_); z <= std::floor(hi.z / ocell_); z += 1.0)
-            for (double y = std::floor(lo.y / ocell_); y <= std::floor(hi.y / ocell_); y += 1.0)
-                for (double x = std::floor(lo.x / ocell_); x <= std::floor(hi.x / ocell_); x += 1.0)
-                {
-                    std::uint32_t& head = ohead_[okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_))];
-                    oent_.push_back({static_cast<std::uint32_t>(t), head});
-                    head = static_cast<std::uint32_t>(oent_.size());
-                }
+        for_other_cells(lo, hi, [&](std::uint64_t key)
+        {
+            std::uint32_t& head = ohead_[key];
+            oent_.push_back({static_cast<std::uint32_t>(t), head});
+            head = static_cast<std::uint32_t>(oent_.size());
+            return false;
+        });
     }
 }
 
@@ -1077,15 +1095,15 @@ bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
                 return true;
         return all && !all->empty();
     }
-    for (double z = std::floor(lo.z / ocell_); z <= std::floor(hi.z / ocell_); z += 1.0)
-        for (double y = std::floor(lo.y / ocell_); y <= std::floor(hi.y / ocell_); y += 1.0)
-            for (double x = std::floor(lo.x / ocell_); x <= std::floor(hi.x / ocell_); x += 1.0)
-            {
-                const std::uint32_t* head = ohead_.find(okey(Vec3((x + 0.5) * ocell_, (y + 0.5) * ocell_, (z + 0.5) * ocell_)));
-                for (std::uint32_t e = head ? *head : 0; e != 0; e = oent_[e - 1].second)
-                    if (test(oent_[e - 1].first))
-                        return true;
-            }
+    if (for_other_cells(lo, hi, [&](std::uint64_t key)
+        {
+            const std::uint32_t* head = ohead_.find(key);
+            for (std::uint32_t e = head ? *head : 0; e != 0; e = oent_[e - 1].second)
+                if (test(oent_[e - 1].first))
+                    return true;
+            return false;
+        }))
+        return true;
     return all && !all->empty();
 }
 
@@ -2096,14 +2114,13 @@ void Mesher::fallback_fill()
                 {
                     const int pass = step < 3 ? step : step < 6 ? step - 3 : 3;
                     other_off_ = step >= 3 && step < 6;
-                    // Before an unchecked ear: a checked fan from the loop's centre.
-                    if (pass == 3 && (fan_loop(loop, ln, true) || (other_off_ = true, fan_loop(loop, ln, true))))
+                    // Before an unchecked ear: a checked fan from the loop's centre, first
+                    // refusing to cross the other patches, then not.
+                    if (pass == 3 && (fan_loop(loop, ln, true) || without_other_check([&] { return fan_loop(loop, ln, true); })))
                     {
-                        other_off_ = false;
                         fanned = true;
                         break;
                     }
-                    other_off_ = step >= 3 && step < 6;
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
