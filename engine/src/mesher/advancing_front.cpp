@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <queue>
@@ -272,10 +273,8 @@ private:
     bool built_ = false;
 };
 
-// A retry round's Progress: the caller's, plus a stop when the round runs past its deadline.
-// CPU time of the calling thread in seconds: a retry's budget must not depend on the load
-// of the machine (with wall time, a loaded machine timed out the retries that an idle one ran,
-// and conveyor-nearby's test failed under load). The mesher runs on one thread.
+// CPU time of the calling thread in seconds (the mesher runs on one thread): the safety net of
+// a retry round's budget below.
 double thread_cpu_seconds()
 {
     timespec ts{};
@@ -283,18 +282,39 @@ double thread_cpu_seconds()
     return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-class DeadlineProgress final : public Progress
+// A mesh round's Progress: the caller's, plus a count of the mesher's stop checks (it asks at
+// fixed points of its loops: every front step, every 64 ear-clipping steps, every patch, ...)
+// and, for a retry round, a stop once that count or the thread's CPU time passes a limit.
+// The count is the budget: it is the same on every run of the same input, so a retry's result
+// does not depend on the load of the machine or on a sanitizer's slowdown (with CPU time as
+// the budget, thingi10k/771610 failed the yardstick under load and passed alone). The CPU
+// limit is only a safety net for work between the checks, set far above the count's.
+class RoundProgress final : public Progress
 {
 public:
-    //! Stops once the calling thread has used \p deadline seconds of CPU time (thread_cpu_seconds()).
-    DeadlineProgress(Progress& parent, double deadline) : parent_(parent), deadline_(deadline) {}
+    //! \p max_checks 0: no limit on the checks; \p cpu_deadline in thread_cpu_seconds().
+    RoundProgress(Progress& parent, std::uint64_t max_checks, double cpu_deadline)
+        : parent_(parent), max_checks_(max_checks), cpu_deadline_(cpu_deadline)
+    {
+    }
     void begin_phase(std::string_view name, std::uint64_t total_steps) override { parent_.begin_phase(name, total_steps); }
     void advance(std::uint64_t steps = 1) override { parent_.advance(steps); }
-    bool stop_requested() const noexcept override { return parent_.stop_requested() || thread_cpu_seconds() > deadline_; }
+    bool stop_requested() const noexcept override
+    {
+        ++checks_;
+        if (parent_.stop_requested())
+            return true;
+        if (max_checks_ > 0 && checks_ > max_checks_)
+            return true;
+        return (checks_ & 63u) == 0 && thread_cpu_seconds() > cpu_deadline_;
+    }
+    std::uint64_t checks() const noexcept { return checks_; }
 
 private:
     Progress& parent_;
-    double deadline_;
+    std::uint64_t max_checks_;
+    double cpu_deadline_;
+    mutable std::uint64_t checks_ = 0;
 };
 
 class Mesher
@@ -3606,6 +3626,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     std::size_t best_score = 0, first_pairs = 0, first_folds = 0, best_folds = 0;
     int best_round = -1, rounds_run = 0, timed_out = 0;
     double first_seconds = 0.0;
+    std::uint64_t first_checks = 0;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> best_pairs; // of the kept round, when checked
     const double floor_h = 0.25 * std::max(out.size.h_min, 1e-300);
     const auto base_counts = out.report.counts;
@@ -3626,13 +3647,18 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         cur.report.counts = base_counts;
         t = Clock::now();
         const double round_cpu_start = thread_cpu_seconds();
-        // A retry may take as long as the first round and half of it more (at least + 0.5 s),
-        // in CPU time of this thread: smaller sizes where a front was stuck can make the
-        // last-resort fills far slower, and the best result so far stands. (A fixed + 0.5 s
-        // margin was too thin under ASan, where everything takes ~10 times as long: a retry
-        // test failed 1 run in 5 there.)
-        DeadlineProgress limited(progress, round_cpu_start + std::max(first_seconds + 0.5, 1.5 * first_seconds));
-        Progress& round_progress = round > 0 ? static_cast<Progress&>(limited) : progress;
+        // A retry may make twice the first round's stop checks (at least kMinRetryChecks
+        // more; ~800 checks are a second of CPU here): smaller sizes where a front was stuck
+        // can make the last-resort fills far slower, and the best result so far stands. Per
+        // second, retries make more checks than a first round (73338: 1.45 times the checks
+        // for 1.17 times the CPU), hence twice, not the 1.5 times the CPU-time budget allowed.
+        // The CPU-time net (4 times the first round's, + 2 s) only stops a round the checks
+        // do not see.
+        constexpr std::uint64_t kMinRetryChecks = 500;
+        const std::uint64_t max_checks = round == 0 ? 0 : first_checks + std::max(first_checks, kMinRetryChecks);
+        const double cpu_deadline =
+            round == 0 ? std::numeric_limits<double>::infinity() : round_cpu_start + 4.0 * first_seconds + 2.0;
+        RoundProgress round_progress(progress, max_checks, cpu_deadline);
         try
         {
             Mesher m(bg, out.features, out.size, incidence, options, round_progress, cur.report);
@@ -3661,7 +3687,13 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             break;
         }
         if (round == 0)
+        {
             first_seconds = thread_cpu_seconds() - round_cpu_start;
+            first_checks = round_progress.checks();
+        }
+        if (std::getenv("SURFMEND_MESHER_TRACE"))
+            std::fprintf(stderr, "round %d: %llu stop checks, %.3f s CPU\n", round,
+                         static_cast<unsigned long long>(round_progress.checks()), thread_cpu_seconds() - round_cpu_start);
         ++rounds_run;
         if (rounds == 1)
         {

@@ -54,7 +54,8 @@ struct MeshOptions
     //! Per patch: rounds of "remove a layer around the stuck front, reduce h, retry".
     int max_recoveries = 6;
     //! Where the finished mesh has crossing triangles (not more than 2 % of them), mesh again
-    //! (at most this many times, each retry within the first round's CPU time + 0.5 s) with smaller sizes
+    //! (at most this many times, each retry within twice the first round's work, counted in the
+    //! mesher's stop checks so the result does not depend on the machine) with smaller sizes
     //! around them (half the pair's longest edge, then half of min(edge, target size), graded)
     //! and keep the round with the fewest crossing pairs + edges not shared by two triangles.
     int crossing_retries = 2;
