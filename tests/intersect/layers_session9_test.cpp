@@ -77,14 +77,6 @@ std::size_t odd_edges(const IndexedSoup& s)
     return n;
 }
 
-double area(const IndexedSoup& s)
-{
-    double a = 0.0;
-    for (const auto& t : s.triangles)
-        a += 0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]));
-    return a;
-}
-
 void check_closed_and_free(const IndexedSoup& s)
 {
     const Diagnosis d = diagnose_written(s, {false, true});
@@ -139,7 +131,7 @@ TEST_CASE("intersections: a T-junction between glued layers is split and the sta
         CHECK(r.report.count("open_shells_untouched") == 0);
         check_closed_and_free(r.surface);
         CHECK(diagnose(r.surface).signed_volume == Approx(2.0).epsilon(1e-6));
-        CHECK(area(r.surface) == Approx(10.0).epsilon(1e-6));
+        CHECK(diagnose(r.surface).area == Approx(10.0).epsilon(1e-6));
         REQUIRE(r.input_facet.size() == r.surface.triangles.size());
         for (const auto f : r.input_facet)
             CHECK(f < in.triangles.size());
@@ -177,7 +169,7 @@ TEST_CASE("intersections: a body glued onto a face without its own bottom is cap
     check_closed_and_free(r.surface);
     // slab + box; the slab's top under the box goes with the cap (a wall of multiplicity 0)
     CHECK(diagnose(r.surface).signed_volume == Approx(20.0).epsilon(1e-12));
-    CHECK(area(r.surface) == Approx(48.0 - 4.0 + 8.0 + 4.0).epsilon(1e-12));
+    CHECK(diagnose(r.surface).area == Approx(48.0 - 4.0 + 8.0 + 4.0).epsilon(1e-12));
     for (const auto f : r.input_facet)
         CHECK(f < in.triangles.size());
 
@@ -240,7 +232,7 @@ void check_layers_model(const std::string& model, double odd_before)
     CHECK(d.clean());
     // The union removes the walls inside (the cap and the face under it); it adds nothing.
     const double given = stage_area(run, "orient");
-    const double kept = area(run.surface);
+    const double kept = diagnose(run.surface).area;
     INFO("area given " << given << " kept " << kept);
     CHECK(kept <= given * (1.0 + 1e-6));
     CHECK(kept >= 0.8 * given);

@@ -1,10 +1,12 @@
 #include "engine/repair/separate.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -167,6 +169,250 @@ crossings_near(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std:
     return pairs;
 }
 
+// Session 10, step 5: an edge where solids still touch after the vertex moves gets a dent.
+// The two facets one solid has on the edge, (x, y, c) and (y', x', d), become (x, m, c),
+// (m, y, c), (y', m, d), (m, x', d) with one new vertex m a hair into that solid from the
+// edge's midpoint: the edge then has only the other solid's two facets, x and y stay where they
+// are, nothing else moves. Where the vertex moves cannot act (the fan at one end is shared by
+// both solids; an edge shorter than the float step; a fin whose -normal lies in the other
+// solid's face: manifold/openscad-nonmanifold-crash) the dent still can, since it needs no
+// split vertex and no fan to move. Every solid but one on the edge is dented. The solids on an
+// edge are the sectors between its facets taken around it (a facet traversing the edge
+// forwards has its inside clockwise of its ray in the frame (u, d x u), one traversing it
+// backwards counter-clockwise), so the facets must alternate backward/forward around the edge.
+// Candidates: depths from the smallest (two float steps, 1/256 of relative_offset * r) up,
+// along the sector's bisector and at 30 % / 70 % of its angle; each rounded to float32 with
+// to_float. Checked like step 4 on the coordinate-welded surface: the dent's facets must not
+// cross anything or degenerate and m must be a position of its own; a failing dent tries its
+// next candidate; all dents together are checked once more at the end (else none is kept).
+struct DentOutcome
+{
+    std::size_t dents = 0;
+    double depth = 0.0;
+    std::vector<std::uint32_t> vertices;
+};
+
+DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>& touching,
+                                const std::vector<std::uint32_t>& canon, const SeparateOptions& options, double r,
+                                Progress& progress)
+{
+    DentOutcome out;
+    auto& P = s.positions;
+    auto& T = s.triangles;
+    // Facets on each touching edge (by welded ids), with the corner where the edge starts.
+    std::unordered_map<std::uint64_t, std::vector<std::pair<std::uint32_t, int>>> on_edge;
+    for (const auto k : touching)
+        on_edge[k];
+    for (std::uint32_t f = 0; f < T.size(); ++f)
+        for (int c = 0; c < 3; ++c) {
+            const auto a = canon[T[f][static_cast<std::size_t>(c)]], b = canon[T[f][static_cast<std::size_t>((c + 1) % 3)]];
+            if (a == b)
+                continue;
+            const auto it = on_edge.find(edge_key(a, b));
+            if (it != on_edge.end())
+                it->second.push_back({f, c});
+        }
+    auto float_step = [](const Vec3& p) {
+        const double m = std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+        const auto f = static_cast<float>(m);
+        return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity())) - static_cast<double>(f);
+    };
+    auto rounded = [&](const Vec3& p) {
+        return options.to_float ? Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z))
+                                : p;
+    };
+    struct Dent
+    {
+        std::uint32_t f1, f2;   // f1 traverses the edge forwards (x -> y), f2 backwards
+        int c1, c2;             // corner of f1 / f2 where the edge starts
+        std::vector<Vec3> candidates;
+        std::size_t next = 0;
+    };
+    std::vector<Dent> dents;
+    std::vector<char> taken(T.size(), 0);
+    for (const auto k : touching) {
+        const auto& fs = on_edge[k];
+        if (fs.size() < 4 || fs.size() % 2 != 0)
+            continue;
+        const auto ea = static_cast<std::uint32_t>(k >> 32);
+        const Vec3 A = P[ea];
+        const Vec3 B = P[static_cast<std::uint32_t>(k & 0xffffffffu)];
+        const Vec3 d = detail::unit_or_zero(B - A);
+        if (d == Vec3(0.0))
+            continue;
+        struct Ray
+        {
+            double angle;
+            std::uint32_t f;
+            int c;
+            bool forward;
+        };
+        std::vector<Ray> rays;
+        Vec3 u(0.0), v(0.0);
+        bool ok = true;
+        for (const auto& [f, c] : fs) {
+            const Tri& t = T[f];
+            const bool forward = canon[t[static_cast<std::size_t>(c)]] == ea;
+            const Vec3 w0 = P[t[static_cast<std::size_t>((c + 2) % 3)]] - A;
+            const Vec3 w = w0 - glm::dot(w0, d) * d;
+            if (u == Vec3(0.0)) {
+                u = detail::unit_or_zero(w);
+                v = glm::cross(d, u);
+                if (u == Vec3(0.0)) {
+                    ok = false;
+                    break;
+                }
+            }
+            rays.push_back({std::atan2(glm::dot(w, v), glm::dot(w, u)), f, c, forward});
+        }
+        if (!ok)
+            continue;
+        std::sort(rays.begin(), rays.end(), [](const Ray& p, const Ray& q) { return p.angle < q.angle; });
+        // Alternation; the first solid starts at the first backward ray.
+        const std::size_t n = rays.size();
+        std::size_t first = n;
+        for (std::size_t i = 0; i < n && ok; ++i) {
+            ok = rays[i].forward != rays[(i + 1) % n].forward && rays[i].angle != rays[(i + 1) % n].angle;
+            if (!rays[i].forward && first == n)
+                first = i;
+        }
+        if (!ok || first == n)
+            continue;
+        const Vec3 mid = 0.5 * (A + B);
+        const double fs_step = options.to_float ? float_step(mid) : 0.0;
+        std::vector<double> depths{options.relative_offset * r / 256.0, options.relative_offset * r / 16.0,
+                                   options.relative_offset * r};
+        if (options.to_float)
+            for (const double k2 : {2.0, 4.0, 8.0, 32.0})
+                depths.push_back(k2 * fs_step);
+        std::sort(depths.begin(), depths.end());
+        // Every solid but the last one around the edge.
+        for (std::size_t j = 0; j + 1 < n / 2; ++j) {
+            const Ray& lo = rays[(first + 2 * j) % n];
+            const Ray& hi = rays[(first + 2 * j + 1) % n];
+            if (taken[lo.f] || taken[hi.f])
+                continue;
+            double span = hi.angle - lo.angle;
+            if (span <= 0.0)
+                span += 2.0 * 3.14159265358979323846;
+            Dent dent{hi.f, lo.f, hi.c, lo.c, {}, 0};
+            for (const double depth : depths) {
+                if (!(depth > 0.0))
+                    continue;
+                for (const double frac : {0.5, 0.3, 0.7}) {
+                    const double a = lo.angle + frac * span;
+                    const Vec3 p = rounded(mid + depth * (std::cos(a) * u + std::sin(a) * v));
+                    if (p == A || p == B)
+                        continue;
+                    if (std::find(dent.candidates.begin(), dent.candidates.end(), p) == dent.candidates.end())
+                        dent.candidates.push_back(p);
+                }
+            }
+            if (dent.candidates.empty())
+                continue;
+            taken[lo.f] = taken[hi.f] = 1;
+            dents.push_back(std::move(dent));
+        }
+    }
+    if (dents.empty())
+        return out;
+    // The facets as they are; a dent adds one vertex and two facets, and changes two.
+    const std::vector<Tri> T0 = T;
+    const std::size_t nv0 = P.size(), nf0 = T.size();
+    std::vector<char> active(dents.size(), 1);
+    auto build = [&](std::vector<Vec3>& Pt, std::vector<Tri>& Tt, std::vector<std::uint32_t>& owner) {
+        Pt.assign(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(nv0));
+        Tt = T0;
+        owner.assign(nf0, invalid_id);
+        for (std::uint32_t i = 0; i < dents.size(); ++i) {
+            if (!active[i])
+                continue;
+            const Dent& dn = dents[i];
+            const auto m = static_cast<std::uint32_t>(Pt.size());
+            Pt.push_back(dn.candidates[dn.next]);
+            for (const auto& [f, c] : {std::pair{dn.f1, dn.c1}, std::pair{dn.f2, dn.c2}}) {
+                const Tri t = T0[f];
+                const auto x = t[static_cast<std::size_t>(c)], y = t[static_cast<std::size_t>((c + 1) % 3)],
+                           z = t[static_cast<std::size_t>((c + 2) % 3)];
+                Tt[f] = Tri{x, m, z};
+                Tt.push_back(Tri{m, y, z});
+                owner[f] = i;
+                owner.push_back(i);
+            }
+        }
+    };
+    std::vector<Vec3> Pt;
+    std::vector<Tri> Tt;
+    std::vector<std::uint32_t> owner;
+    auto bad_dents = [&]() {
+        build(Pt, Tt, owner);
+        const auto cw = weld_by_position(Pt);
+        std::vector<Tri> welded(Tt.size());
+        std::vector<char> subset(Tt.size(), 0);
+        std::vector<char> bad(dents.size(), 0);
+        for (std::size_t f = 0; f < Tt.size(); ++f) {
+            for (int c = 0; c < 3; ++c)
+                welded[f][static_cast<std::size_t>(c)] = cw[Tt[f][static_cast<std::size_t>(c)]];
+            subset[f] = owner[f] != invalid_id;
+        }
+        for (std::uint32_t v = static_cast<std::uint32_t>(nv0); v < Pt.size(); ++v)
+            if (cw[v] != v) // m at a position that is taken: it would weld onto another vertex
+                for (std::size_t f = 0; f < Tt.size(); ++f)
+                    if (owner[f] != invalid_id && (Tt[f][0] == v || Tt[f][1] == v || Tt[f][2] == v))
+                        bad[owner[f]] = 1;
+        for (std::size_t f = 0; f < Tt.size(); ++f)
+            if (subset[f] && intersect::degenerate(Pt, welded[f]))
+                bad[owner[f]] = 1;
+        for (const auto& [f, g] : crossings_near(Pt, welded, subset)) {
+            if (owner[f] != invalid_id)
+                bad[owner[f]] = 1;
+            if (owner[g] != invalid_id)
+                bad[owner[g]] = 1;
+        }
+        return bad;
+    };
+    for (int round = 0; round < 64; ++round) {
+        progress.throw_if_stopped();
+        const auto bad = bad_dents();
+        bool any = false;
+        for (std::size_t i = 0; i < dents.size(); ++i)
+            if (active[i] && bad[i]) {
+                any = true;
+                if (++dents[i].next >= dents[i].candidates.size())
+                    active[i] = 0;
+            }
+        if (!any)
+            break;
+    }
+    {
+        const auto bad = bad_dents();
+        if (std::any_of(bad.begin(), bad.end(), [](char b) { return b != 0; }))
+            return out; // nothing changed
+    }
+    if (std::none_of(active.begin(), active.end(), [](char a) { return a != 0; }))
+        return out;
+    // Keep them: positions, facets, and the part and provenance of the facet each piece is of
+    // (the appended facets follow build()'s order: f1's piece, then f2's).
+    std::vector<std::uint32_t> piece_of;
+    for (std::uint32_t i = 0; i < dents.size(); ++i)
+        if (active[i]) {
+            piece_of.push_back(dents[i].f1);
+            piece_of.push_back(dents[i].f2);
+            out.vertices.push_back(static_cast<std::uint32_t>(nv0 + out.dents));
+            out.depth = std::max(out.depth, glm::length(dents[i].candidates[dents[i].next] -
+                                                        0.5 * (P[T0[dents[i].f1][static_cast<std::size_t>(dents[i].c1)]] +
+                                                               P[T0[dents[i].f1][static_cast<std::size_t>((dents[i].c1 + 1) % 3)]])));
+            ++out.dents;
+        }
+    P = Pt;
+    T = Tt;
+    for (const auto f : piece_of) {
+        s.part.push_back(s.part[f]);
+        s.source_facet.push_back(s.source_facet[f]);
+    }
+    return out;
+}
+
 } // namespace
 
 SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptions& options, Progress& progress)
@@ -186,6 +432,7 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
     };
     if (!options.enabled)
         return finish();
+    double sliver_area_pairs = 0.0;
     progress.begin_phase("separate: touching edges", 0);
     auto touching = welded_edges(s.triangles, weld_by_position(s.positions)).touching;
     report.set_count("touching_edges_before", static_cast<double>(touching.size()));
@@ -194,6 +441,71 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         return finish();
     }
     s.materialize();
+    // 1b. (Session 10) Two facets on the same three positions facing opposite ways, with an edge
+    // where solids touch: a sheet of no volume the float rounding made of two sub-triangles of
+    // the arrangement (manifold/openscad-nonmanifold-crash.obj.stl: a pair of area 2.6e-11 on
+    // two touching edges). Around the edge their rays coincide, so no radial pairing can put
+    // them on one side; both go (each of their edges keeps the facets it had without them, in
+    // balance, since the pair itself balances).
+    std::size_t opposite_pairs = 0;
+    {
+        const auto canon0 = weld_by_position(s.positions);
+        struct Key
+        {
+            std::array<std::uint32_t, 3> v;
+            bool operator<(const Key& o) const { return v < o.v; }
+        };
+        std::map<Key, std::vector<std::pair<std::uint32_t, bool>>> by_corners; // facet, even rotation
+        auto on_touching = [&](const Tri& t) {
+            for (int c = 0; c < 3; ++c) {
+                const auto a = canon0[t[static_cast<std::size_t>(c)]], b = canon0[t[static_cast<std::size_t>((c + 1) % 3)]];
+                if (a != b && std::binary_search(touching.begin(), touching.end(), edge_key(a, b)))
+                    return true;
+            }
+            return false;
+        };
+        for (std::uint32_t f = 0; f < s.triangles.size(); ++f) {
+            const Tri& t = s.triangles[f];
+            if (!on_touching(t))
+                continue;
+            std::array<std::uint32_t, 3> w{canon0[t[0]], canon0[t[1]], canon0[t[2]]};
+            if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2])
+                continue;
+            // Rotate the smallest first; the orientation is then the order of the other two.
+            while (w[0] > w[1] || w[0] > w[2])
+                std::rotate(w.begin(), w.begin() + 1, w.end());
+            const bool even = w[1] < w[2];
+            if (!even)
+                std::swap(w[1], w[2]);
+            by_corners[Key{w}].push_back({f, even});
+        }
+        std::vector<char> keep(s.triangles.size(), 1);
+        for (const auto& [k, fs] : by_corners) {
+            (void)k;
+            std::vector<std::uint32_t> even, odd;
+            for (const auto& [f, e] : fs)
+                (e ? even : odd).push_back(f);
+            for (std::size_t i = 0; i < std::min(even.size(), odd.size()); ++i) {
+                keep[even[i]] = keep[odd[i]] = 0;
+                ++opposite_pairs;
+                sliver_area_pairs += 2.0 * detail::facet_area(s.positions, s.triangles[even[i]]);
+            }
+        }
+        if (opposite_pairs > 0) {
+            s = detail::keep_facets(s, keep);
+            touching = welded_edges(s.triangles, canon0).touching;
+        }
+    }
+    report.set_count("opposite_pairs_removed", static_cast<double>(opposite_pairs));
+    if (opposite_pairs > 0) {
+        report.warnings.push_back("separate: " + std::to_string(opposite_pairs) +
+                                  " pairs of opposite facets on the same corners at edges where solids touch removed "
+                                  "(area " + std::to_string(sliver_area_pairs) + ")");
+        if (touching.empty()) {
+            report.set_count("touching_edges_after", 0.0);
+            return finish();
+        }
+    }
     // 2. One copy per fan.
     std::size_t slivers = 0;
     double sliver_area = 0.0;
@@ -486,6 +798,25 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         report.set_count("separation_reverted", moved.empty() ? 0.0 : 1.0);
         P = before;
         moved.clear();
+    }
+    // 5. Dents where solids still touch.
+    DentOutcome dents;
+    if (options.dents) {
+        const auto canon_now = weld_by_position(P);
+        const auto left = welded_edges(T, canon_now).touching;
+        if (!left.empty())
+            dents = dent_touching_edges(s, left, canon_now, options, r, progress);
+    }
+    report.set_count("edges_dented", static_cast<double>(dents.dents));
+    report.set_count("dent_depth", dents.depth);
+    if (dents.dents > 0) {
+        detail::element_set(report.changed, "dent_vertex", ElementType::Vertex,
+                            "new vertices a hair into one solid where two touched along an edge (the edge "
+                            "keeps the other solid's two facets)")
+            .ids = dents.vertices;
+        report.warnings.push_back("separate: " + std::to_string(dents.dents) +
+                                  " edges where solids still touched dented by at most " +
+                                  std::to_string(dents.depth) + " into one of them");
     }
     double distance = 0.0;
     for (const auto v : moved)

@@ -8,6 +8,8 @@
 //!
 //! 1. Edges by coordinates (vertices welded by exact position) with more than two facets; none:
 //!    the surface is returned as it is.
+//! 1b. (Session 10) Two facets on the same three positions facing opposite ways, one of their
+//!    edges touching: a sheet of no volume; both are removed (opposite_pairs_removed).
 //! 2. Every vertex is split into one copy per fan (the radial pairing of overlap: two solids
 //!    touching along an edge stay two solids).
 //! 2b. A closed shell of its own (after the split) with a facet on such an edge and a mean
@@ -28,6 +30,12 @@
 //!    where the fan is a thin plate its normals cancel and -normal points through a sheet).
 //!    Then the edges by coordinates are counted again: fewer touching, no more open, or no
 //!    vertex moves.
+//! 5. (Session 10) An edge still touching after that gets a dent: the two facets one solid has
+//!    on it are split at one new vertex a hair into that solid from the edge's midpoint (every
+//!    solid on the edge but one), so the edge keeps the other solid's two facets and nothing
+//!    else moves; needs no split vertex (a fan shared by both solids at one end) and works on
+//!    edges shorter than the float step. Depths from two float steps (or relative_offset · r /
+//!    256) up, checked like step 4; a dent that crosses or degenerates anything is not made.
 #include "engine/core/progress.h"
 #include "engine/core/report.h"
 #include "engine/core/soup.h"
@@ -45,6 +53,8 @@ struct SeparateOptions
     //! A closed shell on a touching edge whose mean thickness 3·|volume|/area is below this
     //! fraction of the bounding-box diagonal is removed (step 2b).
     double sliver_thickness = 1e-7;
+    //! Step 5: dent the edges where solids still touch after the vertex moves.
+    bool dents = true;
 };
 
 struct SeparateResult
@@ -52,7 +62,7 @@ struct SeparateResult
     IndexedSoup surface;
     //! counts: touching_edges_before, touching_edges_after (edges by coordinates with more than
     //! two facets), vertices_split, vertices_separated, separation_distance, separation_reverted
-    //! (1 when the check failed and nothing moved), sliver_shells_removed, sliver_area_removed. changed: "separated_vertex" (moved copies).
+    //! (1 when the check failed and nothing moved), sliver_shells_removed, sliver_area_removed, opposite_pairs_removed, edges_dented, dent_depth. changed: "separated_vertex" (moved copies), "dent_vertex" (new vertices of step 5).
     StageReport report;
 };
 
