@@ -39,3 +39,10 @@ add_executable(intersect_layers_tests layers_session9_test.cpp)
 target_include_directories(intersect_layers_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_layers_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_layers_tests)
+
+# Session 10: dents where solids still touch after the separation's vertex moves; opposite facet
+# pairs on touching edges.
+add_executable(intersect_separate_tests separate_session10_test.cpp)
+target_include_directories(intersect_separate_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_separate_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_separate_tests)
