@@ -221,11 +221,15 @@ DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>
         return options.to_float ? Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z))
                                 : p;
     };
+    struct Option
+    {
+        std::uint32_t f1, f2; // f1 traverses the edge forwards (x -> y), f2 backwards
+        int c1, c2;           // corner of f1 / f2 where the edge starts
+        Vec3 p;               // the new vertex
+    };
     struct Dent
     {
-        std::uint32_t f1, f2;   // f1 traverses the edge forwards (x -> y), f2 backwards
-        int c1, c2;             // corner of f1 / f2 where the edge starts
-        std::vector<Vec3> candidates;
+        std::vector<Option> options;
         std::size_t next = 0;
     };
     std::vector<Dent> dents;
@@ -286,16 +290,11 @@ DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>
             for (const double k2 : {2.0, 4.0, 8.0, 32.0})
                 depths.push_back(k2 * fs_step);
         std::sort(depths.begin(), depths.end());
-        // Every solid but the last one around the edge.
-        for (std::size_t j = 0; j + 1 < n / 2; ++j) {
-            const Ray& lo = rays[(first + 2 * j) % n];
-            const Ray& hi = rays[(first + 2 * j + 1) % n];
-            if (taken[lo.f] || taken[hi.f])
-                continue;
+        // Candidates for the solid between rays lo and hi (its facets), appended to \p dent.
+        auto add_options = [&](Dent& dent, const Ray& lo, const Ray& hi) {
             double span = hi.angle - lo.angle;
             if (span <= 0.0)
                 span += 2.0 * 3.14159265358979323846;
-            Dent dent{hi.f, lo.f, hi.c, lo.c, {}, 0};
             for (const double depth : depths) {
                 if (!(depth > 0.0))
                     continue;
@@ -304,11 +303,36 @@ DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>
                     const Vec3 p = rounded(mid + depth * (std::cos(a) * u + std::sin(a) * v));
                     if (p == A || p == B)
                         continue;
-                    if (std::find(dent.candidates.begin(), dent.candidates.end(), p) == dent.candidates.end())
-                        dent.candidates.push_back(p);
+                    if (std::none_of(dent.options.begin(), dent.options.end(),
+                                     [&](const Option& o) { return o.f1 == hi.f && o.p == p; }))
+                        dent.options.push_back({hi.f, lo.f, hi.c, lo.c, p});
                 }
             }
-            if (dent.candidates.empty())
+        };
+        if (n == 4) {
+            // Two solids: either may take the dent (the first one's candidates first).
+            const Ray &l0 = rays[first], &h0 = rays[(first + 1) % n], &l1 = rays[(first + 2) % n],
+                      &h1 = rays[(first + 3) % n];
+            if (taken[l0.f] || taken[h0.f] || taken[l1.f] || taken[h1.f])
+                continue;
+            Dent dent;
+            add_options(dent, l0, h0);
+            add_options(dent, l1, h1);
+            if (dent.options.empty())
+                continue;
+            taken[l0.f] = taken[h0.f] = taken[l1.f] = taken[h1.f] = 1;
+            dents.push_back(std::move(dent));
+            continue;
+        }
+        // Every solid but the last one around the edge.
+        for (std::size_t j = 0; j + 1 < n / 2; ++j) {
+            const Ray& lo = rays[(first + 2 * j) % n];
+            const Ray& hi = rays[(first + 2 * j + 1) % n];
+            if (taken[lo.f] || taken[hi.f])
+                continue;
+            Dent dent;
+            add_options(dent, lo, hi);
+            if (dent.options.empty())
                 continue;
             taken[lo.f] = taken[hi.f] = 1;
             dents.push_back(std::move(dent));
@@ -327,9 +351,9 @@ DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>
         for (std::uint32_t i = 0; i < dents.size(); ++i) {
             if (!active[i])
                 continue;
-            const Dent& dn = dents[i];
+            const Option& dn = dents[i].options[dents[i].next];
             const auto m = static_cast<std::uint32_t>(Pt.size());
-            Pt.push_back(dn.candidates[dn.next]);
+            Pt.push_back(dn.p);
             for (const auto& [f, c] : {std::pair{dn.f1, dn.c1}, std::pair{dn.f2, dn.c2}}) {
                 const Tri t = T0[f];
                 const auto x = t[static_cast<std::size_t>(c)], y = t[static_cast<std::size_t>((c + 1) % 3)],
@@ -378,7 +402,7 @@ DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>
         for (std::size_t i = 0; i < dents.size(); ++i)
             if (active[i] && bad[i]) {
                 any = true;
-                if (++dents[i].next >= dents[i].candidates.size())
+                if (++dents[i].next >= dents[i].options.size())
                     active[i] = 0;
             }
         if (!any)
@@ -396,12 +420,13 @@ DentOutcome dent_touching_edges(IndexedSoup& s, const std::vector<std::uint64_t>
     std::vector<std::uint32_t> piece_of;
     for (std::uint32_t i = 0; i < dents.size(); ++i)
         if (active[i]) {
-            piece_of.push_back(dents[i].f1);
-            piece_of.push_back(dents[i].f2);
+            const Option& o = dents[i].options[dents[i].next];
+            piece_of.push_back(o.f1);
+            piece_of.push_back(o.f2);
             out.vertices.push_back(static_cast<std::uint32_t>(nv0 + out.dents));
-            out.depth = std::max(out.depth, glm::length(dents[i].candidates[dents[i].next] -
-                                                        0.5 * (P[T0[dents[i].f1][static_cast<std::size_t>(dents[i].c1)]] +
-                                                               P[T0[dents[i].f1][static_cast<std::size_t>((dents[i].c1 + 1) % 3)]])));
+            const Tri& t1 = T0[o.f1];
+            out.depth = std::max(out.depth, glm::length(o.p - 0.5 * (P[t1[static_cast<std::size_t>(o.c1)]] +
+                                                                     P[t1[static_cast<std::size_t>((o.c1 + 1) % 3)]])));
             ++out.dents;
         }
     P = Pt;
@@ -807,6 +832,71 @@ SeparateResult separate_touching(const IndexedSoup& surface, const SeparateOptio
         if (!left.empty())
             dents = dent_touching_edges(s, left, canon_now, options, r, progress);
     }
+    // 6. An edge still touching that is shorter than four float steps (a dent deep enough for
+    // the float grid pokes through the other facets at its ends: manifold/Offset1.obj.stl, an
+    // edge 9.8e-4 long at |y| = 20 170, where the step is 2e-3): collapsed, one end onto the
+    // other (both float points; each way tried), the facets on it dropped. Kept only if nothing
+    // around the moved end crosses or degenerates and there are fewer touching edges and no more
+    // open ones; at most 64 edges.
+    std::size_t collapsed = 0;
+    if (options.dents && options.to_float) {
+        for (int iter = 0; iter < 64; ++iter) {
+            progress.throw_if_stopped();
+            const auto cw = weld_by_position(P);
+            const WeldedEdges now = welded_edges(T, cw);
+            bool done_one = false;
+            for (std::size_t i = 0; i < now.touching.size() && i < 64 && !done_one; ++i) {
+                const auto a = static_cast<std::uint32_t>(now.touching[i] >> 32);
+                const auto b = static_cast<std::uint32_t>(now.touching[i] & 0xffffffffu);
+                if (glm::length(P[a] - P[b]) > 4.0 * float_step(P[a]))
+                    continue;
+                for (int way = 0; way < 2 && !done_one; ++way) {
+                    const auto from = way == 0 ? b : a, to = way == 0 ? a : b;
+                    IndexedSoup trial = s;
+                    std::vector<char> moved_v(P.size(), 0);
+                    for (std::uint32_t x = 0; x < P.size(); ++x)
+                        if (cw[x] == from) {
+                            trial.positions[x] = P[to];
+                            moved_v[x] = 1;
+                        }
+                    std::vector<char> keep(T.size(), 1);
+                    for (std::size_t f = 0; f < T.size(); ++f) {
+                        int ends = 0;
+                        for (const auto x : T[f])
+                            ends += cw[x] == from || cw[x] == to ? 1 : 0;
+                        keep[f] = ends < 2;
+                    }
+                    trial = detail::keep_facets(trial, keep);
+                    const auto cw2 = weld_by_position(trial.positions);
+                    std::vector<Tri> welded(trial.triangles.size());
+                    std::vector<char> subset(trial.triangles.size(), 0);
+                    bool bad = false;
+                    for (std::size_t f = 0; f < trial.triangles.size(); ++f) {
+                        for (int c = 0; c < 3; ++c) {
+                            const auto x = trial.triangles[f][static_cast<std::size_t>(c)];
+                            welded[f][static_cast<std::size_t>(c)] = cw2[x];
+                            subset[f] = subset[f] || moved_v[x];
+                        }
+                        bad = bad || (subset[f] && intersect::degenerate(trial.positions, welded[f]));
+                    }
+                    if (bad || !crossings_near(trial.positions, welded, subset).empty())
+                        continue;
+                    const WeldedEdges after = welded_edges(trial.triangles, cw2);
+                    if (after.touching.size() >= now.touching.size() || after.open > now.open)
+                        continue;
+                    s = std::move(trial);
+                    ++collapsed;
+                    done_one = true;
+                }
+            }
+            if (!done_one)
+                break;
+        }
+    }
+    report.set_count("touching_edges_collapsed", static_cast<double>(collapsed));
+    if (collapsed > 0)
+        report.warnings.push_back("separate: " + std::to_string(collapsed) +
+                                  " edges where solids touched, shorter than four float steps, collapsed");
     report.set_count("edges_dented", static_cast<double>(dents.dents));
     report.set_count("dent_depth", dents.depth);
     if (dents.dents > 0) {
