@@ -93,6 +93,26 @@ TEST_CASE("separate: opposite facets on the same corners at a touching edge are 
     CHECK(diagnose(run.surface).area == Approx(diagnose(without.surface).area).epsilon(1e-6));
 }
 
+TEST_CASE("separate: a touching edge shorter than the float step is collapsed (Offset1.obj.stl)",
+          "[intersect][separate][corpus]")
+{
+    // After the vertex moves and the dents one edge is left, 9.8e-4 long at |y| = 20 170 where
+    // the float step is 2e-3: every dent deep enough for the float grid pokes through the other
+    // facets at its ends (0/1/0/0/0 as written with the dents, 0/8/0/0/0 without them).
+    const RepairRun without = repair_as_float_stl("manifold/Offset1.obj.stl", false);
+    CHECK(written(without).nonmanifold_edges > 0);
+    const RepairRun run = repair_as_float_stl("manifold/Offset1.obj.stl", true);
+    const auto& rep = run.reports.back();
+    INFO("touching " << rep.count("touching_edges_before") << " -> " << rep.count("touching_edges_after")
+                     << ", dented " << rep.count("edges_dented") << ", collapsed "
+                     << rep.count("touching_edges_collapsed"));
+    CHECK(rep.count("touching_edges_collapsed") > 0);
+    CHECK(rep.count("touching_edges_after") == 0);
+    check_clean(written(run));
+    CHECK(diagnose(run.surface).area == Approx(diagnose(without.surface).area).epsilon(1e-6));
+    CHECK(diagnose(run.surface).signed_volume == Approx(diagnose(without.surface).signed_volume).epsilon(1e-6));
+}
+
 TEST_CASE("separate: two cubes touching along an edge, with dents only", "[intersect][separate]")
 {
     // Unit cubes [0,1]^3 and [1,2]x[1,2]x[0,1] share the edge x = y = 1. With the vertex moves
