@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "detail/crossing.h"
 #include "detail/surface_ops.h"
 #include "engine/core/error.h"
 #include "engine/core/predicates.h"
@@ -25,60 +26,7 @@ Pair sorted(std::uint32_t a, std::uint32_t b)
     return {std::min(a, b), std::max(a, b)};
 }
 
-// The stage's exact crossing test (gaps.cpp facets_cross, which is internal to the stage), on
-// positions given by an accessor so the fill's new vertices need not be appended to a copy of
-// the surface. Keep the two in step.
-template <class Pos>
-bool segment_meets_triangle(const Pos& P, std::uint32_t p, std::uint32_t q, const Tri& t)
-{
-    const int o1 = orient3d_exact(P(t[0]), P(t[1]), P(t[2]), P(p));
-    const int o2 = orient3d_exact(P(t[0]), P(t[1]), P(t[2]), P(q));
-    if ((o1 == o2 && o1 != 0) || (o1 == 0 && o2 == 0))
-        return false; // one side, or coplanar (the stage leaves coplanar overlaps alone too)
-    const int s1 = orient3d_exact(P(p), P(q), P(t[0]), P(t[1]));
-    const int s2 = orient3d_exact(P(p), P(q), P(t[1]), P(t[2]));
-    const int s3 = orient3d_exact(P(p), P(q), P(t[2]), P(t[0]));
-    const bool neg = s1 < 0 || s2 < 0 || s3 < 0, pos = s1 > 0 || s2 > 0 || s3 > 0;
-    return !(neg && pos);
-}
-
-template <class Pos>
-bool facets_cross(const Pos& P, const Tri& s, const Tri& t)
-{
-    auto in = [](std::uint32_t v, const Tri& u) { return v == u[0] || v == u[1] || v == u[2]; };
-    int shared = 0;
-    for (const auto x : s)
-        shared += in(x, t) ? 1 : 0;
-    if (shared >= 3)
-        return true;
-    if (shared == 2)
-    {
-        // A common edge: only folded flat onto each other is a conflict.
-        std::uint32_t e0 = invalid_id, e1 = invalid_id, ps = invalid_id, pt = invalid_id;
-        for (const auto x : s)
-            if (in(x, t))
-                (e0 == invalid_id ? e0 : e1) = x;
-            else
-                ps = x;
-        for (const auto y : t)
-            if (y != e0 && y != e1)
-                pt = y;
-        if (orient3d_exact(P(e0), P(e1), P(ps), P(pt)) != 0)
-            return false;
-        const Vec3 n = glm::cross(P(e1) - P(e0), P(ps) - P(e0));
-        return glm::dot(glm::cross(P(e1) - P(e0), P(pt) - P(e0)), n) > 0.0;
-    }
-    for (std::size_t k = 0; k < 3; ++k)
-    {
-        const auto x = s[k], y = s[(k + 1) % 3];
-        if (!(shared == 1 && (in(x, t) || in(y, t))) && segment_meets_triangle(P, x, y, t))
-            return true;
-        const auto u = t[k], v = t[(k + 1) % 3];
-        if (!(shared == 1 && (in(u, s) || in(v, s))) && segment_meets_triangle(P, u, v, s))
-            return true;
-    }
-    return false;
-}
+using detail::facets_cross; // detail/crossing.h, the test gaps uses
 
 } // namespace
 

@@ -12,6 +12,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "detail/crossing.h"
 #include "detail/surface_ops.h"
 #include "engine/core/predicates.h"
 #include "engine/core/edges.h"
@@ -548,59 +549,7 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_split(Work& w, const Loop&
     return out;
 }
 
-// Does segment p-q meet triangle (a, b, c)? Exact orientation tests; touching counts.
-bool segment_meets_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c)
-{
-    const int o1 = orient3d_exact(a, b, c, p), o2 = orient3d_exact(a, b, c, q);
-    if (o1 == o2 && o1 != 0)
-        return false;
-    if (o1 == 0 && o2 == 0)
-        return false; // coplanar: left to the coplanar test
-    const int s1 = orient3d_exact(p, q, a, b), s2 = orient3d_exact(p, q, b, c), s3 = orient3d_exact(p, q, c, a);
-    const bool neg = s1 < 0 || s2 < 0 || s3 < 0, pos = s1 > 0 || s2 > 0 || s3 > 0;
-    return !(neg && pos);
-}
-
-// Do two facets cross each other, beyond what they share? Facets with a common edge only
-// conflict if they lie folded onto each other (coplanar, third corners on the same side); with
-// a common vertex, if an edge of one not at that vertex passes through the other; otherwise,
-// if an edge of either meets the other. (Coplanar overlaps without a common edge are not seen.)
-bool facets_cross(const std::vector<Vec3>& P, const Tri& s, const Tri& t)
-{
-    int shared = 0;
-    for (const auto x : s)
-        for (const auto y : t)
-            shared += x == y ? 1 : 0;
-    if (shared >= 3)
-        return true; // the same facet twice
-    if (shared == 2) {
-        std::uint32_t e0 = invalid_id, e1 = invalid_id, ps = invalid_id, pt = invalid_id;
-        for (const auto x : s)
-            if (x == t[0] || x == t[1] || x == t[2])
-                (e0 == invalid_id ? e0 : e1) = x;
-            else
-                ps = x;
-        for (const auto y : t)
-            if (y != e0 && y != e1)
-                pt = y;
-        if (orient3d_exact(P[e0], P[e1], P[ps], P[pt]) != 0)
-            return false;
-        // Coplanar: same side of the shared edge = folded onto each other.
-        const Vec3 n = glm::cross(P[e1] - P[e0], P[ps] - P[e0]);
-        return glm::dot(glm::cross(P[e1] - P[e0], P[pt] - P[e0]), n) > 0.0;
-    }
-    for (int k = 0; k < 3; ++k) {
-        const auto x = s[static_cast<std::size_t>(k)], y = s[static_cast<std::size_t>((k + 1) % 3)];
-        const bool at_shared = shared == 1 && (x == t[0] || x == t[1] || x == t[2] || y == t[0] || y == t[1] || y == t[2]);
-        if (!at_shared && segment_meets_triangle(P[x], P[y], P[t[0]], P[t[1]], P[t[2]]))
-            return true;
-        const auto u = t[static_cast<std::size_t>(k)], v = t[static_cast<std::size_t>((k + 1) % 3)];
-        const bool at_shared2 = shared == 1 && (u == s[0] || u == s[1] || u == s[2] || v == s[0] || v == s[1] || v == s[2]);
-        if (!at_shared2 && segment_meets_triangle(P[u], P[v], P[s[0]], P[s[1]], P[s[2]]))
-            return true;
-    }
-    return false;
-}
+using detail::facets_cross; // detail/crossing.h
 
 // Facets of the surface bucketed by a hashed uniform grid, for "which facets come near this
 // box" during the fill check. Built once per stage, and only if a hole is filled.
