@@ -16,12 +16,16 @@ namespace {
 
 using detail::element_set;
 
+// The largest double-sided fin removed as a whole, as a share of the surface's area.
+constexpr double kMaxFinAreaShare = 0.005;
+
 // Step 1: facets on the same vertex set. Returns the keep mask.
 std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
                                     std::vector<std::uint32_t>& kept_dups,
                                     std::vector<std::uint32_t>& opposed_flagged,
                                     std::size_t& dup_removed, std::size_t& opposed_removed,
-                                    const EdgeTable*& table_used, EdgeTable& built)
+                                    std::size_t& fin_facets_removed, const EdgeTable*& table_used,
+                                    EdgeTable& built)
 {
     const auto& T = s.triangles;
     const std::size_t nf = T.size();
@@ -118,22 +122,63 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
     // A candidate is an internal wall (both sides go) only if, with every candidate removed,
     // each of its edges still has at least two facets: two solids glued face to face. A
     // double-sided sheet fails this (its edges would be left bare) and keeps one side.
+    // An edge left with no facet at all is no edge: a double-sided fin (candidates joined through
+    // such edges) that hangs off the rest of the surface, every edge of which keeps two facets or
+    // none, has no inside either and goes as a whole (`manifold/Offset1.obj.stl`: fins one float32
+    // step thick that its rounding made exact opposite copies; one side kept is a flap whose back
+    // face is the only fill of its rim). A group with no edge on the rest of the surface is a
+    // double-sided sheet on its own (a render model drawn from both sides) and keeps one side, as
+    // does a fin holding more than `kMaxFinAreaShare` of the surface's area.
     for (const auto& [fp, fn] : wall_candidates)
         keep[fp] = keep[fn] = 0;
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> restore;
-    for (const auto& [fp, fn] : wall_candidates) {
-        bool bare = false;
-        for (int c = 0; c < 3 && !bare; ++c) {
+    const std::size_t nc = wall_candidates.size();
+    std::vector<std::array<int, 3>> left_of(nc);
+    std::unordered_map<std::uint32_t, std::uint32_t> bare_edge_owner; // edge -> first candidate
+    detail::UnionFind fin(nc);
+    for (std::size_t i = 0; i < nc; ++i) {
+        const auto fp = wall_candidates[i].first;
+        for (int c = 0; c < 3; ++c) {
             const auto e = slot_edge[3 * fp + static_cast<std::uint32_t>(c)];
             int left = 0;
             for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k)
                 left += keep[EdgeTable::facet(table.uses[k])] ? 1 : 0;
-            bare = left < 2;
+            left_of[i][static_cast<std::size_t>(c)] = left;
+            if (left == 0) {
+                const auto [it, fresh] = bare_edge_owner.insert({e, static_cast<std::uint32_t>(i)});
+                if (!fresh)
+                    fin.unite(it->second, static_cast<std::uint32_t>(i));
+            }
         }
-        if (bare)
-            restore.push_back({fp, fn});
-        else
+    }
+    // Per group: attached (an edge keeps two facets or more), open (an edge keeps one), area.
+    std::vector<char> attached(nc, 0), open(nc, 0);
+    std::vector<double> fin_area(nc, 0.0);
+    double total = 0.0;
+    for (std::size_t f = 0; f < nf; ++f)
+        total += detail::facet_area(s.positions, T[f]);
+    for (std::size_t i = 0; i < nc; ++i) {
+        const auto g = fin.find(static_cast<std::uint32_t>(i));
+        for (const int left : left_of[i]) {
+            attached[g] = attached[g] || left >= 2;
+            open[g] = open[g] || (left > 0 && left < 2);
+        }
+        fin_area[g] += detail::facet_area(s.positions, T[wall_candidates[i].first]);
+    }
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> restore;
+    for (std::size_t i = 0; i < nc; ++i) {
+        const auto g = fin.find(static_cast<std::uint32_t>(i));
+        bool wall = true, bare = false;
+        for (const int left : left_of[i]) {
+            wall = wall && left >= 2;
+            bare = bare || left < 2;
+        }
+        const bool fin_goes = !open[g] && attached[g] && fin_area[g] <= kMaxFinAreaShare * total;
+        if (bare && !fin_goes)
+            restore.push_back(wall_candidates[i]);
+        else {
             opposed_removed += 2;
+            fin_facets_removed += wall ? 0 : 2;
+        }
     }
     for (const auto& [fp, fn] : restore) {
         keep[fp] = 1; // one side of the sheet stays; orient_surface settles which way it faces
@@ -160,14 +205,14 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     // 1. Duplicates.
     progress.begin_phase("overlap: duplicate facets", 0);
     std::vector<std::uint32_t> kept_dups, opposed_flagged;
-    std::size_t dup_removed = 0, opposed_removed = 0;
+    std::size_t dup_removed = 0, opposed_removed = 0, fin_facets_removed = 0;
     std::vector<char> keep(surface.facet_count(), 1);
     // The input's table: given, or built by remove_duplicates if it needs one.
     EdgeTable built0;
     const EdgeTable* table0 = detail::usable_edges(input_edges, surface) ? input_edges : nullptr;
     if (options.remove_duplicates)
         keep = remove_duplicates(surface, report, kept_dups, opposed_flagged, dup_removed,
-                                 opposed_removed, table0, built0);
+                                 opposed_removed, fin_facets_removed, table0, built0);
     std::vector<std::uint32_t> id1;
     IndexedSoup s1 = detail::keep_facets(surface, keep, &id1);
     detail::remap_ids(kept_dups, id1);
@@ -381,6 +426,7 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     report.set_count("zones_after", static_cast<double>(zone_count - zones_removed));
     report.set_count("duplicates_removed", static_cast<double>(dup_removed));
     report.set_count("opposed_facets_removed", static_cast<double>(opposed_removed));
+    report.set_count("fin_facets_removed", static_cast<double>(fin_facets_removed));
     report.set_count("zones_removed", static_cast<double>(zones_removed));
     const std::size_t removed = surface.facet_count() - s2.facet_count();
     detail::report_totals(report, surface, s2, removed, 0);
