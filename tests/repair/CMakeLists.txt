@@ -45,3 +45,8 @@ catch_discover_tests(fill_loop_tests)
 add_executable(repair9_tests session9_test.cpp)
 target_link_libraries(repair9_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(repair9_tests PROPERTIES TIMEOUT 600)
+
+# Session 10 fixes (repair10b): double-sided fins in overlap, on fixtures and the corpus file.
+add_executable(repair10_tests session10_test.cpp)
+target_link_libraries(repair10_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair10_tests PROPERTIES TIMEOUT 600)

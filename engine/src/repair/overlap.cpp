@@ -24,8 +24,8 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
                                     std::vector<std::uint32_t>& kept_dups,
                                     std::vector<std::uint32_t>& opposed_flagged,
                                     std::size_t& dup_removed, std::size_t& opposed_removed,
-                                    std::size_t& fin_facets_removed, const EdgeTable*& table_used,
-                                    EdgeTable& built)
+                                    std::size_t& fin_facets_removed, bool remove_fins,
+                                    const EdgeTable*& table_used, EdgeTable& built)
 {
     const auto& T = s.triangles;
     const std::size_t nf = T.size();
@@ -172,7 +172,8 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             wall = wall && left >= 2;
             bare = bare || left < 2;
         }
-        const bool fin_goes = !open[g] && attached[g] && fin_area[g] <= kMaxFinAreaShare * total;
+        const bool fin_goes =
+            remove_fins && !open[g] && attached[g] && fin_area[g] <= kMaxFinAreaShare * total;
         if (bare && !fin_goes)
             restore.push_back(wall_candidates[i]);
         else {
@@ -212,7 +213,7 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     const EdgeTable* table0 = detail::usable_edges(input_edges, surface) ? input_edges : nullptr;
     if (options.remove_duplicates)
         keep = remove_duplicates(surface, report, kept_dups, opposed_flagged, dup_removed,
-                                 opposed_removed, fin_facets_removed, table0, built0);
+                                 opposed_removed, fin_facets_removed, options.remove_fins, table0, built0);
     std::vector<std::uint32_t> id1;
     IndexedSoup s1 = detail::keep_facets(surface, keep, &id1);
     detail::remap_ids(kept_dups, id1);

@@ -7,7 +7,11 @@
 //!    kept). A pair in opposite orientations (a two-sided sheet, Fig. 7's completely overlapping
 //!    facets) is removed when every edge has an even number of other facets and still has two
 //!    once all such pairs are gone (an internal wall between solids glued face to face); a
-//!    double-sided sheet, whose edges would be left bare, keeps one side. A pair whose edges all
+//!    double-sided sheet, whose edges would be left bare, keeps one side, unless it is a fin: pairs
+//!    joined through edges that keep no facet, hanging off the rest of the surface (an edge keeps
+//!    two facets or more), none of whose edges keeps one, and holding at most 0.5 % of the area,
+//!    go as a whole (a zero-volume flap; one side kept is a sheet whose only cover is its own
+//!    back face). A pair whose edges all
 //!    have an odd number of other facets is reduced to the facet that agrees with them;
 //!    otherwise both are kept and flagged.
 //! 2. The paper's edge table: an edge has one or two facets, two only when they traverse it in
@@ -33,6 +37,9 @@ struct OverlapOptions
     double tolerance = 1e-6;
     //! Remove duplicate facets (same vertices) as described above.
     bool remove_duplicates = true;
+    //! Remove a double-sided fin (opposed duplicates whose other edges keep no facet) hanging off
+    //! the rest of the surface as a whole, both sides, instead of keeping one side (session 10).
+    bool remove_fins = true;
     //! Remove zones covered by a larger zone (paper step 3).
     bool remove_covered_zones = true;
     //! Duplicate vertices so that every fan is its own vertex (non-manifold edges and vertices).
@@ -49,7 +56,7 @@ struct OverlapResult
     //! "nonmanifold_edge_left" (edges that still have an unpaired use after splitting),
     //! "overlap_within_zone" (node pairs where coincident facets fell into one zone, so the
     //! zone test could not separate them: kept; vertex ids before the split).
-    //! counts: zones_before, zones_after, duplicates_removed, opposed_pairs_removed,
+    //! counts: zones_before, zones_after, duplicates_removed, opposed_facets_removed, fin_facets_removed,
     //! zones_removed, facets_removed, vertices_split, area_before, area_after.
     StageReport report;
     //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
