@@ -16,8 +16,12 @@ namespace {
 
 using detail::element_set;
 
-// The largest double-sided fin removed as a whole, as a share of the surface's area.
+// The largest double-sided fin removed as a whole, as a share of the surface's area, and the
+// height / longest edge every facet of it must stay below (a fin of slivers: an artefact of
+// rounding or meshing, not a thin part modelled as a sheet; openfoam/motorBike has 4 032 pairs
+// of normal facets in such fins, 1.3 % of its area, which stay).
 constexpr double kMaxFinAreaShare = 0.005;
+constexpr double kMaxFinHeightRatio = 0.05;
 
 // Step 1: facets on the same vertex set. Returns the keep mask.
 std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
@@ -153,6 +157,7 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
     // Per group: attached (an edge keeps two facets or more), open (an edge keeps one), area.
     std::vector<char> attached(nc, 0), open(nc, 0);
     std::vector<double> fin_area(nc, 0.0);
+    std::vector<char> thick(nc, 0); // a facet of the group is not a sliver
     double total = 0.0;
     for (std::size_t f = 0; f < nf; ++f)
         total += detail::facet_area(s.positions, T[f]);
@@ -162,7 +167,14 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             attached[g] = attached[g] || left >= 2;
             open[g] = open[g] || (left > 0 && left < 2);
         }
-        fin_area[g] += detail::facet_area(s.positions, T[wall_candidates[i].first]);
+        const Tri& t = T[wall_candidates[i].first];
+        const double a = detail::facet_area(s.positions, t);
+        fin_area[g] += a;
+        double longest = 0.0;
+        for (int c = 0; c < 3; ++c)
+            longest = std::max(longest, glm::length(s.positions[t[static_cast<std::size_t>((c + 1) % 3)]] -
+                                                    s.positions[t[static_cast<std::size_t>(c)]]));
+        thick[g] = thick[g] || !(2.0 * a < kMaxFinHeightRatio * longest * longest);
     }
     std::vector<std::pair<std::uint32_t, std::uint32_t>> restore;
     for (std::size_t i = 0; i < nc; ++i) {
@@ -173,7 +185,7 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             bare = bare || left < 2;
         }
         const bool fin_goes =
-            remove_fins && !open[g] && attached[g] && fin_area[g] <= kMaxFinAreaShare * total;
+            remove_fins && !open[g] && attached[g] && !thick[g] && fin_area[g] <= kMaxFinAreaShare * total;
         if (bare && !fin_goes)
             restore.push_back(wall_candidates[i]);
         else {
