@@ -21,3 +21,9 @@ target_include_directories(mesher_session9_tests PRIVATE ${PROJECT_SOURCE_DIR}/e
 target_link_libraries(mesher_session9_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session9_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session9_tests PROPERTIES TIMEOUT 300)
+
+# Session 10: features and size on needle backgrounds (strips cut off, boundary wiggles).
+add_executable(mesher_session10_features_tests session10_features_test.cpp)
+target_link_libraries(mesher_session10_features_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session10_features_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session10_features_tests PROPERTIES TIMEOUT 300)

@@ -370,6 +370,217 @@ suppress_slivers(const IndexedSoup& s, Features& out, double width)
     return {facets, dropped};
 }
 
+// Needle fans (session 10). A needle facet's normal is mostly rounding noise; the fan of
+// needles between two ordinary facets is crossed through the needles' long edges.
+struct Fans
+{
+    const IndexedSoup& s;
+    const EdgeTable& edges;
+    const std::vector<std::uint8_t>& needle;
+    std::vector<std::uint32_t> facet_edge; // 3 per facet: the edge from corner c to c+1, or invalid_id
+    std::vector<double> length;            // per edge
+
+    Fans(const IndexedSoup& surface, const EdgeTable& table, const std::vector<std::uint8_t>& needles)
+        : s(surface), edges(table), needle(needles)
+    {
+        facet_edge.assign(3 * s.facet_count(), invalid_id);
+        length.resize(edges.size());
+        for (std::uint32_t e = 0; e < edges.size(); ++e)
+        {
+            length[e] = glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
+            for (std::uint32_t u = edges.offsets[e]; u < edges.offsets[e + 1]; ++u)
+                facet_edge[3 * EdgeTable::facet(edges.uses[u]) + static_cast<std::uint32_t>(EdgeTable::corner(edges.uses[u]))] = e;
+        }
+    }
+    // An edge a fan may be crossed through: two facets of one part, traversed oppositely.
+    bool crossable(std::uint32_t e) const
+    {
+        if (e == invalid_id || edges.use_count(e) != 2)
+            return false;
+        const std::uint32_t u0 = edges.uses[edges.offsets[e]], u1 = edges.uses[edges.offsets[e] + 1];
+        return traverses_forward(s.triangles, u0) != traverses_forward(s.triangles, u1) &&
+               s.part_of(EdgeTable::facet(u0)) == s.part_of(EdgeTable::facet(u1));
+    }
+    std::uint32_t across(std::uint32_t e, std::uint32_t f) const
+    {
+        const std::uint32_t f0 = EdgeTable::facet(edges.uses[edges.offsets[e]]);
+        return f0 == f ? EdgeTable::facet(edges.uses[edges.offsets[e] + 1]) : f0;
+    }
+    // From facet f entered through edge e: while f is a needle, leave it through its longest
+    // other edge. Returns the first non-needle facet and the edge it was entered through, or
+    // invalid ids (a boundary, a loop around a fan's pole, too many needles).
+    std::pair<std::uint32_t, std::uint32_t> cross(std::uint32_t f, std::uint32_t e) const
+    {
+        for (int step = 0; step < 64; ++step)
+        {
+            if (!needle[f])
+                return {f, e};
+            std::uint32_t x = invalid_id;
+            for (std::uint32_t c = 0; c < 3; ++c)
+            {
+                const std::uint32_t y = facet_edge[3 * f + c];
+                if (y != invalid_id && y != e && (x == invalid_id || length[y] > length[x]))
+                    x = y;
+            }
+            if (!crossable(x))
+                break;
+            const std::uint32_t g = across(x, f);
+            if (g == f)
+                break;
+            f = g;
+            e = x;
+        }
+        return {invalid_id, invalid_id};
+    }
+};
+
+std::vector<std::uint8_t> find_needles(const IndexedSoup& s, double height)
+{
+    std::vector<std::uint8_t> needle(s.facet_count(), 0);
+    if (!(height > 0.0))
+        return needle;
+    for (std::size_t f = 0; f < s.facet_count(); ++f)
+    {
+        const Tri& t = s.triangles[f];
+        const Vec3 &a = s.positions[t[0]], &b = s.positions[t[1]], &c = s.positions[t[2]];
+        const double l = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+        const double twice_area = glm::length(glm::cross(b - a, c - a));
+        needle[f] = (l > 0.0 && twice_area < height * l) ? 1 : 0;
+    }
+    return needle;
+}
+
+// Per facet, the facet whose normal stands for it (see Features::normal_facet).
+void find_normal_facets(const IndexedSoup& s, Features& out)
+{
+    out.normal_facet.resize(s.facet_count());
+    std::iota(out.normal_facet.begin(), out.normal_facet.end(), 0u);
+    if (out.needle.size() != s.facet_count())
+        return;
+    const Fans fans(s, out.edges, out.needle);
+    for (std::uint32_t f = 0; f < s.facet_count(); ++f)
+    {
+        if (!out.needle[f])
+            continue;
+        out.normal_facet[f] = invalid_id;
+        // The two long edges: leave through each in turn.
+        std::uint32_t e0 = invalid_id, e1 = invalid_id;
+        for (std::uint32_t c = 0; c < 3; ++c)
+        {
+            const std::uint32_t y = fans.facet_edge[3 * f + c];
+            if (y == invalid_id)
+                continue;
+            if (e0 == invalid_id || fans.length[y] > fans.length[e0])
+            {
+                e1 = e0;
+                e0 = y;
+            }
+            else if (e1 == invalid_id || fans.length[y] > fans.length[e1])
+                e1 = y;
+        }
+        for (const std::uint32_t enter : {e0, e1})
+        {
+            if (enter == invalid_id)
+                continue;
+            const auto [g, ge] = fans.cross(f, enter);
+            (void)ge;
+            if (g != invalid_id && out.patch_of_facet[g] == out.patch_of_facet[f])
+            {
+                out.normal_facet[f] = g;
+                break;
+            }
+        }
+    }
+}
+
+// Strips joined to a patch only through short smooth edges (session 10). A strip narrower than
+// the sliver width whose long sides are ridges, but which touches a bigger patch at its end
+// through an edge shorter than `cut` (thingi10k/61459 once the repair keeps its needles: a
+// 0.015-wide chamfer strip 30 long hanging off a face by a 0.019 edge), is part of that patch,
+// so the sliver merge (which looks at whole patches) never sees it; the size field's narrow rule
+// then asks for h_min along it and the mesh makes a strip of slivers. Such strips are found as
+// the components of facets joined across smooth edges of length >= cut; those with mean width
+// 2·area/perimeter below `width` and perimeter above 100 × width (long, not a small facet of a
+// fine mesh) get their short smooth border edges made plain ridges, so the sliver merge can
+// join them across their long side. Returns the edges made ridges.
+std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, double width, double cut)
+{
+    std::vector<std::uint32_t> made;
+    if (!(width > 0.0))
+        return made;
+    const EdgeTable& edges = out.edges;
+    const std::size_t nf = s.facet_count();
+    std::vector<double> len(edges.size());
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+        len[e] = glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
+    std::vector<std::uint32_t> parent(nf);
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t x)
+    {
+        while (parent[x] != x)
+        {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        return x;
+    };
+    auto smooth = [&](std::uint32_t e) { return !out.feature[e] && edges.use_count(e) == 2; };
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (!smooth(e) || len[e] < cut)
+            continue;
+        const std::uint32_t a = find(EdgeTable::facet(edges.uses[edges.offsets[e]]));
+        const std::uint32_t b = find(EdgeTable::facet(edges.uses[edges.offsets[e] + 1]));
+        if (a != b)
+            parent[std::max(a, b)] = std::min(a, b);
+    }
+    std::vector<double> area(nf, 0.0), perimeter(nf, 0.0);
+    std::vector<std::uint8_t> touches(nf, 0); // the component meets another through a short smooth edge
+    for (std::uint32_t f = 0; f < nf; ++f)
+    {
+        const Tri& t = s.triangles[f];
+        area[find(f)] += 0.5 * glm::length(glm::cross(s.positions[t[1]] - s.positions[t[0]],
+                                                      s.positions[t[2]] - s.positions[t[0]]));
+    }
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        std::uint32_t seen[2] = {invalid_id, invalid_id};
+        std::uint32_t kinds = 0;
+        for (std::uint32_t u = edges.offsets[e]; u < edges.offsets[e + 1]; ++u)
+        {
+            const std::uint32_t c = find(EdgeTable::facet(edges.uses[u]));
+            if (c == seen[0] || c == seen[1])
+                continue;
+            if (kinds < 2)
+                seen[kinds] = c;
+            ++kinds;
+        }
+        if (kinds == 1 && smooth(e))
+            continue; // inside a component
+        for (std::uint32_t k = 0; k < std::min<std::uint32_t>(kinds, 2); ++k)
+        {
+            perimeter[seen[k]] += len[e];
+            if (smooth(e) && kinds == 2)
+                touches[seen[k]] = 1;
+        }
+    }
+    auto strip = [&](std::uint32_t c)
+    { return touches[c] && 2.0 * area[c] < width * perimeter[c] && perimeter[c] > 100.0 * width; };
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+    {
+        if (!smooth(e) || len[e] >= cut)
+            continue;
+        const std::uint32_t a = find(EdgeTable::facet(edges.uses[edges.offsets[e]]));
+        const std::uint32_t b = find(EdgeTable::facet(edges.uses[edges.offsets[e] + 1]));
+        if (a != b && (strip(a) || strip(b)))
+        {
+            out.feature[e] = feature_ridge;
+            made.push_back(e);
+        }
+    }
+    return made;
+}
+
 void check_surface(const IndexedSoup& s)
 {
     for (const Tri& t : s.triangles)
@@ -416,6 +627,9 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     out.dihedral_degrees.assign(ne, 0.0f);
     const double start = options.feature_angle_degrees * pi / 180.0;
     const double cont = options.continue_angle_degrees * pi / 180.0;
+    const double diagonal = bounding_box(s.positions).diagonal();
+    out.needle = find_needles(s, options.needle_height_fraction * diagonal);
+    const Fans fans(s, edges, out.needle);
     for (std::uint32_t e = 0; e < ne; ++e)
     {
         const std::uint32_t n = edges.use_count(e);
@@ -435,7 +649,29 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
             out.feature[e] |= feature_inconsistent;
         if (options.part_boundaries && s.part_of(f0) != s.part_of(f1))
             out.feature[e] |= feature_part;
-        const double a = angle_between(normal[f0], normal[f1]);
+        double a = 0.0;
+        if (!out.needle[f0] && !out.needle[f1])
+            a = angle_between(normal[f0], normal[f1]);
+        else if (out.needle[f0] != out.needle[f1])
+        {
+            // One end edge of a needle fan: the angle between the facets on its two sides. The
+            // fan's other end edge sees the same pair; the end with the smaller facet id keeps
+            // it (so the fan gives one ridge, not two a needle's width apart). Edges between two
+            // needles are smooth.
+            const std::uint32_t good = out.needle[f0] ? f1 : f0, thin = out.needle[f0] ? f0 : f1;
+            const auto [far, far_edge] = fans.cross(thin, e);
+            if (far != invalid_id && far != good)
+            {
+                a = angle_between(normal[good], normal[far]);
+                if (far < good)
+                {
+                    const std::uint32_t back_needle = fans.across(far_edge, far);
+                    const auto [back, back_edge] = fans.cross(back_needle, far_edge);
+                    if (back == good && back_edge == e)
+                        a = 0.0;
+                }
+            }
+        }
         out.dihedral_degrees[e] = static_cast<float>(a * 180.0 / pi);
         if (a > start)
             out.feature[e] |= feature_ridge;
@@ -494,6 +730,12 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
         }
     }
     progress.advance();
+    const double width = options.sliver_width_fraction * diagonal;
+    ElementSet cut{"strip_cut_edge", ElementType::Edge,
+                   "short smooth edges made ridges to cut a strip narrower than the sliver width off a patch", {}, {}};
+    if (options.strip_cut_fraction > 0.0)
+        for (const std::uint32_t e : cut_strips(s, out, width, options.strip_cut_fraction * diagonal))
+            add_pair(cut, out.edges, e);
     build_graph(s, out, options, progress);
     // Merge sliver patches into their neighbours (a few rounds: a merge can leave a new sliver
     // only where two slivers met), then report what was merged.
@@ -501,7 +743,6 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
                       "facets of sliver patches merged into a neighbour (mean width below the limit)", {}, {}};
     ElementSet dropped{"sliver_ridge_edge", ElementType::Edge,
                        "ridge edges dropped to merge a sliver patch into its neighbour", {}, {}};
-    const double width = options.sliver_width_fraction * bounding_box(s.positions).diagonal();
     for (int round = 0; round < 3; ++round)
     {
         auto [facets, edges_dropped] = suppress_slivers(s, out, width);
@@ -514,7 +755,25 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     }
     std::sort(sliver.ids.begin(), sliver.ids.end());
     sliver.ids.erase(std::unique(sliver.ids.begin(), sliver.ids.end()), sliver.ids.end());
+    find_normal_facets(s, out);
+    out.report.set_count("needle_facets",
+                         static_cast<double>(std::count(out.needle.begin(), out.needle.end(), std::uint8_t{1})));
     out.report.set_count("sliver_patch_facets", static_cast<double>(sliver.ids.size()));
+    if (std::getenv("SURFMEND_FEATURES_DUMP"))
+    {
+        for (std::uint32_t f = 0; f < s.facet_count(); ++f)
+            std::fprintf(stderr, "dumpf %u %u %u %u %u\n", f, s.triangles[f][0], s.triangles[f][1], s.triangles[f][2],
+                         out.patch_of_facet[f]);
+        for (std::uint32_t e = 0; e < out.edges.size(); ++e)
+            if (out.feature[e])
+                std::fprintf(stderr, "dumpe %u %u %d %.2f\n", out.edges.edges[e].v0, out.edges.edges[e].v1, out.feature[e],
+                             out.dihedral_degrees[e]);
+        for (std::uint32_t v = 0; v < s.vertex_count(); ++v)
+            std::fprintf(stderr, "dumpv %u %.9g %.9g %.9g %d\n", v, s.positions[v].x, s.positions[v].y, s.positions[v].z,
+                         out.corner[v]);
+    }
+    out.report.set_count("strip_cut_edges", static_cast<double>(cut.ids.size() / 2));
+    out.report.changed.push_back(std::move(cut));
     out.report.changed.push_back(std::move(sliver));
     out.report.changed.push_back(std::move(dropped));
     out.report.seconds =
@@ -534,6 +793,7 @@ Features edit_features(const IndexedSoup& s, const Features& before, const Featu
     out.feature = before.feature;
     out.suppressed = before.suppressed;
     out.dihedral_degrees = before.dihedral_degrees;
+    out.needle = before.needle;
     out.report.stage = "edit_features";
     ElementSet added{"added_feature_edge", ElementType::Edge, "edges made features by the user", {}, {}};
     ElementSet removed{"removed_feature_edge", ElementType::Edge, "features removed by the user", {}, {}};
@@ -597,6 +857,7 @@ Features edit_features(const IndexedSoup& s, const Features& before, const Featu
             add(e);
     }
     build_graph(s, out, options, no_progress());
+    find_normal_facets(s, out);
     out.report.changed.push_back(std::move(added));
     out.report.changed.push_back(std::move(removed));
     out.report.seconds =

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <queue>
 #include <unordered_map>
 
@@ -39,7 +41,7 @@ double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b, Vec3&
 // normals point at each other within 60°). Only distances below h_max / factor matter, so a
 // hashed grid of edge midpoints with that cell size bounds the work. Returns vertices limited.
 std::size_t narrow_patches(const IndexedSoup& s, const Features& features, double factor,
-                           double h_max, std::vector<double>& h, Progress& progress)
+                           double h_max, double wiggle_factor, std::vector<double>& h, Progress& progress)
 {
     const EdgeTable& edges = features.edges;
     struct BEdge
@@ -57,7 +59,13 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
             const std::uint32_t f = EdgeTable::facet(edges.uses[u]);
             const int c = EdgeTable::corner(edges.uses[u]);
             const Tri& t = s.triangles[f];
-            const Vec3 n = glm::cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]);
+            // A needle's own normal is noise: its in-plane direction comes from the facet that
+            // stands for it (the mesher's patch there), or it is left out.
+            const std::uint32_t nf = features.normal_facet.empty() ? f : features.normal_facet[f];
+            if (nf == invalid_id)
+                continue;
+            const Tri& tn = s.triangles[nf];
+            const Vec3 n = glm::cross(s.positions[tn[1]] - s.positions[tn[0]], s.positions[tn[2]] - s.positions[tn[0]]);
             const Vec3 d = s.positions[t[(c + 1) % 3]] - s.positions[t[c]];
             Vec3 in = glm::cross(n, d);
             const double l = glm::length(in);
@@ -93,6 +101,55 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
     }
     std::vector<std::uint32_t> seen(be.size(), 0);
     std::uint32_t stamp = 0;
+    // Session 10: a facing edge that the patch boundary reaches from v within
+    // wiggle_factor × their distance is a wiggle of the boundary (the end of a strip, a needle
+    // fan's zigzag), not a region across the patch. The boundary graph per vertex:
+    std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> around; // vertex -> ids in be
+    if (wiggle_factor > 0.0)
+        for (std::uint32_t i = 0; i < be.size(); ++i)
+        {
+            around[be[i].a].push_back(i);
+            around[be[i].b].push_back(i);
+        }
+    std::unordered_map<std::uint32_t, double> reached; // vertex -> boundary path length from v
+    using Item = std::pair<double, std::uint32_t>;
+    auto wiggle = [&](std::uint32_t v, std::uint32_t patch, const BEdge& target, double d)
+    {
+        const double limit = wiggle_factor * d;
+        reached.clear();
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+        queue.push({0.0, v});
+        reached[v] = 0.0;
+        std::size_t work = 0;
+        while (!queue.empty() && ++work < 4096)
+        {
+            const auto [dv, x] = queue.top();
+            queue.pop();
+            if (dv > reached[x])
+                continue;
+            if (x == target.a || x == target.b)
+                return true;
+            const auto it = around.find(x);
+            if (it == around.end())
+                continue;
+            for (const std::uint32_t i : it->second)
+            {
+                if (be[i].patch != patch)
+                    continue;
+                const std::uint32_t y = be[i].a == x ? be[i].b : be[i].a;
+                const double dy = dv + glm::length(s.positions[y] - s.positions[x]);
+                if (dy > limit)
+                    continue;
+                const auto r = reached.find(y);
+                if (r == reached.end() || dy < r->second)
+                {
+                    reached[y] = dy;
+                    queue.push({dy, y});
+                }
+            }
+        }
+        return false;
+    };
     // Inward direction at each (vertex, patch): sum over its boundary edges in that patch.
     std::unordered_map<std::uint64_t, std::vector<Vec3>> vin;
     for (const BEdge& e : be)
@@ -110,6 +167,7 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
         ++stamp;
         const Vec3& p = s.positions[v];
         double best = reach;
+        std::uint32_t best_edge = invalid_id;
         for (int dz = -span; dz <= span; ++dz)
             for (int dy = -span; dy <= span; ++dy)
                 for (int dx = -span; dx <= span; ++dx)
@@ -136,15 +194,20 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
                         if (glm::dot(-u, e.inward) <= 0.5)
                             continue;
                         for (const Vec3& in : inv)
-                            if (glm::dot(u, in) > 0.5 && glm::dot(in, e.inward) < -0.7)
+                            if (glm::dot(u, in) > 0.5 && glm::dot(in, e.inward) < -0.7 &&
+                                !(wiggle_factor > 0.0 && wiggle(v, patch, e, d)))
                             {
                                 best = d;
+                                best_edge = i;
                                 break;
                             }
                     }
                 }
         if (best < reach && factor * best < h[v])
         {
+            if (std::getenv("SURFMEND_SIZE_DEBUG"))
+                std::fprintf(stderr, "narrow v%u patch %u: %.4g to edge %u-%u\n", v, patch, best, be[best_edge].a,
+                             be[best_edge].b);
             h[v] = factor * best;
             ++limited;
         }
@@ -201,6 +264,20 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     out.vertex_h.assign(nv, out.h);
     std::vector<double>& h = out.vertex_h;
     std::size_t limited = 0;
+    const bool needles = features.needle.size() == nf;
+    auto is_needle = [&](std::uint32_t f) { return needles && features.needle[f] != 0; };
+    // SURFMEND_SIZE_DEBUG: which rule set each vertex's size before gradation.
+    const bool debug = std::getenv("SURFMEND_SIZE_DEBUG") != nullptr;
+    std::vector<char> why(debug ? nv : 0, '-');
+    auto limit = [&](std::uint32_t v, double x, char rule)
+    {
+        if (x < h[v])
+        {
+            h[v] = x;
+            if (debug)
+                why[v] = rule;
+        }
+    };
 
     if (tol > 0.0 || options.elements_per_radian > 0.0)
     {
@@ -218,6 +295,8 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                                 s.positions[t[2]] - s.positions[t[0]]);
             const double l = glm::length(n);
             n = l > 0.0 ? n / l : Vec3(0.0);
+            if (is_needle(f))
+                n = Vec3(0.0); // noise: the other facets around the vertex give its normal
             for (int c = 0; c < 3; ++c)
             {
                 const Vec3 e1 = s.positions[t[(c + 1) % 3]] - s.positions[t[c]];
@@ -280,12 +359,17 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                 const double l1 = glm::length(m1), l2 = glm::length(m2);
                 if (l1 > 0.0 && l2 > 0.0)
                 {
-                    const double theta = std::acos(std::clamp(glm::dot(m1, m2) / (l1 * l2), -1.0, 1.0));
+                    // Across a needle fan: the angle between the facets on its two sides, at
+                    // one end edge (detect_features), not the needles' noise.
+                    const double theta =
+                        (is_needle(f) || is_needle(f2))
+                            ? features.dihedral_degrees[e] * pi / 180.0
+                            : std::acos(std::clamp(glm::dot(m1, m2) / (l1 * l2), -1.0, 1.0));
                     if (theta > 1e-3)
                     {
                         const double hc = std::max(5.0 * tol / theta, 0.3 * out.h);
                         for (const std::uint32_t v : {a, b})
-                            h[v] = std::min(h[v], hc);
+                            limit(v, hc, 'c');
                     }
                 }
             }
@@ -296,10 +380,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             const double kappa = dn / len;
             const double hc = curvature_size(1.0 / kappa, tol, options.elements_per_radian);
             for (const std::uint32_t v : {a, b})
-                if (hc < h[v])
-                {
-                    h[v] = hc;
-                }
+                limit(v, hc, 'k');
         }
         progress.advance();
         progress.throw_if_stopped();
@@ -318,7 +399,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
         {
             const double cap = length / options.min_segments_closed_curve;
             for (const std::uint32_t v : c.vertices)
-                h[v] = std::min(h[v], cap);
+                limit(v, cap, 's');
         }
         if (!options.curve_curvature || (tol <= 0.0 && options.elements_per_radian <= 0.0))
             continue;
@@ -340,7 +421,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
                 continue;
             const double radius = 0.5 * (l0 + l1) / turn;
-            h[v] = std::min(h[v], curvature_size(radius, tol, options.elements_per_radian));
+            limit(v, curvature_size(radius, tol, options.elements_per_radian), 't');
         }
     }
     // The narrow rule may go below h_min down to narrow_h_min when that is set smaller: a
@@ -355,7 +436,11 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     {
         if (narrow_floor < out.h_min)
             before_narrow = h;
-        limited += narrow_patches(s, features, options.narrow_factor, out.h_max, h, progress);
+        const std::vector<double> pre = debug ? h : std::vector<double>();
+        limited += narrow_patches(s, features, options.narrow_factor, out.h_max, options.narrow_wiggle_factor, h, progress);
+        for (std::size_t v = 0; v < pre.size(); ++v)
+            if (h[v] < pre[v])
+                why[v] = 'n';
     }
     double lowest = out.h_min;
     std::size_t narrow_below = 0;
@@ -423,6 +508,11 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
         }
     }
     progress.advance();
+    if (debug)
+        for (std::uint32_t v = 0; v < nv; ++v)
+            if (why[v] != '-' || h[v] < 0.5 * out.h)
+                std::fprintf(stderr, "size v%u (%.6g %.6g %.6g) rule %c h %.4g\n", v, s.positions[v].x,
+                             s.positions[v].y, s.positions[v].z, why[v], h[v]);
 
     double hmin = 1e300, hsum = 0.0;
     for (const double x : h)

@@ -34,6 +34,19 @@ struct FeatureOptions
     //! them (reported as changed: sliver_patch, sliver_ridge_edge). Its curves would otherwise
     //! force mesh nodes far closer than h on both sides. 0 = keep every patch.
     double sliver_width_fraction = 5e-4;
+    //! Needle facets (session 10): a facet whose smallest altitude (2·area / longest edge) is
+    //! below this fraction of the bounding-box diagonal has a normal that is mostly rounding
+    //! noise (thingi10k/61459: needles 30 long and 1e-5 wide, on coordinates of 5 decimals).
+    //! The dihedral angle across such a fan is measured between the facets on its two sides
+    //! (crossing the needles through their long edges), given to one end edge of the fan, and
+    //! the edges inside the fan are smooth. 0 = off (every facet's own normal): the default,
+    //! since with 1e-5 it made thingi10k/61459 and 61460 worse (docs/mesher.md, session 10).
+    double needle_height_fraction = 0.0;
+    //! Strips hanging off a patch (session 10): the components of facets joined across smooth
+    //! edges at least this fraction of the diagonal long; one narrower than the sliver width
+    //! (and long) has its shorter smooth border edges made plain ridges, so the sliver merge
+    //! joins it across its long side (reported as changed: strip_cut_edge). 0 = off.
+    double strip_cut_fraction = 1e-3;
 };
 
 //! Why an edge is a feature (bit mask; 0 = not a feature).
@@ -60,7 +73,15 @@ struct Features
     EdgeTable edges;                      //!< edge table of the background surface
     std::vector<std::uint8_t> feature;    //!< per edge: FeatureBits, 0 = smooth
     std::vector<std::uint8_t> suppressed; //!< per edge: 1 = removed by the user, never a ridge
-    std::vector<float> dihedral_degrees;  //!< per edge: angle between facet normals (0 if n/a)
+    //! per edge: angle between facet normals (0 if n/a); for an edge of a needle fan, the angle
+    //! between the facets on the fan's two sides at one end edge and 0 on the others.
+    std::vector<float> dihedral_degrees;
+    //! per facet: 1 = needle (see FeatureOptions::needle_height_fraction). Empty = none.
+    std::vector<std::uint8_t> needle;
+    //! per facet: the facet whose normal stands for it: itself, or for a needle the first
+    //! non-needle facet of the same patch across its fan (invalid_id if there is none). Empty =
+    //! every facet itself.
+    std::vector<std::uint32_t> normal_facet;
     std::vector<std::uint8_t> corner;     //!< per vertex: 1 = corner of the feature graph
     std::vector<FeatureCurve> curves;
     std::vector<std::uint32_t> curve_of_edge; //!< per edge: curve id or invalid_id
