@@ -41,7 +41,8 @@ double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b, Vec3&
 // normals point at each other within 60°). Only distances below h_max / factor matter, so a
 // hashed grid of edge midpoints with that cell size bounds the work. Returns vertices limited.
 std::size_t narrow_patches(const IndexedSoup& s, const Features& features, double factor,
-                           double h_max, double wiggle_factor, std::vector<double>& h, Progress& progress)
+                           double h_max, double wiggle_factor, double wiggle_width, std::vector<double>& h,
+                           Progress& progress)
 {
     const EdgeTable& edges = features.edges;
     struct BEdge
@@ -101,9 +102,10 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
     }
     std::vector<std::uint32_t> seen(be.size(), 0);
     std::uint32_t stamp = 0;
-    // Session 10: a facing edge that the patch boundary reaches from v within
-    // wiggle_factor × their distance is a wiggle of the boundary (the end of a strip, a needle
-    // fan's zigzag), not a region across the patch. The boundary graph per vertex:
+    // Session 10: a facing edge closer than wiggle_width that the patch boundary reaches from v
+    // within wiggle_factor × their distance is the end of a strip far too thin to mesh across
+    // at any size the field allows (a chamfer 0.015 wide at h_min 0.21): asking for h_min along
+    // it only makes more slivers. The boundary graph per vertex:
     std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> around; // vertex -> ids in be
     if (wiggle_factor > 0.0)
         for (std::uint32_t i = 0; i < be.size(); ++i)
@@ -195,7 +197,7 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
                             continue;
                         for (const Vec3& in : inv)
                             if (glm::dot(u, in) > 0.5 && glm::dot(in, e.inward) < -0.7 &&
-                                !(wiggle_factor > 0.0 && wiggle(v, patch, e, d)))
+                                !(d < wiggle_width && wiggle(v, patch, e, d)))
                             {
                                 best = d;
                                 best_edge = i;
@@ -437,7 +439,9 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
         if (narrow_floor < out.h_min)
             before_narrow = h;
         const std::vector<double> pre = debug ? h : std::vector<double>();
-        limited += narrow_patches(s, features, options.narrow_factor, out.h_max, options.narrow_wiggle_factor, h, progress);
+        limited += narrow_patches(s, features, options.narrow_factor, out.h_max, options.narrow_wiggle_factor,
+                                  options.narrow_wiggle_factor > 0.0 ? options.narrow_wiggle_width * out.h_min : 0.0,
+                                  h, progress);
         for (std::size_t v = 0; v < pre.size(); ++v)
             if (h[v] < pre[v])
                 why[v] = 'n';

@@ -42,10 +42,13 @@ struct SizeOptions
     //! strip narrower than h_min: h / 100 lifts thingi10k/1004825 from 99.40 % to 99.9 % of
     //! the triangles at 30° or more at diagonal/40.)
     double narrow_h_min = 0.0;
-    //! A facing boundary edge that the patch boundary reaches from the vertex within this
-    //! many times their distance is a wiggle of the boundary (a strip's end, a needle fan's
-    //! zigzag), not a narrow region: the narrow rule skips it (session 10). 0 = off.
+    //! Strips too thin to mesh across (session 10): the narrow rule skips a facing boundary
+    //! edge closer than narrow_wiggle_width × h_min that the patch boundary reaches from the
+    //! vertex within narrow_wiggle_factor × their distance (the end of a strip, a needle fan's
+    //! zigzag). At h_min such a strip gets slivers anyway, only more of them (thingi10k/61459:
+    //! 0.003–0.019 wide chamfer strips at h_min 0.21). 0 = off.
     double narrow_wiggle_factor = 4.0;
+    double narrow_wiggle_width = 0.2;
     //! Gradation: h(x) <= h(y) + gradation·|x − y| (Dijkstra over the background edges).
     double gradation = 0.3;
     //! Feature curves are followed to within curve_tolerance × diagonal: where a chord of the
