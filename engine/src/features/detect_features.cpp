@@ -733,9 +733,9 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     const double width = options.sliver_width_fraction * diagonal;
     ElementSet cut{"strip_cut_edge", ElementType::Edge,
                    "short smooth edges made ridges to cut a strip narrower than the sliver width off a patch", {}, {}};
+    std::vector<std::uint32_t> cut_edges;
     if (options.strip_cut_fraction > 0.0)
-        for (const std::uint32_t e : cut_strips(s, out, width, options.strip_cut_fraction * diagonal))
-            add_pair(cut, out.edges, e);
+        cut_edges = cut_strips(s, out, width, options.strip_cut_fraction * diagonal);
     build_graph(s, out, options, progress);
     // Merge sliver patches into their neighbours (a few rounds: a merge can leave a new sliver
     // only where two slivers met), then report what was merged.
@@ -755,6 +755,30 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     }
     std::sort(sliver.ids.begin(), sliver.ids.end());
     sliver.ids.erase(std::unique(sliver.ids.begin(), sliver.ids.end()), sliver.ids.end());
+    // A cut whose strip the sliver merge did not join anywhere only added curves and corners
+    // (manifold/Generic_Twin_left: 280 cuts, 329 -> 546 corners): it is undone.
+    if (!cut_edges.empty())
+    {
+        std::vector<std::uint8_t> merged(s.facet_count(), 0);
+        for (const std::uint32_t f : sliver.ids)
+            merged[f] = 1;
+        bool undone = false;
+        for (const std::uint32_t e : cut_edges)
+        {
+            bool joined = false;
+            for (std::uint32_t u = out.edges.offsets[e]; u < out.edges.offsets[e + 1]; ++u)
+                joined = joined || merged[EdgeTable::facet(out.edges.uses[u])];
+            if (joined || out.feature[e] != feature_ridge)
+                add_pair(cut, out.edges, e);
+            else
+            {
+                out.feature[e] = 0;
+                undone = true;
+            }
+        }
+        if (undone)
+            build_graph(s, out, options, progress);
+    }
     find_normal_facets(s, out);
     out.report.set_count("needle_facets",
                          static_cast<double>(std::count(out.needle.begin(), out.needle.end(), std::uint8_t{1})));
