@@ -69,6 +69,31 @@ TEST_CASE("mesher: feature curves far shorter than the size merge their end corn
     }
 }
 
+TEST_CASE("mesher: curves under 5 % of the size merge too (thingi10k/61460)", "[mesher][corpus]")
+{
+    // Session 10: two corners of thingi10k/61460 carry six feature curves about 0.003 long,
+    // 1.4 % of h_min at diagonal/40. Under the 1 % bound of session 9 none merged (this run:
+    // 11 972 triangles, 99.51 % at 30° or more; the CLI's float32 file 99.39 %, which fails
+    // the yardstick's 99.5 %); with 5 % the CLI's file has 99.65 %.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/thingi10k/61460.stl";
+    REQUIRE(std::filesystem::exists(path));
+    const RepairRun rr = run_repair(read_model(path));
+    MeshOptions o;
+    o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
+    const MeshResult r = mesh_surface(rr.surface, o);
+    const double good = 1.0 - static_cast<double>(r.quality.min_angle_below_30) / static_cast<double>(r.quality.triangles);
+    CAPTURE(r.report.count("tiny_curves_merged"), r.quality.self_intersecting_pairs, r.quality.triangles, good);
+    CHECK(r.report.count("tiny_curves_merged") >= 6);
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    CHECK(good >= 0.995);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(r.quality.hausdorff_relative < 0.001);
+}
+
 TEST_CASE("mesher: a front crowded with gathered edges ends on its work bound", "[mesher][corpus]")
 {
     // manifold/Generic_Twin_7081.1.t0_left at diagonal/40 (h 424, h_min 42 on walls about 1

@@ -781,10 +781,13 @@ void Mesher::discretize_curves()
         ++ends[ukey(c.vertices.front(), c.vertices.back())];
     curves_.resize(feat_.curves.size());
     std::size_t pinned_nodes = 0;
-    // Curves far shorter than the size there (under 1 % of it: a CAD export's corners 1e-5
-    // apart, thingi10k/61459) cannot be meshed with good triangles and hold no shape at this
-    // size: their end corners become one node (union-find over the background vertices), and
-    // the curve is left out.
+    // Curves far shorter than the size there (under kTinyCurveFraction of it: a CAD export's
+    // corners 1e-5 apart, thingi10k/61459; six curves 0.003 long, 1.4 % of h_min, at two
+    // corners of thingi10k/61460) cannot be meshed with good triangles and hold no shape at
+    // this size: their end corners become one node (union-find over the background vertices),
+    // and the curve is left out. 1 % left 61460 at 99.39 % of its triangles >= 30 deg, 2 % too;
+    // 5 % gives 99.65 %.
+    constexpr double kTinyCurveFraction = 0.05;
     std::unordered_map<std::uint32_t, std::uint32_t> merged; // background vertex -> its representative
     auto rep = [&](std::uint32_t v)
     {
@@ -800,7 +803,7 @@ void Mesher::discretize_curves()
         for (std::size_t i = 0; i + 1 < fc.vertices.size(); ++i)
             len += glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
         const double hh = std::min(H[fc.vertices.front()], H[fc.vertices.back()]);
-        if (!(len < 0.01 * hh))
+        if (!(len < kTinyCurveFraction * hh))
             continue;
         tiny[ci] = 1;
         const std::uint32_t a = rep(fc.vertices.front()), b = rep(fc.vertices.back());
