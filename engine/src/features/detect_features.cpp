@@ -17,6 +17,17 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
+// Union-find root of x, halving the path on the way (the patch grouping and the strip cut).
+std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t x)
+{
+    while (parent[x] != x)
+    {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
 double angle_between(const Vec3& a, const Vec3& b)
 {
     const double la = glm::length(a), lb = glm::length(b);
@@ -166,15 +177,7 @@ void build_graph(const IndexedSoup& s, Features& out, const FeatureOptions& opti
     const std::size_t nf = s.facet_count();
     std::vector<std::uint32_t> parent(nf);
     std::iota(parent.begin(), parent.end(), 0u);
-    auto find = [&](std::uint32_t x)
-    {
-        while (parent[x] != x)
-        {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        return x;
-    };
+    auto find = [&](std::uint32_t x) { return find_root(parent, x); };
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
         if (out.feature[e] || edges.use_count(e) != 2)
@@ -515,15 +518,7 @@ std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, doubl
         len[e] = glm::length(s.positions[edges.edges[e].v1] - s.positions[edges.edges[e].v0]);
     std::vector<std::uint32_t> parent(nf);
     std::iota(parent.begin(), parent.end(), 0u);
-    auto find = [&](std::uint32_t x)
-    {
-        while (parent[x] != x)
-        {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        return x;
-    };
+    auto find = [&](std::uint32_t x) { return find_root(parent, x); };
     auto smooth = [&](std::uint32_t e) { return !out.feature[e] && edges.use_count(e) == 2; };
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
