@@ -322,3 +322,54 @@ TEST_CASE("fill_loop: corpus holes (admesh hourglass, libigl camelhead)", "[repa
         }
     }
 }
+
+TEST_CASE("fill_loop: a refined planar fill is Delaunay and sized like its rim", "[repair][fill_loop]")
+{
+    // A 40 x 40 grid without its middle 24 x 24 squares: a 96-edge loop (cut into pieces of <= 32
+    // nodes first), refined to the rim's edge size. Lawson's flips run until no edge fails, so
+    // every edge inside the fill must satisfy the empty-circle test (the two angles facing it sum
+    // to at most pi), and the refinement must reach the rim's size, not stop at a few big facets.
+    const IndexedSoup s = holed_grid(40, 0.2, 0.8);
+    const auto loops = boundary_loops(s);
+    const auto hole = *std::min_element(loops.begin(), loops.end(),
+                                        [](const auto& a, const auto& b) { return a.size() < b.size(); });
+    REQUIRE(hole.size() == 96);
+    const FillLoopResult fill = fill_loop(s, hole);
+    REQUIRE(fill.filled());
+    CHECK(fill.fold_check_passed);
+    CHECK(fill.crossing_check_passed);
+    const IndexedSoup after = with_fill(s, fill);
+    const Diagnosis d = diagnose(after);
+    CHECK(d.boundary_edges == 160);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(d.area == Approx(1.0));
+    // The hole's area 0.36 at the rim's size 1/40: about 0.36 / (sqrt(3)/4 / 1600) = 1330 equilateral
+    // facets; the centroid splits land within a factor 2 of that.
+    CHECK(fill.facets.size() > 650);
+    CHECK(fill.facets.size() < 2700);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> opposite;
+    for (const Tri& t : fill.facets)
+        for (int c = 0; c < 3; ++c)
+        {
+            const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
+            opposite[{std::min(a, b), std::max(a, b)}].push_back(t[static_cast<std::size_t>((c + 2) % 3)]);
+        }
+    auto angle = [&](std::uint32_t at, std::uint32_t a, std::uint32_t b) {
+        const Vec3 u = glm::normalize(after.positions[a] - after.positions[at]);
+        const Vec3 v = glm::normalize(after.positions[b] - after.positions[at]);
+        return std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0));
+    };
+    std::size_t inner = 0, failing = 0;
+    for (const auto& [e, opp] : opposite)
+    {
+        if (opp.size() != 2)
+            continue;
+        ++inner;
+        if (angle(opp[0], e.first, e.second) + angle(opp[1], e.first, e.second) > std::acos(-1.0) + 1e-9)
+            ++failing;
+    }
+    CHECK(inner > 900);
+    CHECK(failing == 0);
+}

@@ -1,6 +1,7 @@
 #include "engine/repair/gaps.h"
 
 #include <algorithm>
+#include <deque>
 #include <cstdio>
 #include <cstdlib>
 #include <array>
@@ -634,13 +635,107 @@ private:
 };
 
 // Liepa's refinement: split fill facets by their centroid where the centroid is farther from
-// each corner than the local edge size, then flip patch edges towards Delaunay.
+// each corner than the local edge size, then flip patch edges towards Delaunay (Lawson's flips
+// from a queue). The patch's edge map is built once and kept up to date through the splits and
+// flips, so a round costs O(patch + flips) instead of a map rebuilt over the whole patch per
+// pass (which made the fills of a 4x subdivided model cost 8x).
 void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double>& sigma,
                   std::size_t max_facets)
 {
     auto& P = w.s.positions;
     auto& T = w.s.triangles;
     auto sig = [&](std::uint32_t v) { return sigma[v]; };
+    // Edge -> the (at most two) patch facets on it; n > 2 marks an edge no flip may touch.
+    struct Slot {
+        std::uint32_t f[2] = {invalid_id, invalid_id};
+        std::uint32_t n = 0;
+        bool queued = false;
+    };
+    std::unordered_map<std::uint64_t, Slot> at;
+    at.reserve(2 * std::max(max_facets, patch.size()) + 16);
+    auto attach = [&](std::uint32_t a, std::uint32_t b, std::uint32_t f) {
+        Slot& s = at[edge_key(a, b)];
+        if (s.n < 2)
+            s.f[s.n] = f;
+        ++s.n;
+    };
+    auto replace = [&](std::uint32_t a, std::uint32_t b, std::uint32_t from, std::uint32_t to) {
+        const auto it = at.find(edge_key(a, b));
+        if (it == at.end())
+            return;
+        for (auto& g : it->second.f)
+            if (g == from) {
+                g = to;
+                return;
+            }
+    };
+    for (const auto f : patch)
+        for (int c = 0; c < 3; ++c)
+            attach(T[f][static_cast<std::size_t>(c)], T[f][static_cast<std::size_t>((c + 1) % 3)], f);
+    std::deque<std::uint64_t> queue;
+    auto push = [&](std::uint32_t a, std::uint32_t b) {
+        const auto it = at.find(edge_key(a, b));
+        if (it != at.end() && it->second.n == 2 && !it->second.queued) {
+            it->second.queued = true;
+            queue.push_back(it->first);
+        }
+    };
+    auto runs = [&](std::uint32_t f, std::uint32_t from, std::uint32_t to) {
+        for (int c = 0; c < 3; ++c)
+            if (T[f][static_cast<std::size_t>(c)] == from && T[f][static_cast<std::size_t>((c + 1) % 3)] == to)
+                return true;
+        return false;
+    };
+    // Flips the edge `key` if its two facets fail the angle test; true if it did.
+    auto try_flip = [&](std::uint64_t key) {
+        const auto it = at.find(key);
+        if (it == at.end())
+            return false;
+        it->second.queued = false;
+        if (it->second.n != 2)
+            return false;
+        const std::uint32_t f1 = it->second.f[0], f2 = it->second.f[1];
+        const auto x = static_cast<std::uint32_t>(key >> 32), y = static_cast<std::uint32_t>(key & 0xffffffffu);
+        auto third = [&](std::uint32_t f) {
+            for (const auto v : T[f])
+                if (v != x && v != y)
+                    return v;
+            return invalid_id;
+        };
+        const std::uint32_t p = third(f1), q = third(f2);
+        if (p == invalid_id || q == invalid_id || p == q)
+            return false;
+        const double ap = angle_between(P[x] - P[p], P[y] - P[p]);
+        const double aq = angle_between(P[x] - P[q], P[y] - P[q]);
+        if (ap + aq <= std::numbers::pi + 1e-9)
+            return false;
+        if (w.has_edge(p, q))
+            return false;
+        // Orientation: f1 runs a -> b -> p for its edge (a, b) in {x, y}; f2 must run
+        // b -> a (a consistent pair), or the flip is not made.
+        const std::uint32_t a = runs(f1, x, y) ? x : y, b = a == x ? y : x;
+        if (!runs(f1, a, b) || !runs(f2, b, a))
+            return false;
+        const Tri n1 = {p, a, q}, n2 = {q, b, p};
+        const Vec3 old_n = detail::unit_or_zero(detail::facet_cross(P, T[f1]) + detail::facet_cross(P, T[f2]));
+        if (glm::dot(detail::facet_cross(P, n1), old_n) <= 0.0 || glm::dot(detail::facet_cross(P, n2), old_n) <= 0.0)
+            return false;
+        T[f1] = n1;
+        T[f2] = n2;
+        w.add_edge(p, q);
+        at.erase(it);
+        replace(a, q, f2, f1);
+        replace(b, p, f1, f2);
+        Slot& s = at[edge_key(p, q)];
+        s.f[0] = f1;
+        s.f[1] = f2;
+        s.n = 2;
+        push(p, a);
+        push(a, q);
+        push(q, b);
+        push(b, p);
+        return true;
+    };
     for (int round = 0; round < 12 && patch.size() < max_facets; ++round) {
         bool split = false;
         const std::size_t n0 = patch.size();
@@ -660,68 +755,37 @@ void refine_patch(Work& w, std::vector<std::uint32_t>& patch, std::vector<double
             sigma.push_back(sc);
             w.uf.parent.push_back(nv);
             T[f] = {t[0], t[1], nv};
-            patch.push_back(w.add_facet({t[1], t[2], nv}, f));
-            patch.push_back(w.add_facet({t[2], t[0], nv}, f));
+            const std::uint32_t g = w.add_facet({t[1], t[2], nv}, f);
+            const std::uint32_t h = w.add_facet({t[2], t[0], nv}, f);
+            patch.push_back(g);
+            patch.push_back(h);
+            replace(t[1], t[2], f, g);
+            replace(t[2], t[0], f, h);
+            attach(t[0], nv, f);
+            attach(t[0], nv, h);
+            attach(t[1], nv, f);
+            attach(t[1], nv, g);
+            attach(t[2], nv, g);
+            attach(t[2], nv, h);
             split = true;
         }
-        // Delaunay flips inside the patch.
-        for (int pass = 0; pass < 8; ++pass) {
-            std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> at;
-            std::unordered_set<std::uint32_t> touched; // facets flipped in this pass
-            for (const auto f : patch)
-                for (int c = 0; c < 3; ++c)
-                    at[edge_key(T[f][static_cast<std::size_t>(c)], T[f][static_cast<std::size_t>((c + 1) % 3)])]
-                        .push_back(f);
-            bool flipped = false;
-            for (auto& [key, fs] : at) {
-                if (fs.size() != 2)
-                    continue;
-                const std::uint32_t f1 = fs[0], f2 = fs[1];
-                if (touched.count(f1) || touched.count(f2))
-                    continue; // its entry in the map is stale until the next pass
-                const auto x = static_cast<std::uint32_t>(key >> 32), y = static_cast<std::uint32_t>(key & 0xffffffffu);
-                auto third = [&](std::uint32_t f) {
-                    for (const auto v : T[f])
-                        if (v != x && v != y)
-                            return v;
-                    return invalid_id;
-                };
-                const std::uint32_t p = third(f1), q = third(f2);
-                if (p == invalid_id || q == invalid_id || p == q)
-                    continue;
-                const double ap = angle_between(P[x] - P[p], P[y] - P[p]);
-                const double aq = angle_between(P[x] - P[q], P[y] - P[q]);
-                if (ap + aq <= std::numbers::pi + 1e-9)
-                    continue;
-                if (w.has_edge(p, q))
-                    continue;
-                // Orientation: f1 runs a -> b -> p for its edge (a, b) in {x, y}; f2 must run
-                // b -> a (a consistent pair), or the flip is not made.
-                auto runs = [&](std::uint32_t f, std::uint32_t from, std::uint32_t to) {
-                    for (int c = 0; c < 3; ++c)
-                        if (T[f][static_cast<std::size_t>(c)] == from &&
-                            T[f][static_cast<std::size_t>((c + 1) % 3)] == to)
-                            return true;
-                    return false;
-                };
-                const std::uint32_t a = runs(f1, x, y) ? x : y, b = a == x ? y : x;
-                if (!runs(f1, a, b) || !runs(f2, b, a))
-                    continue;
-                const Tri n1 = {p, a, q}, n2 = {q, b, p};
-                const Vec3 old_n = detail::unit_or_zero(detail::facet_cross(P, T[f1]) + detail::facet_cross(P, T[f2]));
-                if (glm::dot(detail::facet_cross(P, n1), old_n) <= 0.0 ||
-                    glm::dot(detail::facet_cross(P, n2), old_n) <= 0.0)
-                    continue;
-                T[f1] = n1;
-                T[f2] = n2;
-                w.add_edge(p, q);
-                touched.insert(f1);
-                touched.insert(f2);
-                flipped = true;
-            }
-            if (!flipped)
+        // Delaunay flips inside the patch: every edge once, then the edges around each flip.
+        for (const auto f : patch)
+            for (int c = 0; c < 3; ++c)
+                push(T[f][static_cast<std::size_t>(c)], T[f][static_cast<std::size_t>((c + 1) % 3)]);
+        std::size_t budget = 8 * patch.size() + 64; // the flips of a non-planar patch need not settle
+        while (!queue.empty()) {
+            const std::uint64_t key = queue.front();
+            queue.pop_front();
+            if (try_flip(key) && --budget == 0)
                 break;
         }
+        for (const auto key : queue) {
+            const auto it = at.find(key);
+            if (it != at.end())
+                it->second.queued = false;
+        }
+        queue.clear();
         if (!split)
             break;
     }
