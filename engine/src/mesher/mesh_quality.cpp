@@ -121,6 +121,7 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
             detail::TriangleBvh bvh;
             bvh.build(to.positions, to.triangles);
             double worst = 0.0;
+            std::uint32_t hint = invalid_id;
             std::vector<std::uint8_t> used(from.vertex_count(), 0);
             for (const Tri& t : from.triangles)
                 for (const std::uint32_t v : t)
@@ -129,7 +130,8 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
             {
                 if (!used[v])
                     continue;
-                worst = std::max(worst, bvh.closest(from.positions[v]).distance2);
+                if (!bvh.any_within(from.positions[v], worst, &hint)) // else it cannot raise the maximum
+                    worst = std::max(worst, bvh.closest(from.positions[v]).distance2);
                 if ((v & 1023u) == 0)
                     progress.throw_if_stopped();
             }
@@ -137,7 +139,8 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
             {
                 const Tri& t = from.triangles[f];
                 const Vec3 g = (from.positions[t[0]] + from.positions[t[1]] + from.positions[t[2]]) / 3.0;
-                worst = std::max(worst, bvh.closest(g).distance2);
+                if (!bvh.any_within(g, worst, &hint))
+                    worst = std::max(worst, bvh.closest(g).distance2);
                 if ((f & 1023u) == 0)
                     progress.throw_if_stopped();
             }

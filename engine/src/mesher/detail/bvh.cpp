@@ -75,6 +75,7 @@ void TriangleBvh::build(const std::vector<Vec3>& positions, const std::vector<Tr
         std::iota(facets_.begin(), facets_.end(), 0u);
     }
     nodes_.clear();
+    corners_.clear();
     if (facets_.empty())
         return;
     std::vector<Vec3> centroid(triangles.size());
@@ -85,6 +86,13 @@ void TriangleBvh::build(const std::vector<Vec3>& positions, const std::vector<Tr
     }
     nodes_.reserve(2 * facets_.size() / 2 + 1);
     build_node(0, static_cast<std::uint32_t>(facets_.size()), centroid);
+    corners_.resize(3 * facets_.size());
+    for (std::size_t i = 0; i < facets_.size(); ++i)
+    {
+        const Tri& t = triangles[facets_[i]];
+        for (std::size_t c = 0; c < 3; ++c)
+            corners_[3 * i + c] = positions[t[c]];
+    }
 }
 
 std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count,
@@ -154,16 +162,14 @@ ClosestHit TriangleBvh::closest(const Vec3& p, double max_distance2) const
         {
             for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
             {
-                const std::uint32_t f = facets_[i];
-                const Tri& t = (*triangles_)[f];
+                const Vec3* c = &corners_[3 * static_cast<std::size_t>(i)];
                 double u, v, w;
-                const Vec3 q = closest_on_triangle(p, (*positions_)[t[0]], (*positions_)[t[1]],
-                                                   (*positions_)[t[2]], u, v, w);
+                const Vec3 q = closest_on_triangle(p, c[0], c[1], c[2], u, v, w);
                 const Vec3 d = q - p;
                 const double d2 = glm::dot(d, d);
                 if (d2 < best.distance2)
                 {
-                    best = {q, f, d2, u, v, w};
+                    best = {q, facets_[i], d2, u, v, w};
                 }
             }
             continue;
@@ -185,6 +191,55 @@ ClosestHit TriangleBvh::closest(const Vec3& p, double max_distance2) const
         }
     }
     return best;
+}
+
+bool TriangleBvh::any_within(const Vec3& p, double max_distance2, std::uint32_t* hint) const
+{
+    if (nodes_.empty())
+        return false;
+    auto near = [&](std::uint32_t i) {
+        const Vec3* c = &corners_[3 * static_cast<std::size_t>(i)];
+        double u, v, w;
+        const Vec3 d = closest_on_triangle(p, c[0], c[1], c[2], u, v, w) - p;
+        return glm::dot(d, d) <= max_distance2;
+    };
+    if (hint && *hint < facets_.size() && near(*hint))
+        return true;
+    std::uint32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0)
+    {
+        const Node& n = nodes_[stack[--top]];
+        if (box_distance2(p, n.lo, n.hi) > max_distance2)
+            continue;
+        if (n.count > 0)
+        {
+            for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
+                if (near(i))
+                {
+                    if (hint)
+                        *hint = i;
+                    return true;
+                }
+            continue;
+        }
+        if (top + 2 > 128)
+            continue; // cannot happen with a median split (depth ~ log2 n)
+        const double dl = box_distance2(p, nodes_[n.left].lo, nodes_[n.left].hi);
+        const double dr = box_distance2(p, nodes_[n.right].lo, nodes_[n.right].hi);
+        if (dl < dr)
+        {
+            stack[top++] = n.right;
+            stack[top++] = n.left;
+        }
+        else
+        {
+            stack[top++] = n.left;
+            stack[top++] = n.right;
+        }
+    }
+    return false;
 }
 
 } // namespace engine::detail

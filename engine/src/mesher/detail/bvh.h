@@ -25,13 +25,20 @@ class TriangleBvh
 {
 public:
     TriangleBvh() = default;
-    //! Builds over the listed facets (empty list = all facets). The vectors must outlive this.
+    //! Builds over the listed facets (empty list = all facets). Their corners are copied in
+    //! leaf order (a query reads one contiguous run per leaf, not three scattered vertices).
     void build(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles,
                std::vector<std::uint32_t> facets = {});
     bool empty() const { return nodes_.empty(); }
     //! Closest point on the indexed facets; only hits closer than sqrt(max_distance2) are
     //! returned (facet stays invalid_id otherwise).
     ClosestHit closest(const Vec3& p, double max_distance2 = 1e300) const;
+    //! True if some indexed facet lies within sqrt(max_distance2) of p (distance <= bound).
+    //! Stops at the first such facet: for a maximum of minimum distances (Hausdorff), a point
+    //! that has one cannot raise the maximum and needs no exact closest point.
+    //! `hint` (optional, in/out) names the entry that answered the last query: it is tried
+    //! first, which answers most queries of points taken in a spatially coherent order.
+    bool any_within(const Vec3& p, double max_distance2, std::uint32_t* hint = nullptr) const;
 
 private:
     struct Node
@@ -44,6 +51,7 @@ private:
     const std::vector<Vec3>* positions_ = nullptr;
     const std::vector<Tri>* triangles_ = nullptr;
     std::vector<std::uint32_t> facets_;
+    std::vector<Vec3> corners_; //!< 3 per entry of facets_, in the same order
     std::vector<Node> nodes_;
 };
 
