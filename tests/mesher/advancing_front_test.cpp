@@ -609,3 +609,71 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     // (a fixture: re-derive if the mesher's output here changes).
     CHECK(after.self_intersecting_pairs > 0);
 }
+
+namespace {
+
+// Distance from p to triangle (a, b, c) the slow way: the plane if the foot is inside, else the
+// nearest of the three edges.
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    auto segment = [&](const Vec3& s, const Vec3& e) {
+        const Vec3 d = e - s;
+        const double t = std::clamp(glm::dot(p - s, d) / glm::dot(d, d), 0.0, 1.0);
+        return glm::length(s + t * d - p);
+    };
+    const Vec3 n = glm::normalize(glm::cross(b - a, c - a));
+    const Vec3 foot = p - glm::dot(p - a, n) * n;
+    const bool inside = glm::dot(glm::cross(b - a, foot - a), n) >= 0.0 && glm::dot(glm::cross(c - b, foot - b), n) >= 0.0 &&
+                        glm::dot(glm::cross(a - c, foot - c), n) >= 0.0;
+    if (inside)
+        return std::abs(glm::dot(p - a, n));
+    return std::min({segment(a, b), segment(b, c), segment(c, a)});
+}
+
+// The largest distance from the vertices and facet centroids of `from` to the surface `to`.
+double brute_one_side(const IndexedSoup& from, const IndexedSoup& to)
+{
+    std::vector<Vec3> samples = from.positions;
+    for (const Tri& t : from.triangles)
+        samples.push_back((from.positions[t[0]] + from.positions[t[1]] + from.positions[t[2]]) / 3.0);
+    double worst = 0.0;
+    for (const Vec3& p : samples)
+    {
+        double best = 1e300;
+        for (const Tri& t : to.triangles)
+            best = std::min(best, point_triangle_distance(p, to.positions[t[0]], to.positions[t[1]], to.positions[t[2]]));
+        worst = std::max(worst, best);
+    }
+    return worst;
+}
+
+} // namespace
+
+TEST_CASE("evaluate_quality: the sampled Hausdorff distance is the exact maximum of the samples", "[mesher][quality]")
+{
+    // A coarse sphere against a fine one (both ways different), and a cube with one corner
+    // pulled out: the report's one-sided distances must equal a brute-force scan of the same
+    // samples (the BVH query skips points that cannot raise the maximum; it must not skip one
+    // that does).
+    QualityOptions qo;
+    qo.self_intersections = false;
+    const IndexedSoup coarse = shapes::sphere(1.0, 1), fine = shapes::sphere(1.0, 3);
+    const MeshQuality q = evaluate_quality(coarse, fine, qo);
+    CHECK(q.mesh_to_surface == Approx(brute_one_side(coarse, fine)).epsilon(1e-9));
+    CHECK(q.surface_to_mesh == Approx(brute_one_side(fine, coarse)).epsilon(1e-9));
+    CHECK(q.surface_to_mesh > 0.01); // the fine sphere's vertices stand off the coarse facets
+    CHECK(q.hausdorff == std::max(q.mesh_to_surface, q.surface_to_mesh));
+
+    const IndexedSoup cube = shapes::cube(1.0);
+    for (std::size_t v = 0; v < cube.positions.size(); ++v)
+    {
+        INFO("corner " << v);
+        IndexedSoup pulled = cube;
+        const Vec3 centre(0.5);
+        pulled.positions[v] += 0.1 * glm::normalize(cube.positions[v] - centre);
+        const MeshQuality c = evaluate_quality(pulled, cube, qo);
+        CHECK(c.mesh_to_surface == Approx(0.1).epsilon(1e-9)); // the corner's own distance
+        CHECK(c.mesh_to_surface == Approx(brute_one_side(pulled, cube)).epsilon(1e-9));
+        CHECK(c.surface_to_mesh == Approx(brute_one_side(cube, pulled)).epsilon(1e-9));
+    }
+}
