@@ -69,6 +69,7 @@ add_library(engine_intersect STATIC
   src/repair/intersections_cgal.cpp
   src/repair/separate.cpp
   src/intersect/arrangement.cpp
+  src/intersect/walls.cpp
   src/intersect/self_check.cpp
   src/intersect/curves.cpp
 )

@@ -46,3 +46,10 @@ add_executable(intersect_separate_tests separate_session10_test.cpp)
 target_include_directories(intersect_separate_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_separate_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_separate_tests)
+
+# Session 11: internal walls (leftover contact faces between glued bodies) taken out before the
+# union.
+add_executable(intersect_walls_tests walls_session11_test.cpp)
+target_include_directories(intersect_walls_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_walls_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_walls_tests)

@@ -2,6 +2,7 @@
 // "Mesh arrangements for solid geometry") and the union by winding numbers. Every decision is an
 // exact predicate on exact points (EPECK); only the output is rounded, by round_to_float().
 #include "intersect/arrangement.h"
+#include "intersect/walls.h"
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
@@ -13,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <cmath>
@@ -1491,16 +1493,23 @@ namespace {
 //   whose contact face is missing: it is closed by the constrained triangulation of its rim
 //   (existing vertices only, even-odd inside), oriented to balance the rim. The cap lies on the
 //   face the body was glued to; the union then removes both as a wall of multiplicity 0.
+// - walls (session 11): a rim left after both that bounds, mod 2, a set of existing facets
+//   lying inside the solid the rest closes (fin faces and floor strips kept between glued
+//   bodies whose own contact faces are gone) loses those facets (find_internal_walls()).
 // A shell without odd edges is not touched, so clean models are unchanged.
 struct LayerClosing
 {
     IndexedSoup soup;
     std::vector<std::uint32_t> origin; // facet of soup -> facet of the input
     std::size_t splits = 0, snapped = 0, caps = 0, cap_facets = 0, odd_before = 0, odd_after = 0;
+    std::size_t walls = 0, wall_facets = 0, walls_refused = 0;
+    double wall_area = 0.0;
+    std::vector<Vec3> wall_rims;                 // rim points of each wall removed, grouped
+    std::vector<std::uint32_t> wall_rim_offsets; // walls + 1 entries, or empty
     bool changed = false;
 };
 
-LayerClosing close_layers(const IndexedSoup& in)
+LayerClosing close_layers(const IndexedSoup& in, bool remove_walls)
 {
     LayerClosing r;
     const auto& P = in.positions;
@@ -1541,16 +1550,21 @@ LayerClosing close_layers(const IndexedSoup& in)
     // Per facet added (index - n0): the T-junction plan it comes from (>= 0), or -(cap + 1).
     std::vector<std::int64_t> tag;
     std::vector<char> plan_exact;
+    std::vector<char> dead; // per facet of tris: taken out as part of an internal wall
     // Odd edges (undirected use count), by sorting.
     auto odd_edges = [&]() {
         std::vector<std::uint64_t> keys;
         keys.reserve(3 * tris.size());
-        for (const auto& t : tris)
+        for (std::size_t f = 0; f < tris.size(); ++f) {
+            if (f < dead.size() && dead[f])
+                continue;
+            const auto& t = tris[f];
             for (int c = 0; c < 3; ++c) {
                 const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
                 if (a != b)
                     keys.push_back(edge_key(a, b));
             }
+        }
         std::sort(keys.begin(), keys.end());
         std::vector<std::uint64_t> odd;
         for (std::size_t i = 0; i < keys.size();) {
@@ -1873,7 +1887,19 @@ LayerClosing close_layers(const IndexedSoup& in)
     tris.insert(tris.end(), caps.begin(), caps.end());
     origin.insert(origin.end(), cap_origin.begin(), cap_origin.end());
     tag.insert(tag.end(), cap_tag.begin(), cap_tag.end());
-    if (tris.size() == n0)
+    // Internal walls: rims the splits and caps left, closed by taking out facets inside.
+    WallSearch ws;
+    if (remove_walls) {
+        const auto left = odd_edges();
+        if (!left.empty()) {
+            ws = find_internal_walls(P, tris, {}, left, diag);
+            dead.assign(tris.size(), 0);
+            for (const auto f : ws.facets)
+                dead[f] = 1;
+            r.walls_refused = ws.refused;
+        }
+    }
+    if (tris.size() == n0 && ws.facets.empty())
         return r;
     // Only components that are even everywhere now keep what was done to them; the others
     // (motorBike: one cap in a shell of 2 619 odd edges) are left exactly as they came.
@@ -1892,6 +1918,13 @@ LayerClosing close_layers(const IndexedSoup& in)
         std::set<std::int64_t> plans_kept, caps_kept;
         for (std::size_t f = 0; f < tris.size(); ++f) {
             const bool undo = bad[find_root(parent, tris[f][0])] != 0;
+            const bool wall = !undo && f < dead.size() && dead[f];
+            if (wall) {
+                ++r.wall_facets;
+                r.wall_area += 0.5 * glm::length(glm::cross(P[tris[f][1]] - P[tris[f][0]], P[tris[f][2]] - P[tris[f][0]]));
+                if (f < n0)
+                    continue;
+            }
             if (f < n0) {
                 kept.push_back(undo ? Tri{canon[in.triangles[f][0]], canon[in.triangles[f][1]], canon[in.triangles[f][2]]} : tris[f]);
                 kept_origin.push_back(origin[f]);
@@ -1899,12 +1932,15 @@ LayerClosing close_layers(const IndexedSoup& in)
             }
             if (undo)
                 continue;
+            const auto g = tag[f - n0];
+            if (g >= 0)
+                plans_kept.insert(g); // a piece of a split facet, taken out with a wall
+            if (wall)
+                continue;
             kept.push_back(tris[f]);
             kept_origin.push_back(origin[f]);
-            const auto g = tag[f - n0];
             if (g >= 0) {
                 ++r.splits;
-                plans_kept.insert(g);
             } else {
                 ++r.cap_facets;
                 caps_kept.insert(g);
@@ -1913,11 +1949,23 @@ LayerClosing close_layers(const IndexedSoup& in)
         for (const auto g : plans_kept)
             r.snapped += plan_exact[static_cast<std::size_t>(g)] ? 0 : 1;
         r.caps = caps_kept.size();
+        // Walls whose component closed: their rims, as points (the union renumbers vertices).
+        for (std::size_t i = 0; i + 1 < ws.rim_offsets.size(); ++i) {
+            if (bad[find_root(parent, ws.rim_vertices[ws.rim_offsets[i]])] != 0)
+                continue;
+            if (r.wall_rim_offsets.empty())
+                r.wall_rim_offsets.push_back(0);
+            for (std::uint32_t j = ws.rim_offsets[i]; j < ws.rim_offsets[i + 1]; ++j)
+                r.wall_rims.push_back(P[ws.rim_vertices[j]]);
+            r.wall_rim_offsets.push_back(static_cast<std::uint32_t>(r.wall_rims.size()));
+            ++r.walls;
+        }
         tris = std::move(kept);
         origin = std::move(kept_origin);
+        dead.clear();
     }
     r.odd_after = odd_edges().size();
-    if (r.splits == 0 && r.caps == 0) {
+    if (r.splits == 0 && r.caps == 0 && r.walls == 0) {
         r.odd_after = r.odd_before;
         return r;
     }
@@ -2056,7 +2104,7 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
     double layer_seconds = 0.0;
     if (options.close_layers) {
         const auto t0 = std::chrono::steady_clock::now();
-        layers = close_layers(input);
+        layers = close_layers(input, options.remove_internal_walls);
         layer_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     {
@@ -2095,10 +2143,18 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         for (auto& f : r.input_facet)
             f = layers.origin[f];
         r.report.set_count("input_facets", static_cast<double>(input.triangles.size()));
+        std::string walls;
+        if (layers.walls > 0) {
+            char area[32];
+            std::snprintf(area, sizeof area, "%.6g", layers.wall_area);
+            walls = ", " + std::to_string(layers.walls) + " internal wall(s) of " + std::to_string(layers.wall_facets) +
+                    " facets (area " + area + ") taken out";
+        }
         r.report.warnings.push_back(
             "intersections: " + std::to_string(layers.odd_before) + " edges of an odd number of facets (layers glued "
             "without their contact face): " + std::to_string(layers.splits) + " facets split at T-junctions, " +
-            std::to_string(layers.caps) + " rim(s) capped with " + std::to_string(layers.cap_facets) + " facets before the union");
+            std::to_string(layers.caps) + " rim(s) capped with " + std::to_string(layers.cap_facets) + " facets" + walls +
+            " before the union");
     }
     if (layers.odd_before > 0) {
         r.report.set_count("layer_odd_edges_before", static_cast<double>(layers.odd_before));
@@ -2107,6 +2163,10 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         r.report.set_count("layer_edges_snapped", static_cast<double>(layers.snapped));
         r.report.set_count("layer_caps", static_cast<double>(layers.caps));
         r.report.set_count("layer_cap_facets", static_cast<double>(layers.cap_facets));
+        r.report.set_count("layer_walls", static_cast<double>(layers.walls));
+        r.report.set_count("layer_wall_facets", static_cast<double>(layers.wall_facets));
+        r.report.set_count("layer_wall_area", layers.wall_area);
+        r.report.set_count("layer_walls_refused", static_cast<double>(layers.walls_refused));
     }
     r.report.set_count("seconds_layers", layer_seconds);
     r.report.set_count("seconds_release",
@@ -2145,6 +2205,28 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         const double passes = r.report.count("rounding_reunions") + 1;
         r = compose_passes(std::move(r), std::move(again));
         r.report.set_count("rounding_reunions", passes);
+    }
+    if (layers.changed && layers.walls > 0) {
+        // The rims of the walls taken out, in output vertex ids (rim points are input points:
+        // the union keeps them, float32 rounding aside).
+        std::unordered_map<std::array<double, 3>, std::uint32_t, BitsHash> at;
+        const auto& Q = r.surface.positions;
+        for (std::uint32_t v = 0; v < Q.size(); ++v)
+            at.try_emplace(std::array<double, 3>{Q[v].x + 0.0, Q[v].y + 0.0, Q[v].z + 0.0}, v);
+        ElementSet es{"internal_wall_removed", ElementType::Vertex,
+                      "rim of each internal wall taken out before the union (facets with solid on both sides)", {}, {0}};
+        for (std::size_t i = 0; i + 1 < layers.wall_rim_offsets.size(); ++i) {
+            for (auto j = layers.wall_rim_offsets[i]; j < layers.wall_rim_offsets[i + 1]; ++j) {
+                const Vec3& p = layers.wall_rims[j];
+                auto it = at.find({p.x + 0.0, p.y + 0.0, p.z + 0.0});
+                if (it == at.end())
+                    it = at.find({float_value(p.x) + 0.0, float_value(p.y) + 0.0, float_value(p.z) + 0.0});
+                if (it != at.end())
+                    es.ids.push_back(it->second);
+            }
+            es.offsets.push_back(static_cast<std::uint32_t>(es.ids.size()));
+        }
+        r.report.changed.push_back(std::move(es));
     }
     return r;
 }

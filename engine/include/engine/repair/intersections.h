@@ -41,6 +41,13 @@ struct IntersectionOptions
     //! odd edges are not touched. Counts layer_odd_edges_before/after, layer_tjunction_splits,
     //! layer_edges_snapped, layer_caps, layer_cap_facets (only when there were odd edges).
     bool close_layers = true;
+    //! Session 11, with close_layers: an odd rim left after the splits and caps that bounds, mod
+    //! 2, a set of existing facets with solid on both sides (generalized winding number of the
+    //! rest >= 1 on either side: fin faces and floor strips kept between glued bodies whose own
+    //! contact faces are missing, thingi10k/42722) has that set taken out before the union, which
+    //! would never keep such facets as surface. Counts layer_walls, layer_wall_facets,
+    //! layer_wall_area, layer_walls_refused; changed "internal_wall_removed" (rim vertices).
+    bool remove_internal_walls = true;
     //! Uncut input facets (half kept, half removed) whose inside/outside decision is checked
     //! against the generalized winding number of the input; any disagreement and the stage
     //! returns its input unchanged, flagged unresolved. 0 = no check.
