@@ -50,3 +50,8 @@ catch_discover_tests(repair9_tests PROPERTIES TIMEOUT 600)
 add_executable(repair10_tests session10_test.cpp)
 target_link_libraries(repair10_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(repair10_tests PROPERTIES TIMEOUT 600)
+
+# Session 11 (repair11): double-sided sheets keep sides that agree, on a fixture and the corpus file.
+add_executable(repair11_tests session11_test.cpp)
+target_link_libraries(repair11_tests PRIVATE test_support Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(repair11_tests PROPERTIES TIMEOUT 600)

@@ -29,7 +29,8 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
                                     std::vector<std::uint32_t>& opposed_flagged,
                                     std::size_t& dup_removed, std::size_t& opposed_removed,
                                     std::size_t& fin_facets_removed, bool remove_fins,
-                                    const EdgeTable*& table_used, EdgeTable& built)
+                                    bool consistent_sides, const EdgeTable*& table_used,
+                                    EdgeTable& built)
 {
     const auto& T = s.triangles;
     const std::size_t nf = T.size();
@@ -58,6 +59,7 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
         return t[static_cast<std::size_t>((c + 1) % 3)] < t[static_cast<std::size_t>((c + 2) % 3)];
     };
     std::vector<std::pair<std::uint32_t, std::uint32_t>> opposed; // (positive, negative) kept
+    std::vector<char> two_sided(nf, 0); // its vertex set is there in both orientations
     for (std::size_t i = 0; i < keys.size();) {
         std::size_t j = i + 1;
         while (j < keys.size() && keys[j].v == keys[i].v)
@@ -75,8 +77,11 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
                     kept_dups.push_back(first);
                 }
             }
-            if (first_pos != invalid_id && first_neg != invalid_id)
+            if (first_pos != invalid_id && first_neg != invalid_id) {
                 opposed.push_back({first_pos, first_neg});
+                for (std::size_t k = i; k < j; ++k)
+                    two_sided[keys[k].f] = 1;
+            }
         }
         i = j;
     }
@@ -193,9 +198,106 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
             fin_facets_removed += wall ? 0 : 2;
         }
     }
-    for (const auto& [fp, fn] : restore) {
-        keep[fp] = 1; // one side of the sheet stays; orient_surface settles which way it faces
-        (void)fn;
+    // One side of each such pair stays. In a render model drawn from both sides (a connected
+    // component every facet of which is there in both orientations) the sides must agree with
+    // each other: taking each pair's side on its own (the first by vertex order) made a
+    // non-orientable sheet of `trimesh/chair_model.obj.stl` (`orient` flagged 86 edges, `gaps`
+    // found no loop on its rim). There the choice is propagated breadth-first across the edges
+    // that keep exactly two facets afterwards, each kept side traversing such an edge against
+    // the facet beside it: from the facets that stay anyway, then from the first pair left.
+    // Double-sided sheets attached to one-sided surface (baffles and thin parts of
+    // `openfoam/motorBike`) keep the old choice: with agreeing sides `gaps` walks their rims
+    // and fills them (one fill of 34 550 facets, 7 % of the area, crossing the surface).
+    const std::size_t nr = restore.size();
+    std::vector<char> render_model(nr, 0);
+    if (consistent_sides && nr > 0) {
+        detail::UnionFind comp(s.positions.size());
+        for (std::size_t f = 0; f < nf; ++f)
+            if (!detail::has_repeated_vertex(T[f])) {
+                comp.unite(T[f][0], T[f][1]);
+                comp.unite(T[f][0], T[f][2]);
+            }
+        std::vector<char> one_sided(s.positions.size(), 0);
+        for (std::size_t f = 0; f < nf; ++f)
+            if (!two_sided[f] && !detail::has_repeated_vertex(T[f]))
+                one_sided[comp.find(T[f][0])] = 1;
+        for (std::size_t i = 0; i < nr; ++i)
+            render_model[i] = one_sided[comp.find(T[restore[i].first][0])] ? 0 : 1;
+    }
+    std::vector<std::uint32_t> pair_of(nf, invalid_id);
+    for (std::size_t i = 0; i < nr; ++i)
+        pair_of[restore[i].first] = pair_of[restore[i].second] = static_cast<std::uint32_t>(i);
+    // Per pair and edge of its positive facet: the one other facet or pair on the edge once the
+    // choice is made (fixed facet f as f, pair j as nf + j), or invalid_id if not exactly one.
+    // The direction (+1 forward) in which the positive facet and that neighbour traverse it.
+    struct Across
+    {
+        std::uint32_t other = invalid_id;
+        int dir_self = 0, dir_other = 0;
+    };
+    std::vector<std::array<Across, 3>> across(nr);
+    for (std::size_t i = 0; i < nr; ++i) {
+        const auto fp = restore[i].first;
+        for (int c = 0; c < 3; ++c) {
+            const auto e = slot_edge[3 * fp + static_cast<std::uint32_t>(c)];
+            Across a;
+            a.dir_self = traverses_forward(T, fp * 4 + static_cast<std::uint32_t>(c)) ? 1 : -1;
+            int occupants = 1; // the pair itself
+            for (std::uint32_t k = table.offsets[e]; k < table.offsets[e + 1]; ++k) {
+                const auto u = table.uses[k];
+                const auto g = EdgeTable::facet(u);
+                const auto j = pair_of[g];
+                if (j == i)
+                    continue;
+                if (j != invalid_id) {
+                    if (g != restore[j].first)
+                        continue; // the pair counts once, by its positive facet
+                    a.other = static_cast<std::uint32_t>(nf + j);
+                } else if (keep[g]) {
+                    a.other = g;
+                } else {
+                    continue;
+                }
+                a.dir_other = traverses_forward(T, u) ? 1 : -1;
+                ++occupants;
+            }
+            if (occupants != 2)
+                a.other = invalid_id;
+            across[i][static_cast<std::size_t>(c)] = a;
+        }
+    }
+    std::vector<int> side(nr); // +1: the positive facet stays, -1: the negative one, 0: open
+    for (std::size_t i = 0; i < nr; ++i)
+        side[i] = render_model[i] ? 0 : 1;
+    std::vector<std::uint32_t> queue;
+    for (std::size_t i = 0; i < nr; ++i)
+        for (const auto& a : across[i])
+            if (side[i] == 0 && a.other != invalid_id && a.other < nf) {
+                side[i] = -a.dir_other * a.dir_self; // kept side runs against the fixed facet
+                queue.push_back(static_cast<std::uint32_t>(i));
+            }
+    for (std::size_t seed = 0;; ++seed) {
+        for (std::size_t q = 0; q < queue.size(); ++q) {
+            const auto i = queue[q];
+            for (const auto& a : across[i]) {
+                if (a.other == invalid_id || a.other < nf)
+                    continue;
+                const auto j = a.other - static_cast<std::uint32_t>(nf);
+                if (side[j] != 0)
+                    continue;
+                side[j] = -side[i] * a.dir_self * a.dir_other;
+                queue.push_back(j);
+            }
+        }
+        while (seed < nr && side[seed] != 0)
+            ++seed;
+        if (seed >= nr)
+            break;
+        side[seed] = 1;
+        queue.assign(1, static_cast<std::uint32_t>(seed));
+    }
+    for (std::size_t i = 0; i < nr; ++i) {
+        keep[side[i] < 0 ? restore[i].second : restore[i].first] = 1;
         opposed_removed += 1;
     }
     (void)report;
@@ -225,7 +327,8 @@ OverlapResult remove_overlaps(const IndexedSoup& surface, const OverlapOptions& 
     const EdgeTable* table0 = detail::usable_edges(input_edges, surface) ? input_edges : nullptr;
     if (options.remove_duplicates)
         keep = remove_duplicates(surface, report, kept_dups, opposed_flagged, dup_removed,
-                                 opposed_removed, fin_facets_removed, options.remove_fins, table0, built0);
+                                 opposed_removed, fin_facets_removed, options.remove_fins,
+                                 options.consistent_sides, table0, built0);
     std::vector<std::uint32_t> id1;
     IndexedSoup s1 = detail::keep_facets(surface, keep, &id1);
     detail::remap_ids(kept_dups, id1);

@@ -11,7 +11,9 @@
 //!    joined through edges that keep no facet, hanging off the rest of the surface (an edge keeps
 //!    two facets or more), none of whose edges keeps one, and holding at most 0.5 % of the area,
 //!    go as a whole (a zero-volume flap; one side kept is a sheet whose only cover is its own
-//!    back face). A pair whose edges all
+//!    back face). In a component that is double-sided throughout (a render model drawn from both
+//!    sides) the sides kept are chosen to agree across its edges (session 11).
+//!    A pair whose edges all
 //!    have an odd number of other facets is reduced to the facet that agrees with them;
 //!    otherwise both are kept and flagged.
 //! 2. The paper's edge table: an edge has one or two facets, two only when they traverse it in
@@ -40,6 +42,12 @@ struct OverlapOptions
     //! Remove a double-sided fin (opposed duplicates whose other edges keep no facet) hanging off
     //! the rest of the surface as a whole, both sides, instead of keeping one side (session 10).
     bool remove_fins = true;
+    //! Session 11: in a render model drawn from both sides (a connected component every facet of
+    //! which is there in both orientations) the sides kept agree with each other (chosen
+    //! breadth-first across the edges that keep two facets), instead of each pair keeping the
+    //! side that comes first by vertex order. Sheets attached to one-sided surface keep the old
+    //! choice.
+    bool consistent_sides = true;
     //! Remove zones covered by a larger zone (paper step 3).
     bool remove_covered_zones = true;
     //! Duplicate vertices so that every fan is its own vertex (non-manifold edges and vertices).
