@@ -296,11 +296,17 @@ std::vector<char> remove_duplicates(const IndexedSoup& s, StageReport& report,
         side[seed] = 1;
         queue.assign(1, static_cast<std::uint32_t>(seed));
     }
+    std::size_t agreed = 0, turned = 0;
     for (std::size_t i = 0; i < nr; ++i) {
         keep[side[i] < 0 ? restore[i].second : restore[i].first] = 1;
         opposed_removed += 1;
+        agreed += render_model[i] ? 1 : 0;
+        turned += side[i] < 0 ? 1 : 0;
     }
-    (void)report;
+    if (agreed > 0) {
+        report.set_count("sheet_sides_agreed", static_cast<double>(agreed));
+        report.set_count("sheet_sides_turned", static_cast<double>(turned));
+    }
     return keep;
 }
 

@@ -65,7 +65,10 @@ struct OverlapResult
     //! "overlap_within_zone" (node pairs where coincident facets fell into one zone, so the
     //! zone test could not separate them: kept; vertex ids before the split).
     //! counts: zones_before, zones_after, duplicates_removed, opposed_facets_removed, fin_facets_removed,
-    //! zones_removed, facets_removed, vertices_split, area_before, area_after.
+    //! zones_removed, facets_removed, vertices_split, area_before, area_after; when a render
+    //! model drawn from both sides kept agreeing sides (session 11): sheet_sides_agreed (pairs
+    //! whose side was chosen so) and sheet_sides_turned (of those, the ones that kept the side
+    //! coming second by vertex order, i.e. differ from the old choice).
     StageReport report;
     //! Edge table of `surface` (engine/core/edges.h) when the stage had one at hand, else
     //! empty; run_repair() hands it to the next stage so the table is not built again.
