@@ -27,3 +27,10 @@ add_executable(mesher_session10_features_tests session10_features_test.cpp)
 target_link_libraries(mesher_session10_features_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session10_features_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session10_features_tests PROPERTIES TIMEOUT 300)
+
+# Session 11: ears and front triangles over a neighbour patch (ledges narrower than h).
+add_executable(mesher_session11_tests session11_test.cpp)
+target_include_directories(mesher_session11_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(mesher_session11_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session11_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session11_tests PROPERTIES TIMEOUT 300)

@@ -676,6 +676,24 @@ private:
     //! Closes \p loop with a fan from a new node at its centre on the patch. \p checked: only if
     //! every fan triangle faces like the patch there and crosses no triangle made.
     bool fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln, bool checked = false);
+    //! True if ear (a, b, c) has all three nodes on feature curves and does not face like its
+    //! patch: the background of the patch nearest to the ear's centroid has a normal more than
+    //! ~72° from the ear's. Such an ear spans a gap between two curves of the patch that the
+    //! patch itself goes around (a ledge narrower than h between a wall above and a face below,
+    //! both of one patch): it lies in the neighbour patch's plane, across its triangles.
+    bool ear_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) const;
+    //! True if the segment between curve nodes \p a and \p b runs over another patch: its
+    //! midpoint lies on a facet of another patch (within a tenth of its distance to this one),
+    //! and this patch is more than 5 % of the segment's length away (the same ledge: an edge
+    //! from the curve on one side of it to the curve on the other).
+    bool edge_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t patch) const;
+    //! True if triangle (a, b, c), with a node on a feature curve, lies off its patch and on
+    //! another one: the centroid is more than 5 % of the longest edge from \p patch and less
+    //! than half that far from a facet of another patch (a triangle across the step between
+    //! a wall and a face below it, cutting the ledge between them).
+    bool tri_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t patch) const;
+    mutable detail::TriangleBvh all_bvh_; // every background facet, built on first use
+    mutable std::uint64_t off_patch_refused_ = 0; // ears, front triangles and swaps refused by the tests above
     void publish();
     void compact();
     void build_adjacency();
@@ -1742,6 +1760,14 @@ bool Mesher::advance(std::uint32_t id)
                   !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s);
         if (ok && check_other && crosses_other({a, b, c.v}))
             ok = false, why_ = 8, ++other_refused_;
+        // A new edge between two curve nodes must not run over another patch (see
+        // edge_off_patch): the front reaches across a ledge narrower than h otherwise.
+        if (ok && kind_[c.v] != 0 &&
+            ((kind_[b] != 0 && front_find(b, c.v) == invalid_id && edge_off_patch(b, c.v, patch_)) ||
+             (kind_[a] != 0 && front_find(c.v, a) == invalid_id && edge_off_patch(c.v, a, patch_))))
+            ok = false, why_ = 9, ++off_patch_refused_;
+        if (ok && tri_off_patch(a, b, c.v, patch_))
+            ok = false, why_ = 9, ++off_patch_refused_;
         if (debug)
             whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
         if (ok)
@@ -2011,6 +2037,69 @@ bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln, bo
     return true;
 }
 
+bool Mesher::ear_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) const
+{
+    if (!opt_.check_off_patch || kind_[a] == 0 || kind_[b] == 0 || kind_[c] == 0)
+        return false; // an interior node was projected onto the patch: the ear touches it
+    const Vec3 nt = unit_normal(pos_[a], pos_[b], pos_[c]);
+    if (!(glm::dot(nt, nt) > 0.0))
+        return false;
+    const Vec3 g = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
+    const detail::ClosestHit hit = closest_near(bvh_[patch_], g, pos_[a]);
+    if (hit.facet == invalid_id)
+        return false;
+    const Vec3& nb = bg_normal_[hit.facet];
+    const bool off = glm::dot(nb, nb) > 0.0 && glm::dot(nt, nb) < 0.3;
+    if (off && trace_)
+        std::fprintf(stderr, "TRACE patch %u: ear %u %u %u faces away from the patch (cos %.3f) at (%.6g %.6g %.6g)\n",
+                     patch_, a, b, c, glm::dot(nt, nb), g.x, g.y, g.z);
+    return off;
+}
+
+bool Mesher::edge_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t patch) const
+{
+    if (!opt_.check_off_patch || kind_[a] == 0 || kind_[b] == 0)
+        return false;
+    const Vec3 m = 0.5 * (pos_[a] + pos_[b]);
+    const double L2 = glm::dot(pos_[b] - pos_[a], pos_[b] - pos_[a]);
+    const detail::ClosestHit own = closest_near(bvh_[patch], m, pos_[a]);
+    if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
+        return false;
+    if (all_bvh_.empty())
+        all_bvh_.build(bg_.positions, bg_.triangles);
+    // Within a tenth of the distance to this patch, any facet found is another patch's.
+    const detail::ClosestHit any = all_bvh_.closest(m, 0.01 * own.distance2);
+    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch;
+    if (off && trace_)
+        std::fprintf(stderr, "TRACE patch %u: edge %u-%u off the patch: midpoint (%.6g %.6g %.6g) %.3g from it, "
+                             "%.3g from patch %u (length %.3g)\n",
+                     patch, a, b, m.x, m.y, m.z, std::sqrt(own.distance2), std::sqrt(any.distance2),
+                     feat_.patch_of_facet[any.facet], std::sqrt(L2));
+    return off;
+}
+
+bool Mesher::tri_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t patch) const
+{
+    if (!opt_.check_off_patch || (kind_[a] == 0 && kind_[b] == 0 && kind_[c] == 0))
+        return false;
+    const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c];
+    const double L2 = std::max({glm::dot(B - A, B - A), glm::dot(C - B, C - B), glm::dot(A - C, A - C)});
+    const Vec3 g = (A + B + C) / 3.0;
+    const detail::ClosestHit own = closest_near(bvh_[patch], g, A);
+    if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
+        return false;
+    if (all_bvh_.empty())
+        all_bvh_.build(bg_.positions, bg_.triangles);
+    const detail::ClosestHit any = all_bvh_.closest(g, 0.25 * own.distance2);
+    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch;
+    if (off && trace_)
+        std::fprintf(stderr, "TRACE patch %u: triangle %u %u %u off the patch: centroid (%.6g %.6g %.6g) %.3g from it, "
+                             "%.3g from patch %u (longest edge %.3g)\n",
+                     patch, a, b, c, g.x, g.y, g.z, std::sqrt(own.distance2), std::sqrt(any.distance2),
+                     feat_.patch_of_facet[any.facet], std::sqrt(L2));
+    return off;
+}
+
 void Mesher::fallback_fill()
 {
     // Last resort: ear clipping of each remaining front loop (best shape first), so the patch
@@ -2129,7 +2218,8 @@ void Mesher::fallback_fill()
                 // pass 1 against the ear's own node normals (a loop around a curved patch is
                 // not planar) and only nearby nodes, pass 2 takes the best-shaped ear that does
                 // not lie on or cross the triangles made, pass 3 the best-shaped ear left.
-                int best_pass = -1;
+                int best_pass = -1, off_best = -1;
+                double off_q = -1.0;
                 bool fanned = false;
                 // Passes 0-2 go twice: first refusing ears that cross another patch's
                 // triangles, then (other_off_) as before that test existed.
@@ -2190,6 +2280,20 @@ void Mesher::fallback_fill()
                         if (blocked)
                             continue;
                         const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
+                        // An ear off the patch's surface, over a neighbour patch (facing away
+                        // from the patch, or its new edge or its centroid on the neighbour):
+                        // pass 3 takes one only if no other ear is left.
+                        if (q > bestq && (ear_off_patch(p, v, nx) || edge_off_patch(nx, p, patch_) ||
+                                          tri_off_patch(p, v, nx, patch_)))
+                        {
+                            ++off_patch_refused_;
+                            if (pass == 3 && q > off_q)
+                            {
+                                off_q = q;
+                                off_best = static_cast<int>(i);
+                            }
+                            continue;
+                        }
                         if (q > bestq && pass < 3 && made_visits_ < visit_limit)
                         {
                             // Nor over the meshed part of the patch (a loop that wraps a
@@ -2207,6 +2311,12 @@ void Mesher::fallback_fill()
                             best = static_cast<int>(i);
                             best_pass = pass;
                         }
+                    }
+                    if (best < 0 && off_best >= 0)
+                    {
+                        best = off_best;
+                        bestq = off_q;
+                        best_pass = pass;
                     }
                 }
                 other_off_ = false;
@@ -3016,7 +3126,12 @@ bool Mesher::swap_keeps_surface(std::uint32_t t0, std::uint32_t t1, std::uint32_
     const double dot_before = glm::dot(unit_normal(A, B, C), unit_normal(B, A, D));
     if (glm::dot(n0, n1) < std::min(dot_before, 0.9))
         return false;
-    return !edge_used(c, d);
+    if (edge_used(c, d))
+        return false;
+    // Nor a new diagonal between two curve nodes over another patch (edge_off_patch).
+    if (edge_off_patch(c, d, tpatch_[t0]))
+        return ++off_patch_refused_, false;
+    return true;
 }
 
 std::size_t Mesher::collapse_pass()
@@ -3371,7 +3486,17 @@ void Mesher::improve()
                         std::fprintf(stderr, " %u (%.6g %.6g %.6g)", v, pos_[v].x, pos_[v].y, pos_[v].z);
                     std::fprintf(stderr, "\n");
                 }
-        std::fprintf(stderr, "crossing pairs %s: %zu, folds %zu\n", when, pairs.size(), folds.size());
+        // And on the float32 positions a binary STL holds (what the round is judged on when
+        // MeshOptions::round_to_float): a mesh clean in double can cross once rounded.
+        std::vector<Vec3> rounded(pos_);
+        for (Vec3& p : rounded)
+            p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
+        std::vector<Tri> alive;
+        for (std::uint32_t t = 0; t < tris_.size(); ++t)
+            if (talive_[t])
+                alive.push_back(tris_[t]);
+        std::fprintf(stderr, "crossing pairs %s: %zu (float32: %zu), folds %zu\n", when, pairs.size(),
+                     intersect::self_intersections(rounded, alive).size(), folds.size());
         {
             // What made the triangles of the pairs: same or other patch, and the maker (front,
             // ear pass, fan, flat) of each side.
@@ -3598,6 +3723,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("collapses", static_cast<double>(collapses_));
     report_.set_count("curve_splits", static_cast<double>(curve_splits_));
     report_.set_count("curve_slides", static_cast<double>(curve_slides_));
+    report_.set_count("off_patch_refusals", static_cast<double>(off_patch_refused_));
     if (opt_.snapshot)
         opt_.snapshot->publish(s.positions, s.triangles);
 }

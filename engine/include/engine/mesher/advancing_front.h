@@ -69,6 +69,13 @@ struct MeshOptions
     //! meshed before its own (exact test): two patches close together, or meeting at an acute
     //! angle, are otherwise meshed blind to each other.
     bool check_other_patches = true;
+    //! Ears, front triangles with an existing node and edge swaps must stay on their patch:
+    //! refused are an ear of three curve nodes facing away from the patch's background, a new
+    //! edge between two curve nodes whose midpoint lies on another patch, and a triangle with a
+    //! curve node whose centroid is nearer another patch than its own. Else a patch that goes
+    //! around a ledge narrower than h (a wall above it and a face below it, one patch) closes
+    //! across the ledge, over the ledge's triangles (sl1s bed, thingi10k/771610; session 11).
+    bool check_off_patch = true;
     //! Round every output position to a float32 value before the crossing check, so the
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
     //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0
