@@ -694,6 +694,7 @@ private:
     bool tri_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t patch) const;
     mutable detail::TriangleBvh all_bvh_; // every background facet, built on first use
     mutable std::uint64_t off_patch_refused_ = 0; // ears, front triangles and swaps refused by the tests above
+    mutable std::uint64_t off_patch_tests_ = 0;   // their queries of the patch's background
     void publish();
     void compact();
     void build_adjacency();
@@ -2045,6 +2046,7 @@ bool Mesher::ear_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) co
     if (!(glm::dot(nt, nt) > 0.0))
         return false;
     const Vec3 g = (pos_[a] + pos_[b] + pos_[c]) / 3.0;
+    ++off_patch_tests_;
     const detail::ClosestHit hit = closest_near(bvh_[patch_], g, pos_[a]);
     if (hit.facet == invalid_id)
         return false;
@@ -2062,6 +2064,7 @@ bool Mesher::edge_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t patc
         return false;
     const Vec3 m = 0.5 * (pos_[a] + pos_[b]);
     const double L2 = glm::dot(pos_[b] - pos_[a], pos_[b] - pos_[a]);
+    ++off_patch_tests_;
     const detail::ClosestHit own = closest_near(bvh_[patch], m, pos_[a]);
     if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
         return false;
@@ -2069,7 +2072,7 @@ bool Mesher::edge_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t patc
         all_bvh_.build(bg_.positions, bg_.triangles);
     // Within a tenth of the distance to this patch, any facet found is another patch's.
     const detail::ClosestHit any = all_bvh_.closest(m, 0.01 * own.distance2);
-    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch;
+    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch && !on_border(any);
     if (off && trace_)
         std::fprintf(stderr, "TRACE patch %u: edge %u-%u off the patch: midpoint (%.6g %.6g %.6g) %.3g from it, "
                              "%.3g from patch %u (length %.3g)\n",
@@ -2085,13 +2088,17 @@ bool Mesher::tri_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c, st
     const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c];
     const double L2 = std::max({glm::dot(B - A, B - A), glm::dot(C - B, C - B), glm::dot(A - C, A - C)});
     const Vec3 g = (A + B + C) / 3.0;
+    ++off_patch_tests_;
     const detail::ClosestHit own = closest_near(bvh_[patch], g, A);
     if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
         return false;
     if (all_bvh_.empty())
         all_bvh_.build(bg_.positions, bg_.triangles);
+    // Over the other patch: its nearest point is inside it, not on its border. (Near a crease
+    // of a curved surface the centroid of a flat triangle is below its patch and nearest to the
+    // crease, which is the other patch's border too: Offset1 had 17 719 such refusals.)
     const detail::ClosestHit any = all_bvh_.closest(g, 0.25 * own.distance2);
-    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch;
+    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch && !on_border(any);
     if (off && trace_)
         std::fprintf(stderr, "TRACE patch %u: triangle %u %u %u off the patch: centroid (%.6g %.6g %.6g) %.3g from it, "
                              "%.3g from patch %u (longest edge %.3g)\n",
@@ -3723,6 +3730,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("collapses", static_cast<double>(collapses_));
     report_.set_count("curve_splits", static_cast<double>(curve_splits_));
     report_.set_count("curve_slides", static_cast<double>(curve_slides_));
+    report_.set_count("off_patch_tests", static_cast<double>(off_patch_tests_));
     report_.set_count("off_patch_refusals", static_cast<double>(off_patch_refused_));
     if (opt_.snapshot)
         opt_.snapshot->publish(s.positions, s.triangles);
