@@ -356,7 +356,7 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
 namespace {
 // A corpus file repaired as `surfmend-cli mesh` repairs it (union points kept in double), then
 // meshed at diagonal/40 without the Hausdorff measurement.
-MeshResult mesh_repaired_corpus_file(const std::string& file)
+MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true)
 {
     const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
     REQUIRE(std::filesystem::exists(path));
@@ -366,6 +366,7 @@ MeshResult mesh_repaired_corpus_file(const std::string& file)
     MeshOptions o;
     o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
     o.hausdorff = false;
+    o.check_off_patch = check_off_patch;
     return mesh_surface(rr.surface, o);
 }
 } // namespace
@@ -390,10 +391,15 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
     // first round leaves crossing pairs; the retry (smaller h around them) leaves none, and the
     // mesh stays closed. (Other files of the corpus that needed it at the yardstick's h, %.9g of
     // diag/40, do not cross at all at diag/40 in double: the rounds are chaotic in h.)
+    // Session 11: the off-patch tests refuse that triangle (the first round is clean), so the
+    // retries are exercised without them, as before.
     for (const char* file : {"admesh/conveyor-nearby-bad.stl"})
     {
         INFO(file);
-        const MeshResult r = mesh_repaired_corpus_file(file);
+        const MeshResult clean = mesh_repaired_corpus_file(file);
+        check_closed_output(clean);
+        CHECK(clean.quality.self_intersecting_pairs == 0);
+        const MeshResult r = mesh_repaired_corpus_file(file, false);
         check_closed_output(r);
         CHECK(r.quality.self_intersecting_pairs == 0);
         CHECK(r.report.count("crossing_pairs_first_round") > 0);
@@ -407,6 +413,7 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
         o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
         o.hausdorff = false;
         o.crossing_retries = 0;
+        o.check_off_patch = false;
         const MeshResult once = mesh_surface(rr.surface, o);
         CHECK(once.quality.self_intersecting_pairs == static_cast<std::size_t>(r.report.count("crossing_pairs_first_round")));
     }
@@ -594,8 +601,10 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     MeshOptions d = o;
     d.round_to_float = false;
     // (Session 9: the rabbit's crossing pairs were between patches; the other-patch test now
-    // avoids them, so this derivation runs without it, as session 7's mesher did.)
+    // avoids them, so this derivation runs without it, as session 7's mesher did; session 11's
+    // off-patch tests too.)
     d.check_other_patches = false;
+    d.check_off_patch = false;
     const MeshResult rd = mesh_surface(rr.surface, d);
     IndexedSoup rounded = rd.surface;
     for (Vec3& p : rounded.positions)

@@ -2241,6 +2241,8 @@ void Mesher::fallback_fill()
                         fanned = true;
                         break;
                     }
+                    off_best = -1;
+                    off_q = -1.0;
                     for (std::size_t i = 0; i < k; ++i)
                     {
                         work += 1.0;
@@ -2289,12 +2291,12 @@ void Mesher::fallback_fill()
                         const double q = shape_quality(pos_[p], pos_[v], pos_[nx]);
                         // An ear off the patch's surface, over a neighbour patch (facing away
                         // from the patch, or its new edge or its centroid on the neighbour):
-                        // pass 3 takes one only if no other ear is left.
+                        // pass 3 takes one only if no other ear is left (or only a zero-area one).
                         if (q > bestq && (ear_off_patch(p, v, nx) || edge_off_patch(nx, p, patch_) ||
                                           tri_off_patch(p, v, nx, patch_)))
                         {
                             ++off_patch_refused_;
-                            if (pass == 3 && q > off_q)
+                            if (q > off_q)
                             {
                                 off_q = q;
                                 off_best = static_cast<int>(i);
@@ -2319,11 +2321,21 @@ void Mesher::fallback_fill()
                             best_pass = pass;
                         }
                     }
-                    if (best < 0 && off_best >= 0)
+                    // An ear off the patch still beats a zero-area one (a degenerate facet, as
+                    // the ear clipping chose before these tests when nothing else was left):
+                    // passes 0-2 leave such a choice to the later passes, pass 3 takes the
+                    // off-patch ear over it (thingi10k/73342).
+                    if (pass == 3 && off_best >= 0 && (best < 0 || (!(bestq > 1e-6) && off_q > bestq)))
                     {
                         best = off_best;
                         bestq = off_q;
                         best_pass = pass;
+                    }
+                    else if (pass < 3 && best >= 0 && !(bestq > 1e-6) && off_q > 1e-6)
+                    {
+                        best = -1;
+                        bestq = -1.0;
+                        best_pass = -1;
                     }
                 }
                 other_off_ = false;
