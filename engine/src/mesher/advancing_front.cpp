@@ -692,6 +692,12 @@ private:
     //! than half that far from a facet of another patch (a triangle across the step between
     //! a wall and a face below it, cutting the ledge between them).
     bool tri_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t patch) const;
+    //! The test both share: \p x (near node position \p from, of a segment or triangle of
+    //! longest edge squared \p L2) is more than 5 % of that length from \p patch, and a facet
+    //! inside another patch (not on its border) is within sqrt(\p within) of that distance.
+    //! \p own and \p other are the two hits (for the trace).
+    bool over_other_patch(const Vec3& x, const Vec3& from, double L2, std::uint32_t patch, double within,
+                          detail::ClosestHit& own, detail::ClosestHit& other) const;
     mutable detail::TriangleBvh all_bvh_; // every background facet, built on first use
     mutable std::uint64_t off_patch_refused_ = 0; // ears, front triangles and swaps refused by the tests above
     mutable std::uint64_t off_patch_tests_ = 0;   // their queries of the patch's background
@@ -2058,21 +2064,28 @@ bool Mesher::ear_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c) co
     return off;
 }
 
+bool Mesher::over_other_patch(const Vec3& x, const Vec3& from, double L2, std::uint32_t patch, double within,
+                              detail::ClosestHit& own, detail::ClosestHit& other) const
+{
+    ++off_patch_tests_;
+    own = closest_near(bvh_[patch], x, from);
+    if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
+        return false;
+    if (all_bvh_.empty())
+        all_bvh_.build(bg_.positions, bg_.triangles);
+    other = all_bvh_.closest(x, within * own.distance2);
+    return other.facet != invalid_id && feat_.patch_of_facet[other.facet] != patch && !on_border(other);
+}
+
 bool Mesher::edge_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t patch) const
 {
     if (!opt_.check_off_patch || kind_[a] == 0 || kind_[b] == 0)
         return false;
     const Vec3 m = 0.5 * (pos_[a] + pos_[b]);
     const double L2 = glm::dot(pos_[b] - pos_[a], pos_[b] - pos_[a]);
-    ++off_patch_tests_;
-    const detail::ClosestHit own = closest_near(bvh_[patch], m, pos_[a]);
-    if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
-        return false;
-    if (all_bvh_.empty())
-        all_bvh_.build(bg_.positions, bg_.triangles);
     // Within a tenth of the distance to this patch, any facet found is another patch's.
-    const detail::ClosestHit any = all_bvh_.closest(m, 0.01 * own.distance2);
-    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch && !on_border(any);
+    detail::ClosestHit own, any;
+    const bool off = over_other_patch(m, pos_[a], L2, patch, 0.01, own, any);
     if (off && trace_)
         std::fprintf(stderr, "TRACE patch %u: edge %u-%u off the patch: midpoint (%.6g %.6g %.6g) %.3g from it, "
                              "%.3g from patch %u (length %.3g)\n",
@@ -2088,17 +2101,11 @@ bool Mesher::tri_off_patch(std::uint32_t a, std::uint32_t b, std::uint32_t c, st
     const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c];
     const double L2 = std::max({glm::dot(B - A, B - A), glm::dot(C - B, C - B), glm::dot(A - C, A - C)});
     const Vec3 g = (A + B + C) / 3.0;
-    ++off_patch_tests_;
-    const detail::ClosestHit own = closest_near(bvh_[patch], g, A);
-    if (own.facet == invalid_id || !(own.distance2 > 2.5e-3 * L2))
-        return false;
-    if (all_bvh_.empty())
-        all_bvh_.build(bg_.positions, bg_.triangles);
     // Over the other patch: its nearest point is inside it, not on its border. (Near a crease
     // of a curved surface the centroid of a flat triangle is below its patch and nearest to the
     // crease, which is the other patch's border too: Offset1 had 17 719 such refusals.)
-    const detail::ClosestHit any = all_bvh_.closest(g, 0.25 * own.distance2);
-    const bool off = any.facet != invalid_id && feat_.patch_of_facet[any.facet] != patch && !on_border(any);
+    detail::ClosestHit own, any;
+    const bool off = over_other_patch(g, A, L2, patch, 0.25, own, any);
     if (off && trace_)
         std::fprintf(stderr, "TRACE patch %u: triangle %u %u %u off the patch: centroid (%.6g %.6g %.6g) %.3g from it, "
                              "%.3g from patch %u (longest edge %.3g)\n",

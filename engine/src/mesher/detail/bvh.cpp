@@ -144,13 +144,25 @@ inline double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi)
 }
 } // namespace
 
+// Pushes an inner node's children, the nearer one last so it is visited first (the bound
+// shrinks quickly).
+void TriangleBvh::push_children(const Node& n, const Vec3& p, std::uint32_t* stack, int& top) const
+{
+    if (top + 2 > kStack)
+        return; // cannot happen with a median split (depth ~ log2 n)
+    const double dl = box_distance2(p, nodes_[n.left].lo, nodes_[n.left].hi);
+    const double dr = box_distance2(p, nodes_[n.right].lo, nodes_[n.right].hi);
+    stack[top++] = dl < dr ? n.right : n.left;
+    stack[top++] = dl < dr ? n.left : n.right;
+}
+
 ClosestHit TriangleBvh::closest(const Vec3& p, double max_distance2) const
 {
     ClosestHit best;
     best.distance2 = max_distance2;
     if (nodes_.empty())
         return best;
-    std::uint32_t stack[128];
+    std::uint32_t stack[kStack];
     int top = 0;
     stack[top++] = 0;
     while (top > 0)
@@ -174,21 +186,7 @@ ClosestHit TriangleBvh::closest(const Vec3& p, double max_distance2) const
             }
             continue;
         }
-        // Visit the nearer child first so the bound shrinks quickly.
-        const double dl = box_distance2(p, nodes_[n.left].lo, nodes_[n.left].hi);
-        const double dr = box_distance2(p, nodes_[n.right].lo, nodes_[n.right].hi);
-        if (top + 2 > 128)
-            continue; // cannot happen with a median split (depth ~ log2 n)
-        if (dl < dr)
-        {
-            stack[top++] = n.right;
-            stack[top++] = n.left;
-        }
-        else
-        {
-            stack[top++] = n.left;
-            stack[top++] = n.right;
-        }
+        push_children(n, p, stack, top);
     }
     return best;
 }
@@ -205,7 +203,7 @@ bool TriangleBvh::any_within(const Vec3& p, double max_distance2, std::uint32_t*
     };
     if (hint && *hint < facets_.size() && near(*hint))
         return true;
-    std::uint32_t stack[128];
+    std::uint32_t stack[kStack];
     int top = 0;
     stack[top++] = 0;
     while (top > 0)
@@ -224,20 +222,7 @@ bool TriangleBvh::any_within(const Vec3& p, double max_distance2, std::uint32_t*
                 }
             continue;
         }
-        if (top + 2 > 128)
-            continue; // cannot happen with a median split (depth ~ log2 n)
-        const double dl = box_distance2(p, nodes_[n.left].lo, nodes_[n.left].hi);
-        const double dr = box_distance2(p, nodes_[n.right].lo, nodes_[n.right].hi);
-        if (dl < dr)
-        {
-            stack[top++] = n.right;
-            stack[top++] = n.left;
-        }
-        else
-        {
-            stack[top++] = n.left;
-            stack[top++] = n.right;
-        }
+        push_children(n, p, stack, top);
     }
     return false;
 }

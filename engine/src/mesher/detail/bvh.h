@@ -48,6 +48,8 @@ private:
         std::uint32_t left, right;
     };
     std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroid);
+    static constexpr int kStack = 128;
+    void push_children(const Node& n, const Vec3& p, std::uint32_t* stack, int& top) const;
     const std::vector<Vec3>* positions_ = nullptr;
     const std::vector<Tri>* triangles_ = nullptr;
     std::vector<std::uint32_t> facets_;
