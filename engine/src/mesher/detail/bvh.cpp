@@ -66,8 +66,6 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
 void TriangleBvh::build(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles,
                         std::vector<std::uint32_t> facets)
 {
-    positions_ = &positions;
-    triangles_ = &triangles;
     facets_ = std::move(facets);
     if (facets_.empty())
     {
@@ -85,7 +83,7 @@ void TriangleBvh::build(const std::vector<Vec3>& positions, const std::vector<Tr
         centroid[f] = (positions[t[0]] + positions[t[1]] + positions[t[2]]) / 3.0;
     }
     nodes_.reserve(2 * facets_.size() / 2 + 1);
-    build_node(0, static_cast<std::uint32_t>(facets_.size()), centroid);
+    build_node(positions, triangles, 0, static_cast<std::uint32_t>(facets_.size()), centroid);
     corners_.resize(3 * facets_.size());
     for (std::size_t i = 0; i < facets_.size(); ++i)
     {
@@ -95,19 +93,19 @@ void TriangleBvh::build(const std::vector<Vec3>& positions, const std::vector<Tr
     }
 }
 
-std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count,
-                                      std::vector<Vec3>& centroid)
+std::uint32_t TriangleBvh::build_node(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles,
+                                      std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroid)
 {
     const std::uint32_t id = static_cast<std::uint32_t>(nodes_.size());
     nodes_.push_back({});
     Vec3 lo(1e300), hi(-1e300), clo(1e300), chi(-1e300);
     for (std::uint32_t i = first; i < first + count; ++i)
     {
-        const Tri& t = (*triangles_)[facets_[i]];
+        const Tri& t = triangles[facets_[i]];
         for (int c = 0; c < 3; ++c)
         {
-            lo = glm::min(lo, (*positions_)[t[c]]);
-            hi = glm::max(hi, (*positions_)[t[c]]);
+            lo = glm::min(lo, positions[t[c]]);
+            hi = glm::max(hi, positions[t[c]]);
         }
         clo = glm::min(clo, centroid[facets_[i]]);
         chi = glm::max(chi, centroid[facets_[i]]);
@@ -127,8 +125,8 @@ std::uint32_t TriangleBvh::build_node(std::uint32_t first, std::uint32_t count,
     std::nth_element(facets_.begin() + first, facets_.begin() + mid, facets_.begin() + first + count,
                      [&](std::uint32_t a, std::uint32_t b)
                      { return centroid[a][axis] < centroid[b][axis]; });
-    const std::uint32_t l = build_node(first, mid - first, centroid);
-    const std::uint32_t r = build_node(mid, first + count - mid, centroid);
+    const std::uint32_t l = build_node(positions, triangles, first, mid - first, centroid);
+    const std::uint32_t r = build_node(positions, triangles, mid, first + count - mid, centroid);
     nodes_[id].first = 0;
     nodes_[id].count = 0;
     nodes_[id].left = l;

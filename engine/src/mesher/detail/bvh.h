@@ -47,11 +47,10 @@ private:
         std::uint32_t first, count; // leaf: facets_[first, first+count); inner: count = 0
         std::uint32_t left, right;
     };
-    std::uint32_t build_node(std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroid);
+    std::uint32_t build_node(const std::vector<Vec3>& positions, const std::vector<Tri>& triangles,
+                             std::uint32_t first, std::uint32_t count, std::vector<Vec3>& centroid);
     static constexpr int kStack = 128;
     void push_children(const Node& n, const Vec3& p, std::uint32_t* stack, int& top) const;
-    const std::vector<Vec3>* positions_ = nullptr;
-    const std::vector<Tri>* triangles_ = nullptr;
     std::vector<std::uint32_t> facets_;
     std::vector<Vec3> corners_; //!< 3 per entry of facets_, in the same order
     std::vector<Node> nodes_;
