@@ -11,71 +11,14 @@
 #include "engine/repair/diagnose.h"
 #include "engine/repair/intersections.h"
 #include "fixtures.h"
+#include "soup_builder.h"
 
 using namespace engine;
 
 namespace {
 
-// A soup built facet by facet, vertices shared by exact coordinates, each triangle turned so its
-// normal points along the outward direction given.
-struct Builder
-{
-    IndexedSoup s;
-    std::map<std::array<double, 3>, std::uint32_t> at;
-    std::uint32_t v(const Vec3& p)
-    {
-        auto [it, fresh] = at.try_emplace({p.x, p.y, p.z}, static_cast<std::uint32_t>(s.positions.size()));
-        if (fresh)
-            s.positions.push_back(p);
-        return it->second;
-    }
-    void tri(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& out)
-    {
-        Tri t{v(a), v(b), v(c)};
-        if (glm::dot(glm::cross(b - a, c - a), out) < 0.0)
-            std::swap(t[1], t[2]);
-        s.triangles.push_back(t);
-    }
-    void quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, const Vec3& out)
-    {
-        tri(a, b, c, out);
-        tri(a, c, d, out);
-    }
-    // The faces of the box [lo, hi] except those named in skip ("-z", "+z", ...).
-    void box(const Vec3& lo, const Vec3& hi, const std::string& skip)
-    {
-        for (int axis = 0; axis < 3; ++axis)
-            for (int side = 0; side < 2; ++side) {
-                const std::string name = std::string(side ? "+" : "-") + "xyz"[axis];
-                if (skip.find(name) != std::string::npos)
-                    continue;
-                const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-                Vec3 c[4];
-                for (int k = 0; k < 4; ++k) {
-                    c[k][axis] = side ? hi[axis] : lo[axis];
-                    c[k][u] = (k == 1 || k == 2) ? hi[u] : lo[u];
-                    c[k][w] = (k >= 2) ? hi[w] : lo[w];
-                }
-                Vec3 out{0.0};
-                out[axis] = side ? 1.0 : -1.0;
-                quad(c[0], c[1], c[2], c[3], out);
-            }
-    }
-};
-
-std::size_t odd_edges(const IndexedSoup& s)
-{
-    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
-    for (const auto& t : s.triangles)
-        for (int k = 0; k < 3; ++k) {
-            const auto a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
-            uses[{std::min(a, b), std::max(a, b)}] += 1;
-        }
-    std::size_t n = 0;
-    for (const auto& [e, u] : uses)
-        n += u % 2;
-    return n;
-}
+using fixtures::odd_edges;
+using Builder = fixtures::SoupBuilder;
 
 void check_closed_and_free(const IndexedSoup& s)
 {

@@ -13,47 +13,14 @@
 #include "engine/repair/diagnose.h"
 #include "engine/repair/intersections.h"
 #include "fixtures.h"
+#include "soup_builder.h"
 
 using namespace engine;
 
 namespace {
 
-struct Builder
-{
-    IndexedSoup s;
-    std::map<std::array<double, 3>, std::uint32_t> at;
-    std::uint32_t v(const Vec3& p)
-    {
-        auto [it, fresh] = at.try_emplace({p.x, p.y, p.z}, static_cast<std::uint32_t>(s.positions.size()));
-        if (fresh)
-            s.positions.push_back(p);
-        return it->second;
-    }
-    // Quad a b c d (in order around it), both triangles facing along out.
-    void quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, const Vec3& out)
-    {
-        for (const auto& [p, q, r] : {std::array<Vec3, 3>{a, b, c}, std::array<Vec3, 3>{a, c, d}}) {
-            Tri t{v(p), v(q), v(r)};
-            if (glm::dot(glm::cross(q - p, r - p), out) < 0.0)
-                std::swap(t[1], t[2]);
-            s.triangles.push_back(t);
-        }
-    }
-};
-
-std::size_t odd_edges(const IndexedSoup& s)
-{
-    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
-    for (const auto& t : s.triangles)
-        for (int k = 0; k < 3; ++k) {
-            const auto a = t[static_cast<std::size_t>(k)], b = t[static_cast<std::size_t>((k + 1) % 3)];
-            uses[{std::min(a, b), std::max(a, b)}] += 1;
-        }
-    std::size_t n = 0;
-    for (const auto& [e, u] : uses)
-        n += u % 2;
-    return n;
-}
+using fixtures::odd_edges;
+using Builder = fixtures::SoupBuilder;
 
 // A 3 x 1 x 1 block L (all faces, split at x = 1.5) with two 1.5 x 1 x 1 blocks U1, U2 on it,
 // side by side. Exported as glued bodies: L keeps its top (both halves), U1 keeps its +x face
