@@ -154,9 +154,7 @@ namespace {
 void check_layers_model(const std::string& model, double odd_before)
 {
     const TriangleSoup raw = read_model(fixtures::corpus(model));
-    RepairOptions o;
-    o.intersections.round_to_float = true;
-    o.intersections.round_inputs_to_float = true;
+    RepairOptions o = fixtures::stl_repair_options();
 
     o.intersections.close_layers = false;
     const RepairRun without = run_repair(raw, o);

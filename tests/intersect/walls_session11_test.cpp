@@ -139,9 +139,7 @@ TEST_CASE("intersections: thingi10k/42722 is clean as float32 once its internal 
     // z = 7.54 between the end blocks' lower and upper parts, with the other bodies' matching
     // faces missing. Before: passed through open, 4/20/6/0/0 as written.
     const TriangleSoup raw = read_model(fixtures::corpus("thingi10k/42722.stl"));
-    RepairOptions o;
-    o.intersections.round_to_float = true;
-    o.intersections.round_inputs_to_float = true;
+    RepairOptions o = fixtures::stl_repair_options();
 
     o.intersections.remove_internal_walls = false;
     const RepairRun without = run_repair(raw, o);

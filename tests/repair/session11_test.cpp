@@ -70,9 +70,7 @@ TEST_CASE("run_repair: trimesh/chair_model.obj.stl is clean once its sheet keeps
     // (34 open-chain edges) and the union passed a 1 778-facet open shell through:
     // 10/24/55/0/106 as written.
     const TriangleSoup raw = read_model(fixtures::corpus("trimesh/chair_model.obj.stl"));
-    RepairOptions o;
-    o.intersections.round_to_float = true;
-    o.intersections.round_inputs_to_float = true;
+    RepairOptions o = fixtures::stl_repair_options();
 
     o.overlap.consistent_sides = false;
     const RepairRun without = run_repair(raw, o);

@@ -116,12 +116,18 @@ void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::
         s.part_names.push_back(name);
 }
 
-engine::RepairRun repaired_as_stl(const engine::TriangleSoup& raw, const std::string& until)
+engine::RepairOptions stl_repair_options()
 {
     engine::RepairOptions o;
-    o.until = until;
-    o.intersections.round_to_float = true; // as the CLI does for STL output
+    o.intersections.round_to_float = true;
     o.intersections.round_inputs_to_float = true;
+    return o;
+}
+
+engine::RepairRun repaired_as_stl(const engine::TriangleSoup& raw, const std::string& until)
+{
+    engine::RepairOptions o = stl_repair_options();
+    o.until = until;
     return engine::run_repair(raw, o);
 }
 

@@ -29,6 +29,9 @@ void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::
 //! Makes a raw soup from an indexed surface (3 points per facet).
 engine::TriangleSoup to_soup(const engine::IndexedSoup& surface);
 
+//! The repair options `surfmend-cli repair` uses for an STL output: the union's points and its
+//! inputs rounded to float32, as the file will hold them.
+engine::RepairOptions stl_repair_options();
 //! The repair as `surfmend-cli repair` runs it for an STL output (the union's points and its
 //! inputs rounded to float32), stopping after \p until when given.
 engine::RepairRun repaired_as_stl(const engine::TriangleSoup& raw, const std::string& until = "");
