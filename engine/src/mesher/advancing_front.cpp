@@ -2,6 +2,7 @@
 #include "intersect/arrangement.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -193,6 +194,7 @@ public:
         double h, plateau;
     };
     bool empty() const { return spots_.empty(); }
+    const std::vector<Spot>& spots() const { return spots_; }
     bool built() const { return built_; }
     std::size_t size() const { return spots_.size(); }
     double min_h() const { return min_h_; }
@@ -732,6 +734,80 @@ private:
     }
     bool qstat_ = std::getenv("SURFMEND_MESHER_QSTAT") != nullptr;
     void quality_stats(const char* when) const;
+
+    // The improvement's crossing guard (session 12): the live triangles in a hashed grid of the
+    // cells their boxes overlap (stale entries after a move are harmless: every candidate's box
+    // is tested again; a moved triangle is inserted again). A swap, smoothing move, split or
+    // collapse is kept only if its new triangles cross (exact test) no more of the others than
+    // the triangles they replace did.
+    struct CrossGuard
+    {
+        double cell = 0.0;
+        Vec3 lo{0.0};
+        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+        std::vector<std::uint32_t> big; // boxes over more than 4 cells on an axis: met by every query
+        std::vector<std::uint32_t> stamp;
+        std::uint32_t now = 0;
+        std::vector<std::array<std::int64_t, 6>> range; // per triangle: the cells it was last put in
+    };
+    CrossGuard guard_;
+    // Where the guard runs: near these spots (centre, radius) of the fronts' trouble (a refused
+    // triangle, a front step without the other-patch test, a recovery or retry spot, a fallback
+    // fill), the vertices flagged in risk_ (built with the guard).
+    std::vector<std::pair<Vec3, double>> risk_seeds_;
+    std::vector<std::uint8_t> risk_;
+    bool risky(std::uint32_t v) const { return v >= risk_.size() || risk_[v]; }
+    void add_risk(std::uint32_t a, std::uint32_t b, std::uint32_t c, double s)
+    {
+        if (opt_.check_improvement)
+            risk_seeds_.emplace_back((pos_[a] + pos_[b] + pos_[c]) / 3.0, 2.0 * s);
+    }
+    std::vector<Tri> guard_scratch_;
+    mutable std::vector<Vec3> guard_pts_;
+    bool guard_on_ = false;
+    std::uint64_t guard_tests_ = 0, guard_refused_ = 0;
+    void guard_build();
+    void guard_insert(std::uint32_t t);
+    //! A cheap proof (doubles with a margin) that triangles \p T and \p U meet at most in what they
+    //! share: two triangles that share an edge, traverse it in opposite directions and are not
+    //! nearly opposite in normal meet only on that edge (two planes meet in one line); or one
+    //! triangle's unshared corners are strictly on one side of the other's plane. False: ask the
+    //! exact test.
+    bool guard_apart(const Tri& T, const Tri& U) const;
+    //! The exact test on the positions the round is judged on: rounded to float32 when
+    //! MeshOptions::round_to_float (a swap that is clean in double can cross once written).
+    bool guard_cross(const Tri& T, const Tri& U) const;
+    //! Pairs (candidate, live triangle not in \p skip) that cross, over the \p n candidates.
+    std::size_t guard_count(const Tri* cand, std::size_t n, const std::uint32_t* skip, std::size_t nskip);
+    //! True if the candidates (replacing the triangles \p skip) cross no more triangles than
+    //! the old ones (the triangles \p skip as they are now, or \p old if given) did.
+    bool guard_ok(const Tri* cand, std::size_t n, const std::uint32_t* skip, std::size_t nskip,
+                  const Tri* old = nullptr, std::size_t nold = 0);
+    //! Smoothing: the ring \p ring (n triangles) of \p v with v moved to \p p against the ring as
+    //! it is; true if the move may be kept (the caller then inserts the ring again).
+    bool guard_moves(std::uint32_t v, const Vec3& p, const std::uint32_t* ring, std::size_t n);
+    template <class F>
+    void guard_cells(const Vec3& blo, const Vec3& bhi, F&& f) const
+    {
+        std::int64_t a[3], b[3];
+        for (int k = 0; k < 3; ++k)
+        {
+            a[k] = static_cast<std::int64_t>(std::floor((blo[k] - guard_.lo[k]) / guard_.cell));
+            b[k] = static_cast<std::int64_t>(std::floor((bhi[k] - guard_.lo[k]) / guard_.cell));
+        }
+        for (std::int64_t i = a[0]; i <= b[0]; ++i)
+            for (std::int64_t j = a[1]; j <= b[1]; ++j)
+                for (std::int64_t k = a[2]; k <= b[2]; ++k)
+                    f((static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
+                      static_cast<std::uint64_t>(k & 0x1fffff));
+    }
+    bool guard_spans_many(const Vec3& blo, const Vec3& bhi) const
+    {
+        for (int k = 0; k < 3; ++k)
+            if (std::floor((bhi[k] - guard_.lo[k]) / guard_.cell) - std::floor((blo[k] - guard_.lo[k]) / guard_.cell) > 3.0)
+                return true;
+        return false;
+    }
 };
 
 // ------------------------------------------------------------------------------ setup
@@ -1745,7 +1821,12 @@ bool Mesher::advance(std::uint32_t id)
                 const bool crossing = crosses_other({a, b, static_cast<std::uint32_t>(pos_.size() - 1)});
                 pos_.pop_back();
                 if (crossing)
+                {
                     ok = false, why_ = 8, ++other_refused_;
+                    pos_.push_back(newp);
+                    add_risk(a, b, static_cast<std::uint32_t>(pos_.size() - 1), s);
+                    pos_.pop_back();
+                }
             }
             if (debug)
                 whys_ += " new:" + std::to_string(why_);
@@ -1755,6 +1836,8 @@ bool Mesher::advance(std::uint32_t id)
                 vpatch_[v] = patch_;
                 if (trace_)
                     trace_info_ = "new point on base " + std::to_string(a) + "-" + std::to_string(b);
+                if (!check_other)
+                    add_risk(a, b, v, s);
                 add_triangle(a, b, v, ref, hit.facet);
                 return true;
             }
@@ -1775,6 +1858,8 @@ bool Mesher::advance(std::uint32_t id)
             ok = false, why_ = 9, ++off_patch_refused_;
         if (ok && tri_off_patch(a, b, c.v, patch_))
             ok = false, why_ = 9, ++off_patch_refused_;
+        if (!ok && (why_ == 8 || why_ == 9))
+            add_risk(a, b, c.v, s);
         if (debug)
             whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
         if (ok)
@@ -1782,6 +1867,8 @@ bool Mesher::advance(std::uint32_t id)
             if (trace_)
                 trace_info_ = "node " + std::to_string(c.v) + " on base " + std::to_string(a) + "-" + std::to_string(b) +
                               " q " + std::to_string(c.raw) + (new_ok ? " (new ok)" : " (new refused)");
+            if (!check_other)
+                add_risk(a, b, c.v, s);
             add_triangle(a, b, c.v, ref, hit.facet);
             return true;
         }
@@ -2825,7 +2912,16 @@ void Mesher::swap_pass(int)
                 continue;
             if (!swap_keeps_surface(t0, t1, a, b, c, d))
                 continue;
+            if (guard_on_ && (risky(a) || risky(b) || risky(c) || risky(d)))
+            {
+                const Tri cand[2] = {Tri{a, d, c}, Tri{d, b, c}};
+                const std::uint32_t skip[2] = {t0, t1};
+                if (!guard_ok(cand, 2, skip, 2))
+                    continue;
+            }
             apply_swap(t0, k0, t1, k1);
+            guard_insert(t0);
+            guard_insert(t1);
             touched[t0] = touched[t1] = 1;
         }
     }
@@ -2886,12 +2982,25 @@ void Mesher::split_pass()
                                        min_angle(pos_[b], M, pos_[d]), min_angle(M, pos_[a], pos_[d])});
         if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
             continue;
+        if (guard_on_ && (risky(a) || risky(b) || risky(c) || risky(d)))
+        {
+            const std::uint32_t mm = static_cast<std::uint32_t>(pos_.size());
+            pos_.push_back(M);
+            const Tri cand[4] = {Tri{a, mm, c}, Tri{mm, b, c}, Tri{b, mm, d}, Tri{mm, a, d}};
+            const std::uint32_t skip[2] = {t0, t1};
+            const bool ok = guard_ok(cand, 4, skip, 2);
+            pos_.pop_back();
+            if (!ok)
+                continue;
+        }
         const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
         const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
         const std::uint32_t m = add_vertex(M, bg_normal_[hit.facet],
                                            size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w), 0);
         vpatch_[m] = patch;
         split_pair(t0, t1, a, b, c, d, m, o_bc, o_ca, o_ad, o_db, false, "split");
+        for (const std::uint32_t t : {t0, t1, static_cast<std::uint32_t>(tris_.size() - 2), static_cast<std::uint32_t>(tris_.size() - 1)})
+            guard_insert(t);
         touched[t0] = touched[t1] = 1;
         ++splits_;
     }
@@ -3064,9 +3173,14 @@ void Mesher::smooth_pass()
                     best_hit = hit;
                 }
             }
+            if (best_f != invalid_id && guard_on_ && risky(v) && !guard_moves(v, best_p, &inc[off[v]], off[v + 1] - off[v]))
+                best_f = invalid_id;
             if (best_f != invalid_id)
             {
                 pos_[v] = best_p;
+                if (guard_on_)
+                    for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
+                        guard_insert(inc[i]);
                 vh_[v] = size_.at(bg_.triangles[best_f], best_hit.u, best_hit.v, best_hit.w);
                 ++smoothed_;
             }
@@ -3100,9 +3214,12 @@ void Mesher::smooth_pass()
                         after = q2, arc = a2, seg = s2, target = p2;
                 }
             }
-            if (after > before)
+            if (after > before && (!guard_on_ || !risky(v) || guard_moves(v, target, &inc[off[v]], off[v + 1] - off[v])))
             {
                 pos_[v] = target;
+                if (guard_on_)
+                    for (std::uint32_t i = off[v]; i < off[v + 1]; ++i)
+                        guard_insert(inc[i]);
                 c.arc[k] = arc;
                 c.seg[k] = seg;
                 ++smoothed_;
@@ -3313,6 +3430,42 @@ std::size_t Mesher::collapse_pass()
         if (best < 0)
             continue;
         const Cand C = cand[best];
+        if (guard_on_ && (risky(C.r) || risky(C.k)))
+        {
+            // The surviving triangles of the two rings, r replaced by k (at its new place).
+            std::vector<std::uint32_t> skip;
+            std::vector<Tri>& nt_tris = guard_scratch_;
+            nt_tris.clear();
+            std::vector<Tri> old;
+            for (const std::uint32_t x : {C.r, C.k})
+                for (std::uint32_t i = ring.begin(x); i < ring.end(x); ++i)
+                {
+                    const std::uint32_t f = VertexIncidence::facet(ring.corners[i]);
+                    const Tri& R = tris_[f];
+                    const bool has_r = R[0] == C.r || R[1] == C.r || R[2] == C.r;
+                    const bool has_k = R[0] == C.k || R[1] == C.k || R[2] == C.k;
+                    if (x == C.k && has_r)
+                        continue; // seen from r
+                    skip.push_back(f);
+                    old.push_back(R);
+                    if (has_r && has_k)
+                        continue; // dies
+                    Tri N = R;
+                    for (auto& w : N)
+                        if (w == C.r)
+                            w = C.k;
+                    nt_tris.push_back(N);
+                }
+            const Vec3 was = pos_[C.k];
+            pos_[C.k] = C.p;
+            const std::size_t after = guard_count(nt_tris.data(), nt_tris.size(), skip.data(), skip.size());
+            pos_[C.k] = was;
+            if (after > 0 && after > guard_count(old.data(), old.size(), skip.data(), skip.size()))
+            {
+                ++guard_refused_;
+                continue;
+            }
+        }
         neighbours(C.r, nr);
         // The two triangles on the edge die; their outer neighbours meet.
         for (std::uint32_t i = ring.begin(C.r); i < ring.end(C.r); ++i)
@@ -3358,6 +3511,11 @@ std::size_t Mesher::collapse_pass()
             if (hit.facet != invalid_id)
                 vh_[C.k] = size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w);
         }
+        if (guard_on_)
+            for (const std::uint32_t x : {C.r, C.k})
+                for (std::uint32_t i = ring.begin(x); i < ring.end(x); ++i)
+                    if (const std::uint32_t f = VertexIncidence::facet(ring.corners[i]); talive_[f])
+                        guard_insert(f);
         ++done;
     }
     collapses_ += done;
@@ -3448,6 +3606,17 @@ std::size_t Mesher::curve_split_pass()
         const double after = std::min({min_angle(A, M, C), min_angle(M, B, C), min_angle(B, M, D), min_angle(M, A, D)});
         if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
             continue;
+        if (guard_on_ && (risky(a) || risky(b) || risky(c) || risky(d)))
+        {
+            const std::uint32_t mm = static_cast<std::uint32_t>(pos_.size());
+            pos_.push_back(M);
+            const Tri cand[4] = {Tri{a, mm, c}, Tri{mm, b, c}, Tri{b, mm, d}, Tri{mm, a, d}};
+            const std::uint32_t skip[2] = {t0, t1};
+            const bool ok = guard_ok(cand, 4, skip, 2);
+            pos_.pop_back();
+            if (!ok)
+                continue;
+        }
         const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
         const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
         const std::uint32_t m = add_vertex(M, Vec3(0.0), 0.5 * (vh_[a] + vh_[b]), 1);
@@ -3462,6 +3631,8 @@ std::size_t Mesher::curve_split_pass()
         feature_edges_.insert(ukey(a, m));
         feature_edges_.insert(ukey(m, b));
         split_pair(t0, t1, a, b, c, d, m, o_bc, o_ca, o_ad, o_db, true, "curve split");
+        for (const std::uint32_t t : {t0, t1, static_cast<std::uint32_t>(tris_.size() - 2), static_cast<std::uint32_t>(tris_.size() - 1)})
+            guard_insert(t);
         touched[t0] = touched[t1] = 1;
         moved.insert(ukey(b, c));
         moved.insert(ukey(a, d));
@@ -3492,10 +3663,341 @@ std::size_t Mesher::mark_focus()
     return n;
 }
 
+void Mesher::guard_build()
+{
+    guard_ = CrossGuard{};
+    risk_.clear();
+    // Only near the fronts' trouble (risk_seeds_, recovery and retry spots, fallback fills): a
+    // front that closed a patch by itself leaves nothing there that the local checks of the
+    // improvement miss (no pair on the regression set), and the exact checks everywhere would
+    // cost the improvement phase ~3 times its time.
+    std::vector<std::pair<Vec3, double>> seeds = risk_seeds_;
+    for (const std::uint32_t t : fallback_.ids)
+        if (t < tris_.size() && talive_[t])
+        {
+            const Tri& T = tris_[t];
+            const Vec3 g = (pos_[T[0]] + pos_[T[1]] + pos_[T[2]]) / 3.0;
+            double r = 0.0;
+            for (int k = 0; k < 3; ++k)
+                r = std::max(r, glm::length(pos_[T[k]] - g));
+            seeds.emplace_back(g, 3.0 * r);
+        }
+    for (const Shrink& sh : shrink_)
+        seeds.emplace_back(sh.c, std::sqrt(sh.r2));
+    if (ref_)
+        for (const Refinement::Spot& sp : ref_->spots())
+            seeds.emplace_back(sp.c, sp.plateau + 3.0 * sp.h);
+    guard_on_ = opt_.check_improvement && !tris_.empty() && !seeds.empty();
+    if (!guard_on_)
+        return;
+    std::vector<double> len;
+    len.reserve(tris_.size());
+    Vec3 lo(1e300);
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+    {
+        if (!talive_[t])
+            continue;
+        double l = 0.0;
+        for (int k = 0; k < 3; ++k)
+        {
+            l = std::max(l, glm::length(pos_[tris_[t][k]] - pos_[tris_[t][(k + 1) % 3]]));
+            lo = glm::min(lo, pos_[tris_[t][k]]);
+        }
+        len.push_back(l);
+    }
+    if (len.empty())
+    {
+        guard_on_ = false;
+        return;
+    }
+    const std::size_t q = len.size() * 9 / 10; // most triangles in at most 2 cells per axis
+    std::nth_element(len.begin(), len.begin() + static_cast<std::ptrdiff_t>(q), len.end());
+    guard_.cell = len[q];
+    guard_.lo = lo;
+    if (!(guard_.cell > 0.0) || !std::isfinite(guard_.cell))
+    {
+        guard_on_ = false;
+        return;
+    }
+    // The vertices within a seed's radius: seeds in a hashed grid of cells of the median radius.
+    std::vector<double> radii;
+    for (const auto& sd : seeds)
+        radii.push_back(sd.second);
+    std::nth_element(radii.begin(), radii.begin() + static_cast<std::ptrdiff_t>(radii.size() / 2), radii.end());
+    const double scell = std::max(radii[radii.size() / 2], 1e-9 * (1.0 + glm::length(lo)));
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> sgrid;
+    std::vector<std::uint32_t> sbig;
+    auto skey = [&](std::int64_t i, std::int64_t j, std::int64_t k)
+    {
+        return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
+               static_cast<std::uint64_t>(k & 0x1fffff);
+    };
+    auto scoord = [&](double x, int k) { return static_cast<std::int64_t>(std::floor((x - lo[k]) / scell)); };
+    for (std::uint32_t i = 0; i < seeds.size(); ++i)
+    {
+        const Vec3& c = seeds[i].first;
+        const double r = seeds[i].second;
+        std::int64_t a[3], b[3];
+        for (int k = 0; k < 3; ++k)
+            a[k] = scoord(c[k] - r, k), b[k] = scoord(c[k] + r, k);
+        if ((b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1) > 512)
+        {
+            sbig.push_back(i);
+            continue;
+        }
+        for (std::int64_t x = a[0]; x <= b[0]; ++x)
+            for (std::int64_t y = a[1]; y <= b[1]; ++y)
+                for (std::int64_t z = a[2]; z <= b[2]; ++z)
+                    sgrid[skey(x, y, z)].push_back(i);
+    }
+    risk_.assign(pos_.size(), 0);
+    std::size_t nrisk = 0;
+    for (std::uint32_t v = 0; v < pos_.size(); ++v)
+    {
+        const Vec3& p = pos_[v];
+        auto near = [&](std::uint32_t i)
+        {
+            const Vec3 d = p - seeds[i].first;
+            return glm::dot(d, d) <= seeds[i].second * seeds[i].second;
+        };
+        bool r = false;
+        for (const std::uint32_t i : sbig)
+            if ((r = near(i)))
+                break;
+        if (!r)
+            if (const auto it = sgrid.find(skey(scoord(p.x, 0), scoord(p.y, 1), scoord(p.z, 2))); it != sgrid.end())
+                for (const std::uint32_t i : it->second)
+                    if ((r = near(i)))
+                        break;
+        risk_[v] = r;
+        nrisk += r;
+    }
+    if (nrisk == 0)
+    {
+        guard_on_ = false;
+        return;
+    }
+    guard_.cells.reserve(2 * len.size());
+    for (std::uint32_t t = 0; t < tris_.size(); ++t)
+        if (talive_[t])
+            guard_insert(t);
+}
+
+void Mesher::guard_insert(std::uint32_t t)
+{
+    if (!guard_on_)
+        return;
+    const Tri& T = tris_[t];
+    const Vec3 blo = glm::min(glm::min(pos_[T[0]], pos_[T[1]]), pos_[T[2]]);
+    const Vec3 bhi = glm::max(glm::max(pos_[T[0]], pos_[T[1]]), pos_[T[2]]);
+    // Already in these cells (a small move, or the same corners): nothing to add.
+    std::array<std::int64_t, 6> r;
+    for (int k = 0; k < 3; ++k)
+    {
+        r[k] = static_cast<std::int64_t>(std::floor((blo[k] - guard_.lo[k]) / guard_.cell));
+        r[k + 3] = static_cast<std::int64_t>(std::floor((bhi[k] - guard_.lo[k]) / guard_.cell));
+    }
+    if (guard_.range.size() <= t)
+        guard_.range.resize(tris_.size() + tris_.size() / 2 + 16, {1, 1, 1, 0, 0, 0});
+    bool inside = true;
+    for (int k = 0; k < 3; ++k)
+        inside = inside && r[k] >= guard_.range[t][k] && r[k + 3] <= guard_.range[t][k + 3];
+    if (inside)
+        return;
+    guard_.range[t] = r;
+    if (guard_spans_many(blo, bhi))
+        guard_.big.push_back(t);
+    else
+        guard_cells(blo, bhi, [&](std::uint64_t key) { guard_.cells[key].push_back(t); });
+}
+
+bool Mesher::guard_apart(const Tri& T, const Tri& U) const
+{
+    int shared = 0, ti[3] = {-1, -1, -1};
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (T[i] == U[j])
+            {
+                ++shared;
+                ti[i] = j;
+            }
+    if (shared >= 3)
+        return false;
+    const Vec3 nT = glm::cross(pos_[T[1]] - pos_[T[0]], pos_[T[2]] - pos_[T[0]]);
+    const Vec3 nU = glm::cross(pos_[U[1]] - pos_[U[0]], pos_[U[2]] - pos_[U[0]]);
+    const double lT = glm::length(nT), lU = glm::length(nU);
+    if (!(lT > 0.0) || !(lU > 0.0))
+        return false;
+    if (shared == 2)
+    {
+        // The shared edge T[i] -> T[i+1] must run the other way in U (U[j+1] -> U[j]).
+        for (int i = 0; i < 3; ++i)
+            if (ti[i] >= 0 && ti[(i + 1) % 3] >= 0)
+                return ti[i] == (ti[(i + 1) % 3] + 1) % 3 && glm::dot(nT, nU) > -0.5 * lT * lU;
+        return false;
+    }
+    // A separating plane: one triangle's unshared corners strictly on one side of the other's.
+    auto one_side = [&](const Tri& A, const Vec3& nA, double lA, const Tri& B)
+    {
+        const Vec3& o = pos_[A[0]];
+        double scale = 0.0;
+        for (int k = 0; k < 3; ++k)
+            scale = std::max(scale, glm::length(pos_[B[k]] - o));
+        // A margin for the float32 rounding of the positions (each coordinate by up to 2^-24 of
+        // itself) when the round is judged on the rounded mesh.
+        double mag = 0.0;
+        if (opt_.round_to_float)
+            for (const Tri* X : {&A, &B})
+                for (int k = 0; k < 3; ++k)
+                {
+                    const Vec3& p = pos_[(*X)[k]];
+                    mag = std::max({mag, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+                }
+        const double tol = (1e-9 * scale + 4.0 * 5.96e-8 * mag) * lA;
+        int pos = 0, neg = 0, free = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+            if (B[k] == A[0] || B[k] == A[1] || B[k] == A[2])
+                continue;
+            ++free;
+            const double d = glm::dot(nA, pos_[B[k]] - o);
+            pos += d > tol;
+            neg += d < -tol;
+        }
+        return free > 0 && (pos == free || neg == free);
+    };
+    return one_side(T, nT, lT, U) || one_side(U, nU, lU, T);
+}
+
+bool Mesher::guard_cross(const Tri& T, const Tri& U) const
+{
+    if (!opt_.round_to_float)
+        return !intersect::degenerate(pos_, U) && intersect::triangles_cross(pos_, T, U);
+    // The (up to 6) corners, shared ones once, rounded.
+    std::vector<Vec3>& pts = guard_pts_;
+    pts.clear();
+    std::uint32_t ids[6];
+    Tri a{}, b{};
+    auto local = [&](std::uint32_t v)
+    {
+        for (std::uint32_t i = 0; i < pts.size(); ++i)
+            if (ids[i] == v)
+                return i;
+        ids[pts.size()] = v;
+        const Vec3& p = pos_[v];
+        pts.emplace_back(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
+        return static_cast<std::uint32_t>(pts.size() - 1);
+    };
+    for (int k = 0; k < 3; ++k)
+        a[k] = local(T[k]);
+    for (int k = 0; k < 3; ++k)
+        b[k] = local(U[k]);
+    if (intersect::degenerate(pts, a) || intersect::degenerate(pts, b))
+        return false;
+    return intersect::triangles_cross(pts, a, b);
+}
+
+std::size_t Mesher::guard_count(const Tri* cand, std::size_t n, const std::uint32_t* skip, std::size_t nskip)
+{
+    std::size_t hits = 0;
+    if (guard_.stamp.size() < tris_.size())
+        guard_.stamp.resize(tris_.size() + tris_.size() / 2 + 16, 0);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+        const Tri& T = cand[i];
+        if (intersect::degenerate(pos_, T))
+            continue;
+        if (++guard_.now == 0)
+        {
+            std::fill(guard_.stamp.begin(), guard_.stamp.end(), 0);
+            guard_.now = 1;
+        }
+        for (std::size_t j = 0; j < nskip; ++j)
+            guard_.stamp[skip[j]] = guard_.now;
+        const Vec3 blo = glm::min(glm::min(pos_[T[0]], pos_[T[1]]), pos_[T[2]]);
+        const Vec3 bhi = glm::max(glm::max(pos_[T[0]], pos_[T[1]]), pos_[T[2]]);
+        auto test = [&](std::uint32_t u)
+        {
+            if (guard_.stamp[u] == guard_.now || !talive_[u])
+                return;
+            guard_.stamp[u] = guard_.now;
+            const Tri& U = tris_[u];
+            const Vec3 ulo = glm::min(glm::min(pos_[U[0]], pos_[U[1]]), pos_[U[2]]);
+            const Vec3 uhi = glm::max(glm::max(pos_[U[0]], pos_[U[1]]), pos_[U[2]]);
+            if (ulo.x > bhi.x || ulo.y > bhi.y || ulo.z > bhi.z || blo.x > uhi.x || blo.y > uhi.y || blo.z > uhi.z)
+                return;
+            ++guard_tests_;
+            if (!guard_apart(T, U) && guard_cross(T, U))
+                ++hits;
+        };
+        for (const std::uint32_t u : guard_.big)
+            test(u);
+        double ncells = 1.0;
+        for (int k = 0; k < 3; ++k)
+            ncells *= std::floor((bhi[k] - guard_.lo[k]) / guard_.cell) - std::floor((blo[k] - guard_.lo[k]) / guard_.cell) + 1.0;
+        if (!(ncells <= 4096.0) || ncells > double(guard_.cells.size()))
+        {
+            for (const auto& [key, list] : guard_.cells)
+                for (const std::uint32_t u : list)
+                    test(u);
+            continue;
+        }
+        guard_cells(blo, bhi, [&](std::uint64_t key)
+        {
+            const auto it = guard_.cells.find(key);
+            if (it != guard_.cells.end())
+                for (const std::uint32_t u : it->second)
+                    test(u);
+        });
+    }
+    return hits;
+}
+
+bool Mesher::guard_moves(std::uint32_t v, const Vec3& p, const std::uint32_t* ring, std::size_t n)
+{
+    const Vec3 was = pos_[v];
+    std::vector<Tri>& cand = guard_scratch_;
+    cand.clear();
+    for (std::size_t i = 0; i < n; ++i)
+        cand.push_back(tris_[ring[i]]);
+    pos_[v] = p;
+    const std::size_t after = guard_count(cand.data(), n, ring, n);
+    pos_[v] = was;
+    if (after > 0 && after > guard_count(cand.data(), n, ring, n))
+    {
+        ++guard_refused_;
+        return false;
+    }
+    return true;
+}
+
+bool Mesher::guard_ok(const Tri* cand, std::size_t n, const std::uint32_t* skip, std::size_t nskip, const Tri* old,
+                      std::size_t nold)
+{
+    if (!guard_on_)
+        return true;
+    const std::size_t after = guard_count(cand, n, skip, nskip);
+    if (after == 0)
+        return true;
+    std::vector<Tri> was;
+    if (!old)
+    {
+        for (std::size_t j = 0; j < nskip; ++j)
+            was.push_back(tris_[skip[j]]);
+        old = was.data();
+        nold = was.size();
+    }
+    if (after <= guard_count(old, nold, skip, nskip))
+        return true;
+    ++guard_refused_;
+    return false;
+}
+
 void Mesher::improve()
 {
     compact();
     build_adjacency();
+    guard_build();
     auto debug_crossing = [&](const char* when)
     {
         if (!trace_)
@@ -3608,6 +4110,7 @@ void Mesher::improve()
         {
             compact();
             build_adjacency();
+            guard_build();
         }
         debug_crossing("after a collapse pass");
         mark_focus();
@@ -3744,6 +4247,8 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("recovery_rolled_back_patches", static_cast<double>(recovery_rolled_back_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
+    report_.set_count("improvement_guard_tests", static_cast<double>(guard_tests_));
+    report_.set_count("improvement_guard_refusals", static_cast<double>(guard_refused_));
     report_.set_count("splits", static_cast<double>(splits_));
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
     report_.set_count("collapses", static_cast<double>(collapses_));

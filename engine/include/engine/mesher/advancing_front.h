@@ -76,6 +76,11 @@ struct MeshOptions
     //! around a ledge narrower than h (a wall above it and a face below it, one patch) closes
     //! across the ledge, over the ledge's triangles (sl1s bed, thingi10k/771610; session 11).
     bool check_off_patch = true;
+    //! The improvement phase (swaps, smoothing, splits, collapses) keeps a change only if its new
+    //! triangles cross (exact test, against every patch's triangles near them) no more triangles
+    //! than the ones they replace: the swaps and smoothing otherwise add crossing pairs next to
+    //! fills and thin parts (docs/mesher.md, session 12).
+    bool check_improvement = true;
     //! Round every output position to a float32 value before the crossing check, so the
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
     //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0
