@@ -35,10 +35,12 @@ TEST_CASE("mesher: ears and fronts refuse triangles that cross another patch's",
     CHECK(double(with.quality.min_angle_below_30) <= 0.005 * double(with.quality.triangles));
 
     // Without the test the same run crosses (and without session 11's off-patch tests, which
-    // refuse those ears too: with them alone it meshes clean as well).
+    // refuse those ears too: with them alone it meshes clean as well; and without session 12's
+    // improvement guard, with which alone the retries end clean too).
     MeshOptions blind = o;
     blind.check_other_patches = false;
     blind.check_off_patch = false;
+    blind.check_improvement = false;
     const MeshResult without = mesh_surface(rr.surface, blind);
     CHECK(without.report.count("other_patch_tests") == 0);
     CHECK(without.quality.self_intersecting_pairs > 0);
