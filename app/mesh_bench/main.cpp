@@ -2,6 +2,7 @@
 //                     [--no-other-patch-check] (the cost of MeshOptions::check_other_patches)
 //                     [--no-off-patch-check] (the cost of MeshOptions::check_off_patch)
 //                     [--no-improvement-check] (the cost of MeshOptions::check_improvement)
+//                     [--corner-chord-check] (MeshOptions::refuse_corner_chords on)
 //                    [--cancel-latency]
 // --cancel-latency: after the timed runs, runs the mesher on a worker thread 9 more times and
 // requests a stop at 10 %, 20 %, ... 90 % of the best time; prints the phase it was in and the
@@ -70,7 +71,7 @@ int main(int argc, char** argv)
     if (argc < 3)
     {
         std::fprintf(stderr, "usage: %s MODEL.stl H [-o OUT.stl] [--uniform] [--feature-angle DEG] "
-                             "[--repeat N] [--no-other-patch-check] [--no-off-patch-check] [--no-improvement-check]\n", argv[0]);
+                             "[--repeat N] [--no-other-patch-check] [--no-off-patch-check] [--no-improvement-check] [--corner-chord-check]\n", argv[0]);
         return 2;
     }
     const std::string model = argv[1];
@@ -97,6 +98,8 @@ int main(int argc, char** argv)
             options.check_off_patch = false;
         else if (a == "--no-improvement-check")
             options.check_improvement = false;
+        else if (a == "--corner-chord-check")
+            options.refuse_corner_chords = true;
         else if (a == "--repeat" && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
     }

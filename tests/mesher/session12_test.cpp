@@ -15,13 +15,14 @@ using namespace engine;
 
 namespace {
 
-MeshResult mesh_first_round(const IndexedSoup& surface, double h, bool guard)
+MeshResult mesh_first_round(const IndexedSoup& surface, double h, bool guard, bool corners = false, int retries = 0)
 {
     MeshOptions o;
     o.size.h = h;
-    o.crossing_retries = 0; // the first round alone: no retry round chosen by chance
+    o.crossing_retries = retries; // 0: the first round alone, no retry round chosen by chance
     o.hausdorff = false;
     o.check_improvement = guard;
+    o.refuse_corner_chords = corners;
     return mesh_surface(surface, o);
 }
 
@@ -43,8 +44,8 @@ TEST_CASE("mesher: the improvement phase adds no crossing pairs near the fronts'
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));
         const IndexedSoup surface = run_repair(read_model(path)).surface;
-        const MeshResult guarded = mesh_first_round(surface, c.h, true);
-        const MeshResult blind = mesh_first_round(surface, c.h, false);
+        const MeshResult guarded = mesh_first_round(surface, c.h, true, false);
+        const MeshResult blind = mesh_first_round(surface, c.h, false, false);
         CAPTURE(c.file, guarded.quality.self_intersecting_pairs, blind.quality.self_intersecting_pairs,
                 guarded.report.count("improvement_guard_refusals"));
         CHECK(guarded.report.count("improvement_guard_refusals") > 0);
@@ -70,7 +71,36 @@ TEST_CASE("mesher: a front that needed no help gets no guard (plate_holes unchan
     const IndexedSoup surface = run_repair(read_model(path)).surface;
     const MeshResult with = mesh_first_round(surface, 4.0, true);
     const MeshResult without = mesh_first_round(surface, 4.0, false);
+    CHECK(with.report.count("corner_chords_refused") == 0);
     CHECK(with.report.count("improvement_guard_tests") == 0);
     CHECK(with.surface.positions == without.surface.positions);
     CHECK(with.surface.triangles == without.surface.triangles);
+}
+
+TEST_CASE("mesher: refuse_corner_chords (off by default) meshes suzanne clean", "[mesher][corpus]")
+{
+    // At diagonal/40, with the option: the front does not join the two curve nodes beside a
+    // corner on an edge's first two tries. Main: 47 pairs in the first round, 14 after the
+    // retries (exit 1); with the guard alone 30 and 10.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
+    REQUIRE(std::filesystem::exists(path));
+    const IndexedSoup surface = run_repair(read_model(path)).surface;
+    const double h = 0.0943842659;
+    const MeshResult with = mesh_first_round(surface, h, true, true);
+    const MeshResult without = mesh_first_round(surface, h, true, false);
+    CAPTURE(with.quality.self_intersecting_pairs, without.quality.self_intersecting_pairs,
+            with.report.count("corner_chords_refused"));
+    CHECK(with.report.count("corner_chords_refused") > 0);
+    CHECK(without.report.count("corner_chords_refused") == 0);
+    CHECK(double(with.quality.self_intersecting_pairs) <= 0.35 * double(without.quality.self_intersecting_pairs));
+    // With the retries (the CLI's default) the mesh is clean.
+    const MeshResult full = mesh_first_round(surface, h, true, true, 2);
+    CAPTURE(full.quality.self_intersecting_pairs);
+    CHECK(full.quality.self_intersecting_pairs == 0);
+    const Diagnosis d = diagnose(full.surface);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(double(full.quality.min_angle_below_30) <= 0.006 * double(full.quality.triangles));
 }

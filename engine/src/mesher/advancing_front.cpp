@@ -656,6 +656,22 @@ private:
     bool valid(std::uint32_t a, std::uint32_t b, std::uint32_t c, const P2& pa, const P2& pb,
                const P2& pc, bool is_new, const Vec3& cpos, const Vec3& n) const;
     bool advance(std::uint32_t id);
+    //! True if the new edge x-y (not a front edge) joins two curve nodes that both have a front
+    //! edge to one corner among the gathered front edges (near_): it would cut that corner off.
+    bool cuts_corner(std::uint32_t x, std::uint32_t y) const
+    {
+        if (kind_[x] == 0 || kind_[y] == 0 || front_find(x, y) != invalid_id || front_find(y, x) != invalid_id)
+            return false;
+        for (const NearEdge& e : near_)
+        {
+            const std::uint32_t w = e.u == x ? e.v : e.v == x ? e.u : invalid_id;
+            if (w != invalid_id && w != y && kind_[w] == 2 &&
+                (front_find(w, y) != invalid_id || front_find(y, w) != invalid_id))
+                return true;
+        }
+        return false;
+    }
+    std::uint64_t corner_chords_refused_ = 0;
     std::uint32_t curve_side_facet(std::uint32_t a, std::uint32_t b) const;
     // Debugging (SURFMEND_MESHER_DEBUG): why the last advance() and valid() failed.
     mutable int why_ = 0;
@@ -1850,6 +1866,12 @@ bool Mesher::advance(std::uint32_t id)
                   !on_made_triangle((A + B + pos_[c.v]) / 3.0, (A + B + pos_[c.v]) / 3.0, 0.1 * s);
         if (ok && check_other && crosses_other({a, b, c.v}))
             ok = false, why_ = 8, ++other_refused_;
+        // Optionally (MeshOptions::refuse_corner_chords, off), on an edge's first two tries, not
+        // across a corner: a new edge between two curve nodes that are both front neighbours of
+        // one corner (session 12: fewer crossing pairs on suzanne, more triangles on CAD parts).
+        if (ok && check_other && opt_.refuse_corner_chords && kind_[c.v] != 0 &&
+            (cuts_corner(b, c.v) || cuts_corner(c.v, a)))
+            ok = false, why_ = 10, ++corner_chords_refused_;
         // A new edge between two curve nodes must not run over another patch (see
         // edge_off_patch): the front reaches across a ledge narrower than h otherwise.
         if (ok && kind_[c.v] != 0 &&
@@ -1858,7 +1880,7 @@ bool Mesher::advance(std::uint32_t id)
             ok = false, why_ = 9, ++off_patch_refused_;
         if (ok && tri_off_patch(a, b, c.v, patch_))
             ok = false, why_ = 9, ++off_patch_refused_;
-        if (!ok && (why_ == 8 || why_ == 9))
+        if (!ok && (why_ == 8 || why_ == 9 || why_ == 10))
             add_risk(a, b, c.v, s);
         if (debug)
             whys_ += " " + std::to_string(c.v) + "(q" + std::to_string(c.q).substr(0, 4) + "):" + std::to_string(why_);
@@ -4247,6 +4269,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("recovery_rolled_back_patches", static_cast<double>(recovery_rolled_back_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
+    report_.set_count("corner_chords_refused", static_cast<double>(corner_chords_refused_));
     report_.set_count("improvement_guard_tests", static_cast<double>(guard_tests_));
     report_.set_count("improvement_guard_refusals", static_cast<double>(guard_refused_));
     report_.set_count("splits", static_cast<double>(splits_));

@@ -81,6 +81,12 @@ struct MeshOptions
     //! than the ones they replace: the swaps and smoothing otherwise add crossing pairs next to
     //! fills and thin parts (docs/mesher.md, session 12).
     bool check_improvement = true;
+    //! An edge's first two tries refuse a front triangle on an existing node whose new edge joins
+    //! two curve nodes that are both front neighbours of one corner (the usual way a front closes
+    //! a corner). Off: on trimesh/suzanne.ply (and .stl) it leaves no crossing pair after the
+    //! retries, but it changes most CAD outputs (up to 13 % more triangles) and makes
+    //! thingi10k/73342 worse; see docs/mesher.md, session 12.
+    bool refuse_corner_chords = false;
     //! Round every output position to a float32 value before the crossing check, so the
     //! check (and the retries, and the quality report) see the mesh a float32 STL holds: a
     //! double mesh free of crossings can cross once written (trimesh/rabbit at diagonal/40: 0
