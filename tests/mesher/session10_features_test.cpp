@@ -142,3 +142,38 @@ TEST_CASE("features: needle fans (opt-in) give one ridge per fan, not one per ne
     for (std::uint32_t x = 0; x < s.facet_count(); ++x)
         CHECK(d.normal_facet[x] == x);
 }
+
+TEST_CASE("features: a strip of caps one float ulp wide is cut off its face and merged (session 12)",
+          "[mesher][features][corpus]")
+{
+    // PrusaSlicer's BIBO bed: two stacked boxes whose walls at x = ±107 are one float ulp apart.
+    // The union leaves the seam as a strip of caps 7.6e-6 wide lying in the floor's plane
+    // (z = -3), joined to the floor at its ends through smooth edges 4–7 long.
+    const IndexedSoup s = repaired("prusa-slicer/BIBO-BIBO2_bed.stl");
+    const Features with = detect_features(s);
+    FeatureOptions off;
+    off.strip_thin_facet_fraction = 0.0;
+    const Features without = detect_features(s, off);
+    CAPTURE(with.report.count("strip_cut_edges"), with.report.count("sliver_patch_facets"),
+            without.report.count("strip_cut_edges"), without.report.count("sliver_patch_facets"));
+    CHECK(with.report.count("strip_cut_edges") >= 4);
+    CHECK(with.report.count("sliver_patch_facets") >= 4);
+    CHECK(without.report.count("sliver_patch_facets") == 0);
+
+    MeshOptions o;
+    o.size.h = bounding_box(s.positions).diagonal() / 40.0;
+    o.hausdorff = false;
+    const MeshResult m_with = mesh_surface(s, with, o);
+    const MeshResult m_without = mesh_surface(s, without, o);
+    const auto share30 = [](const MeshResult& m)
+    { return 1.0 - static_cast<double>(m.quality.min_angle_below_30) / static_cast<double>(m.surface.facet_count()); };
+    CAPTURE(m_with.quality.min_angle, share30(m_with), m_without.quality.min_angle, share30(m_without));
+    // Without the cut, the seam's two curves 7.6e-6 apart close by ear clipping into hundreds of
+    // triangles below 1° (and TetGen's -q1.4 refinement grows past 3.5 GB on them).
+    CHECK(m_without.quality.min_angle < 1.0);
+    CHECK(m_without.quality.min_angle_below_15 > 400);
+    CHECK(m_with.quality.min_angle_below_15 < 40);
+    CHECK(share30(m_with) >= 0.995);
+    CHECK(m_with.quality.self_intersecting_pairs == 0);
+    CHECK(m_with.quality.boundary_edges == 0);
+}

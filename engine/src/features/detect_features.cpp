@@ -505,8 +505,10 @@ void find_normal_facets(const IndexedSoup& s, Features& out)
 // the components of facets joined across smooth edges of length >= cut; those with mean width
 // 2·area/perimeter below `width` and perimeter above 100 × width (long, not a small facet of a
 // fine mesh) get their short smooth border edges made plain ridges, so the sliver merge can
-// join them across their long side. Returns the edges made ridges.
-std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, double width, double cut)
+// join them across their long side. Facets thinner than `thin_width` are joined only to each
+// other (session 12), so their smooth border edges to ordinary facets, long or short, are cut
+// too. Returns the edges made ridges.
+std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, double width, double cut, double thin_width)
 {
     std::vector<std::uint32_t> made;
     if (!(width > 0.0))
@@ -520,12 +522,38 @@ std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, doubl
     std::iota(parent.begin(), parent.end(), 0u);
     auto find = [&](std::uint32_t x) { return find_root(parent, x); };
     auto smooth = [&](std::uint32_t e) { return !out.feature[e] && edges.use_count(e) == 2; };
+    // Thin facets (height 2·area / longest edge below thin_width) are not joined to ordinary ones
+    // (session 12): a strip of caps 1 ulp wide (the seam where two stacked boxes' walls, 1 float
+    // ulp apart, meet: PrusaSlicer's BIBO bed) lies in the plane of the face at its ends and is
+    // joined to it through long smooth edges, so by edge length alone it is part of that face.
+    // Only caps on a ridge count: caps inside a flat face (a fan triangulation's collinear
+    // points, thingi10k/68435) lie in the face's plane and are part of it.
+    std::vector<std::uint8_t> on_ridge(nf, 0), thin(nf, 0);
+    if (thin_width > 0.0)
+        for (std::uint32_t e = 0; e < edges.size(); ++e)
+            if (out.feature[e] & feature_ridge)
+                for (std::uint32_t u = edges.offsets[e]; u < edges.offsets[e + 1]; ++u)
+                    on_ridge[EdgeTable::facet(edges.uses[u])] = 1;
+    for (std::uint32_t f = 0; f < nf; ++f)
+    {
+        if (!on_ridge[f])
+            continue;
+        const Tri& t = s.triangles[f];
+        const Vec3 &p0 = s.positions[t[0]], &p1 = s.positions[t[1]], &p2 = s.positions[t[2]];
+        const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
+        const double twice_area = glm::length(glm::cross(p1 - p0, p2 - p0));
+        thin[f] = longest > 0.0 && twice_area < thin_width * longest ? 1 : 0;
+    }
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
         if (!smooth(e) || len[e] < cut)
             continue;
-        const std::uint32_t a = find(EdgeTable::facet(edges.uses[edges.offsets[e]]));
-        const std::uint32_t b = find(EdgeTable::facet(edges.uses[edges.offsets[e] + 1]));
+        const std::uint32_t f0 = EdgeTable::facet(edges.uses[edges.offsets[e]]);
+        const std::uint32_t f1 = EdgeTable::facet(edges.uses[edges.offsets[e] + 1]);
+        if (thin[f0] != thin[f1])
+            continue;
+        const std::uint32_t a = find(f0);
+        const std::uint32_t b = find(f1);
         if (a != b)
             parent[std::max(a, b)] = std::min(a, b);
     }
@@ -563,7 +591,7 @@ std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, doubl
     { return touches[c] && 2.0 * area[c] < width * perimeter[c] && perimeter[c] > 100.0 * width; };
     for (std::uint32_t e = 0; e < edges.size(); ++e)
     {
-        if (!smooth(e) || len[e] >= cut)
+        if (!smooth(e))
             continue;
         const std::uint32_t a = find(EdgeTable::facet(edges.uses[edges.offsets[e]]));
         const std::uint32_t b = find(EdgeTable::facet(edges.uses[edges.offsets[e] + 1]));
@@ -730,7 +758,8 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
                    "short smooth edges made ridges to cut a strip narrower than the sliver width off a patch", {}, {}};
     std::vector<std::uint32_t> cut_edges;
     if (options.strip_cut_fraction > 0.0)
-        cut_edges = cut_strips(s, out, width, options.strip_cut_fraction * diagonal);
+        cut_edges = cut_strips(s, out, width, options.strip_cut_fraction * diagonal,
+                               options.strip_thin_facet_fraction * width);
     build_graph(s, out, options, progress);
     // Merge sliver patches into their neighbours (a few rounds: a merge can leave a new sliver
     // only where two slivers met), then report what was merged.

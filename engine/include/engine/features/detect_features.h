@@ -47,6 +47,13 @@ struct FeatureOptions
     //! (and long) has its shorter smooth border edges made plain ridges, so the sliver merge
     //! joins it across its long side (reported as changed: strip_cut_edge). 0 = off.
     double strip_cut_fraction = 1e-3;
+    //! Strips of thin facets (session 12): in that search a facet whose height (2·area / longest
+    //! edge) is below this fraction of the sliver width is never joined to an ordinary facet, so
+    //! a strip of caps is found even where long smooth edges join it to the face at its ends
+    //! (PrusaSlicer's BIBO bed: the seam where two stacked boxes' walls, 1 float ulp apart, meet
+    //! is a strip of caps 7.6e-6 wide in the plane of the floor; its curves were meshed with 821
+    //! triangles below 1°). 0 = off (session 10's search, by edge length only).
+    double strip_thin_facet_fraction = 1e-4;
 };
 
 //! Why an edge is a feature (bit mask; 0 = not a feature).
