@@ -4,9 +4,14 @@
 The set: every admesh/* model, and the thingi10k/ and trimesh/ models that are open, non-manifold,
 inconsistently oriented or inside out (signed volume < 0), per ../shared/data/models/MANIFEST.json.
 Non-STL originals are taken as their binary-STL twins (<name>.stl). The goal counts only models
-whose parts do not intersect each other (si_pairs_between_components == 0).
+whose parts do not intersect each other: by default no self-intersecting facet pair at all in the
+input (meshstats si_pairs == 0). meshstats welds touching solids into one component, so its
+si_pairs_between_components misses solids that touch or cross where they share a vertex
+(trimesh/two_objects: 12 pairs, all "same component"); --goal between restores that narrower
+filter (sessions 3-11).
 
-  scripts/repair_corpus.py [--tool build/tests/repair/repair_tool] [--admesh] [--markdown]
+  scripts/repair_corpus.py [--tool build/tests/repair/repair_tool] [--until STAGE] [--admesh]
+                           [--markdown] [--goal any|between]
 
 Needs /usr/bin/python3 (numpy, for meshstats.py). Prints one row per model: ours (and admesh's
 with --admesh) as measured by meshstats: boundary / non-manifold / inconsistent edges,
@@ -62,6 +67,8 @@ def main():
     ap.add_argument("--tool", default=os.path.join(HERE, "..", "build", "tests", "repair", "repair_tool"))
     ap.add_argument("--admesh", action="store_true")
     ap.add_argument("--markdown", action="store_true")
+    ap.add_argument("--until", default="", help="last repair stage (orient = issue #3's stages 1-5)")
+    ap.add_argument("--goal", choices=["any", "between"], default="any")
     a = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="repair_corpus_")
     rows, n_goal, n_clean, n_clean_adm, n_topo, n_topo_adm, n_kept = [], 0, 0, 0, 0, 0, 0
@@ -70,7 +77,7 @@ def main():
         if "area" not in s:
             s = dict(s, area=stats(src)["area"])
         out = os.path.join(tmp, f.replace("/", "__"))
-        r = subprocess.run([a.tool, src, out], capture_output=True, text=True, errors="replace", timeout=600)
+        r = subprocess.run([a.tool, src, out] + (["--until", a.until] if a.until else []), capture_output=True, text=True, errors="replace", timeout=600)
         ours = stats(out) if r.returncode == 0 else None
         # Area the repair may change legitimately: exact duplicates / verified overlaps removed
         # (overlap stage), hole fills added (gaps stage). dA' compares the rest with the input.
@@ -96,7 +103,7 @@ def main():
             except subprocess.TimeoutExpired:
                 adm = None
         aok, awhy = clean(adm, s["area"]) if a.admesh else (False, "")
-        goal = s.get("si_pairs_between_components", 0) == 0
+        goal = s.get("si_pairs" if a.goal == "any" else "si_pairs_between_components", 0) == 0
         if goal:
             n_goal += 1
             n_clean += ok
