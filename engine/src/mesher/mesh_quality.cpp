@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "detail/bvh.h"
@@ -116,12 +118,27 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
     const double diag = box.empty() ? 1.0 : std::max(box.diagonal(), 1e-300);
     if (options.hausdorff && nt > 0 && background.facet_count() > 0)
     {
-        auto one_side = [&](const IndexedSoup& from, const IndexedSoup& to)
+        // SURFMEND_HAUSDORFF_DEBUG: where each side's maximum lies (the sample, the facet of
+        // the other side it is closest to).
+        const bool debug = std::getenv("SURFMEND_HAUSDORFF_DEBUG") != nullptr;
+        auto one_side = [&](const IndexedSoup& from, const IndexedSoup& to, const char* name)
         {
             detail::TriangleBvh bvh;
             bvh.build(to.positions, to.triangles);
             double worst = 0.0;
+            Vec3 at(0.0);
             std::uint32_t hint = invalid_id;
+            auto sample = [&](const Vec3& x)
+            {
+                if (bvh.any_within(x, worst, &hint)) // else it cannot raise the maximum
+                    return;
+                const double d2 = bvh.closest(x).distance2;
+                if (d2 > worst)
+                {
+                    worst = d2;
+                    at = x;
+                }
+            };
             std::vector<std::uint8_t> used(from.vertex_count(), 0);
             for (const Tri& t : from.triangles)
                 for (const std::uint32_t v : t)
@@ -130,8 +147,7 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
             {
                 if (!used[v])
                     continue;
-                if (!bvh.any_within(from.positions[v], worst, &hint)) // else it cannot raise the maximum
-                    worst = std::max(worst, bvh.closest(from.positions[v]).distance2);
+                sample(from.positions[v]);
                 if ((v & 1023u) == 0)
                     progress.throw_if_stopped();
             }
@@ -139,15 +155,21 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
             {
                 const Tri& t = from.triangles[f];
                 const Vec3 g = (from.positions[t[0]] + from.positions[t[1]] + from.positions[t[2]]) / 3.0;
-                if (!bvh.any_within(g, worst, &hint))
-                    worst = std::max(worst, bvh.closest(g).distance2);
+                sample(g);
                 if ((f & 1023u) == 0)
                     progress.throw_if_stopped();
             }
+            if (debug)
+            {
+                const detail::ClosestHit hit = bvh.closest(at);
+                std::fprintf(stderr, "hausdorff %s %.6g (%.4g %%) at (%.6g %.6g %.6g) -> facet %u (%.6g %.6g %.6g)\n",
+                             name, std::sqrt(worst), 100.0 * std::sqrt(worst) / diag, at.x, at.y, at.z, hit.facet,
+                             hit.point.x, hit.point.y, hit.point.z);
+            }
             return std::sqrt(worst);
         };
-        q.mesh_to_surface = one_side(mesh, background);
-        q.surface_to_mesh = one_side(background, mesh);
+        q.mesh_to_surface = one_side(mesh, background, "mesh->surface");
+        q.surface_to_mesh = one_side(background, mesh, "surface->mesh");
         q.hausdorff = std::max(q.mesh_to_surface, q.surface_to_mesh);
         q.hausdorff_relative = q.hausdorff / diag;
     }
