@@ -369,7 +369,10 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                             : std::acos(std::clamp(glm::dot(m1, m2) / (l1 * l2), -1.0, 1.0));
                     if (theta > 1e-3)
                     {
-                        const double hc = std::max(5.0 * tol / theta, 0.3 * out.h);
+                        const double floor = options.crease_floor_factor > 0.0
+                                                 ? std::min(0.3 * out.h, options.crease_floor_factor * tol / theta)
+                                                 : 0.3 * out.h;
+                        const double hc = std::max(5.0 * tol / theta, floor);
                         for (const std::uint32_t v : {a, b})
                             limit(v, hc, 'c');
                     }

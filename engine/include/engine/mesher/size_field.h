@@ -29,6 +29,12 @@ struct SizeOptions
     //! under the 0.1 % on the corpus CAD parts (plate_holes 0.097 %, flange 0.053 %).
     //! 0 = off.
     double chord_tolerance = 3e-4;
+    //! Floor of the crease rule h <= 5 tol / θ: min(0.3 h, crease_floor_factor × tol / θ).
+    //! The plain 0.3 h floor (kept for tiny letter and chamfer patches) leaves a crease just
+    //! under the feature angle 0.054 h off the mesh (0.135 % of the diagonal at h = diagonal/40:
+    //! admesh/hourglass, conveyor-basic, thingi10k/100827); a floor in tol / θ keeps the
+    //! deviation in tol wherever h_min allows. 0 = the plain 0.3 h floor.
+    double crease_floor_factor = 9.0;
     //! Optional cap of h at R / elements_per_radian (Netgen's "curvature safety"); 0 = off.
     double elements_per_radian = 0.0;
     //! Apply the same rules to the curvature of the feature curves (hole rims on flat faces).
