@@ -369,8 +369,14 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                             : std::acos(std::clamp(glm::dot(m1, m2) / (l1 * l2), -1.0, 1.0));
                     if (theta > 1e-3)
                     {
-                        const double floor = options.crease_floor_factor > 0.0
-                                                 ? std::min(0.3 * out.h, options.crease_floor_factor * tol / theta)
+                        // The floor: 0.3 h, or cff·tol/θ (session 12) where both facets are
+                        // wider across the crease than that (a triangle over a narrower
+                        // facet leaves it by ~its width·θ only: chamfer strips, needle fans).
+                        const double cff = options.crease_floor_factor;
+                        const double elen = glm::length(s.positions[a] - s.positions[b]);
+                        const double width = elen > 0.0 ? std::min(l1, l2) / elen : 0.0;
+                        const double floor = cff > 0.0 && width * theta > cff * tol
+                                                 ? std::min(0.3 * out.h, cff * tol / theta)
                                                  : 0.3 * out.h;
                         const double hc = std::max(5.0 * tol / theta, floor);
                         for (const std::uint32_t v : {a, b})

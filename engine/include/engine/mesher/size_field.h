@@ -33,7 +33,10 @@ struct SizeOptions
     //! The plain 0.3 h floor (kept for tiny letter and chamfer patches) leaves a crease just
     //! under the feature angle 0.054 h off the mesh (0.135 % of the diagonal at h = diagonal/40:
     //! admesh/hourglass, conveyor-basic, thingi10k/100827); a floor in tol / θ keeps the
-    //! deviation in tol wherever h_min allows. 0 = the plain 0.3 h floor.
+    //! deviation in tol wherever h_min allows. Only where both facets are wider across the
+    //! crease than crease_floor_factor × tol / θ (over a narrower facet a triangle leaves the
+    //! fold by ~its width·θ: thingi10k/61459's needle fans went 34 k -> 122 k triangles
+    //! without this condition). 0 = the plain 0.3 h floor.
     double crease_floor_factor = 9.0;
     //! Optional cap of h at R / elements_per_radian (Netgen's "curvature safety"); 0 = off.
     double elements_per_radian = 0.0;
