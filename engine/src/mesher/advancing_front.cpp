@@ -425,6 +425,7 @@ private:
     std::uint64_t stamp_ = 0;
     std::vector<std::uint64_t> vmark_;
     std::uint64_t made_ = 0, next_publish_ = 4096;
+    std::size_t snapped_ = 0;
     std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0, splits_ = 0,
                 recovery_rolled_back_ = 0;
     std::size_t budget_exhausted_ = 0;
@@ -706,6 +707,7 @@ private:
     void build_adjacency();
     void swap_pass(int pass);
     void smooth_pass();
+    std::size_t snap_pass(bool strict);
     void split_pass();
     //! Splits edge a-b of t0 = (a, b, c) and t1 = (b, a, d) at the new vertex m:
     //! t0 = (a, m, c), t1 = (b, m, d) and two new (m, b, c), (m, a, d); opp_ and the mesh-edge
@@ -3598,6 +3600,11 @@ void Mesher::improve()
     // three curve nodes (strips between curves, caps on curve segments), where the passes
     // above cannot reach. Needles lose their short edge, curve nodes search along their curve,
     // then swaps and smoothing as before.
+    if (opt_.snap_reach > 0.0)
+    {
+        snapped_ += snap_pass(false);
+        debug_crossing("after the first snap pass");
+    }
     for (int r = 0; r < opt_.cleanup_passes; ++r)
     {
         if (mark_focus() == 0)
@@ -3618,8 +3625,160 @@ void Mesher::improve()
         cleanup_ = false;
         debug_crossing("after a clean-up round");
     }
+    if (opt_.snap_reach > 0.0)
+    {
+        snapped_ += snap_pass(true);
+        debug_crossing("after the last snap pass");
+    }
     if (qstat_)
         quality_stats("after the improvement");
+}
+
+std::size_t Mesher::snap_pass(bool strict)
+{
+    // Background vertices on no feature, each with the patch of its facets.
+    const std::size_t nb = bg_.vertex_count(), nv = pos_.size();
+    const Box3 box = bounding_box(bg_.positions);
+    const double tol = size_.curve_tolerance > 0.0 ? size_.curve_tolerance : 1e-4 * box.diagonal();
+    std::vector<std::uint8_t> on_feature(nb, 0);
+    for (std::uint32_t e = 0; e < feat_.edges.size(); ++e)
+        if (feat_.feature[e])
+            on_feature[feat_.edges.edges[e].v0] = on_feature[feat_.edges.edges[e].v1] = 1;
+    const VertexIncidence ring = build_vertex_incidence(tris_, nv);
+    const double reach = opt_.snap_reach;
+    // Mesh nodes that may move, in a hashed grid of cell h.
+    const double cell = std::max(size_.h_max, 1e-300);
+    auto key = [&](const Vec3& p, int dx, int dy, int dz)
+    {
+        const auto i = [&](double x, int d)
+        { return static_cast<std::uint64_t>((static_cast<std::int64_t>(std::floor(x / cell)) + d) & 0x1fffff); };
+        return (i(p.x, dx) << 42) | (i(p.y, dy) << 21) | i(p.z, dz);
+    };
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (kind_[v] == 0 && !vpinned_[v] && ring.begin(v) != ring.end(v))
+            grid[key(pos_[v], 0, 0, 0)].push_back(v);
+    // Distance from x to the ring triangles of v (v at p).
+    auto ring_distance = [&](std::uint32_t v, const Vec3& x)
+    {
+        double best = 1e300;
+        for (std::uint32_t i = ring.begin(v); i < ring.end(v); ++i)
+        {
+            const std::uint32_t t = VertexIncidence::facet(ring.corners[i]);
+            if (!talive_[t])
+                continue;
+            double u, w, z;
+            const Vec3 q = detail::closest_on_triangle(x, pos_[tris_[t][0]], pos_[tris_[t][1]], pos_[tris_[t][2]], u, w, z);
+            best = std::min(best, glm::length(x - q));
+        }
+        return best;
+    };
+    struct Want
+    {
+        double err;
+        std::uint32_t b, v;
+    };
+    std::vector<Want> wants;
+    for (std::uint32_t b = 0; b < nb; ++b)
+    {
+        if ((b & 1023u) == 0)
+            prog_.throw_if_stopped();
+        if (on_feature[b] || vf_.begin(b) == vf_.end(b))
+            continue;
+        const std::uint32_t patch = feat_.patch_of_facet[VertexIncidence::facet(vf_.corners[vf_.begin(b)])];
+        const Vec3& x = bg_.positions[b];
+        std::uint32_t best = invalid_id;
+        double best_d = 1e300;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                {
+                    const auto it = grid.find(key(x, dx, dy, dz));
+                    if (it == grid.end())
+                        continue;
+                    for (const std::uint32_t v : it->second)
+                    {
+                        const double d = glm::length(pos_[v] - x);
+                        if (vpatch_[v] == patch && d < reach * vh_[v] && d < best_d)
+                            best = v, best_d = d;
+                    }
+                }
+        if (best == invalid_id || best_d <= tol)
+            continue;
+        const double err = ring_distance(best, x);
+        if (err > tol)
+            wants.push_back({err, b, best});
+    }
+    std::sort(wants.begin(), wants.end(), [](const Want& p, const Want& q) { return p.err > q.err || (p.err == q.err && p.b < q.b); });
+    const double cos30 = 0.8660254037844386;
+    std::vector<std::uint8_t> moved(nv, 0);
+    std::size_t done = 0;
+    for (const Want& w : wants)
+    {
+        if (moved[w.v])
+            continue;
+        const Vec3& x = bg_.positions[w.b];
+        double worst_before = -1.0, worst_after = -1.0;
+        int bad_before = 0, bad_after = 0;
+        bool ok = true;
+        for (std::uint32_t i = ring.begin(w.v); i < ring.end(w.v) && ok; ++i)
+        {
+            const std::uint32_t t = VertexIncidence::facet(ring.corners[i]);
+            if (!talive_[t])
+                continue;
+            Vec3 c[3], d[3];
+            for (int k = 0; k < 3; ++k)
+            {
+                c[k] = pos_[tris_[t][k]];
+                d[k] = tris_[t][k] == w.v ? x : c[k];
+            }
+            ok = glm::dot(unit_normal(d[0], d[1], d[2]), tref_[t]) >= 0.5;
+            const double cb = min_angle_cos(c[0], c[1], c[2]), ca = min_angle_cos(d[0], d[1], d[2]);
+            worst_before = std::max(worst_before, cb);
+            worst_after = std::max(worst_after, ca);
+            bad_before += cb > cos30;
+            bad_after += ca > cos30;
+        }
+        // Before the clean-up rounds (which then work on its ring, the node pinned) a snap may
+        // leave angles down to 25°; at the end none below 30° that was not there.
+        // The way from v to x must stay on the surface (not jump across a thin fold).
+        const Vec3 mid = 0.5 * (pos_[w.v] + x);
+        if (!ok || closest_near(bvh_[vpatch_[w.v]], mid, x).distance2 > 0.01 * glm::dot(x - pos_[w.v], x - pos_[w.v]))
+            continue;
+        // The ring must follow the surface better with v at x: its centroids and the midpoints
+        // of its edges at v (samples of the mesh-to-surface side) against the patch, and x.
+        auto ring_error = [&](const Vec3& p)
+        {
+            double e = 0.0;
+            for (std::uint32_t i = ring.begin(w.v); i < ring.end(w.v); ++i)
+            {
+                const std::uint32_t t = VertexIncidence::facet(ring.corners[i]);
+                if (!talive_[t])
+                    continue;
+                Vec3 c[3];
+                int k0 = 0;
+                for (int k = 0; k < 3; ++k)
+                {
+                    c[k] = tris_[t][k] == w.v ? p : pos_[tris_[t][k]];
+                    k0 = tris_[t][k] == w.v ? k : k0;
+                }
+                for (const Vec3& q : {(c[0] + c[1] + c[2]) / 3.0, 0.5 * (c[k0] + c[(k0 + 1) % 3]), 0.5 * (c[k0] + c[(k0 + 2) % 3])})
+                    e = std::max(e, std::sqrt(closest_near(bvh_[vpatch_[w.v]], q, p).distance2));
+            }
+            return e;
+        };
+        if (!(ring_error(x) < std::max(w.err, ring_error(pos_[w.v]))))
+            continue;
+        if ((strict && (bad_after > bad_before || worst_after > std::max(worst_before, cos30))) ||
+            (!strict && worst_after > std::max(worst_before, 0.9063077870366499)))
+            continue;
+        pos_[w.v] = x;
+        vpinned_[w.v] = 1;
+        vh_[w.v] = size_.vertex_h[w.b];
+        moved[w.v] = 1;
+        ++done;
+    }
+    return done;
 }
 
 void Mesher::quality_stats(const char* when) const
@@ -3746,6 +3905,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("swaps", static_cast<double>(swaps_));
     report_.set_count("splits", static_cast<double>(splits_));
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
+    report_.set_count("snapped_to_background_vertices", static_cast<double>(snapped_));
     report_.set_count("collapses", static_cast<double>(collapses_));
     report_.set_count("curve_splits", static_cast<double>(curve_splits_));
     report_.set_count("curve_slides", static_cast<double>(curve_slides_));
