@@ -34,3 +34,9 @@ target_include_directories(mesher_session11_tests PRIVATE ${PROJECT_SOURCE_DIR}/
 target_link_libraries(mesher_session11_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session11_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session11_tests PROPERTIES TIMEOUT 300)
+
+# Session 12: the Hausdorff distance (snapping to background vertices, the crease floor).
+add_executable(mesher_session12_tests session12_test.cpp)
+target_link_libraries(mesher_session12_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session12_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session12_tests PROPERTIES TIMEOUT 300)

@@ -605,6 +605,10 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     // off-patch tests too.)
     d.check_other_patches = false;
     d.check_off_patch = false;
+    // (Session 12: nor the snap to background vertices and the crease floor in tol / θ, which
+    // changed this mesh.)
+    d.snap_reach = 0.0;
+    d.size.crease_floor_factor = 0.0;
     const MeshResult rd = mesh_surface(rr.surface, d);
     IndexedSoup rounded = rd.surface;
     for (Vec3& p : rounded.positions)
