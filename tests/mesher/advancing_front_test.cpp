@@ -356,7 +356,7 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
 namespace {
 // A corpus file repaired as `surfmend-cli mesh` repairs it (union points kept in double), then
 // meshed at diagonal/40 without the Hausdorff measurement.
-MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true)
+MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true, bool session12 = true)
 {
     const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
     REQUIRE(std::filesystem::exists(path));
@@ -367,6 +367,11 @@ MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_pat
     o.size.h = bounding_box(rr.surface.positions).diagonal() / 40.0;
     o.hausdorff = false;
     o.check_off_patch = check_off_patch;
+    if (!session12)
+    {
+        o.size.crease_floor_factor = 0.0;
+        o.snap_reach = 0.0;
+    }
     return mesh_surface(rr.surface, o);
 }
 } // namespace
@@ -392,14 +397,15 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
     // mesh stays closed. (Other files of the corpus that needed it at the yardstick's h, %.9g of
     // diag/40, do not cross at all at diag/40 in double: the rounds are chaotic in h.)
     // Session 11: the off-patch tests refuse that triangle (the first round is clean), so the
-    // retries are exercised without them, as before.
+    // retries are exercised without them, as before. Session 12: and without the crease floor
+    // in tol / θ and the snap to background vertices (with them the first round is clean too).
     for (const char* file : {"admesh/conveyor-nearby-bad.stl"})
     {
         INFO(file);
         const MeshResult clean = mesh_repaired_corpus_file(file);
         check_closed_output(clean);
         CHECK(clean.quality.self_intersecting_pairs == 0);
-        const MeshResult r = mesh_repaired_corpus_file(file, false);
+        const MeshResult r = mesh_repaired_corpus_file(file, false, false);
         check_closed_output(r);
         CHECK(r.quality.self_intersecting_pairs == 0);
         CHECK(r.report.count("crossing_pairs_first_round") > 0);
@@ -414,6 +420,8 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
         o.hausdorff = false;
         o.crossing_retries = 0;
         o.check_off_patch = false;
+        o.size.crease_floor_factor = 0.0;
+        o.snap_reach = 0.0;
         const MeshResult once = mesh_surface(rr.surface, o);
         CHECK(once.quality.self_intersecting_pairs == static_cast<std::size_t>(r.report.count("crossing_pairs_first_round")));
     }
