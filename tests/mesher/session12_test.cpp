@@ -34,8 +34,8 @@ void check_clean(const MeshResult& r)
 
 TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (trimesh/rabbit.obj.stl)", "[mesher][corpus]")
 {
-    // A coarse tessellation: the surface-to-mesh maximum sits on its vertices (0.191 % of the
-    // diagonal before session 12, with or without the crease floor).
+    // A coarse tessellation: the surface-to-mesh maximum sits on its vertices (0.187 % of the
+    // diagonal here without the snap, 0.128 % with it; the CLI's 0.191 % before session 12).
     const RepairRun rr = repaired("trimesh/rabbit.obj.stl");
     MeshOptions o;
     o.size.h = 0.144364046;
@@ -54,7 +54,8 @@ TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (tr
 TEST_CASE("size field: the crease floor follows the tolerance, not 0.3 h (admesh/hourglass.stl)", "[mesher][corpus]")
 {
     // Creases just under the 35° feature angle at the plain 0.3 h floor: 0.054 h off the
-    // mesh, 0.135 % of the diagonal (also conveyor-basic, thingi10k/100827, FLSun-Q5_bed).
+    // mesh, 0.135 % of the diagonal (also conveyor-basic, thingi10k/100827); 0.104 % with the
+    // floor in tol / θ (snap off).
     const RepairRun rr = repaired("admesh/hourglass.stl");
     MeshOptions o;
     o.size.h = 0.00212308737;

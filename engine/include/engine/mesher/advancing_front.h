@@ -96,11 +96,12 @@ struct MeshOptions
     //! Session 12: snapping to background vertices. An interior node within snap_reach × its
     //! size of a background vertex on no feature (a crease junction or bump of a coarse
     //! tessellation) that lies farther than the curve tolerance from the node's triangles moves
-    //! onto it, the nearest such vertex first, if its triangles face their reference within 60°:
-    //! once before the clean-up rounds (no angle below 25° that was not there; the node is then
+    //! onto it (the vertices farthest off first) if its triangles face their reference within
+    //! 60°, the way there stays on the patch and the ring then lies nearer the surface: once
+    //! before the clean-up rounds (no angle below 25° that was not there; the node is then
     //! pinned, the rounds repair its ring) and once at the end (no new angle below 30°). Such
     //! vertices hold the surface-to-mesh maximum of most corpus models above 0.1 % of the
-    //! diagonal (trimesh/rabbit 0.191 -> 0.116 %, teapot 0.169 -> 0.095 %). 0 = off.
+    //! diagonal (trimesh/rabbit at diagonal/40, crease floor off: 0.187 -> 0.128 %). 0 = off.
     double snap_reach = 0.8;
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
