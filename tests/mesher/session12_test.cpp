@@ -23,6 +23,11 @@ MeshResult mesh_first_round(const IndexedSoup& surface, double h, bool guard, bo
     o.hausdorff = false;
     o.check_improvement = guard;
     o.refuse_corner_chords = corners;
+    // The figures below were derived before the session's Hausdorff changes (hd12: the crease
+    // floor, the snap pass), which move every node of these organic meshes and so which pairs the
+    // first round makes; the guard is tested on the mesh it was measured on.
+    o.size.crease_floor_factor = 0.0;
+    o.snap_reach = 0.0;
     return mesh_surface(surface, o);
 }
 
