@@ -56,6 +56,7 @@ add_library(engine_mesher STATIC
   src/mesher/advancing_front.cpp
   src/mesher/mesh_quality.cpp
   src/mesher/untangle.cpp
+  src/mesher/remesh.cpp
   src/mesher/detail/bvh.cpp
 )
 # The quality report's self-intersection count uses the exact test of src/intersect/.

@@ -181,6 +181,7 @@ struct MeshCommandOptions
     double h_min = 0.0, h_max = 0.0, gradation = 0.3, narrow_h_min = 0.0;
     int crossing_retries = engine::MeshOptions{}.crossing_retries;
     bool uniform = false, no_repair = false, force = false, hausdorff = false;
+    bool no_remesh_fallback = false;
 };
 
 int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
@@ -203,6 +204,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     mo.size.narrow_h_min = m.narrow_h_min;
     mo.size.gradation = m.gradation;
     mo.crossing_retries = m.crossing_retries;
+    mo.remesh_fallback = !m.no_remesh_fallback;
     // An STL holds float32: the crossing check and the retries must see the rounded mesh.
     // Formats that hold doubles keep the mesher's positions.
     mo.round_to_float = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
@@ -315,6 +317,8 @@ int main(int argc, char** argv)
     mesh->add_option("--crossing-retries", mesh_options.crossing_retries,
                      "mesh again with smaller sizes where triangles cross, at most N times (default 2)")
         ->check(CLI::Range(0, 8));
+    mesh->add_flag("--no-remesh-fallback", mesh_options.no_remesh_fallback,
+                   "keep the advancing front's mesh even where triangles still cross (no local remeshing)");
     mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");
     mesh->add_option("--report", mesh_options.report_path, "write the report as JSON (with the Hausdorff distance)");
     mesh->add_flag("--hausdorff", mesh_options.hausdorff, "measure the Hausdorff distance to the input");

@@ -3938,6 +3938,53 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         out.report.set_count("untangle_swaps", static_cast<double>(u.swaps));
         out.report.set_count("seconds_untangle", since(t));
     }
+    // Defects left after all that, on a clean background: remesh the background by local
+    // operations each checked exactly (remesh.h), valid by construction.
+    if (rounds > 1 && options.remesh_fallback)
+    {
+        const EdgeDefects left = edge_defects(out.surface.positions, out.surface.triangles, nullptr, kMaxFoldDegrees);
+        if (!best_pairs.empty() || !left.folds.empty() || left.not_two > 0)
+        {
+            t = Clock::now();
+            const EdgeDefects bg_edges = edge_defects(bg.positions, bg.triangles, nullptr, kMaxFoldDegrees);
+            const bool bg_clean = bg_edges.not_two == 0 && bg_edges.folds.empty() &&
+                                  intersect::self_intersections(bg.positions, bg.triangles).empty();
+            out.report.set_count("remesh_background_clean", bg_clean ? 1.0 : 0.0);
+            if (bg_clean)
+            {
+                RemeshOptions ro = options.remesh;
+                ro.round_to_float = options.round_to_float;
+                RemeshResult r = remesh_surface(bg, out.features, out.size, ro, progress);
+                const bool clean = r.report.count("crossing_pairs", 1) == 0 && r.report.count("not_two_edges", 1) == 0 &&
+                                   r.report.count("folds", 1) == 0 && r.surface.facet_count() > 0;
+                out.report.set_count("remesh_seconds", since(t));
+                out.report.set_count("remesh_triangles", static_cast<double>(r.surface.facet_count()));
+                out.report.set_count("remesh_crossing_pairs", r.report.count("crossing_pairs"));
+                out.report.set_count("remesh_kept_double", r.report.count("kept_double"));
+                out.report.set_count("remesh_refused_crossing", r.report.count("refused_crossing"));
+                if (clean)
+                {
+                    char buf[200];
+                    std::snprintf(buf, sizeof buf,
+                                  "the advancing front left %zu crossing pairs, %zu folds and %zu edges not shared by "
+                                  "two triangles; meshed by local remeshing instead",
+                                  best_pairs.size(), left.folds.size(), left.not_two);
+                    out.report.warnings.push_back(buf);
+                    // The front's flagged sets name elements of the mesh that is dropped.
+                    out.report.flagged.clear();
+                    out.report.set_count("remesh_front_crossing_pairs", static_cast<double>(best_pairs.size()));
+                    out.surface = std::move(r.surface);
+                    out.patch_of_facet = std::move(r.patch_of_facet);
+                    out.vertex_kind = std::move(r.vertex_kind);
+                    out.vertex_h = std::move(r.vertex_h);
+                    out.feature_edges = std::move(r.feature_edges);
+                    best_pairs.clear();
+                    best_folds = 0;
+                }
+                out.report.set_count("remesh_used", clean ? 1.0 : 0.0);
+            }
+        }
+    }
     if (rounds > 1)
     {
         out.report.set_count("crossing_rounds", static_cast<double>(rounds_run));

@@ -14,6 +14,7 @@
 #include "engine/core/soup.h"
 #include "engine/features/detect_features.h"
 #include "engine/mesher/mesh_quality.h"
+#include "engine/mesher/remesh.h"
 #include "engine/mesher/size_field.h"
 
 namespace engine {
@@ -65,6 +66,12 @@ struct MeshOptions
     //! min(before, 20°). Needs crossing_retries > 0 (it runs on the crossing check's pairs);
     //! skipped where more than 2 % of the triangles (at least 64 pairs) cross, as the retries are.
     bool untangle = true;
+    //! After the retries and the untangle pass, where the kept mesh still has crossing pairs,
+    //! folds or edges not shared by two triangles and the background has none of them: remesh
+    //! the whole background by local operations that are each checked exactly (remesh.h) and
+    //! take that result if it is clean (report: remesh_used, remesh_seconds, a warning). Needs
+    //! crossing_retries > 0 (it runs on the crossing check's result).
+    bool remesh_fallback = true;
     //! A front triangle (and a checked ear or fan) must not cross the triangles of the patches
     //! meshed before its own (exact test): two patches close together, or meeting at an acute
     //! angle, are otherwise meshed blind to each other.
@@ -96,6 +103,8 @@ struct MeshOptions
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
     bool hausdorff = true;
+    //! Options of the remesh fallback (its round_to_float is taken from this struct's).
+    RemeshOptions remesh;
     MeshSnapshot* snapshot = nullptr; //!< optional, not owned
 };
 

@@ -1,0 +1,75 @@
+#pragma once
+//! \file remesh.h
+//! \brief Intersection-safe isotropic remeshing of a surface by local operations (Botsch &
+//! Kobbelt 2004, "A remeshing approach to multiresolution modeling"), driven by a SizeField:
+//! edges longer than 4/3 h split, shorter than 4/5 h collapsed, edges flipped to raise the
+//! smallest angle, vertices moved tangentially and projected back onto the background, then an
+//! angle-driven clean-up. Feature edges stay features. Every operation that moves geometry is
+//! kept only if the triangles it changes cross no other triangle (exact test), flip no normal,
+//! are not degenerate and keep the mesh manifold, so a clean background gives a clean result.
+//! The mesher's fallback where the advancing front leaves crossings (see docs/mesher.md).
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "engine/core/progress.h"
+#include "engine/core/report.h"
+#include "engine/core/soup.h"
+#include "engine/features/detect_features.h"
+#include "engine/mesher/size_field.h"
+
+namespace engine {
+
+struct RemeshOptions
+{
+    //! Rounds of split / collapse / flip / smoothing (Botsch & Kobbelt use 5 to 10).
+    int iterations = 6;
+    //! Smoothing sweeps per round (tangential relaxation, then projection on the background).
+    int smoothing_steps = 2;
+    //! Rounds of the angle-driven clean-up at the end: flips, collapses and moves aimed at
+    //! triangles below 30°, each kept only if it raises the smallest angle around it.
+    int cleanup_passes = 4;
+    //! An edge longer than split_ratio × h is split, one shorter than collapse_ratio × h is
+    //! collapsed (unless that makes an edge longer than split_ratio × h).
+    double split_ratio = 4.0 / 3.0;
+    double collapse_ratio = 4.0 / 5.0;
+    //! A collapse or flip may move the surface by at most this fraction of the bounding-box
+    //! diagonal (distance of the removed vertex / the old edge from the new triangles).
+    double max_deviation = 3e-4;
+    //! A changed triangle's normal may turn by at most this much (degrees) in one operation.
+    double max_normal_turn_degrees = 40.0;
+    //! Round every new position to float32 (as MeshOptions::round_to_float): the result stays
+    //! clean once written as float32. Positions that cannot be rounded cleanly stay double.
+    bool round_to_float = true;
+};
+
+struct RemeshResult
+{
+    //! part per facet is that of its background patch, source_facet the background facet
+    //! nearest to its centroid.
+    IndexedSoup surface;
+    std::vector<std::uint32_t> patch_of_facet; //!< the background patch (Features::patch_of_facet)
+    std::vector<std::uint8_t> vertex_kind;     //!< 0 inside a patch, 1 on a feature curve, 2 corner
+    std::vector<double> vertex_h;              //!< target size at each output vertex
+    //! Output edges on background feature curves (vertex pairs, v0 < v1, sorted).
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> feature_edges;
+    //! stage "remesh". counts: triangles, vertices, splits, collapses, flips, moves,
+    //! refused_crossing (operations refused by the exact test), kept_double (vertices left
+    //! unrounded), crossing_pairs, not_two_edges, folds (the final exact check),
+    //! min_angle_below_30, seconds, triangles_per_second. flagged: self_intersecting (facets of
+    //! crossing pairs left, expected empty when the background is clean), min_angle_below_30.
+    StageReport report;
+};
+
+//! \brief Remeshes \p background to the sizes of \p size, starting from its own triangles.
+//! Pure; works out of place. Edges of \p background with more or fewer than two facets are
+//! features (never flipped or collapsed across). If \p background has no crossing pairs, the
+//! result has none (checked at the end with intersect::self_intersections; the report counts).
+//! \pre \p features and \p size are those of \p background (detect_features, compute_size_field).
+//! \throw InvalidInput if they are not, or a triangle refers to a missing vertex.
+//! \throw Cancelled on a stop request (checked between sweeps).
+RemeshResult remesh_surface(const IndexedSoup& background, const Features& features,
+                            const SizeField& size, const RemeshOptions& options = {},
+                            Progress& progress = no_progress());
+
+} // namespace engine

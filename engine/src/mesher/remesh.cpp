@@ -1,0 +1,1301 @@
+#include "engine/mesher/remesh.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iterator>
+#include <limits>
+#include <unordered_map>
+
+#include "engine/core/error.h"
+#include "intersect/arrangement.h"
+#include "detail/bvh.h"
+
+namespace engine {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+inline std::uint64_t ukey(std::uint32_t a, std::uint32_t b)
+{
+    if (a > b)
+        std::swap(a, b);
+    return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+// Smallest angle (degrees) of a triangle: the one opposite its shortest edge.
+double min_angle(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    const double la = glm::length(b - c), lb = glm::length(c - a), lc = glm::length(a - b);
+    double s = la, x = lb, y = lc;
+    if (lb < s)
+    {
+        s = lb;
+        x = la;
+        y = lc;
+    }
+    if (lc < s)
+    {
+        s = lc;
+        x = la;
+        y = lb;
+    }
+    if (x <= 0.0 || y <= 0.0)
+        return 0.0;
+    const double cs = std::clamp((x * x + y * y - s * s) / (2.0 * x * y), -1.0, 1.0);
+    return std::acos(cs) / kDeg;
+}
+
+Vec3 tri_normal(const Vec3& a, const Vec3& b, const Vec3& c) { return glm::cross(b - a, c - a); }
+
+// True if a + b is exact in double for every coordinate (TwoSum error zero): the midpoint is
+// then exactly on the segment and a split changes no geometry.
+bool exact_midpoint(const Vec3& a, const Vec3& b, Vec3& m)
+{
+    for (int i = 0; i < 3; ++i)
+    {
+        const double s = a[i] + b[i];
+        const double bb = s - a[i];
+        const double err = (a[i] - (s - bb)) + (b[i] - bb);
+        if (err != 0.0 || !std::isfinite(s))
+            return false;
+        m[i] = 0.5 * s;
+    }
+    return true;
+}
+
+Vec3 to_float(const Vec3& p)
+{
+    return Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
+}
+
+bool is_float(const Vec3& p) { return to_float(p) == p; }
+
+// A uniform grid of triangle boxes; triangles covering many cells go to one list that every
+// query scans (few: after the first splits every edge is below 4/3 h).
+class TriGrid
+{
+public:
+    void reset(double cell, const Vec3& origin, std::size_t tris)
+    {
+        cell_ = cell;
+        origin_ = origin;
+        cells_.clear();
+        large_.clear();
+        range_.assign(tris, {});
+        in_.assign(tris, 0);
+    }
+    template <class Box>
+    void insert(std::uint32_t t, const Box& box)
+    {
+        if (t >= range_.size())
+        {
+            range_.resize(t + 1);
+            in_.resize(t + 1, 0);
+        }
+        auto& r = range_[t];
+        cells_of(box.first, box.second, r);
+        if (count(r) > kLarge)
+        {
+            large_.push_back(t);
+            in_[t] = 2;
+            return;
+        }
+        in_[t] = 1;
+        for (int x = r[0]; x <= r[3]; ++x)
+            for (int y = r[1]; y <= r[4]; ++y)
+                for (int z = r[2]; z <= r[5]; ++z)
+                    cells_[key(x, y, z)].push_back(t);
+    }
+    void remove(std::uint32_t t)
+    {
+        if (t >= in_.size() || in_[t] == 0)
+            return;
+        if (in_[t] == 2)
+        {
+            auto it = std::find(large_.begin(), large_.end(), t);
+            if (it != large_.end())
+            {
+                *it = large_.back();
+                large_.pop_back();
+            }
+        }
+        else
+        {
+            const auto& r = range_[t];
+            for (int x = r[0]; x <= r[3]; ++x)
+                for (int y = r[1]; y <= r[4]; ++y)
+                    for (int z = r[2]; z <= r[5]; ++z)
+                    {
+                        auto c = cells_.find(key(x, y, z));
+                        if (c == cells_.end())
+                            continue;
+                        auto& v = c->second;
+                        auto it = std::find(v.begin(), v.end(), t);
+                        if (it != v.end())
+                        {
+                            *it = v.back();
+                            v.pop_back();
+                        }
+                    }
+        }
+        in_[t] = 0;
+    }
+    //! Calls f(t) for every triangle whose cells meet the box (repeats possible); false if
+    //! the box is too large to query by cells (the caller scans everything).
+    template <class F>
+    bool query(const Vec3& lo, const Vec3& hi, F&& f) const
+    {
+        std::array<int, 6> r;
+        cells_of(lo, hi, r);
+        if (count(r) > kQueryCells)
+            return false;
+        for (int x = r[0]; x <= r[3]; ++x)
+            for (int y = r[1]; y <= r[4]; ++y)
+                for (int z = r[2]; z <= r[5]; ++z)
+                {
+                    auto c = cells_.find(key(x, y, z));
+                    if (c != cells_.end())
+                        for (const std::uint32_t t : c->second)
+                            f(t);
+                }
+        for (const std::uint32_t t : large_)
+            f(t);
+        return true;
+    }
+
+private:
+    static constexpr std::int64_t kLarge = 64, kQueryCells = 4096;
+    static std::int64_t count(const std::array<int, 6>& r)
+    {
+        return std::int64_t(r[3] - r[0] + 1) * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
+    }
+    void cells_of(const Vec3& lo, const Vec3& hi, std::array<int, 6>& r) const
+    {
+        for (int i = 0; i < 3; ++i)
+        {
+            r[i] = static_cast<int>(std::floor((lo[i] - origin_[i]) / cell_));
+            r[i + 3] = static_cast<int>(std::floor((hi[i] - origin_[i]) / cell_));
+            r[i] = std::clamp(r[i], -(1 << 20) + 1, (1 << 20) - 1);
+            r[i + 3] = std::clamp(r[i + 3], r[i], (1 << 20) - 1);
+        }
+    }
+    static std::uint64_t key(int x, int y, int z)
+    {
+        const auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };
+        return (u(x) << 42) | (u(y) << 21) | u(z);
+    }
+    double cell_ = 1.0;
+    Vec3 origin_{0.0};
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+    std::vector<std::uint32_t> large_;
+    std::vector<std::array<int, 6>> range_;
+    std::vector<std::uint8_t> in_; // 0 absent, 1 in cells, 2 in large_
+};
+
+// The background's feature edges in a hash grid, for sliding curve nodes along their curve.
+class SegmentGrid
+{
+public:
+    void build(const std::vector<Vec3>& P, const Features& f, double cell)
+    {
+        cell_ = cell;
+        for (std::size_t e = 0; e < f.edges.size(); ++e)
+        {
+            if (!f.is_feature(e) || f.curve_of_edge.empty() || f.curve_of_edge[e] == invalid_id)
+                continue;
+            const auto& ed = f.edges.edges[e];
+            const auto id = static_cast<std::uint32_t>(seg_.size());
+            seg_.push_back({P[ed.v0], P[ed.v1], f.curve_of_edge[e]});
+            // Cells of points every half cell along the segment: a query looks one cell
+            // around its point, so any segment point within half a cell is found.
+            const double len = glm::length(P[ed.v1] - P[ed.v0]);
+            const int n = 1 + static_cast<int>(std::ceil(2.0 * len / cell_));
+            std::uint64_t last = ~0ull;
+            for (int i = 0; i <= n; ++i)
+            {
+                const Vec3 x = P[ed.v0] + (P[ed.v1] - P[ed.v0]) * (static_cast<double>(i) / n);
+                const std::uint64_t k = key(x);
+                if (k != last)
+                {
+                    auto& c = cells_[k];
+                    if (c.empty() || c.back() != id)
+                        c.push_back(id);
+                }
+                last = k;
+            }
+        }
+    }
+    //! Closest point to q on curve `curve`, among segments within about half a cell.
+    bool closest(const Vec3& q, std::uint32_t curve, Vec3& out) const
+    {
+        const int cx = coord(q.x), cy = coord(q.y), cz = coord(q.z);
+        double best = 1e300;
+        for (int x = cx - 1; x <= cx + 1; ++x)
+            for (int y = cy - 1; y <= cy + 1; ++y)
+                for (int z = cz - 1; z <= cz + 1; ++z)
+                {
+                    auto it = cells_.find(pack(x, y, z));
+                    if (it == cells_.end())
+                        continue;
+                    for (const std::uint32_t id : it->second)
+                    {
+                        const Seg& sg = seg_[id];
+                        if (sg.curve != curve)
+                            continue;
+                        const Vec3 d = sg.b - sg.a;
+                        const double dd = glm::dot(d, d);
+                        const double t = dd > 0.0 ? std::clamp(glm::dot(q - sg.a, d) / dd, 0.0, 1.0) : 0.0;
+                        const Vec3 c = sg.a + t * d;
+                        const double d2 = glm::dot(c - q, c - q);
+                        if (d2 < best)
+                        {
+                            best = d2;
+                            out = c;
+                        }
+                    }
+                }
+        return best < 1e300;
+    }
+
+private:
+    struct Seg
+    {
+        Vec3 a, b;
+        std::uint32_t curve;
+    };
+    int coord(double x) const { return static_cast<int>(std::floor(x / cell_)); }
+    static std::uint64_t pack(int x, int y, int z)
+    {
+        const auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };
+        return (u(x) << 42) | (u(y) << 21) | u(z);
+    }
+    std::uint64_t key(const Vec3& p) const { return pack(coord(p.x), coord(p.y), coord(p.z)); }
+    double cell_ = 1.0;
+    std::vector<Seg> seg_;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+// How an operation may change the smallest angle of the triangles it touches.
+enum class Rule
+{
+    keep_decent, // not below min(before, 15°): the main rounds
+    improve,     // strictly above before: the clean-up
+    valid_only,  // any (the final rounding)
+};
+
+class Remesher
+{
+public:
+    Remesher(const IndexedSoup& bg, const Features& f, const SizeField& size, const RemeshOptions& o,
+             Progress& progress)
+        : bg_(bg), f_(f), size_(size), opt_(o), progress_(progress)
+    {
+    }
+    void run(RemeshResult& out);
+
+private:
+    // --- mesh access
+    void edge_tris(std::uint32_t a, std::uint32_t b, std::vector<std::uint32_t>& out) const
+    {
+        out.clear();
+        for (const std::uint32_t t : vt_[a])
+        {
+            const Tri& x = T_[t];
+            if (x[0] == b || x[1] == b || x[2] == b)
+                out.push_back(t);
+        }
+    }
+    void ring(std::uint32_t v, std::vector<std::uint32_t>& out) const
+    {
+        out.clear();
+        for (const std::uint32_t t : vt_[v])
+            for (const std::uint32_t w : T_[t])
+                if (w != v)
+                    out.push_back(w);
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+    }
+    bool is_feature(std::uint32_t a, std::uint32_t b) const { return fe_.count(ukey(a, b)) != 0; }
+    double target(std::uint32_t a, std::uint32_t b) const { return 0.5 * (vh_[a] + vh_[b]); }
+    std::pair<Vec3, Vec3> box(const Tri& t) const
+    {
+        const Vec3 &a = P_[t[0]], &b = P_[t[1]], &c = P_[t[2]];
+        return {glm::min(a, glm::min(b, c)), glm::max(a, glm::max(b, c))};
+    }
+    void tri_add(std::uint32_t t)
+    {
+        for (const std::uint32_t v : T_[t])
+            vt_[v].push_back(t);
+        if (grid_on_)
+            grid_.insert(t, box(T_[t]));
+    }
+    void vt_remove(std::uint32_t v, std::uint32_t t)
+    {
+        auto& l = vt_[v];
+        auto it = std::find(l.begin(), l.end(), t);
+        if (it != l.end())
+        {
+            *it = l.back();
+            l.pop_back();
+        }
+    }
+    void grid_update(std::uint32_t t)
+    {
+        if (!grid_on_)
+            return;
+        grid_.remove(t);
+        if (talive_[t])
+            grid_.insert(t, box(T_[t]));
+    }
+
+    // --- checks
+    // The new triangles (ids in `ids`, corners in `tris`; ids of removed triangles in
+    // `removed`) cross no other triangle and no other new one.
+    bool crossing_free(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
+                       const std::vector<std::uint32_t>& removed);
+    // Not degenerate, normal turned by at most the limit against \p old (same index), and
+    // the smallest angle as the rule asks against \p before_min.
+    bool shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& old_normals, double before_min,
+                   Rule rule, double* after_min = nullptr) const;
+
+    // --- operations
+    bool split(std::uint32_t a, std::uint32_t b);
+    bool collapse(std::uint32_t a, std::uint32_t b, Rule rule);
+    bool flip(std::uint32_t a, std::uint32_t b, Rule rule);
+    bool move(std::uint32_t v, const Vec3& q, Rule rule, double new_h);
+    bool smooth_vertex(std::uint32_t v, Rule rule);
+    bool slide_vertex(std::uint32_t v, Rule rule);
+
+    // --- passes
+    void collect_edges(std::vector<std::uint64_t>& edges) const;
+    std::size_t split_pass();
+    std::size_t collapse_pass();
+    std::size_t flip_pass(Rule rule);
+    std::size_t smooth_pass(Rule rule);
+    std::size_t cleanup_pass();
+    std::size_t round_pass();
+    void build_grid();
+    void finish(RemeshResult& out);
+
+    const IndexedSoup& bg_;
+    const Features& f_;
+    const SizeField& size_;
+    const RemeshOptions& opt_;
+    Progress& progress_;
+
+    std::vector<Vec3> P_;
+    std::vector<Tri> T_;
+    std::vector<char> talive_;
+    std::vector<std::uint32_t> tpatch_;
+    std::vector<std::vector<std::uint32_t>> vt_;
+    std::vector<std::uint8_t> kind_;
+    std::vector<double> vh_;
+    std::unordered_map<std::uint64_t, std::uint32_t> fe_; // feature edge -> curve id
+    detail::TriangleBvh bvh_;
+    TriGrid grid_;
+    SegmentGrid curves_;
+    double curve_cell_ = 1.0;
+    bool grid_on_ = false;
+    std::vector<std::uint32_t> seen_, excl_;
+    std::uint32_t stamp_ = 0;
+    double max_dev_ = 0.0, cos_turn_ = 0.0;
+    double sec_[4] = {0, 0, 0, 0};
+    std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
+};
+
+bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
+                             const std::vector<std::uint32_t>& removed)
+{
+    if (seen_.size() < T_.size())
+    {
+        seen_.resize(T_.size() + 1024, 0);
+        excl_.resize(T_.size() + 1024, 0);
+    }
+    const std::uint32_t ex = ++stamp_;
+    for (const std::uint32_t t : ids)
+        excl_[t] = ex;
+    for (const std::uint32_t t : removed)
+        excl_[t] = ex;
+    // One query over the union of the new triangles' boxes; each candidate is then tested
+    // against the new triangles whose own box it meets.
+    std::array<std::pair<Vec3, Vec3>, 32> boxes_small;
+    std::vector<std::pair<Vec3, Vec3>> boxes_big;
+    std::pair<Vec3, Vec3>* boxes = boxes_small.data();
+    if (tris.size() > boxes_small.size())
+    {
+        boxes_big.resize(tris.size());
+        boxes = boxes_big.data();
+    }
+    Vec3 ulo(1e300), uhi(-1e300);
+    for (std::size_t i = 0; i < tris.size(); ++i)
+    {
+        boxes[i] = box(tris[i]);
+        ulo = glm::min(ulo, boxes[i].first);
+        uhi = glm::max(uhi, boxes[i].second);
+    }
+    const std::uint32_t s = ++stamp_;
+    bool hit = false;
+    auto test = [&](std::uint32_t g)
+    {
+        if (hit || excl_[g] == ex || seen_[g] == s || !talive_[g])
+            return;
+        seen_[g] = s;
+        const auto [glo, ghi] = box(T_[g]);
+        if (glo.x > uhi.x || glo.y > uhi.y || glo.z > uhi.z || ghi.x < ulo.x || ghi.y < ulo.y || ghi.z < ulo.z)
+            return;
+        for (std::size_t i = 0; i < tris.size() && !hit; ++i)
+        {
+            const auto& [lo, hi] = boxes[i];
+            if (glo.x > hi.x || glo.y > hi.y || glo.z > hi.z || ghi.x < lo.x || ghi.y < lo.y || ghi.z < lo.z)
+                continue;
+            if (intersect::triangles_cross(P_, tris[i], T_[g]))
+                hit = true;
+        }
+    };
+    if (!grid_on_ || !grid_.query(ulo, uhi, test))
+    {
+        ++exhaustive_;
+        for (std::uint32_t g = 0; g < T_.size() && !hit; ++g)
+            test(g);
+    }
+    if (hit)
+    {
+        ++refused_;
+        return false;
+    }
+    for (std::size_t i = 0; i < tris.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+            if (intersect::triangles_cross(P_, tris[i], tris[j]))
+            {
+                ++refused_;
+                return false;
+            }
+    return true;
+}
+
+bool Remesher::shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& old_normals, double before_min,
+                         Rule rule, double* after_min) const
+{
+    double mn = 180.0;
+    for (std::size_t i = 0; i < tris.size(); ++i)
+    {
+        const Tri& t = tris[i];
+        const Vec3 n = tri_normal(P_[t[0]], P_[t[1]], P_[t[2]]);
+        const double ln = glm::length(n), lo = glm::length(old_normals[i]);
+        if (!(ln > 0.0) || !(lo > 0.0))
+            return false;
+        const double c = glm::dot(n, old_normals[i]) / (ln * lo);
+        if (c < (rule == Rule::valid_only ? 0.5 : cos_turn_))
+            return false;
+        mn = std::min(mn, min_angle(P_[t[0]], P_[t[1]], P_[t[2]]));
+        // Exact collinearity only where the double normal is too small to be sure.
+        const double l2 = std::max({glm::dot(P_[t[1]] - P_[t[0]], P_[t[1]] - P_[t[0]]),
+                                    glm::dot(P_[t[2]] - P_[t[1]], P_[t[2]] - P_[t[1]]),
+                                    glm::dot(P_[t[0]] - P_[t[2]], P_[t[0]] - P_[t[2]])});
+        if (ln * ln <= 1e-20 * l2 * l2 && intersect::degenerate(P_, t))
+            return false;
+    }
+    if (after_min)
+        *after_min = mn;
+    switch (rule)
+    {
+    case Rule::keep_decent:
+        return mn >= std::min(before_min, 15.0);
+    case Rule::improve:
+        return mn > before_min + 1e-6;
+    case Rule::valid_only:
+        return mn > 0.0;
+    }
+    return false;
+}
+
+bool Remesher::split(std::uint32_t a, std::uint32_t b)
+{
+    std::vector<std::uint32_t> e;
+    edge_tris(a, b, e);
+    if (e.empty() || e.size() > 2)
+        return false;
+    Vec3 m;
+    const bool exact = exact_midpoint(P_[a], P_[b], m);
+    if (!exact)
+        m = 0.5 * (P_[a] + P_[b]);
+    const std::uint32_t n = static_cast<std::uint32_t>(P_.size());
+    P_.push_back(m);
+    vt_.emplace_back();
+    const bool feat = is_feature(a, b);
+    kind_.push_back(feat ? 1 : 0);
+    vh_.push_back(0.5 * (vh_[a] + vh_[b]));
+    std::vector<Tri> halves;
+    for (const std::uint32_t t : e)
+    {
+        const Tri x = T_[t];
+        int k = 0;
+        while (!((x[k] == a && x[(k + 1) % 3] == b) || (x[k] == b && x[(k + 1) % 3] == a)))
+            ++k;
+        const std::uint32_t p = x[k], q = x[(k + 1) % 3], c = x[(k + 2) % 3];
+        halves.push_back({p, n, c});
+        halves.push_back({n, q, c});
+    }
+    if (!exact)
+    {
+        // Off the segment by rounding: the halves must not cross anything.
+        bool ok = true;
+        for (const Tri& t : halves)
+            ok = ok && !intersect::degenerate(P_, t);
+        if (!ok || !crossing_free(e, halves, {}))
+        {
+            P_.pop_back();
+            vt_.pop_back();
+            kind_.pop_back();
+            vh_.pop_back();
+            return false;
+        }
+    }
+    for (std::size_t i = 0; i < e.size(); ++i)
+    {
+        const std::uint32_t t = e[i];
+        const Tri x = T_[t];
+        for (const std::uint32_t v : x)
+            vt_remove(v, t);
+        T_[t] = halves[2 * i];
+        for (const std::uint32_t v : T_[t])
+            vt_[v].push_back(t);
+        grid_update(t);
+        const std::uint32_t u = static_cast<std::uint32_t>(T_.size());
+        T_.push_back(halves[2 * i + 1]);
+        talive_.push_back(1);
+        tpatch_.push_back(tpatch_[t]);
+        tri_add(u);
+    }
+    if (feat)
+    {
+        const std::uint32_t curve = fe_[ukey(a, b)];
+        fe_.erase(ukey(a, b));
+        fe_[ukey(a, n)] = curve;
+        fe_[ukey(n, b)] = curve;
+    }
+    ++splits_;
+    return true;
+}
+
+bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
+{
+    // a disappears into b.
+    if (kind_[a] == 2)
+        return false;
+    const bool feat = is_feature(a, b);
+    if (kind_[a] == 1)
+    {
+        if (!feat)
+            return false;
+        std::vector<std::uint32_t> r;
+        ring(a, r);
+        int nf = 0;
+        for (const std::uint32_t w : r)
+            nf += is_feature(a, w) ? 1 : 0;
+        if (nf != 2)
+            return false;
+    }
+    else if (feat)
+        return false;
+    std::vector<std::uint32_t> e;
+    edge_tris(a, b, e);
+    if (e.size() != 2 && !(e.size() == 1 && feat))
+        return false;
+    std::vector<std::uint32_t> ra, rb;
+    ring(a, ra);
+    ring(b, rb);
+    std::vector<std::uint32_t> common;
+    std::set_intersection(ra.begin(), ra.end(), rb.begin(), rb.end(), std::back_inserter(common));
+    if (common.size() != e.size())
+        return false; // link condition
+    std::vector<std::uint32_t> tmp;
+    for (const std::uint32_t c : common)
+    {
+        ring(c, tmp);
+        if (tmp.size() <= 3)
+            return false;
+    }
+    if (ra.size() < 3 || rb.size() < 3 || ra.size() + rb.size() <= 8)
+        return false; // a tetrahedron or a tiny closed piece
+    const double limit = opt_.split_ratio;
+    std::vector<Tri> tris;
+    std::vector<std::uint32_t> ids;
+    std::vector<Vec3> oldn;
+    double before = 180.0;
+    for (const std::uint32_t t : vt_[a])
+    {
+        const Tri& x = T_[t];
+        before = std::min(before, min_angle(P_[x[0]], P_[x[1]], P_[x[2]]));
+        if (std::find(e.begin(), e.end(), t) != e.end())
+            continue;
+        Tri y = x;
+        for (std::uint32_t& v : y)
+            if (v == a)
+                v = b;
+        tris.push_back(y);
+        ids.push_back(t);
+        oldn.push_back(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
+    }
+    for (const std::uint32_t w : ra)
+        if (w != b && glm::length(P_[w] - P_[b]) > (rule == Rule::improve ? 1.5 * limit : limit) * target(w, b))
+            return false;
+    if (!shapes_ok(tris, oldn, before, rule))
+        return false;
+    // The surface may move by at most max_dev_: a's distance to the new fan.
+    double d2 = 1e300;
+    for (const Tri& t : tris)
+    {
+        double u, v, w;
+        const Vec3 q = detail::closest_on_triangle(P_[a], P_[t[0]], P_[t[1]], P_[t[2]], u, v, w);
+        d2 = std::min(d2, glm::dot(q - P_[a], q - P_[a]));
+    }
+    if (d2 > max_dev_ * max_dev_)
+        return false;
+    if (!crossing_free(ids, tris, e))
+        return false;
+    // Apply.
+    for (const std::uint32_t t : e)
+    {
+        for (const std::uint32_t v : T_[t])
+            if (v != a)
+                vt_remove(v, t);
+        talive_[t] = 0;
+        if (grid_on_)
+            grid_.remove(t);
+    }
+    for (std::size_t i = 0; i < ids.size(); ++i)
+    {
+        T_[ids[i]] = tris[i];
+        vt_[b].push_back(ids[i]);
+        grid_update(ids[i]);
+    }
+    vt_[a].clear();
+    for (const std::uint32_t w : ra)
+    {
+        auto it = fe_.find(ukey(a, w));
+        if (it == fe_.end())
+            continue;
+        const std::uint32_t curve = it->second;
+        fe_.erase(it);
+        if (w != b)
+            fe_[ukey(b, w)] = curve;
+    }
+    ++collapses_;
+    return true;
+}
+
+bool Remesher::flip(std::uint32_t a, std::uint32_t b, Rule rule)
+{
+    if (is_feature(a, b))
+        return false;
+    std::vector<std::uint32_t> e;
+    edge_tris(a, b, e);
+    if (e.size() != 2 || tpatch_[e[0]] != tpatch_[e[1]])
+        return false;
+    // Orient: t0 = (a, b, c), t1 = (b, a, d).
+    std::uint32_t t0 = e[0], t1 = e[1];
+    auto opposite = [&](std::uint32_t t, std::uint32_t x, std::uint32_t y, bool& forward)
+    {
+        const Tri& tr = T_[t];
+        for (int k = 0; k < 3; ++k)
+            if (tr[k] != x && tr[k] != y)
+            {
+                forward = tr[(k + 1) % 3] == x;
+                return tr[k];
+            }
+        return invalid_id;
+    };
+    bool f0 = false, f1 = false;
+    std::uint32_t c = opposite(t0, a, b, f0);
+    std::uint32_t d = opposite(t1, a, b, f1);
+    if (f0 == f1)
+        return false; // inconsistent orientation
+    if (!f0)
+    {
+        std::swap(t0, t1);
+        std::swap(c, d);
+    }
+    // (c, a, b) with c->a->b rotated is (a, b, c): t0 holds a->b.
+    if (c == d)
+        return false;
+    std::vector<std::uint32_t> rc;
+    ring(c, rc);
+    if (std::binary_search(rc.begin(), rc.end(), d))
+        return false;
+    if (vt_[a].size() <= 3 || vt_[b].size() <= 3)
+        return false;
+    const Vec3 &pa = P_[a], &pb = P_[b], &pc = P_[c], &pd = P_[d];
+    const double before = std::min(min_angle(pa, pb, pc), min_angle(pb, pa, pd));
+    const std::vector<Tri> tris = {Tri{c, a, d}, Tri{d, b, c}};
+    const Vec3 n0 = tri_normal(pa, pb, pc), n1 = tri_normal(pb, pa, pd);
+    const Vec3 avg = glm::normalize(n0) + glm::normalize(n1);
+    const std::vector<Vec3> oldn = {avg, avg};
+    double after = 0.0;
+    if (!shapes_ok(tris, oldn, before, rule == Rule::keep_decent ? Rule::improve : rule, &after))
+        return false;
+    // The old and the new diagonal are at most max_dev_ apart (the flip's tetrahedron).
+    {
+        double u, v, w;
+        const Vec3 mid = 0.5 * (pc + pd);
+        const Vec3 q0 = detail::closest_on_triangle(mid, pa, pb, pc, u, v, w);
+        const Vec3 q1 = detail::closest_on_triangle(mid, pb, pa, pd, u, v, w);
+        const double dd = std::min(glm::length(q0 - mid), glm::length(q1 - mid));
+        if (dd > max_dev_)
+            return false;
+    }
+    // Not sharper between the new pair than between the old one (or 20°).
+    {
+        const Vec3 m0 = glm::normalize(tri_normal(pc, pa, pd)), m1 = glm::normalize(tri_normal(pd, pb, pc));
+        const double cold = glm::dot(glm::normalize(n0), glm::normalize(n1));
+        if (glm::dot(m0, m1) < std::min(cold, std::cos(20.0 * kDeg)))
+            return false;
+    }
+    const std::vector<std::uint32_t> ids = {t0, t1}, none;
+    if (!crossing_free(ids, tris, none))
+        return false;
+    T_[t0] = tris[0];
+    T_[t1] = tris[1];
+    vt_remove(a, t1);
+    vt_remove(b, t0);
+    vt_[c].push_back(t1);
+    vt_[d].push_back(t0);
+    grid_update(t0);
+    grid_update(t1);
+    ++flips_;
+    return true;
+}
+
+bool Remesher::move(std::uint32_t v, const Vec3& q, Rule rule, double new_h)
+{
+    const Vec3 old = P_[v];
+    if (q == old)
+        return false;
+    std::vector<Tri> tris;
+    std::vector<Vec3> oldn;
+    std::vector<std::uint32_t> ids;
+    double before = 180.0;
+    for (const std::uint32_t t : vt_[v])
+    {
+        const Tri& x = T_[t];
+        tris.push_back(x);
+        ids.push_back(t);
+        oldn.push_back(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
+        before = std::min(before, min_angle(P_[x[0]], P_[x[1]], P_[x[2]]));
+    }
+    P_[v] = q;
+    const std::vector<std::uint32_t> none;
+    if (!shapes_ok(tris, oldn, before, rule) || !crossing_free(ids, tris, none))
+    {
+        P_[v] = old;
+        return false;
+    }
+    for (const std::uint32_t t : ids)
+        grid_update(t);
+    if (new_h > 0.0)
+        vh_[v] = new_h;
+    ++moves_;
+    return true;
+}
+
+bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
+{
+    // A curve node: towards the middle of its two curve neighbours, projected on its curve.
+    std::vector<std::uint32_t> r;
+    ring(v, r);
+    std::uint32_t nb[2] = {invalid_id, invalid_id}, curve = invalid_id;
+    int n = 0;
+    for (const std::uint32_t w : r)
+    {
+        auto it = fe_.find(ukey(v, w));
+        if (it == fe_.end())
+            continue;
+        if (n < 2)
+            nb[n] = w;
+        ++n;
+        if (curve == invalid_id)
+            curve = it->second;
+        else if (curve != it->second)
+            return false;
+    }
+    if (n != 2 || curve == invalid_id)
+        return false;
+    const Vec3 p = P_[v];
+    const Vec3 mid = 0.5 * (P_[nb[0]] + P_[nb[1]]);
+    if (glm::length(mid - p) > 0.45 * curve_cell_)
+        return false; // beyond what the segment grid finds reliably
+    Vec3 q;
+    if (!curves_.closest(mid, curve, q))
+        return false;
+    if (opt_.round_to_float)
+        q = to_float(q);
+    if (rule == Rule::keep_decent && glm::length(q - p) < 0.02 * vh_[v])
+        return false;
+    return move(v, q, rule, 0.0);
+}
+
+bool Remesher::smooth_vertex(std::uint32_t v, Rule rule)
+{
+    if (kind_[v] == 1)
+        return slide_vertex(v, rule);
+    if (kind_[v] != 0 || vt_[v].size() < 3)
+        return false;
+    // Area-weighted centroid of the fan, moved in the tangent plane only.
+    Vec3 c(0.0), n(0.0);
+    double area = 0.0;
+    for (const std::uint32_t t : vt_[v])
+    {
+        const Tri& x = T_[t];
+        const Vec3 nn = tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]);
+        const double ar = glm::length(nn);
+        n += nn;
+        c += ar * (P_[x[0]] + P_[x[1]] + P_[x[2]]) / 3.0;
+        area += ar;
+    }
+    if (!(area > 0.0) || !(glm::length(n) > 0.0))
+        return false;
+    c /= area;
+    n = glm::normalize(n);
+    const Vec3 p = P_[v];
+    Vec3 q = c - glm::dot(c - p, n) * n;
+    const detail::ClosestHit hit = bvh_.closest(q);
+    if (hit.facet == invalid_id || f_.patch_of_facet[hit.facet] != tpatch_[vt_[v][0]])
+        return false;
+    q = hit.point;
+    if (opt_.round_to_float)
+        q = to_float(q);
+    // Settled vertices are left alone (most of them after a few rounds: saves the checks).
+    if (rule == Rule::keep_decent && glm::length(q - p) < 0.02 * vh_[v])
+        return false;
+    const double h = size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w);
+    return move(v, q, rule, h);
+}
+
+void Remesher::collect_edges(std::vector<std::uint64_t>& edges) const
+{
+    edges.clear();
+    for (std::uint32_t t = 0; t < T_.size(); ++t)
+        if (talive_[t])
+            for (int k = 0; k < 3; ++k)
+            {
+                const std::uint32_t a = T_[t][k], b = T_[t][(k + 1) % 3];
+                edges.push_back(ukey(a, b));
+            }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+}
+
+std::size_t Remesher::split_pass()
+{
+    std::size_t total = 0;
+    std::vector<std::uint64_t> edges;
+    for (int sweep = 0; sweep < 40; ++sweep)
+    {
+        progress_.throw_if_stopped();
+        collect_edges(edges);
+        std::size_t n = 0;
+        for (const std::uint64_t k : edges)
+        {
+            const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+            if (glm::length(P_[a] - P_[b]) > opt_.split_ratio * target(a, b) && split(a, b))
+                ++n;
+        }
+        total += n;
+        if (n == 0)
+            break;
+    }
+    return total;
+}
+
+std::size_t Remesher::collapse_pass()
+{
+    std::size_t total = 0;
+    std::vector<std::uint64_t> edges;
+    for (int sweep = 0; sweep < 4; ++sweep)
+    {
+        progress_.throw_if_stopped();
+        collect_edges(edges);
+        std::size_t n = 0;
+        std::vector<std::uint32_t> e;
+        for (const std::uint64_t k : edges)
+        {
+            const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+            if (vt_[a].empty() || vt_[b].empty())
+                continue;
+            if (glm::length(P_[a] - P_[b]) >= opt_.collapse_ratio * target(a, b))
+                continue;
+            edge_tris(a, b, e);
+            if (e.empty())
+                continue;
+            // Remove the vertex of lower kind (an interior one before a curve node).
+            const bool ab_first = kind_[a] <= kind_[b];
+            if (ab_first ? (collapse(a, b, Rule::keep_decent) || collapse(b, a, Rule::keep_decent))
+                         : (collapse(b, a, Rule::keep_decent) || collapse(a, b, Rule::keep_decent)))
+                ++n;
+        }
+        total += n;
+        if (n == 0)
+            break;
+    }
+    return total;
+}
+
+std::size_t Remesher::flip_pass(Rule rule)
+{
+    std::size_t total = 0;
+    std::vector<std::uint64_t> edges;
+    for (int sweep = 0; sweep < 3; ++sweep)
+    {
+        progress_.throw_if_stopped();
+        collect_edges(edges);
+        std::size_t n = 0;
+        for (const std::uint64_t k : edges)
+        {
+            const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+            if (flip(a, b, rule))
+                ++n;
+        }
+        total += n;
+        if (n == 0)
+            break;
+    }
+    return total;
+}
+
+std::size_t Remesher::smooth_pass(Rule rule)
+{
+    progress_.throw_if_stopped();
+    std::size_t n = 0;
+    for (std::uint32_t v = 0; v < P_.size(); ++v)
+        if (!vt_[v].empty() && smooth_vertex(v, rule))
+            ++n;
+    return n;
+}
+
+std::size_t Remesher::cleanup_pass()
+{
+    progress_.throw_if_stopped();
+    std::size_t n = 0;
+    const std::size_t count = T_.size();
+    for (std::uint32_t t = 0; t < count; ++t)
+    {
+        if (!talive_[t])
+            continue;
+        const Tri x = T_[t];
+        if (min_angle(P_[x[0]], P_[x[1]], P_[x[2]]) >= 30.0)
+            continue;
+        // Shortest and longest edge of the triangle.
+        int ks = 0, kl = 0;
+        double ls = 1e300, ll = -1.0;
+        for (int k = 0; k < 3; ++k)
+        {
+            const double l = glm::length(P_[x[k]] - P_[x[(k + 1) % 3]]);
+            if (l < ls)
+            {
+                ls = l;
+                ks = k;
+            }
+            if (l > ll)
+            {
+                ll = l;
+                kl = k;
+            }
+        }
+        if (flip(x[kl], x[(kl + 1) % 3], Rule::improve))
+        {
+            ++n;
+            continue;
+        }
+        const std::uint32_t a = x[ks], b = x[(ks + 1) % 3];
+        if (ls < 0.5 * ll && (collapse(a, b, Rule::improve) || collapse(b, a, Rule::improve)))
+        {
+            ++n;
+            continue;
+        }
+        for (const std::uint32_t v : x)
+            if (!vt_[v].empty() && smooth_vertex(v, Rule::improve))
+            {
+                ++n;
+                break;
+            }
+    }
+    return n;
+}
+
+std::size_t Remesher::round_pass()
+{
+    std::size_t left = 0;
+    for (std::uint32_t v = 0; v < P_.size(); ++v)
+    {
+        if (vt_[v].empty() || is_float(P_[v]))
+            continue;
+        if (!move(v, to_float(P_[v]), Rule::valid_only, 0.0))
+            ++left;
+    }
+    return left;
+}
+
+void Remesher::build_grid()
+{
+    double len = 0.0;
+    std::size_t ne = 0;
+    Box3 bb;
+    for (std::uint32_t t = 0; t < T_.size(); ++t)
+        if (talive_[t])
+            for (int k = 0; k < 3; ++k)
+            {
+                len += glm::length(P_[T_[t][k]] - P_[T_[t][(k + 1) % 3]]);
+                ++ne;
+                bb.add(P_[T_[t][k]]);
+            }
+    const double cell = ne ? 1.5 * len / static_cast<double>(ne) : 1.0;
+    grid_.reset(cell > 0.0 ? cell : 1.0, bb.min, T_.size());
+    grid_on_ = true;
+    for (std::uint32_t t = 0; t < T_.size(); ++t)
+        if (talive_[t])
+            grid_.insert(t, box(T_[t]));
+}
+
+void Remesher::run(RemeshResult& out)
+{
+    const auto t_all = Clock::now();
+    const std::size_t nv = bg_.vertex_count();
+    P_ = bg_.positions;
+    T_ = bg_.triangles;
+    talive_.assign(T_.size(), 1);
+    tpatch_ = f_.patch_of_facet;
+    vt_.assign(nv, {});
+    for (std::uint32_t t = 0; t < T_.size(); ++t)
+        for (const std::uint32_t v : T_[t])
+            vt_[v].push_back(t);
+    vh_ = size_.vertex_h;
+    kind_.assign(nv, 0);
+    std::vector<int> nfeat(nv, 0);
+    for (std::size_t e = 0; e < f_.edges.size(); ++e)
+        if (f_.is_feature(e))
+        {
+            const auto& ed = f_.edges.edges[e];
+            fe_[ukey(ed.v0, ed.v1)] = f_.curve_of_edge.empty() ? invalid_id : f_.curve_of_edge[e];
+            ++nfeat[ed.v0];
+            ++nfeat[ed.v1];
+        }
+    for (std::size_t v = 0; v < nv; ++v)
+        if ((!f_.corner.empty() && f_.corner[v]) || (nfeat[v] > 0 && nfeat[v] != 2))
+            kind_[v] = 2;
+        else if (nfeat[v] == 2)
+            kind_[v] = 1;
+    const Box3 bb = bounding_box(bg_.positions);
+    max_dev_ = opt_.max_deviation * bb.diagonal();
+    cos_turn_ = std::cos(opt_.max_normal_turn_degrees * kDeg);
+    bvh_.build(bg_.positions, bg_.triangles);
+    curve_cell_ = size_.h_max > 0.0 ? size_.h_max : (size_.h > 0.0 ? size_.h : bb.diagonal() / 40.0);
+    curves_.build(bg_.positions, f_, curve_cell_);
+
+    const int iterations = std::max(0, opt_.iterations);
+    progress_.begin_phase("remesh", static_cast<std::uint64_t>(iterations + opt_.cleanup_passes + 1));
+    auto t = Clock::now();
+    // The grid twice: over the background for the first splits (a split off its segment is
+    // checked), then at the split mesh's edge length.
+    build_grid();
+    split_pass();
+    build_grid();
+    out.report.set_count("seconds_first_split", since(t));
+    t = Clock::now();
+    for (int it = 0; it < iterations; ++it)
+    {
+        auto tp = Clock::now();
+        split_pass();
+        sec_[0] += since(tp);
+        tp = Clock::now();
+        collapse_pass();
+        sec_[1] += since(tp);
+        tp = Clock::now();
+        flip_pass(Rule::keep_decent);
+        sec_[2] += since(tp);
+        tp = Clock::now();
+        for (int s = 0; s < opt_.smoothing_steps; ++s)
+            smooth_pass(Rule::keep_decent);
+        sec_[3] += since(tp);
+        progress_.advance(1);
+    }
+    out.report.set_count("seconds_rounds", since(t));
+    out.report.set_count("seconds_splits", sec_[0]);
+    out.report.set_count("seconds_collapses", sec_[1]);
+    out.report.set_count("seconds_flips", sec_[2]);
+    out.report.set_count("seconds_smoothing", sec_[3]);
+    t = Clock::now();
+    for (int it = 0; it < opt_.cleanup_passes; ++it)
+    {
+        const std::size_t n = cleanup_pass() + flip_pass(Rule::improve);
+        progress_.advance(1);
+        if (n == 0)
+            break;
+    }
+    out.report.set_count("seconds_cleanup", since(t));
+    std::size_t kept_double = 0;
+    if (opt_.round_to_float)
+        kept_double = round_pass();
+    out.report.set_count("kept_double", static_cast<double>(kept_double));
+    finish(out);
+    out.report.seconds = since(t_all);
+    if (std::getenv("SURFMEND_MESHER_TRACE"))
+    {
+        std::size_t bad[3] = {0, 0, 0};
+        for (std::uint32_t f = 0; f < T_.size(); ++f)
+            if (talive_[f] && min_angle(P_[T_[f][0]], P_[T_[f][1]], P_[T_[f][2]]) < 30.0)
+                ++bad[std::max({kind_[T_[f][0]], kind_[T_[f][1]], kind_[T_[f][2]]})];
+        std::fprintf(stderr, "remesh below 30 by highest vertex kind: %zu %zu %zu\n", bad[0], bad[1], bad[2]);
+        int shown = 0;
+        for (std::uint32_t f = 0; f < T_.size() && shown < 12; ++f)
+        {
+            const Tri& x = T_[f];
+            if (!talive_[f] || min_angle(P_[x[0]], P_[x[1]], P_[x[2]]) >= 15.0)
+                continue;
+            ++shown;
+            std::fprintf(stderr, "  bad %u: kinds %d%d%d angle %.1f feat %d%d%d\n", f, kind_[x[0]], kind_[x[1]], kind_[x[2]],
+                         min_angle(P_[x[0]], P_[x[1]], P_[x[2]]), int(is_feature(x[0], x[1])), int(is_feature(x[1], x[2])),
+                         int(is_feature(x[2], x[0])));
+        }
+        for (const auto& [k, v] : out.report.counts)
+            std::fprintf(stderr, "remesh %s: %g\n", k.c_str(), v);
+    }
+    out.report.set_count("seconds", out.report.seconds);
+    out.report.set_count("triangles_per_second",
+                         out.report.seconds > 0 ? static_cast<double>(out.surface.facet_count()) / out.report.seconds
+                                                : 0.0);
+}
+
+void Remesher::finish(RemeshResult& out)
+{
+    std::vector<std::uint32_t> remap(P_.size(), invalid_id);
+    IndexedSoup& s = out.surface;
+    s.part_names = bg_.part_names;
+    for (std::uint32_t t = 0; t < T_.size(); ++t)
+    {
+        if (!talive_[t])
+            continue;
+        Tri y = T_[t];
+        for (std::uint32_t& v : y)
+        {
+            if (remap[v] == invalid_id)
+            {
+                remap[v] = static_cast<std::uint32_t>(s.positions.size());
+                s.positions.push_back(P_[v]);
+                out.vertex_kind.push_back(kind_[v]);
+                out.vertex_h.push_back(vh_[v]);
+            }
+            v = remap[v];
+        }
+        s.triangles.push_back(y);
+        out.patch_of_facet.push_back(tpatch_[t]);
+        const Vec3 c = (P_[T_[t][0]] + P_[T_[t][1]] + P_[T_[t][2]]) / 3.0;
+        const detail::ClosestHit hit = bvh_.closest(c);
+        const std::uint32_t src = hit.facet == invalid_id ? 0u : hit.facet;
+        s.source_facet.push_back(bg_.source_of(src));
+        s.part.push_back(bg_.part_of(src));
+    }
+    for (const auto& [k, curve] : fe_)
+    {
+        const std::uint32_t a = remap[static_cast<std::uint32_t>(k >> 32)];
+        const std::uint32_t b = remap[static_cast<std::uint32_t>(k & 0xffffffffu)];
+        if (a != invalid_id && b != invalid_id)
+            out.feature_edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+    std::sort(out.feature_edges.begin(), out.feature_edges.end());
+
+    // The final exact check: crossing pairs, edges not shared by two triangles, folds.
+    const auto t = Clock::now();
+    const auto pairs = intersect::self_intersections(s.positions, s.triangles);
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
+    for (std::uint32_t f = 0; f < s.triangles.size(); ++f)
+        for (int k = 0; k < 3; ++k)
+            uses.push_back({ukey(s.triangles[f][k], s.triangles[f][(k + 1) % 3]), f});
+    std::sort(uses.begin(), uses.end());
+    std::size_t not_two = 0, folds = 0;
+    const double cfold = std::cos(1.0 * kDeg);
+    for (std::size_t i = 0; i < uses.size();)
+    {
+        std::size_t j = i + 1;
+        while (j < uses.size() && uses[j].first == uses[i].first)
+            ++j;
+        if (j - i != 2)
+            ++not_two;
+        else
+        {
+            const Tri& a = s.triangles[uses[i].second];
+            const Tri& b = s.triangles[uses[i + 1].second];
+            const Vec3 na = tri_normal(s.positions[a[0]], s.positions[a[1]], s.positions[a[2]]);
+            const Vec3 nb = tri_normal(s.positions[b[0]], s.positions[b[1]], s.positions[b[2]]);
+            const double la = glm::length(na), lb = glm::length(nb);
+            if (la > 0.0 && lb > 0.0 && glm::dot(na, nb) < -cfold * la * lb)
+                ++folds;
+        }
+        i = j;
+    }
+    ElementSet crossing{"self_intersecting", ElementType::Facet,
+                        "facets of crossing pairs (none when the background is clean)", {}, {}};
+    for (const auto& [a, b] : pairs)
+    {
+        crossing.ids.push_back(a);
+        crossing.ids.push_back(b);
+    }
+    std::sort(crossing.ids.begin(), crossing.ids.end());
+    crossing.ids.erase(std::unique(crossing.ids.begin(), crossing.ids.end()), crossing.ids.end());
+    ElementSet low{"min_angle_below_30", ElementType::Facet, "triangles with a smallest angle below 30°", {}, {}};
+    for (std::uint32_t f = 0; f < s.triangles.size(); ++f)
+    {
+        const Tri& x = s.triangles[f];
+        if (min_angle(s.positions[x[0]], s.positions[x[1]], s.positions[x[2]]) < 30.0)
+            low.ids.push_back(f);
+    }
+    out.report.set_count("triangles", static_cast<double>(s.triangles.size()));
+    out.report.set_count("vertices", static_cast<double>(s.positions.size()));
+    out.report.set_count("splits", static_cast<double>(splits_));
+    out.report.set_count("collapses", static_cast<double>(collapses_));
+    out.report.set_count("flips", static_cast<double>(flips_));
+    out.report.set_count("moves", static_cast<double>(moves_));
+    out.report.set_count("refused_crossing", static_cast<double>(refused_));
+    out.report.set_count("exhaustive_queries", static_cast<double>(exhaustive_));
+    out.report.set_count("crossing_pairs", static_cast<double>(pairs.size()));
+    out.report.set_count("not_two_edges", static_cast<double>(not_two));
+    out.report.set_count("folds", static_cast<double>(folds));
+    out.report.set_count("min_angle_below_30", static_cast<double>(low.ids.size()));
+    out.report.set_count("seconds_check", since(t));
+    out.report.flagged.push_back(std::move(crossing));
+    out.report.flagged.push_back(std::move(low));
+}
+
+} // namespace
+
+RemeshResult remesh_surface(const IndexedSoup& background, const Features& features, const SizeField& size,
+                            const RemeshOptions& options, Progress& progress)
+{
+    for (const Tri& t : background.triangles)
+        for (const std::uint32_t v : t)
+            if (v >= background.positions.size())
+                throw InvalidInput("remesh_surface: a triangle refers to a missing vertex");
+    if (features.patch_of_facet.size() != background.facet_count())
+        throw InvalidInput("remesh_surface: the features do not belong to this surface");
+    if (size.vertex_h.size() != background.vertex_count())
+        throw InvalidInput("remesh_surface: the size field does not belong to this surface");
+    if (!(options.split_ratio > options.collapse_ratio) || !(options.collapse_ratio > 0.0) ||
+        !std::isfinite(options.max_deviation) || !std::isfinite(options.max_normal_turn_degrees))
+        throw InvalidInput("remesh_surface: split_ratio must exceed collapse_ratio > 0; options finite");
+    RemeshResult out;
+    out.report.stage = "remesh";
+    if (background.facet_count() == 0)
+        return out;
+    Remesher r(background, features, size, options, progress);
+    r.run(out);
+    return out;
+}
+
+} // namespace engine
