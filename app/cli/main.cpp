@@ -260,9 +260,13 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
         write_json(m.report_path, j, o.model);
     }
     // An open input gives an open mesh; anything else the mesh did not close is a defect.
+    // The remesh fallback's warning says how the mesh was made, not that it is bad: its result
+    // was checked clean (no crossings, closed where the input is), so it alone is no defect.
+    const std::size_t notices = mesh.report.count("remesh_used") > 0 ? 1 : 0;
     const bool defects = after.nonmanifold_edges > 0 || after.inconsistent_edges > 0 ||
                          after.degenerate_facets > 0 ||
-                         (after.boundary_edges > 0 && before.boundary_edges == 0) || !mesh.report.warnings.empty();
+                         (after.boundary_edges > 0 && before.boundary_edges == 0) ||
+                         mesh.report.warnings.size() > notices || q.self_intersecting_pairs > 0;
     return defects ? exit_defects : exit_ok;
 }
 

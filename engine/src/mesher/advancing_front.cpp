@@ -3947,21 +3947,32 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         {
             t = Clock::now();
             const EdgeDefects bg_edges = edge_defects(bg.positions, bg.triangles, nullptr, kMaxFoldDegrees);
-            const bool bg_clean = bg_edges.not_two == 0 && bg_edges.folds.empty() &&
-                                  intersect::self_intersections(bg.positions, bg.triangles).empty();
-            out.report.set_count("remesh_background_clean", bg_clean ? 1.0 : 0.0);
+            // Folds of the background (a knife edge) are allowed: the result keeps them along
+            // its feature edges, and may have no more than the background elsewhere (a fold
+            // across a smooth edge of the background stays where no operation could undo it).
+            // (remesh_surface checks the background for crossings itself and returns nothing
+            // if it has any.)
+            const bool bg_clean = bg_edges.not_two == 0;
+            out.report.set_count("remesh_background_manifold", bg_clean ? 1.0 : 0.0);
+            out.report.set_count("remesh_background_folds", static_cast<double>(bg_edges.folds.size()));
             if (bg_clean)
             {
                 RemeshOptions ro = options.remesh;
                 ro.round_to_float = options.round_to_float;
+                if (const char* e = std::getenv("SURFMEND_REMESH_TUNE")) // TEMP: it,smooth,cleanup
+                    std::sscanf(e, "%d,%d,%d", &ro.iterations, &ro.smoothing_steps, &ro.cleanup_passes);
                 RemeshResult r = remesh_surface(bg, out.features, out.size, ro, progress);
                 const bool clean = r.report.count("crossing_pairs", 1) == 0 && r.report.count("not_two_edges", 1) == 0 &&
-                                   r.report.count("folds", 1) == 0 && r.surface.facet_count() > 0;
+                                   r.report.count("folds_off_features", 1) <= static_cast<double>(bg_edges.folds.size()) &&
+                                   r.surface.facet_count() > 0;
                 out.report.set_count("remesh_seconds", since(t));
                 out.report.set_count("remesh_triangles", static_cast<double>(r.surface.facet_count()));
                 out.report.set_count("remesh_crossing_pairs", r.report.count("crossing_pairs"));
                 out.report.set_count("remesh_kept_double", r.report.count("kept_double"));
                 out.report.set_count("remesh_refused_crossing", r.report.count("refused_crossing"));
+                out.report.set_count("remesh_folds", r.report.count("folds"));
+                out.report.set_count("remesh_folds_off_features", r.report.count("folds_off_features"));
+                out.report.set_count("remesh_background_crossing_pairs", r.report.count("background_crossing_pairs"));
                 if (clean)
                 {
                     char buf[200];

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <iterator>
 #include <limits>
+#include <string>
 #include <unordered_map>
 
 #include "engine/core/error.h"
@@ -77,6 +78,39 @@ Vec3 to_float(const Vec3& p)
 }
 
 bool is_float(const Vec3& p) { return to_float(p) == p; }
+
+// Per vertex the smallest id at the same position. Repaired surfaces may keep distinct
+// vertices at one point (a pinch the repair left by position); the exact pair test is run on
+// these ids, so triangles meeting there only touch, as they do once written.
+std::vector<std::uint32_t> canonical_ids(const std::vector<Vec3>& P)
+{
+    std::vector<std::uint32_t> order(P.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+    auto less = [&P](std::uint32_t a, std::uint32_t b)
+    {
+        if (P[a].x != P[b].x)
+            return P[a].x < P[b].x;
+        if (P[a].y != P[b].y)
+            return P[a].y < P[b].y;
+        if (P[a].z != P[b].z)
+            return P[a].z < P[b].z;
+        return a < b;
+    };
+    std::sort(order.begin(), order.end(), less);
+    std::vector<std::uint32_t> cid(P.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+        cid[order[i]] = (i > 0 && P[order[i]] == P[order[i - 1]]) ? cid[order[i - 1]] : order[i];
+    return cid;
+}
+
+std::vector<Tri> canonical_tris(const std::vector<Tri>& T, const std::vector<std::uint32_t>& cid)
+{
+    std::vector<Tri> out(T.size());
+    for (std::size_t f = 0; f < T.size(); ++f)
+        out[f] = {cid[T[f][0]], cid[T[f][1]], cid[T[f][2]]};
+    return out;
+}
 
 // A uniform grid of triangle boxes; triangles covering many cells go to one list that every
 // query scans (few: after the first splits every edge is below 4/3 h).
@@ -323,6 +357,7 @@ private:
         std::sort(out.begin(), out.end());
         out.erase(std::unique(out.begin(), out.end()), out.end());
     }
+    Tri canon(const Tri& t) const { return {cid_[t[0]], cid_[t[1]], cid_[t[2]]}; }
     bool is_feature(std::uint32_t a, std::uint32_t b) const { return fe_.count(ukey(a, b)) != 0; }
     double target(std::uint32_t a, std::uint32_t b) const { return 0.5 * (vh_[a] + vh_[b]); }
     std::pair<Vec3, Vec3> box(const Tri& t) const
@@ -363,6 +398,8 @@ private:
                        const std::vector<std::uint32_t>& removed);
     // Not degenerate, normal turned by at most the limit against \p old (same index), and
     // the smallest angle as the rule asks against \p before_min.
+    bool folds_ok(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
+                  const std::vector<std::uint32_t>& removed);
     bool shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& old_normals, double before_min,
                    Rule rule, double* after_min = nullptr) const;
 
@@ -373,6 +410,7 @@ private:
     bool move(std::uint32_t v, const Vec3& q, Rule rule, double new_h);
     bool smooth_vertex(std::uint32_t v, Rule rule);
     bool slide_vertex(std::uint32_t v, Rule rule);
+    bool split_improves(std::uint32_t a, std::uint32_t b) const;
 
     // --- passes
     void collect_edges(std::vector<std::uint64_t>& edges) const;
@@ -392,6 +430,8 @@ private:
     Progress& progress_;
 
     std::vector<Vec3> P_;
+    std::vector<std::uint32_t> cid_; // canonical_ids(); a new vertex is its own
+    std::vector<char> pinched_;      // background vertices sharing their point with another
     std::vector<Tri> T_;
     std::vector<char> talive_;
     std::vector<std::uint32_t> tpatch_;
@@ -408,6 +448,7 @@ private:
     std::uint32_t stamp_ = 0;
     double max_dev_ = 0.0, cos_turn_ = 0.0;
     double sec_[4] = {0, 0, 0, 0};
+    std::size_t cleanup_splits_ = 0, split_budget_ = 0;
     std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
 };
 
@@ -456,7 +497,7 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
             const auto& [lo, hi] = boxes[i];
             if (glo.x > hi.x || glo.y > hi.y || glo.z > hi.z || ghi.x < lo.x || ghi.y < lo.y || ghi.z < lo.z)
                 continue;
-            if (intersect::triangles_cross(P_, tris[i], T_[g]))
+            if (intersect::triangles_cross(P_, canon(tris[i]), canon(T_[g])))
                 hit = true;
         }
     };
@@ -473,11 +514,49 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
     }
     for (std::size_t i = 0; i < tris.size(); ++i)
         for (std::size_t j = 0; j < i; ++j)
-            if (intersect::triangles_cross(P_, tris[i], tris[j]))
+            if (intersect::triangles_cross(P_, canon(tris[i]), canon(tris[j])))
             {
                 ++refused_;
                 return false;
             }
+    return true;
+}
+
+bool Remesher::folds_ok(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
+                        const std::vector<std::uint32_t>& removed)
+{
+    // No new triangle lies back on a neighbour across a smooth edge (normals within 1° of
+    // opposite): no crossing test sees such a flap, TetGen stops on it.
+    if (excl_.size() < T_.size())
+    {
+        seen_.resize(T_.size() + 1024, 0);
+        excl_.resize(T_.size() + 1024, 0);
+    }
+    const std::uint32_t ex = ++stamp_;
+    for (const std::uint32_t t : ids)
+        excl_[t] = ex;
+    for (const std::uint32_t t : removed)
+        excl_[t] = ex;
+    const double c = std::cos(1.0 * kDeg);
+    auto folded = [&](const Tri& x, const Tri& y)
+    {
+        const Vec3 n = tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]), m = tri_normal(P_[y[0]], P_[y[1]], P_[y[2]]);
+        return glm::dot(n, m) < -c * glm::length(n) * glm::length(m);
+    };
+    auto has = [](const Tri& x, std::uint32_t v) { return x[0] == v || x[1] == v || x[2] == v; };
+    for (std::size_t i = 0; i < tris.size(); ++i)
+        for (int k = 0; k < 3; ++k)
+        {
+            const std::uint32_t u = tris[i][k], w = tris[i][(k + 1) % 3];
+            if (is_feature(u, w))
+                continue;
+            for (std::size_t j = 0; j < tris.size(); ++j)
+                if (j != i && has(tris[j], u) && has(tris[j], w) && folded(tris[i], tris[j]))
+                    return false;
+            for (const std::uint32_t g : vt_[u])
+                if (excl_[g] != ex && talive_[g] && has(T_[g], w) && folded(tris[i], T_[g]))
+                    return false;
+        }
     return true;
 }
 
@@ -529,6 +608,7 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
         m = 0.5 * (P_[a] + P_[b]);
     const std::uint32_t n = static_cast<std::uint32_t>(P_.size());
     P_.push_back(m);
+    cid_.push_back(n);
     vt_.emplace_back();
     const bool feat = is_feature(a, b);
     kind_.push_back(feat ? 1 : 0);
@@ -550,9 +630,10 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
         bool ok = true;
         for (const Tri& t : halves)
             ok = ok && !intersect::degenerate(P_, t);
-        if (!ok || !crossing_free(e, halves, {}))
+        if (!ok || !folds_ok(e, halves, {}) || !crossing_free(e, halves, {}))
         {
             P_.pop_back();
+            cid_.pop_back();
             vt_.pop_back();
             kind_.pop_back();
             vh_.pop_back();
@@ -660,7 +741,7 @@ bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
     }
     if (d2 > max_dev_ * max_dev_)
         return false;
-    if (!crossing_free(ids, tris, e))
+    if (!folds_ok(ids, tris, e) || !crossing_free(ids, tris, e))
         return false;
     // Apply.
     for (const std::uint32_t t : e)
@@ -760,7 +841,7 @@ bool Remesher::flip(std::uint32_t a, std::uint32_t b, Rule rule)
             return false;
     }
     const std::vector<std::uint32_t> ids = {t0, t1}, none;
-    if (!crossing_free(ids, tris, none))
+    if (!folds_ok(ids, tris, none) || !crossing_free(ids, tris, none))
         return false;
     T_[t0] = tris[0];
     T_[t1] = tris[1];
@@ -793,7 +874,7 @@ bool Remesher::move(std::uint32_t v, const Vec3& q, Rule rule, double new_h)
     }
     P_[v] = q;
     const std::vector<std::uint32_t> none;
-    if (!shapes_ok(tris, oldn, before, rule) || !crossing_free(ids, tris, none))
+    if (!shapes_ok(tris, oldn, before, rule) || !folds_ok(ids, tris, none) || !crossing_free(ids, tris, none))
     {
         P_[v] = old;
         return false;
@@ -1014,6 +1095,30 @@ std::size_t Remesher::cleanup_pass()
             ++n;
             continue;
         }
+        {
+            // A long edge over a low apex (a strip between two curves, a wedge at a corner
+            // with unequal sides): split it, the halves are better; the new node is moved onto
+            // the surface (its curve) and its neighbours smoothed at once.
+            const std::uint32_t a = x[kl], b = x[(kl + 1) % 3], c = x[(kl + 2) % 3];
+            const double area = 0.5 * glm::length(tri_normal(P_[a], P_[b], P_[c]));
+            const double height = 2.0 * area / ll;
+            if (ll >= 1.5 * height && ll <= opt_.cleanup_split_ratio * height && cleanup_splits_ < split_budget_ &&
+                split_improves(a, b))
+            {
+                const auto nv = static_cast<std::uint32_t>(P_.size());
+                if (split(a, b))
+                {
+                    ++cleanup_splits_;
+                    smooth_vertex(nv, Rule::keep_decent);
+                    std::vector<std::uint32_t> r;
+                    ring(nv, r);
+                    for (const std::uint32_t w : r)
+                        smooth_vertex(w, Rule::improve);
+                    ++n;
+                    continue;
+                }
+            }
+        }
         const std::uint32_t a = x[ks], b = x[(ks + 1) % 3];
         if (ls < 0.5 * ll && (collapse(a, b, Rule::improve) || collapse(b, a, Rule::improve)))
         {
@@ -1030,13 +1135,37 @@ std::size_t Remesher::cleanup_pass()
     return n;
 }
 
+bool Remesher::split_improves(std::uint32_t a, std::uint32_t b) const
+{
+    // The smallest angle of the triangles on the edge against that of their halves at the
+    // midpoint.
+    const Vec3 m = 0.5 * (P_[a] + P_[b]);
+    double before = 180.0, after = 180.0;
+    for (const std::uint32_t t : vt_[a])
+    {
+        const Tri& x = T_[t];
+        if (x[0] != b && x[1] != b && x[2] != b)
+            continue;
+        std::uint32_t c = x[0];
+        for (const std::uint32_t v : x)
+            if (v != a && v != b)
+                c = v;
+        before = std::min(before, min_angle(P_[a], P_[b], P_[c]));
+        after = std::min({after, min_angle(P_[a], m, P_[c]), min_angle(m, P_[b], P_[c])});
+    }
+    return after > before + 1e-6;
+}
+
 std::size_t Remesher::round_pass()
 {
     std::size_t left = 0;
     for (std::uint32_t v = 0; v < P_.size(); ++v)
     {
-        if (vt_[v].empty() || is_float(P_[v]))
+        if (vt_[v].empty() || is_float(P_[v]) || (v < pinched_.size() && pinched_[v]))
+        {
+            left += vt_[v].empty() || is_float(P_[v]) ? 0 : 1;
             continue;
+        }
         if (!move(v, to_float(P_[v]), Rule::valid_only, 0.0))
             ++left;
     }
@@ -1069,6 +1198,12 @@ void Remesher::run(RemeshResult& out)
     const auto t_all = Clock::now();
     const std::size_t nv = bg_.vertex_count();
     P_ = bg_.positions;
+    cid_ = canonical_ids(P_);
+    // Vertices sharing a point never move (their canonical id would go stale).
+    pinched_.assign(nv, 0);
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (cid_[v] != v)
+            pinched_[v] = pinched_[cid_[v]] = 1;
     T_ = bg_.triangles;
     talive_.assign(T_.size(), 1);
     tpatch_ = f_.patch_of_facet;
@@ -1088,7 +1223,7 @@ void Remesher::run(RemeshResult& out)
             ++nfeat[ed.v1];
         }
     for (std::size_t v = 0; v < nv; ++v)
-        if ((!f_.corner.empty() && f_.corner[v]) || (nfeat[v] > 0 && nfeat[v] != 2))
+        if ((!f_.corner.empty() && f_.corner[v]) || (nfeat[v] > 0 && nfeat[v] != 2) || pinched_[v])
             kind_[v] = 2;
         else if (nfeat[v] == 2)
             kind_[v] = 1;
@@ -1132,6 +1267,7 @@ void Remesher::run(RemeshResult& out)
     out.report.set_count("seconds_flips", sec_[2]);
     out.report.set_count("seconds_smoothing", sec_[3]);
     t = Clock::now();
+    split_budget_ = T_.size() / 20 + 16;
     for (int it = 0; it < opt_.cleanup_passes; ++it)
     {
         const std::size_t n = cleanup_pass() + flip_pass(Rule::improve);
@@ -1153,17 +1289,6 @@ void Remesher::run(RemeshResult& out)
             if (talive_[f] && min_angle(P_[T_[f][0]], P_[T_[f][1]], P_[T_[f][2]]) < 30.0)
                 ++bad[std::max({kind_[T_[f][0]], kind_[T_[f][1]], kind_[T_[f][2]]})];
         std::fprintf(stderr, "remesh below 30 by highest vertex kind: %zu %zu %zu\n", bad[0], bad[1], bad[2]);
-        int shown = 0;
-        for (std::uint32_t f = 0; f < T_.size() && shown < 12; ++f)
-        {
-            const Tri& x = T_[f];
-            if (!talive_[f] || min_angle(P_[x[0]], P_[x[1]], P_[x[2]]) >= 15.0)
-                continue;
-            ++shown;
-            std::fprintf(stderr, "  bad %u: kinds %d%d%d angle %.1f feat %d%d%d\n", f, kind_[x[0]], kind_[x[1]], kind_[x[2]],
-                         min_angle(P_[x[0]], P_[x[1]], P_[x[2]]), int(is_feature(x[0], x[1])), int(is_feature(x[1], x[2])),
-                         int(is_feature(x[2], x[0])));
-        }
         for (const auto& [k, v] : out.report.counts)
             std::fprintf(stderr, "remesh %s: %g\n", k.c_str(), v);
     }
@@ -1213,13 +1338,14 @@ void Remesher::finish(RemeshResult& out)
 
     // The final exact check: crossing pairs, edges not shared by two triangles, folds.
     const auto t = Clock::now();
-    const auto pairs = intersect::self_intersections(s.positions, s.triangles);
+    const auto pairs = intersect::self_intersections(s.positions, canonical_tris(s.triangles, canonical_ids(s.positions)));
+    const auto pairs_by_id = intersect::self_intersections(s.positions, s.triangles);
     std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
     for (std::uint32_t f = 0; f < s.triangles.size(); ++f)
         for (int k = 0; k < 3; ++k)
             uses.push_back({ukey(s.triangles[f][k], s.triangles[f][(k + 1) % 3]), f});
     std::sort(uses.begin(), uses.end());
-    std::size_t not_two = 0, folds = 0;
+    std::size_t not_two = 0, folds = 0, smooth_folds = 0;
     const double cfold = std::cos(1.0 * kDeg);
     for (std::size_t i = 0; i < uses.size();)
     {
@@ -1236,7 +1362,18 @@ void Remesher::finish(RemeshResult& out)
             const Vec3 nb = tri_normal(s.positions[b[0]], s.positions[b[1]], s.positions[b[2]]);
             const double la = glm::length(na), lb = glm::length(nb);
             if (la > 0.0 && lb > 0.0 && glm::dot(na, nb) < -cfold * la * lb)
+            {
                 ++folds;
+                const auto k = uses[i].first;
+                const std::uint32_t v0 = static_cast<std::uint32_t>(k >> 32), v1 = static_cast<std::uint32_t>(k);
+                if (!std::binary_search(out.feature_edges.begin(), out.feature_edges.end(), std::make_pair(v0, v1)))
+                {
+                    ++smooth_folds;
+                    if (std::getenv("SURFMEND_MESHER_TRACE"))
+                        std::fprintf(stderr, "remesh fold off features: %u-%u kinds %d %d\n", v0, v1, out.vertex_kind[v0],
+                                     out.vertex_kind[v1]);
+                }
+            }
         }
         i = j;
     }
@@ -1259,14 +1396,17 @@ void Remesher::finish(RemeshResult& out)
     out.report.set_count("triangles", static_cast<double>(s.triangles.size()));
     out.report.set_count("vertices", static_cast<double>(s.positions.size()));
     out.report.set_count("splits", static_cast<double>(splits_));
+    out.report.set_count("cleanup_splits", static_cast<double>(cleanup_splits_));
     out.report.set_count("collapses", static_cast<double>(collapses_));
     out.report.set_count("flips", static_cast<double>(flips_));
     out.report.set_count("moves", static_cast<double>(moves_));
     out.report.set_count("refused_crossing", static_cast<double>(refused_));
     out.report.set_count("exhaustive_queries", static_cast<double>(exhaustive_));
     out.report.set_count("crossing_pairs", static_cast<double>(pairs.size()));
+    out.report.set_count("crossing_pairs_by_id", static_cast<double>(pairs_by_id.size()));
     out.report.set_count("not_two_edges", static_cast<double>(not_two));
     out.report.set_count("folds", static_cast<double>(folds));
+    out.report.set_count("folds_off_features", static_cast<double>(smooth_folds));
     out.report.set_count("min_angle_below_30", static_cast<double>(low.ids.size()));
     out.report.set_count("seconds_check", since(t));
     out.report.flagged.push_back(std::move(crossing));
@@ -1293,6 +1433,16 @@ RemeshResult remesh_surface(const IndexedSoup& background, const Features& featu
     out.report.stage = "remesh";
     if (background.facet_count() == 0)
         return out;
+    // Valid by construction only from a clean start.
+    const auto bg_pairs = intersect::self_intersections(
+        background.positions, canonical_tris(background.triangles, canonical_ids(background.positions)));
+    out.report.set_count("background_crossing_pairs", static_cast<double>(bg_pairs.size()));
+    if (!bg_pairs.empty())
+    {
+        out.report.warnings.push_back(std::to_string(bg_pairs.size()) +
+                                      " pairs of background triangles cross: not remeshed");
+        return out;
+    }
     Remesher r(background, features, size, options, progress);
     r.run(out);
     return out;

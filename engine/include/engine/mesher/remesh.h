@@ -29,6 +29,10 @@ struct RemeshOptions
     //! Rounds of the angle-driven clean-up at the end: flips, collapses and moves aimed at
     //! triangles below 30°, each kept only if it raises the smallest angle around it.
     int cleanup_passes = 4;
+    //! Clean-up: the longest edge of a triangle below 30° is split when it is 1.5 to this many
+    //! times the triangle's height over it (as MeshOptions::cleanup_split_ratio); at most one
+    //! such split per 20 triangles.
+    double cleanup_split_ratio = 10.0;
     //! An edge longer than split_ratio × h is split, one shorter than collapse_ratio × h is
     //! collapsed (unless that makes an edge longer than split_ratio × h).
     double split_ratio = 4.0 / 3.0;
@@ -55,7 +59,8 @@ struct RemeshResult
     std::vector<std::pair<std::uint32_t, std::uint32_t>> feature_edges;
     //! stage "remesh". counts: triangles, vertices, splits, collapses, flips, moves,
     //! refused_crossing (operations refused by the exact test), kept_double (vertices left
-    //! unrounded), crossing_pairs, not_two_edges, folds (the final exact check),
+    //! unrounded), crossing_pairs (by position: vertices at one point count as shared),
+    //! crossing_pairs_by_id, not_two_edges, folds, folds_off_features (the final exact check),
     //! min_angle_below_30, seconds, triangles_per_second. flagged: self_intersecting (facets of
     //! crossing pairs left, expected empty when the background is clean), min_angle_below_30.
     StageReport report;
