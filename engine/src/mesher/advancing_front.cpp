@@ -3942,8 +3942,10 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     // operations each checked exactly (remesh.h), valid by construction.
     if (rounds > 1 && options.remesh_fallback)
     {
+        // Folds alone do not call for it: TetGen accepts most of them (see folded_pairs
+        // below), and a mesh the yardstick passes stays as it is.
         const EdgeDefects left = edge_defects(out.surface.positions, out.surface.triangles, nullptr, kMaxFoldDegrees);
-        if (!best_pairs.empty() || !left.folds.empty() || left.not_two > 0)
+        if (!best_pairs.empty() || left.not_two > 0)
         {
             t = Clock::now();
             const EdgeDefects bg_edges = edge_defects(bg.positions, bg.triangles, nullptr, kMaxFoldDegrees);

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <iterator>
 #include <limits>
 #include <string>
 #include <unordered_map>
@@ -347,15 +346,27 @@ private:
                 out.push_back(t);
         }
     }
-    void ring(std::uint32_t v, std::vector<std::uint32_t>& out) const
+    // The distinct neighbours of v (unsorted).
+    void ring(std::uint32_t v, std::vector<std::uint32_t>& out)
     {
         out.clear();
+        if (vmark_.size() < P_.size())
+            vmark_.resize(P_.size() + 1024, 0);
+        const std::uint32_t s = ++vstamp_;
         for (const std::uint32_t t : vt_[v])
             for (const std::uint32_t w : T_[t])
-                if (w != v)
+                if (w != v && vmark_[w] != s)
+                {
+                    vmark_[w] = s;
                     out.push_back(w);
-        std::sort(out.begin(), out.end());
-        out.erase(std::unique(out.begin(), out.end()), out.end());
+                }
+    }
+    bool has_edge(std::uint32_t a, std::uint32_t b) const
+    {
+        for (const std::uint32_t t : vt_[a])
+            if (T_[t][0] == b || T_[t][1] == b || T_[t][2] == b)
+                return true;
+        return false;
     }
     Tri canon(const Tri& t) const { return {cid_[t[0]], cid_[t[1]], cid_[t[2]]}; }
     bool is_feature(std::uint32_t a, std::uint32_t b) const { return fe_.count(ukey(a, b)) != 0; }
@@ -370,7 +381,7 @@ private:
         for (const std::uint32_t v : T_[t])
             vt_[v].push_back(t);
         if (grid_on_)
-            grid_.insert(t, box(T_[t]));
+            grid_insert(t);
     }
     void vt_remove(std::uint32_t v, std::uint32_t t)
     {
@@ -388,7 +399,14 @@ private:
             return;
         grid_.remove(t);
         if (talive_[t])
-            grid_.insert(t, box(T_[t]));
+            grid_insert(t);
+    }
+    void grid_insert(std::uint32_t t)
+    {
+        if (tbox_.size() <= t)
+            tbox_.resize(T_.size() + 1024);
+        tbox_[t] = box(T_[t]);
+        grid_.insert(t, tbox_[t]);
     }
 
     // --- checks
@@ -441,10 +459,12 @@ private:
     std::unordered_map<std::uint64_t, std::uint32_t> fe_; // feature edge -> curve id
     detail::TriangleBvh bvh_;
     TriGrid grid_;
+    std::vector<std::pair<Vec3, Vec3>> tbox_; // per triangle in the grid: its box
     SegmentGrid curves_;
     double curve_cell_ = 1.0;
     bool grid_on_ = false;
-    std::vector<std::uint32_t> seen_, excl_;
+    std::vector<std::uint32_t> seen_, excl_, vmark_;
+    std::uint32_t vstamp_ = 0;
     std::uint32_t stamp_ = 0;
     double max_dev_ = 0.0, cos_turn_ = 0.0;
     double sec_[4] = {0, 0, 0, 0};
@@ -489,7 +509,7 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
         if (hit || excl_[g] == ex || seen_[g] == s || !talive_[g])
             return;
         seen_[g] = s;
-        const auto [glo, ghi] = box(T_[g]);
+        const auto& [glo, ghi] = grid_on_ ? tbox_[g] : box(T_[g]);
         if (glo.x > uhi.x || glo.y > uhi.y || glo.z > uhi.z || ghi.x < ulo.x || ghi.y < ulo.y || ghi.z < ulo.z)
             return;
         for (std::size_t i = 0; i < tris.size() && !hit; ++i)
@@ -525,8 +545,9 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
 bool Remesher::folds_ok(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
                         const std::vector<std::uint32_t>& removed)
 {
-    // No new triangle lies back on a neighbour across a smooth edge (normals within 1° of
-    // opposite): no crossing test sees such a flap, TetGen stops on it.
+    // No new triangle lies back on a neighbour (normals within 1° of opposite): no crossing
+    // test sees such a flap, TetGen stops on it. Feature edges too: a knife edge of the
+    // background is split exactly (no check) and keeps its angle, nothing sharpens it.
     if (excl_.size() < T_.size())
     {
         seen_.resize(T_.size() + 1024, 0);
@@ -548,8 +569,6 @@ bool Remesher::folds_ok(const std::vector<std::uint32_t>& ids, const std::vector
         for (int k = 0; k < 3; ++k)
         {
             const std::uint32_t u = tris[i][k], w = tris[i][(k + 1) % 3];
-            if (is_feature(u, w))
-                continue;
             for (std::size_t j = 0; j < tris.size(); ++j)
                 if (j != i && has(tris[j], u) && has(tris[j], w) && folded(tris[i], tris[j]))
                     return false;
@@ -692,19 +711,19 @@ bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
     if (e.size() != 2 && !(e.size() == 1 && feat))
         return false;
     std::vector<std::uint32_t> ra, rb;
-    ring(a, ra);
     ring(b, rb);
-    std::vector<std::uint32_t> common;
-    std::set_intersection(ra.begin(), ra.end(), rb.begin(), rb.end(), std::back_inserter(common));
-    if (common.size() != e.size())
+    ring(a, ra); // vmark_ now holds a's ring
+    const std::uint32_t sa = vstamp_;
+    std::size_t common = 0;
+    for (const std::uint32_t w : rb)
+        if (vmark_[w] == sa)
+        {
+            ++common;
+            if (vt_[w].size() <= 3)
+                return false; // would be left with two triangles
+        }
+    if (common != e.size())
         return false; // link condition
-    std::vector<std::uint32_t> tmp;
-    for (const std::uint32_t c : common)
-    {
-        ring(c, tmp);
-        if (tmp.size() <= 3)
-            return false;
-    }
     if (ra.size() < 3 || rb.size() < 3 || ra.size() + rb.size() <= 8)
         return false; // a tetrahedron or a tiny closed piece
     const double limit = opt_.split_ratio;
@@ -808,9 +827,7 @@ bool Remesher::flip(std::uint32_t a, std::uint32_t b, Rule rule)
     // (c, a, b) with c->a->b rotated is (a, b, c): t0 holds a->b.
     if (c == d)
         return false;
-    std::vector<std::uint32_t> rc;
-    ring(c, rc);
-    if (std::binary_search(rc.begin(), rc.end(), d))
+    if (has_edge(c, d))
         return false;
     if (vt_[a].size() <= 3 || vt_[b].size() <= 3)
         return false;
@@ -947,7 +964,9 @@ bool Remesher::smooth_vertex(std::uint32_t v, Rule rule)
     n = glm::normalize(n);
     const Vec3 p = P_[v];
     Vec3 q = c - glm::dot(c - p, n) * n;
-    const detail::ClosestHit hit = bvh_.closest(q);
+    // The surface is near: within the move plus the fan's deviation from it.
+    const double reach = glm::length(q - p) + 2.0 * max_dev_ + 0.5 * vh_[v];
+    const detail::ClosestHit hit = bvh_.closest(q, reach * reach);
     if (hit.facet == invalid_id || f_.patch_of_facet[hit.facet] != tpatch_[vt_[v][0]])
         return false;
     q = hit.point;
@@ -1190,7 +1209,7 @@ void Remesher::build_grid()
     grid_on_ = true;
     for (std::uint32_t t = 0; t < T_.size(); ++t)
         if (talive_[t])
-            grid_.insert(t, box(T_[t]));
+            grid_insert(t);
 }
 
 void Remesher::run(RemeshResult& out)

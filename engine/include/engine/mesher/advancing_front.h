@@ -66,8 +66,9 @@ struct MeshOptions
     //! min(before, 20°). Needs crossing_retries > 0 (it runs on the crossing check's pairs);
     //! skipped where more than 2 % of the triangles (at least 64 pairs) cross, as the retries are.
     bool untangle = true;
-    //! After the retries and the untangle pass, where the kept mesh still has crossing pairs,
-    //! folds or edges not shared by two triangles and the background has none of them: remesh
+    //! After the retries and the untangle pass, where the kept mesh still has crossing pairs
+    //! or edges not shared by two triangles (folds alone: no, TetGen accepts most) and the
+    //! background has none of them: remesh
     //! the whole background by local operations that are each checked exactly (remesh.h) and
     //! take that result if it is clean (report: remesh_used, remesh_seconds, a warning). Needs
     //! crossing_retries > 0 (it runs on the crossing check's result).

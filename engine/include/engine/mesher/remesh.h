@@ -23,9 +23,9 @@ namespace engine {
 struct RemeshOptions
 {
     //! Rounds of split / collapse / flip / smoothing (Botsch & Kobbelt use 5 to 10).
-    int iterations = 6;
+    int iterations = 5;
     //! Smoothing sweeps per round (tangential relaxation, then projection on the background).
-    int smoothing_steps = 2;
+    int smoothing_steps = 1;
     //! Rounds of the angle-driven clean-up at the end: flips, collapses and moves aimed at
     //! triangles below 30°, each kept only if it raises the smallest angle around it.
     int cleanup_passes = 4;
