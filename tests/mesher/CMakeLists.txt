@@ -34,3 +34,10 @@ target_include_directories(mesher_session11_tests PRIVATE ${PROJECT_SOURCE_DIR}/
 target_link_libraries(mesher_session11_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session11_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session11_tests PROPERTIES TIMEOUT 300)
+
+# Session 12: the intersection-safe remesher and the mesher's fallback to it.
+add_executable(mesher_remesh_tests remesh_test.cpp)
+target_include_directories(mesher_remesh_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(mesher_remesh_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_remesh_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_remesh_tests PROPERTIES TIMEOUT 300)

@@ -428,6 +428,7 @@ private:
     bool move(std::uint32_t v, const Vec3& q, Rule rule, double new_h);
     bool smooth_vertex(std::uint32_t v, Rule rule);
     bool slide_vertex(std::uint32_t v, Rule rule);
+    bool chord_ok(const Vec3& u, const Vec3& w, std::uint32_t curve) const;
     bool split_improves(std::uint32_t a, std::uint32_t b) const;
 
     // --- passes
@@ -699,9 +700,19 @@ bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
         std::vector<std::uint32_t> r;
         ring(a, r);
         int nf = 0;
+        std::uint32_t other = invalid_id;
         for (const std::uint32_t w : r)
-            nf += is_feature(a, w) ? 1 : 0;
-        if (nf != 2)
+            if (is_feature(a, w))
+            {
+                ++nf;
+                if (w != b)
+                    other = w;
+            }
+        if (nf != 2 || other == invalid_id)
+            return false;
+        // The new curve edge (b, other) must still follow the curve.
+        const std::uint32_t curve = fe_.at(ukey(a, b));
+        if (fe_.at(ukey(a, other)) != curve || !chord_ok(P_[b], P_[other], curve))
             return false;
     }
     else if (feat)
@@ -904,6 +915,23 @@ bool Remesher::move(std::uint32_t v, const Vec3& q, Rule rule, double new_h)
     return true;
 }
 
+bool Remesher::chord_ok(const Vec3& u, const Vec3& w, std::uint32_t curve) const
+{
+    // A curve edge follows its background curve within the size field's curve tolerance
+    // (or max_deviation): checked at its quarter points.
+    if (curve == invalid_id)
+        return true;
+    const double tol = size_.curve_tolerance > 0.0 ? size_.curve_tolerance : max_dev_;
+    for (const double t : {0.25, 0.5, 0.75})
+    {
+        const Vec3 q = u + t * (w - u);
+        Vec3 x(0.0);
+        if (!curves_.closest(q, curve, x) || glm::length(x - q) > tol)
+            return false;
+    }
+    return true;
+}
+
 bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
 {
     // A curve node: towards the middle of its two curve neighbours, projected on its curve.
@@ -930,12 +958,14 @@ bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
     const Vec3 mid = 0.5 * (P_[nb[0]] + P_[nb[1]]);
     if (glm::length(mid - p) > 0.45 * curve_cell_)
         return false; // beyond what the segment grid finds reliably
-    Vec3 q;
+    Vec3 q(0.0);
     if (!curves_.closest(mid, curve, q))
         return false;
     if (opt_.round_to_float)
         q = to_float(q);
     if (rule == Rule::keep_decent && glm::length(q - p) < 0.02 * vh_[v])
+        return false;
+    if (!chord_ok(P_[nb[0]], q, curve) || !chord_ok(q, P_[nb[1]], curve))
         return false;
     return move(v, q, rule, 0.0);
 }

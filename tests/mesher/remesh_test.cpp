@@ -1,0 +1,166 @@
+// Session 12: the intersection-safe remesher (remesh.h) and the mesher's fallback to it where
+// the advancing front leaves crossing pairs.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+
+#include "engine/io/read.h"
+#include "engine/mesher/advancing_front.h"
+#include "engine/mesher/mesh_quality.h"
+#include "engine/mesher/remesh.h"
+#include "engine/pipeline.h"
+#include "engine/repair/diagnose.h"
+#include "intersect/arrangement.h"
+#include "shapes.h"
+
+using namespace engine;
+
+namespace {
+
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b)
+{
+    const Vec3 d = b - a;
+    const double dd = glm::dot(d, d);
+    const double t = dd > 0.0 ? std::clamp(glm::dot(p - a, d) / dd, 0.0, 1.0) : 0.0;
+    return glm::length(a + t * d - p);
+}
+
+// Closed, manifold, consistently oriented, no degenerate facet, no crossing pair (exact, by
+// vertex id: the fixtures have no two vertices at one point).
+void check_clean(const IndexedSoup& s)
+{
+    const Diagnosis d = diagnose(s);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(d.inconsistent_edges == 0);
+    CHECK(d.degenerate_facets == 0);
+    CHECK(intersect::self_intersections(s.positions, s.triangles).empty());
+}
+
+// Every output feature edge lies on a background feature curve: its ends within end_tol of a
+// background feature edge (float32 rounding), its midpoint within mid_tol (a chord of a curved
+// curve); and every background corner is still an output vertex (within end_tol).
+void check_features(const IndexedSoup& bg, const Features& f, const RemeshResult& r, double end_tol, double mid_tol)
+{
+    std::vector<std::pair<Vec3, Vec3>> segs;
+    for (std::size_t e = 0; e < f.edges.size(); ++e)
+        if (f.is_feature(e))
+            segs.push_back({bg.positions[f.edges.edges[e].v0], bg.positions[f.edges.edges[e].v1]});
+    auto distance = [&](const Vec3& p)
+    {
+        double d = 1e300;
+        for (const auto& [a, b] : segs)
+            d = std::min(d, segment_distance(p, a, b));
+        return d;
+    };
+    REQUIRE(!r.feature_edges.empty());
+    double end = 0.0, mid = 0.0;
+    for (const auto& [a, b] : r.feature_edges)
+    {
+        const Vec3 &pa = r.surface.positions[a], &pb = r.surface.positions[b];
+        end = std::max({end, distance(pa), distance(pb)});
+        mid = std::max(mid, distance(0.5 * (pa + pb)));
+    }
+    CHECK(end <= end_tol);
+    CHECK(mid <= mid_tol);
+    std::size_t lost = 0;
+    for (std::size_t v = 0; v < bg.positions.size(); ++v)
+    {
+        if (!f.corner[v])
+            continue;
+        double d = 1e300;
+        for (const Vec3& p : r.surface.positions)
+            d = std::min(d, glm::length(p - bg.positions[v]));
+        lost += d > end_tol ? 1 : 0;
+    }
+    CHECK(lost == 0);
+}
+
+RemeshResult remesh(const IndexedSoup& bg, double h, Features& f)
+{
+    f = detect_features(bg);
+    SizeOptions so;
+    so.h = h;
+    const SizeField size = compute_size_field(bg, f, so);
+    return remesh_surface(bg, f, size);
+}
+
+} // namespace
+
+TEST_CASE("remesh_surface: a plate with a hole becomes a clean isotropic mesh with its features", "[mesher][remesh]")
+{
+    const IndexedSoup bg = shapes::plate_with_hole(0.4, 0.3, 32);
+    Features f;
+    const RemeshResult r = remesh(bg, 0.08, f);
+    CAPTURE(r.report.count("triangles"), r.report.count("min_angle_below_30"), r.report.count("refused_crossing"));
+    REQUIRE(r.surface.facet_count() > 10 * bg.facet_count());
+    check_clean(r.surface);
+    CHECK(r.report.count("crossing_pairs", 1) == 0);
+    CHECK(r.report.count("not_two_edges", 1) == 0);
+    CHECK(r.patch_of_facet.size() == r.surface.facet_count());
+    CHECK(r.vertex_kind.size() == r.surface.vertex_count());
+    CHECK(r.vertex_h.size() == r.surface.vertex_count());
+    check_features(bg, f, r, 1e-6, 3e-4 * bounding_box(bg.positions).diagonal());
+    // Every output vertex is float32 (the CLI writes STL).
+    for (const Vec3& p : r.surface.positions)
+        CHECK(Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z)) == p);
+    QualityOptions qo;
+    qo.vertex_h = &r.vertex_h;
+    const MeshQuality q = evaluate_quality(r.surface, bg, qo);
+    CHECK(q.hausdorff_relative < 1e-3);
+    // Flat faces, straight and circular curves: nearly every triangle at 30° or more.
+    CHECK(double(q.min_angle_below_30) <= 0.02 * double(q.triangles));
+}
+
+TEST_CASE("remesh_surface: trimesh/suzanne at the yardstick's size is clean", "[mesher][remesh][corpus]")
+{
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
+    REQUIRE(std::filesystem::exists(path));
+    const RepairRun rr = run_repair(read_model(path));
+    Features f;
+    const RemeshResult r = remesh(rr.surface, 0.0943842659, f);
+    CAPTURE(r.report.count("triangles"), r.report.count("min_angle_below_30"), r.report.count("seconds"));
+    REQUIRE(r.surface.facet_count() > 20000);
+    check_clean(r.surface);
+    const double diag = bounding_box(rr.surface.positions).diagonal();
+    check_features(rr.surface, f, r, 1e-6 * diag, 3e-4 * diag);
+    QualityOptions qo;
+    qo.vertex_h = &r.vertex_h;
+    const MeshQuality q = evaluate_quality(r.surface, rr.surface, qo);
+    CHECK(q.self_intersecting_pairs == 0);
+    CHECK(q.hausdorff_relative < 2e-3);
+    CHECK(double(q.min_angle_below_30) <= 0.01 * double(q.triangles));
+}
+
+TEST_CASE("mesh_surface: where the front leaves crossings, the remesh fallback gives a clean mesh (suzanne)",
+          "[mesher][remesh][corpus]")
+{
+    // Main (session 11) left 14 crossing pairs here after its retries and untangle pass.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
+    REQUIRE(std::filesystem::exists(path));
+    const RepairRun rr = run_repair(read_model(path));
+    MeshOptions o;
+    o.size.h = 0.0943842659;
+    o.hausdorff = false;
+    const MeshResult r = mesh_surface(rr.surface, o);
+    CAPTURE(r.report.count("remesh_front_crossing_pairs"), r.report.count("remesh_seconds"));
+    CHECK(r.report.count("remesh_used") == 1);
+    check_clean(r.surface);
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    CHECK(r.patch_of_facet.size() == r.surface.facet_count());
+    CHECK(r.vertex_kind.size() == r.surface.vertex_count());
+    CHECK(r.vertex_h.size() == r.surface.vertex_count());
+    for (const auto& [a, b] : r.feature_edges)
+        CHECK((a < b && b < r.surface.vertex_count()));
+    REQUIRE(r.report.warnings.size() == 1);
+    CHECK(r.report.warnings[0].find("meshed by local remeshing instead") != std::string::npos);
+
+    // Without it the front's own result crosses.
+    MeshOptions off = o;
+    off.remesh_fallback = false;
+    const MeshResult front = mesh_surface(rr.surface, off);
+    CHECK(front.report.count("remesh_used") == 0);
+    CHECK(!intersect::self_intersections(front.surface.positions, front.surface.triangles).empty());
+}
