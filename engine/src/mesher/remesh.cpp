@@ -428,6 +428,8 @@ private:
     bool move(std::uint32_t v, const Vec3& q, Rule rule, double new_h);
     bool smooth_vertex(std::uint32_t v, Rule rule);
     bool slide_vertex(std::uint32_t v, Rule rule);
+    bool optimize_vertex(std::uint32_t v);
+    double fan_min_at(std::uint32_t v, const Vec3& q);
     bool chord_ok(const Vec3& u, const Vec3& w, std::uint32_t curve) const;
     bool split_improves(std::uint32_t a, std::uint32_t b) const;
 
@@ -970,6 +972,101 @@ bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
     return move(v, q, rule, 0.0);
 }
 
+double Remesher::fan_min_at(std::uint32_t v, const Vec3& q)
+{
+    const Vec3 old = P_[v];
+    P_[v] = q;
+    double mn = 180.0;
+    for (const std::uint32_t t : vt_[v])
+        mn = std::min(mn, min_angle(P_[T_[t][0]], P_[T_[t][1]], P_[T_[t][2]]));
+    P_[v] = old;
+    return mn;
+}
+
+bool Remesher::optimize_vertex(std::uint32_t v)
+{
+    // The clean-up's search: candidate positions around v (in the tangent plane projected on
+    // its patch, or along its curve), the one with the largest smallest angle of the fan is
+    // tried with all the checks.
+    if (kind_[v] == 2 || vt_[v].size() < 3)
+        return false;
+    const Vec3 p = P_[v];
+    const double current = fan_min_at(v, p);
+    double best = current + 0.1;
+    Vec3 best_q = p;
+    double best_h = 0.0;
+    auto consider = [&](const Vec3& q, double h)
+    {
+        const double a = fan_min_at(v, q);
+        if (a > best)
+        {
+            best = a;
+            best_q = q;
+            best_h = h;
+        }
+    };
+    if (kind_[v] == 0)
+    {
+        Vec3 n(0.0);
+        for (const std::uint32_t t : vt_[v])
+            n += tri_normal(P_[T_[t][0]], P_[T_[t][1]], P_[T_[t][2]]);
+        if (!(glm::length(n) > 0.0))
+            return false;
+        n = glm::normalize(n);
+        const Vec3 ref = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+        const Vec3 e1 = glm::normalize(glm::cross(n, ref)), e2 = glm::cross(n, e1);
+        const std::uint32_t patch = tpatch_[vt_[v][0]];
+        for (const double step : {0.05, 0.15, 0.3})
+            for (int k = 0; k < 8; ++k)
+            {
+                const double ang = k * kPi / 4.0;
+                const Vec3 q0 = p + step * vh_[v] * (std::cos(ang) * e1 + std::sin(ang) * e2);
+                const double reach = step * vh_[v] + 2.0 * max_dev_ + 0.5 * vh_[v];
+                const detail::ClosestHit hit = bvh_.closest(q0, reach * reach);
+                if (hit.facet == invalid_id || f_.patch_of_facet[hit.facet] != patch)
+                    continue;
+                const Vec3 q = opt_.round_to_float ? to_float(hit.point) : hit.point;
+                consider(q, size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w));
+            }
+    }
+    else
+    {
+        std::vector<std::uint32_t> r;
+        ring(v, r);
+        std::uint32_t nb[2] = {invalid_id, invalid_id}, curve = invalid_id;
+        int n = 0;
+        for (const std::uint32_t w : r)
+        {
+            auto it = fe_.find(ukey(v, w));
+            if (it == fe_.end())
+                continue;
+            if (n < 2)
+                nb[n] = w;
+            ++n;
+            curve = it->second;
+        }
+        if (n != 2 || curve == invalid_id || fe_.at(ukey(v, nb[0])) != fe_.at(ukey(v, nb[1])))
+            return false;
+        for (const std::uint32_t w : nb)
+            for (const double f : {0.1, 0.25, 0.4})
+            {
+                const Vec3 q0 = p + f * (P_[w] - p);
+                if (glm::length(q0 - p) > 0.45 * curve_cell_)
+                    continue;
+                Vec3 q(0.0);
+                if (!curves_.closest(q0, curve, q))
+                    continue;
+                if (opt_.round_to_float)
+                    q = to_float(q);
+                if (chord_ok(P_[nb[0]], q, curve) && chord_ok(q, P_[nb[1]], curve))
+                    consider(q, 0.0);
+            }
+    }
+    if (best_q == p)
+        return false;
+    return move(v, best_q, Rule::improve, best_h);
+}
+
 bool Remesher::smooth_vertex(std::uint32_t v, Rule rule)
 {
     if (kind_[v] == 1)
@@ -1175,7 +1272,7 @@ std::size_t Remesher::cleanup_pass()
             continue;
         }
         for (const std::uint32_t v : x)
-            if (!vt_[v].empty() && smooth_vertex(v, Rule::improve))
+            if (!vt_[v].empty() && (smooth_vertex(v, Rule::improve) || optimize_vertex(v)))
             {
                 ++n;
                 break;
@@ -1338,6 +1435,26 @@ void Remesher::run(RemeshResult& out)
             if (talive_[f] && min_angle(P_[T_[f][0]], P_[T_[f][1]], P_[T_[f][2]]) < 30.0)
                 ++bad[std::max({kind_[T_[f][0]], kind_[T_[f][1]], kind_[T_[f][2]]})];
         std::fprintf(stderr, "remesh below 30 by highest vertex kind: %zu %zu %zu\n", bad[0], bad[1], bad[2]);
+        // By (feature edges, curve or corner vertices, corners) of the triangle.
+        std::vector<int> cat(1000, 0);
+        for (std::uint32_t f = 0; f < T_.size(); ++f)
+        {
+            const Tri& x = T_[f];
+            if (!talive_[f] || min_angle(P_[x[0]], P_[x[1]], P_[x[2]]) >= 30.0)
+                continue;
+            int nfe = 0, nk = 0, nc = 0;
+            for (int k = 0; k < 3; ++k)
+            {
+                nfe += is_feature(x[k], x[(k + 1) % 3]) ? 1 : 0;
+                nk += kind_[x[k]] >= 1 ? 1 : 0;
+                nc += kind_[x[k]] == 2 ? 1 : 0;
+            }
+            ++cat[static_cast<std::size_t>(nfe * 100 + nk * 10 + nc)];
+        }
+        for (std::size_t c = 0; c < cat.size(); ++c)
+            if (cat[c])
+                std::fprintf(stderr, "remesh below 30, %zu feature edges, %zu feature vertices, %zu corners: %d\n", c / 100,
+                             c / 10 % 10, c % 10, cat[c]);
         for (const auto& [k, v] : out.report.counts)
             std::fprintf(stderr, "remesh %s: %g\n", k.c_str(), v);
     }
