@@ -429,6 +429,8 @@ private:
     bool smooth_vertex(std::uint32_t v, Rule rule);
     bool slide_vertex(std::uint32_t v, Rule rule);
     bool optimize_vertex(std::uint32_t v);
+    bool round_elsewhere(std::uint32_t v);
+    bool move_group(const std::vector<std::uint32_t>& group, const Vec3& q);
     double fan_min_at(std::uint32_t v, const Vec3& q);
     bool chord_ok(const Vec3& u, const Vec3& w, std::uint32_t curve) const;
     bool split_improves(std::uint32_t a, std::uint32_t b) const;
@@ -1302,18 +1304,133 @@ bool Remesher::split_improves(std::uint32_t a, std::uint32_t b) const
     return after > before + 1e-6;
 }
 
+bool Remesher::move_group(const std::vector<std::uint32_t>& group, const Vec3& q)
+{
+    // All vertices at one point moved together (a pinch stays a pinch), with the checks of move().
+    std::vector<Tri> tris;
+    std::vector<Vec3> oldn;
+    std::vector<std::uint32_t> ids;
+    for (const std::uint32_t v : group)
+        for (const std::uint32_t t : vt_[v])
+        {
+            if (std::find(ids.begin(), ids.end(), t) != ids.end())
+                continue;
+            const Tri& x = T_[t];
+            tris.push_back(x);
+            ids.push_back(t);
+            oldn.push_back(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
+        }
+    const Vec3 old = P_[group[0]];
+    for (const std::uint32_t v : group)
+        P_[v] = q;
+    if (!shapes_ok(tris, oldn, 0.0, Rule::valid_only) || !folds_ok(ids, tris, {}) || !crossing_free(ids, tris, {}))
+    {
+        for (const std::uint32_t v : group)
+            P_[v] = old;
+        return false;
+    }
+    for (const std::uint32_t t : ids)
+        grid_update(t);
+    ++moves_;
+    return true;
+}
+
+bool Remesher::round_elsewhere(std::uint32_t v)
+{
+    // A vertex whose float neighbours all spoil a triangle (a tight spot by another sheet): a
+    // few positions nearer its ring's centre (or along its curve), on the surface, rounded.
+    std::vector<Vec3> cand;
+    const Vec3 p = P_[v];
+    if (kind_[v] == 0)
+    {
+        Vec3 c(0.0);
+        double area = 0.0;
+        for (const std::uint32_t t : vt_[v])
+        {
+            const Tri& x = T_[t];
+            const double ar = glm::length(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
+            c += ar * (P_[x[0]] + P_[x[1]] + P_[x[2]]) / 3.0;
+            area += ar;
+        }
+        if (!(area > 0.0))
+            return false;
+        c /= area;
+        for (const double t : {0.05, 0.1, 0.25, 0.5, 1.0})
+        {
+            const Vec3 q0 = p + t * (c - p);
+            const double reach = glm::length(q0 - p) + 2.0 * max_dev_ + 0.5 * vh_[v];
+            const detail::ClosestHit hit = bvh_.closest(q0, reach * reach);
+            if (hit.facet != invalid_id && f_.patch_of_facet[hit.facet] == tpatch_[vt_[v][0]])
+                cand.push_back(to_float(hit.point));
+        }
+    }
+    else
+    {
+        std::vector<std::uint32_t> r;
+        ring(v, r);
+        for (const std::uint32_t w : r)
+        {
+            auto it = fe_.find(ukey(v, w));
+            if (it == fe_.end())
+                continue;
+            for (const double f : {0.05, 0.1, 0.25})
+            {
+                Vec3 q(0.0);
+                if (curves_.closest(p + f * (P_[w] - p), it->second, q))
+                    cand.push_back(to_float(q));
+            }
+        }
+    }
+    for (const Vec3& q : cand)
+        if (move(v, q, Rule::valid_only, 0.0))
+            return true;
+    return false;
+}
+
 std::size_t Remesher::round_pass()
 {
+    // Every vertex to float32: the nearest value, else one of its 26 neighbours (one ulp off
+    // per coordinate). Vertices sharing a point move as one.
+    std::vector<std::vector<std::uint32_t>> members(P_.size());
+    for (std::uint32_t v = 0; v < pinched_.size(); ++v)
+        if (pinched_[v] && !vt_[v].empty())
+            members[cid_[v]].push_back(v);
     std::size_t left = 0;
     for (std::uint32_t v = 0; v < P_.size(); ++v)
     {
-        if (vt_[v].empty() || is_float(P_[v]) || (v < pinched_.size() && pinched_[v]))
-        {
-            left += vt_[v].empty() || is_float(P_[v]) ? 0 : 1;
+        if (vt_[v].empty() || is_float(P_[v]))
             continue;
+        std::vector<std::uint32_t> group = {v};
+        if (v < pinched_.size() && pinched_[v])
+        {
+            if (cid_[v] != v && !members[cid_[v]].empty() && members[cid_[v]][0] != v)
+                continue; // moved with the first member of its point
+            group = members[cid_[v]];
+            if (group.empty())
+                group = {v};
         }
-        if (!move(v, to_float(P_[v]), Rule::valid_only, 0.0))
-            ++left;
+        const Vec3 f = to_float(P_[v]);
+        bool done = move_group(group, f);
+        for (int k = 0; k < 27 && !done; ++k)
+        {
+            if (k == 13)
+                continue; // the nearest value, tried
+            Vec3 q = f;
+            const int d[3] = {k % 3 - 1, k / 3 % 3 - 1, k / 9 - 1};
+            for (int c = 0; c < 3; ++c)
+                if (d[c] != 0)
+                    q[c] = static_cast<double>(std::nextafter(static_cast<float>(f[c]), d[c] > 0 ? 1e30f : -1e30f));
+            done = move_group(group, q);
+        }
+        if (!done && group.size() == 1 && kind_[v] != 2)
+            done = round_elsewhere(v);
+        if (!done)
+        {
+            left += group.size();
+            if (std::getenv("SURFMEND_MESHER_TRACE"))
+                std::fprintf(stderr, "remesh kept double: vertex %u kind %d pinched %d group %zu valence %zu\n", v, kind_[v],
+                             v < pinched_.size() ? int(pinched_[v]) : 0, group.size(), vt_[v].size());
+        }
     }
     return left;
 }
@@ -1502,9 +1619,33 @@ void Remesher::finish(RemeshResult& out)
     }
     std::sort(out.feature_edges.begin(), out.feature_edges.end());
 
+    // What a float32 file holds: any vertex the rounding pass could not place is rounded
+    // anyway, and the final check judges that.
+    if (opt_.round_to_float)
+        for (Vec3& p : s.positions)
+            p = to_float(p);
     // The final exact check: crossing pairs, edges not shared by two triangles, folds.
     const auto t = Clock::now();
-    const auto pairs = intersect::self_intersections(s.positions, canonical_tris(s.triangles, canonical_ids(s.positions)));
+    const std::vector<Tri> by_position = canonical_tris(s.triangles, canonical_ids(s.positions));
+    const auto pairs = intersect::self_intersections(s.positions, by_position);
+    // Edges by position too: the written file welds vertices at one point.
+    std::size_t not_two_by_position = 0;
+    {
+        std::vector<std::uint64_t> keys;
+        keys.reserve(3 * by_position.size());
+        for (const Tri& x : by_position)
+            for (int k = 0; k < 3; ++k)
+                keys.push_back(ukey(x[k], x[(k + 1) % 3]));
+        std::sort(keys.begin(), keys.end());
+        for (std::size_t i = 0; i < keys.size();)
+        {
+            std::size_t j = i + 1;
+            while (j < keys.size() && keys[j] == keys[i])
+                ++j;
+            not_two_by_position += j - i != 2 ? 1 : 0;
+            i = j;
+        }
+    }
     const auto pairs_by_id = intersect::self_intersections(s.positions, s.triangles);
     std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
     for (std::uint32_t f = 0; f < s.triangles.size(); ++f)
@@ -1571,6 +1712,8 @@ void Remesher::finish(RemeshResult& out)
     out.report.set_count("crossing_pairs", static_cast<double>(pairs.size()));
     out.report.set_count("crossing_pairs_by_id", static_cast<double>(pairs_by_id.size()));
     out.report.set_count("not_two_edges", static_cast<double>(not_two));
+    out.report.set_count("not_two_edges_by_position", static_cast<double>(not_two_by_position));
+    out.report.set_count("pinched_vertices", static_cast<double>(std::count(pinched_.begin(), pinched_.end(), 1)));
     out.report.set_count("folds", static_cast<double>(folds));
     out.report.set_count("folds_off_features", static_cast<double>(smooth_folds));
     out.report.set_count("min_angle_below_30", static_cast<double>(low.ids.size()));
