@@ -3961,8 +3961,6 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             {
                 RemeshOptions ro = options.remesh;
                 ro.round_to_float = options.round_to_float;
-                if (const char* e = std::getenv("SURFMEND_REMESH_TUNE")) // TEMP: it,smooth,cleanup
-                    std::sscanf(e, "%d,%d,%d", &ro.iterations, &ro.smoothing_steps, &ro.cleanup_passes);
                 RemeshResult r = remesh_surface(bg, out.features, out.size, ro, progress);
                 const bool clean = r.report.count("crossing_pairs", 1) == 0 && r.report.count("not_two_edges", 1) == 0 &&
                                    r.report.count("folds_off_features", 1) <= static_cast<double>(bg_edges.folds.size()) &&
