@@ -78,6 +78,7 @@ Vec3 to_float(const Vec3& p)
 
 bool is_float(const Vec3& p) { return to_float(p) == p; }
 
+
 // Per vertex the smallest id at the same position. Repaired surfaces may keep distinct
 // vertices at one point (a pinch the repair left by position); the exact pair test is run on
 // these ids, so triangles meeting there only touch, as they do once written.
@@ -111,8 +112,10 @@ std::vector<Tri> canonical_tris(const std::vector<Tri>& T, const std::vector<std
     return out;
 }
 
-// A uniform grid of triangle boxes; triangles covering many cells go to one list that every
-// query scans (few: after the first splits every edge is below 4/3 h).
+// A hierarchy of uniform grids of triangle boxes (cells 1, 4, 16, … times the finest): a
+// triangle goes to the finest level where its box covers at most 64 cells, so a long triangle
+// (a CAD facet before the first splits, a needle) costs a few cells at a coarser level, and a
+// query looks at every level that holds any triangle.
 class TriGrid
 {
 public:
@@ -121,9 +124,11 @@ public:
         cell_ = cell;
         origin_ = origin;
         cells_.clear();
-        large_.clear();
+        huge_.clear();
         range_.assign(tris, {});
-        in_.assign(tris, 0);
+        level_.assign(tris, kAbsent);
+        huge_pos_.assign(tris, 0);
+        per_level_.fill(0);
     }
     template <class Box>
     void insert(std::uint32_t t, const Box& box)
@@ -131,43 +136,48 @@ public:
         if (t >= range_.size())
         {
             range_.resize(t + 1);
-            in_.resize(t + 1, 0);
+            level_.resize(t + 1, kAbsent);
+            huge_pos_.resize(t + 1, 0);
         }
         auto& r = range_[t];
-        cells_of(box.first, box.second, r);
-        if (count(r) > kLarge)
+        for (int level = 0; level < kLevels; ++level)
         {
-            large_.push_back(t);
-            in_[t] = 2;
+            cells_of(box.first, box.second, level, r);
+            if (count(r) > kLarge)
+                continue;
+            level_[t] = static_cast<std::uint8_t>(level);
+            ++per_level_[static_cast<std::size_t>(level)];
+            for (int x = r[0]; x <= r[3]; ++x)
+                for (int y = r[1]; y <= r[4]; ++y)
+                    for (int z = r[2]; z <= r[5]; ++z)
+                        cells_[key(level, x, y, z)].push_back(t);
             return;
         }
-        in_[t] = 1;
-        for (int x = r[0]; x <= r[3]; ++x)
-            for (int y = r[1]; y <= r[4]; ++y)
-                for (int z = r[2]; z <= r[5]; ++z)
-                    cells_[key(x, y, z)].push_back(t);
+        level_[t] = kHuge;
+        huge_pos_[t] = static_cast<std::uint32_t>(huge_.size());
+        huge_.push_back(t);
     }
     void remove(std::uint32_t t)
     {
-        if (t >= in_.size() || in_[t] == 0)
+        if (t >= level_.size() || level_[t] == kAbsent)
             return;
-        if (in_[t] == 2)
+        if (level_[t] == kHuge)
         {
-            auto it = std::find(large_.begin(), large_.end(), t);
-            if (it != large_.end())
-            {
-                *it = large_.back();
-                large_.pop_back();
-            }
+            const std::uint32_t at = huge_pos_[t];
+            huge_[at] = huge_.back();
+            huge_pos_[huge_[at]] = at;
+            huge_.pop_back();
         }
         else
         {
+            const int level = level_[t];
+            --per_level_[static_cast<std::size_t>(level)];
             const auto& r = range_[t];
             for (int x = r[0]; x <= r[3]; ++x)
                 for (int y = r[1]; y <= r[4]; ++y)
                     for (int z = r[2]; z <= r[5]; ++z)
                     {
-                        auto c = cells_.find(key(x, y, z));
+                        auto c = cells_.find(key(level, x, y, z));
                         if (c == cells_.end())
                             continue;
                         auto& v = c->second;
@@ -179,7 +189,7 @@ public:
                         }
                     }
         }
-        in_[t] = 0;
+        level_[t] = kAbsent;
     }
     //! Calls f(t) for every triangle whose cells meet the box (repeats possible); false if
     //! the box is too large to query by cells (the caller scans everything).
@@ -187,50 +197,64 @@ public:
     bool query(const Vec3& lo, const Vec3& hi, F&& f) const
     {
         std::array<int, 6> r;
-        cells_of(lo, hi, r);
-        if (count(r) > kQueryCells)
-            return false;
-        for (int x = r[0]; x <= r[3]; ++x)
-            for (int y = r[1]; y <= r[4]; ++y)
-                for (int z = r[2]; z <= r[5]; ++z)
-                {
-                    auto c = cells_.find(key(x, y, z));
-                    if (c != cells_.end())
-                        for (const std::uint32_t t : c->second)
-                            f(t);
-                }
-        for (const std::uint32_t t : large_)
+        for (int level = 0; level < kLevels; ++level)
+        {
+            if (per_level_[static_cast<std::size_t>(level)] == 0)
+                continue;
+            cells_of(lo, hi, level, r);
+            if (count(r) > kQueryCells)
+                return false;
+        }
+        for (int level = 0; level < kLevels; ++level)
+        {
+            if (per_level_[static_cast<std::size_t>(level)] == 0)
+                continue;
+            cells_of(lo, hi, level, r);
+            for (int x = r[0]; x <= r[3]; ++x)
+                for (int y = r[1]; y <= r[4]; ++y)
+                    for (int z = r[2]; z <= r[5]; ++z)
+                    {
+                        auto c = cells_.find(key(level, x, y, z));
+                        if (c != cells_.end())
+                            for (const std::uint32_t t : c->second)
+                                f(t);
+                    }
+        }
+        for (const std::uint32_t t : huge_)
             f(t);
         return true;
     }
 
 private:
+    static constexpr int kLevels = 8;
+    static constexpr std::uint8_t kAbsent = 255, kHuge = 254;
     static constexpr std::int64_t kLarge = 64, kQueryCells = 4096;
     static std::int64_t count(const std::array<int, 6>& r)
     {
         return std::int64_t(r[3] - r[0] + 1) * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
     }
-    void cells_of(const Vec3& lo, const Vec3& hi, std::array<int, 6>& r) const
+    void cells_of(const Vec3& lo, const Vec3& hi, int level, std::array<int, 6>& r) const
     {
+        const double cell = cell_ * static_cast<double>(1 << (2 * level));
         for (int i = 0; i < 3; ++i)
         {
-            r[i] = static_cast<int>(std::floor((lo[i] - origin_[i]) / cell_));
-            r[i + 3] = static_cast<int>(std::floor((hi[i] - origin_[i]) / cell_));
-            r[i] = std::clamp(r[i], -(1 << 20) + 1, (1 << 20) - 1);
-            r[i + 3] = std::clamp(r[i + 3], r[i], (1 << 20) - 1);
+            const double a = std::floor((lo[i] - origin_[i]) / cell), b = std::floor((hi[i] - origin_[i]) / cell);
+            r[i] = static_cast<int>(std::clamp(a, -524287.0, 524287.0));
+            r[i + 3] = static_cast<int>(std::clamp(b, static_cast<double>(r[i]), 524287.0));
         }
     }
-    static std::uint64_t key(int x, int y, int z)
+    static std::uint64_t key(int level, int x, int y, int z)
     {
-        const auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };
-        return (u(x) << 42) | (u(y) << 21) | u(z);
+        const auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 19)) & 0xfffffu; };
+        return (static_cast<std::uint64_t>(level) << 60) | (u(x) << 40) | (u(y) << 20) | u(z);
     }
     double cell_ = 1.0;
     Vec3 origin_{0.0};
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
-    std::vector<std::uint32_t> large_;
+    std::vector<std::uint32_t> huge_, huge_pos_;
     std::vector<std::array<int, 6>> range_;
-    std::vector<std::uint8_t> in_; // 0 absent, 1 in cells, 2 in large_
+    std::vector<std::uint8_t> level_;
+    std::array<std::size_t, kLevels> per_level_{};
 };
 
 // The background's feature edges in a hash grid, for sliding curve nodes along their curve.
@@ -1461,6 +1485,26 @@ void Remesher::run(RemeshResult& out)
     const auto t_all = Clock::now();
     const std::size_t nv = bg_.vertex_count();
     P_ = bg_.positions;
+    // Start from the background rounded to float32 when that keeps it clean (no crossing pair,
+    // no degenerate triangle, no two points merged): midpoints of float32 points are exact in
+    // double, so the splits then change no geometry and need no check.
+    bool rounded_start = false;
+    if (opt_.round_to_float && !std::all_of(P_.begin(), P_.end(), is_float))
+    {
+        std::vector<Vec3> R(P_.size());
+        std::transform(P_.begin(), P_.end(), R.begin(), to_float);
+        const std::vector<std::uint32_t> c0 = canonical_ids(P_), c1 = canonical_ids(R);
+        bool ok = c0 == c1;
+        for (std::size_t f = 0; ok && f < bg_.triangles.size(); ++f)
+            ok = !intersect::degenerate(R, bg_.triangles[f]);
+        ok = ok && intersect::self_intersections(R, canonical_tris(bg_.triangles, c1)).empty();
+        if (ok)
+        {
+            P_.swap(R);
+            rounded_start = true;
+        }
+    }
+    out.report.set_count("rounded_background", rounded_start ? 1.0 : 0.0);
     cid_ = canonical_ids(P_);
     // Vertices sharing a point never move (their canonical id would go stale).
     pinched_.assign(nv, 0);
