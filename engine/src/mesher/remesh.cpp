@@ -497,7 +497,8 @@ private:
     std::uint32_t stamp_ = 0;
     double max_dev_ = 0.0, cos_turn_ = 0.0;
     double sec_[4] = {0, 0, 0, 0};
-    std::size_t cleanup_splits_ = 0, split_budget_ = 0;
+    std::size_t cleanup_splits_ = 0, split_budget_ = 0, split_hub_refusals_ = 0;
+    static constexpr std::size_t kMaxValence = 48;
     std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
 };
 
@@ -650,6 +651,16 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
     edge_tris(a, b, e);
     if (e.empty() || e.size() > 2)
         return false;
+    // A split adds a triangle at each opposite vertex: not at a hub (a needle fan of the
+    // background), whose list would grow with every split of its fan's far edges; the flips
+    // between split sweeps thin such fans first.
+    for (const std::uint32_t t : e)
+        for (const std::uint32_t v : T_[t])
+            if (v != a && v != b && vt_[v].size() >= kMaxValence)
+            {
+                ++split_hub_refusals_;
+                return false;
+            }
     Vec3 m;
     const bool exact = exact_midpoint(P_[a], P_[b], m);
     if (!exact)
@@ -1148,7 +1159,7 @@ void Remesher::collect_edges(std::vector<std::uint64_t>& edges) const
 
 std::size_t Remesher::split_pass()
 {
-    std::size_t total = 0;
+    std::size_t total = 0, hub_refusals = split_hub_refusals_;
     std::vector<std::uint64_t> edges;
     for (int sweep = 0; sweep < 40; ++sweep)
     {
@@ -1162,6 +1173,11 @@ std::size_t Remesher::split_pass()
                 ++n;
         }
         total += n;
+        if (split_hub_refusals_ > hub_refusals)
+        {
+            hub_refusals = split_hub_refusals_;
+            n += flip_pass(Rule::improve);
+        }
         if (n == 0)
             break;
     }
@@ -1748,6 +1764,7 @@ void Remesher::finish(RemeshResult& out)
     out.report.set_count("vertices", static_cast<double>(s.positions.size()));
     out.report.set_count("splits", static_cast<double>(splits_));
     out.report.set_count("cleanup_splits", static_cast<double>(cleanup_splits_));
+    out.report.set_count("split_hub_refusals", static_cast<double>(split_hub_refusals_));
     out.report.set_count("collapses", static_cast<double>(collapses_));
     out.report.set_count("flips", static_cast<double>(flips_));
     out.report.set_count("moves", static_cast<double>(moves_));
