@@ -1,6 +1,7 @@
 // surfmend-mesh-bench MODEL.stl H [-o OUT.stl] [--uniform] [--feature-angle DEG] [--repeat N]
 //                     [--no-other-patch-check] (the cost of MeshOptions::check_other_patches)
 //                     [--no-off-patch-check] (the cost of MeshOptions::check_off_patch)
+//                     [--no-remesh-fallback] (MeshOptions::remesh_fallback off)
 //                    [--cancel-latency]
 // --cancel-latency: after the timed runs, runs the mesher on a worker thread 9 more times and
 // requests a stop at 10 %, 20 %, ... 90 % of the best time; prints the phase it was in and the
@@ -69,7 +70,7 @@ int main(int argc, char** argv)
     if (argc < 3)
     {
         std::fprintf(stderr, "usage: %s MODEL.stl H [-o OUT.stl] [--uniform] [--feature-angle DEG] "
-                             "[--repeat N] [--no-other-patch-check] [--no-off-patch-check]\n", argv[0]);
+                             "[--repeat N] [--no-other-patch-check] [--no-off-patch-check] [--no-remesh-fallback]\n", argv[0]);
         return 2;
     }
     const std::string model = argv[1];
@@ -94,6 +95,8 @@ int main(int argc, char** argv)
             options.check_other_patches = false;
         else if (a == "--no-off-patch-check")
             options.check_off_patch = false;
+        else if (a == "--no-remesh-fallback")
+            options.remesh_fallback = false;
         else if (a == "--repeat" && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
     }
