@@ -191,20 +191,6 @@ public:
         }
         level_[t] = kAbsent;
     }
-    //! True if query() of this box will run by cells (not too large at any populated level).
-    bool queryable(const Vec3& lo, const Vec3& hi) const
-    {
-        std::array<int, 6> r;
-        for (int level = 0; level < kLevels; ++level)
-        {
-            if (per_level_[static_cast<std::size_t>(level)] == 0)
-                continue;
-            cells_of(lo, hi, level, r);
-            if (count(r) > kQueryCells)
-                return false;
-        }
-        return true;
-    }
     //! Calls f(t) for every triangle whose cells meet the box (repeats possible); false if
     //! the box is too large to query by cells (the caller scans everything).
     template <class F>
@@ -682,20 +668,7 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
     // Once the grid is up, new nodes are float32 at once (checked like any move): a node left
     // on its edge in double may have no float value nearby that crosses nothing (an edge
     // within an ulp of another sheet) when the final rounding comes.
-    // (Not for triangles too large for a grid query: the first splits of long background
-    // facets stay exact, unchecked; smoothing or the final pass rounds those nodes.)
-    auto small = [&]
-    {
-        Vec3 lo(1e300), hi(-1e300);
-        for (const std::uint32_t t : e)
-        {
-            const auto bx = box(T_[t]);
-            lo = glm::min(lo, bx.first);
-            hi = glm::max(hi, bx.second);
-        }
-        return grid_.queryable(lo, hi);
-    };
-    if (opt_.round_to_float && grid_on_ && !is_float(m) && small())
+    if (opt_.round_to_float && grid_on_ && !is_float(m))
     {
         m = to_float(m);
         exact = false;
