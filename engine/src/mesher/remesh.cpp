@@ -662,17 +662,9 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
                 return false;
             }
     Vec3 m;
-    bool exact = exact_midpoint(P_[a], P_[b], m);
+    const bool exact = exact_midpoint(P_[a], P_[b], m);
     if (!exact)
         m = 0.5 * (P_[a] + P_[b]);
-    // Once the grid is up, new nodes are float32 at once (checked like any move): a node left
-    // on its edge in double may have no float value nearby that crosses nothing (an edge
-    // within an ulp of another sheet) when the final rounding comes.
-    if (opt_.round_to_float && grid_on_ && !is_float(m))
-    {
-        m = to_float(m);
-        exact = false;
-    }
     const std::uint32_t n = static_cast<std::uint32_t>(P_.size());
     P_.push_back(m);
     cid_.push_back(n);
@@ -804,8 +796,7 @@ bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
         oldn.push_back(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
     }
     for (const std::uint32_t w : ra)
-        if (w != b && glm::length(P_[w] - P_[b]) >
-                          (rule == Rule::keep_decent ? 1.0 : rule == Rule::improve ? 1.5 : 2.0) * limit * target(w, b))
+        if (w != b && glm::length(P_[w] - P_[b]) > (rule == Rule::improve ? 1.5 * limit : limit) * target(w, b))
             return false;
     if (!shapes_ok(tris, oldn, before, rule))
         return false;
@@ -1473,18 +1464,6 @@ std::size_t Remesher::round_pass()
         }
         if (!done && group.size() == 1 && kind_[v] != 2)
             done = round_elsewhere(v);
-        if (!done && group.size() == 1 && kind_[v] != 2)
-        {
-            // Still double (a split node in a tight spot): collapse it into a neighbour.
-            std::vector<std::uint32_t> r;
-            ring(v, r);
-            for (const std::uint32_t w : r)
-                if (collapse(v, w, Rule::valid_only))
-                {
-                    done = true;
-                    break;
-                }
-        }
         if (!done)
         {
             left += group.size();
