@@ -342,11 +342,19 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
         CHECK(crossing_warned == (r.quality.self_intersecting_pairs > 0));
         if (!c.crossing_known)
             CHECK(r.quality.self_intersecting_pairs == 0);
+        // Session 12: where the front leaves crossings, the remesh fallback says so (suzanne,
+        // 73342); that notice is the only other warning allowed.
+        std::size_t notices = 0;
         for (const std::string& w : r.report.warnings)
+        {
+            const bool notice = w.find("meshed by local remeshing instead") != std::string::npos;
+            notices += notice ? 1 : 0;
             CHECK((w.find("leaves the input surface") != std::string::npos ||
-                   w.find("pairs of triangles intersect") != std::string::npos));
+                   w.find("pairs of triangles intersect") != std::string::npos || notice));
+        }
+        CHECK(notices == (r.report.count("remesh_used") > 0 ? 1u : 0u));
         if (c.max_hausdorff <= 0.01 && !crossing_warned)
-            CHECK(r.report.warnings.empty());
+            CHECK(r.report.warnings.size() == notices);
         CHECK(fraction_ge_30(r) >= c.min_ge_30);
         if (c.sliver)
             CHECK(r.features.report.count("sliver_patch_facets") > 0);
@@ -605,6 +613,7 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     // off-patch tests too.)
     d.check_other_patches = false;
     d.check_off_patch = false;
+    d.remesh_fallback = false; // (session 12: the fallback would remesh the crossings away)
     const MeshResult rd = mesh_surface(rr.surface, d);
     IndexedSoup rounded = rd.surface;
     for (Vec3& p : rounded.positions)
