@@ -39,6 +39,7 @@ TEST_CASE("mesher: ears and fronts refuse triangles that cross another patch's",
     MeshOptions blind = o;
     blind.check_other_patches = false;
     blind.check_off_patch = false;
+    blind.remesh_fallback = false; // (session 12: the fallback would remesh the crossings away)
     const MeshResult without = mesh_surface(rr.surface, blind);
     CHECK(without.report.count("other_patch_tests") == 0);
     CHECK(without.quality.self_intersecting_pairs > 0);
