@@ -181,6 +181,7 @@ struct MeshCommandOptions
     double h_min = 0.0, h_max = 0.0, gradation = 0.3, narrow_h_min = 0.0;
     int crossing_retries = engine::MeshOptions{}.crossing_retries;
     bool uniform = false, no_repair = false, force = false, hausdorff = false;
+    bool no_remesh_fallback = false;
 };
 
 int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
@@ -203,6 +204,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     mo.size.narrow_h_min = m.narrow_h_min;
     mo.size.gradation = m.gradation;
     mo.crossing_retries = m.crossing_retries;
+    mo.remesh_fallback = !m.no_remesh_fallback;
     // An STL holds float32: the crossing check and the retries must see the rounded mesh.
     // Formats that hold doubles keep the mesher's positions.
     mo.round_to_float = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
@@ -258,9 +260,13 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
         write_json(m.report_path, j, o.model);
     }
     // An open input gives an open mesh; anything else the mesh did not close is a defect.
+    // The remesh fallback's warning says how the mesh was made, not that it is bad: its result
+    // was checked clean (no crossings, closed where the input is), so it alone is no defect.
+    const std::size_t notices = mesh.report.count("remesh_used") > 0 ? 1 : 0;
     const bool defects = after.nonmanifold_edges > 0 || after.inconsistent_edges > 0 ||
                          after.degenerate_facets > 0 ||
-                         (after.boundary_edges > 0 && before.boundary_edges == 0) || !mesh.report.warnings.empty();
+                         (after.boundary_edges > 0 && before.boundary_edges == 0) ||
+                         mesh.report.warnings.size() > notices || q.self_intersecting_pairs > 0;
     return defects ? exit_defects : exit_ok;
 }
 
@@ -315,6 +321,8 @@ int main(int argc, char** argv)
     mesh->add_option("--crossing-retries", mesh_options.crossing_retries,
                      "mesh again with smaller sizes where triangles cross, at most N times (default 2)")
         ->check(CLI::Range(0, 8));
+    mesh->add_flag("--no-remesh-fallback", mesh_options.no_remesh_fallback,
+                   "keep the advancing front's mesh even where triangles still cross (no local remeshing)");
     mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");
     mesh->add_option("--report", mesh_options.report_path, "write the report as JSON (with the Hausdorff distance)");
     mesh->add_flag("--hausdorff", mesh_options.hausdorff, "measure the Hausdorff distance to the input");
