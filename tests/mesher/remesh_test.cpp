@@ -144,6 +144,10 @@ TEST_CASE("mesh_surface: where the front leaves crossings, the remesh fallback g
     MeshOptions o;
     o.size.h = 0.0943842659;
     o.hausdorff = false;
+    // Without the session's Hausdorff changes (crease floor, snap pass), with which this front
+    // happens to end clean in its second round: the test needs a front that crosses.
+    o.size.crease_floor_factor = 0.0;
+    o.snap_reach = 0.0;
     const MeshResult r = mesh_surface(rr.surface, o);
     CAPTURE(r.report.count("remesh_front_crossing_pairs"), r.report.count("remesh_seconds"));
     CHECK(r.report.count("remesh_used") == 1);
