@@ -168,3 +168,25 @@ TEST_CASE("mesh_surface: where the front leaves crossings, the remesh fallback g
     CHECK(front.report.count("remesh_used") == 0);
     CHECK(!intersect::self_intersections(front.surface.positions, front.surface.triangles).empty());
 }
+
+TEST_CASE("remesh_surface: past its work budget it returns nothing and says so", "[mesher][remesh]")
+{
+    const IndexedSoup bg = shapes::plate_with_hole(0.4, 0.3, 32);
+    const Features f = detect_features(bg);
+    SizeOptions so;
+    so.h = 0.08;
+    const SizeField size = compute_size_field(bg, f, so);
+    RemeshOptions tight;
+    tight.work_budget = 1.0; // one exact test per expected triangle: far too few to finish
+    const RemeshResult cut = remesh_surface(bg, f, size, tight);
+    CHECK(cut.surface.facet_count() == 0);
+    CHECK(cut.report.count("work_budget_exhausted") == 1);
+    REQUIRE(cut.report.warnings.size() == 1);
+    CHECK(cut.report.warnings[0].find("work budget exhausted") != std::string::npos);
+    // The default budget is far from binding on an ordinary surface.
+    const RemeshResult full = remesh_surface(bg, f, size);
+    CAPTURE(full.report.count("work"), full.report.count("expected_triangles"));
+    CHECK(full.surface.facet_count() > 0);
+    CHECK(full.report.count("work_budget_exhausted") == 0);
+    CHECK(full.report.count("work") < 0.5 * RemeshOptions{}.work_budget * full.report.count("expected_triangles"));
+}

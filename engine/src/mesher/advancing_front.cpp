@@ -4658,6 +4658,9 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
                 out.report.set_count("remesh_crossing_pairs", r.report.count("crossing_pairs"));
                 out.report.set_count("remesh_kept_double", r.report.count("kept_double"));
                 out.report.set_count("remesh_refused_crossing", r.report.count("refused_crossing"));
+                out.report.set_count("remesh_work", r.report.count("work"));
+                out.report.set_count("remesh_expected_triangles", r.report.count("expected_triangles"));
+                out.report.set_count("remesh_work_budget_exhausted", r.report.count("work_budget_exhausted"));
                 out.report.set_count("remesh_folds", r.report.count("folds"));
                 out.report.set_count("remesh_folds_off_features", r.report.count("folds_off_features"));
                 out.report.set_count("remesh_background_crossing_pairs", r.report.count("background_crossing_pairs"));

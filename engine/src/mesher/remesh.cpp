@@ -348,6 +348,11 @@ enum class Rule
     valid_only,  // any (the final rounding)
 };
 
+// Thrown when the remesher's work passes its budget (RemeshOptions::work_budget).
+struct WorkBudgetExhausted
+{
+};
+
 class Remesher
 {
 public:
@@ -357,6 +362,7 @@ public:
     {
     }
     void run(RemeshResult& out);
+    void set_work_budget(std::uint64_t n) { work_budget_ = n; }
 
 private:
     // --- mesh access
@@ -500,6 +506,14 @@ private:
     std::size_t cleanup_splits_ = 0, split_budget_ = 0, split_hub_refusals_ = 0;
     static constexpr std::size_t kMaxValence = 48;
     std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
+    // Exact pair tests and exhaustive scans made, against work_budget_ (RemeshOptions::work_budget).
+    std::uint64_t work_ = 0, work_budget_ = 0;
+    void spend(std::uint64_t n)
+    {
+        work_ += n;
+        if (work_budget_ > 0 && work_ > work_budget_)
+            throw WorkBudgetExhausted{};
+    }
 };
 
 bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
@@ -547,6 +561,7 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
             const auto& [lo, hi] = boxes[i];
             if (glo.x > hi.x || glo.y > hi.y || glo.z > hi.z || ghi.x < lo.x || ghi.y < lo.y || ghi.z < lo.z)
                 continue;
+            spend(1);
             if (intersect::triangles_cross(P_, canon(tris[i]), canon(T_[g])))
                 hit = true;
         }
@@ -554,6 +569,7 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
     if (!grid_on_ || !grid_.query(ulo, uhi, test))
     {
         ++exhaustive_;
+        spend(T_.size() / 16 + 1);
         for (std::uint32_t g = 0; g < T_.size() && !hit; ++g)
             test(g);
     }
@@ -1770,6 +1786,8 @@ void Remesher::finish(RemeshResult& out)
     out.report.set_count("moves", static_cast<double>(moves_));
     out.report.set_count("refused_crossing", static_cast<double>(refused_));
     out.report.set_count("exhaustive_queries", static_cast<double>(exhaustive_));
+    out.report.set_count("work", static_cast<double>(work_));
+    out.report.set_count("work_budget", static_cast<double>(work_budget_));
     out.report.set_count("crossing_pairs", static_cast<double>(pairs.size()));
     out.report.set_count("crossing_pairs_by_id", static_cast<double>(pairs_by_id.size()));
     out.report.set_count("not_two_edges", static_cast<double>(not_two));
@@ -1813,8 +1831,36 @@ RemeshResult remesh_surface(const IndexedSoup& background, const Features& featu
                                       " pairs of background triangles cross: not remeshed");
         return out;
     }
+    // The budget: work_budget exact tests per triangle the size field asks for (facet area over
+    // that of an equilateral triangle of the facet's mean target size), so a surface the remesher
+    // cannot settle ends in bounded time, whatever the machine.
+    double expected = 0.0;
+    for (const Tri& t : background.triangles)
+    {
+        const Vec3 &a = background.positions[t[0]], &b = background.positions[t[1]], &c = background.positions[t[2]];
+        const double h = (size.vertex_h[t[0]] + size.vertex_h[t[1]] + size.vertex_h[t[2]]) / 3.0;
+        if (h > 0.0)
+            expected += 0.5 * glm::length(glm::cross(b - a, c - a)) / (0.4330127 * h * h);
+    }
+    expected = std::max(expected, static_cast<double>(background.facet_count()));
+    out.report.set_count("expected_triangles", expected);
     Remesher r(background, features, size, options, progress);
-    r.run(out);
+    if (options.work_budget > 0.0)
+        r.set_work_budget(static_cast<std::uint64_t>(std::min(options.work_budget * expected, 1e18)));
+    try
+    {
+        r.run(out);
+    }
+    catch (const WorkBudgetExhausted&)
+    {
+        RemeshResult none;
+        none.report.stage = "remesh";
+        none.report.counts = out.report.counts;
+        none.report.set_count("work_budget_exhausted", 1.0);
+        none.report.warnings.push_back("remesh: work budget exhausted (" + std::to_string(options.work_budget) +
+                                       " exact tests per expected triangle): not remeshed");
+        return none;
+    }
     return out;
 }
 

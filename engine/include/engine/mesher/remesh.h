@@ -45,6 +45,12 @@ struct RemeshOptions
     //! Round every new position to float32 (as MeshOptions::round_to_float): the result stays
     //! clean once written as float32. Positions that cannot be rounded cleanly stay double.
     bool round_to_float = true;
+    //! Work bound: at most this many exact triangle-pair tests (an exhaustive scan counts as
+    //! 1/16 per triangle scanned) per triangle the size field asks for; past it nothing is
+    //! returned (count work_budget_exhausted, a warning), so the call ends in bounded time on any
+    //! machine (trimesh/cycloidal ran > 600 s without it; with 600 it gives up after 277 s, where
+    //! a plate with a hole needs 225 per triangle, thingi10k/73342 138, the TriLAB bed 178). 0 = unbounded.
+    double work_budget = 600.0;
 };
 
 struct RemeshResult
