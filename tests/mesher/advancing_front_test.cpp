@@ -626,6 +626,7 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     d.snap_reach = 0.0;
     d.size.crease_floor_factor = 0.0;
     d.remesh_fallback = false; // (session 12: the fallback would remesh the crossings away)
+    d.check_improvement = false; // (session 12: nor the improvement phase's crossing guard)
     const MeshResult rd = mesh_surface(rr.surface, d);
     IndexedSoup rounded = rd.surface;
     for (Vec3& p : rounded.positions)
