@@ -804,6 +804,11 @@ private:
     //! Smoothing: the ring \p ring (n triangles) of \p v with v moved to \p p against the ring as
     //! it is; true if the move may be kept (the caller then inserts the ring again).
     bool guard_moves(std::uint32_t v, const Vec3& p, const std::uint32_t* ring, std::size_t n);
+    //! A split of edge a-b (t0 = a b c, t1 = b a d) at M, as the clean-up's interior and curve
+    //! splits judge it: the four triangles face like the old ones (tref_), their smallest angle
+    //! is not below min(before, 20°), and near the fronts' trouble spots the guard accepts them.
+    bool split_ok(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d, std::uint32_t t0,
+                  std::uint32_t t1, const Vec3& M);
     template <class F>
     void guard_cells(const Vec3& blo, const Vec3& bhi, F&& f) const
     {
@@ -2995,28 +3000,8 @@ void Mesher::split_pass()
         if (hit.facet == invalid_id)
             continue;
         const Vec3 M = hit.point;
-        const Vec3 r0 = tref_[t0], r1 = tref_[t1];
-        if (glm::dot(unit_normal(pos_[a], M, pos_[c]), r0) < 0.5 || glm::dot(unit_normal(M, pos_[b], pos_[c]), r0) < 0.5 ||
-            glm::dot(unit_normal(pos_[b], M, pos_[d]), r1) < 0.5 || glm::dot(unit_normal(M, pos_[a], pos_[d]), r1) < 0.5)
+        if (!split_ok(a, b, c, d, t0, t1, M))
             continue;
-        // A split often makes one angle smaller at first (the swaps and smoothing after it make
-        // the four triangles good); never below 20° or below what was there.
-        const double before = std::min(min_angle(pos_[a], pos_[b], pos_[c]), min_angle(pos_[b], pos_[a], pos_[d]));
-        const double after = std::min({min_angle(pos_[a], M, pos_[c]), min_angle(M, pos_[b], pos_[c]),
-                                       min_angle(pos_[b], M, pos_[d]), min_angle(M, pos_[a], pos_[d])});
-        if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
-            continue;
-        if (guard_on_ && (risky(a) || risky(b) || risky(c) || risky(d)))
-        {
-            const std::uint32_t mm = static_cast<std::uint32_t>(pos_.size());
-            pos_.push_back(M);
-            const Tri cand[4] = {Tri{a, mm, c}, Tri{mm, b, c}, Tri{b, mm, d}, Tri{mm, a, d}};
-            const std::uint32_t skip[2] = {t0, t1};
-            const bool ok = guard_ok(cand, 4, skip, 2);
-            pos_.pop_back();
-            if (!ok)
-                continue;
-        }
         const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
         const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
         const std::uint32_t m = add_vertex(M, bg_normal_[hit.facet],
@@ -3621,26 +3606,8 @@ std::size_t Mesher::curve_split_pass()
         std::uint32_t seg;
         const double arc = 0.5 * (cu.arc[lo] + cu.arc[lo + 1]);
         const Vec3 M = curve_point(cu, ci, arc, seg);
-        const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
-        const Vec3 r0 = tref_[t0], r1 = tref_[t1];
-        if (glm::dot(unit_normal(A, M, C), r0) < 0.5 || glm::dot(unit_normal(M, B, C), r0) < 0.5 ||
-            glm::dot(unit_normal(B, M, D), r1) < 0.5 || glm::dot(unit_normal(M, A, D), r1) < 0.5)
+        if (!split_ok(a, b, c, d, t0, t1, M))
             continue;
-        const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
-        const double after = std::min({min_angle(A, M, C), min_angle(M, B, C), min_angle(B, M, D), min_angle(M, A, D)});
-        if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
-            continue;
-        if (guard_on_ && (risky(a) || risky(b) || risky(c) || risky(d)))
-        {
-            const std::uint32_t mm = static_cast<std::uint32_t>(pos_.size());
-            pos_.push_back(M);
-            const Tri cand[4] = {Tri{a, mm, c}, Tri{mm, b, c}, Tri{b, mm, d}, Tri{mm, a, d}};
-            const std::uint32_t skip[2] = {t0, t1};
-            const bool ok = guard_ok(cand, 4, skip, 2);
-            pos_.pop_back();
-            if (!ok)
-                continue;
-        }
         const std::uint32_t o_bc = opp_[3 * t0 + (k0 + 1) % 3], o_ca = opp_[3 * t0 + (k0 + 2) % 3];
         const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
         const std::uint32_t m = add_vertex(M, Vec3(0.0), 0.5 * (vh_[a] + vh_[b]), 1);
@@ -3993,6 +3960,31 @@ bool Mesher::guard_moves(std::uint32_t v, const Vec3& p, const std::uint32_t* ri
         return false;
     }
     return true;
+}
+
+bool Mesher::split_ok(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d, std::uint32_t t0,
+                      std::uint32_t t1, const Vec3& M)
+{
+    const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
+    const Vec3 r0 = tref_[t0], r1 = tref_[t1];
+    if (glm::dot(unit_normal(A, M, C), r0) < 0.5 || glm::dot(unit_normal(M, B, C), r0) < 0.5 ||
+        glm::dot(unit_normal(B, M, D), r1) < 0.5 || glm::dot(unit_normal(M, A, D), r1) < 0.5)
+        return false;
+    // A split often makes one angle smaller at first (the swaps and smoothing after it make the
+    // four triangles good); never below 20° or below what was there.
+    const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
+    const double after = std::min({min_angle(A, M, C), min_angle(M, B, C), min_angle(B, M, D), min_angle(M, A, D)});
+    if (after < std::min(before, 20.0 * 3.14159265358979323846 / 180.0))
+        return false;
+    if (!guard_on_ || !(risky(a) || risky(b) || risky(c) || risky(d)))
+        return true;
+    const std::uint32_t mm = static_cast<std::uint32_t>(pos_.size());
+    pos_.push_back(M);
+    const Tri cand[4] = {Tri{a, mm, c}, Tri{mm, b, c}, Tri{b, mm, d}, Tri{mm, a, d}};
+    const std::uint32_t skip[2] = {t0, t1};
+    const bool ok = guard_ok(cand, 4, skip, 2);
+    pos_.pop_back();
+    return ok;
 }
 
 bool Mesher::guard_ok(const Tri* cand, std::size_t n, const std::uint32_t* skip, std::size_t nskip, const Tri* old,
