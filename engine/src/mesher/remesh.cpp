@@ -440,6 +440,8 @@ private:
     }
 
     // --- checks
+    // Stamps `ids` and `removed` in excl_ (the triangles a check leaves out); returns the stamp.
+    std::uint32_t exclude(const std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>& removed);
     // The new triangles (ids in `ids`, corners in `tris`; ids of removed triangles in
     // `removed`) cross no other triangle and no other new one.
     bool crossing_free(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
@@ -516,10 +518,11 @@ private:
     }
 };
 
-bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
-                             const std::vector<std::uint32_t>& removed)
+// Marks the triangles \p ids and \p removed with a new stamp in excl_ (sized with seen_ to the
+// triangle list) and returns it: the triangles a check of the new ones leaves out.
+std::uint32_t Remesher::exclude(const std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>& removed)
 {
-    if (seen_.size() < T_.size())
+    if (excl_.size() < T_.size())
     {
         seen_.resize(T_.size() + 1024, 0);
         excl_.resize(T_.size() + 1024, 0);
@@ -529,6 +532,13 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
         excl_[t] = ex;
     for (const std::uint32_t t : removed)
         excl_[t] = ex;
+    return ex;
+}
+
+bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
+                             const std::vector<std::uint32_t>& removed)
+{
+    const std::uint32_t ex = exclude(ids, removed);
     // One query over the union of the new triangles' boxes; each candidate is then tested
     // against the new triangles whose own box it meets.
     std::array<std::pair<Vec3, Vec3>, 32> boxes_small;
@@ -594,16 +604,7 @@ bool Remesher::folds_ok(const std::vector<std::uint32_t>& ids, const std::vector
     // No new triangle lies back on a neighbour (normals within 1° of opposite): no crossing
     // test sees such a flap, TetGen stops on it. Feature edges too: a knife edge of the
     // background is split exactly (no check) and keeps its angle, nothing sharpens it.
-    if (excl_.size() < T_.size())
-    {
-        seen_.resize(T_.size() + 1024, 0);
-        excl_.resize(T_.size() + 1024, 0);
-    }
-    const std::uint32_t ex = ++stamp_;
-    for (const std::uint32_t t : ids)
-        excl_[t] = ex;
-    for (const std::uint32_t t : removed)
-        excl_[t] = ex;
+    const std::uint32_t ex = exclude(ids, removed);
     const double c = std::cos(1.0 * kDeg);
     auto folded = [&](const Tri& x, const Tri& y)
     {
