@@ -169,6 +169,30 @@ TEST_CASE("mesh_surface: where the front leaves crossings, the remesh fallback g
     CHECK(!intersect::self_intersections(front.surface.positions, front.surface.triangles).empty());
 }
 
+TEST_CASE("mesh_surface: when the remesh fallback is kept, the dropped front's warnings go with it (suzanne)",
+          "[mesher][remesh][corpus]")
+{
+    // A front starved of steps stops on every patch with a budget warning and closes by ear
+    // clipping, which crosses; the fallback then remeshes cleanly. The front's warnings describe
+    // the mesh that was dropped: left in, they made `surfmend-cli mesh` exit 1 on a clean result.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
+    REQUIRE(std::filesystem::exists(path));
+    const RepairRun rr = run_repair(read_model(path));
+    MeshOptions o;
+    o.size.h = 0.0943842659;
+    o.hausdorff = false;
+    o.front_budget = 0.05; // 0.3 still closes clean by ear clipping (50 warnings, no fallback)
+    const MeshResult r = mesh_surface(rr.surface, o);
+    CAPTURE(r.report.count("remesh_front_crossing_pairs"), r.report.count("remesh_front_warnings_dropped"),
+            r.report.count("crossing_rounds"), r.report.count("crossing_pairs_first_round"), r.report.warnings.size(),
+            r.report.count("remesh_background_manifold"));
+    REQUIRE(r.report.count("remesh_used") == 1);
+    check_clean(r.surface);
+    CHECK(r.report.count("remesh_front_warnings_dropped") > 0);
+    REQUIRE(r.report.warnings.size() == 1);
+    CHECK(r.report.warnings[0].find("meshed by local remeshing instead") != std::string::npos);
+}
+
 TEST_CASE("remesh_surface: past its work budget it returns nothing and says so", "[mesher][remesh]")
 {
     const IndexedSoup bg = shapes::plate_with_hole(0.4, 0.3, 32);

@@ -4658,11 +4658,17 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
                 out.report.set_count("remesh_background_crossing_pairs", r.report.count("background_crossing_pairs"));
                 if (clean)
                 {
-                    char buf[200];
+                    // Every warning so far is the front's (a stuck patch, a budget, a hole): it
+                    // describes the mesh that is dropped, so it goes, and its count is kept. Left
+                    // in, it made `surfmend-cli mesh` exit 1 on a clean remeshed surface.
+                    const std::size_t front_warnings = out.report.warnings.size();
+                    out.report.warnings.clear();
+                    out.report.set_count("remesh_front_warnings_dropped", static_cast<double>(front_warnings));
+                    char buf[260];
                     std::snprintf(buf, sizeof buf,
                                   "the advancing front left %zu crossing pairs, %zu folds and %zu edges not shared by "
-                                  "two triangles; meshed by local remeshing instead",
-                                  best_pairs.size(), left.folds.size(), left.not_two);
+                                  "two triangles (%zu warnings of its own); meshed by local remeshing instead",
+                                  best_pairs.size(), left.folds.size(), left.not_two, front_warnings);
                     out.report.warnings.push_back(buf);
                     // The front's flagged sets name elements of the mesh that is dropped.
                     out.report.flagged.clear();
