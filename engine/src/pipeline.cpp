@@ -44,6 +44,87 @@ StageReport read_report(const TriangleSoup& raw)
 
 namespace {
 
+// Vertices at bit-equal positions (-0 = +0) joined into the lowest-numbered one and the unused
+// ones dropped: the surface as a file that stores coordinates only (STL) will hold it.
+IndexedSoup join_coincident(const IndexedSoup& s, std::vector<std::uint32_t>& vertex_map)
+{
+    const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x + 0.0); };
+    std::vector<std::uint32_t> order(s.positions.size());
+    for (std::uint32_t v = 0; v < order.size(); ++v)
+        order[v] = v;
+    const auto key = [&](std::uint32_t v) {
+        const Vec3& p = s.positions[v];
+        return std::array<std::uint64_t, 3>{bits(p.x), bits(p.y), bits(p.z)};
+    };
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+        const auto ka = key(a), kb = key(b);
+        return ka != kb ? ka < kb : a < b;
+    });
+    std::vector<std::uint32_t> rep(s.positions.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+        rep[order[i]] = i > 0 && key(order[i]) == key(order[i - 1]) ? rep[order[i - 1]] : order[i];
+    IndexedSoup out;
+    out.part = s.part;
+    out.source_facet = s.source_facet;
+    out.part_names = s.part_names;
+    std::vector<std::uint32_t> index(s.positions.size(), invalid_id);
+    out.triangles.reserve(s.triangles.size());
+    for (const auto& t : s.triangles) {
+        Tri u{};
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t r = rep[t[k]];
+            if (index[r] == invalid_id) {
+                index[r] = static_cast<std::uint32_t>(out.positions.size());
+                out.positions.push_back(s.positions[r]);
+            }
+            u[k] = index[r];
+        }
+        out.triangles.push_back(u);
+    }
+    vertex_map.assign(s.positions.size(), invalid_id);
+    for (std::size_t v = 0; v < s.positions.size(); ++v)
+        vertex_map[v] = index[rep[v]];
+    return out;
+}
+
+// Vertex and facet ids of the element sets of \p report moved to a surface derived from the
+// one they named: facet f becomes every facet g with facet_origin[g] == f (none if it went,
+// several if it was split); vertex v becomes vertex_map[v] (dropped where invalid_id; an edge
+// with a dropped end is dropped).
+void renumber_sets(std::vector<ElementSet>& sets, const std::vector<std::uint32_t>& facet_origin,
+                   const std::vector<std::uint32_t>& vertex_map)
+{
+    std::vector<std::vector<std::uint32_t>> pieces;
+    for (std::uint32_t g = 0; g < facet_origin.size(); ++g)
+        if (facet_origin[g] != invalid_id) {
+            if (facet_origin[g] >= pieces.size())
+                pieces.resize(facet_origin[g] + 1);
+            pieces[facet_origin[g]].push_back(g);
+        }
+    const auto vertex = [&](std::uint32_t v) { return v < vertex_map.size() ? vertex_map[v] : invalid_id; };
+    for (auto& set : sets) {
+        if (set.type == ElementType::Part || !set.offsets.empty())
+            continue; // part ids stay; grouped sets (offsets) are not renumbered piecewise
+        std::vector<std::uint32_t> ids;
+        if (set.type == ElementType::Facet) {
+            for (const auto f : set.ids)
+                if (f < pieces.size())
+                    ids.insert(ids.end(), pieces[f].begin(), pieces[f].end());
+        } else if (set.type == ElementType::Vertex) {
+            for (const auto v : set.ids)
+                if (vertex(v) != invalid_id)
+                    ids.push_back(vertex(v));
+        } else {
+            for (std::size_t i = 0; i + 1 < set.ids.size(); i += 2)
+                if (vertex(set.ids[i]) != invalid_id && vertex(set.ids[i + 1]) != invalid_id) {
+                    ids.push_back(vertex(set.ids[i]));
+                    ids.push_back(vertex(set.ids[i + 1]));
+                }
+        }
+        set.ids = std::move(ids);
+    }
+}
+
 // --- the intersection stage in a child process -------------------------------------------------
 // CGAL's autorefinement can crash (a signal, not an exception) on inputs that no cheap check
 // rules out (openfoam/buildings.obj.gz does it). A repair tool must never go down with its
@@ -230,25 +311,100 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     step("sticking", [&](const IndexedSoup& s) { return revise_sticking(s, options.sticking, progress, given()); });
     step("overlap", [&](const IndexedSoup& s) { return remove_overlaps(s, options.overlap, progress, given()); });
     step("gaps", [&](const IndexedSoup& s) { return fill_gaps(s, options.gaps, progress, given()); });
-    step("orient", [&](const IndexedSoup& s) { return orient_surface(s, options.orient, progress, given()); });
+    // Solids touching along an edge keep it with four facets: stage 5's edge table holds them
+    // as two edges (paper §4.2.1), but STL and every checker that welds by coordinates cannot,
+    // unless the solids are moved a hair apart (separate.h). That is the last step of whichever
+    // stage ends the run: of the union, which keeps such edges too, or of orient when the run
+    // stops there; the counts, warnings and changed sets go into that stage's report.
+    SeparateOptions so = options.separate;
+    so.to_float = so.to_float || (options.intersections.round_to_float && options.intersections.round_inputs_to_float);
+    const auto separate_into = [&](IndexedSoup& surface, StageReport& report) {
+        SeparateResult sep = separate_touching(surface, so, progress);
+        if (sep.report.count("touching_edges_before") == 0)
+            return;
+        for (const auto& [k, v] : sep.report.counts)
+            report.set_count(k, v);
+        report.set_count("seconds_separate", sep.report.seconds);
+        report.warnings.insert(report.warnings.end(), sep.report.warnings.begin(), sep.report.warnings.end());
+        for (auto& es : sep.report.changed)
+            report.changed.push_back(std::move(es));
+        surface = std::move(sep.surface);
+    };
+    step("orient", [&](const IndexedSoup& s) {
+        OrientResult r = orient_surface(s, options.orient, progress, given());
+        // Only where every shell is closed: moving a copy "into its solid" needs an inside
+        // (separate.h step 3), and on an open model the pass costs and gains little (motorBike:
+        // 0.96 s, 946 -> 934 touching edges, past issue 3's 1 s for stages 1-5).
+        if (last == "orient" && r.report.count("shells") > 0 &&
+            r.report.count("closed_shells") == r.report.count("shells")) {
+            const auto t_sep = std::chrono::steady_clock::now();
+            // Before the union a surface may still be crossing: the separation is kept
+            // only where the written surface (welded by coordinates, as a checker reads it) has
+            // fewer non-manifold edges and nothing else worse (55581: removing its opposed
+            // sheets there opened 5 more edges).
+            // Each facet carries its id in orient's output through the separation (source_facet
+            // goes with the facets it keeps, removes and splits), to renumber the sets below.
+            IndexedSoup separated = r.surface;
+            separated.source_facet.resize(separated.facet_count());
+            for (std::uint32_t f = 0; f < separated.facet_count(); ++f)
+                separated.source_facet[f] = f;
+            StageReport sep_report;
+            separate_into(separated, sep_report);
+            StageReport with = r.report;
+            for (const auto& [k, v] : sep_report.counts)
+                with.set_count(k, v);
+            with.warnings.insert(with.warnings.end(), sep_report.warnings.begin(), sep_report.warnings.end());
+            if (with.count("touching_edges_before") > 0) {
+                const WrittenForm form{so.to_float, false};
+                const Diagnosis a = diagnose_written(r.surface, form, progress);
+                const Diagnosis b = diagnose_written(separated, form, progress);
+                if (b.nonmanifold_edges < a.nonmanifold_edges && b.boundary_edges <= a.boundary_edges &&
+                    b.inconsistent_edges <= a.inconsistent_edges && b.degenerate_facets <= a.degenerate_facets) {
+                    // The copies the separation split off and left in place (an open edge each
+                    // by index: 52069 has 6) are joined again, so the surface the viewer shows
+                    // is the one the file holds, its defects the ones a checker finds.
+                    std::vector<std::uint32_t> origin = std::move(separated.source_facet), vertex_map;
+                    separated.source_facet.resize(origin.size());
+                    for (std::size_t g = 0; g < origin.size(); ++g)
+                        separated.source_facet[g] = r.surface.source_of(origin[g]);
+                    IndexedSoup joined = join_coincident(separated, vertex_map);
+                    // orient's sets named its own output: through the facet origins and, for
+                    // vertices, through the split (a copy keeps its original's id, the split
+                    // ones are appended) and the join; the separation's name the separated one.
+                    std::vector<std::uint32_t> orient_vertices(r.surface.vertex_count());
+                    for (std::uint32_t v = 0; v < orient_vertices.size(); ++v)
+                        orient_vertices[v] = v < vertex_map.size() ? vertex_map[v] : invalid_id;
+                    renumber_sets(with.flagged, origin, orient_vertices);
+                    renumber_sets(with.changed, origin, orient_vertices);
+                    std::vector<std::uint32_t> same(origin.size());
+                    for (std::uint32_t g = 0; g < same.size(); ++g)
+                        same[g] = g;
+                    renumber_sets(sep_report.changed, same, vertex_map);
+                    for (auto& es : sep_report.changed)
+                        with.changed.push_back(std::move(es));
+                    r.surface = std::move(joined);
+                    r.report = std::move(with);
+                    r.report.set_count("area_after", b.area); // opposed sheets may have gone
+                    r.edges = EdgeTable{}; // stale once vertices split; nothing runs after this
+                } else {
+                    r.report.set_count("separation_refused", 1.0);
+                    r.report.warnings.push_back(
+                        "orient: solids touching along " +
+                        std::to_string(static_cast<std::size_t>(with.count("touching_edges_before"))) +
+                        " edges were not moved apart: that left the written surface " +
+                        std::to_string(b.boundary_edges) + " open and " + std::to_string(b.nonmanifold_edges) +
+                        " non-manifold edges (before: " + std::to_string(a.boundary_edges) + " and " +
+                        std::to_string(a.nonmanifold_edges) + "); the union stage handles them");
+                }
+            }
+            // Part of the stage now: its time counts in the stage's (issue 3's 1 s benchmark).
+            r.report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_sep).count();
+        }
+        return r;
+    });
     step("intersections", [&](const IndexedSoup& s) {
         IntersectionResult r = remove_intersections_isolated(s, options.intersections, progress);
-        // The union keeps edges where solids touch (four facets); STL cannot hold them apart
-        // unless the two solids are moved apart (separate.h).
-        SeparateOptions so = options.separate;
-        so.to_float = so.to_float ||
-                      (options.intersections.round_to_float && options.intersections.round_inputs_to_float);
-        SeparateResult sep = separate_touching(r.surface, so, progress);
-        if (sep.report.count("touching_edges_before") > 0) {
-            for (const auto& [k, v] : sep.report.counts)
-                r.report.set_count(k, v);
-            r.report.set_count("seconds_separate", sep.report.seconds);
-            r.report.warnings.insert(r.report.warnings.end(), sep.report.warnings.begin(),
-                                     sep.report.warnings.end());
-            for (auto& es : sep.report.changed)
-                r.report.changed.push_back(std::move(es));
-            r.surface = std::move(sep.surface);
-        }
+        separate_into(r.surface, r.report);
         return r;
     });
     return run;

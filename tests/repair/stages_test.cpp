@@ -946,6 +946,34 @@ TEST_CASE("run_repair: thingi10k/96582 and 68435 (touching solids) are manifold 
     }
 }
 
+TEST_CASE("run_repair until orient: closed solids touching along an edge are written manifold (shared.STL, 37825, 52069, 73338)",
+          "[repair][separate][corpus]")
+{
+    // Stage 5's edge table holds the two solids' edges apart (paper §4.2.1); STL cannot, so a
+    // run that ends with orient moves them a hair apart as the union stage does. Before this,
+    // these four were the only failures of issue 3's set after stages 1-5 (1, 1, 4, 8 edges).
+    for (const char* file : {"trimesh/shared.STL", "thingi10k/37825.stl", "thingi10k/52069.stl", "thingi10k/73338.stl"}) {
+        INFO(file);
+        const TriangleSoup raw = read_model(fixtures::corpus(file));
+        RepairOptions o;
+        o.until = "orient";
+        o.intersections.round_inputs_to_float = true; // as the CLI does for STL output
+        const auto run = run_repair(raw, o);
+        REQUIRE(run.reports.back().stage == "orient");
+        CHECK(run.reports.back().count("touching_edges_before") > 0);
+        CHECK(open_and_touching_by_coordinates(run.surface) == std::pair<std::size_t, std::size_t>{0, 0});
+        const Diagnosis d = diagnose_written(run.surface, WrittenForm{true, true});
+        CHECK(d.boundary_edges + d.nonmanifold_edges + d.inconsistent_edges + d.degenerate_facets == 0);
+        CHECK(d.self_intersecting_pairs == 0);
+        CHECK(diagnose(run.surface).topologically_clean()); // by index too
+        for (const auto& set : run.reports.back().changed) // renumbered for the output the viewer shows
+            for (const auto id : set.ids)
+                CHECK(id < (set.type == ElementType::Facet ? run.surface.facet_count() : run.surface.vertex_count()));
+        const double in = run.reports[2].count("area_before"); // aspect, the first stage
+        CHECK(std::abs(d.area - in) <= 0.01 * in);
+    }
+}
+
 TEST_CASE("run_repair: trimesh/shared.STL (cubes touching along an edge) is manifold by coordinates", "[repair][separate]")
 {
     const TriangleSoup raw = read_model(fixtures::corpus("trimesh/shared.STL"));
