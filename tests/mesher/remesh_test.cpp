@@ -207,10 +207,38 @@ TEST_CASE("remesh_surface: past its work budget it returns nothing and says so",
     CHECK(cut.report.count("work_budget_exhausted") == 1);
     REQUIRE(cut.report.warnings.size() == 1);
     CHECK(cut.report.warnings[0].find("work budget exhausted") != std::string::npos);
+    // Session 13: the work done so far is reported (it read 0: the counts were set only at the
+    // end, which a stopped run never reaches).
+    CHECK(cut.report.count("work") > 1.0 * cut.report.count("expected_triangles"));
+    CHECK(cut.report.count("work_budget") > 0);
     // The default budget is far from binding on an ordinary surface.
     const RemeshResult full = remesh_surface(bg, f, size);
     CAPTURE(full.report.count("work"), full.report.count("expected_triangles"));
     CHECK(full.surface.facet_count() > 0);
     CHECK(full.report.count("work_budget_exhausted") == 0);
     CHECK(full.report.count("work") < 0.5 * RemeshOptions{}.work_budget * full.report.count("expected_triangles"));
+}
+
+TEST_CASE("remesh_surface: by a fold of the background no split node is left double (common3d/beetle.obj)",
+          "[mesher][remesh][corpus]")
+{
+    // Session 13: the background (repaired as `surfmend-cli mesh` does, new points kept double)
+    // has 5 folds, flaps lying back on a neighbour within an ulp; exact midpoints there found no
+    // clean float32 position, 4 were left double and, rounded for the file, made 8 crossing
+    // pairs (the fallback was refused). Now such splits are rounded at once and checked.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/common3d/beetle.obj";
+    REQUIRE(std::filesystem::exists(path));
+    RepairOptions ro;
+    ro.intersections.round_to_float = false;
+    const RepairRun rr = run_repair(read_model(path), ro);
+    Features f;
+    const RemeshResult r = remesh(rr.surface, 0.025206831207110304, f);
+    CAPTURE(r.report.count("triangles"), r.report.count("kept_double"), r.report.count("fold_splits_rounded"),
+            r.report.count("fold_splits_refused"), r.report.count("seconds"));
+    REQUIRE(r.report.count("background_crossing_pairs", 1) == 0);
+    CHECK(r.report.count("background_folds") > 0);
+    REQUIRE(r.surface.facet_count() > 40000);
+    CHECK(r.report.count("kept_double", 1) == 0);
+    CHECK(r.report.count("crossing_pairs", 1) == 0);
+    CHECK(r.report.count("not_two_edges", 1) == 0);
 }

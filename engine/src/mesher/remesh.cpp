@@ -362,6 +362,19 @@ public:
     {
     }
     void run(RemeshResult& out);
+    //! The work counts (work, work_budget, exhaustive_queries, operations so far): finish() sets
+    //! them, and remesh_surface when the budget stops the run before it.
+    void count_work(StageReport& r) const
+    {
+        r.set_count("work", static_cast<double>(work_));
+        r.set_count("work_budget", static_cast<double>(work_budget_));
+        r.set_count("exhaustive_queries", static_cast<double>(exhaustive_));
+        r.set_count("splits", static_cast<double>(splits_));
+        r.set_count("collapses", static_cast<double>(collapses_));
+        r.set_count("flips", static_cast<double>(flips_));
+        r.set_count("moves", static_cast<double>(moves_));
+        r.set_count("refused_crossing", static_cast<double>(refused_));
+    }
     void set_work_budget(std::uint64_t n) { work_budget_ = n; }
 
 private:
@@ -501,6 +514,13 @@ private:
     double curve_cell_ = 1.0;
     bool grid_on_ = false;
     std::vector<std::uint32_t> seen_, excl_, vmark_;
+    // Boxes (grown by max_dev_) of the background's folded pairs: two triangles on an edge with
+    // normals within 1° of opposite (see split()).
+    TriGrid folds_;
+    std::vector<std::pair<Vec3, Vec3>> fold_boxes_;
+    std::size_t fold_count_ = 0, tight_splits_ = 0, tight_refusals_ = 0;
+    void build_folds();
+    bool near_fold(const std::vector<std::uint32_t>& tris) const;
     std::uint32_t vstamp_ = 0;
     std::uint32_t stamp_ = 0;
     double max_dev_ = 0.0, cos_turn_ = 0.0;
@@ -514,7 +534,12 @@ private:
     {
         work_ += n;
         if (work_budget_ > 0 && work_ > work_budget_)
+        {
+            if (std::getenv("SURFMEND_MESHER_TRACE"))
+                std::fprintf(stderr, "remesh budget exhausted: splits %zu collapses %zu flips %zu moves %zu refused %zu tris %zu\n",
+                             splits_, collapses_, flips_, moves_, refused_, T_.size());
             throw WorkBudgetExhausted{};
+        }
     }
 };
 
@@ -578,6 +603,9 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
     };
     if (!grid_on_ || !grid_.query(ulo, uhi, test))
     {
+        if (std::getenv("SURFMEND_MESHER_TRACE") && exhaustive_ < 20)
+            std::fprintf(stderr, "remesh exhaustive query: box %g %g %g, %zu triangles, grid %d\n", uhi.x - ulo.x,
+                         uhi.y - ulo.y, uhi.z - ulo.z, T_.size(), int(grid_on_));
         ++exhaustive_;
         spend(T_.size() / 16 + 1);
         for (std::uint32_t g = 0; g < T_.size() && !hit; ++g)
@@ -679,9 +707,21 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
                 return false;
             }
     Vec3 m;
-    const bool exact = exact_midpoint(P_[a], P_[b], m);
+    bool exact = exact_midpoint(P_[a], P_[b], m);
     if (!exact)
         m = 0.5 * (P_[a] + P_[b]);
+    // By a fold of the background (a flap lying back on its neighbour, within an ulp of it) a
+    // midpoint left double can find no clean float32 position later, and rounded anyway for
+    // the file it crosses the flap (beetle.obj: 4 such nodes, 8 crossing pairs, the fallback
+    // refused). There the split node is rounded at once and checked, or the edge stays.
+    const bool tight = opt_.round_to_float && !is_float(m) && near_fold(e);
+    if (tight)
+    {
+        m = to_float(m);
+        exact = false;
+        if (m == P_[a] || m == P_[b])
+            return false;
+    }
     const std::uint32_t n = static_cast<std::uint32_t>(P_.size());
     P_.push_back(m);
     cid_.push_back(n);
@@ -708,6 +748,7 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
             ok = ok && !intersect::degenerate(P_, t);
         if (!ok || !folds_ok(e, halves, {}) || !crossing_free(e, halves, {}))
         {
+            tight_refusals_ += tight ? 1 : 0;
             P_.pop_back();
             cid_.pop_back();
             vt_.pop_back();
@@ -732,6 +773,7 @@ bool Remesher::split(std::uint32_t a, std::uint32_t b)
         tpatch_.push_back(tpatch_[t]);
         tri_add(u);
     }
+    tight_splits_ += tight ? 1 : 0;
     if (feat)
     {
         const std::uint32_t curve = fe_[ukey(a, b)];
@@ -1492,6 +1534,73 @@ std::size_t Remesher::round_pass()
     return left;
 }
 
+void Remesher::build_folds()
+{
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
+    uses.reserve(3 * T_.size());
+    for (std::uint32_t t = 0; t < T_.size(); ++t)
+        for (int k = 0; k < 3; ++k)
+            uses.push_back({ukey(T_[t][k], T_[t][(k + 1) % 3]), t});
+    std::sort(uses.begin(), uses.end());
+    const double c = std::cos(1.0 * kDeg);
+    std::vector<std::pair<Vec3, Vec3>> boxes;
+    for (std::size_t i = 0; i < uses.size();)
+    {
+        std::size_t j = i + 1;
+        while (j < uses.size() && uses[j].first == uses[i].first)
+            ++j;
+        if (j - i == 2)
+        {
+            const Tri &x = T_[uses[i].second], &y = T_[uses[i + 1].second];
+            const Vec3 n = tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]), m = tri_normal(P_[y[0]], P_[y[1]], P_[y[2]]);
+            if (glm::dot(n, m) < -c * glm::length(n) * glm::length(m))
+            {
+                const auto bx = box(x), by = box(y);
+                boxes.push_back({glm::min(bx.first, by.first) - Vec3(max_dev_), glm::max(bx.second, by.second) + Vec3(max_dev_)});
+            }
+        }
+        i = j;
+    }
+    fold_count_ = boxes.size();
+    fold_boxes_ = boxes;
+    if (boxes.empty())
+        return;
+    Box3 bb;
+    double len = 0.0;
+    for (const auto& [lo, hi] : boxes)
+    {
+        bb.add(lo);
+        bb.add(hi);
+        len += glm::length(hi - lo);
+    }
+    folds_.reset(std::max(len / static_cast<double>(boxes.size()), 1e-300), bb.min, boxes.size());
+    for (std::uint32_t i = 0; i < boxes.size(); ++i)
+        folds_.insert(i, boxes[i]);
+}
+
+bool Remesher::near_fold(const std::vector<std::uint32_t>& tris) const
+{
+    if (fold_count_ == 0)
+        return false;
+    Vec3 lo(1e300), hi(-1e300);
+    for (const std::uint32_t t : tris)
+    {
+        const auto b = box(T_[t]);
+        lo = glm::min(lo, b.first);
+        hi = glm::max(hi, b.second);
+    }
+    // The grid says which fold boxes may meet; the exact box test is cheap and their count small.
+    bool hit = false;
+    auto test = [&](std::uint32_t i)
+    {
+        const auto& [flo, fhi] = fold_boxes_[i];
+        hit = hit || !(flo.x > hi.x || flo.y > hi.y || flo.z > hi.z || fhi.x < lo.x || fhi.y < lo.y || fhi.z < lo.z);
+    };
+    if (!folds_.query(lo, hi, test))
+        return true; // too large a box to tell: treat as near
+    return hit;
+}
+
 void Remesher::build_grid()
 {
     double len = 0.0;
@@ -1571,6 +1680,8 @@ void Remesher::run(RemeshResult& out)
     max_dev_ = opt_.max_deviation * bb.diagonal();
     cos_turn_ = std::cos(opt_.max_normal_turn_degrees * kDeg);
     bvh_.build(bg_.positions, bg_.triangles);
+    if (opt_.round_to_float)
+        build_folds();
     curve_cell_ = size_.h_max > 0.0 ? size_.h_max : (size_.h > 0.0 ? size_.h : bb.diagonal() / 40.0);
     curves_.build(bg_.positions, f_, curve_cell_);
 
@@ -1583,6 +1694,9 @@ void Remesher::run(RemeshResult& out)
     split_pass();
     build_grid();
     out.report.set_count("seconds_first_split", since(t));
+    if (std::getenv("SURFMEND_MESHER_TRACE"))
+        std::fprintf(stderr, "remesh after the first splits: work %llu, %zu splits, %zu triangles, rounded %d\n",
+                     static_cast<unsigned long long>(work_), splits_, T_.size(), int(rounded_start));
     t = Clock::now();
     for (int it = 0; it < iterations; ++it)
     {
@@ -1779,16 +1893,12 @@ void Remesher::finish(RemeshResult& out)
     }
     out.report.set_count("triangles", static_cast<double>(s.triangles.size()));
     out.report.set_count("vertices", static_cast<double>(s.positions.size()));
-    out.report.set_count("splits", static_cast<double>(splits_));
+    count_work(out.report);
     out.report.set_count("cleanup_splits", static_cast<double>(cleanup_splits_));
+    out.report.set_count("background_folds", static_cast<double>(fold_count_));
+    out.report.set_count("fold_splits_rounded", static_cast<double>(tight_splits_));
+    out.report.set_count("fold_splits_refused", static_cast<double>(tight_refusals_));
     out.report.set_count("split_hub_refusals", static_cast<double>(split_hub_refusals_));
-    out.report.set_count("collapses", static_cast<double>(collapses_));
-    out.report.set_count("flips", static_cast<double>(flips_));
-    out.report.set_count("moves", static_cast<double>(moves_));
-    out.report.set_count("refused_crossing", static_cast<double>(refused_));
-    out.report.set_count("exhaustive_queries", static_cast<double>(exhaustive_));
-    out.report.set_count("work", static_cast<double>(work_));
-    out.report.set_count("work_budget", static_cast<double>(work_budget_));
     out.report.set_count("crossing_pairs", static_cast<double>(pairs.size()));
     out.report.set_count("crossing_pairs_by_id", static_cast<double>(pairs_by_id.size()));
     out.report.set_count("not_two_edges", static_cast<double>(not_two));
@@ -1857,6 +1967,7 @@ RemeshResult remesh_surface(const IndexedSoup& background, const Features& featu
         RemeshResult none;
         none.report.stage = "remesh";
         none.report.counts = out.report.counts;
+        r.count_work(none.report);
         none.report.set_count("work_budget_exhausted", 1.0);
         none.report.warnings.push_back("remesh: work budget exhausted (" + std::to_string(options.work_budget) +
                                        " exact tests per expected triangle): not remeshed");

@@ -67,7 +67,11 @@ struct RemeshResult
     //! refused_crossing (operations refused by the exact test), kept_double (vertices left
     //! unrounded), crossing_pairs (by position: vertices at one point count as shared),
     //! crossing_pairs_by_id, not_two_edges, folds, folds_off_features (the final exact check),
-    //! min_angle_below_30, seconds, triangles_per_second. flagged: self_intersecting (facets of
+    //! min_angle_below_30, seconds, triangles_per_second; background_folds (background edges
+    //! whose two facets fold back within 1°), fold_splits_rounded / fold_splits_refused (splits
+    //! near such a fold, whose node is rounded to float32 at once and checked). work,
+    //! work_budget, exhaustive_queries and the operation counts are also set when the work
+    //! budget stops the run (work_budget_exhausted). flagged: self_intersecting (facets of
     //! crossing pairs left, expected empty when the background is clean), min_angle_below_30.
     StageReport report;
 };
