@@ -53,3 +53,10 @@ target_include_directories(mesher_remesh_tests PRIVATE ${PROJECT_SOURCE_DIR}/eng
 target_link_libraries(mesher_remesh_tests PRIVATE surfmend::engine engine_mesher engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_remesh_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_remesh_tests PROPERTIES TIMEOUT 300)
+
+# Session 13: tips of thin cones become corners.
+add_executable(mesher_session13_tests session13_test.cpp)
+target_include_directories(mesher_session13_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(mesher_session13_tests PRIVATE surfmend::engine engine_intersect Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session13_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session13_tests PROPERTIES TIMEOUT 300)

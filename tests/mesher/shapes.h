@@ -55,6 +55,28 @@ inline IndexedSoup cylinder(double r, double hgt, int n)
     return s;
 }
 
+//! Cone along z: base circle of radius r at z = 0 (n segments, capped with a fan), apex at
+//! z = hgt; its side facets run from the base to the tip, as CAD exports a cone.
+inline IndexedSoup cone(double r, double hgt, int n)
+{
+    IndexedSoup s;
+    for (int i = 0; i < n; ++i)
+    {
+        const double a = 2 * 3.14159265358979323846 * i / n;
+        s.positions.push_back({r * std::cos(a), r * std::sin(a), 0.0});
+    }
+    const std::uint32_t N = std::uint32_t(n), c = N, tip = N + 1;
+    s.positions.push_back({0, 0, 0});
+    s.positions.push_back({0, 0, hgt});
+    for (std::uint32_t i = 0; i < N; ++i)
+    {
+        const std::uint32_t j = (i + 1) % N;
+        s.triangles.push_back({i, j, tip});
+        s.triangles.push_back({c, j, i});
+    }
+    return s;
+}
+
 //! Icosphere of radius r (subdivided k times).
 inline IndexedSoup sphere(double r, int k)
 {

@@ -604,6 +604,137 @@ std::vector<std::uint32_t> cut_strips(const IndexedSoup& s, Features& out, doubl
     return made;
 }
 
+// Tips of thin cones (FeatureOptions::apex_angle_sum_degrees): two cuts from each tip, along
+// the pair of its edges farthest apart in direction, each followed over the edge that turns
+// least on to a vertex with a feature edge. Returns the edges it made features.
+std::vector<std::uint32_t> cut_apexes(const IndexedSoup& s, Features& out, const FeatureOptions& options)
+{
+    std::vector<std::uint32_t> made;
+    if (!(options.apex_angle_sum_degrees > 0.0))
+        return made;
+    const EdgeTable& edges = out.edges;
+    const VertexEdges ve(edges, s.vertex_count());
+    std::vector<double> sum(s.vertex_count(), 0.0);
+    for (const Tri& t : s.triangles)
+        for (int k = 0; k < 3; ++k)
+        {
+            const Vec3& p = s.positions[t[k]];
+            const Vec3 u = s.positions[t[(k + 1) % 3]] - p, w = s.positions[t[(k + 2) % 3]] - p;
+            if (glm::length(u) > 0.0 && glm::length(w) > 0.0)
+                sum[t[k]] += angle_between(u, w);
+        }
+    const double limit = options.apex_angle_sum_degrees * pi / 180.0;
+    auto on_feature = [&](std::uint32_t v)
+    {
+        for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+            if (out.feature[ve.ids[i]])
+                return true;
+        return false;
+    };
+    const double max_turn = 45.0 * pi / 180.0;
+    for (std::uint32_t v = 0; v < s.vertex_count(); ++v)
+    {
+        if (ve.offsets[v + 1] - ve.offsets[v] < 3 || !(sum[v] < limit) || on_feature(v))
+            continue;
+        // Every incident edge must have two facets (a manifold tip).
+        bool manifold = true;
+        for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+            manifold = manifold && edges.use_count(ve.ids[i]) == 2;
+        if (!manifold)
+            continue;
+        // The fan in order: edge, facet, edge... with the angle at v summed up to each edge;
+        // the two cuts split the tip's angle in halves as nearly as the edges allow.
+        std::vector<std::uint32_t> fan_edges;
+        std::vector<double> at_edge;
+        {
+            std::uint32_t e = ve.ids[ve.offsets[v]];
+            std::uint32_t f = EdgeTable::facet(edges.uses[edges.offsets[e]]);
+            double acc = 0.0;
+            const std::size_t n = ve.offsets[v + 1] - ve.offsets[v];
+            while (fan_edges.size() < n)
+            {
+                fan_edges.push_back(e);
+                at_edge.push_back(acc);
+                const Tri& t = s.triangles[f];
+                const int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+                acc += angle_between(s.positions[t[(k + 1) % 3]] - s.positions[v], s.positions[t[(k + 2) % 3]] - s.positions[v]);
+                // The other edge of f at v, then the facet across it.
+                const std::uint32_t w = other_end(edges, e, v) == t[(k + 1) % 3] ? t[(k + 2) % 3] : t[(k + 1) % 3];
+                std::uint32_t next = invalid_id;
+                for (std::uint32_t i = ve.offsets[v]; i < ve.offsets[v + 1]; ++i)
+                    if (other_end(edges, ve.ids[i], v) == w)
+                        next = ve.ids[i];
+                if (next == invalid_id || next == fan_edges.front())
+                    break;
+                const std::uint32_t u0 = EdgeTable::facet(edges.uses[edges.offsets[next]]);
+                const std::uint32_t u1 = EdgeTable::facet(edges.uses[edges.offsets[next] + 1]);
+                e = next;
+                f = u0 == f ? u1 : u0;
+            }
+            if (fan_edges.size() != n) // not one closed fan (a pinched vertex)
+                continue;
+        }
+        std::uint32_t e1 = invalid_id, e2 = invalid_id;
+        double best_split = 1e300;
+        for (std::size_t i = 0; i < fan_edges.size(); ++i)
+            for (std::size_t j = i + 1; j < fan_edges.size(); ++j)
+            {
+                const double off = std::abs(at_edge[j] - at_edge[i] - 0.5 * sum[v]);
+                if (off < best_split)
+                    best_split = off, e1 = fan_edges[i], e2 = fan_edges[j];
+            }
+        if (e1 == invalid_id)
+            continue;
+        std::vector<std::uint32_t> path;
+        bool arrived = true;
+        for (const std::uint32_t first : {e1, e2})
+        {
+            std::uint32_t prev = v, e = first, at = other_end(edges, first, v);
+            path.push_back(first);
+            int steps = 1;
+            while (!on_feature(at))
+            {
+                if (steps++ >= options.apex_walk_steps)
+                {
+                    arrived = false;
+                    break;
+                }
+                std::uint32_t best = invalid_id;
+                double best_turn = max_turn;
+                for (std::uint32_t i = ve.offsets[at]; i < ve.offsets[at + 1]; ++i)
+                {
+                    const std::uint32_t c = ve.ids[i];
+                    if (c == e || edges.use_count(c) != 2)
+                        continue;
+                    const double t = turning(s, prev, at, other_end(edges, c, at));
+                    if (t < best_turn)
+                        best_turn = t, best = c;
+                }
+                if (best == invalid_id || std::find(path.begin(), path.end(), best) != path.end())
+                {
+                    arrived = false;
+                    break;
+                }
+                path.push_back(best);
+                prev = at;
+                e = best;
+                at = other_end(edges, best, at);
+            }
+            if (!arrived)
+                break;
+        }
+        if (!arrived)
+            continue;
+        for (const std::uint32_t e : path)
+            if (!out.feature[e])
+            {
+                out.feature[e] = feature_apex;
+                made.push_back(e);
+            }
+    }
+    return made;
+}
+
 void check_surface(const IndexedSoup& s)
 {
     for (const Tri& t : s.triangles)
@@ -753,6 +884,7 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
         }
     }
     progress.advance();
+    const std::vector<std::uint32_t> apex_edges = cut_apexes(s, out, options);
     const double width = options.sliver_width_fraction * diagonal;
     ElementSet cut{"strip_cut_edge", ElementType::Edge,
                    "short smooth edges made ridges to cut a strip narrower than the sliver width off a patch", {}, {}};
@@ -821,7 +953,14 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
                          out.corner[v]);
     }
     out.report.set_count("strip_cut_edges", static_cast<double>(cut.ids.size() / 2));
+    ElementSet apex{"apex_cut_edge", ElementType::Edge,
+                    "smooth edges made features to cut the tip of a thin cone (it becomes a corner)", {}, {}};
+    for (const std::uint32_t e : apex_edges)
+        if (out.feature[e])
+            add_pair(apex, out.edges, e);
+    out.report.set_count("apex_cut_edges", static_cast<double>(apex.ids.size() / 2));
     out.report.changed.push_back(std::move(cut));
+    out.report.changed.push_back(std::move(apex));
     out.report.changed.push_back(std::move(sliver));
     out.report.changed.push_back(std::move(dropped));
     out.report.seconds =

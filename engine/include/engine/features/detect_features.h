@@ -54,6 +54,15 @@ struct FeatureOptions
     //! is a strip of caps 7.6e-6 wide in the plane of the floor; its curves were meshed with 821
     //! triangles below 1°). 0 = off (session 10's search, by edge length only).
     double strip_thin_facet_fraction = 1e-4;
+    //! Tips of thin cones (session 13): a vertex on no feature whose facet angles sum to less
+    //! than this (degrees; a flat point has 360) is a point the surface ends in, though its
+    //! creases are below the feature angle (thingi10k/1004825: 9° cones, 76° at the tip). Two
+    //! of its edges about opposite each other are made features (feature_apex) and followed
+    //! over the smoothest way on to a feature vertex, so the tip is a corner between two
+    //! patches: the mesh has a node there. Nothing is marked unless both ways arrive within
+    //! apex_walk_steps edges. 0 = off.
+    double apex_angle_sum_degrees = 120.0;
+    int apex_walk_steps = 64;
 };
 
 //! Why an edge is a feature (bit mask; 0 = not a feature).
@@ -65,6 +74,7 @@ enum FeatureBits : std::uint8_t
     feature_part = 8,           //!< facets of different parts
     feature_inconsistent = 16,  //!< two facets traversing it the same way
     feature_user = 32,          //!< added by edit_features()
+    feature_apex = 64,          //!< a cut from the tip of a thin cone to a feature
 };
 
 //! A polyline of feature edges from corner to corner (closed loops repeat their first vertex).
