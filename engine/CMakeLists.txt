@@ -72,6 +72,7 @@ add_library(engine_intersect STATIC
   src/intersect/arrangement.cpp
   src/intersect/walls.cpp
   src/intersect/self_check.cpp
+  src/intersect/slivers.cpp
   src/intersect/curves.cpp
 )
 target_include_directories(engine_intersect PRIVATE src)

@@ -53,3 +53,9 @@ add_executable(intersect_walls_tests walls_session11_test.cpp)
 target_include_directories(intersect_walls_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_walls_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_walls_tests)
+
+# Session 13: slivers' long edges flipped where the facet across is coplanar (the stage's last pass).
+add_executable(intersect_slivers_tests slivers_session13_test.cpp)
+target_include_directories(intersect_slivers_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(intersect_slivers_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_slivers_tests)

@@ -1992,6 +1992,64 @@ namespace {
 // Facets of pass 1 (\p first) are the input of pass 2 (\p second): the result in terms of the
 // stage's input. Report: pass 1's, with what pass 2 found and left (curves of pass 1 carried over
 // by vertex position, which pass 2 keeps for every vertex it did not create).
+// Session 13: the last pass, on the output as it will be written (after the rounding passes):
+// slivers' long edges flipped where the facet across is coplanar (flip_slivers). The curves are
+// the report's polylines, so a reunion's curves of both passes are kept; facets still flagged as
+// crossing are not touched.
+void flip_slivers_of(IntersectionResult& r, const IntersectionOptions& options, Progress& progress)
+{
+    IndexedSoup& s = r.surface;
+    if (s.triangles.empty())
+        return;
+    Vec3 lo = s.positions[s.triangles[0][0]], hi = lo;
+    for (const auto& t : s.triangles)
+        for (const auto v : t) {
+            lo = glm::min(lo, s.positions[v]);
+            hi = glm::max(hi, s.positions[v]);
+        }
+    const double diag = glm::length(hi - lo);
+    std::set<std::uint64_t> curve;
+    std::vector<char> frozen(s.triangles.size(), 0);
+    for (const auto& es : r.report.flagged) {
+        if (es.kind == "intersection_curve")
+            for (std::size_t i = 0; i + 1 < es.offsets.size(); ++i)
+                for (auto j = es.offsets[i]; j + 1 < es.offsets[i + 1]; ++j) {
+                    const auto a = es.ids[j], b = es.ids[j + 1];
+                    curve.insert((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+                }
+        if (es.kind == "unresolved_facet" || es.kind == "open_shell_crossing")
+            for (const auto f : es.ids)
+                if (f < frozen.size())
+                    frozen[f] = 1;
+    }
+    std::vector<std::uint32_t> part = s.part;
+    part.resize(s.triangles.size(), 0);
+    const auto t0 = std::chrono::steady_clock::now();
+    const SliverFlipOutcome o = flip_slivers(s.positions, s.triangles, part, curve, frozen, options.sliver_height * diag,
+                                             options.sliver_plane_tolerance * diag, 16, progress);
+    r.report.set_count("sliver_flip_slivers_before", static_cast<double>(o.slivers_before));
+    r.report.set_count("sliver_flip_slivers_after", static_cast<double>(o.slivers_after));
+    r.report.set_count("sliver_flips", static_cast<double>(o.flips));
+    r.report.set_count("sliver_flip_passes", static_cast<double>(o.passes));
+    r.report.set_count("sliver_flip_retries", static_cast<double>(o.retries));
+    r.report.set_count("sliver_flip_reverted", o.reverted ? 1 : 0);
+    r.report.set_count("sliver_flip_refused_crease", static_cast<double>(o.refused_crease));
+    r.report.set_count("sliver_flip_refused_curve", static_cast<double>(o.refused_curve));
+    r.report.set_count("sliver_flip_refused_other", static_cast<double>(o.refused_other));
+    r.report.set_count("seconds_sliver_flips",
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (o.flips > 0) {
+        ElementSet es{"sliver_flip", ElementType::Facet,
+                      "facet pairs whose common edge was flipped to remove a sliver (coplanar, no point moved)", {}, {0}};
+        for (std::size_t k = 0; k + 1 < o.flipped.size(); k += 2) {
+            es.ids.push_back(o.flipped[k]);
+            es.ids.push_back(o.flipped[k + 1]);
+            es.offsets.push_back(static_cast<std::uint32_t>(es.ids.size()));
+        }
+        r.report.changed.push_back(std::move(es));
+    }
+}
+
 IntersectionResult compose_passes(IntersectionResult first, IntersectionResult second)
 {
     IntersectionResult r;
@@ -2228,6 +2286,8 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         }
         r.report.changed.push_back(std::move(es));
     }
+    if (options.flip_slivers)
+        flip_slivers_of(r, options, progress);
     return r;
 }
 

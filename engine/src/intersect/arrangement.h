@@ -98,4 +98,28 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& points, std::vector<T
 //! True if the facet's height is below 1e-4 of its longest edge or its smallest angle below 1°.
 bool is_sliver(const std::vector<Vec3>& points, const Tri& t);
 
+//! Session 13, the stage's last pass: flips the longest edge of each sliver (height over that
+//! edge below \p min_height) where the facet across it is of the same part and in the same
+//! plane (exact orientation, or the lines ab and cd of the quad at most \p plane_tol apart: the
+//! most the surface can move), the edge is not in \p curve (undirected keys min<<32|max) and has
+//! exactly two facets, the new edge does not exist, both new facets turn the same way as the
+//! larger old one in its dominant projection (exact: no fold, no degenerate facet) and the
+//! smaller height of the pair rises. No point moves. Passes until nothing flips (at most \p
+//! max_passes); then every changed facet is checked exactly against all others
+//! (self_intersections(), degenerate()); facets of a bad flip are frozen and the pass starts again
+//! (three attempts, then nothing is kept: \p reverted). Facets flagged in \p frozen are never
+//! flipped. Facet ids do not change; \p flipped lists the changed facets, two per flip.
+struct SliverFlipOutcome
+{
+    std::size_t slivers_before = 0, slivers_after = 0; //!< facets with height < min_height
+    std::size_t flips = 0, passes = 0, retries = 0;
+    std::size_t refused_crease = 0, refused_curve = 0, refused_other = 0; //!< in the last pass
+    bool reverted = false;
+    std::vector<std::uint32_t> flipped;
+};
+SliverFlipOutcome flip_slivers(const std::vector<Vec3>& points, std::vector<Tri>& tris,
+                               const std::vector<std::uint32_t>& part, const std::set<std::uint64_t>& curve_edges,
+                               const std::vector<char>& frozen, double min_height, double plane_tol, int max_passes,
+                               Progress& progress);
+
 } // namespace engine::intersect

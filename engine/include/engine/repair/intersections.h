@@ -26,6 +26,16 @@ struct IntersectionOptions
     //! by no more than the output's precision; input vertices never move; changed facets are
     //! re-checked exactly and the whole step undone on any intersection (docs/intersections.md).
     bool improve_cut_facets = true;
+    //! Session 13, the stage's last pass: a sliver (height over its longest edge below
+    //! sliver_height times the diagonal; TetGen -p refuses a corner within 1e-8 of the bounding
+    //! box of an edge as a "very small input feature") has that edge flipped where the facet
+    //! across it is of the same part and in the same plane (exactly, or within
+    //! sliver_plane_tolerance of the diagonal), the edge is not on an intersection curve and the
+    //! flip makes no fold, no degenerate facet, no crossing (exact) and no non-manifold edge. No
+    //! point moves. Counts sliver_flip_*; changed "sliver_flip" (facet pairs).
+    bool flip_slivers = true;
+    double sliver_height = 1e-7;          //!< relative to the diagonal of the output's box
+    double sliver_plane_tolerance = 1e-9; //!< relative to the diagonal
     //! When true, a single-part input is split into its closed shells (paper: parts may be
     //! shells); when false, shells of one part are only intersected if they cross.
     bool shells_as_parts = true;
