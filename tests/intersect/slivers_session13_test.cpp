@@ -7,10 +7,12 @@
 #include <cmath>
 #include <set>
 
+#include "engine/io/read.h"
 #include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 #include "engine/repair/intersections.h"
 #include "intersect/arrangement.h"
+#include "fixtures.h"
 #include "soup_builder.h"
 
 using namespace engine;
@@ -138,4 +140,32 @@ TEST_CASE("flip_slivers: an exactly collinear corner's facet is replaced, a flip
     CHECK(q.flips == 0);
     CHECK(q.refused_curve == 1);
     CHECK(u == T);
+}
+
+TEST_CASE("intersections: thingi10k/96582 as the CLI writes STL loses its sliver, written surface clean",
+          "[intersect][union][slivers][corpus]")
+{
+    const TriangleSoup raw = read_model(fixtures::corpus("thingi10k/96582.stl"));
+    RepairOptions o = fixtures::stl_repair_options();
+    o.intersections.flip_slivers = false;
+    const RepairRun without = run_repair(raw, o);
+    o.intersections.flip_slivers = true;
+    const RepairRun run = run_repair(raw, o);
+    const StageReport& rep = run.reports.back();
+    REQUIRE(rep.stage == "intersections");
+    CHECK(rep.count("sliver_flips") >= 1);
+    CHECK(rep.count("sliver_flip_slivers_after") < rep.count("sliver_flip_slivers_before"));
+    Vec3 lo = run.surface.positions[0], hi = lo;
+    for (const auto& p : run.surface.positions) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    const double diag = glm::length(hi - lo);
+    CHECK(min_height(without.surface) < 1e-7 * diag);
+    CHECK(min_height(run.surface) > min_height(without.surface));
+    CHECK(points_of(run.surface) == points_of(without.surface));
+    CHECK(run.surface.facet_count() == without.surface.facet_count());
+    CHECK(volume(run.surface) == Approx(volume(without.surface)).epsilon(1e-9));
+    const Diagnosis d = diagnose_written(run.surface, {true, true});
+    CHECK(d.clean());
 }
