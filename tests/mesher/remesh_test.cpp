@@ -242,3 +242,33 @@ TEST_CASE("remesh_surface: by a fold of the background no split node is left dou
     CHECK(r.report.count("crossing_pairs", 1) == 0);
     CHECK(r.report.count("not_two_edges", 1) == 0);
 }
+
+TEST_CASE("remesh_surface: the clean-up counts triangles below 30 degrees, not only the smallest angle (suzanne)",
+          "[mesher][remesh][corpus]")
+{
+    // Session 13 (remeshq13): the clean-up keeps an operation only if it leaves no more
+    // triangles below 30° around it, and either fewer (the smallest angle not lower) or a larger
+    // smallest angle (Rule::improve_share; plain max-min pushed good triangles below 30° and
+    // refused every change in a fan holding a corner's small input angle); it tries all three
+    // edges for a flip, searches 16 directions at 7 distances before the centroid move, and runs
+    // up to 30 rounds. Every operation keeps the exact checks. Main: 176 below 30° of 58 298;
+    // now 110 of 58 322.
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
+    REQUIRE(std::filesystem::exists(path));
+    const RepairRun rr = run_repair(read_model(path));
+    Features f;
+    const RemeshResult r = remesh(rr.surface, 0.0943842659, f);
+    CAPTURE(r.report.count("triangles"), r.report.count("min_angle_below_30"), r.report.count("seconds"),
+            r.report.count("seconds_cleanup"));
+    REQUIRE(r.surface.facet_count() > 20000);
+    check_clean(r.surface);
+    CHECK(r.report.count("crossing_pairs", 1) == 0);
+    CHECK(r.report.count("kept_double", 1) == 0);
+    const double diag = bounding_box(rr.surface.positions).diagonal();
+    check_features(rr.surface, f, r, 1e-6 * diag, 3e-4 * diag);
+    QualityOptions qo;
+    qo.vertex_h = &r.vertex_h;
+    const MeshQuality q = evaluate_quality(r.surface, rr.surface, qo);
+    CHECK(q.hausdorff_relative < 2e-3);
+    CHECK(r.report.count("min_angle_below_30") <= 140);
+}

@@ -344,7 +344,13 @@ private:
 enum class Rule
 {
     keep_decent, // not below min(before, 15°): the main rounds
-    improve,     // strictly above before: the clean-up
+    improve,     // strictly above before
+    // The clean-up (session 13): no more triangles below 30° than before, and either fewer
+    // (the smallest angle not lower) or the smallest angle strictly above before. Plain
+    // max-min let a move lift a fan's worst triangle while pushing a good one below 30°
+    // (beetle.obj: more clean-up rounds ended with more triangles below 30°), and refused
+    // every change in a fan whose smallest angle is a corner's input angle.
+    improve_share,
     valid_only,  // any (the final rounding)
 };
 
@@ -464,7 +470,7 @@ private:
     bool folds_ok(const std::vector<std::uint32_t>& ids, const std::vector<Tri>& tris,
                   const std::vector<std::uint32_t>& removed);
     bool shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& old_normals, double before_min,
-                   Rule rule, double* after_min = nullptr) const;
+                   Rule rule, double* after_min = nullptr, int before_below = 0) const;
 
     // --- operations
     bool split(std::uint32_t a, std::uint32_t b);
@@ -476,7 +482,7 @@ private:
     bool optimize_vertex(std::uint32_t v);
     bool round_elsewhere(std::uint32_t v);
     bool move_group(const std::vector<std::uint32_t>& group, const Vec3& q);
-    double fan_min_at(std::uint32_t v, const Vec3& q);
+    double fan_min_at(std::uint32_t v, const Vec3& q, int* below = nullptr);
     bool chord_ok(const Vec3& u, const Vec3& w, std::uint32_t curve) const;
     bool split_improves(std::uint32_t a, std::uint32_t b) const;
 
@@ -655,9 +661,10 @@ bool Remesher::folds_ok(const std::vector<std::uint32_t>& ids, const std::vector
 }
 
 bool Remesher::shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& old_normals, double before_min,
-                         Rule rule, double* after_min) const
+                         Rule rule, double* after_min, int before_below) const
 {
     double mn = 180.0;
+    int below = 0;
     for (std::size_t i = 0; i < tris.size(); ++i)
     {
         const Tri& t = tris[i];
@@ -668,7 +675,9 @@ bool Remesher::shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& 
         const double c = glm::dot(n, old_normals[i]) / (ln * lo);
         if (c < (rule == Rule::valid_only ? 0.5 : cos_turn_))
             return false;
-        mn = std::min(mn, min_angle(P_[t[0]], P_[t[1]], P_[t[2]]));
+        const double ma = min_angle(P_[t[0]], P_[t[1]], P_[t[2]]);
+        mn = std::min(mn, ma);
+        below += ma < 30.0 ? 1 : 0;
         // Exact collinearity only where the double normal is too small to be sure.
         const double l2 = std::max({glm::dot(P_[t[1]] - P_[t[0]], P_[t[1]] - P_[t[0]]),
                                     glm::dot(P_[t[2]] - P_[t[1]], P_[t[2]] - P_[t[1]]),
@@ -684,6 +693,8 @@ bool Remesher::shapes_ok(const std::vector<Tri>& tris, const std::vector<Vec3>& 
         return mn >= std::min(before_min, 15.0);
     case Rule::improve:
         return mn > before_min + 1e-6;
+    case Rule::improve_share:
+        return below <= before_below && (below < before_below ? mn >= before_min : mn > before_min + 1e-6);
     case Rule::valid_only:
         return mn > 0.0;
     }
@@ -840,10 +851,13 @@ bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
     std::vector<std::uint32_t> ids;
     std::vector<Vec3> oldn;
     double before = 180.0;
+    int before_below = 0;
     for (const std::uint32_t t : vt_[a])
     {
         const Tri& x = T_[t];
-        before = std::min(before, min_angle(P_[x[0]], P_[x[1]], P_[x[2]]));
+        const double ma = min_angle(P_[x[0]], P_[x[1]], P_[x[2]]);
+        before = std::min(before, ma);
+        before_below += ma < 30.0 ? 1 : 0;
         if (std::find(e.begin(), e.end(), t) != e.end())
             continue;
         Tri y = x;
@@ -855,9 +869,10 @@ bool Remesher::collapse(std::uint32_t a, std::uint32_t b, Rule rule)
         oldn.push_back(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
     }
     for (const std::uint32_t w : ra)
-        if (w != b && glm::length(P_[w] - P_[b]) > (rule == Rule::improve ? 1.5 * limit : limit) * target(w, b))
+        if (w != b && glm::length(P_[w] - P_[b]) >
+                          (rule == Rule::improve || rule == Rule::improve_share ? 1.5 * limit : limit) * target(w, b))
             return false;
-    if (!shapes_ok(tris, oldn, before, rule))
+    if (!shapes_ok(tris, oldn, before, rule, nullptr, before_below))
         return false;
     // The surface may move by at most max_dev_: a's distance to the new fan.
     double d2 = 1e300;
@@ -941,13 +956,15 @@ bool Remesher::flip(std::uint32_t a, std::uint32_t b, Rule rule)
     if (vt_[a].size() <= 3 || vt_[b].size() <= 3)
         return false;
     const Vec3 &pa = P_[a], &pb = P_[b], &pc = P_[c], &pd = P_[d];
-    const double before = std::min(min_angle(pa, pb, pc), min_angle(pb, pa, pd));
+    const double a0 = min_angle(pa, pb, pc), a1 = min_angle(pb, pa, pd);
+    const double before = std::min(a0, a1);
+    const int before_below = (a0 < 30.0 ? 1 : 0) + (a1 < 30.0 ? 1 : 0);
     const std::vector<Tri> tris = {Tri{c, a, d}, Tri{d, b, c}};
     const Vec3 n0 = tri_normal(pa, pb, pc), n1 = tri_normal(pb, pa, pd);
     const Vec3 avg = glm::normalize(n0) + glm::normalize(n1);
     const std::vector<Vec3> oldn = {avg, avg};
     double after = 0.0;
-    if (!shapes_ok(tris, oldn, before, rule == Rule::keep_decent ? Rule::improve : rule, &after))
+    if (!shapes_ok(tris, oldn, before, rule == Rule::keep_decent ? Rule::improve : rule, &after, before_below))
         return false;
     // The old and the new diagonal are at most max_dev_ apart (the flip's tetrahedron).
     {
@@ -990,17 +1007,20 @@ bool Remesher::move(std::uint32_t v, const Vec3& q, Rule rule, double new_h)
     std::vector<Vec3> oldn;
     std::vector<std::uint32_t> ids;
     double before = 180.0;
+    int before_below = 0;
     for (const std::uint32_t t : vt_[v])
     {
         const Tri& x = T_[t];
         tris.push_back(x);
         ids.push_back(t);
         oldn.push_back(tri_normal(P_[x[0]], P_[x[1]], P_[x[2]]));
-        before = std::min(before, min_angle(P_[x[0]], P_[x[1]], P_[x[2]]));
+        const double ma = min_angle(P_[x[0]], P_[x[1]], P_[x[2]]);
+        before = std::min(before, ma);
+        before_below += ma < 30.0 ? 1 : 0;
     }
     P_[v] = q;
     const std::vector<std::uint32_t> none;
-    if (!shapes_ok(tris, oldn, before, rule) || !folds_ok(ids, tris, none) || !crossing_free(ids, tris, none))
+    if (!shapes_ok(tris, oldn, before, rule, nullptr, before_below) || !folds_ok(ids, tris, none) || !crossing_free(ids, tris, none))
     {
         P_[v] = old;
         return false;
@@ -1068,14 +1088,21 @@ bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
     return move(v, q, rule, 0.0);
 }
 
-double Remesher::fan_min_at(std::uint32_t v, const Vec3& q)
+double Remesher::fan_min_at(std::uint32_t v, const Vec3& q, int* below)
 {
     const Vec3 old = P_[v];
     P_[v] = q;
     double mn = 180.0;
+    int n = 0;
     for (const std::uint32_t t : vt_[v])
-        mn = std::min(mn, min_angle(P_[T_[t][0]], P_[T_[t][1]], P_[T_[t][2]]));
+    {
+        const double a = min_angle(P_[T_[t][0]], P_[T_[t][1]], P_[T_[t][2]]);
+        mn = std::min(mn, a);
+        n += a < 30.0 ? 1 : 0;
+    }
     P_[v] = old;
+    if (below)
+        *below = n;
     return mn;
 }
 
@@ -1083,20 +1110,29 @@ bool Remesher::optimize_vertex(std::uint32_t v)
 {
     // The clean-up's search: candidate positions around v (in the tangent plane projected on
     // its patch, or along its curve), the one with the largest smallest angle of the fan is
-    // tried with all the checks.
+    // tried with all the checks. Session 13: 16 directions at 7 distances (0.02-0.4 h; along
+    // a curve 7 fractions of the way to each curve neighbour), was 8 at 3.
     if (kind_[v] == 2 || vt_[v].size() < 3)
         return false;
     const Vec3 p = P_[v];
-    const double current = fan_min_at(v, p);
+    int current_below = 0;
+    const double current = fan_min_at(v, p, &current_below);
+    // As Rule::improve_share: fewer triangles below 30° (the smallest angle not lower), or as
+    // many with a larger smallest angle (by 0.1° at least); the best by (count, angle).
     double best = current + 0.1;
+    int best_below = current_below;
     Vec3 best_q = p;
     double best_h = 0.0;
     auto consider = [&](const Vec3& q, double h)
     {
-        const double a = fan_min_at(v, q);
-        if (a > best)
+        int below = 0;
+        const double a = fan_min_at(v, q, &below);
+        if (below > current_below || (below < current_below ? a < current : a <= current + 0.1))
+            return;
+        if (below < best_below || (below == best_below && a > best))
         {
             best = a;
+            best_below = below;
             best_q = q;
             best_h = h;
         }
@@ -1112,10 +1148,10 @@ bool Remesher::optimize_vertex(std::uint32_t v)
         const Vec3 ref = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
         const Vec3 e1 = glm::normalize(glm::cross(n, ref)), e2 = glm::cross(n, e1);
         const std::uint32_t patch = tpatch_[vt_[v][0]];
-        for (const double step : {0.05, 0.15, 0.3})
-            for (int k = 0; k < 8; ++k)
+        for (const double step : {0.02, 0.05, 0.1, 0.15, 0.22, 0.3, 0.4})
+            for (int k = 0; k < 16; ++k)
             {
-                const double ang = k * kPi / 4.0;
+                const double ang = k * kPi / 8.0;
                 const Vec3 q0 = p + step * vh_[v] * (std::cos(ang) * e1 + std::sin(ang) * e2);
                 const double reach = step * vh_[v] + 2.0 * max_dev_ + 0.5 * vh_[v];
                 const detail::ClosestHit hit = bvh_.closest(q0, reach * reach);
@@ -1144,7 +1180,7 @@ bool Remesher::optimize_vertex(std::uint32_t v)
         if (n != 2 || curve == invalid_id || fe_.at(ukey(v, nb[0])) != fe_.at(ukey(v, nb[1])))
             return false;
         for (const std::uint32_t w : nb)
-            for (const double f : {0.1, 0.25, 0.4})
+            for (const double f : {0.03, 0.07, 0.12, 0.18, 0.25, 0.32, 0.4})
             {
                 const Vec3 q0 = p + f * (P_[w] - p);
                 if (glm::length(q0 - p) > 0.45 * curve_cell_)
@@ -1160,7 +1196,7 @@ bool Remesher::optimize_vertex(std::uint32_t v)
     }
     if (best_q == p)
         return false;
-    return move(v, best_q, Rule::improve, best_h);
+    return move(v, best_q, Rule::improve_share, best_h);
 }
 
 bool Remesher::smooth_vertex(std::uint32_t v, Rule rule)
@@ -1337,7 +1373,10 @@ std::size_t Remesher::cleanup_pass()
                 kl = k;
             }
         }
-        if (flip(x[kl], x[(kl + 1) % 3], Rule::improve))
+        // The longest edge first, then the other two (session 13: a flip of a side edge
+        // often lifts a triangle at a curve whose longest edge is a feature edge).
+        if (flip(x[kl], x[(kl + 1) % 3], Rule::improve_share) || flip(x[(kl + 1) % 3], x[(kl + 2) % 3], Rule::improve_share) ||
+            flip(x[(kl + 2) % 3], x[kl], Rule::improve_share))
         {
             ++n;
             continue;
@@ -1360,20 +1399,21 @@ std::size_t Remesher::cleanup_pass()
                     std::vector<std::uint32_t> r;
                     ring(nv, r);
                     for (const std::uint32_t w : r)
-                        smooth_vertex(w, Rule::improve);
+                        smooth_vertex(w, Rule::improve_share);
                     ++n;
                     continue;
                 }
             }
         }
         const std::uint32_t a = x[ks], b = x[(ks + 1) % 3];
-        if (ls < 0.5 * ll && (collapse(a, b, Rule::improve) || collapse(b, a, Rule::improve)))
+        if (ls < 0.5 * ll && (collapse(a, b, Rule::improve_share) || collapse(b, a, Rule::improve_share)))
         {
             ++n;
             continue;
         }
+        // The search for the best smallest angle first (it aims at it; the centroid does not).
         for (const std::uint32_t v : x)
-            if (!vt_[v].empty() && (smooth_vertex(v, Rule::improve) || optimize_vertex(v)))
+            if (!vt_[v].empty() && (optimize_vertex(v) || smooth_vertex(v, Rule::improve_share)))
             {
                 ++n;
                 break;
@@ -1722,13 +1762,34 @@ void Remesher::run(RemeshResult& out)
     out.report.set_count("seconds_smoothing", sec_[3]);
     t = Clock::now();
     split_budget_ = T_.size() / 20 + 16;
+    // Until nothing changes, or three rounds in a row leave as many triangles below 30°.
+    auto below_30 = [this]
+    {
+        std::size_t n = 0;
+        for (std::uint32_t f = 0; f < T_.size(); ++f)
+            n += talive_[f] && min_angle(P_[T_[f][0]], P_[T_[f][1]], P_[T_[f][2]]) < 30.0 ? 1 : 0;
+        return n;
+    };
+    std::size_t fewest = below_30();
+    out.report.set_count("cleanup_below_30_before", static_cast<double>(fewest));
+    int stale = 0, rounds = 0;
     for (int it = 0; it < opt_.cleanup_passes; ++it)
     {
-        const std::size_t n = cleanup_pass() + flip_pass(Rule::improve);
+        const std::size_t n = cleanup_pass() + flip_pass(Rule::improve_share);
         progress_.advance(1);
+        ++rounds;
         if (n == 0)
             break;
+        const std::size_t b = below_30();
+        if (b < fewest)
+        {
+            fewest = b;
+            stale = 0;
+        }
+        else if (++stale >= 3)
+            break;
     }
+    out.report.set_count("cleanup_rounds", static_cast<double>(rounds));
     out.report.set_count("seconds_cleanup", since(t));
     std::size_t kept_double = 0;
     if (opt_.round_to_float)

@@ -28,7 +28,7 @@ struct RemeshOptions
     int smoothing_steps = 1;
     //! Rounds of the angle-driven clean-up at the end: flips, collapses and moves aimed at
     //! triangles below 30°, each kept only if it raises the smallest angle around it.
-    int cleanup_passes = 4;
+    int cleanup_passes = 30;
     //! Clean-up: the longest edge of a triangle below 30° is split when it is 1.5 to this many
     //! times the triangle's height over it (as MeshOptions::cleanup_split_ratio); at most one
     //! such split per 20 triangles.
