@@ -1020,7 +1020,8 @@ bool Remesher::move(std::uint32_t v, const Vec3& q, Rule rule, double new_h)
     }
     P_[v] = q;
     const std::vector<std::uint32_t> none;
-    if (!shapes_ok(tris, oldn, before, rule, nullptr, before_below) || !folds_ok(ids, tris, none) || !crossing_free(ids, tris, none))
+    if (!shapes_ok(tris, oldn, before, rule, nullptr, before_below) || !folds_ok(ids, tris, none) ||
+        !crossing_free(ids, tris, none))
     {
         P_[v] = old;
         return false;
@@ -1373,9 +1374,10 @@ std::size_t Remesher::cleanup_pass()
                 kl = k;
             }
         }
-        // The longest edge first, then the other two (session 13: a flip of a side edge
-        // often lifts a triangle at a curve whose longest edge is a feature edge).
-        if (flip(x[kl], x[(kl + 1) % 3], Rule::improve_share) || flip(x[(kl + 1) % 3], x[(kl + 2) % 3], Rule::improve_share) ||
+        // The longest edge first, then the other two (session 13; at a curve the longest edge
+        // may be the feature edge, which never flips).
+        if (flip(x[kl], x[(kl + 1) % 3], Rule::improve_share) ||
+            flip(x[(kl + 1) % 3], x[(kl + 2) % 3], Rule::improve_share) ||
             flip(x[(kl + 2) % 3], x[kl], Rule::improve_share))
         {
             ++n;

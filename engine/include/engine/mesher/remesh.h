@@ -27,7 +27,10 @@ struct RemeshOptions
     //! Smoothing sweeps per round (tangential relaxation, then projection on the background).
     int smoothing_steps = 1;
     //! Rounds of the angle-driven clean-up at the end: flips, collapses and moves aimed at
-    //! triangles below 30°, each kept only if it raises the smallest angle around it.
+    //! triangles below 30°, each kept only if it leaves no more triangles below 30° around it
+    //! and either fewer (the smallest angle not lower) or a larger smallest angle. Stops
+    //! earlier when nothing changes or 3 rounds in a row leave as many below 30° (was 4
+    //! rounds of max-min before session 13).
     int cleanup_passes = 30;
     //! Clean-up: the longest edge of a triangle below 30° is split when it is 1.5 to this many
     //! times the triangle's height over it (as MeshOptions::cleanup_split_ratio); at most one
