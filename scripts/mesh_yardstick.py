@@ -9,7 +9,7 @@ manifold, and TetGen (-pq1.4) accepts it. Hausdorff distance (/ diagonal) and ou
 triangles per second (wall time of the whole CLI run: read, repair, mesh, write) are reported.
 
   scripts/mesh_yardstick.py [--cli build/app/cli/surfmend-cli] [--frac 0.025] [--jobs 1]
-                            [--only SUBSTR] [--start N] [--samples 20000] [--json OUT.json]
+                            [--only SUBSTR] [--list FILE] [--start N] [--samples 20000] [--json OUT.json]
 
 A crash (signal), a timeout or a non-zero exit counts as a failure and is listed with its reason.
 Needs /usr/bin/python3 with numpy and scipy (quality.py) and tetgen.
@@ -109,10 +109,12 @@ def main():
     ap.add_argument("--samples", type=int, default=20000)
     ap.add_argument("--only", default="")
     ap.add_argument("--start", type=int, default=0, help="skip the first N models of MANIFEST.json (resume a sweep)")
+    ap.add_argument("--list", default="", help="only the corpus paths listed in this file, one per line (re-run a subset)")
     ap.add_argument("--json", default="")
     a = ap.parse_args()
     manifest = json.load(open(os.path.join(MODELS, "MANIFEST.json")))
-    todo = [(e["file"], e["stats"]) for e in manifest if a.only in e["file"]][a.start:]
+    listed = set(l.strip() for l in open(a.list) if l.strip()) if a.list else None
+    todo = [(e["file"], e["stats"]) for e in manifest if a.only in e["file"] and (listed is None or e["file"] in listed)][a.start:]
     tmp = tempfile.mkdtemp(prefix="mesh_yardstick_")
     rows = []
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as ex:
