@@ -364,7 +364,8 @@ TEST_CASE("mesh_surface: repaired CAD exports with fins, slits, pinched fronts a
 namespace {
 // A corpus file repaired as `surfmend-cli mesh` repairs it (union points kept in double), then
 // meshed at diagonal/40 without the Hausdorff measurement.
-MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true, bool session12 = true)
+MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true, bool session12 = true,
+                                     bool cone_tips = true)
 {
     const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
     REQUIRE(std::filesystem::exists(path));
@@ -380,6 +381,8 @@ MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_pat
         o.size.crease_floor_factor = 0.0;
         o.snap_reach = 0.0;
     }
+    if (!cone_tips)
+        o.features.apex_angle_sum_degrees = 0.0;
     return mesh_surface(rr.surface, o);
 }
 } // namespace
@@ -389,8 +392,10 @@ TEST_CASE("mesh_surface: a recovery round that crosses the patch and does not co
 {
     // thingi10k/1004825: a recovery round at a tight fold left more stuck front than before and
     // 66 crossing pairs; it was stopped but kept (82 pairs in the end). Its ear clipping from
-    // the front before the round crosses nothing.
-    const MeshResult r = mesh_repaired_corpus_file("thingi10k/1004825.stl");
+    // the front before the round crosses nothing. (Session 13 made its cone tips corners, which
+    // changes its patches and with them that round: the case is kept on the features without
+    // that rule.)
+    const MeshResult r = mesh_repaired_corpus_file("thingi10k/1004825.stl", true, true, false);
     check_closed_output(r);
     CHECK(r.quality.self_intersecting_pairs == 0);
     CHECK(r.report.count("recovery_rolled_back_patches") >= 1);
