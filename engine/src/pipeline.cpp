@@ -44,46 +44,56 @@ StageReport read_report(const TriangleSoup& raw)
 
 namespace {
 
-// Vertices at bit-equal positions (-0 = +0) joined into the lowest-numbered one and the unused
-// ones dropped: the surface as a file that stores coordinates only (STL) will hold it.
-IndexedSoup join_coincident(const IndexedSoup& s, std::vector<std::uint32_t>& vertex_map)
+// Vertices at one position joined, as a file that stores coordinates only holds them: the
+// coordinates as stored (float32-rounded with \p float32; +0.0 for -0.0) compared as bits, one
+// vertex per position in the order of their bits, unused vertices dropped. `joined`: vertex ->
+// joined vertex (invalid_id if unused); `representative`: joined vertex -> its lowest vertex.
+struct JoinedSurface
 {
-    const auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x + 0.0); };
-    std::vector<std::uint32_t> order(s.positions.size());
-    for (std::uint32_t v = 0; v < order.size(); ++v)
-        order[v] = v;
-    const auto key = [&](std::uint32_t v) {
-        const Vec3& p = s.positions[v];
-        return std::array<std::uint64_t, 3>{bits(p.x), bits(p.y), bits(p.z)};
+    IndexedSoup surface;
+    std::vector<std::uint32_t> joined, representative;
+};
+JoinedSurface join_by_position(const IndexedSoup& s, bool float32)
+{
+    const auto& P = s.positions;
+    const auto& T = s.triangles;
+    const auto stored = [&](double x) { return (float32 ? intersect::float_value(x) : x) + 0.0; };
+    std::vector<char> used(P.size(), 0);
+    for (const auto& t : T)
+        for (const auto v : t)
+            used[v] = 1;
+    struct Key
+    {
+        std::array<std::uint64_t, 3> bits;
+        std::uint32_t vertex;
     };
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-        const auto ka = key(a), kb = key(b);
-        return ka != kb ? ka < kb : a < b;
+    std::vector<Key> keys;
+    keys.reserve(P.size());
+    for (std::uint32_t v = 0; v < P.size(); ++v)
+        if (used[v])
+            keys.push_back({{std::bit_cast<std::uint64_t>(stored(P[v].x)), std::bit_cast<std::uint64_t>(stored(P[v].y)),
+                             std::bit_cast<std::uint64_t>(stored(P[v].z))},
+                            v});
+    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+        return a.bits != b.bits ? a.bits < b.bits : a.vertex < b.vertex;
     });
-    std::vector<std::uint32_t> rep(s.positions.size());
-    for (std::size_t i = 0; i < order.size(); ++i)
-        rep[order[i]] = i > 0 && key(order[i]) == key(order[i - 1]) ? rep[order[i - 1]] : order[i];
-    IndexedSoup out;
-    out.part = s.part;
-    out.source_facet = s.source_facet;
-    out.part_names = s.part_names;
-    std::vector<std::uint32_t> index(s.positions.size(), invalid_id);
-    out.triangles.reserve(s.triangles.size());
-    for (const auto& t : s.triangles) {
-        Tri u{};
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t r = rep[t[k]];
-            if (index[r] == invalid_id) {
-                index[r] = static_cast<std::uint32_t>(out.positions.size());
-                out.positions.push_back(s.positions[r]);
-            }
-            u[k] = index[r];
+    JoinedSurface out;
+    out.surface.part = s.part;
+    out.surface.source_facet = s.source_facet;
+    out.surface.part_names = s.part_names;
+    out.joined.assign(P.size(), invalid_id);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        if (i == 0 || keys[i].bits != keys[i - 1].bits) {
+            const Vec3& p = P[keys[i].vertex];
+            out.surface.positions.push_back({stored(p.x), stored(p.y), stored(p.z)});
+            out.representative.push_back(keys[i].vertex);
         }
-        out.triangles.push_back(u);
+        out.joined[keys[i].vertex] = static_cast<std::uint32_t>(out.surface.positions.size() - 1);
     }
-    vertex_map.assign(s.positions.size(), invalid_id);
-    for (std::size_t v = 0; v < s.positions.size(); ++v)
-        vertex_map[v] = index[rep[v]];
+    out.surface.triangles.resize(T.size());
+    for (std::size_t f = 0; f < T.size(); ++f)
+        for (std::size_t c = 0; c < 3; ++c)
+            out.surface.triangles[f][c] = out.joined[T[f][c]];
     return out;
 }
 
@@ -350,11 +360,11 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
                 separated.source_facet[f] = f;
             StageReport sep_report;
             separate_into(separated, sep_report);
-            StageReport with = r.report;
-            for (const auto& [k, v] : sep_report.counts)
-                with.set_count(k, v);
-            with.warnings.insert(with.warnings.end(), sep_report.warnings.begin(), sep_report.warnings.end());
-            if (with.count("touching_edges_before") > 0) {
+            if (sep_report.count("touching_edges_before") > 0) {
+                StageReport with = r.report;
+                for (const auto& [k, v] : sep_report.counts)
+                    with.set_count(k, v);
+                with.warnings.insert(with.warnings.end(), sep_report.warnings.begin(), sep_report.warnings.end());
                 const WrittenForm form{so.to_float, false};
                 const Diagnosis a = diagnose_written(r.surface, form, progress);
                 const Diagnosis b = diagnose_written(separated, form, progress);
@@ -363,26 +373,24 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
                     // The copies the separation split off and left in place (an open edge each
                     // by index: 52069 has 6) are joined again, so the surface the viewer shows
                     // is the one the file holds, its defects the ones a checker finds.
-                    std::vector<std::uint32_t> origin = std::move(separated.source_facet), vertex_map;
+                    std::vector<std::uint32_t> origin = std::move(separated.source_facet);
                     separated.source_facet.resize(origin.size());
                     for (std::size_t g = 0; g < origin.size(); ++g)
                         separated.source_facet[g] = r.surface.source_of(origin[g]);
-                    IndexedSoup joined = join_coincident(separated, vertex_map);
+                    JoinedSurface join = join_by_position(separated, false);
+                    const std::vector<std::uint32_t>& vertex_map = join.joined;
                     // orient's sets named its own output: through the facet origins and, for
                     // vertices, through the split (a copy keeps its original's id, the split
                     // ones are appended) and the join; the separation's name the separated one.
-                    std::vector<std::uint32_t> orient_vertices(r.surface.vertex_count());
-                    for (std::uint32_t v = 0; v < orient_vertices.size(); ++v)
-                        orient_vertices[v] = v < vertex_map.size() ? vertex_map[v] : invalid_id;
-                    renumber_sets(with.flagged, origin, orient_vertices);
-                    renumber_sets(with.changed, origin, orient_vertices);
+                    renumber_sets(with.flagged, origin, vertex_map);
+                    renumber_sets(with.changed, origin, vertex_map);
                     std::vector<std::uint32_t> same(origin.size());
                     for (std::uint32_t g = 0; g < same.size(); ++g)
                         same[g] = g;
                     renumber_sets(sep_report.changed, same, vertex_map);
                     for (auto& es : sep_report.changed)
                         with.changed.push_back(std::move(es));
-                    r.surface = std::move(joined);
+                    r.surface = std::move(join.surface);
                     r.report = std::move(with);
                     r.report.set_count("area_after", b.area); // opposed sheets may have gone
                     r.edges = EdgeTable{}; // stale once vertices split; nothing runs after this
@@ -422,47 +430,10 @@ Diagnosis diagnose_written(const IndexedSoup& surface, const WrittenForm& form, 
                                    std::to_string(P.size()));
     progress.begin_phase("diagnose: vertices by position", 0);
     progress.throw_if_stopped();
-    // The coordinates as the file holds them, as bits (+0.0 for -0.0: x + 0.0), for the join.
-    const auto stored = [&](double x) { return (form.float32 ? intersect::float_value(x) : x) + 0.0; };
-    std::vector<char> used(P.size(), 0);
-    for (const auto& t : T)
-        for (const auto v : t)
-            used[v] = 1;
-    struct Key
-    {
-        std::array<std::uint64_t, 3> bits;
-        std::uint32_t vertex;
-    };
-    std::vector<Key> keys;
-    keys.reserve(P.size());
-    for (std::uint32_t v = 0; v < P.size(); ++v)
-        if (used[v])
-            keys.push_back({{std::bit_cast<std::uint64_t>(stored(P[v].x)), std::bit_cast<std::uint64_t>(stored(P[v].y)),
-                             std::bit_cast<std::uint64_t>(stored(P[v].z))},
-                            v});
-    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-        return a.bits != b.bits ? a.bits < b.bits : a.vertex < b.vertex;
-    });
-    IndexedSoup welded;
-    welded.part = surface.part;
-    welded.source_facet = surface.source_facet;
-    welded.part_names = surface.part_names;
-    std::vector<std::uint32_t> joined(P.size(), invalid_id); // vertex -> welded vertex
-    std::vector<std::uint32_t> representative;               // welded vertex -> lowest vertex
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-        if (i == 0 || keys[i].bits != keys[i - 1].bits) {
-            const Vec3& p = P[keys[i].vertex];
-            welded.positions.push_back({stored(p.x), stored(p.y), stored(p.z)});
-            representative.push_back(keys[i].vertex);
-        }
-        joined[keys[i].vertex] = static_cast<std::uint32_t>(welded.positions.size() - 1);
-    }
-    keys = {};
-    welded.triangles.resize(T.size());
-    for (std::size_t f = 0; f < T.size(); ++f)
-        for (std::size_t c = 0; c < 3; ++c)
-            welded.triangles[f][c] = joined[T[f][c]];
-
+    // The surface as the file holds it, vertices joined by position.
+    const JoinedSurface join = join_by_position(surface, form.float32);
+    const IndexedSoup& welded = join.surface;
+    const std::vector<std::uint32_t>& representative = join.representative;
     Diagnosis d = diagnose(welded, {}, progress);
     // Vertex ids back to the surface's own (the lowest-numbered one at each position).
     for (auto& set : d.report.flagged)
