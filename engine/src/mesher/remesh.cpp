@@ -478,6 +478,9 @@ private:
     bool flip(std::uint32_t a, std::uint32_t b, Rule rule);
     bool move(std::uint32_t v, const Vec3& q, Rule rule, double new_h);
     bool smooth_vertex(std::uint32_t v, Rule rule);
+    //! A node inside one feature curve: its two neighbours on it and the curve (false for a
+    //! node on no curve, at a curve's end or where curves meet).
+    bool curve_neighbours(std::uint32_t v, std::uint32_t (&nb)[2], std::uint32_t& curve);
     bool slide_vertex(std::uint32_t v, Rule rule);
     bool optimize_vertex(std::uint32_t v);
     bool round_elsewhere(std::uint32_t v);
@@ -1051,12 +1054,11 @@ bool Remesher::chord_ok(const Vec3& u, const Vec3& w, std::uint32_t curve) const
     return true;
 }
 
-bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
+bool Remesher::curve_neighbours(std::uint32_t v, std::uint32_t (&nb)[2], std::uint32_t& curve)
 {
-    // A curve node: towards the middle of its two curve neighbours, projected on its curve.
     std::vector<std::uint32_t> r;
     ring(v, r);
-    std::uint32_t nb[2] = {invalid_id, invalid_id}, curve = invalid_id;
+    nb[0] = nb[1] = curve = invalid_id;
     int n = 0;
     for (const std::uint32_t w : r)
     {
@@ -1071,7 +1073,14 @@ bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
         else if (curve != it->second)
             return false;
     }
-    if (n != 2 || curve == invalid_id)
+    return n == 2 && curve != invalid_id;
+}
+
+bool Remesher::slide_vertex(std::uint32_t v, Rule rule)
+{
+    // A curve node: towards the middle of its two curve neighbours, projected on its curve.
+    std::uint32_t nb[2], curve;
+    if (!curve_neighbours(v, nb, curve))
         return false;
     const Vec3 p = P_[v];
     const Vec3 mid = 0.5 * (P_[nb[0]] + P_[nb[1]]);
@@ -1164,21 +1173,8 @@ bool Remesher::optimize_vertex(std::uint32_t v)
     }
     else
     {
-        std::vector<std::uint32_t> r;
-        ring(v, r);
-        std::uint32_t nb[2] = {invalid_id, invalid_id}, curve = invalid_id;
-        int n = 0;
-        for (const std::uint32_t w : r)
-        {
-            auto it = fe_.find(ukey(v, w));
-            if (it == fe_.end())
-                continue;
-            if (n < 2)
-                nb[n] = w;
-            ++n;
-            curve = it->second;
-        }
-        if (n != 2 || curve == invalid_id || fe_.at(ukey(v, nb[0])) != fe_.at(ukey(v, nb[1])))
+        std::uint32_t nb[2], curve;
+        if (!curve_neighbours(v, nb, curve))
             return false;
         for (const std::uint32_t w : nb)
             for (const double f : {0.03, 0.07, 0.12, 0.18, 0.25, 0.32, 0.4})
