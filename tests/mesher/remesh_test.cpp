@@ -27,6 +27,15 @@ double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b)
     return glm::length(a + t * d - p);
 }
 
+// trimesh/suzanne.ply repaired as the CLI does, and the mesh yardstick's size for it (diagonal/40).
+constexpr double kSuzanneH = 0.0943842659;
+RepairRun repaired_suzanne()
+{
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
+    REQUIRE(std::filesystem::exists(path));
+    return run_repair(read_model(path));
+}
+
 // Closed, manifold, consistently oriented, no degenerate facet, no crossing pair (exact, by
 // vertex id: the fixtures have no two vertices at one point).
 void check_clean(const IndexedSoup& s)
@@ -116,11 +125,9 @@ TEST_CASE("remesh_surface: a plate with a hole becomes a clean isotropic mesh wi
 
 TEST_CASE("remesh_surface: trimesh/suzanne at the yardstick's size is clean", "[mesher][remesh][corpus]")
 {
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
-    REQUIRE(std::filesystem::exists(path));
-    const RepairRun rr = run_repair(read_model(path));
+    const RepairRun rr = repaired_suzanne();
     Features f;
-    const RemeshResult r = remesh(rr.surface, 0.0943842659, f);
+    const RemeshResult r = remesh(rr.surface, kSuzanneH, f);
     CAPTURE(r.report.count("triangles"), r.report.count("min_angle_below_30"), r.report.count("seconds"));
     REQUIRE(r.surface.facet_count() > 20000);
     check_clean(r.surface);
@@ -138,11 +145,9 @@ TEST_CASE("mesh_surface: where the front leaves crossings, the remesh fallback g
           "[mesher][remesh][corpus]")
 {
     // Main (session 11) left 14 crossing pairs here after its retries and untangle pass.
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
-    REQUIRE(std::filesystem::exists(path));
-    const RepairRun rr = run_repair(read_model(path));
+    const RepairRun rr = repaired_suzanne();
     MeshOptions o;
-    o.size.h = 0.0943842659;
+    o.size.h = kSuzanneH;
     o.hausdorff = false;
     // Without the session's Hausdorff changes (crease floor, snap pass), with which this front
     // happens to end clean in its second round: the test needs a front that crosses.
@@ -175,11 +180,9 @@ TEST_CASE("mesh_surface: when the remesh fallback is kept, the dropped front's w
     // A front starved of steps stops on every patch with a budget warning and closes by ear
     // clipping, which crosses; the fallback then remeshes cleanly. The front's warnings describe
     // the mesh that was dropped: left in, they made `surfmend-cli mesh` exit 1 on a clean result.
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
-    REQUIRE(std::filesystem::exists(path));
-    const RepairRun rr = run_repair(read_model(path));
+    const RepairRun rr = repaired_suzanne();
     MeshOptions o;
-    o.size.h = 0.0943842659;
+    o.size.h = kSuzanneH;
     o.hausdorff = false;
     o.front_budget = 0.05; // 0.3 still closes clean by ear clipping (50 warnings, no fallback)
     const MeshResult r = mesh_surface(rr.surface, o);
@@ -253,11 +256,9 @@ TEST_CASE("remesh_surface: the clean-up counts triangles below 30 degrees, not o
     // edges for a flip, searches 16 directions at 7 distances before the centroid move, and runs
     // up to 30 rounds. Every operation keeps the exact checks. Main: 176 below 30° of 58 298;
     // now 110 of 58 322.
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/trimesh/suzanne.ply";
-    REQUIRE(std::filesystem::exists(path));
-    const RepairRun rr = run_repair(read_model(path));
+    const RepairRun rr = repaired_suzanne();
     Features f;
-    const RemeshResult r = remesh(rr.surface, 0.0943842659, f);
+    const RemeshResult r = remesh(rr.surface, kSuzanneH, f);
     CAPTURE(r.report.count("triangles"), r.report.count("min_angle_below_30"), r.report.count("seconds"),
             r.report.count("seconds_cleanup"));
     REQUIRE(r.surface.facet_count() > 20000);
