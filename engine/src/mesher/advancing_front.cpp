@@ -2935,8 +2935,9 @@ void Mesher::swap_pass(int)
             if (c == d || (cleanup_ && !focus_[a] && !focus_[b] && !focus_[c] && !focus_[d]))
                 continue;
             const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
-            const double before = std::min(min_angle(A, B, C), min_angle(B, A, D));
-            const double after = std::min(min_angle(A, D, C), min_angle(D, B, C));
+            // min(acos x, acos y) = acos max(x, y): two acos instead of four.
+            const double before = std::acos(std::max(min_angle_cos(A, B, C), min_angle_cos(B, A, D)));
+            const double after = std::acos(std::max(min_angle_cos(A, D, C), min_angle_cos(D, B, C)));
             if (after <= before + 1e-3)
                 continue;
             if (!swap_keeps_surface(t0, t1, a, b, c, d))
