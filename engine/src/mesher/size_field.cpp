@@ -1,6 +1,7 @@
 #include "engine/mesher/size_field.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -399,6 +400,18 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
 
     // Feature curves: their own curvature (turning angle over the adjacent segment lengths)
     // and a minimum number of segments on closed curves.
+    // The size at v from the turn u -> v -> w of a curve.
+    auto turning_size = [&](std::uint32_t u, std::uint32_t v, std::uint32_t w)
+    {
+        const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
+        const double l0 = glm::length(d0), l1 = glm::length(d1);
+        if (!(l0 > 0.0) || !(l1 > 0.0))
+            return;
+        const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
+        if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
+            return;
+        limit(v, curvature_size(0.5 * (l0 + l1) / turn, tol, options.elements_per_radian), 't');
+    };
     for (const FeatureCurve& c : features.curves)
     {
         const std::size_t n = c.vertices.size();
@@ -423,16 +436,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                 u = c.vertices[n - 2], w = c.vertices[1];
             else
                 continue;
-            const std::uint32_t v = c.vertices[i];
-            const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
-            const double l0 = glm::length(d0), l1 = glm::length(d1);
-            if (!(l0 > 0.0) || !(l1 > 0.0))
-                continue;
-            const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
-            if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
-                continue;
-            const double radius = 0.5 * (l0 + l1) / turn;
-            limit(v, curvature_size(radius, tol, options.elements_per_radian), 't');
+            turning_size(u, c.vertices[i], w);
         }
     }
     // The same at a corner where exactly two curves end and turn by no more than a kink (the
@@ -466,16 +470,8 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
         for (std::uint32_t v = 0; v < nv; ++v)
         {
             const auto& e = ends[v];
-            if (e[0] == none || e[0] == many || e[1] == none || e[0] == e[1])
-                continue;
-            const Vec3 d0 = s.positions[v] - s.positions[e[0]], d1 = s.positions[e[1]] - s.positions[v];
-            const double l0 = glm::length(d0), l1 = glm::length(d1);
-            if (!(l0 > 0.0) || !(l1 > 0.0))
-                continue;
-            const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
-            if (turn < 1e-6 || turn > pi / 3.0)
-                continue;
-            limit(v, curvature_size(0.5 * (l0 + l1) / turn, tol, options.elements_per_radian), 't');
+            if (e[0] != none && e[0] != many && e[1] != none && e[0] != e[1])
+                turning_size(e[0], v, e[1]);
         }
     }
     // The narrow rule may go below h_min down to narrow_h_min when that is set smaller: a
