@@ -447,7 +447,7 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
     if (options.curve_curvature && (tol > 0.0 || options.elements_per_radian > 0.0))
     {
         // Per vertex: the neighbours along the curves that end there (loops through a corner
-        // are handled above), invalid_id past two.
+        // are handled above); `many` once more than two curves end there.
         constexpr std::uint32_t none = invalid_id, many = invalid_id - 1;
         std::vector<std::array<std::uint32_t, 2>> ends(nv, {none, none});
         for (const FeatureCurve& c : features.curves)
