@@ -365,7 +365,7 @@ namespace {
 // A corpus file repaired as `surfmend-cli mesh` repairs it (union points kept in double), then
 // meshed at diagonal/40 without the Hausdorff measurement.
 MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true, bool session12 = true,
-                                     bool cone_tips = true)
+                                     bool cone_tips = true, bool rounding_search = true)
 {
     const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
     REQUIRE(std::filesystem::exists(path));
@@ -383,6 +383,7 @@ MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_pat
     }
     if (!cone_tips)
         o.features.apex_angle_sum_degrees = 0.0;
+    o.round_to_float_search = rounding_search;
     return mesh_surface(rr.surface, o);
 }
 } // namespace
@@ -412,13 +413,15 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
     // Session 11: the off-patch tests refuse that triangle (the first round is clean), so the
     // retries are exercised without them, as before. Session 12: and without the crease floor
     // in tol / θ and the snap to background vertices (with them the first round is clean too).
+    // Session 14: and without the rounding's search for clean floats (its crossings were made by
+    // the rounding: with the search the first round is clean too).
     for (const char* file : {"admesh/conveyor-nearby-bad.stl"})
     {
         INFO(file);
         const MeshResult clean = mesh_repaired_corpus_file(file);
         check_closed_output(clean);
         CHECK(clean.quality.self_intersecting_pairs == 0);
-        const MeshResult r = mesh_repaired_corpus_file(file, false, false);
+        const MeshResult r = mesh_repaired_corpus_file(file, false, false, true, false);
         check_closed_output(r);
         CHECK(r.quality.self_intersecting_pairs == 0);
         CHECK(r.report.count("crossing_pairs_first_round") > 0);
@@ -435,6 +438,7 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
         o.check_off_patch = false;
         o.size.crease_floor_factor = 0.0;
         o.snap_reach = 0.0;
+        o.round_to_float_search = false;
         const MeshResult once = mesh_surface(rr.surface, o);
         CHECK(once.quality.self_intersecting_pairs == static_cast<std::size_t>(r.report.count("crossing_pairs_first_round")));
     }

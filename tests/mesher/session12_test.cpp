@@ -28,6 +28,9 @@ MeshResult mesh_first_round(const IndexedSoup& surface, double h, bool guard, bo
     // first round makes; the guard is tested on the mesh it was measured on.
     o.size.crease_floor_factor = 0.0;
     o.snap_reach = 0.0;
+    // And before session 14's rounding search, which removes most of the crossings that only the
+    // float32 rounding made, in both runs (bunny: 101 guarded, 150 blind).
+    o.round_to_float_search = false;
     return mesh_surface(surface, o);
 }
 

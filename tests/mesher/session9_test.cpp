@@ -42,6 +42,7 @@ TEST_CASE("mesher: ears and fronts refuse triangles that cross another patch's",
     blind.check_off_patch = false;
     blind.check_improvement = false;
     blind.remesh_fallback = false; // (session 12: the fallback would remesh the crossings away)
+    blind.round_to_float_search = false; // (session 14: the rounding's search alone ends clean)
     const MeshResult without = mesh_surface(rr.surface, blind);
     CHECK(without.report.count("other_patch_tests") == 0);
     CHECK(without.quality.self_intersecting_pairs > 0);

@@ -4435,6 +4435,298 @@ void Mesher::finish(MeshResult& out)
         opt_.snapshot->publish(s.positions, s.triangles);
 }
 
+// The mesh to float32, as a binary STL holds it (MeshOptions::round_to_float). Each vertex takes
+// its nearest float unless that makes a triangle around it cross another or collapse; then one of
+// the 26 floats around it that keeps its triangles clean (intersect::round_to_float; a needle
+// left on the line of its opposite edge is split away, its slot taking the neighbour's patch).
+// Only the vertices of triangles that cross or collapse at the nearest floats are looked at.
+// Where no single vertex can be made clean so (two sheets closer than the float spacing: every
+// node of both is off by up to half a spacing), a descent follows: each vertex of a triangle still
+// bad takes, of the floats up to two spacings from its nearest one per axis (the 27 nearest
+// first), the one with the fewest crossing or collapsed triangles around it, if strictly fewer
+// than where it is; passes (at most 8, 4e7 exact tests) until none moves.
+// Vertices whose triangles are bad in double too are left to the crossing retries. A vertex
+// still bad keeps its nearest float: the file holds no double.
+// Session 14: flaps lying back on their neighbour (thingi10k/96582's fins: sheets 1e-8 apart, far
+// below the float spacing) are meshed clean in double (6 crossing pairs), and the plain rounding
+// of every node made 293. A mesh that the nearest floats keep clean is rounded exactly as before.
+void round_mesh_to_float(MeshResult& cur, Progress& progress)
+{
+    auto& P = cur.surface.positions;
+    const auto& T = cur.surface.triangles;
+    const std::vector<Vec3> exact = P;
+    // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
+    // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
+    auto nearest = [](const Vec3& x)
+    { return Vec3(intersect::float_value(x.x), intersect::float_value(x.y), intersect::float_value(x.z)); };
+    for (Vec3& p : P)
+        p = nearest(p);
+    // Clean at the nearest floats (every mesh the yardstick passes): that is the result.
+    std::vector<char> movable(P.size(), 0);
+    std::size_t bad_nearest = 0;
+    {
+        std::vector<char> bad(T.size(), 0);
+        for (const auto& [a, b] : intersect::self_intersections(P, T))
+            bad[a] = bad[b] = 1;
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+        {
+            if (!bad[f] && !intersect::degenerate(P, T[f]))
+                continue;
+            ++bad_nearest;
+            for (const std::uint32_t v : T[f])
+                movable[v] = 1;
+        }
+    }
+    cur.report.set_count("float_rounding_bad_nearest", static_cast<double>(bad_nearest));
+    if (bad_nearest == 0)
+        return;
+    for (std::size_t v = 0; v < P.size(); ++v)
+        if (movable[v])
+            P[v] = exact[v];
+    const std::vector<Tri> before = T;
+    const intersect::RoundingOutcome r = intersect::round_to_float(P, cur.surface.triangles, movable, true, progress);
+    for (const std::uint32_t v : r.kept_double)
+        P[v] = nearest(P[v]);
+    // A needle split whose new edge (between its two pieces) is an edge of the mesh already would
+    // make it non-manifold: that split is undone (the needle stays, as before).
+    std::size_t splits_undone = 0;
+    if (!r.took_attributes_of.empty())
+    {
+        std::unordered_map<std::uint64_t, std::uint32_t> uses;
+        for (const Tri& t : T)
+            for (int k = 0; k < 3; ++k)
+                ++uses[ukey(t[k], t[(k + 1) % 3])];
+        for (const auto& [f, n] : r.took_attributes_of)
+        {
+            bool ok = f < T.size() && n < T.size();
+            for (int k = 0; ok && k < 3; ++k)
+                ok = uses[ukey(T[f][k], T[f][(k + 1) % 3])] <= 2;
+            if (ok)
+            {
+                if (f < cur.patch_of_facet.size() && n < cur.patch_of_facet.size())
+                    cur.patch_of_facet[f] = cur.patch_of_facet[n];
+                continue;
+            }
+            if (f < T.size() && n < T.size())
+            {
+                cur.surface.triangles[f] = before[f];
+                cur.surface.triangles[n] = before[n];
+                ++splits_undone;
+            }
+        }
+    }
+    cur.report.set_count("float_rounding_needle_splits_undone", static_cast<double>(splits_undone));
+    std::size_t descent_moves = 0, descent_passes = 0;
+    std::uint64_t descent_tests = 0;
+    if (!r.bad_facets.empty() && !T.empty())
+    {
+        // Facets bad in double (a crossing the front made): not the rounding's.
+        std::vector<char> bad_double(T.size(), 0);
+        {
+            std::vector<char> subset(T.size(), 0);
+            for (const std::uint32_t f : r.bad_facets)
+                if (f < T.size())
+                    subset[f] = 1;
+            for (const auto& [a, b] : intersect::self_intersections(exact, T, &subset))
+                bad_double[a] = bad_double[b] = 1;
+        }
+        std::vector<std::vector<std::uint32_t>> star(P.size());
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+            for (const std::uint32_t v : T[f])
+                star[v].push_back(f);
+        // Boxes grown by a few float spacings (a vertex moves by at most one from its nearest
+        // float), in a hash grid of cells the mean edge long.
+        double mean_edge = 0.0, mag = 0.0;
+        for (const Tri& t : T)
+            for (int k = 0; k < 3; ++k)
+                mean_edge += glm::length(P[t[k]] - P[t[(k + 1) % 3]]);
+        mean_edge /= 3.0 * static_cast<double>(T.size());
+        for (const Vec3& p : P)
+            mag = std::max({mag, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+        const double grow = 8.0 * 1.2e-7 * mag;
+        const double cell = std::max(mean_edge, 16.0 * grow);
+        struct Box
+        {
+            Vec3 lo, hi;
+        };
+        auto box_of = [&](std::uint32_t f)
+        {
+            Box b{P[T[f][0]], P[T[f][0]]};
+            for (int k = 1; k < 3; ++k)
+            {
+                b.lo = glm::min(b.lo, P[T[f][k]]);
+                b.hi = glm::max(b.hi, P[T[f][k]]);
+            }
+            b.lo -= Vec3(grow);
+            b.hi += Vec3(grow);
+            return b;
+        };
+        auto key = [](std::int64_t x, std::int64_t y, std::int64_t z)
+        {
+            return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
+                   static_cast<std::uint64_t>(z & 0x1fffff);
+        };
+        // Only the triangles near the bad ones go in the grid.
+        std::vector<char> region(T.size(), 0);
+        std::vector<std::uint32_t> suspects;
+        for (const std::uint32_t f : r.bad_facets)
+            if (f < T.size() && !bad_double[f])
+                for (const std::uint32_t v : T[f])
+                    suspects.push_back(v);
+        std::sort(suspects.begin(), suspects.end());
+        suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
+        Vec3 rlo(std::numeric_limits<double>::max()), rhi(-std::numeric_limits<double>::max());
+        for (const std::uint32_t v : suspects)
+            for (const std::uint32_t f : star[v])
+            {
+                const Box b = box_of(f);
+                rlo = glm::min(rlo, b.lo);
+                rhi = glm::max(rhi, b.hi);
+            }
+        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+        std::vector<Box> boxes(T.size());
+        auto cells = [&](const Box& b, auto&& fn)
+        {
+            const std::int64_t x0 = static_cast<std::int64_t>(std::floor(b.lo.x / cell)),
+                               x1 = static_cast<std::int64_t>(std::floor(b.hi.x / cell));
+            const std::int64_t y0 = static_cast<std::int64_t>(std::floor(b.lo.y / cell)),
+                               y1 = static_cast<std::int64_t>(std::floor(b.hi.y / cell));
+            const std::int64_t z0 = static_cast<std::int64_t>(std::floor(b.lo.z / cell)),
+                               z1 = static_cast<std::int64_t>(std::floor(b.hi.z / cell));
+            if ((x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1) > 4096)
+                return false;
+            for (std::int64_t x = x0; x <= x1; ++x)
+                for (std::int64_t y = y0; y <= y1; ++y)
+                    for (std::int64_t z = z0; z <= z1; ++z)
+                        fn(key(x, y, z));
+            return true;
+        };
+        std::vector<std::uint32_t> big; // boxes over too many cells: checked against every query
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+        {
+            const Box b = box_of(f);
+            boxes[f] = b;
+            if (b.hi.x < rlo.x || b.lo.x > rhi.x || b.hi.y < rlo.y || b.lo.y > rhi.y || b.hi.z < rlo.z ||
+                b.lo.z > rhi.z)
+                continue;
+            region[f] = 1;
+            if (!cells(b, [&](std::uint64_t k) { grid[k].push_back(f); }))
+                big.push_back(f);
+        }
+        std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> partners;
+        auto partners_of = [&](std::uint32_t f) -> const std::vector<std::uint32_t>&
+        {
+            auto it = partners.find(f);
+            if (it != partners.end())
+                return it->second;
+            std::vector<std::uint32_t> list;
+            const Box& b = boxes[f];
+            auto overlap = [&](std::uint32_t g)
+            {
+                const Box& c = boxes[g];
+                return g != f && !(c.hi.x < b.lo.x || c.lo.x > b.hi.x || c.hi.y < b.lo.y || c.lo.y > b.hi.y ||
+                                   c.hi.z < b.lo.z || c.lo.z > b.hi.z);
+            };
+            if (!cells(b, [&](std::uint64_t k)
+                       {
+                           const auto g = grid.find(k);
+                           if (g != grid.end())
+                               for (const std::uint32_t u : g->second)
+                                   if (overlap(u))
+                                       list.push_back(u);
+                       }))
+                for (std::uint32_t u = 0; u < T.size(); ++u)
+                    if (region[u] && overlap(u))
+                        list.push_back(u);
+            for (const std::uint32_t u : big)
+                if (overlap(u))
+                    list.push_back(u);
+            std::sort(list.begin(), list.end());
+            list.erase(std::unique(list.begin(), list.end()), list.end());
+            return partners.emplace(f, std::move(list)).first->second;
+        };
+        constexpr std::uint64_t kMaxTests = 40'000'000;
+        auto star_bad = [&](std::uint32_t v, std::size_t stop_at)
+        {
+            std::size_t n = 0;
+            for (const std::uint32_t f : star[v])
+            {
+                if (intersect::degenerate(P, T[f]))
+                    n += 4;
+                for (const std::uint32_t g : partners_of(f))
+                {
+                    ++descent_tests;
+                    if (!intersect::degenerate(P, T[g]) && intersect::triangles_cross(P, T[f], T[g]))
+                        ++n;
+                }
+                if (n >= stop_at)
+                    return n;
+            }
+            return n;
+        };
+        for (int pass = 0; pass < 8 && descent_tests < kMaxTests; ++pass)
+        {
+            ++descent_passes;
+            std::size_t moved = 0;
+            for (const std::uint32_t v : suspects)
+            {
+                if (descent_tests >= kMaxTests)
+                    break;
+                const std::size_t now = star_bad(v, std::numeric_limits<std::size_t>::max());
+                if (now == 0)
+                    continue;
+                // The floats 0, 1 and 2 spacings from the nearest one per axis: the 27 within
+                // one spacing first, the 98 farther only where those leave the star bad.
+                double c[3][5];
+                for (int k = 0; k < 3; ++k)
+                {
+                    const float f = static_cast<float>(intersect::float_value(exact[v][k]));
+                    c[k][2] = f;
+                    c[k][1] = std::nextafter(f, -std::numeric_limits<float>::infinity());
+                    c[k][0] = std::nextafter(static_cast<float>(c[k][1]), -std::numeric_limits<float>::infinity());
+                    c[k][3] = std::nextafter(f, std::numeric_limits<float>::infinity());
+                    c[k][4] = std::nextafter(static_cast<float>(c[k][3]), std::numeric_limits<float>::infinity());
+                }
+                const Vec3 here = P[v];
+                Vec3 best_p = here;
+                std::size_t best = now;
+                for (int ring = 1; ring <= 2 && best > 0; ++ring)
+                    for (int m = 0; m < 125 && best > 0; ++m)
+                    {
+                        const int i = m % 5, j = (m / 5) % 5, l = m / 25;
+                        const int far = std::max({std::abs(i - 2), std::abs(j - 2), std::abs(l - 2)});
+                        if (far != ring && !(ring == 1 && far == 0))
+                            continue;
+                        const Vec3 o{c[0][i], c[1][j], c[2][l]};
+                        if (o == here)
+                            continue;
+                        P[v] = o;
+                        const std::size_t n = star_bad(v, best);
+                        if (n < best)
+                        {
+                            best = n;
+                            best_p = o;
+                        }
+                    }
+                P[v] = best_p;
+                if (best < now)
+                    ++moved;
+            }
+            descent_moves += moved;
+            progress.throw_if_stopped();
+            if (moved == 0)
+                break;
+        }
+    }
+    cur.report.set_count("float_rounding_snapped_elsewhere", static_cast<double>(r.snapped_elsewhere));
+    cur.report.set_count("float_rounding_not_clean", static_cast<double>(r.kept_double.size()));
+    cur.report.set_count("float_rounding_needles_split", static_cast<double>(r.needles_split));
+    cur.report.set_count("float_rounding_bad_facets", static_cast<double>(r.bad_facets.size()));
+    cur.report.set_count("float_rounding_descent_moves", static_cast<double>(descent_moves));
+    cur.report.set_count("float_rounding_descent_passes", static_cast<double>(descent_passes));
+    cur.report.set_count("float_rounding_descent_tests", static_cast<double>(descent_tests));
+}
+
 MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& options,
                Progress& progress)
 {
@@ -4509,9 +4801,11 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             m.improve();
             cur.report.set_count("seconds_improvement", since(t));
             m.finish(cur);
-            // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
-            // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
-            if (options.round_to_float)
+            if (options.round_to_float && options.round_to_float_search)
+                round_mesh_to_float(cur, round_progress);
+            else if (options.round_to_float)
+                // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
+                // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
                 for (Vec3& p : cur.surface.positions)
                     p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
         }

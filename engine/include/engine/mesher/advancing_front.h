@@ -102,6 +102,12 @@ struct MeshOptions
     //! written exactly by every writer, so it is on by default (the viewer exports after
     //! meshing, to any format); the CLI turns it off for formats that hold doubles.
     bool round_to_float = true;
+    //! With round_to_float (session 14): a vertex whose nearest float makes a triangle around it
+    //! cross another or collapse takes another float around its double position (up to two
+    //! spacings per axis) where that leaves fewer such triangles; sheets closer than the float
+    //! spacing (a flap lying back on its neighbour) crossed only once rounded. A mesh clean at
+    //! the nearest floats is rounded as without it. false = every vertex to its nearest float.
+    bool round_to_float_search = true;
     //! Per patch: front steps allowed per expected triangle (facet area / local h²; plus the same
     //! per initial front edge). Running out ends the patch (ear clipping) with a warning and
     //! the flagged set "front_budget_exhausted": the front never runs unbounded.
