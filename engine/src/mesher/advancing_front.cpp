@@ -4450,7 +4450,8 @@ void Mesher::finish(MeshResult& out)
 // Session 14: flaps lying back on their neighbour (thingi10k/96582's fins: sheets 1e-8 apart, far
 // below the float spacing) are meshed clean in double (6 crossing pairs), and the plain rounding
 // of every node made 293. A mesh that the nearest floats keep clean is rounded exactly as before.
-void round_mesh_to_float(MeshResult& cur, Progress& progress)
+// Returns true if it is (then it has no crossing pair: the caller need not check again).
+bool round_mesh_to_float(MeshResult& cur, Progress& progress)
 {
     auto& P = cur.surface.positions;
     const auto& T = cur.surface.triangles;
@@ -4479,7 +4480,7 @@ void round_mesh_to_float(MeshResult& cur, Progress& progress)
     }
     cur.report.set_count("float_rounding_bad_nearest", static_cast<double>(bad_nearest));
     if (bad_nearest == 0)
-        return;
+        return true;
     for (std::size_t v = 0; v < P.size(); ++v)
         if (movable[v])
             P[v] = exact[v];
@@ -4725,6 +4726,7 @@ void round_mesh_to_float(MeshResult& cur, Progress& progress)
     cur.report.set_count("float_rounding_descent_moves", static_cast<double>(descent_moves));
     cur.report.set_count("float_rounding_descent_passes", static_cast<double>(descent_passes));
     cur.report.set_count("float_rounding_descent_tests", static_cast<double>(descent_tests));
+    return false;
 }
 
 MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& options,
@@ -4771,6 +4773,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     for (int round = 0; round < rounds; ++round)
     {
         MeshResult cur;
+        bool clean_rounded = false; // no crossing pair at the nearest floats (checked there)
         cur.report.stage = out.report.stage;
         cur.report.counts = base_counts;
         t = Clock::now();
@@ -4802,7 +4805,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             cur.report.set_count("seconds_improvement", since(t));
             m.finish(cur);
             if (options.round_to_float && options.round_to_float_search)
-                round_mesh_to_float(cur, round_progress);
+                clean_rounded = round_mesh_to_float(cur, round_progress);
             else if (options.round_to_float)
                 // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
                 // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
@@ -4832,7 +4835,8 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             break;
         }
         t = Clock::now();
-        const auto crossing = intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
+        const auto crossing = clean_rounded ? std::vector<std::pair<std::uint32_t, std::uint32_t>>{}
+                                            : intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
         // Folds count as crossings: TetGen refuses both.
         const EdgeDefects edge = edge_defects(cur.surface.positions, cur.surface.triangles, nullptr, kMaxFoldDegrees);
         const auto& folds = edge.folds;
