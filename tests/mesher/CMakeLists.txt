@@ -61,11 +61,6 @@ target_link_libraries(mesher_session13_tests PRIVATE surfmend::engine engine_int
 target_compile_definitions(mesher_session13_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session13_tests PROPERTIES TIMEOUT 300)
 
-add_executable(mesher_session14_tests session14_test.cpp)
-target_link_libraries(mesher_session14_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
-target_compile_definitions(mesher_session14_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
-catch_discover_tests(mesher_session14_tests PROPERTIES TIMEOUT 300)
-
 # Session 14: sheets closer than the float32 spacing and the rounding of the mesh to float32.
 add_executable(mesher_session14_fold_tests session14_fold_test.cpp)
 target_include_directories(mesher_session14_fold_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)

@@ -36,8 +36,6 @@ TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (tr
 {
     // A coarse tessellation: the surface-to-mesh maximum sits on its vertices (0.187 % of the
     // diagonal here without the snap, 0.128 % with it; the CLI's 0.191 % before session 12).
-    // Session 14's curvature size at two-curve corners changes the fronts elsewhere on the
-    // model (the size field near the farthest vertices is unchanged): 0.132 %.
     const RepairRun rr = repaired("trimesh/rabbit.obj.stl");
     MeshOptions o;
     o.size.h = 0.144364046;
@@ -45,7 +43,7 @@ TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (tr
     const MeshResult with = mesh_surface(rr.surface, o);
     CAPTURE(with.quality.hausdorff_relative, with.report.count("snapped_to_background_vertices"));
     CHECK(with.report.count("snapped_to_background_vertices") > 0);
-    CHECK(with.quality.hausdorff_relative < 1.4e-3);
+    CHECK(with.quality.hausdorff_relative < 1.3e-3);
     check_clean(with);
     o.snap_reach = 0.0;
     const MeshResult without = mesh_surface(rr.surface, o);

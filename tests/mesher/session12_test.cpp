@@ -40,16 +40,14 @@ TEST_CASE("mesher: the improvement phase adds no crossing pairs near the fronts'
 {
     // At the mesh yardstick's size (diagonal/40, %.9g). Session-11 main, first round: bunny 202
     // pairs, suzanne 47; the swaps and splits after the fronts added a third of them next to
-    // the ear-clipped and fanned loops. With the guard: 108 and 30. The share moves with any
-    // change of the size field (session 14's curvature size at two-curve corners: bunny 132 of
-    // 199, 0.66; the bound was 0.65), so bunny's bound is 0.7: the guard still removes a third.
+    // the ear-clipped and fanned loops. With the guard: 108 and 30.
     struct Case
     {
         const char* file;
         double h;
         double at_most; // guarded pairs / unguarded pairs
     };
-    for (const Case c : {Case{"trimesh/bunny.ply.stl", 0.0062352024, 0.7}, Case{"trimesh/suzanne.ply", 0.0943842659, 0.75}})
+    for (const Case c : {Case{"trimesh/bunny.ply.stl", 0.0062352024, 0.65}, Case{"trimesh/suzanne.ply", 0.0943842659, 0.75}})
     {
         const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + c.file;
         REQUIRE(std::filesystem::exists(path));

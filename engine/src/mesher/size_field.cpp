@@ -1,7 +1,6 @@
 #include "engine/mesher/size_field.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -400,18 +399,6 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
 
     // Feature curves: their own curvature (turning angle over the adjacent segment lengths)
     // and a minimum number of segments on closed curves.
-    // The size at v from the turn u -> v -> w of a curve.
-    auto turning_size = [&](std::uint32_t u, std::uint32_t v, std::uint32_t w)
-    {
-        const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
-        const double l0 = glm::length(d0), l1 = glm::length(d1);
-        if (!(l0 > 0.0) || !(l1 > 0.0))
-            return;
-        const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
-        if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
-            return;
-        limit(v, curvature_size(0.5 * (l0 + l1) / turn, tol, options.elements_per_radian), 't');
-    };
     for (const FeatureCurve& c : features.curves)
     {
         const std::size_t n = c.vertices.size();
@@ -436,42 +423,16 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
                 u = c.vertices[n - 2], w = c.vertices[1];
             else
                 continue;
-            turning_size(u, c.vertices[i], w);
-        }
-    }
-    // The same at a corner where exactly two curves end and turn by no more than a kink (the
-    // corner angle is below pi/3): a rim whose fillet is cut by a 45° corner (gearwheel.bin's
-    // lightening holes at z = 8) is as curved there as one curve through it. Without it the
-    // corner kept the crease rule's 0.3 h while the other end of the wall's facets had the
-    // fillet's size, and at h = 1 the wall's triangles cut the fillet by 0.136 % of the diagonal.
-    if (options.curve_curvature && (tol > 0.0 || options.elements_per_radian > 0.0))
-    {
-        // Per vertex: the neighbours along the curves that end there (loops through a corner
-        // are handled above); `many` once more than two curves end there.
-        constexpr std::uint32_t none = invalid_id, many = invalid_id - 1;
-        std::vector<std::array<std::uint32_t, 2>> ends(nv, {none, none});
-        for (const FeatureCurve& c : features.curves)
-        {
-            const std::size_t n = c.vertices.size();
-            if (n < 2 || c.vertices.front() == c.vertices.back())
+            const std::uint32_t v = c.vertices[i];
+            const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
+            const double l0 = glm::length(d0), l1 = glm::length(d1);
+            if (!(l0 > 0.0) || !(l1 > 0.0))
                 continue;
-            for (const auto& [v, u] : {std::pair{c.vertices.front(), c.vertices[1]},
-                                       std::pair{c.vertices.back(), c.vertices[n - 2]}})
-            {
-                auto& e = ends[v];
-                if (e[0] == none)
-                    e[0] = u;
-                else if (e[1] == none)
-                    e[1] = u;
-                else
-                    e[0] = many;
-            }
-        }
-        for (std::uint32_t v = 0; v < nv; ++v)
-        {
-            const auto& e = ends[v];
-            if (e[0] != none && e[0] != many && e[1] != none && e[0] != e[1])
-                turning_size(e[0], v, e[1]);
+            const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
+            if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
+                continue;
+            const double radius = 0.5 * (l0 + l1) / turn;
+            limit(v, curvature_size(radius, tol, options.elements_per_radian), 't');
         }
     }
     // The narrow rule may go below h_min down to narrow_h_min when that is set smaller: a
