@@ -2,6 +2,7 @@
 // new vertices. EPICK predicates are exact on double input, so "clean here" means clean in the
 // file that stores these doubles (and, after round_to_float, in a float32 STL).
 #include "intersect/arrangement.h"
+#include "intersect/stars.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
@@ -585,24 +586,12 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
     for (const auto& t : T)
         if (has_new(t) && is_sliver(V, t))
             ++out.slivers_before;
-    std::vector<std::vector<std::uint32_t>> star(V.size());
-    for (std::uint32_t f = 0; f < T.size(); ++f)
-        for (const auto v : T[f])
-            star[v].push_back(f);
+    VertexStars stars(V.size(), T);
     std::vector<char> alive(T.size(), 1), changed(T.size(), 0);
-    auto drop = [&](std::vector<std::uint32_t>& s, std::uint32_t f) {
-        s.erase(std::remove(s.begin(), s.end(), f), s.end());
-    };
-    auto common = [&](std::uint32_t a, std::uint32_t b) {
-        std::vector<std::uint32_t> r;
-        for (const auto f : star[a])
-            if (T[f][0] == b || T[f][1] == b || T[f][2] == b)
-                r.push_back(f);
-        return r;
-    };
+    auto common = [&](std::uint32_t a, std::uint32_t b) { return stars.with_edge(T, a, b); };
     auto neighbours = [&](std::uint32_t v) {
         std::vector<std::uint32_t> n;
-        for (const auto f : star[v])
+        for (const auto f : stars.of[v])
             for (const auto x : T[f])
                 if (x != v)
                     n.push_back(x);
@@ -646,7 +635,7 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
                 return false;
         }
         double old_min = 180, new_min = 180;
-        for (const auto f : star[v]) {
+        for (const auto f : stars.of[v]) {
             old_min = std::min(old_min, min_angle_of(V, T[f]));
             if (f == vw[0] || f == vw[1])
                 continue;
@@ -665,18 +654,18 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
             alive[f] = 0;
             for (const auto k : T[f])
                 if (k != v)
-                    drop(star[k], f);
+                    stars.drop(k, f);
         }
-        for (const auto f : star[v]) {
+        for (const auto f : stars.of[v]) {
             if (!alive[f])
                 continue;
             for (auto& k : T[f])
                 if (k == v)
                     k = w;
-            star[w].push_back(f);
+            stars.of[w].push_back(f);
             changed[f] = 1;
         }
-        star[v].clear();
+        stars.of[v].clear();
         if (u != invalid_id) {
             curve.erase(ukey(v, w));
             curve.erase(ukey(u, v));
@@ -696,10 +685,7 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
         const std::uint32_t g = ab[0] == f ? ab[1] : ab[0];
         if (part[f] != part[g])
             return false;
-        std::uint32_t d = invalid_id;
-        for (int j = 0; j < 3; ++j)
-            if (T[g][static_cast<std::size_t>(j)] == b && T[g][static_cast<std::size_t>((j + 1) % 3)] == a)
-                d = T[g][static_cast<std::size_t>((j + 2) % 3)];
+        const std::uint32_t d = apex_across(T[g], a, b);
         if (d == invalid_id || d == c || !common(c, d).empty())
             return false;
         if (plane_distance(V, T[f], V[d]) > tol || plane_distance(V, T[g], V[c]) > tol)
@@ -715,12 +701,7 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
         const double new_min = std::min(min_angle_of(V, nf), min_angle_of(V, ng));
         if (!(new_min > old_min))
             return false;
-        T[f] = nf;
-        T[g] = ng;
-        drop(star[a], g);
-        drop(star[b], f);
-        star[c].push_back(g);
-        star[d].push_back(f);
+        stars.flip(T, f, g, a, b, c, d);
         changed[f] = changed[g] = 1;
         ++out.flips;
         return true;

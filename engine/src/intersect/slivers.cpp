@@ -3,6 +3,7 @@
 // test (-T, 1e-8 of the bounding box) sees on that edge. Where the facet across that edge lies
 // in the same plane, flipping the edge removes the near-contact without moving any point.
 #include "intersect/arrangement.h"
+#include "intersect/stars.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
@@ -62,13 +63,7 @@ SliverFlipOutcome flip_slivers(const std::vector<Vec3>& V, std::vector<Tri>& T, 
     // end) freezes the facets involved and the pass runs again from the input.
     for (int attempt = 0; attempt < 3; ++attempt) {
         T = T0;
-        std::vector<std::vector<std::uint32_t>> star(V.size());
-        for (std::uint32_t f = 0; f < T.size(); ++f)
-            for (const auto v : T[f])
-                star[v].push_back(f);
-        auto drop = [&](std::vector<std::uint32_t>& s, std::uint32_t f) {
-            s.erase(std::remove(s.begin(), s.end(), f), s.end());
-        };
+        VertexStars stars(V.size(), T);
         std::vector<char> changed(T.size(), 0);
         std::vector<std::uint32_t> flipped; // pairs
         std::size_t crease = 0, on_curve = 0, other = 0;
@@ -81,33 +76,18 @@ SliverFlipOutcome flip_slivers(const std::vector<Vec3>& V, std::vector<Tri>& T, 
                 ++on_curve;
                 return false;
             }
-            std::uint32_t g = invalid_id, uses = 0;
-            for (const auto h : star[a]) {
-                const Tri& t = T[h];
-                const bool has_b = t[0] == b || t[1] == b || t[2] == b;
-                if (!has_b)
-                    continue;
-                ++uses;
-                if (h != f)
-                    g = h;
-            }
-            if (uses != 2 || g == invalid_id || frozen[g] || part[f] != part[g]) {
+            const auto ab = stars.with_edge(T, a, b);
+            const std::uint32_t g = ab.size() != 2 ? invalid_id : ab[0] != f ? ab[0] : ab[1];
+            if (g == invalid_id || g == f || frozen[g] || part[f] != part[g]) {
                 ++other;
                 return false;
             }
-            std::uint32_t d = invalid_id;
-            for (int j = 0; j < 3; ++j)
-                if (T[g][static_cast<std::size_t>(j)] == b && T[g][static_cast<std::size_t>((j + 1) % 3)] == a)
-                    d = T[g][static_cast<std::size_t>((j + 2) % 3)];
-            if (d == invalid_id || d == c) {
+            const std::uint32_t d = apex_across(T[g], a, b);
+            // The new edge must not exist (no third facet on it).
+            if (d == invalid_id || d == c || !stars.with_edge(T, c, d).empty()) {
                 ++other;
                 return false;
             }
-            for (const auto h : star[c]) // the new edge must not exist (no third facet on it)
-                if (T[h][0] == d || T[h][1] == d || T[h][2] == d) {
-                    ++other;
-                    return false;
-                }
             // Same plane: exactly, or the two surfaces (abc + bad against adc + dbc) at most
             // plane_tol apart, which is the distance of the lines ab and cd (6 vol / |ab x cd|).
             const P3 pa(V[a].x, V[a].y, V[a].z), pb(V[b].x, V[b].y, V[b].z), pc(V[c].x, V[c].y, V[c].z),
@@ -148,12 +128,7 @@ SliverFlipOutcome flip_slivers(const std::vector<Vec3>& V, std::vector<Tri>& T, 
                 ++other;
                 return false;
             }
-            T[f] = nf;
-            T[g] = ng2;
-            drop(star[b], f);
-            drop(star[a], g);
-            star[d].push_back(f);
-            star[c].push_back(g);
+            stars.flip(T, f, g, a, b, c, d);
             changed[f] = changed[g] = 1;
             flipped.push_back(f);
             flipped.push_back(g);
