@@ -66,11 +66,6 @@ void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
         parent[std::max(a, b)] = std::min(a, b);
 }
 
-std::uint64_t edge_key(std::uint32_t a, std::uint32_t b)
-{
-    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-}
-
 struct Constraints
 {
     std::vector<EP> points;                               // isolated points
@@ -1282,7 +1277,7 @@ void Union::output()
             for (int c = 0; c < 3; ++c) {
                 const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
                 if (curve_edge_.count(edge_key(global_of[a], global_of[b])))
-                    curve_out.insert((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+                    curve_out.insert(edge_key(a, b));
             }
     }
     // Paper step 6: stretched facets the cut created, removed where that moves nothing (by more
@@ -1324,7 +1319,7 @@ void Union::output()
             std::set<std::uint64_t> c2;
             for (const auto k : curve_out) {
                 const auto a = remap[static_cast<std::uint32_t>(k >> 32)], b = remap[static_cast<std::uint32_t>(k)];
-                c2.insert((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+                c2.insert(edge_key(a, b));
             }
             curve_out = std::move(c2);
         }
@@ -1369,7 +1364,7 @@ void Union::output()
             for (int c = 0; c < 3; ++c) {
                 const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
                 uses.push_back(edge_key(a, b));
-                if (!curve_out.count((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b)) ||
+                if (!curve_out.count(edge_key(a, b)) ||
                     !seen.insert(edge_key(a, b)).second)
                     continue;
                 adjacency[a].push_back(b);
@@ -2015,7 +2010,7 @@ void flip_slivers_of(IntersectionResult& r, const IntersectionOptions& options, 
             for (std::size_t i = 0; i + 1 < es.offsets.size(); ++i)
                 for (auto j = es.offsets[i]; j + 1 < es.offsets[i + 1]; ++j) {
                     const auto a = es.ids[j], b = es.ids[j + 1];
-                    curve.insert((static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b));
+                    curve.insert(edge_key(a, b));
                 }
         if (es.kind == "unresolved_facet" || es.kind == "open_shell_crossing")
             for (const auto f : es.ids)

@@ -2,6 +2,7 @@
 // Internal interface of the exact mesh arrangement (Zhou, Grinspun, Zorin, Jacobson 2016) that
 // the intersections stage is built on. Split into translation units so a change to one phase
 // does not recompile the others (each CGAL TU takes a minute here).
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <set>
@@ -14,6 +15,12 @@
 #include "engine/repair/intersections.h"
 
 namespace engine::intersect {
+
+//! Key of the undirected edge a-b (the smaller vertex id in the high half).
+inline std::uint64_t edge_key(std::uint32_t a, std::uint32_t b)
+{
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
 
 //! The union of the closed components of \p input by an exact arrangement and winding numbers.
 //! Fills every report key of IntersectionResult. Throws Cancelled; any other exception means the

@@ -560,11 +560,6 @@ double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b)
     return glm::length(p - (a + s * d));
 }
 
-std::uint64_t ukey(std::uint32_t a, std::uint32_t b)
-{
-    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-}
-
 } // namespace
 
 bool is_sliver(const std::vector<Vec3>& V, const Tri& t)
@@ -622,11 +617,11 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
                 return false;
         std::vector<std::uint32_t> on_curve;
         for (const auto n : nv)
-            if (curve.count(ukey(v, n)))
+            if (curve.count(edge_key(v, n)))
                 on_curve.push_back(n);
         std::uint32_t u = invalid_id;
         if (!on_curve.empty()) {
-            if (on_curve.size() != 2 || !curve.count(ukey(v, w)))
+            if (on_curve.size() != 2 || !curve.count(edge_key(v, w)))
                 return false;
             u = on_curve[0] == w ? on_curve[1] : on_curve[0];
             if (u == x || u == y) // the curve would run along the collapsed facet's edge
@@ -667,9 +662,9 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
         }
         stars.of[v].clear();
         if (u != invalid_id) {
-            curve.erase(ukey(v, w));
-            curve.erase(ukey(u, v));
-            curve.insert(ukey(u, w));
+            curve.erase(edge_key(v, w));
+            curve.erase(edge_key(u, v));
+            curve.insert(edge_key(u, w));
         }
         ++out.collapses;
         return true;
@@ -677,7 +672,7 @@ ImproveOutcome improve_cut_facets(const std::vector<Vec3>& V, std::vector<Tri>& 
     auto try_flip = [&](std::uint32_t f, int i) {
         const std::uint32_t a = T[f][static_cast<std::size_t>(i)], b = T[f][static_cast<std::size_t>((i + 1) % 3)],
                             c = T[f][static_cast<std::size_t>((i + 2) % 3)];
-        if (curve.count(ukey(a, b)))
+        if (curve.count(edge_key(a, b)))
             return false;
         const auto ab = common(a, b);
         if (ab.size() != 2)

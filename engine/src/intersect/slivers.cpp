@@ -20,11 +20,6 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using P2 = K::Point_2;
 using P3 = K::Point_3;
 
-std::uint64_t ukey(std::uint32_t a, std::uint32_t b)
-{
-    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-}
-
 // Height over the longest edge (2 area / longest edge), and the corner opposite that edge.
 double height_of(const std::vector<Vec3>& V, const Tri& t, int* longest = nullptr)
 {
@@ -72,7 +67,7 @@ SliverFlipOutcome flip_slivers(const std::vector<Vec3>& V, std::vector<Tri>& T, 
             const double h_f = height_of(V, T[f], &i);
             const std::uint32_t a = T[f][static_cast<std::size_t>(i)], b = T[f][static_cast<std::size_t>((i + 1) % 3)],
                                 c = T[f][static_cast<std::size_t>((i + 2) % 3)];
-            if (curve.count(ukey(a, b))) {
+            if (curve.count(edge_key(a, b))) {
                 ++on_curve;
                 return false;
             }

@@ -2,6 +2,8 @@
 // linear system over GF(2)) and the acceptance test a generalized winding number in double.
 #include "intersect/walls.h"
 
+#include "intersect/arrangement.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -12,11 +14,6 @@
 namespace engine::intersect {
 
 namespace {
-
-std::uint64_t key_of(std::uint32_t a, std::uint32_t b)
-{
-    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
-}
 
 // Van Oosterom & Strackee: the signed solid angle of triangle (a, b, c) seen from the origin.
 double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c)
@@ -115,11 +112,11 @@ WallSearch find_internal_walls(const std::vector<Vec3>& P, const std::vector<Tri
         for (int c = 0; c < 3; ++c) {
             const auto a = t[static_cast<std::size_t>(c)], b = t[static_cast<std::size_t>((c + 1) % 3)];
             if (a != b)
-                on_edge[key_of(a, b)].push_back(f);
+                on_edge[edge_key(a, b)].push_back(f);
         }
     }
     const auto edges_of = [&](const Tri& t) {
-        return std::array<std::uint64_t, 3>{key_of(t[0], t[1]), key_of(t[1], t[2]), key_of(t[2], t[0])};
+        return std::array<std::uint64_t, 3>{edge_key(t[0], t[1]), edge_key(t[1], t[2]), edge_key(t[2], t[0])};
     };
 
     // Rims: connected components of the odd edges (by vertex).
@@ -152,7 +149,7 @@ WallSearch find_internal_walls(const std::vector<Vec3>& P, const std::vector<Tri
             even = even && adj[v].size() % 2 == 0;
             for (const auto w : adj[v])
                 if (v < w)
-                    rim.push_back(key_of(v, w));
+                    rim.push_back(edge_key(v, w));
         }
         ++out.rims;
         if (!even || rim.size() > kMaxRimEdges)
