@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 # mesh_compare.py BASE_CLI NEW_CLI LIST OUT.json: mesh each model of LIST (corpus paths, one per line) with both
 # CLIs at diagonal/40; where the outputs differ, score both with ../shared/bench/quality.py (pass = >= 99.5 % of
-# triangles >= 30 deg, closed manifold, TetGen accepts). Used for the mesher regression checks of session 10.
+# triangles >= 30 deg, closed manifold, TetGen accepts; hd = quality.py's Hausdorff / diagonal). Used for the mesher
+# regression checks since session 10.
 import sys, json, os, math, subprocess, time, filecmp, tempfile
 base, new, lst, outj = sys.argv[1:5]
 SHARED = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared"))
@@ -21,6 +22,7 @@ def quality(src, ref, out, h):
     closed = bool(qj.get("topology", {}).get("closed_manifold"))
     ok = frac >= 0.995 and closed and bool(tet.get("accepted"))
     return dict(tris=qj.get("triangles", 0), ge30=frac, closed=closed, tetgen=bool(tet.get("accepted")),
+                hd=qj.get("distance", {}).get("hausdorff_rel_diag"),
                 tet_s=[tet.get("selfint_check", {}).get("seconds"), tet.get("pq1.4", {}).get("seconds")], ok=ok)
 for f in [l.strip() for l in open(lst) if l.strip()]:
     s = man[f]; h = 0.025 * math.dist(s["bbox_min"], s["bbox_max"]); src = os.path.join(MODELS, f)
@@ -44,5 +46,5 @@ for f in [l.strip() for l in open(lst) if l.strip()]:
         row["err"] = str(e)
     rows.append(row)
     b, n = row.get("base") or {}, row.get("new") or {}
-    print("%-45s %s base %s %s %.4f %.1fs | new %s %s %.4f %.1fs %s" % (f, "SAME" if same else "DIFF", b.get("ok"), b.get("tris"), b.get("ge30", 0), tb, n.get("ok"), n.get("tris"), n.get("ge30", 0), tn, n.get("tet_s")), flush=True)
+    print("%-45s %s base %s %s %.4f hd %s %.1fs | new %s %s %.4f hd %s %.1fs %s" % (f, "SAME" if same else "DIFF", b.get("ok"), b.get("tris"), b.get("ge30", 0), b.get("hd"), tb, n.get("ok"), n.get("tris"), n.get("ge30", 0), n.get("hd"), tn, n.get("tet_s")), flush=True)
     json.dump(rows, open(outj, "w"), indent=1)

@@ -180,6 +180,7 @@ struct MeshCommandOptions
     double feature_angle = 35.0;
     double h_min = 0.0, h_max = 0.0, gradation = 0.3, narrow_h_min = 0.0;
     int crossing_retries = engine::MeshOptions{}.crossing_retries;
+    double max_triangles = engine::MeshOptions{}.max_triangles;
     bool uniform = false, no_repair = false, force = false, hausdorff = false;
     bool no_remesh_fallback = false;
 };
@@ -204,6 +205,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     mo.size.narrow_h_min = m.narrow_h_min;
     mo.size.gradation = m.gradation;
     mo.crossing_retries = m.crossing_retries;
+    mo.max_triangles = m.max_triangles;
     mo.remesh_fallback = !m.no_remesh_fallback;
     // An STL holds float32: the crossing check and the retries must see the rounded mesh.
     // Formats that hold doubles keep the mesher's positions.
@@ -321,6 +323,9 @@ int main(int argc, char** argv)
     mesh->add_option("--crossing-retries", mesh_options.crossing_retries,
                      "mesh again with smaller sizes where triangles cross, at most N times (default 2)")
         ->check(CLI::Range(0, 8));
+    mesh->add_option("--max-triangles", mesh_options.max_triangles,
+                     "refuse sizes that ask for more triangles than this (default 2e7; 0 = no limit)")
+        ->check(CLI::NonNegativeNumber);
     mesh->add_flag("--no-remesh-fallback", mesh_options.no_remesh_fallback,
                    "keep the advancing front's mesh even where triangles still cross (no local remeshing)");
     mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");

@@ -56,6 +56,35 @@ bad_input)
   [ $? -le 2 ] || fail "garbage: signal"
   expect 2 "$CLI" frobnicate
   expect 2 "$CLI" inspect
+  # a unit cube whose last facet was read out of step (coordinates near 1e38, as a misaligned
+  # binary record gives): refused with the figures at once, nothing written (it ran the exact
+  # union for minutes before session 15)
+  python3 - "$T/stray.stl" <<'PY'
+import struct, sys
+V = [(x, y, z) for x in (0.0, 1.0) for y in (0.0, 1.0) for z in (0.0, 1.0)]
+F = [(0, 2, 3), (0, 3, 1), (4, 5, 7), (4, 7, 6), (0, 1, 5), (0, 5, 4),
+     (2, 6, 7), (2, 7, 3), (0, 4, 6), (0, 6, 2), (1, 3, 7), (1, 7, 5)]
+b = bytearray(b"stray".ljust(80, b" ")) + struct.pack("<I", len(F) + 1)
+for f in F:
+    b += struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *V[i]) for i in f) + b"\0\0"
+b += struct.pack("<12f", 0, 0, 0, 1.6e38, -3.2e38, 1e-30, 2.5e37, 1.0, -1.1e38, 0.5, 7e37, 3e36) + b"\0\0"
+open(sys.argv[1], "wb").write(b)
+PY
+  expect 2 "$CLI" repair "$T/stray.stl" -o "$T/stray_out.stl"
+  grep -q "typical facet edge" "$T/err" || fail "stray facet: message $(cat "$T/err")"
+  [ ! -e "$T/stray_out.stl" ] || fail "stray facet: an output was written"
+  head -c 84 "$T/stray.stl" > "$T/cut.stl"; tail -c +85 "$T/stray.stl" | head -c 600 >> "$T/cut.stl"
+  "$CLI" repair "$T/cut.stl" -o "$T/cut_out.stl" >/dev/null 2>&1; [ $? -le 2 ] || fail "truncated: signal"
+  # a size absurdly small for the model: refused with the triangle count it asks for, at once
+  expect 2 "$CLI" mesh "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/tiny.stl" --size 1e-4
+  grep -q "max-triangles" "$T/err" || fail "tiny size: message $(cat "$T/err")"
+  [ ! -e "$T/tiny.stl" ] || fail "tiny size: an output was written"
+  ;;
+fuzz)
+  # mutated seeds of every format through inspect, repair and mesh: exit 0/1/2, never a signal,
+  # a sanitizer report, a hang (120 s) or a changed input (scripts/fuzz_inputs.py)
+  python3 "$SRC/scripts/fuzz_inputs.py" "$CLI" "$T/fuzz" --models "$MODELS" --n 240 --seed 15 --timeout 120 --mesh \
+    || fail "fuzz findings: $(ls "$T/fuzz")"
   ;;
 no_overwrite)
   cp "$MODELS/trimesh/20mm-xyz-cube.stl" "$T/in.stl"

@@ -8,10 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <iomanip>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <queue>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -4730,6 +4732,31 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
     return false;
 }
 
+// Triangles the size field asks for: each facet's area over that of an equilateral triangle of
+// the smallest size at its corners, plus one per curve node (feature edge length / size), so
+// a surface of no area with long curves counts too. Not finite when a size is 0 or NaN.
+double expected_output_triangles(const IndexedSoup& bg, const Features& features, const SizeField& size)
+{
+    const double hfloor = std::max(size.h_min, 1e-300);
+    auto h_at = [&](std::uint32_t v)
+    { return v < size.vertex_h.size() ? std::max(size.vertex_h[v], hfloor) : hfloor; };
+    double expected = 0.0;
+    for (const Tri& t : bg.triangles)
+    {
+        const double fa = 0.5 * glm::length(glm::cross(bg.positions[t[1]] - bg.positions[t[0]],
+                                                       bg.positions[t[2]] - bg.positions[t[0]]));
+        const double hf = std::min({h_at(t[0]), h_at(t[1]), h_at(t[2])});
+        expected += fa / (0.4330127018922193 * hf * hf);
+    }
+    for (std::uint32_t e = 0; e < features.edges.size() && e < features.feature.size(); ++e)
+        if (features.feature[e])
+        {
+            const auto& ed = features.edges.edges[e];
+            expected += glm::length(bg.positions[ed.v1] - bg.positions[ed.v0]) / std::min(h_at(ed.v0), h_at(ed.v1));
+        }
+    return expected;
+}
+
 MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& options,
                Progress& progress)
 {
@@ -4748,6 +4775,17 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
     out.report.set_count("seconds_size_field", since(t));
     if (bg.facet_count() == 0)
         return out;
+    const double expected = expected_output_triangles(bg, out.features, out.size);
+    out.report.set_count("expected_triangles", expected);
+    if (options.max_triangles > 0.0 && !(expected <= options.max_triangles))
+    {
+        std::ostringstream msg;
+        msg << "mesh_surface: the sizes (down to " << out.size.h_min << " on a model of diagonal "
+            << bounding_box(bg.positions).diagonal() << ") ask for about " << std::setprecision(3) << expected
+            << " triangles, more than the limit of " << options.max_triangles
+            << "; give a larger size or raise the limit (--max-triangles)";
+        throw InvalidInput(msg.str());
+    }
     // Mesh; where triangles cross (two patches close together, a fold of a fill), mesh again
     // with smaller sizes around the crossings, at most crossing_retries times, and keep the
     // round with the fewest defects (crossing pairs + edges not shared by exactly two

@@ -4,7 +4,9 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <numeric>
 
 #include "engine/core/edges.h"
@@ -226,6 +228,51 @@ std::vector<std::uint32_t> cluster_within(const std::vector<Vec3>& points, doubl
 
 } // namespace
 
+namespace {
+
+// Bad input guard (the fuzz campaign of session 15, scripts/fuzz_inputs.py): a binary record
+// read out of step or a stray vertex gives coordinates like 1e38 beside facets of size 1. Such a
+// model cannot be meant (float32 resolves 1 part in 1.7e7 of the extent; the corpus' largest
+// diagonal / median edge is 4.3e3, manifold/Offset1), and its spikes make the exact union's
+// rationals and pair counts explode (minutes to hours on 744 facets). Refused with the figures.
+void check_coordinate_span(const TriangleSoup& raw, const std::vector<Vec3>& points)
+{
+    constexpr double max_span = 1e9;
+    const std::size_t nf = raw.facet_count();
+    if (nf == 0 || points.empty())
+        return;
+    const double diagonal = bounding_box(points).diagonal();
+    if (!(diagonal < std::numeric_limits<double>::infinity()))
+        throw InvalidInput("the coordinates span more than the largest double: the file is corrupt");
+    // The typical edge: the median over up to 4096 facets spread evenly through the file.
+    const std::size_t take = std::min<std::size_t>(nf, 4096);
+    std::vector<double> lengths;
+    lengths.reserve(3 * take);
+    for (std::size_t i = 0; i < take; ++i) {
+        const std::size_t f = i * nf / take;
+        for (int k = 0; k < 3; ++k) {
+            const double l = glm::length(raw.points[raw.corner(f, k)] - raw.points[raw.corner(f, (k + 1) % 3)]);
+            if (l > 0.0)
+                lengths.push_back(l);
+        }
+    }
+    if (lengths.empty())
+        return;
+    auto mid = lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2);
+    std::nth_element(lengths.begin(), mid, lengths.end());
+    if (diagonal > max_span * *mid) {
+        char msg[400];
+        std::snprintf(msg, sizeof msg,
+                      "the model's bounding box (diagonal %.3g) is %.2g times its typical facet edge (%.3g, the median "
+                      "of %zu sampled facets), more than %.0g: facets far out of place (a corrupt or misread file, "
+                      "stray vertices); refused",
+                      diagonal, diagonal / *mid, *mid, take, max_span);
+        throw InvalidInput(msg);
+    }
+}
+
+} // namespace
+
 WeldResult weld_vertices(const TriangleSoup& raw, const WeldOptions& options, Progress& progress)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -266,6 +313,7 @@ WeldResult weld_vertices(const TriangleSoup& raw, const WeldOptions& options, Pr
                 welder.insert(raw.points[raw.corner(k / 3, static_cast<int>(k % 3))], hashes[k - k0]);
     }
     std::vector<Vec3> distinct = welder.take_points();
+    check_coordinate_span(raw, distinct);
 
     double eps = options.tolerance;
     if (options.relative)
