@@ -726,6 +726,45 @@ private:
     void swap_pass(int pass);
     void smooth_pass();
     std::size_t snap_pass(bool strict);
+    // Session 15: background vertices the snap could not reach become new nodes (insert_pass),
+    // each tried as a split of its triangle (or of the edge it lies near), swaps around it, and
+    // undone through a journal of what the try changed unless its ring is good.
+    std::size_t insert_pass(bool strict);
+    //! One try: background vertex \p b into triangle \p t (\p edge: the corner of t whose edge is
+    //! split, -1 = split t itself) at distance \p err from it. Returns the worst cosine of the
+    //! new ring's smallest angles (lower is better), or 2 if the try is refused; undoes the try
+    //! unless \p commit (and it was not refused).
+    double try_insert(std::uint32_t b, std::uint32_t t, int edge, double err, bool strict, bool commit);
+    struct JournalTri
+    {
+        std::uint32_t t;
+        Tri corners;
+        std::array<Vec3, 3> p; // the corners' positions then
+    };
+    struct JournalNode
+    {
+        std::uint32_t v;
+        Vec3 p;
+        double h;
+    };
+    struct Journal
+    {
+        std::size_t ntris = 0, npos = 0, swaps = 0;
+        std::vector<JournalTri> tris;                               // old corners of changed triangles
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> opp;   // old opp_ entries
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> edges; // old ecount_ values (invalid_id: absent)
+        std::vector<JournalNode> nodes;                             // old positions of moved nodes
+    };
+    //! The triangles around \p v, from \p t on, across swappable edges only (false: not all).
+    bool ring_of(std::uint32_t v, std::uint32_t t, std::vector<std::uint32_t>& ring) const;
+    Journal journal_;
+    void journal_begin();
+    void journal_triangle(std::uint32_t t);
+    void journal_edge(std::uint64_t key);
+    void journal_undo();
+    std::size_t inserted_ = 0;
+    bool insert_debug_ = std::getenv("SURFMEND_INSERT_DEBUG") != nullptr;
+    std::vector<std::uint32_t> insert_ring_; // the triangles around the last insertion kept
     void split_pass();
     //! Splits edge a-b of t0 = (a, b, c) and t1 = (b, a, d) at the new vertex m:
     //! t0 = (a, m, c), t1 = (b, m, d) and two new (m, b, c), (m, a, d); opp_ and the mesh-edge
@@ -4122,6 +4161,11 @@ void Mesher::improve()
         snapped_ += snap_pass(false);
         debug_crossing("after the first snap pass");
     }
+    if (opt_.insert_background_vertices)
+    {
+        inserted_ += insert_pass(false);
+        debug_crossing("after the first insertion pass");
+    }
     for (int r = 0; r < opt_.cleanup_passes; ++r)
     {
         if (mark_focus() == 0)
@@ -4147,6 +4191,11 @@ void Mesher::improve()
     {
         snapped_ += snap_pass(true);
         debug_crossing("after the last snap pass");
+    }
+    if (opt_.insert_background_vertices)
+    {
+        inserted_ += insert_pass(true);
+        debug_crossing("after the last insertion pass");
     }
     if (qstat_)
         quality_stats("after the improvement");
@@ -4299,6 +4348,504 @@ std::size_t Mesher::snap_pass(bool strict)
     return done;
 }
 
+void Mesher::journal_begin()
+{
+    journal_.ntris = tris_.size();
+    journal_.npos = pos_.size();
+    journal_.swaps = swaps_;
+    journal_.tris.clear();
+    journal_.opp.clear();
+    journal_.edges.clear();
+    journal_.nodes.clear();
+}
+
+void Mesher::journal_triangle(std::uint32_t t)
+{
+    // Its corners (with their positions) and opp_ entries (an old triangle), and the entries of
+    // its neighbours that point at it (a link() on one of its edges rewrites both sides).
+    const std::size_t nt = journal_.ntris;
+    if (t < nt)
+    {
+        const Tri& T = tris_[t];
+        journal_.tris.push_back({t, T, {pos_[T[0]], pos_[T[1]], pos_[T[2]]}});
+        for (std::uint32_t k = 0; k < 3; ++k)
+            journal_.opp.emplace_back(3 * t + k, opp_[3 * t + k]);
+    }
+    for (std::uint32_t k = 0; k < 3; ++k)
+    {
+        const std::uint32_t y = opp_[3 * t + k];
+        if (y != invalid_id && y < 3 * nt)
+            journal_.opp.emplace_back(y, opp_[y]);
+    }
+}
+
+void Mesher::journal_edge(std::uint64_t key)
+{
+    const std::uint32_t* n = ecount_.find(key);
+    journal_.edges.emplace_back(key, n ? *n : invalid_id);
+}
+
+void Mesher::journal_undo()
+{
+    for (std::size_t i = journal_.opp.size(); i-- > 0;)
+        opp_[journal_.opp[i].first] = journal_.opp[i].second;
+    for (std::size_t i = journal_.tris.size(); i-- > 0;)
+        tris_[journal_.tris[i].t] = journal_.tris[i].corners;
+    for (std::size_t i = journal_.edges.size(); i-- > 0;)
+    {
+        const auto& [key, n] = journal_.edges[i];
+        if (n == invalid_id)
+            ecount_.erase(key);
+        else
+            ecount_[key] = n;
+    }
+    for (std::size_t i = journal_.nodes.size(); i-- > 0;)
+    {
+        const auto& nd = journal_.nodes[i];
+        pos_[nd.v] = nd.p;
+        vh_[nd.v] = nd.h;
+    }
+    const std::size_t nt = journal_.ntris, nv = journal_.npos;
+    tris_.resize(nt);
+    tpatch_.resize(nt);
+    tsrc_.resize(nt);
+    tref_.resize(nt);
+    talive_.resize(nt);
+    opp_.resize(3 * nt);
+    if (trace_)
+        tinfo_.resize(nt);
+    pos_.resize(nv);
+    nrm_.resize(nv);
+    vh_.resize(nv);
+    kind_.resize(nv);
+    vpatch_.resize(nv);
+    vcurve_.resize(nv);
+    vindex_.resize(nv);
+    vpinned_.resize(nv);
+    vmark_.resize(nv);
+    swaps_ = journal_.swaps;
+}
+
+bool Mesher::ring_of(std::uint32_t v, std::uint32_t t, std::vector<std::uint32_t>& ring) const
+{
+    // Around v from triangle t across the swappable edges at v (opp_); false where one is not.
+    ring.clear();
+    std::uint32_t u = t;
+    for (int step = 0; step < 32; ++step)
+    {
+        const Tri& U = tris_[u];
+        const std::uint32_t j = U[0] == v ? 0 : U[1] == v ? 1 : U[2] == v ? 2 : 3;
+        if (j == 3)
+            return false;
+        ring.push_back(u);
+        const std::uint32_t cj = opp_[3 * u + j]; // across edge v -> U[j + 1]
+        if (cj == invalid_id)
+            return false;
+        u = cj / 3;
+        if (u == t)
+            return true;
+    }
+    return false;
+}
+
+double Mesher::try_insert(std::uint32_t b, std::uint32_t t, int edge, double err, bool strict, bool commit)
+{
+    constexpr double refused = 2.0;
+    const double cos30 = 0.8660254037844386, cos25 = 0.9063077870366499;
+    const Vec3 x = bg_.positions[b];
+    const std::uint32_t patch = tpatch_[t];
+    const Tri T = tris_[t];
+    std::uint32_t t1 = invalid_id, k1 = 0;
+    if (edge >= 0)
+    {
+        const std::uint32_t cj = opp_[3 * t + static_cast<std::uint32_t>(edge)];
+        if (cj == invalid_id)
+            return refused;
+        t1 = cj / 3;
+        k1 = cj % 3;
+        if (tris_[t1][(k1 + 2) % 3] == T[(static_cast<std::uint32_t>(edge) + 2) % 3])
+            return refused;
+    }
+    journal_begin();
+    const std::uint32_t m = add_vertex(x, corner_normal(b, patch), size_.vertex_h[b], 0);
+    vpatch_[m] = patch;
+    vpinned_[m] = 1;
+    std::vector<std::uint32_t> ring; // the triangles at m
+    if (edge < 0)
+    {
+        // (p, q, r) -> (p, q, m), (q, r, m), (r, p, m).
+        journal_triangle(t);
+        for (const std::uint32_t v : T)
+            journal_edge(ukey(m, v));
+        const std::uint32_t o_qr = opp_[3 * t + 1], o_rp = opp_[3 * t + 2];
+        const std::uint32_t t2 = static_cast<std::uint32_t>(tris_.size()), t3 = t2 + 1;
+        tris_[t] = {T[0], T[1], m};
+        tris_.push_back({T[1], T[2], m});
+        tris_.push_back({T[2], T[0], m});
+        for (int i = 0; i < 2; ++i)
+        {
+            tpatch_.push_back(tpatch_[t]);
+            tsrc_.push_back(tsrc_[t]);
+            tref_.push_back(tref_[t]);
+            talive_.push_back(1);
+            if (trace_)
+                tinfo_.push_back("insert");
+        }
+        opp_.resize(3 * tris_.size(), invalid_id);
+        auto link = [&](std::uint32_t p, std::uint32_t q)
+        {
+            opp_[p] = q;
+            if (q != invalid_id)
+                opp_[q] = p;
+        };
+        link(3 * t + 1, 3 * t2 + 2);
+        link(3 * t + 2, 3 * t3 + 1);
+        link(3 * t2 + 0, o_qr);
+        link(3 * t2 + 1, 3 * t3 + 2);
+        link(3 * t3 + 0, o_rp);
+        for (const std::uint32_t v : T)
+            ecount_[ukey(m, v)] = 2;
+        ring = {t, t2, t3};
+    }
+    else
+    {
+        const std::uint32_t k0 = static_cast<std::uint32_t>(edge);
+        const std::uint32_t a = T[k0], bb = T[(k0 + 1) % 3], c = T[(k0 + 2) % 3], d = tris_[t1][(k1 + 2) % 3];
+        journal_triangle(t);
+        journal_triangle(t1);
+        journal_edge(ukey(a, bb));
+        for (const std::uint32_t v : {a, bb, c, d})
+            journal_edge(ukey(m, v));
+        const std::uint32_t o_bc = opp_[3 * t + (k0 + 1) % 3], o_ca = opp_[3 * t + (k0 + 2) % 3];
+        const std::uint32_t o_ad = opp_[3 * t1 + (k1 + 1) % 3], o_db = opp_[3 * t1 + (k1 + 2) % 3];
+        split_pair(t, t1, a, bb, c, d, m, o_bc, o_ca, o_ad, o_db, false, "insert");
+        ring = {t, t1, static_cast<std::uint32_t>(tris_.size() - 2), static_cast<std::uint32_t>(tris_.size() - 1)};
+    }
+    auto facing = [&](std::uint32_t u)
+    {
+        const Tri& U = tris_[u];
+        return glm::dot(unit_normal(pos_[U[0]], pos_[U[1]], pos_[U[2]]), tref_[u]) >= 0.5;
+    };
+    bool ok = std::all_of(ring.begin(), ring.end(), facing);
+    // The ring by edge swaps (max-min angle, as swap_pass), on the edges opposite m only.
+    auto swap_ring = [&]()
+    {
+        for (int round = 0; round < 16 && ring.size() < 24; ++round)
+        {
+            bool any = false;
+            for (std::size_t i = 0; i < ring.size() && ring.size() < 24; ++i)
+            {
+                const std::uint32_t t0 = ring[i];
+                const Tri T0 = tris_[t0];
+                const std::uint32_t k0 = T0[0] == m ? 1 : T0[1] == m ? 2 : 0; // the edge opposite m
+                const std::uint32_t cj = opp_[3 * t0 + k0];
+                if (cj == invalid_id)
+                    continue;
+                const std::uint32_t u1 = cj / 3, l1 = cj % 3;
+                const std::uint32_t a = T0[k0], bb = T0[(k0 + 1) % 3], c = T0[(k0 + 2) % 3], d = tris_[u1][(l1 + 2) % 3];
+                if (c == d || d == m)
+                    continue;
+                const Vec3 &A = pos_[a], &B = pos_[bb], &C = pos_[c], &D = pos_[d];
+                const double before = std::acos(std::max(min_angle_cos(A, B, C), min_angle_cos(B, A, D)));
+                const double after = std::acos(std::max(min_angle_cos(A, D, C), min_angle_cos(D, B, C)));
+                if (after <= before + 1e-3 || !swap_keeps_surface(t0, u1, a, bb, c, d))
+                    continue;
+                journal_triangle(t0);
+                journal_triangle(u1);
+                journal_edge(ukey(a, bb));
+                journal_edge(ukey(c, d));
+                apply_swap(t0, k0, u1, l1);
+                ring.push_back(u1);
+                any = true;
+            }
+            if (!any)
+                break;
+        }
+    };
+    if (ok)
+        swap_ring();
+    // Then the free nodes around m (interior, not pinned) towards the centroid of their ring,
+    // on the patch, where their ring's worst angle gets better, and the swaps again.
+    std::vector<std::uint32_t> nring;
+    for (int it = 0; ok && it < opt_.insert_smoothing; ++it)
+    {
+        std::vector<std::uint32_t> link;
+        for (const std::uint32_t u : ring)
+            for (const std::uint32_t v : tris_[u])
+                if (v != m && kind_[v] == 0 && !vpinned_[v] && std::find(link.begin(), link.end(), v) == link.end())
+                    link.push_back(v);
+        bool moved = false;
+        for (const std::uint32_t v : link)
+        {
+            std::uint32_t start = invalid_id;
+            for (const std::uint32_t u : ring)
+                if (tris_[u][0] == v || tris_[u][1] == v || tris_[u][2] == v)
+                    start = u;
+            if (start == invalid_id || !ring_of(v, start, nring))
+                continue;
+            auto worst = [&](const Vec3& p, bool check)
+            {
+                double q = -1.0;
+                for (const std::uint32_t u : nring)
+                {
+                    Vec3 c[3];
+                    for (int k = 0; k < 3; ++k)
+                        c[k] = tris_[u][k] == v ? p : pos_[tris_[u][k]];
+                    if (check && glm::dot(unit_normal(c[0], c[1], c[2]), tref_[u]) < 0.5)
+                        return 2.0;
+                    q = std::max(q, min_angle_cos(c[0], c[1], c[2]));
+                }
+                return q;
+            };
+            Vec3 sum(0.0);
+            double w = 0.0;
+            for (const std::uint32_t u : nring)
+            {
+                const Tri& U = tris_[u];
+                const double ar = glm::length(glm::cross(pos_[U[1]] - pos_[U[0]], pos_[U[2]] - pos_[U[0]]));
+                sum += ar * (pos_[U[0]] + pos_[U[1]] + pos_[U[2]]) / 3.0;
+                w += ar;
+            }
+            if (!(w > 0.0))
+                continue;
+            const detail::ClosestHit hit = closest_near(bvh_[vpatch_[v]], sum / w, pos_[v]);
+            if (hit.facet == invalid_id || !(worst(hit.point, true) < worst(pos_[v], false) - 1e-9))
+                continue;
+            for (const std::uint32_t u : nring)
+                journal_triangle(u);
+            journal_.nodes.push_back({v, pos_[v], vh_[v]});
+            pos_[v] = hit.point;
+            vh_[v] = size_.at(bg_.triangles[hit.facet], hit.u, hit.v, hit.w);
+            for (const std::uint32_t u : nring)
+                if (std::find(ring.begin(), ring.end(), u) == ring.end())
+                    ring.push_back(u); // not at m: judged with the rest, never swapped
+            moved = true;
+        }
+        if (!moved)
+            break;
+        // Only the triangles at m are swapped: keep the others out of swap_ring's list.
+        std::vector<std::uint32_t> at_m, rest;
+        for (const std::uint32_t u : ring)
+            (tris_[u][0] == m || tris_[u][1] == m || tris_[u][2] == m ? at_m : rest).push_back(u);
+        ring = at_m;
+        swap_ring();
+        for (const std::uint32_t u : rest)
+            if (std::find(ring.begin(), ring.end(), u) == ring.end())
+                ring.push_back(u);
+    }
+    // Every triangle changed: the old ones recorded (their first record: corners and positions
+    // before the try) and the new ones.
+    std::vector<std::uint32_t> changed;
+    std::vector<Tri> old;
+    std::vector<std::array<Vec3, 3>> old_pos;
+    for (const JournalTri& jt : journal_.tris)
+        if (std::find(changed.begin(), changed.end(), jt.t) == changed.end())
+        {
+            changed.push_back(jt.t);
+            old.push_back(jt.corners);
+            old_pos.push_back(jt.p);
+        }
+    for (std::uint32_t u = static_cast<std::uint32_t>(journal_.ntris); u < tris_.size(); ++u)
+        changed.push_back(u);
+    double worst_before = -1.0, worst_after = -1.0;
+    int bad_before = 0, bad_after = 0;
+    double e_before = err, e_after = 0.0;
+    const detail::TriangleBvh& pb = bvh_[patch];
+    for (const auto& P : old_pos)
+    {
+        const double cs = min_angle_cos(P[0], P[1], P[2]);
+        worst_before = std::max(worst_before, cs);
+        bad_before += cs > cos30;
+        e_before = std::max(e_before, std::sqrt(closest_near(pb, (P[0] + P[1] + P[2]) / 3.0, P[0]).distance2));
+    }
+    std::vector<Tri> now;
+    for (const std::uint32_t u : changed)
+    {
+        const Tri& U = tris_[u];
+        now.push_back(U);
+        ok = ok && facing(u);
+        const double cs = min_angle_cos(pos_[U[0]], pos_[U[1]], pos_[U[2]]);
+        worst_after = std::max(worst_after, cs);
+        bad_after += cs > cos30;
+        // The centroids and the midpoints of the edges at m against the patch.
+        const Vec3 g = (pos_[U[0]] + pos_[U[1]] + pos_[U[2]]) / 3.0;
+        e_after = std::max(e_after, std::sqrt(closest_near(pb, g, pos_[U[0]]).distance2));
+        const int km = U[0] == m ? 0 : U[1] == m ? 1 : U[2] == m ? 2 : -1;
+        if (km >= 0)
+            for (const Vec3& q : {0.5 * (x + pos_[U[(km + 1) % 3]]), 0.5 * (x + pos_[U[(km + 2) % 3]])})
+                e_after = std::max(e_after, std::sqrt(closest_near(pb, q, x).distance2));
+    }
+    if (strict)
+        ok = ok && bad_after <= bad_before && worst_after <= std::max(worst_before, cos30);
+    else
+        ok = ok && worst_after <= std::max(worst_before, cos25);
+    ok = ok && e_after < e_before;
+    if (ok && guard_on_)
+    {
+        // The changed triangles cross no more of the others than the old ones did (those on the
+        // positions before the try).
+        const std::size_t after = guard_count(now.data(), now.size(), changed.data(), changed.size());
+        if (after > 0)
+        {
+            std::vector<Vec3> cur;
+            for (const auto& nd : journal_.nodes)
+                cur.push_back(pos_[nd.v]);
+            for (std::size_t i = journal_.nodes.size(); i-- > 0;)
+                pos_[journal_.nodes[i].v] = journal_.nodes[i].p;
+            const std::size_t before = guard_count(old.data(), old.size(), changed.data(), changed.size());
+            for (std::size_t i = 0; i < journal_.nodes.size(); ++i)
+                pos_[journal_.nodes[i].v] = cur[i];
+            if (after > before)
+            {
+                ++guard_refused_;
+                ok = false;
+            }
+        }
+    }
+    if (insert_debug_ && !commit)
+        std::fprintf(stderr, "insert b %u (%.6g %.6g %.6g) err %.4g edge %d changed %zu moved %zu: worst %.1f (before %.1f) bad %d/%d e %.3g/%.3g %s\n",
+                     b, x.x, x.y, x.z, err, edge, changed.size(), journal_.nodes.size(),
+                     std::acos(std::min(worst_after, 1.0)) * 180 / 3.14159265358979323846,
+                     std::acos(std::min(worst_before, 1.0)) * 180 / 3.14159265358979323846, bad_after, bad_before, e_after, e_before,
+                     ok ? "ok" : "refused");
+    if (!ok || !commit)
+    {
+        journal_undo();
+        return ok ? worst_after : refused;
+    }
+    for (const std::uint32_t u : changed)
+        guard_insert(u);
+    insert_ring_ = changed;
+    return worst_after;
+}
+
+std::size_t Mesher::insert_pass(bool strict)
+{
+    const std::size_t nb = bg_.vertex_count();
+    const Box3 box = bounding_box(bg_.positions);
+    const double tol = size_.curve_tolerance > 0.0 ? size_.curve_tolerance : 1e-4 * box.diagonal();
+    std::vector<std::uint8_t> on_feature(nb, 0);
+    for (std::uint32_t e = 0; e < feat_.edges.size(); ++e)
+        if (feat_.feature[e])
+            on_feature[feat_.edges.edges[e].v0] = on_feature[feat_.edges.edges[e].v1] = 1;
+    // Candidates: vertices on no feature, inside one patch, not flat (a vertex whose facets lie
+    // in one plane is no nearer to that plane's triangles than its neighbours are).
+    std::vector<std::uint32_t> cand, cand_patch;
+    for (std::uint32_t b = 0; b < nb; ++b)
+    {
+        if (on_feature[b] || vf_.begin(b) == vf_.end(b))
+            continue;
+        const std::uint32_t f0 = VertexIncidence::facet(vf_.corners[vf_.begin(b)]);
+        const std::uint32_t patch = feat_.patch_of_facet[f0];
+        bool one = true, flat = true;
+        for (std::uint32_t i = vf_.begin(b); i < vf_.end(b) && one; ++i)
+        {
+            const std::uint32_t f = VertexIncidence::facet(vf_.corners[i]);
+            one = feat_.patch_of_facet[f] == patch;
+            flat = flat && glm::dot(bg_normal_[f], bg_normal_[f0]) > 1.0 - 1e-9;
+        }
+        if (one && !flat)
+        {
+            cand.push_back(b);
+            cand_patch.push_back(patch);
+        }
+    }
+    if (cand.empty())
+        return 0;
+    std::size_t done = 0;
+    // Rounds: a try changes the triangles around it, so a vertex whose triangle shares a node with
+    // a changed one waits for the next round (a new tree of the triangles).
+    for (int round = 0; round < 4; ++round)
+    {
+        prog_.throw_if_stopped();
+        std::vector<std::uint32_t> live;
+        for (std::uint32_t t = 0; t < tris_.size(); ++t)
+            if (talive_[t])
+                live.push_back(t);
+        detail::TriangleBvh mesh_bvh;
+        mesh_bvh.build(pos_, tris_, live);
+        struct Want
+        {
+            double err;
+            std::uint32_t b, t, patch;
+        };
+        std::vector<Want> wants;
+        std::uint32_t hint = 0;
+        for (std::size_t i = 0; i < cand.size(); ++i)
+        {
+            if ((i & 1023u) == 0)
+                prog_.throw_if_stopped();
+            const Vec3& x = bg_.positions[cand[i]];
+            if (mesh_bvh.any_within(x, tol * tol, &hint))
+                continue;
+            const detail::ClosestHit hit = mesh_bvh.closest(x);
+            if (hit.facet != invalid_id)
+                wants.push_back({std::sqrt(hit.distance2), cand[i], hit.facet, cand_patch[i]});
+        }
+        std::sort(wants.begin(), wants.end(), [](const Want& p, const Want& q) { return p.err > q.err || (p.err == q.err && p.b < q.b); });
+        std::vector<std::uint8_t> busy(pos_.size(), 0);
+        bool deferred = false;
+        std::size_t made = 0;
+        for (const Want& w : wants)
+        {
+            const Tri T = tris_[w.t];
+            if (!talive_[w.t] || tpatch_[w.t] != w.patch)
+            {
+                if (insert_debug_)
+                    std::fprintf(stderr, "insert b %u err %.4g: nearest triangle %u on patch %u, not %u\n", w.b, w.err, w.t,
+                                 tpatch_[w.t], w.patch);
+                continue;
+            }
+            if (busy[T[0]] || busy[T[1]] || busy[T[2]])
+            {
+                deferred = true;
+                continue;
+            }
+            const Vec3& x = bg_.positions[w.b];
+            // The vertex must face like the triangle (not the other side of a thin fold) and lie
+            // near it against its size.
+            double lmax = 0.0;
+            for (int k = 0; k < 3; ++k)
+                lmax = std::max(lmax, glm::length(pos_[T[(k + 1) % 3]] - pos_[T[k]]));
+            if (glm::dot(corner_normal(w.b, w.patch), tref_[w.t]) < 0.5 || w.err > 0.25 * lmax)
+            {
+                if (insert_debug_)
+                    std::fprintf(stderr, "insert b %u (%.6g %.6g %.6g) err %.4g: facing %.3f, err/edge %.3f\n", w.b, x.x, x.y, x.z,
+                                 w.err, glm::dot(corner_normal(w.b, w.patch), tref_[w.t]), w.err / lmax);
+                continue;
+            }
+            double bu, bv, bw;
+            detail::closest_on_triangle(x, pos_[T[0]], pos_[T[1]], pos_[T[2]], bu, bv, bw);
+            const double wt[3] = {bu, bv, bw};
+            const int i_min = wt[0] <= wt[1] && wt[0] <= wt[2] ? 0 : wt[1] <= wt[2] ? 1 : 2;
+            // The face itself, and the edge opposite the smallest weight when x is near it.
+            int best_edge = -2;
+            double best = 2.0;
+            for (const int edge : {-1, (i_min + 1) % 3})
+            {
+                if (edge >= 0 && wt[i_min] > 0.3)
+                    continue;
+                const double q = try_insert(w.b, w.t, edge, w.err, strict, false);
+                if (q < best)
+                    best = q, best_edge = edge;
+            }
+            if (best_edge == -2)
+                continue;
+            if (!(try_insert(w.b, w.t, best_edge, w.err, strict, true) < 2.0))
+                continue; // (cannot happen: the same try as above)
+            busy.resize(pos_.size(), 0);
+            for (const std::uint32_t u : insert_ring_)
+                for (const std::uint32_t v : tris_[u])
+                    busy[v] = 1;
+            ++made;
+        }
+        done += made;
+        if (!deferred || made == 0)
+            break;
+    }
+    return done;
+}
+
 void Mesher::quality_stats(const char* when) const
 {
     // SURFMEND_MESHER_QSTAT: what the triangles below 30° are made of (kinds of their corners,
@@ -4427,6 +4974,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("splits", static_cast<double>(splits_));
     report_.set_count("smoothing_moves", static_cast<double>(smoothed_));
     report_.set_count("snapped_to_background_vertices", static_cast<double>(snapped_));
+    report_.set_count("inserted_background_vertices", static_cast<double>(inserted_));
     report_.set_count("collapses", static_cast<double>(collapses_));
     report_.set_count("curve_splits", static_cast<double>(curve_splits_));
     report_.set_count("curve_slides", static_cast<double>(curve_slides_));

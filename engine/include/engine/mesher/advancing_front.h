@@ -128,6 +128,18 @@ struct MeshOptions
     //! vertices hold the surface-to-mesh maximum of most corpus models above 0.1 % of the
     //! diagonal (trimesh/rabbit at diagonal/40, crease floor off: 0.187 -> 0.128 %). 0 = off.
     double snap_reach = 0.8;
+    //! Session 15: inserting background vertices. After each snap pass, a background vertex on
+    //! no feature that still lies farther than the curve tolerance from the mesh (no movable node
+    //! within the snap's reach: curve nodes, pinned nodes, another patch, farther than
+    //! snap_reach × h) becomes a new pinned node: the triangle of its patch it projects into (or
+    //! the edge, near one) is split there and the new node's ring improved by edge swaps (never
+    //! across a curve). Kept only if the ring faces its reference, crosses no more triangles
+    //! (the improvement guard), follows the surface better and leaves no angle below what the
+    //! snap pass accepts at that point (25° before the clean-up rounds, 30° at the end); else
+    //! undone. Report count `inserted_background_vertices`.
+    bool insert_background_vertices = true;
+    //! Rounds of smoothing of the free nodes around an inserted one (each followed by the swaps).
+    int insert_smoothing = 2;
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
     bool hausdorff = true;
