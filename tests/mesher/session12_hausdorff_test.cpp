@@ -46,6 +46,7 @@ TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (tr
     CHECK(with.quality.hausdorff_relative < 1.3e-3);
     check_clean(with);
     o.snap_reach = 0.0;
+    o.insert_background_vertices = false; // (session 15: the insertion serves what the snap leaves)
     const MeshResult without = mesh_surface(rr.surface, o);
     CAPTURE(without.quality.hausdorff_relative);
     CHECK(without.quality.hausdorff_relative > 1.8e-3);
@@ -60,6 +61,7 @@ TEST_CASE("size field: the crease floor follows the tolerance, not 0.3 h (admesh
     MeshOptions o;
     o.size.h = 0.00212308737;
     o.snap_reach = 0.0; // the size rule alone
+    o.insert_background_vertices = false;
     const MeshResult with = mesh_surface(rr.surface, o);
     CAPTURE(with.quality.hausdorff_relative, with.quality.triangles);
     CHECK(with.quality.hausdorff_relative < 1.1e-3);
