@@ -67,3 +67,9 @@ target_include_directories(mesher_session14_fold_tests PRIVATE ${PROJECT_SOURCE_
 target_link_libraries(mesher_session14_fold_tests PRIVATE surfmend::engine engine_intersect Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session14_fold_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session14_fold_tests PROPERTIES TIMEOUT 300)
+
+# Session 15: background vertices the mesh cuts off inserted as nodes.
+add_executable(mesher_session15_tests session15_test.cpp)
+target_link_libraries(mesher_session15_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session15_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session15_tests PROPERTIES TIMEOUT 300)
