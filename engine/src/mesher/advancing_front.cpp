@@ -4753,36 +4753,69 @@ std::size_t Mesher::insert_pass(bool strict)
     if (cand.empty())
         return 0;
     std::size_t done = 0;
+    const auto t_start = Clock::now();
+    const double want_err = std::max(opt_.insert_min_error, 0.0) * tol;
     // Rounds: a try changes the triangles around it, so a vertex whose triangle shares a node with
     // a changed one waits for the next round (a new tree of the triangles).
-    for (int round = 0; round < 4; ++round)
+    std::vector<std::uint32_t> pending(cand.size());
+    std::iota(pending.begin(), pending.end(), 0u);
+    // The tree holds the triangles with a node within reach of the pending candidates only (the
+    // cells of a hashed grid of cell h_max around them): a vertex farther than that from every
+    // triangle is not inserted anyway.
+    const double cell = std::max(size_.h_max, 1e-300);
+    auto ccoord = [&](double x) { return static_cast<std::int64_t>(std::floor(x / cell)); };
+    auto ckey = [&](std::int64_t i, std::int64_t j, std::int64_t k)
+    {
+        return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
+               static_cast<std::uint64_t>(k & 0x1fffff);
+    };
+    for (int round = 0; round < 4 && !pending.empty(); ++round)
     {
         prog_.throw_if_stopped();
-        std::vector<std::uint32_t> live;
+        std::unordered_set<std::uint64_t> cells;
+        for (const std::uint32_t i : pending)
+        {
+            const Vec3& x = bg_.positions[cand[i]];
+            const std::int64_t cx = ccoord(x.x), cy = ccoord(x.y), cz = ccoord(x.z);
+            for (std::int64_t dx = -1; dx <= 1; ++dx)
+                for (std::int64_t dy = -1; dy <= 1; ++dy)
+                    for (std::int64_t dz = -1; dz <= 1; ++dz)
+                        cells.insert(ckey(cx + dx, cy + dy, cz + dz));
+        }
+        std::vector<std::uint8_t> reach(pos_.size(), 0);
+        for (std::uint32_t v = 0; v < pos_.size(); ++v)
+            reach[v] = cells.count(ckey(ccoord(pos_[v].x), ccoord(pos_[v].y), ccoord(pos_[v].z))) > 0;
+        std::vector<std::uint32_t> near;
         for (std::uint32_t t = 0; t < tris_.size(); ++t)
-            if (talive_[t])
-                live.push_back(t);
+            if (talive_[t] && (reach[tris_[t][0]] || reach[tris_[t][1]] || reach[tris_[t][2]]))
+                near.push_back(t);
+        if (near.empty())
+            break;
         detail::TriangleBvh mesh_bvh;
-        mesh_bvh.build(pos_, tris_, live);
+        mesh_bvh.build(pos_, tris_, near);
+        const double t_built = since(t_start);
         struct Want
         {
             double err;
-            std::uint32_t b, t, patch;
+            std::uint32_t b, t, patch, i;
         };
         std::vector<Want> wants;
         std::uint32_t hint = 0;
-        for (std::size_t i = 0; i < cand.size(); ++i)
+        for (std::size_t n = 0; n < pending.size(); ++n)
         {
-            if ((i & 1023u) == 0)
+            if ((n & 1023u) == 0)
                 prog_.throw_if_stopped();
+            const std::uint32_t i = pending[n];
             const Vec3& x = bg_.positions[cand[i]];
-            if (mesh_bvh.any_within(x, tol * tol, &hint))
+            if (mesh_bvh.any_within(x, want_err * want_err, &hint))
                 continue;
             const detail::ClosestHit hit = mesh_bvh.closest(x);
             if (hit.facet != invalid_id)
-                wants.push_back({std::sqrt(hit.distance2), cand[i], hit.facet, cand_patch[i]});
+                wants.push_back({std::sqrt(hit.distance2), cand[i], hit.facet, cand_patch[i], i});
         }
+        pending.clear();
         std::sort(wants.begin(), wants.end(), [](const Want& p, const Want& q) { return p.err > q.err || (p.err == q.err && p.b < q.b); });
+        const double t_wants = since(t_start);
         std::vector<std::uint8_t> busy(pos_.size(), 0);
         bool deferred = false;
         std::size_t made = 0;
@@ -4799,6 +4832,7 @@ std::size_t Mesher::insert_pass(bool strict)
             if (busy[T[0]] || busy[T[1]] || busy[T[2]])
             {
                 deferred = true;
+                pending.push_back(w.i);
                 continue;
             }
             const Vec3& x = bg_.positions[w.b];
@@ -4840,6 +4874,10 @@ std::size_t Mesher::insert_pass(bool strict)
             ++made;
         }
         done += made;
+        if (insert_debug_)
+            std::fprintf(stderr, "insert pass (%s) round %d: %zu candidates, %zu wanted, %zu inserted%s, %.3f s (tree %.3f, wants %.3f)\n",
+                         strict ? "strict" : "first", round, cand.size(), wants.size(), made, deferred ? ", some deferred" : "",
+                         since(t_start), t_built, t_wants);
         if (!deferred || made == 0)
             break;
     }

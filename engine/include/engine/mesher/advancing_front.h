@@ -140,6 +140,8 @@ struct MeshOptions
     bool insert_background_vertices = true;
     //! Rounds of smoothing of the free nodes around an inserted one (each followed by the swaps).
     int insert_smoothing = 2;
+    //! The insertion serves vertices farther than this × the curve tolerance from the mesh.
+    double insert_min_error = 1.0;
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
     bool hausdorff = true;
