@@ -3,8 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <string>
 
+#include "engine/io/read.h"
 #include "engine/mesher/advancing_front.h"
+#include "engine/mesher/size_field.h"
+#include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
 
 using namespace engine;
@@ -106,4 +111,65 @@ TEST_CASE("mesher: a flat face gets no insertion (generated box)", "[mesher]")
     // Without the bump every background vertex of the top face is flat or on a feature.
     const MeshResult r = mesh_surface(box_with_bump(0.0), coarse());
     CHECK(r.report.count("inserted_background_vertices") == 0);
+}
+
+namespace {
+
+RepairRun repaired(const char* model)
+{
+    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + model;
+    REQUIRE(std::filesystem::exists(path));
+    return run_repair(read_model(path));
+}
+
+} // namespace
+
+TEST_CASE("size field: a corner between two curves next to a fillet gets the fillet's size (gearwheel.bin)",
+          "[mesher][size][corpus]")
+{
+    // The aspect stage collapses one fillet vertex of each lightening hole's top rim, so the rim
+    // turns by 45° at the next vertex: a corner (corner_angle 40°) where two curves end. Its size
+    // was the crease rule's 0.3 h, while the same vertex on the bottom rim, inside a curve, had
+    // 0.13; the wall's triangles cut the fillet (CLI at h = 1: 0.136 % of the diagonal).
+    const RepairRun rr = repaired("stl-models/objects/gearwheel.bin.stl");
+    MeshOptions o;
+    o.size.h = 1.0; // the peer table's coarser size (diagonal 59.5)
+    const Features f = detect_features(rr.surface, o.features);
+    const Vec3 top_corner{11.8655, 14.507, 8.0};
+    std::uint32_t v = invalid_id;
+    for (std::uint32_t i = 0; i < rr.surface.vertex_count(); ++i)
+        if (glm::length(rr.surface.positions[i] - top_corner) < 1e-3)
+            v = i;
+    REQUIRE(v != invalid_id);
+    CHECK(f.corner[v] == 1);
+    SizeOptions without = o.size;
+    without.corner_curvature = false;
+    CHECK(compute_size_field(rr.surface, f, without).vertex_h[v] > 0.25);
+    CHECK(compute_size_field(rr.surface, f, o.size).vertex_h[v] < 0.15);
+    // End to end: the wall's triangles no longer cut the fillets.
+    const MeshResult r = mesh_surface(rr.surface, o);
+    CAPTURE(r.quality.hausdorff_relative, r.quality.triangles);
+    CHECK(diagnose(r.surface).topologically_clean());
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    CHECK(r.quality.hausdorff_relative < 0.001);
+    CHECK(double(r.quality.min_angle_below_30) <= 0.005 * double(r.quality.triangles));
+}
+
+TEST_CASE("size field: a corner between straight sides keeps its size (Creality-ender3_bed's letters)",
+          "[mesher][size][corpus]")
+{
+    // The letters' 45° corners join straight sides (no neighbour turns by 5°): a kink, not a
+    // curvature. Without the neighbour condition the rule made 197 k -> 279 k triangles here
+    // (session 14) for the same Hausdorff distance.
+    const RepairRun rr = repaired("prusa-slicer/Creality-ender3_bed.stl");
+    MeshOptions o;
+    o.size.h = 8.75478441; // diagonal/40
+    const Features f = detect_features(rr.surface, o.features);
+    SizeOptions without = o.size;
+    without.corner_curvature = false;
+    const SizeField a = compute_size_field(rr.surface, f, o.size), b = compute_size_field(rr.surface, f, without);
+    std::size_t smaller = 0;
+    for (std::size_t i = 0; i < a.vertex_h.size(); ++i)
+        smaller += a.vertex_h[i] < b.vertex_h[i];
+    CHECK(smaller == 0);
 }

@@ -1,11 +1,13 @@
 #include "engine/mesher/size_field.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <queue>
+#include <tuple>
 #include <unordered_map>
 
 #include "engine/core/error.h"
@@ -399,6 +401,25 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
 
     // Feature curves: their own curvature (turning angle over the adjacent segment lengths)
     // and a minimum number of segments on closed curves.
+    // The size at v from the turn u -> v -> w of a curve (0: straight, or a corner-like kink).
+    auto turn_of = [&](std::uint32_t u, std::uint32_t v, std::uint32_t w, double& radius)
+    {
+        const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
+        const double l0 = glm::length(d0), l1 = glm::length(d1);
+        if (!(l0 > 0.0) || !(l1 > 0.0))
+            return 0.0;
+        const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
+        radius = turn > 0.0 ? 0.5 * (l0 + l1) / turn : 0.0;
+        return turn;
+    };
+    auto turning_size = [&](std::uint32_t u, std::uint32_t v, std::uint32_t w)
+    {
+        double radius = 0.0;
+        const double turn = turn_of(u, v, w, radius);
+        if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
+            return;
+        limit(v, curvature_size(radius, tol, options.elements_per_radian), 't');
+    };
     for (const FeatureCurve& c : features.curves)
     {
         const std::size_t n = c.vertices.size();
@@ -416,23 +437,54 @@ SizeField compute_size_field(const IndexedSoup& s, const Features& features,
             continue;
         for (std::size_t i = 0; i < n; ++i)
         {
-            std::uint32_t u, w;
             if (i > 0 && i + 1 < n)
-                u = c.vertices[i - 1], w = c.vertices[i + 1];
+                turning_size(c.vertices[i - 1], c.vertices[i], c.vertices[i + 1]);
             else if (loop && n > 3)
-                u = c.vertices[n - 2], w = c.vertices[1];
-            else
+                turning_size(c.vertices[n - 2], c.vertices[i], c.vertices[1]);
+        }
+    }
+    // The same at a corner where exactly two curves end and turn by no more than a kink (the
+    // corner angle is below pi/3), next to a curved part (one of its two neighbours along them
+    // turns by 5° or more): a rim whose fillet is cut by a 45° corner (gearwheel.bin's lightening
+    // holes at z = 8) is as curved there as one curve through it. Without it the corner kept the
+    // crease rule's 0.3 h while the other end of the wall's facets had the fillet's size, and at
+    // h = 1 the wall's triangles cut the fillet by 0.136 % of the diagonal. Between straight
+    // sides (the 45° corners of Creality-ender3_bed's letters: +41 % triangles) it is a kink.
+    if (options.corner_curvature && options.curve_curvature && (tol > 0.0 || options.elements_per_radian > 0.0))
+    {
+        // Per vertex: the neighbours along the curves that end there and theirs (loops through
+        // a corner are handled above); past two curves, none.
+        constexpr std::uint32_t none = invalid_id, many = invalid_id - 1;
+        std::vector<std::array<std::uint32_t, 4>> ends(nv, {none, none, none, none});
+        for (const FeatureCurve& c : features.curves)
+        {
+            const std::size_t n = c.vertices.size();
+            if (n < 2 || c.vertices.front() == c.vertices.back())
                 continue;
-            const std::uint32_t v = c.vertices[i];
-            const Vec3 d0 = s.positions[v] - s.positions[u], d1 = s.positions[w] - s.positions[v];
-            const double l0 = glm::length(d0), l1 = glm::length(d1);
-            if (!(l0 > 0.0) || !(l1 > 0.0))
+            const std::uint32_t after_front = n > 2 ? c.vertices[2] : none, after_back = n > 2 ? c.vertices[n - 3] : none;
+            for (const auto& [v, u, uu] : {std::tuple{c.vertices.front(), c.vertices[1], after_front},
+                                           std::tuple{c.vertices.back(), c.vertices[n - 2], after_back}})
+            {
+                auto& e = ends[v];
+                if (e[0] == none)
+                    e[0] = u, e[2] = uu;
+                else if (e[1] == none)
+                    e[1] = u, e[3] = uu;
+                else
+                    e[0] = many;
+            }
+        }
+        const double curved = 5.0 * pi / 180.0;
+        for (std::uint32_t v = 0; v < nv; ++v)
+        {
+            const auto& e = ends[v];
+            if (e[0] == none || e[0] == many || e[1] == none || e[0] == e[1])
                 continue;
-            const double turn = std::acos(std::clamp(glm::dot(d0, d1) / (l0 * l1), -1.0, 1.0));
-            if (turn < 1e-6 || turn > pi / 3.0) // straight, or a corner-like kink: not curvature
-                continue;
-            const double radius = 0.5 * (l0 + l1) / turn;
-            limit(v, curvature_size(radius, tol, options.elements_per_radian), 't');
+            double r = 0.0;
+            const bool next_to_curve = (e[2] != none && turn_of(v, e[0], e[2], r) >= curved) ||
+                                       (e[3] != none && turn_of(v, e[1], e[3], r) >= curved);
+            if (next_to_curve)
+                turning_size(e[0], v, e[1]);
         }
     }
     // The narrow rule may go below h_min down to narrow_h_min when that is set smaller: a

@@ -42,6 +42,11 @@ struct SizeOptions
     double elements_per_radian = 0.0;
     //! Apply the same rules to the curvature of the feature curves (hole rims on flat faces).
     bool curve_curvature = true;
+    //! With curve_curvature (session 15): a corner where exactly two curves end, turning by no
+    //! more than 60° and next to a curved part (a neighbour along them turns by 5° or more), gets
+    //! the size of that turn too: a fillet cut short by a 45° corner (gearwheel.bin's lightening
+    //! holes; at h = 1 the wall's triangles cut the fillet by 0.136 % of the diagonal without).
+    bool corner_curvature = true;
     //! A feature curve gets at least this many segments (a small hole is not a triangle).
     int min_segments_closed_curve = 6;
     //! Narrow patches: h <= narrow_factor × the distance across the patch between facing
