@@ -129,19 +129,25 @@ struct MeshOptions
     //! diagonal (trimesh/rabbit at diagonal/40, crease floor off: 0.187 -> 0.128 %). 0 = off.
     double snap_reach = 0.8;
     //! Session 15: inserting background vertices. After each snap pass, a background vertex on
-    //! no feature that still lies farther than the curve tolerance from the mesh (no movable node
-    //! within the snap's reach: curve nodes, pinned nodes, another patch, farther than
-    //! snap_reach × h) becomes a new pinned node: the triangle of its patch it projects into (or
-    //! the edge, near one) is split there and the new node's ring improved by edge swaps (never
-    //! across a curve). Kept only if the ring faces its reference, crosses no more triangles
-    //! (the improvement guard), follows the surface better and leaves no angle below what the
-    //! snap pass accepts at that point (25° before the clean-up rounds, 30° at the end); else
-    //! undone. Report count `inserted_background_vertices`.
+    //! no feature that still lies farther than insert_min_error × the curve tolerance from the
+    //! mesh (no movable node within the snap's reach: curve nodes, pinned nodes, another patch,
+    //! farther than snap_reach × h) becomes a new pinned node: the triangle of its patch it
+    //! projects into (or the edge, near one) is split there, the new node's ring improved by
+    //! edge swaps (never across a curve) and its free neighbours smoothed. Kept only if the
+    //! changed triangles face their reference, cross no more triangles (the improvement guard),
+    //! follow the surface better and leave no angle below what the snap pass accepts at that
+    //! point (25° before the clean-up rounds, 30° at the end); else undone. Report count
+    //! `inserted_background_vertices`.
     bool insert_background_vertices = true;
     //! Rounds of smoothing of the free nodes around an inserted one (each followed by the swaps).
     int insert_smoothing = 2;
-    //! The insertion serves vertices farther than this × the curve tolerance from the mesh.
-    double insert_min_error = 1.0;
+    //! The insertion serves vertices farther than this × the curve tolerance (the snap's
+    //! threshold, 1e-4 of the diagonal by default) from the mesh: 5e-4, half the 0.1 %.
+    //! At 1 (the snap's), organic backgrounds whose mesh is as fine as their facets got
+    //! thousands of insertions for no gain (libigl/camelhead: 2 513, +19 % triangles, 172 of
+    //! 32 710 below 30°, i.e. under 99.5 % at 30° or more, Hausdorff unchanged at 0.205 %);
+    //! at 5 it keeps the gains (rabbit, teapot, hourglass, sl1s bed, busted) with 59 there.
+    double insert_min_error = 5.0;
     //! Compute the quality report (Hausdorff included) at the end.
     bool quality = true;
     bool hausdorff = true;
