@@ -173,3 +173,33 @@ TEST_CASE("size field: a corner between straight sides keeps its size (Creality-
         smaller += a.vertex_h[i] < b.vertex_h[i];
     CHECK(smaller == 0);
 }
+
+TEST_CASE("mesher: a size that asks for more than max_triangles is refused before any front work", "[mesher]")
+{
+    // The 10 × 10 × 4 box (area 360) at h = 0.001 asks for ~8e8 triangles: refused at once with
+    // the estimate, instead of hours of fronts (the fuzz campaign's cube with a vertex at 1e11).
+    const IndexedSoup in = box_with_bump(0.25);
+    MeshOptions o;
+    o.size.h = 0.001;
+    try
+    {
+        (void)mesh_surface(in, o);
+        FAIL("not refused");
+    }
+    catch (const InvalidInput& e)
+    {
+        CHECK(std::string(e.what()).find("max-triangles") != std::string::npos);
+    }
+    // The estimate is on the low side of the count the mesher then makes (within a factor 4),
+    // and a limit just above it lets the run through.
+    o.size.h = 1.0;
+    const MeshResult r = mesh_surface(in, o);
+    const double expected = r.report.count("expected_triangles");
+    CAPTURE(expected, r.quality.triangles);
+    CHECK(expected > 0.25 * static_cast<double>(r.quality.triangles));
+    CHECK(expected < 1.2 * static_cast<double>(r.quality.triangles));
+    o.max_triangles = 1.05 * expected;
+    CHECK(mesh_surface(in, o).quality.triangles == r.quality.triangles);
+    o.max_triangles = 0.5 * expected;
+    CHECK_THROWS_AS(mesh_surface(in, o), InvalidInput);
+}

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "engine/repair/weld.h"
 #include "fixtures.h"
@@ -139,4 +140,34 @@ TEST_CASE("weld_vertices: an empty soup gives an empty surface", "[repair][weld]
     const auto r = weld_vertices(TriangleSoup{});
     CHECK(r.surface.vertex_count() == 0);
     CHECK(r.surface.facet_count() == 0);
+}
+
+TEST_CASE("weld_vertices: facets far out of place (a record read out of step) are refused with the figures", "[repair][weld]")
+{
+    // A unit cube plus one facet with coordinates near 1e38 (a misaligned binary STL record):
+    // the exact union spent minutes on such files. The span is 1e38 / ~1: refused.
+    const TriangleSoup cube = fixtures::cube_soup();
+    REQUIRE(cube.triangles.empty()); // 3 points per facet
+    const auto with = [&cube](Vec3 a, Vec3 b, Vec3 c)
+    {
+        TriangleSoup s = cube;
+        s.points.insert(s.points.end(), {a, b, c});
+        if (!s.part.empty())
+            s.part.push_back(s.part.back());
+        if (!s.source_facet.empty())
+            s.source_facet.push_back(static_cast<std::uint32_t>(s.source_facet.size()));
+        return s;
+    };
+    try
+    {
+        (void)weld_vertices(with({1.6e38, -3.2e38, 1e-30}, {2.5e37, 1.0, -1.1e38}, {0.5, 7e37, 3e36}));
+        FAIL("not refused");
+    }
+    catch (const InvalidInput& e)
+    {
+        CHECK(std::string(e.what()).find("typical facet edge") != std::string::npos);
+    }
+    // A large but sane span (a 1e8-long strip beside the cube) is kept, as is the cube itself.
+    CHECK(weld_vertices(with({0, 0, 0}, {1e8, 0, 0}, {1e8, 1, 0})).surface.facet_count() == 13);
+    CHECK(weld_vertices(cube).surface.facet_count() == 12);
 }

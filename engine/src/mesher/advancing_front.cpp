@@ -5318,9 +5318,11 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
     return false;
 }
 
-// Triangles the size field asks for: each facet's area over that of an equilateral triangle of
-// the smallest size at its corners, plus one per curve node (feature edge length / size), so
-// a surface of no area with long curves counts too. Not finite when a size is 0 or NaN.
+// Triangles the size field asks for, on the low side (a limit must not refuse a real job): each
+// facet's area over that of an equilateral triangle of the largest size at its corners (the
+// smallest overstates 8 times on a box whose crease sizes reach across its big facets), plus
+// one per curve node (feature edge length / size), so a surface of no area with long curves
+// counts too. Not finite when a size is 0 or NaN.
 double expected_output_triangles(const IndexedSoup& bg, const Features& features, const SizeField& size)
 {
     const double hfloor = std::max(size.h_min, 1e-300);
@@ -5331,14 +5333,14 @@ double expected_output_triangles(const IndexedSoup& bg, const Features& features
     {
         const double fa = 0.5 * glm::length(glm::cross(bg.positions[t[1]] - bg.positions[t[0]],
                                                        bg.positions[t[2]] - bg.positions[t[0]]));
-        const double hf = std::min({h_at(t[0]), h_at(t[1]), h_at(t[2])});
+        const double hf = std::max({h_at(t[0]), h_at(t[1]), h_at(t[2])});
         expected += fa / (0.4330127018922193 * hf * hf);
     }
     for (std::uint32_t e = 0; e < features.edges.size() && e < features.feature.size(); ++e)
         if (features.feature[e])
         {
             const auto& ed = features.edges.edges[e];
-            expected += glm::length(bg.positions[ed.v1] - bg.positions[ed.v0]) / std::min(h_at(ed.v0), h_at(ed.v1));
+            expected += glm::length(bg.positions[ed.v1] - bg.positions[ed.v0]) / std::max(h_at(ed.v0), h_at(ed.v1));
         }
     return expected;
 }

@@ -109,8 +109,9 @@ struct MeshOptions
     //! the nearest floats is rounded as without it. false = every vertex to its nearest float.
     bool round_to_float_search = true;
     //! Refuse (InvalidInput, before any curve or front work) when the size field asks for more
-    //! than this many triangles (Σ facet area / (√3/4 · h²) with h the smallest size at the
-    //! facet's corners, plus the curve nodes Σ length / h): a size absurdly small for the model
+    //! than this many triangles (Σ facet area / (√3/4 · h²) with h the largest size at the
+    //! facet's corners, plus the curve nodes Σ length / h; an estimate on the low side, report
+    //! count `expected_triangles`): a size absurdly small for the model
     //! (or a model absurdly large for the size, e.g. a stray vertex at 1e11 in a file of unit
     //! size) gets a clear message instead of hours of work and memory exhaustion. 2e7 triangles
     //! is ~200 s of meshing and a few GB here. 0 = no limit.

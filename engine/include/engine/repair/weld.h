@@ -36,7 +36,9 @@ struct WeldResult
 
 //! \brief Identifies nodes. Pure: \p raw is not modified. Facets that become degenerate are kept.
 //! Each vertex takes the position of the lowest-numbered input point of its cluster.
-//! \throw InvalidInput if tolerance is negative or not finite. \throw Cancelled on a stop request.
+//! \throw InvalidInput if tolerance is negative or not finite, or the bounding box is more than
+//! 1e9 times the median facet edge (facets far out of place: a misread record, stray vertices).
+//! \throw Cancelled on a stop request.
 WeldResult weld_vertices(const TriangleSoup& raw, const WeldOptions& options = {},
                          Progress& progress = no_progress());
 
