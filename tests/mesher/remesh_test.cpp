@@ -273,3 +273,30 @@ TEST_CASE("remesh_surface: the clean-up counts triangles below 30 degrees, not o
     CHECK(q.hausdorff_relative < 2e-3);
     CHECK(r.report.count("min_angle_below_30") <= 140);
 }
+
+TEST_CASE("remesh_surface: a needle's splits stop at the triangle cap instead of tripling per sweep",
+          "[mesher][remesh]")
+{
+    // Session 15 (the fuzz campaign's spike: a cube vertex moved to z = 8192). Splitting every
+    // long edge of a needle splits its long diagonals into nodes inside it, so each sweep made
+    // three times the triangles while halving their length: 5.3 M triangles for 32 k expected
+    // at h = 1, then minutes of collapses until the work budget. A three-sided pyramid 4096 high
+    // on a base of radius 0.5 at h = 1 (~12 k expected triangles) went the same way.
+    const IndexedSoup bg = shapes::cone(0.5, 4096.0, 3);
+    const Features f = detect_features(bg);
+    SizeOptions so;
+    so.h = 1.0;
+    const SizeField size = compute_size_field(bg, f, so);
+    const RemeshResult r = remesh_surface(bg, f, size);
+    const double expected = r.report.count("expected_triangles");
+    CAPTURE(expected, r.report.count("splits"), r.report.count("work"));
+    CHECK(r.surface.facet_count() == 0);
+    CHECK(r.report.count("triangle_cap_exhausted") == 1);
+    CHECK(r.report.count("work_budget_exhausted") == 1);
+    // Stopped before the sweep that would pass the cap: at most 32 splits (64 triangles) per
+    // expected triangle, and no exact test spent yet (the splits at exact midpoints need none).
+    CHECK(r.report.count("splits") <= 32.0 * expected + 32768.0);
+    CHECK(r.report.count("work") < expected);
+    REQUIRE(r.report.warnings.size() == 1);
+    CHECK(r.report.warnings[0].find("times the expected triangles") != std::string::npos);
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -128,29 +129,43 @@ public:
         range_.assign(tris, {});
         level_.assign(tris, kAbsent);
         huge_pos_.assign(tris, 0);
+        slot_at_.assign(tris, kNoBlock);
+        slot_class_.assign(tris, 0);
+        slots_.clear();
+        for (auto& f : free_blocks_)
+            f.clear();
         per_level_.fill(0);
     }
     template <class Box>
     void insert(std::uint32_t t, const Box& box)
     {
+        assert(t >= level_.size() || level_[t] == kAbsent); // remove() first: one entry per cell
         if (t >= range_.size())
         {
             range_.resize(t + 1);
             level_.resize(t + 1, kAbsent);
             huge_pos_.resize(t + 1, 0);
+            slot_at_.resize(t + 1, kNoBlock);
+            slot_class_.resize(t + 1, 0);
         }
         auto& r = range_[t];
         for (int level = 0; level < kLevels; ++level)
         {
             cells_of(box.first, box.second, level, r);
-            if (count(r) > kLarge)
+            const std::int64_t n = count(r);
+            if (n > kLarge)
                 continue;
             level_[t] = static_cast<std::uint8_t>(level);
             ++per_level_[static_cast<std::size_t>(level)];
+            std::uint32_t* slot = slots_of(t, static_cast<std::size_t>(n));
             for (int x = r[0]; x <= r[3]; ++x)
                 for (int y = r[1]; y <= r[4]; ++y)
                     for (int z = r[2]; z <= r[5]; ++z)
-                        cells_[key(level, x, y, z)].push_back(t);
+                    {
+                        auto& v = cells_[key(level, x, y, z)];
+                        *slot++ = static_cast<std::uint32_t>(v.size());
+                        v.push_back(t);
+                    }
             return;
         }
         level_[t] = kHuge;
@@ -170,23 +185,26 @@ public:
         }
         else
         {
+            // Swap with the back of each cell, as a search for t would, but at the slot
+            // insert() recorded; the triangle moved into it (same level, so its range holds
+            // this cell) gets its slot for this cell updated.
             const int level = level_[t];
             --per_level_[static_cast<std::size_t>(level)];
             const auto& r = range_[t];
+            const std::uint32_t* slot = slots_.data() + slot_at_[t];
             for (int x = r[0]; x <= r[3]; ++x)
                 for (int y = r[1]; y <= r[4]; ++y)
                     for (int z = r[2]; z <= r[5]; ++z)
                     {
+                        const std::uint32_t at = *slot++;
                         auto c = cells_.find(key(level, x, y, z));
-                        if (c == cells_.end())
-                            continue;
+                        assert(c != cells_.end() && at < c->second.size() && c->second[at] == t);
                         auto& v = c->second;
-                        auto it = std::find(v.begin(), v.end(), t);
-                        if (it != v.end())
-                        {
-                            *it = v.back();
-                            v.pop_back();
-                        }
+                        const std::uint32_t m = v.back();
+                        v[at] = m;
+                        v.pop_back();
+                        if (m != t)
+                            slots_[slot_at_[m] + slot_index(range_[m], x, y, z)] = at;
                     }
         }
         level_[t] = kAbsent;
@@ -229,9 +247,44 @@ private:
     static constexpr int kLevels = 8;
     static constexpr std::uint8_t kAbsent = 255, kHuge = 254;
     static constexpr std::int64_t kLarge = 64, kQueryCells = 4096;
+    static constexpr std::uint32_t kNoBlock = 0xffffffffu;
+    static constexpr std::size_t kClasses = 7; // blocks of 1, 2, 4, ... 64 slots (kLarge)
     static std::int64_t count(const std::array<int, 6>& r)
     {
         return std::int64_t(r[3] - r[0] + 1) * (r[4] - r[1] + 1) * (r[5] - r[2] + 1);
+    }
+    // Index of cell (x, y, z) in the x-major order insert() walks range r in.
+    static std::size_t slot_index(const std::array<int, 6>& r, int x, int y, int z)
+    {
+        const std::size_t ny = static_cast<std::size_t>(r[4] - r[1] + 1), nz = static_cast<std::size_t>(r[5] - r[2] + 1);
+        return (static_cast<std::size_t>(x - r[0]) * ny + static_cast<std::size_t>(y - r[1])) * nz +
+               static_cast<std::size_t>(z - r[2]);
+    }
+    // Triangle t's block of at least n slots (its own if large enough, else a free or new one
+    // of the next power of two; the old one goes to its free list).
+    std::uint32_t* slots_of(std::uint32_t t, std::size_t n)
+    {
+        std::size_t cls = 0;
+        while ((std::size_t{1} << cls) < n)
+            ++cls;
+        if (slot_at_[t] == kNoBlock || slot_class_[t] < cls)
+        {
+            if (slot_at_[t] != kNoBlock)
+                free_blocks_[slot_class_[t]].push_back(slot_at_[t]);
+            auto& fl = free_blocks_[cls];
+            if (!fl.empty())
+            {
+                slot_at_[t] = fl.back();
+                fl.pop_back();
+            }
+            else
+            {
+                slot_at_[t] = static_cast<std::uint32_t>(slots_.size());
+                slots_.resize(slots_.size() + (std::size_t{1} << cls));
+            }
+            slot_class_[t] = static_cast<std::uint8_t>(cls);
+        }
+        return slots_.data() + slot_at_[t];
     }
     void cells_of(const Vec3& lo, const Vec3& hi, int level, std::array<int, 6>& r) const
     {
@@ -252,6 +305,12 @@ private:
     Vec3 origin_{0.0};
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
     std::vector<std::uint32_t> huge_, huge_pos_;
+    // Per triangle in the cells: its block in slots_ (kNoBlock = none yet), holding for each
+    // of its cells, in slot_index() order, its position in that cell's vector; blocks are
+    // kept across remove/insert and reused by size class.
+    std::vector<std::uint32_t> slots_, slot_at_;
+    std::vector<std::uint8_t> slot_class_;
+    std::array<std::vector<std::uint32_t>, kClasses> free_blocks_;
     std::vector<std::array<int, 6>> range_;
     std::vector<std::uint8_t> level_;
     std::array<std::size_t, kLevels> per_level_{};
@@ -354,10 +413,12 @@ enum class Rule
     valid_only,  // any (the final rounding)
 };
 
-// Thrown when the remesher's work passes its budget (RemeshOptions::work_budget).
+// Thrown when the remesher's work passes its budget (RemeshOptions::work_budget), or its
+// splits their triangle cap (kTriangleCapFactor × the expected triangles + 65536).
 struct WorkBudgetExhausted
 {
 };
+constexpr double kTriangleCapFactor = 64.0;
 
 class Remesher
 {
@@ -382,6 +443,8 @@ public:
         r.set_count("refused_crossing", static_cast<double>(refused_));
     }
     void set_work_budget(std::uint64_t n) { work_budget_ = n; }
+    void set_triangle_cap(std::size_t n) { triangle_cap_ = n; }
+    bool triangle_cap_hit() const { return triangle_cap_hit_; }
 
 private:
     // --- mesh access
@@ -522,6 +585,7 @@ private:
     SegmentGrid curves_;
     double curve_cell_ = 1.0;
     bool grid_on_ = false;
+    std::size_t grid_tris_ = 0; // triangles (T_.size()) when the grid was built
     std::vector<std::uint32_t> seen_, excl_, vmark_;
     // Boxes (grown by max_dev_) of the background's folded pairs: two triangles on an edge with
     // normals within 1° of opposite (see split()).
@@ -539,6 +603,10 @@ private:
     std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
     // Exact pair tests and exhaustive scans made, against work_budget_ (RemeshOptions::work_budget).
     std::uint64_t work_ = 0, work_budget_ = 0;
+    // Triangles (T_.size(), dead ones included) the splits may make before the run stops as
+    // if out of budget (0 = no cap); see split_pass().
+    std::size_t triangle_cap_ = 0;
+    bool triangle_cap_hit_ = false;
     void spend(std::uint64_t n)
     {
         work_ += n;
@@ -1256,7 +1324,32 @@ std::size_t Remesher::split_pass()
     for (int sweep = 0; sweep < 40; ++sweep)
     {
         progress_.throw_if_stopped();
+        // The grid's cells follow the mean edge at its build: once the splits have made four
+        // times as many triangles, its cells hold that many more each, and every check scans
+        // them (a needle 8192 long split down to h = 1: quadratic). Rebuilt at the new edge
+        // length; the checks' answers do not depend on the grid.
+        if (grid_on_ && T_.size() > 4 * grid_tris_)
+            build_grid();
         collect_edges(edges);
+        // Splitting every long edge of a needle splits its long diagonals too, into nodes
+        // inside it: each sweep triples the triangles while halving their length (a needle
+        // 8192 long at h = 1: 5.3 M triangles for 32 k expected, then the collapses ran out of
+        // budget; at h = 0.2 it would not fit in memory). Past the cap (a split makes two
+        // triangles of one: at most 2 more per edge split) the run ends as out of budget.
+        if (triangle_cap_ > 0 && T_.size() + 2 * edges.size() > triangle_cap_)
+        {
+            std::size_t to_split = 0;
+            for (const std::uint64_t k : edges)
+            {
+                const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+                to_split += glm::length(P_[a] - P_[b]) > opt_.split_ratio * target(a, b) ? 1 : 0;
+            }
+            if (T_.size() + 2 * to_split > triangle_cap_)
+            {
+                triangle_cap_hit_ = true;
+                throw WorkBudgetExhausted{};
+            }
+        }
         std::size_t n = 0;
         for (const std::uint64_t k : edges)
         {
@@ -1655,6 +1748,7 @@ void Remesher::build_grid()
     const double cell = ne ? 1.5 * len / static_cast<double>(ne) : 1.0;
     grid_.reset(cell > 0.0 ? cell : 1.0, bb.min, T_.size());
     grid_on_ = true;
+    grid_tris_ = T_.size();
     for (std::uint32_t t = 0; t < T_.size(); ++t)
         if (talive_[t])
             grid_insert(t);
@@ -2016,7 +2110,10 @@ RemeshResult remesh_surface(const IndexedSoup& background, const Features& featu
     out.report.set_count("expected_triangles", expected);
     Remesher r(background, features, size, options, progress);
     if (options.work_budget > 0.0)
+    {
         r.set_work_budget(static_cast<std::uint64_t>(std::min(options.work_budget * expected, 1e18)));
+        r.set_triangle_cap(static_cast<std::size_t>(std::min(kTriangleCapFactor * expected + 65536.0, 4e9)));
+    }
     try
     {
         r.run(out);
@@ -2028,8 +2125,14 @@ RemeshResult remesh_surface(const IndexedSoup& background, const Features& featu
         none.report.counts = out.report.counts;
         r.count_work(none.report);
         none.report.set_count("work_budget_exhausted", 1.0);
-        none.report.warnings.push_back("remesh: work budget exhausted (" + std::to_string(options.work_budget) +
-                                       " exact tests per expected triangle): not remeshed");
+        none.report.set_count("triangle_cap_exhausted", r.triangle_cap_hit() ? 1.0 : 0.0);
+        if (r.triangle_cap_hit())
+            none.report.warnings.push_back("remesh: the splits would make more than " +
+                                           std::to_string(static_cast<int>(kTriangleCapFactor)) +
+                                           " times the expected triangles: not remeshed");
+        else
+            none.report.warnings.push_back("remesh: work budget exhausted (" + std::to_string(options.work_budget) +
+                                           " exact tests per expected triangle): not remeshed");
         return none;
     }
     return out;

@@ -53,6 +53,9 @@ struct RemeshOptions
     //! returned (count work_budget_exhausted, a warning), so the call ends in bounded time on any
     //! machine (trimesh/cycloidal ran > 600 s without it; with 600 it gives up after 277 s, where
     //! a plate with a hole needs 225 per triangle, thingi10k/73342 138, the TriLAB bed 178). 0 = unbounded.
+    //! With a budget, the splits are also capped at 64 × the expected triangles + 65536 (checked
+    //! before each split sweep; counts work_budget_exhausted and triangle_cap_exhausted): the
+    //! splits of a needle's long diagonals triple its triangles per sweep (session 15).
     double work_budget = 600.0;
 };
 
