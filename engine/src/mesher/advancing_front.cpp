@@ -2319,8 +2319,15 @@ void Mesher::fallback_fill()
             ++fallback_loops_;
             if (loop.size() == 2)
             {
-                // A two-edge loop encloses nothing: both sides are meshed.
+                // A two-edge loop encloses nothing when both sides are meshed. With no triangle
+                // on the edge it is the front on both sides of a curve inside its patch, where
+                // neither side could advance: dropping it left that part of the patch unmeshed
+                // with no front edge to say so (a needle 8192 long at h = 2: 11 679 such loops,
+                // the mesh closed below z = 505, Hausdorff 94 %). It stays, and is reported as
+                // front that could not be closed.
                 const std::uint32_t x = front_find(loop[0], loop[1]), y = front_find(loop[1], loop[0]);
+                if (x != invalid_id && y != invalid_id && !edge_used(loop[0], loop[1]))
+                    continue;
                 if (x != invalid_id && y != invalid_id)
                 {
                     front_remove(x);
@@ -2355,7 +2362,7 @@ void Mesher::fallback_fill()
                 bool fanned = false;
                 // Passes 0-2 go twice: first refusing ears that cross another patch's
                 // triangles, then (other_off_) as before that test existed.
-                for (int step = 0; step < 7 && best < 0 && !fanned; ++step)
+                for (int step = 0; step < 7 && best < 0 && !fanned && !work_exhausted; ++step)
                 {
                     const int pass = step < 3 ? step : step < 6 ? step - 3 : 3;
                     other_off_ = step >= 3 && step < 6;
@@ -2368,9 +2375,17 @@ void Mesher::fallback_fill()
                     }
                     off_best = -1;
                     off_q = -1.0;
-                    for (std::size_t i = 0; i < k; ++i)
+                    for (std::size_t i = 0; i < k && !work_exhausted; ++i)
                     {
                         work += 1.0;
+                        // Checked inside the scan: one scan of a loop of k nodes costs up to
+                        // k² (81 k front edges on a needle at h = 0.2: 6.6e9 units, 3x the
+                        // whole budget, before the check at the next ear).
+                        if (work > work_budget)
+                        {
+                            work_exhausted = true;
+                            break;
+                        }
                         const std::uint32_t p = loop[(i + k - 1) % k], v = loop[i], nx = loop[(i + 1) % k];
                         if (p == nx || front_find(p, v) == invalid_id || front_find(v, nx) == invalid_id)
                             continue;
@@ -2469,6 +2484,8 @@ void Mesher::fallback_fill()
                     progress = true;
                     break;
                 }
+                if (work_exhausted)
+                    break;
                 if (best < 0)
                 {
                     // No ear can be cut without giving an edge a third facet (every diagonal
