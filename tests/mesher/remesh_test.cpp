@@ -300,3 +300,60 @@ TEST_CASE("remesh_surface: a needle's splits stop at the triangle cap instead of
     REQUIRE(r.report.warnings.size() == 1);
     CHECK(r.report.warnings[0].find("times the expected triangles") != std::string::npos);
 }
+
+namespace {
+// The fuzz campaign's spike repaired (/work/runs/s15/spike_repaired.stl, 16 facets): a unit cube
+// with a needle 8192 high whose three long facets are one patch around one feature curve.
+IndexedSoup repaired_spike()
+{
+    IndexedSoup s;
+    s.positions.push_back({0.0, 0.0, 0.0});
+    s.positions.push_back({0.005773502867668867, 0.9942265152931213, 0.9942265152931213});
+    s.positions.push_back({0.0, 1.0, 1.7999757246966277e-38});
+    s.positions.push_back({0.0, 0.0, 0.9900000095367432});
+    s.positions.push_back({1.0, 0.0, 0.0});
+    s.positions.push_back({1.0, 0.5, 0.5});
+    s.positions.push_back({1.0, 0.0, 1.0});
+    s.positions.push_back({1.0, 1.0, 0.0});
+    s.positions.push_back({0.0, 1.0, 8192.0});
+    s.positions.push_back({1.0, 1.0, 1.0});
+    s.positions.push_back({0.007071067579090595, 0.9929289221763611, 1.0000008344650269});
+    s.positions.push_back({0.0, 0.009999999776482582, 1.0});
+    s.triangles.push_back({0u, 1u, 2u});
+    s.triangles.push_back({0u, 3u, 1u});
+    s.triangles.push_back({4u, 5u, 6u});
+    s.triangles.push_back({4u, 7u, 5u});
+    s.triangles.push_back({0u, 6u, 3u});
+    s.triangles.push_back({0u, 4u, 6u});
+    s.triangles.push_back({8u, 9u, 10u});
+    s.triangles.push_back({0u, 7u, 4u});
+    s.triangles.push_back({11u, 10u, 9u});
+    s.triangles.push_back({3u, 6u, 5u});
+    s.triangles.push_back({3u, 5u, 7u});
+    s.triangles.push_back({7u, 0u, 2u});
+    s.triangles.push_back({7u, 2u, 1u});
+    s.triangles.push_back({7u, 1u, 3u});
+    s.triangles.push_back({11u, 8u, 10u});
+    s.triangles.push_back({11u, 9u, 8u});
+    return s;
+}
+} // namespace
+
+TEST_CASE("mesh_surface: the front left on both sides of a curve inside its patch is reported, not dropped (spike)",
+          "[mesher]")
+{
+    // Session 15: at h = 2 the front cannot advance on the needle's facets (narrower than one
+    // triangle height), and the ear clipping removed the unmeshed curve's two sides as 11 679
+    // two-edge loops "enclosing nothing": the mesh closed below z = 505 with no warning but the
+    // Hausdorff one. Those loops now stay and are reported as a hole.
+    MeshOptions o;
+    o.size.h = 2.0;
+    o.hausdorff = false;
+    const MeshResult r = mesh_surface(repaired_spike(), o);
+    std::size_t left_warnings = 0;
+    for (const std::string& w : r.report.warnings)
+        left_warnings += w.find("front edges could not be closed") != std::string::npos ? 1 : 0;
+    CAPTURE(r.report.warnings);
+    CHECK(left_warnings >= 1);
+    CHECK(r.report.count("budget_exhausted_patches") == 0);
+}
