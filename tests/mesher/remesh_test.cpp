@@ -273,3 +273,87 @@ TEST_CASE("remesh_surface: the clean-up counts triangles below 30 degrees, not o
     CHECK(q.hausdorff_relative < 2e-3);
     CHECK(r.report.count("min_angle_below_30") <= 140);
 }
+
+TEST_CASE("remesh_surface: a needle's splits stop at the triangle cap instead of tripling per sweep",
+          "[mesher][remesh]")
+{
+    // Session 15 (the fuzz campaign's spike: a cube vertex moved to z = 8192). Splitting every
+    // long edge of a needle splits its long diagonals into nodes inside it, so each sweep made
+    // three times the triangles while halving their length: 5.3 M triangles for 32 k expected
+    // at h = 1, then minutes of collapses until the work budget. A three-sided pyramid 4096 high
+    // on a base of radius 0.5 at h = 1 (~12 k expected triangles) went the same way.
+    const IndexedSoup bg = shapes::cone(0.5, 4096.0, 3);
+    const Features f = detect_features(bg);
+    SizeOptions so;
+    so.h = 1.0;
+    const SizeField size = compute_size_field(bg, f, so);
+    const RemeshResult r = remesh_surface(bg, f, size);
+    const double expected = r.report.count("expected_triangles");
+    CAPTURE(expected, r.report.count("splits"), r.report.count("work"));
+    CHECK(r.surface.facet_count() == 0);
+    CHECK(r.report.count("triangle_cap_exhausted") == 1);
+    CHECK(r.report.count("work_budget_exhausted") == 1);
+    // Stopped before the sweep that would pass the cap: at most 32 splits (64 triangles) per
+    // expected triangle, and no exact test spent yet (the splits at exact midpoints need none).
+    CHECK(r.report.count("splits") <= 32.0 * expected + 32768.0);
+    CHECK(r.report.count("work") < expected);
+    REQUIRE(r.report.warnings.size() == 1);
+    CHECK(r.report.warnings[0].find("times the expected triangles") != std::string::npos);
+}
+
+namespace {
+// The fuzz campaign's spike repaired (/work/runs/s15/spike_repaired.stl, 16 facets): a unit cube
+// with a needle 8192 high whose three long facets are one patch around one feature curve.
+IndexedSoup repaired_spike()
+{
+    IndexedSoup s;
+    s.positions.push_back({0.0, 0.0, 0.0});
+    s.positions.push_back({0.005773502867668867, 0.9942265152931213, 0.9942265152931213});
+    s.positions.push_back({0.0, 1.0, 1.7999757246966277e-38});
+    s.positions.push_back({0.0, 0.0, 0.9900000095367432});
+    s.positions.push_back({1.0, 0.0, 0.0});
+    s.positions.push_back({1.0, 0.5, 0.5});
+    s.positions.push_back({1.0, 0.0, 1.0});
+    s.positions.push_back({1.0, 1.0, 0.0});
+    s.positions.push_back({0.0, 1.0, 8192.0});
+    s.positions.push_back({1.0, 1.0, 1.0});
+    s.positions.push_back({0.007071067579090595, 0.9929289221763611, 1.0000008344650269});
+    s.positions.push_back({0.0, 0.009999999776482582, 1.0});
+    s.triangles.push_back({0u, 1u, 2u});
+    s.triangles.push_back({0u, 3u, 1u});
+    s.triangles.push_back({4u, 5u, 6u});
+    s.triangles.push_back({4u, 7u, 5u});
+    s.triangles.push_back({0u, 6u, 3u});
+    s.triangles.push_back({0u, 4u, 6u});
+    s.triangles.push_back({8u, 9u, 10u});
+    s.triangles.push_back({0u, 7u, 4u});
+    s.triangles.push_back({11u, 10u, 9u});
+    s.triangles.push_back({3u, 6u, 5u});
+    s.triangles.push_back({3u, 5u, 7u});
+    s.triangles.push_back({7u, 0u, 2u});
+    s.triangles.push_back({7u, 2u, 1u});
+    s.triangles.push_back({7u, 1u, 3u});
+    s.triangles.push_back({11u, 8u, 10u});
+    s.triangles.push_back({11u, 9u, 8u});
+    return s;
+}
+} // namespace
+
+TEST_CASE("mesh_surface: the front left on both sides of a curve inside its patch is reported, not dropped (spike)",
+          "[mesher]")
+{
+    // Session 15: at h = 2 the front cannot advance on the needle's facets (narrower than one
+    // triangle height), and the ear clipping removed the unmeshed curve's two sides as 11 679
+    // two-edge loops "enclosing nothing": the mesh closed below z = 505 with no warning but the
+    // Hausdorff one. Those loops now stay and are reported as a hole.
+    MeshOptions o;
+    o.size.h = 2.0;
+    o.hausdorff = false;
+    const MeshResult r = mesh_surface(repaired_spike(), o);
+    std::size_t left_warnings = 0;
+    for (const std::string& w : r.report.warnings)
+        left_warnings += w.find("front edges could not be closed") != std::string::npos ? 1 : 0;
+    CAPTURE(r.report.warnings);
+    CHECK(left_warnings >= 1);
+    CHECK(r.report.count("budget_exhausted_patches") == 0);
+}
