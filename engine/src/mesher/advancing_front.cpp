@@ -728,6 +728,11 @@ private:
     void swap_pass(int pass);
     void smooth_pass();
     std::size_t snap_pass(bool strict);
+    // The snap's and the insertion's shared inputs: the distance from the mesh past which a
+    // background vertex counts as cut off (the curve tolerance, else 1e-4 of the diagonal), and
+    // which background vertices lie on a feature edge.
+    double cutoff_tolerance() const;
+    std::vector<std::uint8_t> background_on_feature() const;
     // Session 15: background vertices the snap could not reach become new nodes (insert_pass),
     // each tried as a split of its triangle (or of the edge it lies near), swaps around it, and
     // undone through a journal of what the try changed unless its ring is good.
@@ -4220,16 +4225,26 @@ void Mesher::improve()
         quality_stats("after the improvement");
 }
 
+double Mesher::cutoff_tolerance() const
+{
+    return size_.curve_tolerance > 0.0 ? size_.curve_tolerance : 1e-4 * bounding_box(bg_.positions).diagonal();
+}
+
+std::vector<std::uint8_t> Mesher::background_on_feature() const
+{
+    std::vector<std::uint8_t> on_feature(bg_.vertex_count(), 0);
+    for (std::uint32_t e = 0; e < feat_.edges.size(); ++e)
+        if (feat_.feature[e])
+            on_feature[feat_.edges.edges[e].v0] = on_feature[feat_.edges.edges[e].v1] = 1;
+    return on_feature;
+}
+
 std::size_t Mesher::snap_pass(bool strict)
 {
     // Background vertices on no feature, each with the patch of its facets.
     const std::size_t nb = bg_.vertex_count(), nv = pos_.size();
-    const Box3 box = bounding_box(bg_.positions);
-    const double tol = size_.curve_tolerance > 0.0 ? size_.curve_tolerance : 1e-4 * box.diagonal();
-    std::vector<std::uint8_t> on_feature(nb, 0);
-    for (std::uint32_t e = 0; e < feat_.edges.size(); ++e)
-        if (feat_.feature[e])
-            on_feature[feat_.edges.edges[e].v0] = on_feature[feat_.edges.edges[e].v1] = 1;
+    const double tol = cutoff_tolerance();
+    const std::vector<std::uint8_t> on_feature = background_on_feature();
     const VertexIncidence ring = build_vertex_incidence(tris_, nv);
     const double reach = opt_.snap_reach;
     // Mesh nodes that may move, in a hashed grid of cell h.
@@ -4741,12 +4756,8 @@ double Mesher::try_insert(std::uint32_t b, std::uint32_t t, int edge, double err
 std::size_t Mesher::insert_pass(bool strict)
 {
     const std::size_t nb = bg_.vertex_count();
-    const Box3 box = bounding_box(bg_.positions);
-    const double tol = size_.curve_tolerance > 0.0 ? size_.curve_tolerance : 1e-4 * box.diagonal();
-    std::vector<std::uint8_t> on_feature(nb, 0);
-    for (std::uint32_t e = 0; e < feat_.edges.size(); ++e)
-        if (feat_.feature[e])
-            on_feature[feat_.edges.edges[e].v0] = on_feature[feat_.edges.edges[e].v1] = 1;
+    const double tol = cutoff_tolerance();
+    const std::vector<std::uint8_t> on_feature = background_on_feature();
     // Candidates: vertices on no feature, inside one patch, not flat (a vertex whose facets lie
     // in one plane is no nearer to that plane's triangles than its neighbours are).
     std::vector<std::uint32_t> cand, cand_patch;
