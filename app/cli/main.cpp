@@ -348,7 +348,13 @@ int main(int argc, char** argv)
         if (*mesh)
             return run_mesh_command(common, mesh_options);
     } catch (const engine::Error& e) {
-        std::fprintf(stderr, "surfmend-cli: %s\n", e.what());
+        // The readers name the file; the stages' refusals (a coordinate span, a size that asks
+        // for too many triangles) get it here.
+        const std::string what = e.what();
+        if (common.model.empty() || what.find(common.model) != std::string::npos)
+            std::fprintf(stderr, "surfmend-cli: %s\n", what.c_str());
+        else
+            std::fprintf(stderr, "surfmend-cli: %s: %s\n", common.model.c_str(), what.c_str());
         return exit_bad_input;
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "surfmend-cli: %s: out of memory\n", common.model.c_str());

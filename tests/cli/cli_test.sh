@@ -71,13 +71,14 @@ b += struct.pack("<12f", 0, 0, 0, 1.6e38, -3.2e38, 1e-30, 2.5e37, 1.0, -1.1e38, 
 open(sys.argv[1], "wb").write(b)
 PY
   expect 2 "$CLI" repair "$T/stray.stl" -o "$T/stray_out.stl"
-  grep -q "typical facet edge" "$T/err" || fail "stray facet: message $(cat "$T/err")"
+  grep -q "stray.stl: .*typical facet edge" "$T/err" || fail "stray facet: message $(cat "$T/err")"
+  [ "$(wc -l < "$T/err")" -eq 1 ] || fail "stray facet: one line: $(cat "$T/err")"
   [ ! -e "$T/stray_out.stl" ] || fail "stray facet: an output was written"
   head -c 84 "$T/stray.stl" > "$T/cut.stl"; tail -c +85 "$T/stray.stl" | head -c 600 >> "$T/cut.stl"
   "$CLI" repair "$T/cut.stl" -o "$T/cut_out.stl" >/dev/null 2>&1; [ $? -le 2 ] || fail "truncated: signal"
   # a size absurdly small for the model: refused with the triangle count it asks for, at once
   expect 2 "$CLI" mesh "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/tiny.stl" --size 1e-4
-  grep -q "max-triangles" "$T/err" || fail "tiny size: message $(cat "$T/err")"
+  grep -q "20mm-xyz-cube.stl: .*max-triangles" "$T/err" || fail "tiny size: message $(cat "$T/err")"
   [ ! -e "$T/tiny.stl" ] || fail "tiny size: an output was written"
   ;;
 fuzz)
