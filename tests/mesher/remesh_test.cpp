@@ -356,4 +356,9 @@ TEST_CASE("mesh_surface: the front left on both sides of a curve inside its patc
     CAPTURE(r.report.warnings);
     CHECK(left_warnings >= 1);
     CHECK(r.report.count("budget_exhausted_patches") == 0);
+    // Session 16: the stuck edges there have no triangle on either side, so a recovery round
+    // removes nothing and makes nothing; the rounds stop after the first (session 15 ran all
+    // six, identical; at h = 0.2 each one retried 80 k edges).
+    CHECK(r.report.count("recovery_unchanged_patches") >= 1);
+    CHECK(r.report.count("recoveries") <= 2);
 }

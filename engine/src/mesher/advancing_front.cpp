@@ -431,7 +431,7 @@ private:
     std::uint64_t made_ = 0, next_publish_ = 4096;
     std::size_t snapped_ = 0;
     std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0, splits_ = 0,
-                recovery_rolled_back_ = 0;
+                recovery_rolled_back_ = 0, recovery_unchanged_ = 0;
     std::size_t budget_exhausted_ = 0;
     ElementSet budget_{"front_budget_exhausted", ElementType::Edge,
                        "front edges left when a patch ran out of its step or ear-clipping budget", {}, {}};
@@ -2732,7 +2732,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
     bool made_exhausted = false;
     std::uint64_t iterations = 0;
     int rounds = 0;
-    std::uint64_t made_at_retry = made_;
+    std::uint64_t made_at_retry = made_, made_at_recover = made_;
     std::size_t stuck_before = 0;
     double area_before = 0.0;
     std::size_t tri_mark = tris_.size();
@@ -2841,6 +2841,19 @@ void Mesher::mesh_patch(std::uint32_t patch)
             }
             break;
         }
+        // A round that removed no triangle and made none left the front as it found it: the
+        // stuck edges have no triangle on either side (a patch narrower than a triangle: the
+        // fuzz campaign's needle, 80 k edges retried in six identical rounds). The next round
+        // would pick the same spots; stop.
+        if (rounds > 0 && recover_removed_.empty() && made_ == made_at_recover && front_alive_ == stuck_before)
+        {
+            ++recovery_stopped_;
+            ++recovery_unchanged_;
+            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+                std::fprintf(stderr, "patch %u: recovery round %d changed nothing (%zu stuck front edges), stopped\n",
+                             patch, rounds, front_alive_);
+            break;
+        }
         stuck_before = front_alive_;
         if (rounds++ >= opt_.max_recoveries)
             break;
@@ -2849,6 +2862,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
         recover_removed_.clear();
         recover(patch, rounds - 1);
         made_at_retry = made_;
+        made_at_recover = made_;
     }
     if (iterations > limit || made_exhausted)
     {
@@ -5033,6 +5047,7 @@ void Mesher::finish(MeshResult& out)
     report_.flagged.push_back(std::move(fallback_));
     report_.set_count("recoveries", static_cast<double>(recoveries_));
     report_.set_count("recovery_stopped_patches", static_cast<double>(recovery_stopped_));
+    report_.set_count("recovery_unchanged_patches", static_cast<double>(recovery_unchanged_));
     report_.set_count("recovery_rolled_back_patches", static_cast<double>(recovery_rolled_back_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
