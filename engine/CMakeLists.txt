@@ -44,7 +44,7 @@ add_library(engine_repair STATIC
   src/repair/detail/surface_ops.cpp
   src/repair/detail/mutable_surface.cpp
 )
-target_include_directories(engine_repair PRIVATE src/repair)
+target_include_directories(engine_repair PRIVATE src/repair src)
 target_link_libraries(engine_repair PUBLIC engine_core PRIVATE engine_exact surfmend_warnings)
 
 add_library(engine_features STATIC src/features/detect_features.cpp)

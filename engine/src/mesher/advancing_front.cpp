@@ -24,6 +24,7 @@
 #include "detail/untangle.h"
 #include "engine/core/incidence.h"
 #include "engine/core/error.h"
+#include "core/detail/cell_index.h"
 
 namespace engine {
 
@@ -233,9 +234,9 @@ public:
             reach_.push_back(r);
             min_h_ = std::min(min_h_, sp.h);
             const Vec3 lo = (sp.c - Vec3(r)) / cell_, hi = (sp.c + Vec3(r)) / cell_;
-            for (auto x = static_cast<std::int64_t>(std::floor(lo.x)); x <= static_cast<std::int64_t>(std::floor(hi.x)); ++x)
-                for (auto y = static_cast<std::int64_t>(std::floor(lo.y)); y <= static_cast<std::int64_t>(std::floor(hi.y)); ++y)
-                    for (auto z = static_cast<std::int64_t>(std::floor(lo.z)); z <= static_cast<std::int64_t>(std::floor(hi.z)); ++z)
+            for (auto x = ::engine::detail::cell_floor(lo.x); x <= ::engine::detail::cell_floor(hi.x); ++x)
+                for (auto y = ::engine::detail::cell_floor(lo.y); y <= ::engine::detail::cell_floor(hi.y); ++y)
+                    for (auto z = ::engine::detail::cell_floor(lo.z); z <= ::engine::detail::cell_floor(hi.z); ++z)
                         cells_[key(x, y, z)].push_back(i);
         }
         spots_.swap(kept);
@@ -265,9 +266,9 @@ private:
         static const std::vector<std::uint32_t> none;
         if (cells_.empty())
             return none;
-        const auto it = cells_.find(key(static_cast<std::int64_t>(std::floor(p.x / cell_)),
-                                        static_cast<std::int64_t>(std::floor(p.y / cell_)),
-                                        static_cast<std::int64_t>(std::floor(p.z / cell_))));
+        const auto it = cells_.find(key(::engine::detail::cell_floor(p.x / cell_),
+                                        ::engine::detail::cell_floor(p.y / cell_),
+                                        ::engine::detail::cell_floor(p.z / cell_)));
         return it == cells_.end() ? none : it->second;
     }
     std::vector<Spot> spots_;
@@ -622,7 +623,7 @@ private:
     template <class F>
     bool for_other_cells(const Vec3& lo, const Vec3& hi, F&& f) const
     {
-        const auto cell = [&](double x) { return static_cast<std::int64_t>(std::floor(x / ocell_)); };
+        const auto cell = [&](double x) { return ::engine::detail::cell_floor(x / ocell_); };
         const auto key = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
         const std::int64_t x0 = cell(lo.x), x1 = cell(hi.x), y0 = cell(lo.y), y1 = cell(hi.y), z0 = cell(lo.z), z1 = cell(hi.z);
         for (std::int64_t z = z0; z <= z1; ++z)
@@ -861,8 +862,8 @@ private:
         std::int64_t a[3], b[3];
         for (int k = 0; k < 3; ++k)
         {
-            a[k] = static_cast<std::int64_t>(std::floor((blo[k] - guard_.lo[k]) / guard_.cell));
-            b[k] = static_cast<std::int64_t>(std::floor((bhi[k] - guard_.lo[k]) / guard_.cell));
+            a[k] = ::engine::detail::cell_floor((blo[k] - guard_.lo[k]) / guard_.cell);
+            b[k] = ::engine::detail::cell_floor((bhi[k] - guard_.lo[k]) / guard_.cell);
         }
         for (std::int64_t i = a[0]; i <= b[0]; ++i)
             for (std::int64_t j = a[1]; j <= b[1]; ++j)
@@ -1191,7 +1192,7 @@ void Mesher::setup_grid(std::uint32_t patch)
     {
         g.cell = c;
         for (int k = 0; k < 3; ++k)
-            g.dim[k] = static_cast<int>(std::floor((ext[k] + 2 * pad) / c)) + 1;
+            g.dim[k] = ::engine::detail::cell_floor_int((ext[k] + 2 * pad) / c) + 1;
         g.ghead.assign(static_cast<std::size_t>(g.dim[0]) * g.dim[1] * g.dim[2], invalid_id);
         g.thead.assign(g.ghead.size(), invalid_id);
         g.front_reach = g.tri_reach = -1.0;
@@ -3801,7 +3802,7 @@ void Mesher::guard_build()
         return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
                static_cast<std::uint64_t>(k & 0x1fffff);
     };
-    auto scoord = [&](double x, int k) { return static_cast<std::int64_t>(std::floor((x - lo[k]) / scell)); };
+    auto scoord = [&](double x, int k) { return ::engine::detail::cell_floor((x - lo[k]) / scell); };
     for (std::uint32_t i = 0; i < seeds.size(); ++i)
     {
         const Vec3& c = seeds[i].first;
@@ -3863,8 +3864,8 @@ void Mesher::guard_insert(std::uint32_t t)
     std::array<std::int64_t, 6> r;
     for (int k = 0; k < 3; ++k)
     {
-        r[k] = static_cast<std::int64_t>(std::floor((blo[k] - guard_.lo[k]) / guard_.cell));
-        r[k + 3] = static_cast<std::int64_t>(std::floor((bhi[k] - guard_.lo[k]) / guard_.cell));
+        r[k] = ::engine::detail::cell_floor((blo[k] - guard_.lo[k]) / guard_.cell);
+        r[k + 3] = ::engine::detail::cell_floor((bhi[k] - guard_.lo[k]) / guard_.cell);
     }
     if (guard_.range.size() <= t)
         guard_.range.resize(tris_.size() + tris_.size() / 2 + 16, {1, 1, 1, 0, 0, 0});
@@ -4266,7 +4267,7 @@ std::size_t Mesher::snap_pass(bool strict)
     auto key = [&](const Vec3& p, int dx, int dy, int dz)
     {
         const auto i = [&](double x, int d)
-        { return static_cast<std::uint64_t>((static_cast<std::int64_t>(std::floor(x / cell)) + d) & 0x1fffff); };
+        { return static_cast<std::uint64_t>((::engine::detail::cell_floor(x / cell) + d) & 0x1fffff); };
         return (i(p.x, dx) << 42) | (i(p.y, dy) << 21) | i(p.z, dz);
     };
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
@@ -4807,7 +4808,7 @@ std::size_t Mesher::insert_pass(bool strict)
     // cells of a hashed grid of cell h_max around them): a vertex farther than that from every
     // triangle is not inserted anyway.
     const double cell = std::max(size_.h_max, 1e-300);
-    auto ccoord = [&](double x) { return static_cast<std::int64_t>(std::floor(x / cell)); };
+    auto ccoord = [&](double x) { return ::engine::detail::cell_floor(x / cell); };
     auto ckey = [&](std::int64_t i, std::int64_t j, std::int64_t k)
     {
         return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
@@ -5220,12 +5221,12 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
         std::vector<Box> boxes(T.size());
         auto cells = [&](const Box& b, auto&& fn)
         {
-            const std::int64_t x0 = static_cast<std::int64_t>(std::floor(b.lo.x / cell)),
-                               x1 = static_cast<std::int64_t>(std::floor(b.hi.x / cell));
-            const std::int64_t y0 = static_cast<std::int64_t>(std::floor(b.lo.y / cell)),
-                               y1 = static_cast<std::int64_t>(std::floor(b.hi.y / cell));
-            const std::int64_t z0 = static_cast<std::int64_t>(std::floor(b.lo.z / cell)),
-                               z1 = static_cast<std::int64_t>(std::floor(b.hi.z / cell));
+            const std::int64_t x0 = ::engine::detail::cell_floor(b.lo.x / cell),
+                               x1 = ::engine::detail::cell_floor(b.hi.x / cell);
+            const std::int64_t y0 = ::engine::detail::cell_floor(b.lo.y / cell),
+                               y1 = ::engine::detail::cell_floor(b.hi.y / cell);
+            const std::int64_t z0 = ::engine::detail::cell_floor(b.lo.z / cell),
+                               z1 = ::engine::detail::cell_floor(b.hi.z / cell);
             if ((x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1) > 4096)
                 return false;
             for (std::int64_t x = x0; x <= x1; ++x)

@@ -14,6 +14,7 @@
 #include "engine/core/error.h"
 #include "intersect/arrangement.h"
 #include "detail/bvh.h"
+#include "core/detail/cell_index.h"
 
 namespace engine {
 namespace {
@@ -387,7 +388,7 @@ private:
         Vec3 a, b;
         std::uint32_t curve;
     };
-    int coord(double x) const { return static_cast<int>(std::floor(x / cell_)); }
+    int coord(double x) const { return ::engine::detail::cell_floor_int(x / cell_); }
     static std::uint64_t pack(int x, int y, int z)
     {
         const auto u = [](int v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1fffffu; };

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "engine/core/error.h"
+#include "core/detail/cell_index.h"
 
 namespace engine {
 
@@ -83,7 +84,7 @@ std::size_t narrow_patches(const IndexedSoup& s, const Features& features, doubl
     const double cell = std::max(reach, 1e-300);
     auto key = [&](const Vec3& p)
     {
-        const auto i = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / cell)) & 0x1fffff); };
+        const auto i = [&](double x) { return static_cast<std::uint64_t>(::engine::detail::cell_floor(x / cell) & 0x1fffff); };
         return (i(p.x) << 42) | (i(p.y) << 21) | i(p.z);
     };
     // Each edge goes into every cell it passes through (sampled at cell/2), so a query looks

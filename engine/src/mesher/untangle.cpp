@@ -11,6 +11,7 @@
 #include "intersect/arrangement.h"
 #include "detail/angles.h"
 #include "detail/bvh.h"
+#include "core/detail/cell_index.h"
 
 namespace engine::detail {
 
@@ -135,8 +136,8 @@ private:
         std::int64_t a[3], b[3];
         for (int k = 0; k < 3; ++k)
         {
-            a[k] = static_cast<std::int64_t>(std::floor((lo[k] - lo_[k]) / cell_));
-            b[k] = static_cast<std::int64_t>(std::floor((hi[k] - lo_[k]) / cell_));
+            a[k] = ::engine::detail::cell_floor((lo[k] - lo_[k]) / cell_);
+            b[k] = ::engine::detail::cell_floor((hi[k] - lo_[k]) / cell_);
         }
         for (std::int64_t i = a[0]; i <= b[0]; ++i)
             for (std::int64_t j = a[1]; j <= b[1]; ++j)

@@ -17,6 +17,7 @@
 #include "detail/surface_ops.h"
 #include "engine/core/predicates.h"
 #include "engine/core/edges.h"
+#include "core/detail/cell_index.h"
 
 namespace engine {
 
@@ -619,7 +620,7 @@ private:
     template <class F>
     bool cells(const Box3& b, long long limit, F f) const
     {
-        const auto lo = [&](double x) { return static_cast<long long>(std::floor(x / cell_)); };
+        const auto lo = [&](double x) { return ::engine::detail::cell_floor(x / cell_); };
         const long long x0 = lo(b.min.x), y0 = lo(b.min.y), z0 = lo(b.min.z);
         const long long x1 = lo(b.max.x), y1 = lo(b.max.y), z1 = lo(b.max.z);
         const long long nx = x1 - x0 + 1, ny = y1 - y0 + 1, nz = z1 - z0 + 1;

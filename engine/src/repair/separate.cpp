@@ -15,6 +15,7 @@
 #include "engine/core/error.h"
 #include "intersect/arrangement.h"
 #include "repair/detail/surface_ops.h"
+#include "core/detail/cell_index.h"
 
 namespace engine {
 
@@ -116,10 +117,7 @@ crossings_near(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std:
     // Clamped before the conversion: a cell index beyond ±2^40 (coordinates 1e34 over cells of
     // 1e-30 in a fuzzed file) would overflow long long, undefined behaviour (UBSan, session 15).
     // Clamped boxes still span more than the limit or share a cell: more candidates, none lost.
-    auto lo = [&](double x) {
-        const double q = std::floor(x / cell);
-        return static_cast<long long>(q > 0x1p40 ? 0x1p40 : q < -0x1p40 ? -0x1p40 : q == q ? q : 0.0);
-    };
+    auto lo = [&](double x) { return static_cast<long long>(::engine::detail::cell_floor(x / cell)); };
     // Calls f for every cell of the box (and a margin of one); false if it spans more than limit.
     auto cells = [&](const Box3& b, long long limit, auto&& f) {
         const long long x0 = lo(b.min.x) - 1, y0 = lo(b.min.y) - 1, z0 = lo(b.min.z) - 1;

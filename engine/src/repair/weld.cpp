@@ -11,6 +11,7 @@
 
 #include "engine/core/edges.h"
 #include "engine/core/memory.h"
+#include "core/detail/cell_index.h"
 
 namespace engine {
 
@@ -147,7 +148,7 @@ std::vector<std::uint32_t> cluster_within(const std::vector<Vec3>& points, doubl
     const double largest = std::max({extent.x, extent.y, extent.z});
     // Keep cell coordinates well inside 2^21 per axis so that three pack into one 64-bit key.
     const double cell = std::max({eps, 1e-12, largest / double(1u << 20)});
-    auto coord = [&](double v, double lo) { return static_cast<std::int64_t>(std::floor((v - lo) / cell)); };
+    auto coord = [&](double v, double lo) { return ::engine::detail::cell_floor((v - lo) / cell); };
     auto key_of = [](std::int64_t x, std::int64_t y, std::int64_t z) {
         return (static_cast<std::uint64_t>(x) << 42) | (static_cast<std::uint64_t>(y) << 21) |
                static_cast<std::uint64_t>(z);

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "engine/core/error.h"
+#include "core/detail/cell_index.h"
 
 namespace engine::detail {
 
@@ -279,12 +280,12 @@ FacetGrid::FacetGrid(const IndexedSoup& s, const std::vector<std::uint32_t>& fac
         const auto& t = s.triangles[f];
         Vec3 lo = glm::min(glm::min(s.positions[t[0]], s.positions[t[1]]), s.positions[t[2]]);
         Vec3 hi = glm::max(glm::max(s.positions[t[0]], s.positions[t[1]]), s.positions[t[2]]);
-        const auto x0 = static_cast<long long>(std::floor(lo.x / cell_));
-        const auto y0 = static_cast<long long>(std::floor(lo.y / cell_));
-        const auto z0 = static_cast<long long>(std::floor(lo.z / cell_));
-        const auto x1 = static_cast<long long>(std::floor(hi.x / cell_));
-        const auto y1 = static_cast<long long>(std::floor(hi.y / cell_));
-        const auto z1 = static_cast<long long>(std::floor(hi.z / cell_));
+        const auto x0 = ::engine::detail::cell_floor(lo.x / cell_);
+        const auto y0 = ::engine::detail::cell_floor(lo.y / cell_);
+        const auto z0 = ::engine::detail::cell_floor(lo.z / cell_);
+        const auto x1 = ::engine::detail::cell_floor(hi.x / cell_);
+        const auto y1 = ::engine::detail::cell_floor(hi.y / cell_);
+        const auto z1 = ::engine::detail::cell_floor(hi.z / cell_);
         if ((x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1) > 64) {
             big_.push_back(f);
             continue;
@@ -312,12 +313,12 @@ bool FacetGrid::near(const Vec3& p, double d) const
     for (const auto f : big_)
         if (test(f))
             return true;
-    const auto x0 = static_cast<long long>(std::floor((p.x - d) / cell_));
-    const auto y0 = static_cast<long long>(std::floor((p.y - d) / cell_));
-    const auto z0 = static_cast<long long>(std::floor((p.z - d) / cell_));
-    const auto x1 = static_cast<long long>(std::floor((p.x + d) / cell_));
-    const auto y1 = static_cast<long long>(std::floor((p.y + d) / cell_));
-    const auto z1 = static_cast<long long>(std::floor((p.z + d) / cell_));
+    const auto x0 = ::engine::detail::cell_floor((p.x - d) / cell_);
+    const auto y0 = ::engine::detail::cell_floor((p.y - d) / cell_);
+    const auto z0 = ::engine::detail::cell_floor((p.z - d) / cell_);
+    const auto x1 = ::engine::detail::cell_floor((p.x + d) / cell_);
+    const auto y1 = ::engine::detail::cell_floor((p.y + d) / cell_);
+    const auto z1 = ::engine::detail::cell_floor((p.z + d) / cell_);
     for (auto x = x0; x <= x1; ++x)
         for (auto y = y0; y <= y1; ++y)
             for (auto z = z0; z <= z1; ++z) {

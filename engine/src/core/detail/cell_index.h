@@ -1,0 +1,33 @@
+#pragma once
+// Grid cell indices from coordinates, without undefined behaviour.
+//
+// floor(x / cell) converted to an integer overflows (undefined behaviour, UBSan) when the
+// quotient is beyond the integer's range: coordinates of 1e34 over cells of 1e-30 in a fuzzed
+// file (session 15), or NaN. These clamp the floored quotient first: to ±2^40 for 64-bit
+// indices (far beyond any grid a stage builds, which the span check and the triangle cap
+// bound; the 21-bit hash keys wrap below it anyway) and to the int range for int indices.
+// For every quotient the conversion was defined for, the result is the same as before.
+#include <climits>
+#include <cmath>
+#include <cstdint>
+
+namespace engine::detail {
+
+//! floor(q) as a 64-bit index, clamped to ±2^40; NaN gives 0.
+inline std::int64_t cell_floor(double q)
+{
+    const double f = std::floor(q);
+    return static_cast<std::int64_t>(f > 0x1p40 ? 0x1p40 : f < -0x1p40 ? -0x1p40 : f == f ? f : 0.0);
+}
+
+//! floor(q) as an int index, clamped to the int range; NaN gives 0.
+inline int cell_floor_int(double q)
+{
+    const double f = std::floor(q);
+    return static_cast<int>(f > static_cast<double>(INT_MAX)   ? static_cast<double>(INT_MAX)
+                            : f < static_cast<double>(INT_MIN) ? static_cast<double>(INT_MIN)
+                            : f == f                           ? f
+                                                               : 0.0);
+}
+
+} // namespace engine::detail
