@@ -129,7 +129,7 @@ int run_inspect(const CommonOptions& o)
 }
 
 int run_repair_command(const CommonOptions& o, const std::string& out_path, const std::string& until,
-                       const std::string& report_path, bool force)
+                       const std::string& report_path, bool force, double max_pairs_per_facet)
 {
     // The output format decides how the union's new points are stored: STL holds float32, so
     // they are rounded (and re-checked) in the stage; the other writers keep every double.
@@ -141,6 +141,7 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
     const bool float_output = format == engine::WriteFormat::StlBinary || format == engine::WriteFormat::StlAscii;
     ro.intersections.round_to_float = float_output;
     ro.intersections.round_inputs_to_float = float_output;
+    ro.intersections.max_pairs_per_facet = max_pairs_per_facet;
     engine::RepairRun run = engine::run_repair(raw, ro);
     // What the file will hold, as a checker reads it: float32 for binary STL (the ASCII writer
     // prints every double), vertices joined by position, and the self-intersecting pairs (exit 0
@@ -159,6 +160,12 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
                 "facets, %zu self-intersecting pairs\n",
                 float32_file ? ", float32" : "", d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges,
                 d.degenerate_facets, d.self_intersecting_pairs);
+    // A stage that gave up (the union's child died, or its work bound refused a scrambled
+    // soup) passed the surface through: say why, not only what is left.
+    for (const auto& r : run.reports)
+        if (r.count("failed") > 0)
+            for (const auto& w : r.warnings)
+                std::printf("  warning: %s\n", w.c_str());
     if (!report_path.empty()) {
         nlohmann::json j;
         j["file"] = o.model;
@@ -305,6 +312,12 @@ int main(int argc, char** argv)
     repair->add_option("--until", until, "last stage to run: " + stage_list);
     repair->add_option("--report", report_path, "write the repair report as JSON");
     repair->add_flag("--force", force, "allow the output to overwrite the input");
+    double max_pairs_per_facet = engine::IntersectionOptions{}.max_pairs_per_facet;
+    repair->add_option("--max-pairs-per-facet", max_pairs_per_facet,
+                       "pass the surface through un-united when its facets meet in more pairs per facet than this "
+                       "(a scrambled soup; 0 = no bound)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
 
     MeshCommandOptions mesh_options;
     auto* mesh = app.add_subcommand("mesh", "repair, then mesh the surface with the advancing-front mesher");
@@ -344,7 +357,7 @@ int main(int argc, char** argv)
         if (*inspect)
             return run_inspect(common);
         if (*repair)
-            return run_repair_command(common, out_path, until, report_path, force);
+            return run_repair_command(common, out_path, until, report_path, force, max_pairs_per_facet);
         if (*mesh)
             return run_mesh_command(common, mesh_options);
     } catch (const engine::Error& e) {

@@ -412,7 +412,10 @@ RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Prog
     });
     step("intersections", [&](const IndexedSoup& s) {
         IntersectionResult r = remove_intersections_isolated(s, options.intersections, progress);
-        separate_into(r.surface, r.report);
+        // A union that failed or was refused by its work bound passed its input through: the
+        // separation is for the union's touching solids, and the report says "unchanged".
+        if (r.report.count("failed") == 0)
+            separate_into(r.surface, r.report);
         return r;
     });
     return run;

@@ -117,6 +117,50 @@ assert j["result"]["boundary_edges"] == 0 and j["result"]["nonmanifold_edges"] =
 PY
   expect 2 "$CLI" mesh "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/m.stl" --size -1
   ;;
+union_bound)
+  # session 16: a closed sphere whose vertex positions were shuffled (as a mutated PLY index list
+  # gives: long facets each crossing hundreds of others) is passed through by the union's work
+  # bound in seconds, with the figures, and exits 1; before, its union ran for minutes
+  python3 - "$T/scrambled.off" <<'PY'
+import math, sys
+t = (1 + 5 ** 0.5) / 2
+P = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
+     (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+F = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+     (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
+     (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+for _ in range(3):
+    mid, G = {}, []
+    def m(a, b):
+        k = (min(a, b), max(a, b))
+        if k not in mid:
+            mid[k] = len(P)
+            P.append(tuple((P[a][i] + P[b][i]) / 2 for i in range(3)))
+        return mid[k]
+    for a, b, c in F:
+        ab, bc, ca = m(a, b), m(b, c), m(c, a)
+        G += [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)]
+    F = G
+P = [tuple(20 * x / math.sqrt(sum(y * y for y in p)) for x in p) for p in P]
+x = 0x2545f4914f6cdd1d
+for i in range(len(P) - 1, 0, -1):
+    x = (x * 6364136223846793005 + 1442695040888963407) % 2 ** 64
+    j = (x >> 33) % (i + 1)
+    P[i], P[j] = P[j], P[i]
+with open(sys.argv[1], "w") as f:
+    f.write("OFF\n%d %d 0\n" % (len(P), len(F)))
+    f.writelines("%r %r %r\n" % p for p in P)
+    f.writelines("3 %d %d %d\n" % t for t in F)
+PY
+  start=$(date +%s)
+  expect 1 timeout 60 "$CLI" repair "$T/scrambled.off" -o "$T/s.stl" --report "$T/s.json"
+  grep -q "intersections: .* per facet.*the union was not attempted; the surface is passed through unchanged" "$T/out" \
+    || fail "scrambled: no bound message in $(cat "$T/out")"
+  python3 -c "import json; s=[s for s in json.load(open('$T/s.json'))['stages'] if s['stage']=='intersections'][0]['counts']; assert s['pair_bound_exceeded'] == 1 and s['pairs_per_facet'] > 12 and s['failed'] == 1, s" \
+    || fail "scrambled: report"
+  echo "scrambled sphere: $(( $(date +%s) - start )) s"
+  expect 2 "$CLI" repair "$T/scrambled.off" -o "$T/s.stl" --max-pairs-per-facet -1
+  ;;
 corpus)
   # inspect on every corpus file: never a signal, never a hang; 0/1 unless the file is broken on purpose
   n=0

@@ -59,3 +59,9 @@ add_executable(intersect_slivers_tests slivers_session13_test.cpp)
 target_include_directories(intersect_slivers_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
 target_link_libraries(intersect_slivers_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 catch_discover_tests(intersect_slivers_tests)
+
+# Session 16: the union's work bound (a scrambled soup passed through in seconds, the corpus'
+# densest assembly still united).
+add_executable(intersect_bound_tests bound_session16_test.cpp)
+target_link_libraries(intersect_bound_tests PRIVATE test_support surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(intersect_bound_tests)

@@ -66,6 +66,15 @@ void unite(std::vector<std::uint32_t>& parent, std::uint32_t a, std::uint32_t b)
         parent[std::max(a, b)] = std::min(a, b);
 }
 
+// Session 16: thrown by Union::intersect_pairs() when the pairs that meet exceed the work bound
+// (IntersectionOptions::max_pairs_per_facet), before any exact construction; arrangement_union()
+// returns its input unchanged with these figures.
+struct PairBoundExceeded
+{
+    std::size_t box_pairs = 0, pairs = 0, facets = 0, most = 0;
+    std::vector<std::uint32_t> meeting; // facets of the Union's input that meet another
+};
+
 struct Constraints
 {
     std::vector<EP> points;                               // isolated points
@@ -543,6 +552,7 @@ void Union::intersect_pairs()
         return EK::Triangle_3(points_[tri_[f][0]], points_[tri_[f][1]], points_[tri_[f][2]]);
     };
     std::size_t done = 0;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> hits; // pairs that meet: exact constructions next
     for (const auto& [f, g] : pairs) {
         if ((++done & 4095u) == 0) {
             progress_.advance(4096);
@@ -585,8 +595,32 @@ void Union::intersect_pairs()
             if (!CGAL::do_intersect(tf, tg))
                 continue;
         }
-        add_result(f, g, et(f), et(g));
+        hits.emplace_back(f, g);
     }
+    pairs = {};
+    // Session 16: facets of an assembly meet along curves (corpus: at most 5 pairs per facet);
+    // a scrambled soup's long facets cross hundreds of others each, and cutting them costs
+    // minutes to hours (the constraint segments on a facet cross each other). Only the cheap
+    // tests have run so far.
+    const auto facets = static_cast<std::size_t>(std::count(active_.begin(), active_.end(), char{1}));
+    if (options_.max_pairs_per_facet > 0.0 &&
+        static_cast<double>(hits.size()) > options_.max_pairs_per_facet * static_cast<double>(facets)) {
+        PairBoundExceeded b{static_cast<std::size_t>(report().count("box_pairs")), hits.size(), facets, 0, {}};
+        std::vector<std::uint32_t> k(T.size(), 0);
+        for (const auto& [f, g] : hits) {
+            ++k[f];
+            ++k[g];
+        }
+        for (std::uint32_t f = 0; f < T.size(); ++f)
+            if (k[f] > 0) {
+                b.meeting.push_back(f);
+                b.most = std::max<std::size_t>(b.most, k[f]);
+            }
+        throw b;
+    }
+    report().set_count("pairs_per_facet", facets > 0 ? static_cast<double>(hits.size()) / static_cast<double>(facets) : 0.0);
+    for (const auto& [f, g] : hits)
+        add_result(f, g, et(f), et(g));
     report().set_count("intersecting_facet_pairs", static_cast<double>(facet_pairs_));
     report().set_count("intersecting_pairs", static_cast<double>(group_pairs_.size()));
 }
@@ -620,7 +654,8 @@ void Union::triangulate()
     progress_.begin_phase("intersections: triangulate", T.size());
     std::size_t facets_cut = 0;
     for (std::uint32_t f = 0; f < T.size(); ++f) {
-        if ((f & 1023u) == 0)
+        // Every cut facet: one with hundreds of crossing constraints takes seconds on its own.
+        if ((f & 1023u) == 0 || cut_[f])
             progress_.throw_if_stopped();
         if (!active_[f])
             continue;
@@ -2147,6 +2182,48 @@ IntersectionResult compose_passes(IntersectionResult first, IntersectionResult s
     return r;
 }
 
+// The input unchanged when the work bound is exceeded, reported as run_repair reports a union
+// child that died (failed, a warning ending "passed through unchanged"), with the figures.
+// \p origin maps the Union's facets to the input's when the layer closing changed the soup.
+IntersectionResult pair_bound_exceeded(const IndexedSoup& input, const IntersectionOptions& options,
+                                       const PairBoundExceeded& b, const std::vector<std::uint32_t>* origin)
+{
+    IntersectionResult r;
+    r.surface = input;
+    r.all_fixed = false;
+    r.input_facet.resize(input.facet_count());
+    std::iota(r.input_facet.begin(), r.input_facet.end(), 0u);
+    auto& rep = r.report;
+    rep.stage = "intersections";
+    const double per_facet = static_cast<double>(b.pairs) / static_cast<double>(std::max<std::size_t>(b.facets, 1));
+    rep.set_count("input_facets", static_cast<double>(input.facet_count()));
+    rep.set_count("failed", 1);
+    rep.set_count("pair_bound_exceeded", 1);
+    rep.set_count("box_pairs", static_cast<double>(b.box_pairs));
+    rep.set_count("meeting_pairs", static_cast<double>(b.pairs));
+    rep.set_count("arrangement_facets", static_cast<double>(b.facets));
+    rep.set_count("pairs_per_facet", per_facet);
+    rep.set_count("most_pairs_of_a_facet", static_cast<double>(b.most));
+    rep.set_count("max_pairs_per_facet", options.max_pairs_per_facet);
+    rep.set_count("output_facets", static_cast<double>(input.facet_count()));
+    rep.set_count("all_fixed", 0);
+    ElementSet es{"unresolved_facet", ElementType::Facet, "facets that meet another (the union was not attempted)", {}, {}};
+    for (const auto f : b.meeting)
+        es.ids.push_back(origin ? (*origin)[f] : f);
+    std::sort(es.ids.begin(), es.ids.end());
+    es.ids.erase(std::unique(es.ids.begin(), es.ids.end()), es.ids.end());
+    rep.flagged.push_back(std::move(es));
+    char figures[320];
+    std::snprintf(figures, sizeof figures,
+                  "%zu facets meet in %zu pairs, %.1f per facet, up to %zu on one facet (bound: max_pairs_per_facet "
+                  "%g; the facets of solids meet along curves, a few pairs per facet)",
+                  b.facets, b.pairs, per_facet, b.most, options.max_pairs_per_facet);
+    rep.warnings.push_back(std::string("intersections: ") + figures +
+                           ": a scrambled soup, not solids to unite; the union was not attempted; the surface is "
+                           "passed through unchanged");
+    return r;
+}
+
 } // namespace
 
 IntersectionResult arrangement_union(const IndexedSoup& input, const IntersectionOptions& options, Progress& progress)
@@ -2160,11 +2237,19 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
         layers = close_layers(input, options.remove_internal_walls);
         layer_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
-    {
+    try {
         Union u(layers.changed ? layers.soup : input, options, progress);
         r = u.run();
         t_release = std::chrono::steady_clock::now();
+    } catch (const PairBoundExceeded& b) {
+        r = pair_bound_exceeded(input, options, b, layers.changed ? &layers.origin : nullptr);
+        r.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_release).count();
+        return r;
     }
+    // The work bound is the first pass's: the second cap orientation has the same pairs, and a
+    // re-union of the rounded surface only cuts what the first pass left.
+    IntersectionOptions later = options;
+    later.max_pairs_per_facet = 0.0;
     if (layers.caps > 0) {
         // A cap balances its rim either way once the patches around it are re-oriented to it
         // (thingi10k/49220: both give a closed union). The right one lies opposite the face the
@@ -2182,7 +2267,7 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
             std::swap(turned.triangles[f][1], turned.triangles[f][2]);
         IntersectionResult other;
         {
-            Union u(turned, options, progress);
+            Union u(turned, later, progress);
             other = u.run();
             t_release = std::chrono::steady_clock::now();
         }
@@ -2248,7 +2333,7 @@ IntersectionResult arrangement_union(const IndexedSoup& input, const Intersectio
             bad = defects(r.surface);
         IntersectionResult again;
         {
-            Union u(r.surface, options, progress);
+            Union u(r.surface, later, progress);
             again = u.run();
         }
         const std::size_t bad_again = defects(again.surface);

@@ -82,6 +82,21 @@ struct IntersectionOptions
     //! coordinates as returned (facets with a new vertex are always checked: only they can be
     //! wrong); what is found is flagged "unresolved_facet".
     bool verify_output = false;
+    //! Session 16, a bound on the exact arrangement's work, checked after the broad phase and the
+    //! filtered pair tests and before any exact construction (under a second on 3 000 facets).
+    //! Facets of a real assembly meet along curves: the corpus' densest model has 5.0 meeting
+    //! pairs per facet of the arrangement, most well under 2. A soup whose vertex indices were
+    //! scrambled (long random facets, each crossing hundreds of others) has 30 to 120, and its
+    //! union runs for minutes to hours: the constraint segments on a cut facet cross each other
+    //! (80 such facets at 11.5 pairs per facet already take 6 s, 320 at 46 take 165 s). Where the
+    //! meeting pairs exceed max_pairs_per_facet per facet, the union is not attempted: the stage
+    //! returns its input unchanged, all_fixed false, counts failed and pair_bound_exceeded (1),
+    //! meeting_pairs, arrangement_facets, pairs_per_facet, most_pairs_of_a_facet,
+    //! max_pairs_per_facet, a warning with the figures, and flags the facets that meet others as
+    //! "unresolved_facet". The bound applies to the first union pass only (not to the second cap
+    //! orientation nor to the re-unions of the rounded surface), not to use_cgal_autorefine.
+    //! 0 = no bound (docs/intersections.md, session 16).
+    double max_pairs_per_facet = 12.0;
     //! Use CGAL 5.5's experimental autorefinement (the stage before the arrangement) instead of
     //! the exact arrangement; it is also the fallback if the arrangement throws.
     bool use_cgal_autorefine = false;
@@ -109,7 +124,8 @@ struct IntersectionResult
     //! rounded_to_float, rounded_to_other_float, kept_double, seconds_intersect/rounding,
     //! step6_slivers_before/after, step6_collapses, step6_flips, step6_reverted,
     //! rounding_reunions (second union passes of the rounded surface that were kept),
-    //! open_shell_crossing_pairs;
+    //! open_shell_crossing_pairs, pairs_per_facet (facet pairs that meet, by the filtered tests,
+    //! per facet of the arrangement: what max_pairs_per_facet bounds);
     //! arrangement_failed when it threw and the CGAL method ran instead.
     StageReport report;
     //! Input facet id per output facet (same as surface.source_facet, before source_of()).
