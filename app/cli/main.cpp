@@ -188,6 +188,7 @@ struct MeshCommandOptions
     double h_min = 0.0, h_max = 0.0, gradation = 0.3, narrow_h_min = 0.0;
     int crossing_retries = engine::MeshOptions{}.crossing_retries;
     double max_triangles = engine::MeshOptions{}.max_triangles;
+    double max_pairs_per_facet = engine::IntersectionOptions{}.max_pairs_per_facet;
     bool uniform = false, no_repair = false, force = false, hausdorff = false;
     bool no_remesh_fallback = false;
 };
@@ -200,9 +201,17 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     ro.weld = {.tolerance = o.tolerance, .relative = o.relative};
     // The mesher samples the union's surface: keep its new points exact in double.
     ro.intersections.round_to_float = false;
+    ro.intersections.max_pairs_per_facet = m.max_pairs_per_facet;
     if (m.no_repair)
         ro.until = engine::repair_stage_names().front();
     engine::RepairRun run = engine::run_repair(raw, ro);
+    // A soup the union's work bound refused (scrambled facets, each crossing hundreds of
+    // others) is no surface to mesh: the fronts would run over each other for minutes.
+    for (const auto& r : run.reports)
+        if (r.count("pair_bound_exceeded") > 0)
+            throw engine::InvalidInput((r.warnings.empty() ? std::string("intersections: work bound exceeded")
+                                                            : r.warnings.front()) +
+                                       "; not meshed (--max-pairs-per-facet raises or, with 0, removes the bound)");
     const engine::Diagnosis before = engine::diagnose(run.surface);
 
     engine::MeshOptions mo;
@@ -339,6 +348,11 @@ int main(int argc, char** argv)
     mesh->add_option("--max-triangles", mesh_options.max_triangles,
                      "refuse sizes that ask for more triangles than this (default 2e7; 0 = no limit)")
         ->check(CLI::NonNegativeNumber);
+    mesh->add_option("--max-pairs-per-facet", mesh_options.max_pairs_per_facet,
+                     "repair: pass the surface through un-united when its facets meet in more pairs per facet than "
+                     "this (a scrambled soup; 0 = no bound)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     mesh->add_flag("--no-remesh-fallback", mesh_options.no_remesh_fallback,
                    "keep the advancing front's mesh even where triangles still cross (no local remeshing)");
     mesh->add_flag("--no-repair", mesh_options.no_repair, "mesh the surface as read and welded");

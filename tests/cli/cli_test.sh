@@ -160,6 +160,12 @@ PY
     || fail "scrambled: report"
   echo "scrambled sphere: $(( $(date +%s) - start )) s"
   expect 2 "$CLI" repair "$T/scrambled.off" -o "$T/s.stl" --max-pairs-per-facet -1
+  # mesh: the refused soup is not meshed (before, the fronts ran on it past 300 s); exit 2 with
+  # the figures, nothing written
+  rm -f "$T/m.stl"
+  expect 2 timeout 60 "$CLI" mesh "$T/scrambled.off" -o "$T/m.stl" --size 2
+  grep -q "scrambled.off: intersections: .* per facet.*not meshed" "$T/err" || fail "scrambled mesh: message $(cat "$T/err")"
+  [ ! -e "$T/m.stl" ] || fail "scrambled mesh: an output was written"
   ;;
 corpus)
   # inspect on every corpus file: never a signal, never a hang; 0/1 unless the file is broken on purpose
