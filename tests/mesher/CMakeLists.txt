@@ -73,3 +73,8 @@ add_executable(mesher_session15_tests session15_test.cpp)
 target_link_libraries(mesher_session15_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session15_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session15_tests PROPERTIES TIMEOUT 300)
+
+add_executable(mesher_session16_tests session16_test.cpp)
+target_link_libraries(mesher_session16_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session16_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session16_tests PROPERTIES TIMEOUT 300)

@@ -432,7 +432,7 @@ private:
     std::uint64_t made_ = 0, next_publish_ = 4096;
     std::size_t snapped_ = 0;
     std::size_t recoveries_ = 0, fallback_loops_ = 0, swaps_ = 0, smoothed_ = 0, recovery_stopped_ = 0, splits_ = 0,
-                recovery_rolled_back_ = 0, recovery_unchanged_ = 0;
+                recovery_rolled_back_ = 0, recovery_unchanged_ = 0, curve_edges_not_followed_ = 0;
     std::size_t budget_exhausted_ = 0;
     ElementSet budget_{"front_budget_exhausted", ElementType::Edge,
                        "front edges left when a patch ran out of its step or ear-clipping budget", {}, {}};
@@ -2370,9 +2370,42 @@ void Mesher::fallback_fill()
                 // with no front edge to say so (a needle 8192 long at h = 2: 11 679 such loops,
                 // the mesh closed below z = 505, Hausdorff 94 %). It stays, and is reported as
                 // front that could not be closed.
+                //
+                // Session 16: unless nothing else of the front touches either end. Then the
+                // triangles on both sides were made around the curve edge without it (its nodes
+                // inside their fans or swept over): no hole, the curve is just not followed there
+                // (propellerTip at diagonal/40: four such loops, each reported as a hole in a
+                // closed, clean mesh, exit 1). It is dropped and counted, as before session 15.
                 const std::uint32_t x = front_find(loop[0], loop[1]), y = front_find(loop[1], loop[0]);
                 if (x != invalid_id && y != invalid_id && !edge_used(loop[0], loop[1]))
+                {
+                    const auto alive_out = [&](std::uint32_t v)
+                    {
+                        std::size_t n = 0;
+                        if (const auto it = out.find(v); it != out.end())
+                            for (const std::uint32_t c : it->second)
+                                n += fe_[c].alive ? 1 : 0;
+                        return n;
+                    };
+                    // The map is this round's: edges the round's clips made are not in it, so a
+                    // candidate is confirmed on the whole front (counted against the budget).
+                    bool alone = alive_out(loop[0]) == 1 && alive_out(loop[1]) == 1;
+                    if (alone)
+                    {
+                        work += static_cast<double>(fe_.size());
+                        for (std::uint32_t o = 0; o < fe_.size() && alone; ++o)
+                            if (fe_[o].alive && o != x && o != y &&
+                                (fe_[o].a == loop[0] || fe_[o].b == loop[0] || fe_[o].a == loop[1] || fe_[o].b == loop[1]))
+                                alone = false;
+                    }
+                    if (!alone)
+                        continue;
+                    ++curve_edges_not_followed_;
+                    front_remove(x);
+                    front_remove(y);
+                    progress = true;
                     continue;
+                }
                 if (x != invalid_id && y != invalid_id)
                 {
                     front_remove(x);
@@ -5049,6 +5082,7 @@ void Mesher::finish(MeshResult& out)
     report_.set_count("recoveries", static_cast<double>(recoveries_));
     report_.set_count("recovery_stopped_patches", static_cast<double>(recovery_stopped_));
     report_.set_count("recovery_unchanged_patches", static_cast<double>(recovery_unchanged_));
+    report_.set_count("curve_edges_not_followed", static_cast<double>(curve_edges_not_followed_));
     report_.set_count("recovery_rolled_back_patches", static_cast<double>(recovery_rolled_back_));
     report_.set_count("fallback_loops", static_cast<double>(fallback_loops_));
     report_.set_count("swaps", static_cast<double>(swaps_));
