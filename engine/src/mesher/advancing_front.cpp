@@ -2384,7 +2384,7 @@ void Mesher::fallback_fill()
                         std::size_t n = 0;
                         if (const auto it = out.find(v); it != out.end())
                             for (const std::uint32_t c : it->second)
-                                n += fe_[c].alive ? 1 : 0;
+                                n += fe_[c].alive && fe_[c].a == v ? 1 : 0; // slots are reused
                         return n;
                     };
                     // The map is this round's: edges the round's clips made are not in it, so a
