@@ -82,12 +82,12 @@ PY
   [ ! -e "$T/tiny.stl" ] || fail "tiny size: an output was written"
   ;;
 fuzz)
-  # mutated seeds of every format through inspect and repair: exit 0/1/2, never a signal, a
-  # sanitizer report, a hang (120 s) or a changed input (scripts/fuzz_inputs.py). Without --mesh:
-  # seed 15's mutated cube with a vertex at z = 8192 meshed at h = 0.2 still runs > 600 s
-  # (docs/mesher.md, session 15 (spike15)). Seed 7 holds two misread binary STLs (records at
-  # 1e38) whose repair ran > 5 min before the span check.
-  python3 "$SRC/scripts/fuzz_inputs.py" "$CLI" "$T/fuzz" --models "$MODELS" --n 240 --seed 7 --timeout 120 \
+  # mutated seeds of every format through inspect and repair, and the mutated unit cubes through
+  # mesh at h = 0.2: exit 0/1/2, never a signal, a sanitizer report, a hang (120 s) or a changed
+  # input (scripts/fuzz_inputs.py). Seed 7 holds two misread binary STLs (records at 1e38) whose
+  # repair ran > 5 min before the span check. Seed 15's mutated cube with a vertex at z = 8192
+  # still runs > 600 s at h = 0.2 in the remesh fallback (docs/mesher.md, session 16): not here.
+  python3 "$SRC/scripts/fuzz_inputs.py" "$CLI" "$T/fuzz" --models "$MODELS" --n 240 --seed 7 --timeout 120 --mesh \
     || fail "fuzz findings: $(ls "$T/fuzz")"
   ;;
 no_overwrite)
