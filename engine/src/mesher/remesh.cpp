@@ -1322,6 +1322,12 @@ std::size_t Remesher::split_pass()
 {
     std::size_t total = 0, hub_refusals = split_hub_refusals_;
     std::vector<std::uint64_t> edges;
+    // The split rule, shared by the triangle cap's count and the sweep (an edge key a << 32 | b).
+    const auto too_long = [&](std::uint64_t k)
+    {
+        const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
+        return glm::length(P_[a] - P_[b]) > opt_.split_ratio * target(a, b);
+    };
     for (int sweep = 0; sweep < 40; ++sweep)
     {
         progress_.throw_if_stopped();
@@ -1341,10 +1347,7 @@ std::size_t Remesher::split_pass()
         {
             std::size_t to_split = 0;
             for (const std::uint64_t k : edges)
-            {
-                const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
-                to_split += glm::length(P_[a] - P_[b]) > opt_.split_ratio * target(a, b) ? 1 : 0;
-            }
+                to_split += too_long(k) ? 1 : 0;
             if (T_.size() + 2 * to_split > triangle_cap_)
             {
                 triangle_cap_hit_ = true;
@@ -1353,11 +1356,8 @@ std::size_t Remesher::split_pass()
         }
         std::size_t n = 0;
         for (const std::uint64_t k : edges)
-        {
-            const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k & 0xffffffffu);
-            if (glm::length(P_[a] - P_[b]) > opt_.split_ratio * target(a, b) && split(a, b))
+            if (too_long(k) && split(static_cast<std::uint32_t>(k >> 32), static_cast<std::uint32_t>(k & 0xffffffffu)))
                 ++n;
-        }
         total += n;
         if (split_hub_refusals_ > hub_refusals)
         {
