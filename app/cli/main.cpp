@@ -207,11 +207,8 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     engine::RepairRun run = engine::run_repair(raw, ro);
     // A soup the union's work bound refused (scrambled facets, each crossing hundreds of
     // others) is no surface to mesh: the fronts would run over each other for minutes.
-    for (const auto& r : run.reports)
-        if (r.count("pair_bound_exceeded") > 0)
-            throw engine::InvalidInput((r.warnings.empty() ? std::string("intersections: work bound exceeded")
-                                                            : r.warnings.front()) +
-                                       "; not meshed (--max-pairs-per-facet raises or, with 0, removes the bound)");
+    if (const std::string refusal = engine::mesh_refusal(run.reports); !refusal.empty())
+        throw engine::InvalidInput(refusal + " (--max-pairs-per-facet raises or, with 0, removes the bound)");
     const engine::Diagnosis before = engine::diagnose(run.surface);
 
     engine::MeshOptions mo;

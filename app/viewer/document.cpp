@@ -57,6 +57,7 @@ std::shared_ptr<Model> model_like(const Model& base)
     model->warnings = base.warnings;
     model->weld_report = base.weld_report;
     model->load_seconds = base.load_seconds;
+    model->mesh_refusal = base.mesh_refusal;
     return model;
 }
 

@@ -43,6 +43,10 @@ struct Model
     //! The detected (and maybe hand-edited) features of surface, once the features step ran;
     //! the mesher then uses them. Dropped by edits of the surface (derive_model()).
     std::shared_ptr<const engine::Features> features;
+    //! Why the mesher must not run on surface (engine::mesh_refusal(): the union's work bound
+    //! passed a scrambled soup through), or empty. Set by a stage run that ran the union, kept
+    //! by the steps after it (edits, features, diagnosis) until a stage run repeats the union.
+    std::string mesh_refusal;
     //! True when the diagnosis was updated from the previous model's (derive_edited_model()).
     bool rediagnosed = false;
 

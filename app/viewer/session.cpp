@@ -358,6 +358,8 @@ std::string Session::mesh(const MesherSettings& settings)
         return "no model loaded";
     if (model()->surface.facet_count() == 0)
         return "mesh: the surface has no facet";
+    if (!model()->mesh_refusal.empty())
+        return "mesh: " + model()->mesh_refusal;
     if (!(settings.size >= 0.0) || !(settings.feature_angle > 0.0 && settings.feature_angle < 180.0) ||
         !(settings.chord_tolerance >= 0.0) || !(settings.gradation > 0.0))
         return "mesh: size >= 0, 0 < angle < 180, curvature >= 0 and gradation > 0 are needed";
@@ -513,6 +515,9 @@ std::string Session::run_stage(const std::string& name)
                 options.intersections.round_inputs_to_float = true;
                 engine::RepairRun run = engine::run_repair(to_raw(*base), options, progress);
                 model = derive_model(*base, std::move(run.surface), label, progress);
+                if (std::any_of(run.reports.begin(), run.reports.end(),
+                                [](const engine::StageReport& r) { return r.stage == "intersections"; }))
+                    model->mesh_refusal = engine::mesh_refusal(run.reports);
                 model->stage_reports = std::move(run.reports);
                 if (name.empty())
                     model->stage_reports.push_back(model->diagnosis.report);

@@ -289,6 +289,15 @@ IntersectionResult remove_intersections_isolated(const IndexedSoup& input, const
 
 } // namespace
 
+std::string mesh_refusal(const std::vector<StageReport>& reports)
+{
+    for (const StageReport& r : reports)
+        if (r.count("pair_bound_exceeded") > 0)
+            return (r.warnings.empty() ? std::string("intersections: work bound exceeded") : r.warnings.front()) +
+                   "; not meshed";
+    return {};
+}
+
 RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options, Progress& progress)
 {
     const auto& names = repair_stage_names();

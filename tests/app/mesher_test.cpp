@@ -95,6 +95,43 @@ TEST_CASE("Session::mesh: bad settings are refused before anything starts", "[ap
     CHECK_FALSE(session.busy());
 }
 
+TEST_CASE("Session::mesh: a soup the union's work bound passed through is refused, as by the CLI", "[app][mesher]")
+{
+    // Session 17: `surfmend-cli mesh` refused such a soup since session 16, but the viewer
+    // launched the mesher on it, whose fronts then ran over each other for minutes.
+    app::Model base;
+    base.path = "scrambled.ply";
+    app::Session session;
+    session.loaded(app::derive_model(base, fixtures::scrambled(fixtures::icosphere(3)), "load", engine::no_progress()));
+    app::MesherSettings settings;
+    settings.size = 4.0;
+    REQUIRE(session.run_stage("").empty());
+    REQUIRE(session.wait().empty());
+    const app::Model* m = session.model();
+    REQUIRE(m);
+    CAPTURE(m->mesh_refusal);
+    CHECK(m->mesh_refusal.find("not meshed") != std::string::npos);
+    CHECK(m->mesh_refusal.find("per facet") != std::string::npos);
+    // Kept by a step that does not run the union (features), refused before any job starts.
+    REQUIRE(session.detect_features(35.0).empty());
+    REQUIRE(session.wait().empty());
+    REQUIRE(session.model()->features);
+    CHECK(session.model()->mesh_refusal == m->mesh_refusal);
+    const std::string error = session.mesh(settings);
+    CHECK(error.find("not meshed") != std::string::npos);
+    CHECK_FALSE(session.busy());
+    CHECK_FALSE(session.model()->mesh);
+    // The sphere itself, through the same stages, is meshed.
+    app::Session clean;
+    clean.loaded(app::derive_model(base, fixtures::icosphere(3), "load", engine::no_progress()));
+    REQUIRE(clean.run_stage("").empty());
+    REQUIRE(clean.wait().empty());
+    CHECK(clean.model()->mesh_refusal.empty());
+    REQUIRE(clean.mesh(settings).empty());
+    REQUIRE(clean.wait().empty());
+    CHECK(clean.model()->mesh);
+}
+
 TEST_CASE("add_model_draw_data: per-corner colour-map values and the feature line set", "[app][mesher]")
 {
     app::Model model;

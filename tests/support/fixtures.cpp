@@ -1,5 +1,6 @@
 #include "fixtures.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -137,6 +139,49 @@ double stage_count(const engine::RepairRun& run, const std::string& stage, const
         if (r.stage == stage)
             return r.count(key);
     return -1.0;
+}
+
+engine::IndexedSoup icosphere(int levels)
+{
+    engine::IndexedSoup s;
+    const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+    s.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    s.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                   {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                   {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+    for (int l = 0; l < levels; ++l) {
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+        auto middle = [&](std::uint32_t a, std::uint32_t b) {
+            const auto key = std::minmax(a, b);
+            auto [it, fresh] = mid.try_emplace(key, static_cast<std::uint32_t>(s.positions.size()));
+            if (fresh)
+                s.positions.push_back((s.positions[a] + s.positions[b]) * 0.5);
+            return it->second;
+        };
+        std::vector<engine::Tri> next;
+        for (const auto& f : s.triangles) {
+            const std::uint32_t ab = middle(f[0], f[1]), bc = middle(f[1], f[2]), ca = middle(f[2], f[0]);
+            next.push_back({f[0], ab, ca});
+            next.push_back({ab, f[1], bc});
+            next.push_back({ca, bc, f[2]});
+            next.push_back({ab, bc, ca});
+        }
+        s.triangles = std::move(next);
+    }
+    for (auto& p : s.positions)
+        p = glm::normalize(p) * 20.0;
+    return s;
+}
+
+engine::IndexedSoup scrambled(engine::IndexedSoup s)
+{
+    std::uint64_t x = 0x2545f4914f6cdd1dULL;
+    for (std::size_t i = s.positions.size() - 1; i > 0; --i) {
+        x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+        std::swap(s.positions[i], s.positions[static_cast<std::size_t>((x >> 33) % (i + 1))]);
+    }
+    return s;
 }
 
 } // namespace fixtures

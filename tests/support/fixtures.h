@@ -26,6 +26,12 @@ engine::IndexedSoup cube_surface(engine::Vec3 offset = {0, 0, 0}, double size = 
 //! re-indexed); a non-empty \p name is added to s.part_names.
 void append_part(engine::IndexedSoup& s, const engine::IndexedSoup& piece, std::uint32_t part,
                  const std::string& name);
+//! Icosphere of radius 20 at the origin: 20 * 4^levels facets, closed and outward.
+engine::IndexedSoup icosphere(int levels);
+//! The same facets on shuffled vertex positions (a fixed LCG, the same soup on every platform):
+//! what a mutated index list does to a PLY. Still closed and balanced by index, but its long
+//! random facets each cross hundreds of others (the union's work bound passes it through).
+engine::IndexedSoup scrambled(engine::IndexedSoup s);
 //! Makes a raw soup from an indexed surface (3 points per facet).
 engine::TriangleSoup to_soup(const engine::IndexedSoup& surface);
 

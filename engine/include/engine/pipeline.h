@@ -55,6 +55,13 @@ StageReport read_report(const TriangleSoup& raw);
 RepairRun run_repair(const TriangleSoup& raw, const RepairOptions& options = {},
                      Progress& progress = no_progress());
 
+//! \brief Why a repaired surface must not go on to the mesher, or "" if it may: the union's work
+//! bound passed a scrambled soup through unchanged (a report with count pair_bound_exceeded;
+//! IntersectionOptions::max_pairs_per_facet). Its facets cross hundreds of others each and the
+//! fronts would run over each other for minutes. The text is the union's warning followed by
+//! "; not meshed". The CLI's `mesh` and the viewer's mesher both ask this. Pure.
+std::string mesh_refusal(const std::vector<StageReport>& reports);
+
 //! How an output file stores a surface, for diagnose_written().
 struct WrittenForm
 {
