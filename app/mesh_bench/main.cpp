@@ -5,6 +5,7 @@
 //                     [--corner-chord-check] (MeshOptions::refuse_corner_chords on)
 //                     [--no-remesh-fallback] (MeshOptions::remesh_fallback off)
 //                    [--cancel-latency]
+//                    [--remesh-only] (features, size field and remesh_surface alone: the fallback's cost)
 // --cancel-latency: after the timed runs, runs the mesher on a worker thread 9 more times and
 // requests a stop at 10 %, 20 %, ... 90 % of the best time; prints the phase it was in and the
 // time from the request to the call's return.
@@ -21,6 +22,7 @@
 #include "engine/io/read.h"
 #include "engine/io/write.h"
 #include "engine/mesher/advancing_front.h"
+#include "engine/mesher/remesh.h"
 #include "engine/repair/diagnose.h"
 #include "engine/repair/weld.h"
 
@@ -82,6 +84,7 @@ int main(int argc, char** argv)
     bool uniform = false;
     int repeat = 1;
     bool latency = false;
+    bool remesh_only = false;
     engine::MeshOptions options;
     for (int i = 3; i < argc; ++i)
     {
@@ -104,6 +107,8 @@ int main(int argc, char** argv)
             options.refuse_corner_chords = true;
         else if (a == "--no-remesh-fallback")
             options.remesh_fallback = false;
+        else if (a == "--remesh-only")
+            remesh_only = true;
         else if (a == "--repeat" && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
     }
@@ -121,6 +126,30 @@ int main(int argc, char** argv)
     options.size.h = h;
     if (uniform)
         options.size = engine::uniform_size(h);
+    if (remesh_only)
+    {
+        const auto t0 = Clock::now();
+        const engine::Features f = engine::detect_features(welded.surface, options.features);
+        const engine::SizeField size = engine::compute_size_field(welded.surface, f, options.size);
+        const double t_setup = seconds_since(t0);
+        engine::RemeshOptions ro = options.remesh;
+        ro.round_to_float = options.round_to_float;
+        const auto t1 = Clock::now();
+        const engine::RemeshResult r = engine::remesh_surface(welded.surface, f, size, ro);
+        const double t_remesh = seconds_since(t1);
+        std::printf("model %s  h %g  remesh only\n", model.c_str(), h);
+        std::printf("seconds: features+size %.4f  remesh %.4f\n", t_setup, t_remesh);
+        std::printf("output triangles %zu\n", r.surface.facet_count());
+        for (const char* k : {"expected_triangles", "work", "work_budget", "candidates", "exhaustive_queries", "splits",
+                              "collapses", "flips", "moves", "refused_crossing", "work_budget_exhausted",
+                              "triangle_cap_exhausted", "crossing_pairs", "min_angle_below_30"})
+            std::printf("  %s %.6g\n", k, r.report.count(k));
+        for (const auto& w : r.report.warnings)
+            std::printf("  warning: %s\n", w.c_str());
+        if (!out_path.empty() && r.surface.facet_count() > 0)
+            engine::write_model(r.surface, out_path);
+        return 0;
+    }
     engine::MeshResult result;
     double best = 1e300;
     for (int r = 0; r < repeat; ++r)

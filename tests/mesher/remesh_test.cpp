@@ -220,6 +220,15 @@ TEST_CASE("remesh_surface: past its work budget it returns nothing and says so",
     CHECK(full.surface.facet_count() > 0);
     CHECK(full.report.count("work_budget_exhausted") == 0);
     CHECK(full.report.count("work") < 0.5 * RemeshOptions{}.work_budget * full.report.count("expected_triangles"));
+    // Session 17: the triangles the crossing checks' grid queries hand over are charged too, 16
+    // to a unit (on the fuzz campaign's needle each check got ~14 000 and only the exact tests
+    // counted: the flips ran > 600 s). A budget the exact tests alone fit in, but not with the
+    // candidates, now stops the run.
+    const double candidates = full.report.count("candidates");
+    CHECK(candidates > full.report.count("expected_triangles"));
+    RemeshOptions exact_only;
+    exact_only.work_budget = (full.report.count("work") - candidates / 32.0) / full.report.count("expected_triangles");
+    CHECK(remesh_surface(bg, f, size, exact_only).report.count("work_budget_exhausted") == 1);
 }
 
 TEST_CASE("remesh_surface: by a fold of the background no split node is left double (common3d/beetle.obj)",

@@ -5654,6 +5654,9 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
                 out.report.set_count("remesh_kept_double", r.report.count("kept_double"));
                 out.report.set_count("remesh_refused_crossing", r.report.count("refused_crossing"));
                 out.report.set_count("remesh_work", r.report.count("work"));
+                out.report.set_count("remesh_candidates", r.report.count("candidates"));
+                out.report.set_count("remesh_work_budget", r.report.count("work_budget"));
+                out.report.set_count("remesh_triangle_slots", r.report.count("triangle_slots"));
                 out.report.set_count("remesh_exhaustive_queries", r.report.count("exhaustive_queries"));
                 out.report.set_count("remesh_expected_triangles", r.report.count("expected_triangles"));
                 out.report.set_count("remesh_work_budget_exhausted", r.report.count("work_budget_exhausted"));

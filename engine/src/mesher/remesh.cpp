@@ -419,7 +419,7 @@ enum class Rule
 struct WorkBudgetExhausted
 {
 };
-constexpr double kTriangleCapFactor = 64.0;
+constexpr double kTriangleCapFactor = 16.0;
 
 class Remesher
 {
@@ -437,6 +437,8 @@ public:
         r.set_count("work", static_cast<double>(work_));
         r.set_count("work_budget", static_cast<double>(work_budget_));
         r.set_count("exhaustive_queries", static_cast<double>(exhaustive_));
+        r.set_count("candidates", static_cast<double>(candidates_));
+        r.set_count("triangle_slots", static_cast<double>(T_.size()));
         r.set_count("splits", static_cast<double>(splits_));
         r.set_count("collapses", static_cast<double>(collapses_));
         r.set_count("flips", static_cast<double>(flips_));
@@ -604,6 +606,9 @@ private:
     std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
     // Exact pair tests and exhaustive scans made, against work_budget_ (RemeshOptions::work_budget).
     std::uint64_t work_ = 0, work_budget_ = 0;
+    // Triangles the crossing checks' grid queries handed over (repeats included; exhaustive scans
+    // not: they are charged by size); 16 cost one unit of work (carry: the remainder).
+    std::uint64_t candidates_ = 0, candidate_carry_ = 0;
     // Triangles (T_.size(), dead ones included) the splits may make before the run stops as
     // if out of budget (0 = no cap); see split_pass().
     std::size_t triangle_cap_ = 0;
@@ -661,8 +666,10 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
     }
     const std::uint32_t s = ++stamp_;
     bool hit = false;
+    std::uint64_t visited = 0;
     auto test = [&](std::uint32_t g)
     {
+        ++visited;
         if (hit || excl_[g] == ex || seen_[g] == s || !talive_[g])
             return;
         seen_[g] = s;
@@ -679,7 +686,15 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
                 hit = true;
         }
     };
-    if (!grid_on_ || !grid_.query(ulo, uhi, test))
+    const bool queried = grid_on_ && grid_.query(ulo, uhi, test);
+    // Every triangle a query hands over costs a visit, like a triangle of an exhaustive scan:
+    // on a needle the grid's cells (and its list of huge triangles) hand over thousands per
+    // check, and only the exact tests were counted (the fuzz spike at h = 0.2 flipped for > 600 s).
+    candidates_ += visited;
+    candidate_carry_ += visited;
+    spend(candidate_carry_ / 16);
+    candidate_carry_ %= 16;
+    if (!queried)
     {
         if (std::getenv("SURFMEND_MESHER_TRACE") && exhaustive_ < 20)
             std::fprintf(stderr, "remesh exhaustive query: box %g %g %g, %zu triangles, grid %d\n", uhi.x - ulo.x,

@@ -49,13 +49,16 @@ struct RemeshOptions
     //! clean once written as float32. Positions that cannot be rounded cleanly stay double.
     bool round_to_float = true;
     //! Work bound: at most this many exact triangle-pair tests (an exhaustive scan counts as
-    //! 1/16 per triangle scanned) per triangle the size field asks for; past it nothing is
+    //! 1/16 per triangle scanned, and so does each triangle a grid query hands a crossing check)
+    //! per triangle the size field asks for; past it nothing is
     //! returned (count work_budget_exhausted, a warning), so the call ends in bounded time on any
     //! machine (trimesh/cycloidal ran > 600 s without it; with 600 it gives up after 277 s, where
     //! a plate with a hole needs 225 per triangle, thingi10k/73342 138, the TriLAB bed 178). 0 = unbounded.
-    //! With a budget, the splits are also capped at 64 × the expected triangles + 65536 (checked
+    //! With a budget, the splits are also capped at 16 × the expected triangles + 65536 (checked
     //! before each split sweep; counts work_budget_exhausted and triangle_cap_exhausted): the
-    //! splits of a needle's long diagonals triple its triangles per sweep (session 15).
+    //! splits of a needle's long diagonals triple its triangles per sweep (session 15). The
+    //! fallback's runs that finish use at most ~4 × (triangle_slots: TriLAB's bed 4.1, beetle 2.9,
+    //! 73342 3.1, suzanne 2.3); 64 × let the fuzz spike at h = 0.2 hold 5.9 GB (session 17).
     double work_budget = 600.0;
 };
 
@@ -76,8 +79,9 @@ struct RemeshResult
     //! min_angle_below_30, seconds, triangles_per_second; background_folds (background edges
     //! whose two facets fold back within 1°), fold_splits_rounded / fold_splits_refused (splits
     //! near such a fold, whose node is rounded to float32 at once and checked). work,
-    //! work_budget, exhaustive_queries and the operation counts are also set when the work
-    //! budget stops the run (work_budget_exhausted). flagged: self_intersecting (facets of
+    //! work_budget, exhaustive_queries, candidates (triangles the crossing checks' grid queries
+    //! handed over), triangle_slots (triangles made, dead ones included) and the operation counts
+    //! are also set when the work budget stops the run (work_budget_exhausted). flagged: self_intersecting (facets of
     //! crossing pairs left, expected empty when the background is clean), min_angle_below_30.
     StageReport report;
 };
