@@ -6,6 +6,7 @@
 //                     [--no-remesh-fallback] (MeshOptions::remesh_fallback off)
 //                    [--cancel-latency]
 //                    [--remesh-only] (features, size field and remesh_surface alone: the fallback's cost)
+//                    [--remesh-budget B] (RemeshOptions::work_budget)
 // --cancel-latency: after the timed runs, runs the mesher on a worker thread 9 more times and
 // requests a stop at 10 %, 20 %, ... 90 % of the best time; prints the phase it was in and the
 // time from the request to the call's return.
@@ -109,6 +110,8 @@ int main(int argc, char** argv)
             options.remesh_fallback = false;
         else if (a == "--remesh-only")
             remesh_only = true;
+        else if (a == "--remesh-budget" && i + 1 < argc)
+            options.remesh.work_budget = std::atof(argv[++i]);
         else if (a == "--repeat" && i + 1 < argc)
             repeat = std::max(1, std::atoi(argv[++i]));
     }

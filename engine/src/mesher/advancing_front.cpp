@@ -1139,7 +1139,7 @@ void Mesher::discretize_curves()
             c.arc.push_back(nd.arc);
         }
         pinned_nodes += static_cast<std::size_t>(pins.size() - 2);
-        if (std::getenv("SURFMEND_MESHER_DEBUG") && nodes.size() > 8)
+        if (debug_ && nodes.size() > 8)
             std::fprintf(stderr, "curve %u: %zu polyline vertices, length %.4g, integral %.4g, %zu nodes, %zu pins\n", ci,
                          m, c.cum.back(), integral.back(), nodes.size(), pins.size());
         c.nodes.push_back(end_node(fc.vertices.back()));
@@ -1983,7 +1983,7 @@ void Mesher::recover(std::uint32_t, int round)
             stuck_.ids.push_back(fe_[id].a);
             stuck_.ids.push_back(fe_[id].b);
         }
-    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+    if (debug_)
     {
         std::fprintf(stderr, "recover patch %u round %d: %zu front edges alive, %zu spots, %zu tris\n",
                      patch_, round, front_alive_, spots.size(), patch_tris_.size());
@@ -2121,7 +2121,7 @@ bool Mesher::split_flat_loop(const std::vector<std::uint32_t>& loop)
                 for (const std::uint32_t m : chain)
                     if (edge_used(m, o)) // the fan would give an edge a third facet
                     {
-                        if (std::getenv("SURFMEND_MESHER_DEBUG"))
+                        if (debug_)
                         {
                             std::fprintf(stderr, "flat loop of %zu: o %u (%.5g %.5g %.5g) kind %d used with %u; loop:", k, o,
                                          pos_[o].x, pos_[o].y, pos_[o].z, kind_[o], m);
@@ -2151,7 +2151,7 @@ bool Mesher::split_flat_loop(const std::vector<std::uint32_t>& loop)
 bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln, bool checked)
 {
     const std::size_t k = loop.size();
-    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+    if (debug_)
         std::fprintf(stderr, "patch %u: fan loop of %zu\n", patch_, k);
     if (k < 3)
         return false;
@@ -2164,7 +2164,7 @@ bool Mesher::fan_loop(const std::vector<std::uint32_t>& loop, const Vec3& ln, bo
     {
         if (front_find(loop[i], loop[(i + 1) % k]) == invalid_id)
         {
-            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+            if (debug_)
                 std::fprintf(stderr, "  no front edge %u-%u\n", loop[i], loop[(i + 1) % k]);
             return false;
         }
@@ -2600,7 +2600,7 @@ void Mesher::fallback_fill()
     }
     // Whatever is left cannot be closed: drop it from the front and say so.
     std::size_t left = 0;
-    if (std::getenv("SURFMEND_MESHER_DEBUG"))
+    if (debug_)
         std::fprintf(stderr, "patch %u: ear clipping work %.3g of %.3g\n", patch_, work, work_budget);
     if (work_exhausted)
     {
@@ -2612,7 +2612,7 @@ void Mesher::fallback_fill()
     for (std::uint32_t id = 0; id < fe_.size(); ++id)
         if (fe_[id].alive)
         {
-            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+            if (debug_)
             {
                 const Vec3 a = pos_[fe_[id].a], b = pos_[fe_[id].b];
                 std::fprintf(stderr, "  left %u-%u (%.5g %.5g %.5g)-(%.5g %.5g %.5g) used %d/%d\n", fe_[id].a,
@@ -2865,7 +2865,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
         {
             ++recovery_stopped_;
             const bool crossed = round_crosses();
-            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+            if (debug_)
                 std::fprintf(stderr, "patch %u: recovery round %d left %zu stuck front edges (before %zu), stopped%s\n",
                              patch, rounds, front_alive_, stuck_before, crossed ? " and rolled back (crossing)" : "");
             if (crossed)
@@ -2883,7 +2883,7 @@ void Mesher::mesh_patch(std::uint32_t patch)
         {
             ++recovery_stopped_;
             ++recovery_unchanged_;
-            if (std::getenv("SURFMEND_MESHER_DEBUG"))
+            if (debug_)
                 std::fprintf(stderr, "patch %u: recovery round %d changed nothing (%zu stuck front edges), stopped\n",
                              patch, rounds, front_alive_);
             break;
