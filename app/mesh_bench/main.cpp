@@ -11,6 +11,7 @@
 // requests a stop at 10 %, 20 %, ... 90 % of the best time; prints the phase it was in and the
 // time from the request to the call's return.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -30,6 +31,20 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// \p text as a finite number at least \p lo, or exits with status 2 naming \p what (a typo in a
+// benchmark's argument must not silently give an unbounded or meaningless run).
+double number_arg(const char* text, const char* what, double lo)
+{
+    char* end = nullptr;
+    const double v = std::strtod(text, &end);
+    if (end == text || *end != '\0' || !std::isfinite(v) || v < lo)
+    {
+        std::fprintf(stderr, "surfmend-mesh-bench: %s: '%s' is not a number >= %g\n", what, text, lo);
+        std::exit(2);
+    }
+    return v;
+}
 
 double seconds_since(Clock::time_point t)
 {
@@ -76,11 +91,12 @@ int main(int argc, char** argv)
     {
         std::fprintf(stderr, "usage: %s MODEL.stl H [-o OUT.stl] [--uniform] [--feature-angle DEG] "
                              "[--repeat N] [--no-other-patch-check] [--no-off-patch-check] [--no-improvement-check] [--corner-chord-check]\n"
-                             "      [--no-remesh-fallback]\n", argv[0]);
+                             "      [--no-remesh-fallback] [--cancel-latency] [--remesh-only] [--remesh-budget B]\n",
+                     argv[0]);
         return 2;
     }
     const std::string model = argv[1];
-    const double h = std::atof(argv[2]);
+    const double h = number_arg(argv[2], "H", 1e-300);
     std::string out_path;
     bool uniform = false;
     int repeat = 1;
@@ -95,7 +111,7 @@ int main(int argc, char** argv)
         else if (a == "--uniform")
             uniform = true;
         else if (a == "--feature-angle" && i + 1 < argc)
-            options.features.feature_angle_degrees = std::atof(argv[++i]);
+            options.features.feature_angle_degrees = number_arg(argv[++i], "--feature-angle", 0.0);
         else if (a == "--cancel-latency")
             latency = true;
         else if (a == "--no-other-patch-check")
@@ -111,9 +127,9 @@ int main(int argc, char** argv)
         else if (a == "--remesh-only")
             remesh_only = true;
         else if (a == "--remesh-budget" && i + 1 < argc)
-            options.remesh.work_budget = std::atof(argv[++i]);
+            options.remesh.work_budget = number_arg(argv[++i], "--remesh-budget", 0.0);
         else if (a == "--repeat" && i + 1 < argc)
-            repeat = std::max(1, std::atoi(argv[++i]));
+            repeat = static_cast<int>(number_arg(argv[++i], "--repeat", 1.0));
     }
     engine::TriangleSoup soup;
     try
@@ -144,7 +160,7 @@ int main(int argc, char** argv)
         std::printf("seconds: features+size %.4f  remesh %.4f\n", t_setup, t_remesh);
         std::printf("output triangles %zu\n", r.surface.facet_count());
         for (const char* k : {"expected_triangles", "work", "work_budget", "candidates", "exhaustive_queries", "splits",
-                              "collapses", "flips", "moves", "refused_crossing", "work_budget_exhausted",
+                              "collapses", "flips", "moves", "refused_crossing", "triangle_slots", "work_budget_exhausted",
                               "triangle_cap_exhausted", "crossing_pairs", "min_angle_below_30"})
             std::printf("  %s %.6g\n", k, r.report.count(k));
         for (const auto& w : r.report.warnings)

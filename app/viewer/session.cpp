@@ -359,7 +359,9 @@ std::string Session::mesh(const MesherSettings& settings)
     if (model()->surface.facet_count() == 0)
         return "mesh: the surface has no facet";
     if (!model()->mesh_refusal.empty())
-        return "mesh: " + model()->mesh_refusal;
+        return "mesh: " + model()->mesh_refusal +
+               " (the viewer keeps the union's default bound; `surfmend-cli mesh --max-pairs-per-facet K`"
+               " raises it)";
     if (!(settings.size >= 0.0) || !(settings.feature_angle > 0.0 && settings.feature_angle < 180.0) ||
         !(settings.chord_tolerance >= 0.0) || !(settings.gradation > 0.0))
         return "mesh: size >= 0, 0 < angle < 180, curvature >= 0 and gradation > 0 are needed";

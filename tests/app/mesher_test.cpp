@@ -107,18 +107,29 @@ TEST_CASE("Session::mesh: a soup the union's work bound passed through is refuse
     settings.size = 4.0;
     REQUIRE(session.run_stage("").empty());
     REQUIRE(session.wait().empty());
-    const app::Model* m = session.model();
-    REQUIRE(m);
-    CAPTURE(m->mesh_refusal);
-    CHECK(m->mesh_refusal.find("not meshed") != std::string::npos);
-    CHECK(m->mesh_refusal.find("per facet") != std::string::npos);
-    // Kept by a step that does not run the union (features), refused before any job starts.
+    REQUIRE(session.model());
+    const std::string refusal = session.model()->mesh_refusal;
+    CAPTURE(refusal);
+    CHECK(refusal.find("not meshed") != std::string::npos);
+    CHECK(refusal.find("per facet") != std::string::npos);
+    // Kept by the steps that do not run the union: a hand edit, a diagnosis, an undo (replayed
+    // from the checkpoint), features; refused before any job starts, with the CLI's option named.
+    REQUIRE(session.edit(app::delete_facets({0})).empty());
+    REQUIRE(session.wait().empty());
+    CHECK(session.model()->mesh_refusal == refusal);
+    REQUIRE(session.run_stage("diagnose").empty());
+    REQUIRE(session.wait().empty());
+    CHECK(session.model()->mesh_refusal == refusal);
+    REQUIRE(session.undo().empty());
+    REQUIRE(session.wait().empty());
+    CHECK(session.model()->mesh_refusal == refusal);
     REQUIRE(session.detect_features(35.0).empty());
     REQUIRE(session.wait().empty());
     REQUIRE(session.model()->features);
-    CHECK(session.model()->mesh_refusal == m->mesh_refusal);
+    CHECK(session.model()->mesh_refusal == refusal);
     const std::string error = session.mesh(settings);
     CHECK(error.find("not meshed") != std::string::npos);
+    CHECK(error.find("--max-pairs-per-facet") != std::string::npos);
     CHECK_FALSE(session.busy());
     CHECK_FALSE(session.model()->mesh);
     // The sphere itself, through the same stages, is meshed.

@@ -5660,6 +5660,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
                 out.report.set_count("remesh_exhaustive_queries", r.report.count("exhaustive_queries"));
                 out.report.set_count("remesh_expected_triangles", r.report.count("expected_triangles"));
                 out.report.set_count("remesh_work_budget_exhausted", r.report.count("work_budget_exhausted"));
+                out.report.set_count("remesh_triangle_cap_exhausted", r.report.count("triangle_cap_exhausted"));
                 out.report.set_count("remesh_folds", r.report.count("folds"));
                 out.report.set_count("remesh_folds_off_features", r.report.count("folds_off_features"));
                 out.report.set_count("remesh_background_crossing_pairs", r.report.count("background_crossing_pairs"));

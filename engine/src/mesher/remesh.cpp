@@ -604,7 +604,8 @@ private:
     std::size_t cleanup_splits_ = 0, split_budget_ = 0, split_hub_refusals_ = 0;
     static constexpr std::size_t kMaxValence = 48;
     std::size_t splits_ = 0, collapses_ = 0, flips_ = 0, moves_ = 0, refused_ = 0, exhaustive_ = 0;
-    // Exact pair tests and exhaustive scans made, against work_budget_ (RemeshOptions::work_budget).
+    // Exact pair tests, exhaustive scans and queried triangles (at 1/16), against work_budget_
+    // (RemeshOptions::work_budget).
     std::uint64_t work_ = 0, work_budget_ = 0;
     // Triangles the crossing checks' grid queries handed over (repeats included; exhaustive scans
     // not: they are charged by size); 16 cost one unit of work (carry: the remainder).
@@ -696,7 +697,7 @@ bool Remesher::crossing_free(const std::vector<std::uint32_t>& ids, const std::v
     candidate_carry_ %= 16;
     if (!queried)
     {
-        if (std::getenv("SURFMEND_MESHER_TRACE") && exhaustive_ < 20)
+        if (exhaustive_ < 20 && std::getenv("SURFMEND_MESHER_TRACE"))
             std::fprintf(stderr, "remesh exhaustive query: box %g %g %g, %zu triangles, grid %d\n", uhi.x - ulo.x,
                          uhi.y - ulo.y, uhi.z - ulo.z, T_.size(), int(grid_on_));
         ++exhaustive_;
@@ -2148,7 +2149,8 @@ RemeshResult remesh_surface(const IndexedSoup& background, const Features& featu
                                            " times the expected triangles: not remeshed");
         else
             none.report.warnings.push_back("remesh: work budget exhausted (" + std::to_string(options.work_budget) +
-                                           " exact tests per expected triangle): not remeshed");
+                                           " units of work per expected triangle: exact tests, and scanned or"
+                                           " queried triangles at 1/16): not remeshed");
         return none;
     }
     return out;

@@ -52,13 +52,16 @@ struct RemeshOptions
     //! 1/16 per triangle scanned, and so does each triangle a grid query hands a crossing check)
     //! per triangle the size field asks for; past it nothing is
     //! returned (count work_budget_exhausted, a warning), so the call ends in bounded time on any
-    //! machine (trimesh/cycloidal ran > 600 s without it; with 600 it gives up after 277 s, where
-    //! a plate with a hole needs 225 per triangle, thingi10k/73342 138, the TriLAB bed 178). 0 = unbounded.
+    //! machine (trimesh/cycloidal ran > 600 s without it; with 600 it gave up after 277 s, where
+    //! a plate with a hole needed 225 per triangle, thingi10k/73342 138, the TriLAB bed 178:
+    //! session 13's figures, exact tests only; charging the queried triangles adds up to 24 % to
+    //! the runs that finish and ends cycloidal after 252 s, session 17). 0 = unbounded.
     //! With a budget, the splits are also capped at 16 × the expected triangles + 65536 (checked
     //! before each split sweep; counts work_budget_exhausted and triangle_cap_exhausted): the
     //! splits of a needle's long diagonals triple its triangles per sweep (session 15). The
-    //! fallback's runs that finish use at most ~4 × (triangle_slots: TriLAB's bed 4.1, beetle 2.9,
-    //! 73342 3.1, suzanne 2.3); 64 × let the fuzz spike at h = 0.2 hold 5.9 GB (session 17).
+    //! fallback's runs that finish use at most ~4 × the expected triangles (triangle_slots:
+    //! TriLAB's bed 4.1, beetle 2.9, 73342 3.1, suzanne 2.3); 64 × let the fuzz spike at h = 0.2
+    //! hold 5.9 GB (session 17).
     double work_budget = 600.0;
 };
 
