@@ -24,6 +24,7 @@ add_library(engine_io STATIC
   src/io/read_stl.cpp
   src/io/read_obj.cpp
   src/io/read_off.cpp
+  src/io/read_msh.cpp
   src/io/read_ply.cpp
   src/io/read_dxf.cpp
   src/io/read_3mf.cpp

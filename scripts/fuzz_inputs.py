@@ -59,6 +59,24 @@ def gen_seeds():
             d.append("%d\n%g\n%d\n%g\n%d\n%g" % (10 + k, q[0], 20 + k, q[1], 30 + k, q[2]))
     d.append("0\nENDSEC\n0\nEOF\n")
     s["cube.dxf"] = "\n".join(d).encode()
+    # Gmsh MSH 2.2 (physical names, one quadrangle) and 4.1 (entities, two surface blocks).
+    s["cube22.msh"] = ("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 1 \"skin\"\n"
+                       "$EndPhysicalNames\n$Nodes\n8\n" +
+                       "".join("%d %g %g %g\n" % ((i + 1,) + v) for i, v in enumerate(V)) +
+                       "$EndNodes\n$Elements\n11\n" +
+                       "".join("%d 2 2 1 1 %d %d %d\n" % ((k + 1,) + tuple(i + 1 for i in f))
+                               for k, f in enumerate(F[2:])) +
+                       "11 3 2 1 1 1 3 4 2\n$EndElements\n").encode()
+    blocks = [F[:6], F[6:]]
+    m = ["$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 2 0\n"
+         "1 0 0 0 1 1 1 0 0\n2 0 0 0 1 1 1 0 0\n$EndEntities\n$Nodes\n1 8 1 8\n2 1 0 8\n"]
+    m += ["%d\n" % (i + 1) for i in range(8)] + ["%g %g %g\n" % v for v in V]
+    m.append("$EndNodes\n$Elements\n2 12 1 12\n")
+    for b, fs in enumerate(blocks):
+        m.append("2 %d 2 %d\n" % (b + 1, len(fs)))
+        m += ["%d %d %d %d\n" % ((6 * b + k + 1,) + tuple(i + 1 for i in f)) for k, f in enumerate(fs)]
+    m.append("$EndElements\n")
+    s["cube41.msh"] = "".join(m).encode()
     return s
 
 

@@ -26,7 +26,7 @@ std::string lower_extension(const fs::path& path)
 
 const std::vector<std::string>& model_extensions()
 {
-    static const std::vector<std::string> extensions = {".stl", ".obj", ".off", ".ply", ".dxf", ".3mf"};
+    static const std::vector<std::string> extensions = {".stl", ".obj", ".off", ".ply", ".dxf", ".3mf", ".msh"};
     return extensions;
 }
 

@@ -701,7 +701,8 @@ if(can_check_pixels)
   add_test(NAME viewer_worker_arrays COMMAND ${CHECK_FRAMES} worker ${s7_dir}/worker.png.json --facets 480000 --groups 1)
   set_tests_properties(viewer_worker_arrays PROPERTIES LABELS gui TIMEOUT 120 FIXTURES_REQUIRED viewer_worker_arrays)
 endif()
-# Export (issue 6 §8) to PLY and OFF, read back by the viewer: the same closed surface.
+# Export (issue 6 §8) to PLY, OFF and Gmsh MSH (session 18), read back by the viewer: the same
+# closed surface.
 file(WRITE ${s7_dir}/export.txt
 "# written by tests/app/CMakeLists.txt
 open ${EDIT_MODEL}
@@ -710,10 +711,14 @@ expect-facets 170
 expect-closed
 export ${s7_dir}/filled.ply
 export ${s7_dir}/filled.off
+export ${s7_dir}/filled.msh
 open ${s7_dir}/filled.ply
 expect-facets 170
 expect-closed
 open ${s7_dir}/filled.off
+expect-facets 170
+expect-closed
+open ${s7_dir}/filled.msh
 expect-facets 170
 expect-closed
 quit

@@ -67,6 +67,7 @@ TEST_CASE("write_format_from_path", "[io]")
     CHECK(engine::write_format_from_path("a.obj") == WriteFormat::Obj);
     CHECK(engine::write_format_from_path("a.ply") == WriteFormat::PlyBinary);
     CHECK(engine::write_format_from_path("a.off") == WriteFormat::Off);
+    CHECK(engine::write_format_from_path("a.MSH") == WriteFormat::Msh);
     CHECK_THROWS_AS(engine::write_format_from_path("a.txt"), engine::InvalidInput);
     CHECK_THROWS_AS(engine::write_format_from_path("a.stl.gz"), engine::InvalidInput);
 }

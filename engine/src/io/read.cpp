@@ -46,7 +46,7 @@ FileFormat resolve_format(const std::string& name, const ReadContext& ctx)
     {
         const std::string ext = extension_of(name);
         fail(ctx, (ext.empty() ? std::string("no file extension") : "unknown file extension '" + ext + "'") +
-                      " (expected .stl, .obj, .off, .ply, .dxf or .3mf, optionally followed by .gz)");
+                      " (expected .stl, .obj, .off, .ply, .dxf, .3mf or .msh, optionally followed by .gz)");
     }
     return f;
 }
@@ -122,6 +122,9 @@ void parse_memory(std::string_view bytes, FileFormat format, const ReadContext& 
         break;
     case FileFormat::ThreeMf:
         read_3mf(bytes, ctx, soup, warnings);
+        break;
+    case FileFormat::Msh:
+        read_msh(bytes, ctx, soup, warnings);
         break;
     case FileFormat::Auto:
         fail(ctx, "unknown format");
@@ -219,6 +222,8 @@ FileFormat format_from_extension(const std::string& path)
         return FileFormat::Dxf;
     if (ext == ".3mf")
         return FileFormat::ThreeMf;
+    if (ext == ".msh")
+        return FileFormat::Msh;
     return FileFormat::Auto;
 }
 

@@ -405,6 +405,145 @@ void write_off(const IndexedSoup& s, Output& out)
     write_ascii_vertices_and_faces(s, out);
 }
 
+// Gmsh MSH 4.1, ASCII. One discrete surface entity per part (physical group 2, named after the
+// part) and nodes classified on the first entity that uses them (tags = vertex index + 1; vertices
+// no triangle uses are left out). No volume entity: Gmsh 4.8 does not mesh a discrete volume read
+// from a .msh ("No elements in volume", even on its own files), and one in the file makes the
+// usual recipe (Merge, Surface Loop, Volume in a .geo) fail the same way (README, "Export").
+void put_box(Output& out, const Box3& b)
+{
+    out.put_vec(b.empty() ? Vec3(0.0) : b.min);
+    out.put(' ');
+    out.put_vec(b.empty() ? Vec3(0.0) : b.max);
+}
+
+void write_msh(const IndexedSoup& s, Output& out)
+{
+    std::size_t parts = std::max<std::size_t>(1, s.part_names.size());
+    for (const std::uint32_t p : s.part)
+        parts = std::max<std::size_t>(parts, std::size_t(p) + 1);
+    // Facets by part (file order kept within a part); entity tag = part + 1 for every part that
+    // has facets.
+    std::vector<std::size_t> start(parts + 1, 0);
+    for (std::size_t f = 0; f < s.triangles.size(); ++f)
+        ++start[s.part_of(f) + 1];
+    for (std::size_t p = 0; p < parts; ++p)
+        start[p + 1] += start[p];
+    std::vector<std::uint32_t> order(s.triangles.size());
+    {
+        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t f = 0; f < s.triangles.size(); ++f)
+            order[fill[s.part_of(f)]++] = static_cast<std::uint32_t>(f);
+    }
+    std::vector<std::size_t> used_parts;
+    for (std::size_t p = 0; p < parts; ++p)
+        if (start[p + 1] > start[p])
+            used_parts.push_back(p);
+    // Each used vertex goes to the first entity whose facets use it.
+    std::vector<std::uint32_t> owner(s.positions.size(), invalid_id);
+    std::vector<std::vector<std::uint32_t>> nodes(parts);
+    std::vector<Box3> box(parts);
+    std::size_t used_nodes = 0;
+    std::uint64_t min_node = std::uint64_t(-1), max_node = 0;
+    for (const std::size_t p : used_parts)
+        for (std::size_t i = start[p]; i < start[p + 1]; ++i)
+            for (const std::uint32_t v : s.triangles[order[i]])
+            {
+                box[p].add(s.positions[v]);
+                if (owner[v] != invalid_id)
+                    continue;
+                owner[v] = static_cast<std::uint32_t>(p);
+                nodes[p].push_back(v);
+                ++used_nodes;
+                min_node = std::min<std::uint64_t>(min_node, std::uint64_t(v) + 1);
+                max_node = std::max<std::uint64_t>(max_node, std::uint64_t(v) + 1);
+            }
+    out.put("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n");
+    out.put_uint(used_parts.size());
+    out.put('\n');
+    for (const std::size_t p : used_parts)
+    {
+        std::string name = part_label(s, p);
+        for (char& c : name)
+            if (c == '"')
+                c = '\'';
+        out.put("2 ");
+        out.put_uint(p + 1);
+        out.put(" \"");
+        out.put(name);
+        out.put("\"\n");
+    }
+    out.put("$EndPhysicalNames\n$Entities\n0 0 ");
+    out.put_uint(used_parts.size());
+    out.put(" 0\n");
+    for (const std::size_t p : used_parts)
+    {
+        out.put_uint(p + 1);
+        out.put(' ');
+        put_box(out, box[p]);
+        out.put(" 1 ");
+        out.put_uint(p + 1);
+        out.put(" 0\n");
+    }
+    out.put("$EndEntities\n$Nodes\n");
+    out.put_uint(used_parts.size());
+    out.put(' ');
+    out.put_uint(used_nodes);
+    out.put(' ');
+    out.put_uint(used_nodes ? min_node : 0);
+    out.put(' ');
+    out.put_uint(max_node);
+    out.put('\n');
+    for (const std::size_t p : used_parts)
+    {
+        out.put("2 ");
+        out.put_uint(p + 1);
+        out.put(" 0 ");
+        out.put_uint(nodes[p].size());
+        out.put('\n');
+        for (const std::uint32_t v : nodes[p])
+        {
+            out.put_uint(std::uint64_t(v) + 1);
+            out.put('\n');
+        }
+        for (const std::uint32_t v : nodes[p])
+        {
+            out.put_vec(s.positions[v]);
+            out.put('\n');
+        }
+    }
+    out.put("$EndNodes\n$Elements\n");
+    out.put_uint(used_parts.size());
+    out.put(' ');
+    out.put_uint(s.triangles.size());
+    out.put(s.triangles.empty() ? " 0 0\n" : " 1 ");
+    if (!s.triangles.empty())
+    {
+        out.put_uint(s.triangles.size());
+        out.put('\n');
+    }
+    std::uint64_t tag = 0;
+    for (const std::size_t p : used_parts)
+    {
+        out.put("2 ");
+        out.put_uint(p + 1);
+        out.put(" 2 ");
+        out.put_uint(start[p + 1] - start[p]);
+        out.put('\n');
+        for (std::size_t i = start[p]; i < start[p + 1]; ++i)
+        {
+            out.put_uint(++tag);
+            for (const std::uint32_t v : s.triangles[order[i]])
+            {
+                out.put(' ');
+                out.put_uint(std::uint64_t(v) + 1);
+            }
+            out.put('\n');
+        }
+    }
+    out.put("$EndElements\n");
+}
+
 } // namespace
 
 WriteFormat write_format_from_path(const std::string& path)
@@ -421,8 +560,10 @@ WriteFormat write_format_from_path(const std::string& path)
         return WriteFormat::PlyBinary;
     if (ext == ".off")
         return WriteFormat::Off;
+    if (ext == ".msh")
+        return WriteFormat::Msh;
     throw InvalidInput("write_model: " + path + ": unknown output extension '" + ext +
-                       "' (expected .stl, .obj, .ply or .off)");
+                       "' (expected .stl, .obj, .ply, .off or .msh)");
 }
 
 void write_model(const IndexedSoup& surface, const std::string& path, const WriteOptions& options)
@@ -460,6 +601,9 @@ void write_model(const IndexedSoup& surface, const std::string& path, const Writ
         break;
     case WriteFormat::Off:
         write_off(surface, out);
+        break;
+    case WriteFormat::Msh:
+        write_msh(surface, out);
         break;
     case WriteFormat::Auto:
         break;

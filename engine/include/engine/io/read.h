@@ -1,9 +1,9 @@
 #pragma once
 //! \file read.h
-//! \brief Readers for STL (binary/ASCII, several solids), OBJ, OFF, PLY (ASCII/binary), DXF 3DFACE
-//! and 3MF, each optionally gzip-compressed (.gz). They keep the raw soup exactly as the file
-//! holds it: no welding, no dropping of degenerate or duplicate facets. Polygons are
-//! fan-triangulated (source_facet keeps the polygon index).
+//! \brief Readers for STL (binary/ASCII, several solids), OBJ, OFF, PLY (ASCII/binary), DXF 3DFACE,
+//! 3MF and Gmsh MSH (ASCII 2.x / 4.1), each optionally gzip-compressed (.gz). They keep the raw
+//! soup exactly as the file holds it: no welding, no dropping of degenerate or duplicate facets.
+//! Polygons are fan-triangulated (source_facet keeps the polygon index).
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -22,6 +22,7 @@ enum class FileFormat
     Ply,
     Dxf,
     ThreeMf,
+    Msh, //!< Gmsh MSH 2.x / 4.1 ASCII: surface elements (triangles, quadrangles); parts by physical group
 };
 
 struct ReadOptions

@@ -1,8 +1,8 @@
 #pragma once
 //! \file write.h
-//! \brief Writers for STL (binary/ASCII), OBJ, PLY (binary/ASCII) and OFF. Every file is written
-//! to a temporary file beside the target and renamed over it, so a failed write never leaves a
-//! half file; a path that is (or is the same file as) a protected input is refused unless forced.
+//! \brief Writers for STL (binary/ASCII), OBJ, PLY (binary/ASCII), OFF and Gmsh MSH 4.1. Every
+//! file is written to a temporary file beside the target and renamed over it, so a failed write
+//! never leaves a half file; a path that is (or is the same file as) a protected input is refused unless forced.
 #include <string>
 #include <vector>
 
@@ -12,13 +12,16 @@ namespace engine {
 
 enum class WriteFormat
 {
-    Auto, //!< from the extension: .stl -> binary STL, .obj, .ply -> binary PLY, .off
+    Auto, //!< from the extension: .stl -> binary STL, .obj, .ply -> binary PLY, .off, .msh
     StlBinary,
     StlAscii,
     Obj,
     PlyBinary,
     PlyAscii,
     Off,
+    //! Gmsh MSH 4.1 ASCII: one discrete surface per part (surface tag and physical group
+    //! part + 1, named after the part); no volume entity (README, "Export", has the .geo for `gmsh -3`).
+    Msh,
 };
 
 struct WriteOptions

@@ -253,6 +253,7 @@ void read_off(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup
 void read_ply(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup, Warnings& warnings);
 void read_dxf(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup, Warnings& warnings);
 void read_3mf(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup, Warnings& warnings);
+void read_msh(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup, Warnings& warnings);
 
 //! Binary STL straight from an open file descriptor in ~1 MB chunks (no whole-file buffer).
 //! \p head holds the first bytes already read (at least 84), \p file_size the size from stat.
