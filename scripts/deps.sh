@@ -6,7 +6,7 @@ PKGS=(cmake ninja-build g++ pkg-config
       libopenmesh-dev catch2 libtbb-dev libcli11-dev nlohmann-json3-dev
       libcgal-dev libgmp-dev libmpfr-dev libboost-dev zlib1g-dev
       xvfb xauth x11-utils libgl1-mesa-dri imagemagick
-      python3 python3-numpy python3-scipy admesh)
+      python3 python3-numpy python3-scipy admesh tetgen)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

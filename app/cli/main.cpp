@@ -311,7 +311,7 @@ int main(int argc, char** argv)
     bool force = false;
     auto* repair = app.add_subcommand("repair", "run the repair stages and write the result");
     add_common(repair);
-    repair->add_option("-o,--output", out_path, "output model (.stl, .obj, .ply, .off, .msh)")->required();
+    repair->add_option("-o,--output", out_path, "output model (.stl, .obj, .ply, .off, .msh, .smesh)")->required();
     std::string stage_list;
     for (const auto& s : engine::repair_stage_names())
         stage_list += (stage_list.empty() ? "" : ", ") + s;
@@ -328,7 +328,7 @@ int main(int argc, char** argv)
     MeshCommandOptions mesh_options;
     auto* mesh = app.add_subcommand("mesh", "repair, then mesh the surface with the advancing-front mesher");
     add_common(mesh);
-    mesh->add_option("-o,--output", mesh_options.out_path, "output mesh (.stl, .obj, .ply, .off, .msh)")->required();
+    mesh->add_option("-o,--output", mesh_options.out_path, "output mesh (.stl, .obj, .ply, .off, .msh, .smesh)")->required();
     mesh->add_option("--size", mesh_options.size, "target edge length")->required()->check(CLI::PositiveNumber);
     mesh->add_option("--feature-angle", mesh_options.feature_angle, "ridge angle in degrees (default 35)")
         ->check(CLI::Range(0.0, 180.0));

@@ -222,6 +222,61 @@ PY
   python3 -c "import json; r=json.load(open('$T/cr.json'))['result']; assert r['self_intersecting_pairs'] == 0, r" \
     || fail "clean cube"
   ;;
+volume_export)
+  # Session 18: a two-part solid (a 20 x 10 x 10 box whose two halves are OBJ groups "inlet" and
+  # "wall") meshed and exported for volume meshers. TetGen's .smesh: `tetgen -pq1.4Y` (Y: our
+  # surface kept as it is) meshes it, its boundary faces are exactly our triangles and carry the
+  # parts as markers 1 and 2. Gmsh's .msh: read back with both named parts, closed.
+  command -v tetgen >/dev/null || fail "tetgen not installed (scripts/deps.sh installs it)"
+  python3 - "$T/box.obj" <<'PY'
+import sys
+# 3 x 2 x 2 grid of unit-10 cells' corners on the box surface: x in 0..20 step 10.
+xs, ys, zs = (0, 10, 20), (0, 10), (0, 10)
+V = {}
+def v(p):
+    if p not in V:
+        V[p] = len(V) + 1
+    return V[p]
+quads = []  # (group, corners counter-clockwise seen from outside)
+for i in range(2):
+    x0, x1 = xs[i], xs[i + 1]
+    g = "inlet" if i == 0 else "wall"
+    quads += [(g, [(x0, 0, 0), (x0, 10, 0), (x1, 10, 0), (x1, 0, 0)]),      # z = 0, normal -z
+              (g, [(x0, 0, 10), (x1, 0, 10), (x1, 10, 10), (x0, 10, 10)]),  # z = 10
+              (g, [(x0, 0, 0), (x1, 0, 0), (x1, 0, 10), (x0, 0, 10)]),      # y = 0
+              (g, [(x0, 10, 0), (x0, 10, 10), (x1, 10, 10), (x1, 10, 0)])]  # y = 10
+quads += [("inlet", [(0, 0, 0), (0, 0, 10), (0, 10, 10), (0, 10, 0)]),
+          ("wall", [(20, 0, 0), (20, 10, 0), (20, 10, 10), (20, 0, 10)])]
+faces = {}
+for g, q in quads:
+    faces.setdefault(g, []).append([v(p) for p in q])
+with open(sys.argv[1], "w") as f:
+    for p, i in sorted(V.items(), key=lambda t: t[1]):
+        f.write("v %g %g %g\n" % p)
+    for g, fs in faces.items():
+        f.write("g %s\n" % g)
+        for q in fs:
+            f.write("f %s\n" % " ".join(map(str, q)))
+PY
+  expect 0 "$CLI" mesh "$T/box.obj" -o "$T/box.smesh" --size 2
+  expect 0 "$CLI" mesh "$T/box.obj" -o "$T/box.msh" --size 2
+  expect 0 "$CLI" inspect "$T/box.msh"
+  grep -q "2 part(s)" "$T/out" || { cat "$T/out"; fail "box.msh: two parts expected"; }
+  grep -q '^2 1 "inlet"$' "$T/box.msh" && grep -q '^2 2 "wall"$' "$T/box.msh" || fail "box.msh: physical names"
+  (cd "$T" && timeout 300 tetgen -pq1.4Y box.smesh >"$T/tetgen.log" 2>&1) || { tail "$T/tetgen.log"; fail "tetgen -pq1.4Y box.smesh"; }
+  python3 - "$T/box.smesh" "$T/box.1.face" <<'PY' || fail "tetgen boundary faces"
+import sys, collections
+def rows(path):
+    return [l.split() for l in open(path) if l.strip() and not l.startswith("#")]
+sm = rows(sys.argv[1])
+n = int(sm[0][0]); nf = int(sm[n + 1][0])
+ours = collections.Counter(r[4] for r in sm[n + 2:n + 2 + nf])
+fc = rows(sys.argv[2])
+theirs = collections.Counter(r[4] for r in fc[1:])
+assert int(fc[0][0]) == nf, (fc[0], nf)
+assert set(ours) == {"1", "2"} and ours == theirs, (ours, theirs)
+PY
+  ;;
 *) fail "unknown case $CASE" ;;
 esac
 echo "ok: $CASE"

@@ -1,4 +1,4 @@
-// Gmsh MSH: the 4.1 writer and the 2.x / 4.1 ASCII reader.
+// Gmsh MSH: the 4.1 writer and the 2.x / 4.1 ASCII reader; TetGen's .smesh writer.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -268,4 +268,38 @@ TEST_CASE("read_model: an MSH element naming a missing node is dropped with a wa
     const TriangleSoup s = engine::read_model(path);
     CHECK(s.facet_count() == 1);
     CHECK_FALSE(s.warnings.empty());
+}
+
+TEST_CASE("write_model: TetGen .smesh lists every node and a part marker per facet", "[io][smesh]")
+{
+    const IndexedSoup surface = two_cubes();
+    const std::string path = fixtures::temp_dir() + "/two.smesh";
+    CHECK(engine::write_format_from_path(path) == engine::WriteFormat::TetgenSmesh);
+    engine::write_model(surface, path);
+    std::istringstream in(slurp(path));
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] != '#')
+            rows.push_back(line);
+    REQUIRE(rows.size() == 1 + 16 + 1 + 24 + 2);
+    CHECK(rows[0] == "16 3 0 0");
+    {
+        std::istringstream r(rows[16]); // the last node: index and exact coordinates
+        double i = 0, x = 0, y = 0, z = 0;
+        r >> i >> x >> y >> z;
+        CHECK(i == 15);
+        CHECK(Vec3(x, y, z) == surface.positions[15]);
+    }
+    CHECK(rows[17] == "24 1");
+    for (std::size_t f = 0; f < 24; ++f)
+    {
+        std::istringstream r(rows[18 + f]);
+        unsigned k = 0, a = 0, b = 0, c = 0, marker = 0;
+        r >> k >> a >> b >> c >> marker;
+        CHECK(k == 3);
+        CHECK(engine::Tri{a, b, c} == surface.triangles[f]);
+        CHECK(marker == surface.part_of(f) + 1);
+    }
+    CHECK(rows[42] == "0"); // holes
+    CHECK(rows[43] == "0"); // regions
 }

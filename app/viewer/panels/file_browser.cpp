@@ -22,7 +22,7 @@ const FormatItem formats[] = {
     {"STL binary", ".stl", engine::WriteFormat::StlBinary}, {"STL ASCII", ".stl", engine::WriteFormat::StlAscii},
     {"OBJ", ".obj", engine::WriteFormat::Obj},              {"PLY binary", ".ply", engine::WriteFormat::PlyBinary},
     {"PLY ASCII", ".ply", engine::WriteFormat::PlyAscii},   {"OFF", ".off", engine::WriteFormat::Off},
-    {"Gmsh MSH 4.1", ".msh", engine::WriteFormat::Msh},
+    {"Gmsh MSH 4.1", ".msh", engine::WriteFormat::Msh},     {"TetGen smesh", ".smesh", engine::WriteFormat::TetgenSmesh},
 };
 constexpr int format_count = static_cast<int>(sizeof formats / sizeof formats[0]);
 

@@ -544,6 +544,39 @@ void write_msh(const IndexedSoup& s, Output& out)
     out.put("$EndElements\n");
 }
 
+// TetGen .smesh: the node list (0-based, doubles at full precision), the facets with a boundary
+// marker each (part + 1: TetGen's 0 means none), no holes, no regions. `tetgen -pq1.4 OUT.smesh`
+// keeps the markers on its boundary faces (.face), so the parts come through as patches.
+void write_smesh(const IndexedSoup& s, Output& out)
+{
+    out.put("# written by surfmend: nodes\n");
+    out.put_uint(s.positions.size());
+    out.put(" 3 0 0\n");
+    for (std::size_t i = 0; i < s.positions.size(); ++i)
+    {
+        out.put_uint(i);
+        out.put(' ');
+        out.put_vec(s.positions[i]);
+        out.put('\n');
+    }
+    out.put("# facets, boundary marker = part + 1\n");
+    out.put_uint(s.triangles.size());
+    out.put(" 1\n");
+    for (std::size_t f = 0; f < s.triangles.size(); ++f)
+    {
+        out.put('3');
+        for (const std::uint32_t v : s.triangles[f])
+        {
+            out.put(' ');
+            out.put_uint(v);
+        }
+        out.put(' ');
+        out.put_uint(std::uint64_t(s.part_of(f)) + 1);
+        out.put('\n');
+    }
+    out.put("# holes\n0\n# regions\n0\n");
+}
+
 } // namespace
 
 WriteFormat write_format_from_path(const std::string& path)
@@ -562,8 +595,10 @@ WriteFormat write_format_from_path(const std::string& path)
         return WriteFormat::Off;
     if (ext == ".msh")
         return WriteFormat::Msh;
+    if (ext == ".smesh")
+        return WriteFormat::TetgenSmesh;
     throw InvalidInput("write_model: " + path + ": unknown output extension '" + ext +
-                       "' (expected .stl, .obj, .ply, .off or .msh)");
+                       "' (expected .stl, .obj, .ply, .off, .msh or .smesh)");
 }
 
 void write_model(const IndexedSoup& surface, const std::string& path, const WriteOptions& options)
@@ -604,6 +639,9 @@ void write_model(const IndexedSoup& surface, const std::string& path, const Writ
         break;
     case WriteFormat::Msh:
         write_msh(surface, out);
+        break;
+    case WriteFormat::TetgenSmesh:
+        write_smesh(surface, out);
         break;
     case WriteFormat::Auto:
         break;

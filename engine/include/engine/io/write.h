@@ -1,8 +1,9 @@
 #pragma once
 //! \file write.h
-//! \brief Writers for STL (binary/ASCII), OBJ, PLY (binary/ASCII), OFF and Gmsh MSH 4.1. Every
-//! file is written to a temporary file beside the target and renamed over it, so a failed write
-//! never leaves a half file; a path that is (or is the same file as) a protected input is refused unless forced.
+//! \brief Writers for STL (binary/ASCII), OBJ, PLY (binary/ASCII), OFF, Gmsh MSH 4.1 and TetGen
+//! .smesh. Every file is written to a temporary file beside the target and renamed over it, so
+//! a failed write never leaves a half file; a path that is (or is the same file as) a protected
+//! input is refused unless forced.
 #include <string>
 #include <vector>
 
@@ -12,7 +13,7 @@ namespace engine {
 
 enum class WriteFormat
 {
-    Auto, //!< from the extension: .stl -> binary STL, .obj, .ply -> binary PLY, .off, .msh
+    Auto, //!< from the extension: .stl -> binary STL, .obj, .ply -> binary PLY, .off, .msh, .smesh
     StlBinary,
     StlAscii,
     Obj,
@@ -22,6 +23,9 @@ enum class WriteFormat
     //! Gmsh MSH 4.1 ASCII: one discrete surface per part (surface tag and physical group
     //! part + 1, named after the part); no volume entity (README, "Export", has the .geo for `gmsh -3`).
     Msh,
+    //! TetGen .smesh: nodes, facets with boundary marker part + 1 (`tetgen -pq1.4 OUT.smesh`
+    //! carries them to its boundary faces).
+    TetgenSmesh,
 };
 
 struct WriteOptions
