@@ -246,6 +246,8 @@ TEST_CASE("read_model: bad MSH files are IoErrors naming the file and the proble
         {"order.msh", head22 + "$Elements\n0\n$EndElements\n", "$Elements before $Nodes"},
         {"garbage.msh", head22 + "$Nodes\nthree\n$EndNodes\n", "a count expected"},
         {"zero.msh", head22 + "$Nodes\n1\n0 0 0 0\n$EndNodes\n", "tags start at 1"},
+        {"stray.msh", head22 + "$Nodes\n1\n1 0 0 0\n$EndNodes\n$EndNodes\n", "$EndNodes without its section"},
+        {"text.msh", head22 + "hello\n", "a section name ($...) expected"},
         {"lines.msh", head22 + "$Nodes\n2\n1 0 0 0\n2 1 0 0\n$EndNodes\n$Elements\n1\n1 1 2 0 1 1 2\n$EndElements\n",
          "no facets"},
         {"blocks.msh",

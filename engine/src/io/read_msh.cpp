@@ -130,6 +130,8 @@ public:
             if (line.empty() || line.front() != '$')
                 fail(ctx_, "a section name ($...) expected at line " + num(lines_.line()));
             const std::string name(line.substr(1));
+            if (name.rfind("End", 0) == 0)
+                fail(ctx_, "$" + name + " without its section at line " + num(lines_.line()));
             if (name == "PhysicalNames")
                 physical_names();
             else if (name == "Entities" && v4_)
