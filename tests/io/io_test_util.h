@@ -141,6 +141,24 @@ void require_io_error(F&& f, const std::string& path, const std::string& fragmen
     }
 }
 
+//! Two cubes (fixtures::cube_surface) as parts 0 and 1 of one surface, named \p names.
+inline engine::IndexedSoup two_cube_parts(engine::Vec3 a_offset, double a_size, engine::Vec3 b_offset, double b_size,
+                                          std::vector<std::string> names)
+{
+    engine::IndexedSoup a = fixtures::cube_surface(a_offset, a_size);
+    const engine::IndexedSoup b = fixtures::cube_surface(b_offset, b_size);
+    const auto base = static_cast<std::uint32_t>(a.positions.size());
+    a.positions.insert(a.positions.end(), b.positions.begin(), b.positions.end());
+    a.part.assign(a.triangles.size(), 0u);
+    for (const auto& t : b.triangles)
+    {
+        a.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+        a.part.push_back(1u);
+    }
+    a.part_names = std::move(names);
+    return a;
+}
+
 //! True if some warning contains \p fragment.
 inline bool has_warning(const std::vector<std::string>& warnings, const std::string& fragment)
 {

@@ -27,18 +27,8 @@ namespace {
 //! Two cubes in two named parts; coordinates no short decimal holds exactly.
 IndexedSoup two_cubes()
 {
-    IndexedSoup a = fixtures::cube_surface({0.1, 1.0 / 3.0, -2.0 / 7.0}, std::sqrt(2.0));
-    const IndexedSoup b = fixtures::cube_surface({5.0, -5e-9, 123.456789012345678}, 0.7);
-    const auto base = static_cast<std::uint32_t>(a.positions.size());
-    a.positions.insert(a.positions.end(), b.positions.begin(), b.positions.end());
-    a.part.assign(a.triangles.size(), 0u);
-    for (const auto& t : b.triangles)
-    {
-        a.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-        a.part.push_back(1u);
-    }
-    a.part_names = {"inlet \"A\"", "wall"};
-    return a;
+    return io_test::two_cube_parts({0.1, 1.0 / 3.0, -2.0 / 7.0}, std::sqrt(2.0), {5.0, -5e-9, 123.456789012345678}, 0.7,
+                                   {"inlet \"A\"", "wall"});
 }
 
 std::string slurp(const std::string& path)

@@ -23,18 +23,8 @@ namespace {
 //! Two cubes in two parts, with coordinates no short decimal represents exactly.
 IndexedSoup awkward_surface()
 {
-    IndexedSoup a = fixtures::cube_surface({0.1, 1.0 / 3.0, -2.0 / 7.0}, 1e-3 * std::sqrt(2.0));
-    const IndexedSoup b = fixtures::cube_surface({1e7 + 0.3, -5e-9, 123.456789012345678}, 0.7);
-    const auto base = static_cast<std::uint32_t>(a.positions.size());
-    a.positions.insert(a.positions.end(), b.positions.begin(), b.positions.end());
-    a.part.assign(a.triangles.size(), 0u);
-    for (const auto& t : b.triangles)
-    {
-        a.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-        a.part.push_back(1u);
-    }
-    a.part_names = {"first cube", "second"};
-    return a;
+    return io_test::two_cube_parts({0.1, 1.0 / 3.0, -2.0 / 7.0}, 1e-3 * std::sqrt(2.0),
+                                   {1e7 + 0.3, -5e-9, 123.456789012345678}, 0.7, {"first cube", "second"});
 }
 
 std::string temp_path(const std::string& name)

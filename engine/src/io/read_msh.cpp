@@ -16,39 +16,6 @@ namespace engine::io_detail {
 
 namespace {
 
-//! Non-empty trimmed lines with their numbers.
-class MshLines
-{
-public:
-    explicit MshLines(std::string_view text) : p_(text.data()), end_(text.data() + text.size()), begin_(p_) {}
-    bool next(std::string_view& line)
-    {
-        while (p_ < end_)
-        {
-            const char* nl = static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
-            const char* e = nl ? nl : end_;
-            const std::string_view l = trim(std::string_view(p_, static_cast<std::size_t>(e - p_)));
-            p_ = nl ? nl + 1 : end_;
-            ++line_;
-            if (!l.empty())
-            {
-                line = l;
-                return true;
-            }
-        }
-        return false;
-    }
-    std::size_t line() const { return line_; }
-    std::uint64_t offset() const { return static_cast<std::uint64_t>(p_ - begin_); }
-    std::uint64_t left() const { return static_cast<std::uint64_t>(end_ - p_); }
-
-private:
-    const char* p_;
-    const char* end_;
-    const char* begin_;
-    std::size_t line_ = 0;
-};
-
 //! Nodes per element of the Gmsh element types up to order 5 (0 = unknown).
 int nodes_of_type(std::int64_t type)
 {
@@ -511,7 +478,7 @@ private:
     const ReadContext& ctx_;
     TriangleSoup& soup_;
     Warnings& warnings_;
-    MshLines lines_;
+    LineCursor lines_;
     SoupBuilder builder_;
     Ticker ticker_;
     bool v4_ = true;

@@ -1,60 +1,18 @@
 // OFF (Geomview): "[ST][C][N]OFF", counts, one vertex per line (the first 3 numbers; colours or
 // normals after them are ignored), then faces "k i1 .. ik [colour]". Like meshstats, vertices are
 // read line by line and a face may continue on the next lines until its k indices are read.
-#include <cstring>
 #include <limits>
 
 #include "detail/read_common.h"
 
 namespace engine::io_detail {
 
-namespace {
-
-//! Non-empty lines with '#' comments removed.
-class OffLines
-{
-public:
-    explicit OffLines(std::string_view text) : p_(text.data()), end_(text.data() + text.size()), begin_(p_) {}
-    bool next(std::string_view& line)
-    {
-        while (p_ < end_)
-        {
-            const char* nl = static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
-            const char* e = nl ? nl : end_;
-            std::string_view l(p_, static_cast<std::size_t>(e - p_));
-            p_ = nl ? nl + 1 : end_;
-            ++line_;
-            const auto hash = l.find('#');
-            if (hash != std::string_view::npos)
-                l = l.substr(0, hash);
-            l = trim(l);
-            if (!l.empty())
-            {
-                line = l;
-                return true;
-            }
-        }
-        return false;
-    }
-    std::size_t line() const { return line_; }
-    std::uint64_t offset() const { return static_cast<std::uint64_t>(p_ - begin_); }
-    std::uint64_t left() const { return static_cast<std::uint64_t>(end_ - p_); }
-
-private:
-    const char* p_;
-    const char* end_;
-    const char* begin_;
-    std::size_t line_ = 0;
-};
-
-} // namespace
-
 void read_off(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup, Warnings& warnings)
 {
     soup.format = "off";
     SoupBuilder builder(soup, warnings, ctx);
     Ticker ticker(ctx);
-    OffLines lines(bytes);
+    LineCursor lines(bytes, '#');
 
     std::string_view line;
     if (!lines.next(line))

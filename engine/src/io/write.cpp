@@ -264,24 +264,38 @@ void write_stl_binary(const IndexedSoup& s, Output& out, const WriteOptions& opt
     }
 }
 
+//! The facets grouped by part, file order kept within a part: part p has order[start[p]] ..
+//! order[start[p + 1] - 1]. Parts run to the largest id used or named (empty ones included).
+struct FacetsByPart
+{
+    std::size_t parts = 1;
+    std::vector<std::size_t> start;
+    std::vector<std::uint32_t> order;
+};
+
+FacetsByPart facets_by_part(const IndexedSoup& s)
+{
+    FacetsByPart g;
+    g.parts = std::max<std::size_t>(1, s.part_names.size());
+    for (const std::uint32_t p : s.part)
+        g.parts = std::max<std::size_t>(g.parts, std::size_t(p) + 1);
+    g.start.assign(g.parts + 1, 0);
+    for (std::size_t f = 0; f < s.triangles.size(); ++f)
+        ++g.start[s.part_of(f) + 1];
+    for (std::size_t p = 0; p < g.parts; ++p)
+        g.start[p + 1] += g.start[p];
+    g.order.resize(s.triangles.size());
+    std::vector<std::size_t> fill(g.start.begin(), g.start.end() - 1);
+    for (std::size_t f = 0; f < s.triangles.size(); ++f)
+        g.order[fill[s.part_of(f)]++] = static_cast<std::uint32_t>(f);
+    return g;
+}
+
 void write_stl_ascii(const IndexedSoup& s, Output& out)
 {
     // One solid per part, in part order (facet order kept within a part), so part ids read back
     // unchanged; parts without facets still get their (empty) solid.
-    std::size_t parts = std::max<std::size_t>(1, s.part_names.size());
-    for (const std::uint32_t p : s.part)
-        parts = std::max<std::size_t>(parts, std::size_t(p) + 1);
-    std::vector<std::size_t> start(parts + 1, 0);
-    for (std::size_t f = 0; f < s.triangles.size(); ++f)
-        ++start[s.part_of(f) + 1];
-    for (std::size_t p = 0; p < parts; ++p)
-        start[p + 1] += start[p];
-    std::vector<std::uint32_t> order(s.triangles.size());
-    {
-        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-        for (std::size_t f = 0; f < s.triangles.size(); ++f)
-            order[fill[s.part_of(f)]++] = static_cast<std::uint32_t>(f);
-    }
+    const auto [parts, start, order] = facets_by_part(s);
     for (std::size_t p = 0; p < parts; ++p)
     {
         const std::string name = part_label(s, p);
@@ -419,22 +433,8 @@ void put_box(Output& out, const Box3& b)
 
 void write_msh(const IndexedSoup& s, Output& out)
 {
-    std::size_t parts = std::max<std::size_t>(1, s.part_names.size());
-    for (const std::uint32_t p : s.part)
-        parts = std::max<std::size_t>(parts, std::size_t(p) + 1);
-    // Facets by part (file order kept within a part); entity tag = part + 1 for every part that
-    // has facets.
-    std::vector<std::size_t> start(parts + 1, 0);
-    for (std::size_t f = 0; f < s.triangles.size(); ++f)
-        ++start[s.part_of(f) + 1];
-    for (std::size_t p = 0; p < parts; ++p)
-        start[p + 1] += start[p];
-    std::vector<std::uint32_t> order(s.triangles.size());
-    {
-        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-        for (std::size_t f = 0; f < s.triangles.size(); ++f)
-            order[fill[s.part_of(f)]++] = static_cast<std::uint32_t>(f);
-    }
+    // Entity tag = part + 1 for every part that has facets.
+    const auto [parts, start, order] = facets_by_part(s);
     std::vector<std::size_t> used_parts;
     for (std::size_t p = 0; p < parts; ++p)
         if (start[p + 1] > start[p])

@@ -2,6 +2,7 @@
 // Internal helpers shared by the readers (not installed, not part of the engine's API).
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -182,6 +183,47 @@ private:
     std::string_view peek_;
     const char* peek_begin_ = nullptr;
     std::size_t peek_line_ = 1;
+};
+
+//! Non-empty, trimmed lines of a text, with their numbers; with a \p comment character, what
+//! follows it on a line is dropped first (OFF's '#').
+class LineCursor
+{
+public:
+    explicit LineCursor(std::string_view text, char comment = '\0')
+        : p_(text.data()), end_(text.data() + text.size()), begin_(p_), comment_(comment)
+    {
+    }
+    bool next(std::string_view& line)
+    {
+        while (p_ < end_)
+        {
+            const char* nl = static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
+            const char* e = nl ? nl : end_;
+            std::string_view l(p_, static_cast<std::size_t>(e - p_));
+            p_ = nl ? nl + 1 : end_;
+            ++line_;
+            if (comment_ != '\0')
+                l = l.substr(0, l.find(comment_));
+            l = trim(l);
+            if (!l.empty())
+            {
+                line = l;
+                return true;
+            }
+        }
+        return false;
+    }
+    std::size_t line() const { return line_; }
+    std::uint64_t offset() const { return static_cast<std::uint64_t>(p_ - begin_); }
+    std::uint64_t left() const { return static_cast<std::uint64_t>(end_ - p_); }
+
+private:
+    const char* p_;
+    const char* end_;
+    const char* begin_;
+    char comment_;
+    std::size_t line_ = 0;
 };
 
 using engine::advise_huge_pages; // engine/core/memory.h
