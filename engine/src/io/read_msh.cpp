@@ -138,12 +138,11 @@ private:
     {
         fail(ctx_, std::string("truncated MSH file: it ends inside ") + where);
     }
-    bool next_line(std::string_view& line, const char* where)
+    void next_line(std::string_view& line, const char* where)
     {
         if (!lines_.next(line))
             truncated(where);
         ticker_.step(lines_.offset());
-        return true;
     }
     void expect_end(const std::string& name)
     {
@@ -234,12 +233,13 @@ private:
             fail(ctx_, "$Entities: a bounding box expected at line " + num(lines_.line()));
     }
 
-    void add_node(std::int64_t t, const Vec3& p)
+    //! The node tag at the start of \p rest, which must be 1 or more.
+    void push_tag(std::string_view& rest)
     {
+        const std::int64_t t = tag(rest, "$Nodes");
         if (t < 1)
             fail(ctx_, "node tag " + std::to_string(t) + " (tags start at 1) at line " + num(lines_.line()));
         tags_.push_back(static_cast<std::uint64_t>(t));
-        positions_.push_back(p);
     }
     Vec3 coordinates(std::string_view& rest)
     {
@@ -268,8 +268,8 @@ private:
             {
                 next_line(line, "$Nodes");
                 rest = line;
-                const std::int64_t t = tag(rest, "$Nodes");
-                add_node(t, coordinates(rest));
+                push_tag(rest);
+                positions_.push_back(coordinates(rest));
             }
         }
         else
@@ -289,17 +289,11 @@ private:
                 if (seen + k > n)
                     fail(ctx_, "$Nodes: the blocks hold more than the " + num(std::uint64_t(n)) + " nodes declared");
                 seen += k;
-                const std::size_t first = tags_.size();
                 for (std::int64_t i = 0; i < k; ++i)
                 {
                     next_line(line, "$Nodes");
                     rest = line;
-                    tags_.push_back(0);
-                    const std::int64_t t = tag(rest, "$Nodes");
-                    if (t < 1)
-                        fail(ctx_, "node tag " + std::to_string(t) + " (tags start at 1) at line " +
-                                       num(lines_.line()));
-                    tags_.back() = static_cast<std::uint64_t>(t);
+                    push_tag(rest);
                 }
                 for (std::int64_t i = 0; i < k; ++i)
                 {
@@ -307,14 +301,14 @@ private:
                     rest = line;
                     positions_.push_back(coordinates(rest));
                 }
-                if (positions_.size() != tags_.size() || tags_.size() != first + std::size_t(k))
-                    fail(ctx_, "$Nodes: inconsistent block at line " + num(lines_.line()));
             }
             if (seen != n)
                 warnings_.once("$Nodes declares " + num(std::uint64_t(n)) + " nodes but its blocks hold " +
                                num(std::uint64_t(seen)));
         }
         expect_end("Nodes");
+        if (tags_.size() >= 0xfffffff0u)
+            fail(ctx_, "too many nodes for 32-bit indices");
         // Points in tag order; corners map tags to ranks.
         std::vector<std::uint32_t> order(tags_.size());
         for (std::uint32_t i = 0; i < order.size(); ++i)
@@ -322,8 +316,6 @@ private:
         if (!std::is_sorted(tags_.begin(), tags_.end()))
             std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b)
                              { return tags_[a] < tags_[b]; });
-        if (tags_.size() >= 0xfffffff0u)
-            fail(ctx_, "too many nodes for 32-bit indices");
         const std::uint64_t max_tag = tags_.empty() ? 0 : tags_[order.back()];
         dense_ = max_tag <= 2 * tags_.size() + 1024;
         if (dense_)
@@ -358,8 +350,13 @@ private:
         const auto it = sparse_index_.find(static_cast<std::uint64_t>(t));
         return it == sparse_index_.end() ? invalid_id : it->second;
     }
+    //! The part of a surface element: its physical group's, else its entity's (a name is built
+    //! once per group or entity, not per element).
     std::uint32_t part_for(std::int64_t physical, std::int64_t entity)
     {
+        const std::pair<std::int64_t, std::int64_t> key{physical, physical != 0 ? 0 : entity};
+        if (const auto hit = part_of_key_.find(key); hit != part_of_key_.end())
+            return hit->second;
         std::string name;
         if (physical != 0)
         {
@@ -369,13 +366,11 @@ private:
         }
         else
             name = "surface " + std::to_string(entity);
-        const auto it = part_of_name_.find(name);
-        if (it != part_of_name_.end())
-            return it->second;
-        const auto p = static_cast<std::uint32_t>(soup_.part_names.size());
-        soup_.part_names.push_back(name);
-        part_of_name_.emplace(name, p);
-        return p;
+        auto [it, added] = part_of_name_.emplace(name, static_cast<std::uint32_t>(soup_.part_names.size()));
+        if (added)
+            soup_.part_names.push_back(name);
+        part_of_key_.emplace(key, it->second);
+        return it->second;
     }
     void element(std::int64_t type, std::string_view& rest, std::uint32_t part)
     {
@@ -485,6 +480,7 @@ private:
     std::map<std::int64_t, std::string> physical_name_;      // dimension-2 physical groups
     std::map<std::int64_t, std::int64_t> surface_physical_;  // 4.1: surface entity -> its first physical tag
     std::map<std::string, std::uint32_t> part_of_name_;
+    std::map<std::pair<std::int64_t, std::int64_t>, std::uint32_t> part_of_key_; // (physical, entity or 0)
     std::vector<std::uint64_t> tags_;
     std::vector<Vec3> positions_;
     bool dense_ = true;

@@ -424,13 +424,6 @@ void write_off(const IndexedSoup& s, Output& out)
 // no triangle uses are left out). No volume entity: Gmsh 4.8 does not mesh a discrete volume read
 // from a .msh ("No elements in volume", even on its own files), and one in the file makes the
 // usual recipe (Merge, Surface Loop, Volume in a .geo) fail the same way (README, "Export").
-void put_box(Output& out, const Box3& b)
-{
-    out.put_vec(b.empty() ? Vec3(0.0) : b.min);
-    out.put(' ');
-    out.put_vec(b.empty() ? Vec3(0.0) : b.max);
-}
-
 void write_msh(const IndexedSoup& s, Output& out)
 {
     // Entity tag = part + 1 for every part that has facets.
@@ -440,7 +433,7 @@ void write_msh(const IndexedSoup& s, Output& out)
         if (start[p + 1] > start[p])
             used_parts.push_back(p);
     // Each used vertex goes to the first entity whose facets use it.
-    std::vector<std::uint32_t> owner(s.positions.size(), invalid_id);
+    std::vector<char> placed(s.positions.size(), 0);
     std::vector<std::vector<std::uint32_t>> nodes(parts);
     std::vector<Box3> box(parts);
     std::size_t used_nodes = 0;
@@ -450,9 +443,9 @@ void write_msh(const IndexedSoup& s, Output& out)
             for (const std::uint32_t v : s.triangles[order[i]])
             {
                 box[p].add(s.positions[v]);
-                if (owner[v] != invalid_id)
+                if (placed[v])
                     continue;
-                owner[v] = static_cast<std::uint32_t>(p);
+                placed[v] = 1;
                 nodes[p].push_back(v);
                 ++used_nodes;
                 min_node = std::min<std::uint64_t>(min_node, std::uint64_t(v) + 1);
@@ -480,7 +473,9 @@ void write_msh(const IndexedSoup& s, Output& out)
     {
         out.put_uint(p + 1);
         out.put(' ');
-        put_box(out, box[p]);
+        out.put_vec(box[p].min); // a used part has facets: its box is not empty
+        out.put(' ');
+        out.put_vec(box[p].max);
         out.put(" 1 ");
         out.put_uint(p + 1);
         out.put(" 0\n");
