@@ -262,7 +262,7 @@ TEST_CASE("read_model: an MSH element naming a missing node is dropped with a wa
     CHECK_FALSE(s.warnings.empty());
 }
 
-TEST_CASE("write_model: TetGen .smesh lists every node and a part marker per facet", "[io][smesh]")
+TEST_CASE("write_model: TetGen .smesh lists every used node and a part marker per facet", "[io][smesh]")
 {
     const IndexedSoup surface = two_cubes();
     const std::string path = fixtures::temp_dir() + "/two.smesh";
@@ -294,4 +294,54 @@ TEST_CASE("write_model: TetGen .smesh lists every node and a part marker per fac
     }
     CHECK(rows[42] == "0"); // holes
     CHECK(rows[43] == "0"); // regions
+}
+
+TEST_CASE("write_model: TetGen .smesh leaves out the nodes no facet uses", "[io][smesh]")
+{
+    // TetGen -p inserts every listed node: an unused one would become a point inside the volume.
+    IndexedSoup surface = two_cubes();
+    const IndexedSoup reference = surface;
+    // Put unused nodes before, between and after the used ones and renumber the facets.
+    std::vector<Vec3> positions;
+    std::vector<std::uint32_t> moved(surface.positions.size());
+    positions.push_back(Vec3(100, 100, 100));
+    for (std::size_t v = 0; v < surface.positions.size(); ++v)
+    {
+        if (v == 8)
+            positions.push_back(Vec3(-50, 0, 0));
+        moved[v] = std::uint32_t(positions.size());
+        positions.push_back(surface.positions[v]);
+    }
+    positions.push_back(Vec3(0, -70, 0));
+    surface.positions = positions;
+    for (auto& t : surface.triangles)
+        for (auto& v : t)
+            v = moved[v];
+    const std::string path = fixtures::temp_dir() + "/unused.smesh";
+    engine::write_model(surface, path);
+    std::istringstream in(slurp(path));
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] != '#')
+            rows.push_back(line);
+    REQUIRE(rows.size() == 1 + 16 + 1 + 24 + 2);
+    CHECK(rows[0] == "16 3 0 0");
+    std::vector<Vec3> nodes;
+    for (std::size_t i = 0; i < 16; ++i)
+    {
+        std::istringstream r(rows[1 + i]);
+        double k = -1, x = 0, y = 0, z = 0;
+        r >> k >> x >> y >> z;
+        CHECK(k == double(i));
+        nodes.push_back(Vec3(x, y, z));
+    }
+    CHECK(nodes == reference.positions); // the used nodes, in their order, and only them
+    for (std::size_t f = 0; f < 24; ++f)
+    {
+        std::istringstream r(rows[18 + f]);
+        unsigned k = 0, a = 0, b = 0, c = 0, marker = 0;
+        r >> k >> a >> b >> c >> marker;
+        CHECK(engine::Tri{a, b, c} == reference.triangles[f]);
+        CHECK(marker == reference.part_of(f) + 1);
+    }
 }

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <glm/geometric.hpp>
 
@@ -542,14 +543,27 @@ void write_msh(const IndexedSoup& s, Output& out)
 // TetGen .smesh: the node list (0-based, doubles at full precision), the facets with a boundary
 // marker each (part + 1: TetGen's 0 means none), no holes, no regions. `tetgen -pq1.4 OUT.smesh`
 // keeps the markers on its boundary faces (.face), so the parts come through as patches.
+// Only the nodes some facet uses are listed (in their order in the surface): TetGen's -p
+// inserts every listed node, so an unused one would become a point inside the volume mesh.
 void write_smesh(const IndexedSoup& s, Output& out)
 {
+    constexpr std::uint32_t unused = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::uint32_t> id(s.positions.size(), unused);
+    for (const auto& t : s.triangles)
+        for (const std::uint32_t v : t)
+            id[v] = 0;
+    std::uint32_t used = 0;
+    for (auto& i : id)
+        if (i != unused)
+            i = used++;
     out.put("# written by surfmend: nodes\n");
-    out.put_uint(s.positions.size());
+    out.put_uint(used);
     out.put(" 3 0 0\n");
     for (std::size_t i = 0; i < s.positions.size(); ++i)
     {
-        out.put_uint(i);
+        if (id[i] == unused)
+            continue;
+        out.put_uint(id[i]);
         out.put(' ');
         out.put_vec(s.positions[i]);
         out.put('\n');
@@ -563,7 +577,7 @@ void write_smesh(const IndexedSoup& s, Output& out)
         for (const std::uint32_t v : s.triangles[f])
         {
             out.put(' ');
-            out.put_uint(v);
+            out.put_uint(id[v]);
         }
         out.put(' ');
         out.put_uint(std::uint64_t(s.part_of(f)) + 1);
