@@ -96,54 +96,60 @@ TEST_CASE("triangles_cross: the projection certificate agrees with the 3D test o
 TEST_CASE("self_intersections: the grid broad phase finds exactly the pairs of an all-pairs search",
           "[intersect][session8]")
 {
-    std::mt19937 rng(81);
-    std::vector<Vec3> V;
-    std::vector<Tri> T;
-    // a folded, jittered planar grid (many exactly coplanar neighbours, some folds)
-    const int n = 18;
-    std::uniform_real_distribution<double> jitter(-0.6, 0.6);
-    std::uniform_int_distribution<int> coin(0, 9);
-    for (int j = 0; j <= n; ++j)
-        for (int i = 0; i <= n; ++i)
-            V.emplace_back(i + (coin(rng) == 0 ? jitter(rng) : 0.0), j + (coin(rng) == 0 ? jitter(rng) : 0.0),
-                           coin(rng) == 0 ? jitter(rng) : 0.0);
-    auto at = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            T.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
-            T.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    // 4 huge triangles are scanned against all boxes, 80 go through box_intersection_d (the
+    // broad phase's two ways for boxes over 64 grid cells).
+    for (const int huge : {4, 80}) {
+        std::mt19937 rng(81);
+        std::vector<Vec3> V;
+        std::vector<Tri> T;
+        // a folded, jittered planar grid (many exactly coplanar neighbours, some folds)
+        const int n = 18;
+        std::uniform_real_distribution<double> jitter(-0.6, 0.6);
+        std::uniform_int_distribution<int> coin(0, 9);
+        for (int j = 0; j <= n; ++j)
+            for (int i = 0; i <= n; ++i)
+                V.emplace_back(i + (coin(rng) == 0 ? jitter(rng) : 0.0), j + (coin(rng) == 0 ? jitter(rng) : 0.0),
+                               coin(rng) == 0 ? jitter(rng) : 0.0);
+        auto at = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                T.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+                T.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+            }
+        // random small triangles over it, huge ones through it, and far copies of a patch whose
+        // grid keys wrap around onto the first (21 bits per axis; the cell is 2 to 4 times the
+        // median extent, 1 here: copies 2^21 and 2^22 cells of size 1 away)
+        std::uniform_real_distribution<double> u(0.0, n), d(-1.0, 1.0);
+        for (int k = 0; k < 150; ++k) {
+            const Vec3 c(u(rng), u(rng), d(rng));
+            const auto b = static_cast<std::uint32_t>(V.size());
+            V.push_back(c);
+            V.push_back(c + Vec3(d(rng), d(rng), d(rng)));
+            V.push_back(c + Vec3(d(rng), d(rng), d(rng)));
+            T.push_back({b, b + 1, b + 2});
         }
-    // random small triangles over it, a few huge ones through it, and a far copy of a patch
-    // whose grid keys wrap around onto the first (21 bits per axis)
-    std::uniform_real_distribution<double> u(0.0, n), d(-1.0, 1.0);
-    for (int k = 0; k < 150; ++k) {
-        const Vec3 c(u(rng), u(rng), d(rng));
-        const auto b = static_cast<std::uint32_t>(V.size());
-        V.push_back(c);
-        V.push_back(c + Vec3(d(rng), d(rng), d(rng)));
-        V.push_back(c + Vec3(d(rng), d(rng), d(rng)));
-        T.push_back({b, b + 1, b + 2});
+        for (int k = 0; k < huge; ++k) {
+            const auto b = static_cast<std::uint32_t>(V.size());
+            V.emplace_back(-5.0, u(rng), d(rng));
+            V.emplace_back(n + 5.0, u(rng), d(rng));
+            V.emplace_back(u(rng), n + 5.0, d(rng));
+            T.push_back({b, b + 1, b + 2});
+        }
+        const std::size_t grid_tris = T.size();
+        for (const double far : {2097152.0, 4194304.0, 8388608.0})
+            for (std::size_t t = 0; t < 200; ++t) {
+                const auto b = static_cast<std::uint32_t>(V.size());
+                for (const auto v : T[t])
+                    V.push_back(V[v] + Vec3(far, 0.0, 0.0));
+                T.push_back({b, b + 1, b + 2});
+            }
+        REQUIRE(T.size() > grid_tris);
+        const Pairs ref = brute_force(V, T);
+        const Pairs got = intersect::self_intersections(V, T);
+        CAPTURE(huge);
+        CHECK(ref.size() > 100);
+        CHECK(got == ref);
     }
-    for (int k = 0; k < 4; ++k) {
-        const auto b = static_cast<std::uint32_t>(V.size());
-        V.emplace_back(-5.0, u(rng), d(rng));
-        V.emplace_back(n + 5.0, u(rng), d(rng));
-        V.emplace_back(u(rng), n + 5.0, d(rng));
-        T.push_back({b, b + 1, b + 2});
-    }
-    const double far = 2097152.0; // 2^21 cells of size ~1 away: the same key
-    const std::size_t grid_tris = T.size();
-    for (std::size_t t = 0; t < 200; ++t) {
-        const auto b = static_cast<std::uint32_t>(V.size());
-        for (const auto v : T[t])
-            V.push_back(V[v] + Vec3(far, 0.0, 0.0));
-        T.push_back({b, b + 1, b + 2});
-    }
-    REQUIRE(T.size() > grid_tris);
-    const Pairs ref = brute_force(V, T);
-    const Pairs got = intersect::self_intersections(V, T);
-    CHECK(ref.size() > 100);
-    CHECK(got == ref);
 }
 
 TEST_CASE("self_intersections: a corpus model with crossing facets, against CGAL's box search and the 3D test",

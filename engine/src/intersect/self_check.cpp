@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -162,7 +163,8 @@ CGAL::Bbox_3 box_of(const std::vector<Vec3>& V, const Tri& t)
 // no help from the many boxes that share one flat interval). Boxes spanning more than 64 cells,
 // or not finite, are paired with everything by box_intersection_d instead, so a few huge facets
 // cannot make a cell quadratic.
-void box_pairs(std::vector<Box>& boxes, const std::function<void(const Box&, const Box&)>& cb)
+template <class Callback>
+void box_pairs(std::vector<Box>& boxes, Callback&& cb)
 {
     const std::size_t n = boxes.size();
     if (n < 2)
@@ -179,8 +181,19 @@ void box_pairs(std::vector<Box>& boxes, const std::function<void(const Box&, con
         }
         ext[i] = e;
     }
-    std::nth_element(ext.begin(), ext.begin() + static_cast<std::ptrdiff_t>(n / 2), ext.end());
-    const double cell = ext[n / 2];
+    // The cell: the 90th percentile of the extents, within [2, 4] times the median. The median
+    // alone put each box into 4-7 cells and sent every box over 64 cells (1 240 of 144 k on the
+    // gear wheel meshed at h = 1, sizes graded 0.13 to 1) to box_intersection_d, whose sort of
+    // all n boxes then cost as much as the grid. Twice the median halves the entries at a few
+    // more box tests per cell (cheap); at most 4 times keeps a model with a tenth of huge facets
+    // from crowding every box into a few cells. (Gear wheel: 0.29 -> 0.15 s for the check.)
+    const std::size_t k90 = std::min(n - 1, n - n / 10);
+    std::nth_element(ext.begin(), ext.begin() + static_cast<std::ptrdiff_t>(k90), ext.end());
+    const double p90 = ext[k90];
+    if (n / 2 < k90)
+        std::nth_element(ext.begin(), ext.begin() + static_cast<std::ptrdiff_t>(n / 2), ext.begin() + static_cast<std::ptrdiff_t>(k90));
+    const double median = ext[n / 2];
+    const double cell = std::clamp(p90, 2.0 * median, 4.0 * median);
     if (!(cell > 0.0) || !std::isfinite(cell) || !std::isfinite(lo[0] + lo[1] + lo[2])) {
         CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), cb);
         return;
@@ -216,18 +229,47 @@ void box_pairs(std::vector<Box>& boxes, const std::function<void(const Box&, con
                 for (std::uint64_t k = first[b][2]; k <= i1[2]; ++k)
                     entries.emplace_back(key(i, j, k), b);
     }
-    std::sort(entries.begin(), entries.end());
-    entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
-    for (std::size_t s = 0; s < entries.size();) {
+    // Group the entries by cell: a counting sort by a hash of the cell key into a power-of-two
+    // number of buckets (about one entry each), then a sort of each bucket's few entries, which
+    // puts equal keys next to each other (a full sort of the entries was a sixth of the check).
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> grouped(entries.size());
+    {
+        std::size_t nb = 1;
+        while (nb < entries.size())
+            nb <<= 1;
+        const int shift = 64 - std::max(1, std::countr_zero(nb));
+        auto bucket = [&](std::uint64_t k) {
+            return nb == 1 ? std::size_t{0} : static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> shift);
+        };
+        std::vector<std::size_t> start(nb + 1, 0);
+        for (const auto& e : entries)
+            ++start[bucket(e.first) + 1];
+        for (std::size_t i = 0; i < nb; ++i)
+            start[i + 1] += start[i];
+        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+        for (const auto& e : entries)
+            grouped[fill[bucket(e.first)]++] = e;
+        for (std::size_t i = 0; i < nb; ++i)
+            if (start[i + 1] - start[i] > 1)
+                std::sort(grouped.begin() + static_cast<std::ptrdiff_t>(start[i]),
+                          grouped.begin() + static_cast<std::ptrdiff_t>(start[i + 1]));
+    }
+    entries.clear();
+    entries.shrink_to_fit();
+    for (std::size_t s = 0; s < grouped.size();) {
         std::size_t e = s + 1;
-        while (e < entries.size() && entries[e].first == entries[s].first)
+        while (e < grouped.size() && grouped[e].first == grouped[s].first)
             ++e;
-        const std::uint64_t here = entries[s].first;
+        const std::uint64_t here = grouped[s].first;
         for (std::size_t u = s; u < e; ++u) {
-            const std::uint32_t bx = entries[u].second;
+            const std::uint32_t bx = grouped[u].second;
+            if (u > s && bx == grouped[u - 1].second)
+                continue; // the same box twice in one key (cannot happen within 64 cells; kept safe)
             const Box& x = boxes[bx];
             for (std::size_t w = u + 1; w < e; ++w) {
-                const std::uint32_t by = entries[w].second;
+                const std::uint32_t by = grouped[w].second;
+                if (by == grouped[w - 1].second)
+                    continue;
                 // the overlap's low corner lies in the cell of the larger of the two lowest
                 // cells on each axis (floor is monotone)
                 if (key(std::max(first[bx][0], first[by][0]), std::max(first[bx][1], first[by][1]),
@@ -246,12 +288,29 @@ void box_pairs(std::vector<Box>& boxes, const std::function<void(const Box&, con
         return;
     // the big ones against all (big pairs met in both orders: once)
     std::vector<char> is_big;
+    bool all_finite = true;
     for (const Box& x : big) {
         if (x.info() >= is_big.size())
             is_big.resize(x.info() + 1, 0);
         is_big[x.info()] = 1;
+        for (int d = 0; d < 3; ++d)
+            all_finite = all_finite && std::isfinite(x.min_coord(d)) && std::isfinite(x.max_coord(d));
     }
     auto big_info = [&](std::uint32_t f) { return f < is_big.size() && is_big[f]; };
+    if (all_finite && big.size() <= 64) {
+        // A few big boxes: a scan of all boxes each (box_intersection_d sorts all n boxes, which
+        // cost as much as the grid pass on a mesh with a handful of long triangles).
+        for (const Box& x : big)
+            for (const Box& y : boxes) {
+                if (x.info() == y.info() || (big_info(y.info()) && x.info() > y.info()))
+                    continue;
+                if (x.min_coord(0) <= y.max_coord(0) && y.min_coord(0) <= x.max_coord(0) &&
+                    x.min_coord(1) <= y.max_coord(1) && y.min_coord(1) <= x.max_coord(1) &&
+                    x.min_coord(2) <= y.max_coord(2) && y.min_coord(2) <= x.max_coord(2))
+                    cb(x, y);
+            }
+        return;
+    }
     // (box_intersection_d reorders its ranges: the grid pass above is done with this order)
     CGAL::box_intersection_d(big.begin(), big.end(), boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
         if (x.info() == y.info() || (big_info(y.info()) && x.info() > y.info()))

@@ -78,13 +78,36 @@ EdgeDefects edge_defects(const std::vector<Vec3>& P, const std::vector<Tri>& T, 
 {
     EdgeDefects out;
     const double c = std::cos(max_fold_degrees * 3.14159265358979323846 / 180.0);
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> uses;
-    uses.reserve(3 * T.size());
+    // The uses (edge key, triangle) in the order a sort of the pairs gives, without the sort: a
+    // counting sort by the smaller vertex, then each vertex's few uses sorted (the full sort was
+    // most of this function's time on 150 k triangles).
+    std::size_t nv = 0;
+    for (std::uint32_t t = 0; t < T.size(); ++t)
+        if (!alive || (*alive)[t])
+            for (const std::uint32_t v : T[t])
+                nv = std::max<std::size_t>(nv, std::size_t{v} + 1);
+    std::vector<std::size_t> start(nv + 1, 0);
     for (std::uint32_t t = 0; t < T.size(); ++t)
         if (!alive || (*alive)[t])
             for (int k = 0; k < 3; ++k)
-                uses.push_back({ukey(T[t][k], T[t][(k + 1) % 3]), t});
-    std::sort(uses.begin(), uses.end());
+                ++start[std::min(T[t][k], T[t][(k + 1) % 3]) + 1];
+    for (std::size_t v = 0; v < nv; ++v)
+        start[v + 1] += start[v];
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> uses(start[nv]);
+    {
+        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+        for (std::uint32_t t = 0; t < T.size(); ++t)
+            if (!alive || (*alive)[t])
+                for (int k = 0; k < 3; ++k)
+                {
+                    const std::uint64_t key = ukey(T[t][k], T[t][(k + 1) % 3]);
+                    uses[fill[key >> 32]++] = {key, t};
+                }
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+        if (start[v + 1] - start[v] > 1)
+            std::sort(uses.begin() + static_cast<std::ptrdiff_t>(start[v]),
+                      uses.begin() + static_cast<std::ptrdiff_t>(start[v + 1]));
     for (std::size_t i = 0; i < uses.size();)
     {
         std::size_t j = i + 1;
@@ -3046,10 +3069,11 @@ void Mesher::swap_pass(int)
             if (c == d || (cleanup_ && !focus_[a] && !focus_[b] && !focus_[c] && !focus_[d]))
                 continue;
             const Vec3 &A = pos_[a], &B = pos_[b], &C = pos_[c], &D = pos_[d];
-            // min(acos x, acos y) = acos max(x, y): two acos instead of four.
-            const double before = std::acos(std::max(min_angle_cos(A, B, C), min_angle_cos(B, A, D)));
-            const double after = std::acos(std::max(min_angle_cos(A, D, C), min_angle_cos(D, B, C)));
-            if (after <= before + 1e-3)
+            // min(acos x, acos y) = acos max(x, y): two acos instead of four, and none where the
+            // swap's worst cosine is not smaller (acos is decreasing: no gain; most edges).
+            const double cos_before = std::max(min_angle_cos(A, B, C), min_angle_cos(B, A, D));
+            const double cos_after = std::max(min_angle_cos(A, D, C), min_angle_cos(D, B, C));
+            if (cos_after >= cos_before || std::acos(cos_after) <= std::acos(cos_before) + 1e-3)
                 continue;
             if (!swap_keeps_surface(t0, t1, a, b, c, d))
                 continue;
