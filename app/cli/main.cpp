@@ -185,6 +185,7 @@ struct MeshCommandOptions
     std::string out_path, report_path;
     double size = 0.0;
     double feature_angle = 35.0;
+    double wide_crease_width = engine::FeatureOptions{}.wide_crease_width_fraction;
     double h_min = 0.0, h_max = 0.0, gradation = 0.3, narrow_h_min = 0.0;
     int crossing_retries = engine::MeshOptions{}.crossing_retries;
     double max_triangles = engine::MeshOptions{}.max_triangles;
@@ -228,6 +229,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
         mo.size.curve_curvature = false;
     }
     mo.features.feature_angle_degrees = m.feature_angle;
+    mo.features.wide_crease_width_fraction = m.wide_crease_width;
     // The two-sided Hausdorff distance costs about as much as meshing: only when asked for.
     mo.hausdorff = m.hausdorff || !m.report_path.empty();
     const engine::MeshResult mesh = engine::mesh_surface(run.surface, mo);
@@ -332,6 +334,10 @@ int main(int argc, char** argv)
     mesh->add_option("--size", mesh_options.size, "target edge length")->required()->check(CLI::PositiveNumber);
     mesh->add_option("--feature-angle", mesh_options.feature_angle, "ridge angle in degrees (default 35)")
         ->check(CLI::Range(0.0, 180.0));
+    mesh->add_option("--wide-crease-width", mesh_options.wide_crease_width,
+                     "a crease from 25 deg up to the ridge angle is a ridge where the faces on both sides stay flat "
+                     "this far from it (fraction of the diagonal; default 0.025, 0 = off)")
+        ->check(CLI::NonNegativeNumber);
     mesh->add_option("--h-min", mesh_options.h_min, "smallest edge length (default size/10)");
     mesh->add_option("--h-max", mesh_options.h_max, "largest edge length (default size)");
     mesh->add_option("--narrow-h-min", mesh_options.narrow_h_min,

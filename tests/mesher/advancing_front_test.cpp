@@ -228,12 +228,19 @@ TEST_CASE("mesh_surface: corpus models", "[mesher][corpus]")
             // sizing (no curvature or crease refinement, so the letters' small patches are
             // filled from their curve nodes) the output lies on the input only if every
             // feature-curve kink is a node.
+            // (Session 19: the Y's 32° creases are wide creases, features, by default; the
+            // kink pinning is tested without them, as it was derived.)
             MeshOptions u;
             u.size = uniform_size(c.h);
+            u.features.wide_crease_width_fraction = 0.0;
             const MeshResult ru = mesh_surface(in, u);
             CHECK(ru.report.count("curve_pinned_nodes") > 0);
             CHECK(ru.quality.hausdorff_relative <= 1e-6);
             CHECK(r.quality.hausdorff_relative <= 1e-3);
+            // With them the curvature-sized mesh lies on the input too (0.05 % before session
+            // 19: nodes did not land on the Y's creases).
+            CHECK(r.features.report.count("wide_crease_edges") > 0);
+            CHECK(r.quality.hausdorff_relative <= 1e-6);
         }
     }
 }
@@ -365,7 +372,7 @@ namespace {
 // A corpus file repaired as `surfmend-cli mesh` repairs it (union points kept in double), then
 // meshed at diagonal/40 without the Hausdorff measurement.
 MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_patch = true, bool session12 = true,
-                                     bool cone_tips = true, bool rounding_search = true)
+                                     bool cone_tips = true, bool rounding_search = true, bool wide_creases = true)
 {
     const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + file;
     REQUIRE(std::filesystem::exists(path));
@@ -384,6 +391,8 @@ MeshResult mesh_repaired_corpus_file(const std::string& file, bool check_off_pat
     if (!cone_tips)
         o.features.apex_angle_sum_degrees = 0.0;
     o.round_to_float_search = rounding_search;
+    if (!wide_creases)
+        o.features.wide_crease_width_fraction = 0.0;
     return mesh_surface(rr.surface, o);
 }
 } // namespace
@@ -414,14 +423,15 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
     // retries are exercised without them, as before. Session 12: and without the crease floor
     // in tol / θ and the snap to background vertices (with them the first round is clean too).
     // Session 14: and without the rounding's search for clean floats (its crossings were made by
-    // the rounding: with the search the first round is clean too).
+    // the rounding: with the search the first round is clean too). Session 19: and without the
+    // wide creases (they make the cap's rim creases features: the first round is clean too).
     for (const char* file : {"admesh/conveyor-nearby-bad.stl"})
     {
         INFO(file);
         const MeshResult clean = mesh_repaired_corpus_file(file);
         check_closed_output(clean);
         CHECK(clean.quality.self_intersecting_pairs == 0);
-        const MeshResult r = mesh_repaired_corpus_file(file, false, false, true, false);
+        const MeshResult r = mesh_repaired_corpus_file(file, false, false, true, false, false);
         check_closed_output(r);
         CHECK(r.quality.self_intersecting_pairs == 0);
         CHECK(r.report.count("crossing_pairs_first_round") > 0);
@@ -439,6 +449,7 @@ TEST_CASE("mesh_surface: crossings of the first round are meshed again with smal
         o.size.crease_floor_factor = 0.0;
         o.snap_reach = 0.0;
         o.round_to_float_search = false;
+        o.features.wide_crease_width_fraction = 0.0;
         const MeshResult once = mesh_surface(rr.surface, o);
         CHECK(once.quality.self_intersecting_pairs == static_cast<std::size_t>(r.report.count("crossing_pairs_first_round")));
     }
@@ -636,6 +647,7 @@ TEST_CASE("mesh_surface: the crossing check sees the float32 mesh an STL holds",
     d.size.crease_floor_factor = 0.0;
     d.remesh_fallback = false; // (session 12: the fallback would remesh the crossings away)
     d.check_improvement = false; // (session 12: nor the improvement phase's crossing guard)
+    d.features.wide_crease_width_fraction = 0.0; // (session 19: nor the wide creases)
     const MeshResult rd = mesh_surface(rr.surface, d);
     IndexedSoup rounded = rd.surface;
     for (Vec3& p : rounded.positions)

@@ -145,3 +145,72 @@ TEST_CASE("detect_features: a sliver patch joins across its long side, not its e
     // Both end faces keep their whole border: still ridges all round.
     CHECK(f.patch_count == 6);
 }
+
+namespace {
+// A roof: the profile (0,0) (10,0) (10,1) (5,1+5·tan(slope)) (0,1) in x-z, extruded 10 along y;
+// its ridge at x = 5 is a crease of 2·slope between two faces 5 wide.
+IndexedSoup roof(double slope_degrees)
+{
+    IndexedSoup s;
+    const double top = 1.0 + 5.0 * std::tan(slope_degrees * 3.14159265358979323846 / 180.0);
+    const double px[5] = {0, 10, 10, 5, 0}, pz[5] = {0, 0, 1, top, 1};
+    for (const double y : {0.0, 10.0})
+        for (int i = 0; i < 5; ++i)
+            s.positions.push_back({px[i], y, pz[i]});
+    for (std::uint32_t i = 0; i < 5; ++i)
+    {
+        const std::uint32_t j = (i + 1) % 5;
+        s.triangles.push_back({i, 5 + i, 5 + j});
+        s.triangles.push_back({i, 5 + j, j});
+    }
+    for (std::uint32_t i = 1; i < 4; ++i)
+    {
+        s.triangles.push_back({0, i, i + 1});
+        s.triangles.push_back({5, 5 + i + 1, 5 + i});
+    }
+    return s;
+}
+
+bool is_ridge(const Features& f, std::uint32_t a, std::uint32_t b)
+{
+    for (std::uint32_t e = 0; e < f.edges.size(); ++e)
+        if ((f.edges.edges[e].v0 == std::min(a, b) && f.edges.edges[e].v1 == std::max(a, b)))
+            return (f.feature[e] & feature_ridge) != 0;
+    return false;
+}
+} // namespace
+
+TEST_CASE("detect_features: a crease below the feature angle between two wide flat faces is a ridge",
+          "[mesher][features][session19]")
+{
+    // The roof's ridge (vertices 3 and 8) is 32°, below the 35° start: a wide crease.
+    const IndexedSoup s = roof(16.0);
+    const Features f = detect_features(s);
+    CHECK(is_ridge(f, 3, 8));
+    CHECK(f.report.count("wide_crease_edges") == 1);
+    REQUIRE(f.report.find_changed("wide_crease_edge"));
+    CHECK(f.report.find_changed("wide_crease_edge")->item_count() == 1);
+    CHECK(f.patch_count == 7); // both roof faces, two walls, the floor, two gables
+    // Off, and below the wide-crease angle: smooth, the two roof faces one patch.
+    FeatureOptions off;
+    off.wide_crease_width_fraction = 0.0;
+    const Features g = detect_features(s, off);
+    CHECK_FALSE(is_ridge(g, 3, 8));
+    CHECK(g.patch_count == 6);
+    const Features h = detect_features(roof(11.0)); // 22°
+    CHECK_FALSE(is_ridge(h, 3, 8));
+    CHECK(h.report.count("wide_crease_edges") == 0);
+}
+
+TEST_CASE("detect_features: an 11-sided cylinder's creases are ridges only where its facets are wide",
+          "[mesher][features][session19]")
+{
+    // 32.7° between side facets 0.56 wide: wide against 2.5 % of the diagonal of a short
+    // cylinder (0.09), narrow against that of a long one (2.5).
+    const Features wide = detect_features(shapes::cylinder(1.0, 2.0, 11));
+    CHECK(wide.report.count("wide_crease_edges") == 11);
+    CHECK(wide.patch_count == 13);
+    const Features narrow = detect_features(shapes::cylinder(1.0, 100.0, 11));
+    CHECK(narrow.report.count("wide_crease_edges") == 0);
+    CHECK(narrow.patch_count == 3);
+}

@@ -35,7 +35,8 @@ void check_clean(const MeshResult& r)
 TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (trimesh/rabbit.obj.stl)", "[mesher][corpus]")
 {
     // A coarse tessellation: the surface-to-mesh maximum sits on its vertices (0.187 % of the
-    // diagonal here without the snap, 0.128 % with it; the CLI's 0.191 % before session 12).
+    // diagonal here without the snap, 0.128 % with it; the CLI's 0.191 % before session 12;
+    // 0.132 % with it since session 19's splits of edges longer than 1.6 h moved nodes).
     const RepairRun rr = repaired("trimesh/rabbit.obj.stl");
     MeshOptions o;
     o.size.h = 0.144364046;
@@ -43,7 +44,7 @@ TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (tr
     const MeshResult with = mesh_surface(rr.surface, o);
     CAPTURE(with.quality.hausdorff_relative, with.report.count("snapped_to_background_vertices"));
     CHECK(with.report.count("snapped_to_background_vertices") > 0);
-    CHECK(with.quality.hausdorff_relative < 1.3e-3);
+    CHECK(with.quality.hausdorff_relative < 1.35e-3);
     check_clean(with);
     o.snap_reach = 0.0;
     o.insert_background_vertices = false; // (session 15: the insertion serves what the snap leaves)
@@ -62,6 +63,9 @@ TEST_CASE("size field: the crease floor follows the tolerance, not 0.3 h (admesh
     o.size.h = 0.00212308737;
     o.snap_reach = 0.0; // the size rule alone
     o.insert_background_vertices = false;
+    // (Session 19: its creases are wide creases, features, by default; the floor is tested
+    // without them, as it was derived. With them: 0.081 % with or without the floor.)
+    o.features.wide_crease_width_fraction = 0.0;
     const MeshResult with = mesh_surface(rr.surface, o);
     CAPTURE(with.quality.hausdorff_relative, with.quality.triangles);
     CHECK(with.quality.hausdorff_relative < 1.1e-3);

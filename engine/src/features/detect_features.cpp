@@ -760,6 +760,95 @@ std::uint32_t find_edge(const EdgeTable& edges, std::uint32_t v0, std::uint32_t 
     return static_cast<std::uint32_t>(it - edges.edges.begin());
 }
 
+namespace {
+
+// How far the plane of facet f goes on away from edge e, up to `width`: a walk over the facets
+// whose normals are within 1° of f's (not chained: a curved surface ends the walk within about
+// R/57), as far as 3·width from the edge's midpoint and over at most 4 096 facets, measuring the
+// distance of their corners from the edge's line. Returns true once a corner is `width` away.
+bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const std::vector<std::uint32_t>& facet_edges,
+                   const EdgeTable& edges, std::uint32_t f, std::uint32_t e, double width,
+                   std::vector<std::uint32_t>& mark, std::uint32_t stamp, std::vector<std::uint32_t>& stack)
+{
+    const Vec3 p0 = s.positions[edges.edges[e].v0];
+    const Vec3 dir = s.positions[edges.edges[e].v1] - p0;
+    const double len = glm::length(dir);
+    if (!(len > 0.0))
+        return false;
+    const Vec3 d = dir / len;
+    const Vec3 mid = p0 + 0.5 * dir;
+    const double cos_tol = std::cos(pi / 180.0), reach2 = 9.0 * width * width, width2 = width * width;
+    auto off_line2 = [&](const Vec3& x)
+    {
+        const Vec3 w = x - p0;
+        const Vec3 q = w - glm::dot(w, d) * d;
+        return glm::dot(q, q);
+    };
+    stack.clear();
+    stack.push_back(f);
+    mark[f] = stamp;
+    std::size_t visited = 0;
+    while (!stack.empty() && visited < 4096)
+    {
+        const std::uint32_t g = stack.back();
+        stack.pop_back();
+        ++visited;
+        for (const std::uint32_t v : s.triangles[g])
+            if (off_line2(s.positions[v]) >= width2)
+                return true;
+        for (int c = 0; c < 3; ++c)
+        {
+            const std::uint32_t ge = facet_edges[3 * g + static_cast<std::uint32_t>(c)];
+            if (ge == invalid_id || edges.use_count(ge) != 2)
+                continue;
+            for (std::uint32_t i = edges.offsets[ge]; i < edges.offsets[ge + 1]; ++i)
+            {
+                const std::uint32_t q = EdgeTable::facet(edges.uses[i]);
+                if (q == g || mark[q] == stamp || glm::dot(normal[q], normal[f]) < cos_tol)
+                    continue;
+                const Tri& t = s.triangles[q];
+                const Vec3 centre = (s.positions[t[0]] + s.positions[t[1]] + s.positions[t[2]]) / 3.0;
+                if (glm::dot(centre - mid, centre - mid) > reach2)
+                    continue;
+                mark[q] = stamp;
+                stack.push_back(q);
+            }
+        }
+    }
+    return false;
+}
+
+// The candidate edges (between the wide-crease and the feature angle) where both facets' planes
+// go on for `width` become ridges; returns them.
+std::vector<std::uint32_t> wide_creases(const IndexedSoup& s, Features& out, const std::vector<Vec3>& normal,
+                                        const std::vector<std::uint32_t>& candidates, double width)
+{
+    std::vector<std::uint32_t> made;
+    if (candidates.empty())
+        return made;
+    const EdgeTable& edges = out.edges;
+    std::vector<std::uint32_t> facet_edges(3 * s.facet_count(), invalid_id);
+    for (std::uint32_t e = 0; e < edges.size(); ++e)
+        for (std::uint32_t i = edges.offsets[e]; i < edges.offsets[e + 1]; ++i)
+            facet_edges[3 * EdgeTable::facet(edges.uses[i]) + static_cast<std::uint32_t>(EdgeTable::corner(edges.uses[i]))] = e;
+    std::vector<std::uint32_t> mark(s.facet_count(), 0), stack;
+    std::uint32_t stamp = 0;
+    for (const std::uint32_t e : candidates)
+    {
+        const std::uint32_t f0 = EdgeTable::facet(edges.uses[edges.offsets[e]]);
+        const std::uint32_t f1 = EdgeTable::facet(edges.uses[edges.offsets[e] + 1]);
+        if (plane_goes_on(s, normal, facet_edges, edges, f0, e, width, mark, ++stamp, stack) &&
+            plane_goes_on(s, normal, facet_edges, edges, f1, e, width, mark, ++stamp, stack))
+        {
+            out.feature[e] |= feature_ridge;
+            made.push_back(e);
+        }
+    }
+    return made;
+}
+
+} // namespace
+
 Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Progress& progress)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -784,6 +873,9 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
     const double diagonal = bounding_box(s.positions).diagonal();
     out.needle = find_needles(s, options.needle_height_fraction * diagonal);
     const Fans fans(s, edges, out.needle);
+    const double wide_angle = options.wide_crease_angle_degrees * pi / 180.0;
+    const double wide_width = options.wide_crease_width_fraction * diagonal;
+    std::vector<std::uint32_t> wide_candidates;
     for (std::uint32_t e = 0; e < ne; ++e)
     {
         const std::uint32_t n = edges.use_count(e);
@@ -829,7 +921,10 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
         out.dihedral_degrees[e] = static_cast<float>(a * 180.0 / pi);
         if (a > start)
             out.feature[e] |= feature_ridge;
+        else if (a > wide_angle && wide_width > 0.0 && !out.needle[f0] && !out.needle[f1])
+            wide_candidates.push_back(e);
     }
+    const std::vector<std::uint32_t> wide_edges = wide_creases(s, out, normal, wide_candidates, wide_width);
     progress.advance();
     progress.throw_if_stopped();
 
@@ -959,6 +1054,13 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
         if (out.feature[e])
             add_pair(apex, out.edges, e);
     out.report.set_count("apex_cut_edges", static_cast<double>(apex.ids.size() / 2));
+    ElementSet wide{"wide_crease_edge", ElementType::Edge,
+                    "edges below the feature angle made ridges: both facets' planes go on for the wide-crease width", {}, {}};
+    for (const std::uint32_t e : wide_edges)
+        if (out.feature[e])
+            add_pair(wide, out.edges, e);
+    out.report.set_count("wide_crease_edges", static_cast<double>(wide.ids.size() / 2));
+    out.report.changed.push_back(std::move(wide));
     out.report.changed.push_back(std::move(cut));
     out.report.changed.push_back(std::move(apex));
     out.report.changed.push_back(std::move(sliver));

@@ -3095,9 +3095,10 @@ void Mesher::swap_pass(int)
 void Mesher::split_pass()
 {
     // A triangle below 30° whose longest edge is much longer than h there or than its shortest
-    // edge (typically a row next to a feature curve discretised finer than the patch) gets that edge split
-    // at its midpoint, re-projected onto the patch; the swaps and smoothing that follow turn the
-    // four triangles into good ones. Only swappable edges (same patch, no curve, manifold).
+    // edge (typically a row next to a feature curve discretised finer than the patch), or any
+    // triangle whose longest edge exceeds split_long_factor·h, gets that edge split at its
+    // midpoint, re-projected onto the patch; the swaps and smoothing that follow turn the four
+    // triangles into good ones. Only swappable edges (same patch, no curve, manifold).
     const double bad = 30.0 * 3.14159265358979323846 / 180.0;
     const std::uint32_t nt0 = static_cast<std::uint32_t>(tris_.size());
     std::vector<std::uint8_t> touched(nt0, 0);
@@ -3108,8 +3109,6 @@ void Mesher::split_pass()
         if (touched[t0])
             continue;
         const Tri T0 = tris_[t0];
-        if (min_angle(pos_[T0[0]], pos_[T0[1]], pos_[T0[2]]) >= bad)
-            continue;
         std::uint32_t k0 = 0;
         double longest = -1.0, shortest = 1e300;
         for (std::uint32_t k = 0; k < 3; ++k)
@@ -3119,6 +3118,14 @@ void Mesher::split_pass()
                 longest = l, k0 = k;
             shortest = std::min(shortest, l);
         }
+        // Also a good triangle whose longest edge is far beyond h there (a front that took an
+        // existing node two sizes away): on a curved patch its chord leaves the surface by
+        // L²/8R, four times what h allows at 2h (plate_holes h = 2: 3.5 on a hole wall where
+        // h is 1.9 gave the model's Hausdorff distance).
+        const bool too_long = opt_.split_long_factor > 0.0 &&
+                              longest > opt_.split_long_factor * 0.5 * (vh_[T0[k0]] + vh_[T0[(k0 + 1) % 3]]);
+        if (!too_long && min_angle(pos_[T0[0]], pos_[T0[1]], pos_[T0[2]]) >= bad)
+            continue;
         const std::uint32_t cj = opp_[3 * t0 + k0];
         if (cj == invalid_id)
             continue;

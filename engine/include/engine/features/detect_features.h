@@ -24,6 +24,14 @@ struct FeatureOptions
     //! by less than continue_turn_degrees) is a ridge too, so fading creases are not cut up.
     double continue_angle_degrees = 20.0;
     double continue_turn_degrees = 25.0;
+    //! Wide creases (session 19): an edge whose facets meet at more than this angle (deg), below
+    //! the feature angle, is a ridge too where the plane of each of its two facets goes on for
+    //! at least wide_crease_width_fraction of the bounding-box diagonal away from it: a CAD edge
+    //! between two flat faces (the 32° edges in the engraved 20 mm cube's Y, which the mesh cut
+    //! across, 0.05 % of the diagonal off). The facets of a tessellated cylinder or a scan are
+    //! narrower than that (bunny: at most 1.7 %), so they stay smooth. 0 = off.
+    double wide_crease_angle_degrees = 25.0;
+    double wide_crease_width_fraction = 0.025;
     //! A feature vertex with two feature edges turning by more than this is a corner (deg).
     double corner_angle_degrees = 40.0;
     //! Edges between facets of different `part` ids are features.

@@ -43,6 +43,11 @@ struct MeshOptions
     int swap_passes = 4;
     //! Passes of smoothing with re-projection (nodes on curves slide along them, corners stay).
     int smoothing_passes = 4;
+    //! The split passes of the improvement phase also split a swappable edge longer than this
+    //! many times h at its ends, in any triangle (session 19: a front that took an existing node
+    //! two sizes away left 3.5-long triangles on plate_holes' hole walls, where h is 1.9, and its
+    //! Hausdorff distance). 0 = only the triangles below 30° are split.
+    double split_long_factor = 1.6;
     //! Rounds of the clean-up after the swap and smoothing passes, aimed at the triangles below
     //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
     //! docs/mesher.md, session 6). 0 = the improvement phase of session 5.
