@@ -768,7 +768,8 @@ namespace {
 // distance of their corners from the edge's line. Returns true once a corner is `width` away.
 bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const std::vector<std::uint32_t>& facet_edges,
                    const EdgeTable& edges, std::uint32_t f, std::uint32_t e, double width,
-                   std::vector<std::uint32_t>& mark, std::uint32_t stamp, std::vector<std::uint32_t>& stack)
+                   std::vector<std::uint32_t>& mark, std::uint32_t stamp, std::vector<std::uint32_t>& stack,
+                   std::uint64_t& visits)
 {
     const Vec3 p0 = s.positions[edges.edges[e].v0];
     const Vec3 dir = s.positions[edges.edges[e].v1] - p0;
@@ -793,6 +794,7 @@ bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const 
         const std::uint32_t g = stack.back();
         stack.pop_back();
         ++visited;
+        ++visits;
         for (const std::uint32_t v : s.triangles[g])
             if (off_line2(s.positions[v]) >= width2)
                 return true;
@@ -819,11 +821,14 @@ bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const 
 }
 
 // The candidate edges (between the wide-crease and the feature angle) where both facets' planes
-// go on for `width` become ridges; returns them.
+// go on for `width` become ridges; returns them. The walks together visit at most
+// 32 · facets + 65 536 facets (a model with many creases between large planes of tiny facets
+// stays linear); candidates left when that runs out stay smooth and are counted.
 std::vector<std::uint32_t> wide_creases(const IndexedSoup& s, Features& out, const std::vector<Vec3>& normal,
                                         const std::vector<std::uint32_t>& candidates, double width)
 {
     std::vector<std::uint32_t> made;
+    out.report.set_count("wide_crease_candidates", static_cast<double>(candidates.size()));
     if (candidates.empty())
         return made;
     const EdgeTable& edges = out.edges;
@@ -833,17 +838,28 @@ std::vector<std::uint32_t> wide_creases(const IndexedSoup& s, Features& out, con
             facet_edges[3 * EdgeTable::facet(edges.uses[i]) + static_cast<std::uint32_t>(EdgeTable::corner(edges.uses[i]))] = e;
     std::vector<std::uint32_t> mark(s.facet_count(), 0), stack;
     std::uint32_t stamp = 0;
+    std::uint64_t visits = 0;
+    const std::uint64_t budget = 32 * std::uint64_t{s.facet_count()} + 65536;
+    std::size_t unchecked = 0;
     for (const std::uint32_t e : candidates)
     {
+        if (visits >= budget)
+        {
+            ++unchecked;
+            continue;
+        }
         const std::uint32_t f0 = EdgeTable::facet(edges.uses[edges.offsets[e]]);
         const std::uint32_t f1 = EdgeTable::facet(edges.uses[edges.offsets[e] + 1]);
-        if (plane_goes_on(s, normal, facet_edges, edges, f0, e, width, mark, ++stamp, stack) &&
-            plane_goes_on(s, normal, facet_edges, edges, f1, e, width, mark, ++stamp, stack))
+        if (plane_goes_on(s, normal, facet_edges, edges, f0, e, width, mark, ++stamp, stack, visits) &&
+            plane_goes_on(s, normal, facet_edges, edges, f1, e, width, mark, ++stamp, stack, visits))
         {
             out.feature[e] |= feature_ridge;
             made.push_back(e);
         }
     }
+    out.report.set_count("wide_crease_walk_visits", static_cast<double>(visits));
+    // (A count, not a warning: the mesh is no worse for it, and a warning makes the CLI exit 1.)
+    out.report.set_count("wide_crease_unchecked", static_cast<double>(unchecked));
     return made;
 }
 
