@@ -262,17 +262,26 @@ TEST_CASE("read_model: an MSH element naming a missing node is dropped with a wa
     CHECK_FALSE(s.warnings.empty());
 }
 
+namespace {
+// The non-comment lines of a .smesh file.
+std::vector<std::string> smesh_rows(const std::string& path)
+{
+    std::istringstream in(slurp(path));
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] != '#')
+            rows.push_back(line);
+    return rows;
+}
+} // namespace
+
 TEST_CASE("write_model: TetGen .smesh lists every used node and a part marker per facet", "[io][smesh]")
 {
     const IndexedSoup surface = two_cubes();
     const std::string path = fixtures::temp_dir() + "/two.smesh";
     CHECK(engine::write_format_from_path(path) == engine::WriteFormat::TetgenSmesh);
     engine::write_model(surface, path);
-    std::istringstream in(slurp(path));
-    std::vector<std::string> rows;
-    for (std::string line; std::getline(in, line);)
-        if (!line.empty() && line[0] != '#')
-            rows.push_back(line);
+    const std::vector<std::string> rows = smesh_rows(path);
     REQUIRE(rows.size() == 1 + 16 + 1 + 24 + 2);
     CHECK(rows[0] == "16 3 0 0");
     {
@@ -319,11 +328,7 @@ TEST_CASE("write_model: TetGen .smesh leaves out the nodes no facet uses", "[io]
             v = moved[v];
     const std::string path = fixtures::temp_dir() + "/unused.smesh";
     engine::write_model(surface, path);
-    std::istringstream in(slurp(path));
-    std::vector<std::string> rows;
-    for (std::string line; std::getline(in, line);)
-        if (!line.empty() && line[0] != '#')
-            rows.push_back(line);
+    const std::vector<std::string> rows = smesh_rows(path);
     REQUIRE(rows.size() == 1 + 16 + 1 + 24 + 2);
     CHECK(rows[0] == "16 3 0 0");
     std::vector<Vec3> nodes;
