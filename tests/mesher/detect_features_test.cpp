@@ -4,6 +4,8 @@
 #include "engine/repair/weld.h"
 #include "shapes.h"
 
+#include <map>
+
 using namespace engine;
 
 TEST_CASE("detect_features: a cube has 12 ridges, 8 corners, 12 curves, 6 patches", "[mesher][features]")
@@ -149,11 +151,13 @@ TEST_CASE("detect_features: a sliver patch joins across its long side, not its e
 namespace {
 // A roof: the profile (0,0) (10,0) (10,1) (5,1+5·tan(slope)) (0,1) in x-z, extruded 10 along y;
 // its ridge at x = 5 is a crease of 2·slope between two faces 5 wide.
-IndexedSoup roof(double slope_degrees)
+// ridge_x moves the ridge (both slopes keep the angle: one face narrows).
+IndexedSoup roof(double slope_degrees, double ridge_x = 5.0)
 {
     IndexedSoup s;
-    const double top = 1.0 + 5.0 * std::tan(slope_degrees * 3.14159265358979323846 / 180.0);
-    const double px[5] = {0, 10, 10, 5, 0}, pz[5] = {0, 0, 1, top, 1};
+    const double t = std::tan(slope_degrees * 3.14159265358979323846 / 180.0);
+    const double top = 1.0 + ridge_x * t;
+    const double px[5] = {0, 10, 10, ridge_x, 0}, pz[5] = {0, 0, top - (10.0 - ridge_x) * t, top, 1};
     for (const double y : {0.0, 10.0})
         for (int i = 0; i < 5; ++i)
             s.positions.push_back({px[i], y, pz[i]});
@@ -167,6 +171,37 @@ IndexedSoup roof(double slope_degrees)
     {
         s.triangles.push_back({0, i, i + 1});
         s.triangles.push_back({5, 5 + i + 1, 5 + i});
+    }
+    return s;
+}
+
+// Each facet split into four at its edge midpoints (shared), `levels` times.
+IndexedSoup subdivided(IndexedSoup s, int levels)
+{
+    for (int l = 0; l < levels; ++l)
+    {
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> mid;
+        auto at = [&](std::uint32_t a, std::uint32_t b)
+        {
+            const auto key = std::minmax(a, b);
+            const auto it = mid.find(key);
+            if (it != mid.end())
+                return it->second;
+            const auto m = static_cast<std::uint32_t>(s.positions.size());
+            s.positions.push_back(0.5 * (s.positions[a] + s.positions[b]));
+            mid.emplace(key, m);
+            return m;
+        };
+        std::vector<Tri> out;
+        for (const Tri& t : s.triangles)
+        {
+            const std::uint32_t ab = at(t[0], t[1]), bc = at(t[1], t[2]), ca = at(t[2], t[0]);
+            out.push_back({t[0], ab, ca});
+            out.push_back({ab, t[1], bc});
+            out.push_back({ca, bc, t[2]});
+            out.push_back({ab, bc, ca});
+        }
+        s.triangles = out;
     }
     return s;
 }
@@ -213,4 +248,23 @@ TEST_CASE("detect_features: an 11-sided cylinder's creases are ridges only where
     const Features narrow = detect_features(shapes::cylinder(1.0, 100.0, 11));
     CHECK(narrow.report.count("wide_crease_edges") == 0);
     CHECK(narrow.patch_count == 3);
+}
+
+TEST_CASE("detect_features: a wide crease is found across many small facets, and needs both faces wide",
+          "[mesher][features][session19]")
+{
+    // Subdivided five times, no facet of the roof reaches the width (0.36) from the ridge: the
+    // walk over the coplanar facets must find it. The ridge line is 32 edges.
+    const Features fine = detect_features(subdivided(roof(16.0), 5));
+    CHECK(fine.report.count("wide_crease_edges") == 32);
+    CHECK(fine.report.count("wide_crease_walk_visits") > 64); // more than the candidates' own facets
+    CHECK(fine.report.count("wide_crease_unchecked") == 0);
+    CHECK(fine.patch_count == 7);
+    // The ridge moved to x = 9.9: one face 9.9 wide, the other 0.1 (below the width): smooth.
+    const IndexedSoup lean = roof(16.0, 9.9);
+    const Features f = detect_features(lean);
+    CHECK_FALSE(is_ridge(f, 3, 8));
+    CHECK(f.report.count("wide_crease_candidates") == 1);
+    CHECK(f.report.count("wide_crease_edges") == 0);
+    CHECK(f.patch_count == 6);
 }

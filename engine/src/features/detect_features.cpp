@@ -937,7 +937,10 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
         out.dihedral_degrees[e] = static_cast<float>(a * 180.0 / pi);
         if (a > start)
             out.feature[e] |= feature_ridge;
-        else if (a > wide_angle && wide_width > 0.0 && !out.needle[f0] && !out.needle[f1])
+        // Wide-crease candidates: smooth so far (a part or inconsistent edge is a feature
+        // already), between two ordinary facets (an angle measured across a needle fan stays
+        // that fan's business).
+        else if (a > wide_angle && wide_width > 0.0 && out.feature[e] == 0 && !out.needle[f0] && !out.needle[f1])
             wide_candidates.push_back(e);
     }
     const std::vector<std::uint32_t> wide_edges = wide_creases(s, out, normal, wide_candidates, wide_width);

@@ -155,13 +155,14 @@ CGAL::Bbox_3 box_of(const std::vector<Vec3>& V, const Tri& t)
     return pt(V[t[0]]).bbox() + pt(V[t[1]]).bbox() + pt(V[t[2]]).bbox();
 }
 
-// Every pair of overlapping closed boxes, each once, through a uniform grid whose cell is the
-// median of the boxes' largest extents: a box goes into each cell it overlaps, and a pair is
-// reported by the one cell holding the low corner of the two boxes' overlap. On a mesh of
-// triangles of similar size this is several times faster than CGAL's box_self_intersection_d
-// (plate_holes meshed at h = 2, 87 k boxes on planar faces: 0.40 s there; its segment tree gets
-// no help from the many boxes that share one flat interval). Boxes spanning more than 64 cells,
-// or not finite, are paired with everything by box_intersection_d instead, so a few huge facets
+// Every pair of overlapping closed boxes, each once, through a uniform grid whose cell is 2-4
+// times the median of the boxes' largest extents (below): a box goes into each cell it overlaps,
+// and a pair is reported by the one cell holding the low corner of the two boxes' overlap. On a
+// mesh of triangles of similar size this is several times faster than CGAL's
+// box_self_intersection_d (plate_holes meshed at h = 2, 87 k boxes on planar faces: 0.40 s there;
+// its segment tree gets no help from the many boxes that share one flat interval). Boxes spanning
+// more than 64 cells, or not finite, are paired with every box apart from the grid (a scan when
+// there are at most 64 of them and all are finite, else box_intersection_d), so a few huge facets
 // cannot make a cell quadratic.
 template <class Callback>
 void box_pairs(std::vector<Box>& boxes, Callback&& cb)

@@ -46,7 +46,10 @@ struct MeshOptions
     //! The split passes of the improvement phase also split a swappable edge longer than this
     //! many times h at its ends, in any triangle (session 19: a front that took an existing node
     //! two sizes away left 3.5-long triangles on plate_holes' hole walls, where h is 1.9, and its
-    //! Hausdorff distance). 0 = only the triangles below 30° are split.
+    //! Hausdorff distance). 0 = only the triangles below 30° are split. The split passes' own
+    //! test still applies (longest edge > 1.3 h or > 1.5 × the shortest), so a factor below 1.3
+    //! acts as 1.3 on triangles that are not slender. A split may leave triangles down to 20°
+    //! (split_ok) for the swaps and smoothing after it.
     double split_long_factor = 1.6;
     //! Rounds of the clean-up after the swap and smoothing passes, aimed at the triangles below
     //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
