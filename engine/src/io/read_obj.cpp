@@ -53,30 +53,20 @@ void read_obj(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup
     const std::uint64_t limit = ctx.options.max_elements;
 
     std::string joined;
-    std::size_t line_no = 0;
-    const char* p = bytes.data();
-    const char* const end = p + bytes.size();
-    while (p < end)
+    LineCursor lines(bytes);
+    std::string_view line;
+    while (lines.next_raw(line))
     {
-        const char* nl = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
-        const char* line_end = nl ? nl : end;
-        std::string_view line(p, static_cast<std::size_t>(line_end - p));
-        p = nl ? nl + 1 : end;
-        ++line_no;
-        ticker.step(static_cast<std::uint64_t>(p - bytes.data()));
+        ticker.step(lines.offset());
         while (!line.empty() && line.back() == '\r')
             line.remove_suffix(1);
         if (!line.empty() && line.back() == '\\')
         {
             // A continued line: join with the following ones (rare, so a copy is fine).
             joined.assign(line.substr(0, line.size() - 1));
-            while (p < end)
+            std::string_view next;
+            while (lines.next_raw(next))
             {
-                const char* nl2 = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
-                const char* e2 = nl2 ? nl2 : end;
-                std::string_view next(p, static_cast<std::size_t>(e2 - p));
-                p = nl2 ? nl2 + 1 : end;
-                ++line_no;
                 while (!next.empty() && next.back() == '\r')
                     next.remove_suffix(1);
                 joined += ' ';
@@ -104,7 +94,7 @@ void read_obj(std::string_view bytes, const ReadContext& ctx, TriangleSoup& soup
             if (!ok)
             {
                 // Kept as a NaN point so that later indices still line up; faces using it are dropped.
-                warnings.count("malformed vertex lines (read as NaN)", line_no, "line");
+                warnings.count("malformed vertex lines (read as NaN)", lines.line(), "line");
                 x[0] = x[1] = x[2] = std::numeric_limits<double>::quiet_NaN();
             }
             if (soup.points.size() >= limit || soup.points.size() >= 0xfffffff0u)

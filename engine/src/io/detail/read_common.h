@@ -185,8 +185,9 @@ private:
     std::size_t peek_line_ = 1;
 };
 
-//! Non-empty, trimmed lines of a text, with their numbers; with a \p comment character, what
-//! follows it on a line is dropped first (OFF's '#').
+//! Lines of a text with their numbers: next() gives the non-empty, trimmed ones (with a
+//! \p comment character, what follows it on a line is dropped first: OFF's '#'); next_raw()
+//! gives every line as it is, without its '\n' (OBJ, whose lines may continue).
 class LineCursor
 {
 public:
@@ -194,15 +195,22 @@ public:
         : p_(text.data()), end_(text.data() + text.size()), begin_(p_), comment_(comment)
     {
     }
+    bool next_raw(std::string_view& line)
+    {
+        if (p_ >= end_)
+            return false;
+        const char* nl = static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
+        const char* e = nl ? nl : end_;
+        line = std::string_view(p_, static_cast<std::size_t>(e - p_));
+        p_ = nl ? nl + 1 : end_;
+        ++line_;
+        return true;
+    }
     bool next(std::string_view& line)
     {
-        while (p_ < end_)
+        std::string_view l;
+        while (next_raw(l))
         {
-            const char* nl = static_cast<const char*>(std::memchr(p_, '\n', static_cast<std::size_t>(end_ - p_)));
-            const char* e = nl ? nl : end_;
-            std::string_view l(p_, static_cast<std::size_t>(e - p_));
-            p_ = nl ? nl + 1 : end_;
-            ++line_;
             if (comment_ != '\0')
                 l = l.substr(0, l.find(comment_));
             l = trim(l);
