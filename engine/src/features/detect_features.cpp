@@ -766,11 +766,11 @@ namespace {
 // whose normals are within 1° of f's (not chained: a curved surface ends the walk within about
 // R/57), as far as 3·width from the edge's midpoint and over at most 4 096 facets, measuring the
 // distance of their corners from the edge's line. Returns true once a corner is `width` away.
-bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const std::vector<std::uint32_t>& facet_edges,
-                   const EdgeTable& edges, std::uint32_t f, std::uint32_t e, double width,
-                   std::vector<std::uint32_t>& mark, std::uint32_t stamp, std::vector<std::uint32_t>& stack,
-                   std::uint64_t& visits)
+bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const Fans& fans, std::uint32_t f,
+                   std::uint32_t e, double width, std::vector<std::uint32_t>& mark, std::uint32_t stamp,
+                   std::vector<std::uint32_t>& stack, std::uint64_t& visits)
 {
+    const EdgeTable& edges = fans.edges;
     const Vec3 p0 = s.positions[edges.edges[e].v0];
     const Vec3 dir = s.positions[edges.edges[e].v1] - p0;
     const double len = glm::length(dir);
@@ -800,21 +800,18 @@ bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const 
                 return true;
         for (int c = 0; c < 3; ++c)
         {
-            const std::uint32_t ge = facet_edges[3 * g + static_cast<std::uint32_t>(c)];
+            const std::uint32_t ge = fans.facet_edge[3 * g + static_cast<std::uint32_t>(c)];
             if (ge == invalid_id || edges.use_count(ge) != 2)
                 continue;
-            for (std::uint32_t i = edges.offsets[ge]; i < edges.offsets[ge + 1]; ++i)
-            {
-                const std::uint32_t q = EdgeTable::facet(edges.uses[i]);
-                if (q == g || mark[q] == stamp || glm::dot(normal[q], normal[f]) < cos_tol)
-                    continue;
-                const Tri& t = s.triangles[q];
-                const Vec3 centre = (s.positions[t[0]] + s.positions[t[1]] + s.positions[t[2]]) / 3.0;
-                if (glm::dot(centre - mid, centre - mid) > reach2)
-                    continue;
-                mark[q] = stamp;
-                stack.push_back(q);
-            }
+            const std::uint32_t q = fans.across(ge, g);
+            if (q == g || mark[q] == stamp || glm::dot(normal[q], normal[f]) < cos_tol)
+                continue;
+            const Tri& t = s.triangles[q];
+            const Vec3 centre = (s.positions[t[0]] + s.positions[t[1]] + s.positions[t[2]]) / 3.0;
+            if (glm::dot(centre - mid, centre - mid) > reach2)
+                continue;
+            mark[q] = stamp;
+            stack.push_back(q);
         }
     }
     return false;
@@ -825,17 +822,13 @@ bool plane_goes_on(const IndexedSoup& s, const std::vector<Vec3>& normal, const 
 // 32 · facets + 65 536 facets (a model with many creases between large planes of tiny facets
 // stays linear); candidates left when that runs out stay smooth and are counted.
 std::vector<std::uint32_t> wide_creases(const IndexedSoup& s, Features& out, const std::vector<Vec3>& normal,
-                                        const std::vector<std::uint32_t>& candidates, double width)
+                                        const Fans& fans, const std::vector<std::uint32_t>& candidates, double width)
 {
     std::vector<std::uint32_t> made;
     out.report.set_count("wide_crease_candidates", static_cast<double>(candidates.size()));
     if (candidates.empty())
         return made;
     const EdgeTable& edges = out.edges;
-    std::vector<std::uint32_t> facet_edges(3 * s.facet_count(), invalid_id);
-    for (std::uint32_t e = 0; e < edges.size(); ++e)
-        for (std::uint32_t i = edges.offsets[e]; i < edges.offsets[e + 1]; ++i)
-            facet_edges[3 * EdgeTable::facet(edges.uses[i]) + static_cast<std::uint32_t>(EdgeTable::corner(edges.uses[i]))] = e;
     std::vector<std::uint32_t> mark(s.facet_count(), 0), stack;
     std::uint32_t stamp = 0;
     std::uint64_t visits = 0;
@@ -850,8 +843,8 @@ std::vector<std::uint32_t> wide_creases(const IndexedSoup& s, Features& out, con
         }
         const std::uint32_t f0 = EdgeTable::facet(edges.uses[edges.offsets[e]]);
         const std::uint32_t f1 = EdgeTable::facet(edges.uses[edges.offsets[e] + 1]);
-        if (plane_goes_on(s, normal, facet_edges, edges, f0, e, width, mark, ++stamp, stack, visits) &&
-            plane_goes_on(s, normal, facet_edges, edges, f1, e, width, mark, ++stamp, stack, visits))
+        if (plane_goes_on(s, normal, fans, f0, e, width, mark, ++stamp, stack, visits) &&
+            plane_goes_on(s, normal, fans, f1, e, width, mark, ++stamp, stack, visits))
         {
             out.feature[e] |= feature_ridge;
             made.push_back(e);
@@ -943,7 +936,7 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
         else if (a > wide_angle && wide_width > 0.0 && out.feature[e] == 0 && !out.needle[f0] && !out.needle[f1])
             wide_candidates.push_back(e);
     }
-    const std::vector<std::uint32_t> wide_edges = wide_creases(s, out, normal, wide_candidates, wide_width);
+    const std::vector<std::uint32_t> wide_edges = wide_creases(s, out, normal, fans, wide_candidates, wide_width);
     progress.advance();
     progress.throw_if_stopped();
 
@@ -1067,18 +1060,24 @@ Features detect_features(const IndexedSoup& s, const FeatureOptions& options, Pr
                          out.corner[v]);
     }
     out.report.set_count("strip_cut_edges", static_cast<double>(cut.ids.size() / 2));
-    ElementSet apex{"apex_cut_edge", ElementType::Edge,
-                    "smooth edges made features to cut the tip of a thin cone (it becomes a corner)", {}, {}};
-    for (const std::uint32_t e : apex_edges)
-        if (out.feature[e])
-            add_pair(apex, out.edges, e);
-    out.report.set_count("apex_cut_edges", static_cast<double>(apex.ids.size() / 2));
-    ElementSet wide{"wide_crease_edge", ElementType::Edge,
-                    "edges below the feature angle made ridges: both facets' planes go on for the wide-crease width", {}, {}};
-    for (const std::uint32_t e : wide_edges)
-        if (out.feature[e])
-            add_pair(wide, out.edges, e);
-    out.report.set_count("wide_crease_edges", static_cast<double>(wide.ids.size() / 2));
+    // The edges a rule made features that are features still (the sliver merge may have dropped
+    // some), as a changed set, and their number as a count.
+    auto still_features = [&](const char* name, const char* description, const std::vector<std::uint32_t>& made,
+                              const char* count)
+    {
+        ElementSet set{name, ElementType::Edge, description, {}, {}};
+        for (const std::uint32_t e : made)
+            if (out.feature[e])
+                add_pair(set, out.edges, e);
+        out.report.set_count(count, static_cast<double>(set.ids.size() / 2));
+        return set;
+    };
+    ElementSet apex = still_features("apex_cut_edge",
+                                     "smooth edges made features to cut the tip of a thin cone (it becomes a corner)",
+                                     apex_edges, "apex_cut_edges");
+    ElementSet wide = still_features(
+        "wide_crease_edge", "edges below the feature angle made ridges: both facets' planes go on for the wide-crease width",
+        wide_edges, "wide_crease_edges");
     out.report.changed.push_back(std::move(wide));
     out.report.changed.push_back(std::move(cut));
     out.report.changed.push_back(std::move(apex));
