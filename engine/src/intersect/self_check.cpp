@@ -12,7 +12,6 @@
 #include <array>
 #include <bit>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numeric>
 #include <set>
@@ -164,6 +163,12 @@ CGAL::Bbox_3 box_of(const std::vector<Vec3>& V, const Tri& t)
 // more than 64 cells, or not finite, are paired with every box apart from the grid (a scan when
 // there are at most 64 of them and all are finite, else box_intersection_d), so a few huge facets
 // cannot make a cell quadratic.
+bool closed_overlap(const Box& x, const Box& y)
+{
+    return x.min_coord(0) <= y.max_coord(0) && y.min_coord(0) <= x.max_coord(0) && x.min_coord(1) <= y.max_coord(1) &&
+           y.min_coord(1) <= x.max_coord(1) && x.min_coord(2) <= y.max_coord(2) && y.min_coord(2) <= x.max_coord(2);
+}
+
 template <class Callback>
 void box_pairs(std::vector<Box>& boxes, Callback&& cb)
 {
@@ -277,9 +282,7 @@ void box_pairs(std::vector<Box>& boxes, Callback&& cb)
                         std::max(first[bx][2], first[by][2])) != here)
                     continue;
                 const Box& y = boxes[by];
-                if (x.min_coord(0) <= y.max_coord(0) && y.min_coord(0) <= x.max_coord(0) &&
-                    x.min_coord(1) <= y.max_coord(1) && y.min_coord(1) <= x.max_coord(1) &&
-                    x.min_coord(2) <= y.max_coord(2) && y.min_coord(2) <= x.max_coord(2))
+                if (closed_overlap(x, y))
                     cb(x, y);
             }
         }
@@ -305,9 +308,7 @@ void box_pairs(std::vector<Box>& boxes, Callback&& cb)
             for (const Box& y : boxes) {
                 if (x.info() == y.info() || (big_info(y.info()) && x.info() > y.info()))
                     continue;
-                if (x.min_coord(0) <= y.max_coord(0) && y.min_coord(0) <= x.max_coord(0) &&
-                    x.min_coord(1) <= y.max_coord(1) && y.min_coord(1) <= x.max_coord(1) &&
-                    x.min_coord(2) <= y.max_coord(2) && y.min_coord(2) <= x.max_coord(2))
+                if (closed_overlap(x, y))
                     cb(x, y);
             }
         return;
