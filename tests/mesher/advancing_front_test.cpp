@@ -561,6 +561,9 @@ TEST_CASE("mesh_surface: the clean-up rounds lift the triangles below 30° in na
     const double diag = bounding_box(rr.surface.positions).diagonal();
     MeshOptions o;
     o.size.h = diag / 40.0;
+    // Measured before session 20's short-segment sizing, which already avoids most of these
+    // caps (without the rounds: 25 below 15° instead of 230); the rounds are tested alone.
+    o.short_segment_factor = 0.0;
     MeshOptions old = o;
     old.cleanup_passes = 0;
     const MeshResult r0 = mesh_surface(rr.surface, old);

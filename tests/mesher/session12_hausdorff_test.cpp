@@ -37,10 +37,13 @@ TEST_CASE("mesher: nodes snap onto the background vertices the mesh cuts off (tr
     // A coarse tessellation: the surface-to-mesh maximum sits on its vertices (0.187 % of the
     // diagonal here without the snap, 0.128 % with it; the CLI's 0.191 % before session 12;
     // 0.132 % with it since session 19's splits of edges longer than 1.6 h moved nodes).
+    // Session 20's short-segment sizing is off too: it moves the curve nodes of this coarse
+    // tessellation (with it: 0.095 % with the snap, 0.179 % without).
     const RepairRun rr = repaired("trimesh/rabbit.obj.stl");
     MeshOptions o;
     o.size.h = 0.144364046;
     o.size.crease_floor_factor = 0.0; // the snap alone
+    o.short_segment_factor = 0.0;
     const MeshResult with = mesh_surface(rr.surface, o);
     CAPTURE(with.quality.hausdorff_relative, with.report.count("snapped_to_background_vertices"));
     CHECK(with.report.count("snapped_to_background_vertices") > 0);

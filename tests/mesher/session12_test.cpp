@@ -31,8 +31,10 @@ MeshResult mesh_first_round(const IndexedSoup& surface, double h, bool guard, bo
     // And before session 14's rounding search, which removes most of the crossings that only the
     // float32 rounding made, in both runs (bunny: 101 guarded, 150 blind).
     o.round_to_float_search = false;
-    // And before session 19's wide creases, which change suzanne's patches.
+    // And before session 19's wide creases, which change suzanne's patches, and session 20's
+    // short-segment sizing, which changes its curve nodes (suzanne then: 26 guarded, 33 blind).
     o.features.wide_crease_width_fraction = 0.0;
+    o.short_segment_factor = 0.0;
     return mesh_surface(surface, o);
 }
 

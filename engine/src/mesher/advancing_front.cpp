@@ -265,6 +265,16 @@ public:
         spots_.swap(kept);
         built_ = true;
     }
+    //! A spot may lower h somewhere on the segment p-q (a sample at every half cell hits a cell
+    //! that a spot reaches).
+    bool near(const Vec3& p, const Vec3& q) const
+    {
+        const int n = static_cast<int>(std::min(std::ceil(2.0 * glm::length(q - p) / cell_), 4096.0));
+        for (int i = 0; i <= n; ++i)
+            if (!lookup(n ? glm::mix(p, q, static_cast<double>(i) / n) : p).empty())
+                return true;
+        return false;
+    }
     //! min(h, the spots' sizes at p).
     double at(const Vec3& p, double h) const
     {
@@ -374,6 +384,16 @@ private:
     Progress& prog_;
     StageReport& report_;
     const Refinement* ref_ = nullptr;
+    // Smaller sizes around curve segments the curve tolerance forced short (this mesher's own,
+    // built in discretize_curves; MeshOptions::short_segment_factor).
+    Refinement seg_ref_;
+    //! \p h lowered by both refinements at \p p.
+    double refined(const Vec3& p, double h) const
+    {
+        if (ref_)
+            h = ref_->at(p, h);
+        return seg_ref_.empty() ? h : seg_ref_.at(p, h);
+    }
     std::vector<Vec3> bg_normal_;
     std::vector<std::uint32_t> pf_off_, pf_; // patch -> facets
     std::vector<detail::TriangleBvh> bvh_;   // per patch
@@ -500,8 +520,7 @@ private:
     double h_at(const detail::ClosestHit& hit) const
     {
         const Tri& t = bg_.triangles[hit.facet];
-        const double h = size_.at(t, hit.u, hit.v, hit.w) * local_factor(hit.point);
-        return ref_ ? ref_->at(hit.point, h) : h;
+        return refined(hit.point, size_.at(t, hit.u, hit.v, hit.w) * local_factor(hit.point));
     }
     //! The facet whose normal a curve node takes: \p f, the patch's facet along curve edge \p e,
     //! or, where f is a needle narrower than a tenth of h across e (a sliver strip merged into
@@ -967,7 +986,7 @@ void Mesher::discretize_curves()
 {
     const auto& P = bg_.positions;
     const auto& H = size_.vertex_h;
-    const auto curve_h = [&](const Vec3& p, double h) { return ref_ ? ref_->at(p, h) : h; };
+    const auto curve_h = [&](const Vec3& p, double h) { return refined(p, h); };
     prog_.begin_phase("curves", feat_.curves.size());
     // Curves sharing both end nodes need >= 2 segments each, or they would give one edge twice.
     std::unordered_map<std::uint64_t, int> ends;
@@ -1039,60 +1058,50 @@ void Mesher::discretize_curves()
             node_of_bg_vertex_[bv] = add_vertex(P[bv], Vec3(0.0), curve_h(P[bv], H[bv]), 2);
         return node_of_bg_vertex_[bv];
     };
-    for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
+    struct Node
+    {
+        Vec3 p;
+        double h, arc;
+        std::size_t seg;
+        bool pinned;
+    };
+    // Nodes of curve ci at equal ∫ds/h between pinned polyline vertices (first the two ends).
+    // Where a chord leaves the polyline by more than the tolerance, its farthest polyline
+    // vertex is pinned and the pieces are redistributed: the curve is followed to within tol.
+    // Fills c.cum; returns the number of pins (the two ends included).
+    const auto place = [&](std::uint32_t ci, std::vector<Node>& nodes) -> std::size_t
     {
         const FeatureCurve& fc = feat_.curves[ci];
         Curve& c = curves_[ci];
         const std::size_t m = fc.vertices.size();
         c.cum.assign(m, 0.0);
-        if (tiny[ci])
-        {
-            // One node at both ends: no front edge, no feature edge (its patches' fronts skip it).
-            for (std::size_t i = 0; i + 1 < m; ++i)
-                c.cum[i + 1] = c.cum[i] + glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
-            const std::uint32_t v = end_node(fc.vertices.front());
-            c.nodes = {v, v};
-            c.seg = {0, static_cast<std::uint32_t>(m - 2)};
-            c.arc = {0.0, c.cum.back()};
-            add_sides(ci);
-            prog_.advance();
-            continue;
-        }
         std::vector<double> integral(m, 0.0);
         for (std::size_t i = 0; i + 1 < m; ++i)
         {
             const Vec3 &p0 = P[fc.vertices[i]], &p1 = P[fc.vertices[i + 1]];
             const double len = glm::length(p1 - p0);
             c.cum[i + 1] = c.cum[i] + len;
-            if (!ref_)
+            const bool seg_near = !seg_ref_.empty() && seg_ref_.near(p0, p1);
+            if (!ref_ && !seg_near)
             {
                 integral[i + 1] = integral[i] + 0.5 * len * (1.0 / H[fc.vertices[i]] + 1.0 / H[fc.vertices[i + 1]]);
                 continue;
             }
             // Refined round: midpoint samples no farther apart than half the smallest spot size.
-            const int ns = static_cast<int>(std::clamp(std::ceil(len / (0.5 * ref_->min_h())), 1.0, 64.0));
+            const double spot_h =
+                std::min(ref_ ? ref_->min_h() : 1e300, seg_near ? seg_ref_.min_h() : 1e300);
+            const int ns = static_cast<int>(std::clamp(std::ceil(len / (0.5 * spot_h)), 1.0, 64.0));
             double sum = 0.0;
             for (int j = 0; j < ns; ++j)
             {
                 const double t = (j + 0.5) / ns;
-                sum += 1.0 / ref_->at(glm::mix(p0, p1, t), (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]]);
+                sum += 1.0 / refined(glm::mix(p0, p1, t), (1 - t) * H[fc.vertices[i]] + t * H[fc.vertices[i + 1]]);
             }
             integral[i + 1] = integral[i] + len * sum / ns;
         }
         const bool loop = rep(fc.vertices.front()) == rep(fc.vertices.back());
         const int nmin_curve = loop ? 3 : (ends[ukey(rep(fc.vertices.front()), rep(fc.vertices.back()))] > 1 ? 2 : 1);
-        // Nodes at equal ∫ds/h between pinned polyline vertices (first the two ends). Where a
-        // chord leaves the polyline by more than the tolerance, its farthest polyline vertex is
-        // pinned and the pieces are redistributed: the curve is followed to within tol.
         std::vector<std::size_t> pins{0, m - 1};
-        struct Node
-        {
-            Vec3 p;
-            double h, arc;
-            std::size_t seg;
-            bool pinned;
-        };
-        std::vector<Node> nodes;
         const double tol = size_.curve_tolerance;
         for (int round = 0; round < 64; ++round)
         {
@@ -1147,6 +1156,59 @@ void Mesher::discretize_curves()
             std::sort(pins.begin(), pins.end());
             pins.erase(std::unique(pins.begin(), pins.end()), pins.end());
         }
+        return pins.size();
+    };
+    // Segments between two fixed nodes (ends, pins) shorter than short_segment_factor × h at
+    // them: the size around each is lowered to its length (a spot of seg_ref_), and every curve
+    // is then discretised with it. Checked on a first discretisation with the plain field.
+    std::size_t short_segments = 0;
+    if (opt_.short_segment_factor > 0.0 && !(size_.h_min <= 0.0))
+    {
+        std::vector<Node> nodes;
+        for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
+        {
+            if (tiny[ci])
+                continue;
+            place(ci, nodes);
+            for (std::size_t j = 0; j + 1 < nodes.size(); ++j)
+            {
+                const Node &x = nodes[j], &y = nodes[j + 1];
+                if (!x.pinned || !y.pinned)
+                    continue;
+                const double len = glm::length(y.p - x.p);
+                if (len < 0.25 * size_.h_min || !(len < opt_.short_segment_factor * std::min(x.h, y.h)))
+                    continue;
+                seg_ref_.add(0.5 * (x.p + y.p), len, 0.5 * len);
+                ++short_segments;
+            }
+            if ((ci & 255u) == 0)
+                prog_.throw_if_stopped();
+        }
+        if (short_segments > 0)
+            seg_ref_.build(size_.h_max, opt_.short_segment_gradation);
+    }
+    report_.set_count("short_curve_segments", static_cast<double>(short_segments));
+    for (std::uint32_t ci = 0; ci < feat_.curves.size(); ++ci)
+    {
+        const FeatureCurve& fc = feat_.curves[ci];
+        Curve& c = curves_[ci];
+        const std::size_t m = fc.vertices.size();
+        if (tiny[ci])
+        {
+            // One node at both ends: no front edge, no feature edge (its patches' fronts skip it).
+            c.cum.assign(m, 0.0);
+            for (std::size_t i = 0; i + 1 < m; ++i)
+                c.cum[i + 1] = c.cum[i] + glm::length(P[fc.vertices[i + 1]] - P[fc.vertices[i]]);
+            const std::uint32_t v = end_node(fc.vertices.front());
+            c.nodes = {v, v};
+            c.seg = {0, static_cast<std::uint32_t>(m - 2)};
+            c.arc = {0.0, c.cum.back()};
+            add_sides(ci);
+            prog_.advance();
+            continue;
+        }
+        std::vector<Node> nodes;
+        const std::size_t npins = place(ci, nodes);
         c.nodes.push_back(end_node(fc.vertices.front()));
         c.seg.push_back(0);
         c.arc.push_back(0.0);
@@ -1161,10 +1223,10 @@ void Mesher::discretize_curves()
             c.seg.push_back(static_cast<std::uint32_t>(nd.seg));
             c.arc.push_back(nd.arc);
         }
-        pinned_nodes += static_cast<std::size_t>(pins.size() - 2);
+        pinned_nodes += npins - 2;
         if (debug_ && nodes.size() > 8)
-            std::fprintf(stderr, "curve %u: %zu polyline vertices, length %.4g, integral %.4g, %zu nodes, %zu pins\n", ci,
-                         m, c.cum.back(), integral.back(), nodes.size(), pins.size());
+            std::fprintf(stderr, "curve %u: %zu polyline vertices, length %.4g, %zu nodes, %zu pins\n", ci, m,
+                         c.cum.back(), nodes.size(), npins);
         c.nodes.push_back(end_node(fc.vertices.back()));
         c.seg.push_back(static_cast<std::uint32_t>(m - 2));
         c.arc.push_back(c.cum.back());
@@ -2764,12 +2826,13 @@ void Mesher::mesh_patch(std::uint32_t patch)
         const double fa = 0.5 * glm::length(glm::cross(bg_.positions[t[1]] - bg_.positions[t[0]],
                                                        bg_.positions[t[2]] - bg_.positions[t[0]]));
         double hf = std::max(std::min({size_.vertex_h[t[0]], size_.vertex_h[t[1]], size_.vertex_h[t[2]]}), hfloor);
-        if (ref_)
-            hf = std::max(ref_->at((bg_.positions[t[0]] + bg_.positions[t[1]] + bg_.positions[t[2]]) / 3.0, hf),
-                          1e-300);
+        if (ref_ || !seg_ref_.empty())
+            hf = std::max(refined((bg_.positions[t[0]] + bg_.positions[t[1]] + bg_.positions[t[2]]) / 3.0, hf), 1e-300);
         expected += fa / (0.433 * hf * hf);
     }
-    const double hmin = std::max(std::min(size_.h_min, ref_ ? ref_->min_h() : 1e300) * 0.5, 1e-300);
+    const double hmin =
+        std::max(std::min({size_.h_min, ref_ ? ref_->min_h() : 1e300, seg_ref_.empty() ? 1e300 : seg_ref_.min_h()}) * 0.5,
+                 1e-300);
     const double old_limit = 20.0 * area / (0.433 * hmin * hmin);
     const double fb = std::max(opt_.front_budget, 0.0);
     const double budget = fb * (expected + static_cast<double>(initial)) + 64.0 * fb + 16.0;

@@ -51,6 +51,16 @@ struct MeshOptions
     //! acts as 1.3 on triangles that are not slender. A split may leave triangles down to 20°
     //! (split_ok) for the swaps and smoothing after it.
     double split_long_factor = 1.6;
+    //! Curve segments the curve tolerance forces short (session 20): where two consecutive
+    //! fixed nodes of a curve (corners, ends, nodes pinned at polyline kinks) lie closer than
+    //! this many times h at them, the size around that segment is lowered to its length and
+    //! graded at short_segment_gradation, and the curves are discretised again with it. Without
+    //! it the triangles on such a segment get the size of the field around it and an angle of
+    //! ~length/h at their apex (the PLA symbol's 0.4-high walls: 36 of its 60 triangles below
+    //! 30°). Segments shorter than a quarter of h_min are left alone (no size can mesh those well
+    //! at a reasonable cost). 0 = off.
+    double short_segment_factor = 0.5;
+    double short_segment_gradation = 0.5;
     //! Rounds of the clean-up after the swap and smoothing passes, aimed at the triangles below
     //! 30° (edge collapses, curve nodes searched along their curve, swaps, smoothing; see
     //! docs/mesher.md, session 6). 0 = the improvement phase of session 5.
