@@ -21,6 +21,7 @@ engine::MeshOptions to_mesh_options(const MesherSettings& settings)
 {
     engine::MeshOptions options;
     options.features.feature_angle_degrees = settings.feature_angle;
+    options.features.wide_crease_width_fraction = settings.wide_crease_width;
     // Keep the hysteresis below the start threshold when the user lowers it.
     options.features.continue_angle_degrees =
         std::min(options.features.continue_angle_degrees, 0.6 * settings.feature_angle);

@@ -25,9 +25,14 @@ struct Model;
 struct MesherSettings
 {
     double size = 0.0;             //!< target edge length h; <= 0 = 2 % of the diagonal
-    double feature_angle = 35.0;   //!< degrees (FeatureOptions::feature_angle_degrees)
-    double chord_tolerance = 4e-4; //!< curvature sizing, × diagonal; 0 = off
-    double gradation = 0.3;        //!< size gradation limit
+    double feature_angle = 35.0; //!< degrees (FeatureOptions::feature_angle_degrees)
+    //! Curvature sizing, × diagonal; 0 = off. The engine's default, as the CLI's (the viewer
+    //! had 4e-4 until session 20, the engine's value before session 12).
+    double chord_tolerance = engine::SizeOptions{}.chord_tolerance;
+    double gradation = 0.3; //!< size gradation limit
+    //! Creases from 25° up to the feature angle are ridges where the faces on both sides stay
+    //! flat this far from them (× diagonal; FeatureOptions::wide_crease_width_fraction); 0 = off.
+    double wide_crease_width = engine::FeatureOptions{}.wide_crease_width_fraction;
     //! Hold the worker when the mesher begins this phase ("curves", "fronts", "improvement",
     //! "quality"), until resume() or cancel. Empty = never (the interactive case).
     std::string pause_at;

@@ -211,15 +211,16 @@ bool parse_edit_line(std::string_view word, std::string_view argument, Command& 
     }
     else if (name == "mesh")
     {
-        // mesh SIZE [angle DEG] [curvature TOL] [gradation G] [pause-at PHASE]
-        const char* usage = "mesh SIZE [angle DEG] [curvature TOL] [gradation G] [pause-at PHASE]";
+        // mesh SIZE [angle DEG] [curvature TOL] [gradation G] [wide-crease W] [pause-at PHASE]
+        const char* usage = "mesh SIZE [angle DEG] [curvature TOL] [gradation G] [wide-crease W] [pause-at PHASE]";
         command.op = Op::Mesh;
         if (args.empty())
             throw fail(std::string("usage: ") + usage);
         numbers(0, 1, usage);
         const MesherSettings defaults;
         command.numbers.insert(command.numbers.end(),
-                               {defaults.feature_angle, defaults.chord_tolerance, defaults.gradation});
+                               {defaults.feature_angle, defaults.chord_tolerance, defaults.gradation,
+                                defaults.wide_crease_width});
         for (std::size_t i = 1; i < args.size(); i += 2)
         {
             if (i + 1 >= args.size())
@@ -233,7 +234,11 @@ bool parse_edit_line(std::string_view word, std::string_view argument, Command& 
                 command.text = args[i + 1];
                 continue;
             }
-            const std::size_t slot = args[i] == "angle" ? 1 : args[i] == "curvature" ? 2 : args[i] == "gradation" ? 3 : 0;
+            const std::size_t slot = args[i] == "angle"         ? 1
+                                     : args[i] == "curvature"   ? 2
+                                     : args[i] == "gradation"   ? 3
+                                     : args[i] == "wide-crease" ? 4
+                                                                : 0;
             if (slot == 0)
                 throw fail("unknown mesh option '" + args[i] + "' (usage: " + usage + ")");
             double value = 0.0;

@@ -1,7 +1,8 @@
 #include "viewer/session.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -298,15 +299,18 @@ void Session::resume()
         mesh_live_->resume();
 }
 
-std::string Session::detect_features(double feature_angle_degrees)
+std::string Session::detect_features(double feature_angle_degrees, double wide_crease_width)
 {
     if (!(feature_angle_degrees > 0.0 && feature_angle_degrees < 180.0))
         return "features: the angle must be in (0, 180) degrees";
+    if (!(wide_crease_width >= 0.0 && std::isfinite(wide_crease_width)))
+        return "features: the wide-crease width must be 0 or more";
     Pending pending{Pending::Kind::Stage, "stage features", 0};
     return start(
-        [base = document_.share_model(), feature_angle_degrees](engine::Progress& progress) {
+        [base = document_.share_model(), feature_angle_degrees, wide_crease_width](engine::Progress& progress) {
             MesherSettings settings;
             settings.feature_angle = feature_angle_degrees;
+            settings.wide_crease_width = wide_crease_width;
             const engine::MeshOptions options = to_mesh_options(settings);
             auto features = std::make_shared<engine::Features>(
                 engine::detect_features(base->surface, options.features, progress));
@@ -363,8 +367,9 @@ std::string Session::mesh(const MesherSettings& settings)
                " (the viewer keeps the union's default bound; `surfmend-cli mesh --max-pairs-per-facet K`"
                " raises it)";
     if (!(settings.size >= 0.0) || !(settings.feature_angle > 0.0 && settings.feature_angle < 180.0) ||
-        !(settings.chord_tolerance >= 0.0) || !(settings.gradation > 0.0))
-        return "mesh: size >= 0, 0 < angle < 180, curvature >= 0 and gradation > 0 are needed";
+        !(settings.chord_tolerance >= 0.0) || !(settings.gradation > 0.0) ||
+        !(settings.wide_crease_width >= 0.0 && std::isfinite(settings.wide_crease_width)))
+        return "mesh: size >= 0, 0 < angle < 180, curvature >= 0, gradation > 0 and wide-crease >= 0 are needed";
     auto live = std::make_shared<MeshLive>();
     Pending pending{Pending::Kind::Stage, "mesh", 0};
     const std::string error = start(

@@ -82,7 +82,8 @@ public:
     std::string mesh(const MesherSettings& settings);
     //! Detects the features of the current surface (a checkpoint "features": same surface,
     //! Model::features set, its report in stage_reports). mesh() then uses them.
-    std::string detect_features(double feature_angle_degrees);
+    std::string detect_features(double feature_angle_degrees,
+                                double wide_crease_width = MesherSettings{}.wide_crease_width);
     //! Applies a hand edit of the features (engine::edit_features) as a checkpoint, so undo
     //! goes back to the features before it. Needs detect_features() first.
     std::string edit_features(const engine::FeatureEdit& edit, std::string label);

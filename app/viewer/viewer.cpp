@@ -1279,6 +1279,7 @@ bool Viewer::run_edit_command(const Command& c)
         settings.feature_angle = c.numbers[1];
         settings.chord_tolerance = c.numbers[2];
         settings.gradation = c.numbers[3];
+        settings.wide_crease_width = c.numbers[4];
         settings.pause_at = c.text;
         state_.mesher = settings;
         state_.mesher.pause_at.clear();

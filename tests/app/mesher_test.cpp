@@ -22,6 +22,21 @@ app::ModelPtr cube_model(double size)
 
 } // namespace
 
+TEST_CASE("to_mesh_options: the viewer's defaults are the engine's (what the CLI meshes with)", "[app][mesher]")
+{
+    const engine::MeshOptions defaults;
+    const app::MesherSettings settings;
+    const engine::MeshOptions o = app::to_mesh_options(settings);
+    CHECK(o.size.chord_tolerance == defaults.size.chord_tolerance); // 4e-4 in the viewer until session 20
+    CHECK(o.size.gradation == defaults.size.gradation);
+    CHECK(o.features.feature_angle_degrees == defaults.features.feature_angle_degrees);
+    CHECK(o.features.continue_angle_degrees == defaults.features.continue_angle_degrees);
+    CHECK(o.features.wide_crease_width_fraction == defaults.features.wide_crease_width_fraction);
+    app::MesherSettings off = settings;
+    off.wide_crease_width = 0.0;
+    CHECK(app::to_mesh_options(off).features.wide_crease_width_fraction == 0.0);
+}
+
 TEST_CASE("Session::mesh: a checkpoint with quality, deviation and min angles per element", "[app][mesher]")
 {
     app::Session session;

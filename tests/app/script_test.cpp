@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "fixtures.h"
+#include "engine/features/detect_features.h"
 #include "viewer/script.h"
 #include "viewer/view_options.h"
 
@@ -97,17 +98,20 @@ TEST_CASE("parse_script: bad edit commands name the line", "[app][script]")
 TEST_CASE("parse_script: mesher commands, with defaults for the options left out", "[app][script][mesher]")
 {
     const auto commands = app::parse_script("mesh 2.5 gradation 0.5 pause-at fronts\n"
-                                            "mesh 0\n"
+                                            "mesh 0 wide-crease 0\n"
                                             "resume\ncancel\ncolor deviation\nfeatures off\nexpect-closed\n",
                                             "m.txt");
     REQUIRE(commands.size() == 7);
     CHECK(commands[0].op == Command::Op::Mesh);
-    REQUIRE(commands[0].numbers.size() == 4);
+    REQUIRE(commands[0].numbers.size() == 5);
     CHECK(commands[0].numbers[0] == 2.5);
     CHECK(commands[0].numbers[1] == 35.0); // MesherSettings' default feature angle
     CHECK(commands[0].numbers[3] == 0.5);
+    CHECK(commands[0].numbers[4] == engine::FeatureOptions{}.wide_crease_width_fraction);
     CHECK(commands[0].text == "fronts");
     CHECK(commands[1].text.empty());
+    REQUIRE(commands[1].numbers.size() == 5);
+    CHECK(commands[1].numbers[4] == 0.0);
     CHECK(commands[2].op == Command::Op::Resume);
     CHECK(commands[3].op == Command::Op::Cancel);
     CHECK(commands[4].op == Command::Op::Color);

@@ -75,12 +75,17 @@ void draw_settings(MesherPanel& panel, AppState& state)
     ImGui::InputDouble("Curvature tol", &s.chord_tolerance, 0.0, 0.0, "%.1e");
     if (ImGui::IsItemHovered())
         ImGui::SetTooltip("chord tolerance x bounding-box diagonal; 0 = no curvature sizing");
+    ImGui::InputDouble("Wide creases", &s.wide_crease_width, 0.0, 0.0, "%.3g");
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("a crease from 25 deg up to the feature angle is a ridge where the faces on both\n"
+                          "sides stay flat this far from it (x bounding-box diagonal); 0 = off");
     float gradation = static_cast<float>(s.gradation);
     if (ImGui::SliderFloat("Gradation", &gradation, 0.05f, 2.0f, "%.2f"))
         s.gradation = gradation;
     ImGui::PopItemWidth();
     s.size = std::max(s.size, 0.0);
     s.chord_tolerance = std::max(s.chord_tolerance, 0.0);
+    s.wide_crease_width = std::max(s.wide_crease_width, 0.0);
 
     ImGui::BeginDisabled(!session.model() || session.busy());
     if (ImGui::Button("Start meshing"))
@@ -194,7 +199,7 @@ void draw_features(MesherPanel& panel, AppState& state)
     ImGui::TextUnformatted("Features");
     ImGui::BeginDisabled(!model || session.busy());
     if (ImGui::Button("Detect features"))
-        panel.message = session.detect_features(state.mesher.feature_angle);
+        panel.message = session.detect_features(state.mesher.feature_angle, state.mesher.wide_crease_width);
     ImGui::EndDisabled();
     const engine::Features* features = model ? model->features.get() : nullptr;
     if (!features)
