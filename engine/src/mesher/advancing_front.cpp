@@ -4455,6 +4455,7 @@ std::size_t Mesher::snap_pass(bool strict)
     std::sort(wants.begin(), wants.end(), [](const Want& p, const Want& q) { return p.err > q.err || (p.err == q.err && p.b < q.b); });
     const double cos30 = 0.8660254037844386;
     std::vector<std::uint8_t> moved(nv, 0);
+    std::vector<double> here_error(nv, -1.0);
     std::size_t done = 0;
     for (const Want& w : wants)
     {
@@ -4483,10 +4484,14 @@ std::size_t Mesher::snap_pass(bool strict)
             bad_after += ca > cos30;
         }
         // Before the clean-up rounds (which then work on its ring, the node pinned) a snap may
-        // leave angles down to 25°; at the end none below 30° that was not there.
+        // leave angles down to 25°; at the end none below 30° that was not there. (Tested
+        // first: the tests below query the background, and most candidates fail this one.)
+        if (!ok || (strict && (bad_after > bad_before || worst_after > std::max(worst_before, cos30))) ||
+            (!strict && worst_after > std::max(worst_before, 0.9063077870366499)))
+            continue;
         // The way from v to x must stay on the surface (not jump across a thin fold).
         const Vec3 mid = 0.5 * (pos_[w.v] + x);
-        if (!ok || closest_near(bvh_[vpatch_[w.v]], mid, x).distance2 > 0.01 * glm::dot(x - pos_[w.v], x - pos_[w.v]))
+        if (closest_near(bvh_[vpatch_[w.v]], mid, x).distance2 > 0.01 * glm::dot(x - pos_[w.v], x - pos_[w.v]))
             continue;
         // The ring must follow the surface better with v at x: its centroids and the midpoints
         // of its edges at v (samples of the mesh-to-surface side) against the patch, and x.
@@ -4510,12 +4515,16 @@ std::size_t Mesher::snap_pass(bool strict)
             }
             return e;
         };
-        if (!(ring_error(x) < std::max(w.err, ring_error(pos_[w.v]))))
-            continue;
-        if ((strict && (bad_after > bad_before || worst_after > std::max(worst_before, cos30))) ||
-            (!strict && worst_after > std::max(worst_before, 0.9063077870366499)))
+        // The ring's error with v where it is: the same for every candidate of v until v or a
+        // neighbour moves (cached; the cache of a moved node's ring is dropped below).
+        if (!(here_error[w.v] >= 0.0))
+            here_error[w.v] = ring_error(pos_[w.v]);
+        if (!(ring_error(x) < std::max(w.err, here_error[w.v])))
             continue;
         pos_[w.v] = x;
+        for (std::uint32_t i = ring.begin(w.v); i < ring.end(w.v); ++i)
+            for (const std::uint32_t u : tris_[VertexIncidence::facet(ring.corners[i])])
+                here_error[u] = -1.0;
         vpinned_[w.v] = 1;
         vh_[w.v] = size_.vertex_h[w.b];
         moved[w.v] = 1;
