@@ -81,11 +81,11 @@ catch_discover_tests(mesher_session16_tests PROPERTIES TIMEOUT 300)
 
 # Session 19: long edges split in good triangles; wide creases below the feature angle.
 add_executable(mesher_session19_tests session19_test.cpp)
-target_link_libraries(mesher_session19_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+target_link_libraries(mesher_session19_tests PRIVATE surfmend::engine test_support Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session19_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session19_tests PROPERTIES TIMEOUT 300)
 
 add_executable(mesher_session20_tests session20_test.cpp)
-target_link_libraries(mesher_session20_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+target_link_libraries(mesher_session20_tests PRIVATE surfmend::engine test_support Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session20_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session20_tests PROPERTIES TIMEOUT 300)

@@ -2,24 +2,14 @@
 // features. Both measured by the mesh's Hausdorff distance to the input, at the peer table's sizes.
 #include <catch2/catch.hpp>
 
-#include <filesystem>
-#include <string>
 
-#include "engine/io/read.h"
 #include "engine/mesher/advancing_front.h"
-#include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
+#include "fixtures.h"
 
 using namespace engine;
 
 namespace {
-
-IndexedSoup repaired(const char* model)
-{
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + model;
-    REQUIRE(std::filesystem::exists(path));
-    return run_repair(read_model(path)).surface;
-}
 
 void check_clean(const MeshResult& r, std::size_t below_30 = 0)
 {
@@ -39,7 +29,7 @@ TEST_CASE("mesher: edges far longer than h are split in good triangles too (trim
     // At h = 2 the front closed triangles 3–3.5 long over existing nodes on a hole wall of radius
     // 5.5 where h is 1.9 (the curvature rule): their chords gave the model's Hausdorff distance,
     // 0.063 % of the diagonal (Netgen's mesh at this h: 0.066 %). Split: 0.056 %.
-    const IndexedSoup s = repaired("trimesh/plate_holes.STL");
+    const IndexedSoup s = fixtures::repaired_corpus("trimesh/plate_holes.STL");
     MeshOptions o;
     o.size.h = 2.0;
     const MeshResult split = mesh_surface(s, o);
@@ -61,7 +51,7 @@ TEST_CASE("mesher: the engraved cube's 32° creases are features and the mesh li
 {
     // The Y's creases (32.3°, below the 35° feature angle) between flat faces 3 mm wide: smooth
     // before, so the mesh cut across them (0.05 % of the diagonal at h = 0.5; Netgen 0.000 %).
-    const IndexedSoup s = repaired("trimesh/20mm-xyz-cube.stl");
+    const IndexedSoup s = fixtures::repaired_corpus("trimesh/20mm-xyz-cube.stl");
     MeshOptions o;
     o.size.h = 0.5;
     const MeshResult wide = mesh_surface(s, o);

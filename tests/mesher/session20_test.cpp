@@ -2,26 +2,15 @@
 // around them (MeshOptions::short_segment_factor).
 #include <catch2/catch.hpp>
 
-#include <cmath>
-#include <filesystem>
-#include <string>
 #include <vector>
 
-#include "engine/io/read.h"
 #include "engine/mesher/advancing_front.h"
-#include "engine/pipeline.h"
 #include "engine/repair/diagnose.h"
+#include "fixtures.h"
 
 using namespace engine;
 
 namespace {
-
-IndexedSoup repaired(const char* model)
-{
-    const std::string path = std::string(SURFMEND_SHARED_DIR) + "/data/models/" + model;
-    REQUIRE(std::filesystem::exists(path));
-    return run_repair(read_model(path)).surface;
-}
 
 void check_clean(const MeshResult& r)
 {
@@ -90,7 +79,7 @@ TEST_CASE("mesher: the PLA symbol's short outline segments no longer leave needl
 {
     // At diagonal/40 (0.937) its 0.4-high walls follow outlines with kinks 0.03–0.1 from their
     // corners: 36 of the 60 triangles below 30° sat on such segments (99.18 % >= 30°).
-    const IndexedSoup s = repaired("prusa-slicer/shapes-PLA_recycling_symbol.stl");
+    const IndexedSoup s = fixtures::repaired_corpus("prusa-slicer/shapes-PLA_recycling_symbol.stl");
     MeshOptions o;
     o.size.h = 0.9368003296915912;
     const MeshResult graded = mesh_surface(s, o);

@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include "engine/io/read.h"
+
 namespace fs = std::filesystem;
 
 namespace fixtures {
@@ -20,6 +22,14 @@ namespace fixtures {
 std::string corpus(const std::string& relative)
 {
     return std::string(SURFMEND_SHARED_DIR) + "/data/models/" + relative;
+}
+
+engine::IndexedSoup repaired_corpus(const std::string& relative)
+{
+    const std::string path = corpus(relative);
+    if (!std::filesystem::exists(path))
+        throw std::runtime_error("corpus model missing: " + path);
+    return engine::run_repair(engine::read_model(path)).surface;
 }
 
 std::string test_data(const std::string& relative)

@@ -10,6 +10,9 @@ namespace fixtures {
 
 //! Path of a corpus model, e.g. corpus("trimesh/box.STL") -> ../shared/data/models/trimesh/box.STL
 std::string corpus(const std::string& relative);
+//! The corpus model at \p relative, read and repaired with the default options (throws
+//! std::runtime_error naming the path if the file is missing).
+engine::IndexedSoup repaired_corpus(const std::string& relative);
 //! Path of a file in tests/data/.
 std::string test_data(const std::string& relative);
 //! A fresh empty directory under the system temp dir, removed at process exit.
