@@ -24,7 +24,7 @@ struct Model;
 //! The Mesher panel's controls (and the `mesh` script command's arguments).
 struct MesherSettings
 {
-    double size = 0.0;             //!< target edge length h; <= 0 = 2 % of the diagonal
+    double size = 0.0;           //!< target edge length h; <= 0 = 2 % of the diagonal
     double feature_angle = 35.0; //!< degrees (FeatureOptions::feature_angle_degrees)
     //! Curvature sizing, × diagonal; 0 = off. The engine's default, as the CLI's (the viewer
     //! had 4e-4 until session 20, the engine's value before session 12).

@@ -108,6 +108,11 @@ TEST_CASE("Session::mesh: bad settings are refused before anything starts", "[ap
     settings.feature_angle = 0.0;
     CHECK_FALSE(session.mesh(settings).empty());
     CHECK_FALSE(session.busy());
+    app::MesherSettings crease;
+    crease.wide_crease_width = -0.01;
+    CHECK_FALSE(session.mesh(crease).empty());
+    CHECK_FALSE(session.detect_features(35.0, -0.01).empty());
+    CHECK_FALSE(session.busy());
 }
 
 TEST_CASE("Session::mesh: a soup the union's work bound passed through is refused, as by the CLI", "[app][mesher]")
