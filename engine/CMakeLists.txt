@@ -83,7 +83,7 @@ add_library(engine_pipeline STATIC src/pipeline.cpp)
 target_link_libraries(engine_pipeline PUBLIC engine_repair engine_intersect PRIVATE surfmend_warnings)
 
 # Analysis helpers for the viewer (per-vertex deviation); reuse the mesher's BVH, change nothing in it.
-add_library(engine_analysis STATIC src/analysis/deviation.cpp)
+add_library(engine_analysis STATIC src/analysis/deviation.cpp src/analysis/clearance.cpp)
 target_include_directories(engine_analysis PRIVATE src)
 target_link_libraries(engine_analysis PUBLIC engine_core PRIVATE engine_mesher surfmend_warnings)
 

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "engine/analysis/clearance.h"
 #include "engine/core/report_json.h"
 #include "engine/io/read.h"
 #include "engine/io/write.h"
@@ -103,6 +104,30 @@ void print_summary(const std::string& model, const engine::TriangleSoup& raw, co
                                    : "has defects");
 }
 
+// Vertices closer to a facet not their own than a volume mesher resolves (clearance.h), in the
+// coordinates the file will hold (float32 for binary STL).
+engine::ClearanceResult clearance_as_written(const engine::IndexedSoup& s, bool float32)
+{
+    if (!float32)
+        return engine::find_near_contacts(s);
+    engine::IndexedSoup rounded = s;
+    for (engine::Vec3& p : rounded.positions)
+        p = engine::Vec3(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
+    return engine::find_near_contacts(rounded);
+}
+
+void print_clearance(const engine::ClearanceResult& c, const engine::IndexedSoup& s)
+{
+    if (c.contacts.empty())
+        return;
+    const engine::Vec3& p = s.positions[c.contacts.front().vertex];
+    std::printf("  warning: %zu vertices lie within %.3g (1e-8 of the diagonal, TetGen's tolerance) of a facet not "
+                "their own, the nearest %.3g away: TetGen merges such points and may refuse this surface "
+                "(first at %.9g %.9g %.9g)\n",
+                c.contacts.size(), c.tolerance, c.report.count("near_contact_min_distance"),
+                p.x, p.y, p.z);
+}
+
 int run_inspect(const CommonOptions& o)
 {
     const engine::TriangleSoup raw = engine::read_model(o.model);
@@ -113,6 +138,8 @@ int run_inspect(const CommonOptions& o)
     const engine::Diagnosis d = engine::diagnose(run.surface);
     const double eps = run.reports.back().count("epsilon");
     print_summary(o.model, raw, d, eps);
+    const engine::ClearanceResult clearance = engine::find_near_contacts(run.surface);
+    print_clearance(clearance, run.surface);
     if (!o.json_path.empty()) {
         nlohmann::json j = diagnosis_json(d);
         j["file"] = o.model;
@@ -123,6 +150,8 @@ int run_inspect(const CommonOptions& o)
         for (const auto& r : run.reports)
             j["stages"].push_back(engine::to_json(r, o.max_ids));
         j["stages"].push_back(engine::to_json(d.report, o.max_ids));
+        j["near_contact_vertices"] = clearance.contacts.size();
+        j["stages"].push_back(engine::to_json(clearance.report, o.max_ids));
         write_json(o.json_path, j, o.model);
     }
     return d.topologically_clean() ? exit_ok : exit_defects;
@@ -160,6 +189,8 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
                 "facets, %zu self-intersecting pairs\n",
                 float32_file ? ", float32" : "", d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges,
                 d.degenerate_facets, d.self_intersecting_pairs);
+    const engine::ClearanceResult clearance = clearance_as_written(run.surface, float32_file);
+    print_clearance(clearance, run.surface);
     // A stage that gave up (the union's child died, or its work bound refused a scrambled
     // soup) passed the surface through: say why, not only what is left.
     for (const auto& r : run.reports)
@@ -175,6 +206,8 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
             j["stages"].push_back(engine::to_json(r, o.max_ids));
         j["result"] = diagnosis_json(d);
         j["result"]["report"] = engine::to_json(d.report, o.max_ids);
+        j["result"]["near_contact_vertices"] = clearance.contacts.size();
+        j["result"]["clearance"] = engine::to_json(clearance.report, o.max_ids);
         write_json(report_path, j, o.model);
     }
     return d.clean() ? exit_ok : exit_defects;
@@ -261,6 +294,9 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
                 q.self_intersecting_pairs);
     for (const auto& w : mesh.report.warnings)
         std::printf("  warning: %s\n", w.c_str());
+    const engine::ClearanceResult clearance =
+        clearance_as_written(mesh.surface, format == engine::WriteFormat::StlBinary);
+    print_clearance(clearance, mesh.surface);
     if (!m.report_path.empty()) {
         nlohmann::json j;
         j["file"] = o.model;
@@ -274,6 +310,8 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
         j["quality"] = engine::to_json(q.report, o.max_ids);
         j["input"] = diagnosis_json(before);
         j["result"] = diagnosis_json(after);
+        j["result"]["near_contact_vertices"] = clearance.contacts.size();
+        j["result"]["clearance"] = engine::to_json(clearance.report, o.max_ids);
         write_json(m.report_path, j, o.model);
     }
     // An open input gives an open mesh; anything else the mesh did not close is a defect.
@@ -283,7 +321,8 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     const bool defects = after.nonmanifold_edges > 0 || after.inconsistent_edges > 0 ||
                          after.degenerate_facets > 0 ||
                          (after.boundary_edges > 0 && before.boundary_edges == 0) ||
-                         mesh.report.warnings.size() > notices || q.self_intersecting_pairs > 0;
+                         mesh.report.warnings.size() > notices || q.self_intersecting_pairs > 0 ||
+                         !clearance.contacts.empty(); // TetGen would merge points: not ready for it
     return defects ? exit_defects : exit_ok;
 }
 

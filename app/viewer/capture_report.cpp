@@ -181,6 +181,7 @@ std::string capture_report_json(const CaptureInfo& info)
                 {"feature_edges", m->feature_edges.size()},
                 {"input_feature_edges", m->input_feature_edges},
                 {"closed_manifold_oriented", q.closed_manifold_oriented()},
+                {"near_contacts", m->near_contacts},
                 {"seconds", m->seconds},
             };
         }

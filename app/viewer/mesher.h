@@ -86,6 +86,9 @@ struct MeshInfo
     double max_deviation = 0.0;
     double mean_deviation = 0.0;
     double input_diagonal = 0.0; //!< of the input surface (deviation / diagonal = relative)
+    //! Vertices closer than clearance_tolerance to a facet not their own (engine/analysis/clearance.h).
+    std::size_t near_contacts = 0;
+    double clearance_tolerance = 0.0;
     std::vector<float> facet_min_angle; //!< degrees
     std::vector<std::pair<std::uint32_t, std::uint32_t>> feature_edges; //!< output vertex pairs
     //! Feature edges of the input the mesher worked with (detected, or the model's edited ones).

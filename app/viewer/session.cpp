@@ -13,6 +13,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/report_json.h"
+#include "engine/analysis/clearance.h"
 #include "engine/analysis/deviation.h"
 #include "engine/pipeline.h"
 #include "viewer/draw_update.h"
@@ -395,6 +396,11 @@ std::string Session::mesh(const MesherSettings& settings)
             }
             if (!deviation.empty())
                 info->mean_deviation /= static_cast<double>(deviation.size());
+            // Where the mesh nearly touches itself (TetGen merges such points and may refuse it):
+            // counted for the panel, and its report lists the vertices and facets.
+            engine::ClearanceResult clearance = engine::find_near_contacts(meshed.surface, {}, gate);
+            info->near_contacts = clearance.contacts.size();
+            info->clearance_tolerance = clearance.tolerance;
             info->facet_min_angle = facet_min_angles(meshed.surface);
             info->feature_edges = std::move(meshed.feature_edges);
             info->input_feature_edges = static_cast<std::size_t>(
@@ -405,7 +411,7 @@ std::string Session::mesh(const MesherSettings& settings)
             gate.begin_phase("diagnose", 0);
             std::shared_ptr<Model> model = derive_model(*base, std::move(meshed.surface), "mesh", gate);
             model->stage_reports = {std::move(meshed.features.report), std::move(meshed.report),
-                                    model->diagnosis.report};
+                                    std::move(clearance.report), model->diagnosis.report};
             info->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
             model->step_seconds = info->seconds;
             model->mesh = std::move(info);

@@ -60,14 +60,49 @@ TEST_CASE("Session::mesh: a checkpoint with quality, deviation and min angles pe
     CHECK(m->mesh->max_deviation < 1e-6 * m->mesh->input_diagonal);
     CHECK(m->mesh->feature_edges.size() > 0);
     CHECK(m->diagnosis.boundary_edges == 0);
-    // The stage reports: features, the mesher's, the diagnosis.
-    REQUIRE(m->stage_reports.size() == 3);
+    // The stage reports: features, the mesher's, the clearance, the diagnosis.
+    REQUIRE(m->stage_reports.size() == 4);
     CHECK(m->stage_reports[1].stage == "advancing_front");
+    CHECK(m->stage_reports[2].stage == "clearance");
+    CHECK(m->mesh->near_contacts == 0); // one cube: nothing nearly touches
+    CHECK(m->mesh->clearance_tolerance == Approx(1e-8 * m->mesh->input_diagonal));
     // Undo goes back to the cube.
     REQUIRE(session.undo().empty());
     session.wait();
     CHECK(session.model()->surface.facet_count() == 12);
     CHECK_FALSE(session.model()->mesh);
+}
+
+TEST_CASE("Session::mesh: a mesh that nearly touches itself is counted and its vertices listed", "[app][mesher]")
+{
+    // Two cubes 1e-9 apart (5e-11 of the diagonal) at x = 0, where float32 keeps the gap (the
+    // mesh is rounded to float): closed, nothing crosses, and TetGen merges their facing corners.
+    engine::IndexedSoup two = cube_surface({-10.0, 0, 0}, 10.0);
+    const engine::IndexedSoup other = cube_surface({1e-9, 0, 0}, 10.0);
+    const auto base = static_cast<std::uint32_t>(two.positions.size());
+    two.positions.insert(two.positions.end(), other.positions.begin(), other.positions.end());
+    for (engine::Tri t : other.triangles)
+    {
+        for (auto& v : t)
+            v += base;
+        two.triangles.push_back(t);
+    }
+    app::Model loaded;
+    loaded.path = "two_cubes.stl";
+    app::Session session;
+    session.loaded(app::derive_model(loaded, two, "load", engine::no_progress()));
+    app::MesherSettings settings;
+    settings.size = 5.0;
+    REQUIRE(session.mesh(settings).empty());
+    REQUIRE(session.wait().empty());
+    const app::Model* m = session.model();
+    REQUIRE(m);
+    REQUIRE(m->mesh);
+    CHECK(m->mesh->near_contacts >= 8); // at least the corners of the facing squares
+    REQUIRE(m->stage_reports.size() == 4);
+    const engine::ElementSet* listed = m->stage_reports[2].find_flagged("near_contact_vertex");
+    REQUIRE(listed);
+    CHECK(listed->ids.size() == m->mesh->near_contacts);
 }
 
 TEST_CASE("Session::mesh: held at a phase, the snapshot has the growing mesh; cancel leaves the document",

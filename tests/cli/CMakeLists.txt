@@ -1,4 +1,4 @@
-foreach(case inspect_json inspect_clean tolerance bad_input union_bound fuzz no_overwrite mesh corpus repair_corpus exit_means_clean
+foreach(case inspect_json inspect_clean clearance tolerance bad_input union_bound fuzz no_overwrite mesh corpus repair_corpus exit_means_clean
              volume_export)
   add_test(NAME cli_${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:surfmend-cli>

@@ -29,7 +29,10 @@ for k in ["facets", "vertices", "parts", "boundary_edges", "nonmanifold_edges", 
     assert k in j, k
 assert j["facets"] == 3262 and j["vertices"] == 1658 and j["boundary_edges"] == 54 and j["shells"] == 2, j
 stages = [s["stage"] for s in j["stages"]]
-assert stages == ["read", "weld", "diagnose"], stages
+assert stages == ["read", "weld", "diagnose", "clearance"], stages
+# its cracks: vertices on a neighbour's edge, unwelded (distance 0, a near contact)
+c = j["stages"][3]["counts"]
+assert j["near_contact_vertices"] == c["near_contact_vertices"] > 0 and c["near_contact_min_distance"] == 0, c
 b = [s for s in j["stages"][2]["flagged"] if s["kind"] == "boundary_edge"][0]
 assert b["count"] == 54 and len(b["ids"]) == 108, b
 PY
@@ -116,6 +119,43 @@ assert q["triangles"] > 5000 and q["min_angle_below_15"] == 0, q
 assert j["result"]["boundary_edges"] == 0 and j["result"]["nonmanifold_edges"] == 0, j["result"]
 PY
   expect 2 "$CLI" mesh "$MODELS/trimesh/20mm-xyz-cube.stl" -o "$T/m.stl" --size -1
+  ;;
+clearance)
+  # Two cubes 1e-9 apart (TetGen's tolerance here: 2.4e-7): closed, nothing crosses, and the
+  # facing corners are near contacts. inspect warns (exit 0: clean by meshstats); mesh warns and
+  # exits 1 (TetGen would merge them); one cube alone gives no warning.
+  python3 - "$T/two.off" "$T/one.off" <<'PY'
+import sys
+def cube(o):
+    V = [(o + x, y, z) for x in (0, 10) for y in (0, 10) for z in (0, 10)]
+    F = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
+         (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)]
+    return V, F
+def write(path, parts):
+    V, F = [], []
+    for v, f in parts:
+        F += [tuple(i + len(V) for i in t) for t in f]
+        V += v
+    with open(path, "w") as out:
+        out.write("OFF\n%d %d 0\n" % (len(V), len(F)))
+        out.writelines("%.17g %.17g %.17g\n" % p for p in V)
+        out.writelines("3 %d %d %d\n" % t for t in F)
+write(sys.argv[1], [cube(0.0), cube(10.0 + 1e-9)])
+write(sys.argv[2], [cube(0.0)])
+PY
+  expect 0 "$CLI" inspect "$T/two.off"
+  grep -q "warning: 8 vertices lie within .* of a facet not their own" "$T/out" || { cat "$T/out"; fail "inspect: no contact warning"; }
+  expect 1 "$CLI" mesh "$T/two.off" -o "$T/two.obj" --size 4 --report "$T/two.json"
+  grep -q "warning: .* vertices lie within" "$T/out" || { cat "$T/out"; fail "mesh: no contact warning"; }
+  python3 - "$T/two.json" <<'PY' || fail "mesh report: near contacts"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["result"]["near_contact_vertices"] >= 8, j["result"]["near_contact_vertices"]
+c = j["result"]["clearance"]
+assert c["stage"] == "clearance" and c["counts"]["near_contact_vertices"] == j["result"]["near_contact_vertices"], c
+PY
+  expect 0 "$CLI" mesh "$T/one.off" -o "$T/one.obj" --size 4
+  ! grep -q "lie within" "$T/out" || fail "one cube: a contact warning"
   ;;
 union_bound)
   # session 16: a closed sphere whose vertex positions were shuffled (as a mutated PLY index list

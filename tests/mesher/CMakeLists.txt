@@ -89,3 +89,9 @@ add_executable(mesher_session20_tests session20_test.cpp)
 target_link_libraries(mesher_session20_tests PRIVATE surfmend::engine test_support Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session20_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session20_tests PROPERTIES TIMEOUT 300)
+
+# Session 21: near contacts (engine/analysis/clearance.h); pinch copies through the float rounding.
+add_executable(mesher_session21_tests session21_test.cpp)
+target_link_libraries(mesher_session21_tests PRIVATE surfmend::engine test_support Catch2::Catch2WithMain surfmend_warnings)
+target_compile_definitions(mesher_session21_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
+catch_discover_tests(mesher_session21_tests PROPERTIES TIMEOUT 300)

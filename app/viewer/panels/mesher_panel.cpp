@@ -148,6 +148,11 @@ void draw_result(AppState& state, MesherActions& actions)
     else
         ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f), "open: %zu boundary, %zu non-manifold edges",
                            q.boundary_edges, q.nonmanifold_edges);
+    if (m.near_contacts > 0)
+        ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.3f, 1.0f),
+                           "%zu vertices within %.2g of a facet not their own:\nTetGen may refuse it "
+                           "(the \"clearance\" report lists them)",
+                           m.near_contacts, m.clearance_tolerance);
     const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV;
     if (ImGui::BeginTable("quality", 2, flags))
     {

@@ -225,4 +225,32 @@ bool TriangleBvh::any_within(const Vec3& p, double max_distance2, std::uint32_t*
     return false;
 }
 
+void TriangleBvh::all_within(const Vec3& p, double max_distance2, std::vector<std::uint32_t>& out) const
+{
+    if (nodes_.empty())
+        return;
+    std::uint32_t stack[kStack];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0)
+    {
+        const Node& n = nodes_[stack[--top]];
+        if (box_distance2(p, n.lo, n.hi) > max_distance2)
+            continue;
+        if (n.count > 0)
+        {
+            for (std::uint32_t i = n.first; i < n.first + n.count; ++i)
+            {
+                const Vec3* c = &corners_[3 * static_cast<std::size_t>(i)];
+                double u, v, w;
+                const Vec3 d = closest_on_triangle(p, c[0], c[1], c[2], u, v, w) - p;
+                if (glm::dot(d, d) <= max_distance2)
+                    out.push_back(facets_[i]);
+            }
+            continue;
+        }
+        push_children(n, p, stack, top);
+    }
+}
+
 } // namespace engine::detail

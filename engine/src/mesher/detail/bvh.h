@@ -39,6 +39,9 @@ public:
     //! `hint` (optional, in/out) names the entry that answered the last query: it is tried
     //! first, which answers most queries of points taken in a spatially coherent order.
     bool any_within(const Vec3& p, double max_distance2, std::uint32_t* hint = nullptr) const;
+    //! Appends to \p out every indexed facet within sqrt(max_distance2) of p (distance <= bound),
+    //! in no particular order.
+    void all_within(const Vec3& p, double max_distance2, std::vector<std::uint32_t>& out) const;
 
 private:
     struct Node
