@@ -9,6 +9,8 @@
 
 #include "engine/analysis/clearance.h"
 #include "engine/core/error.h"
+#include "engine/mesher/advancing_front.h"
+#include "engine/mesher/mesh_quality.h"
 #include "engine/repair/diagnose.h"
 #include "fixtures.h"
 
@@ -125,4 +127,72 @@ TEST_CASE("clearance: the contacts the beetle's repair leaves agree with a brute
     REQUIRE(c.contacts.size() == expected);
     for (const NearContact& k : c.contacts)
         CHECK(k.distance == Approx(brute[k.vertex]).margin(1e-15));
+}
+
+TEST_CASE("mesher: the float rounding keeps the two nodes of a pinch at one point", "[mesher][session21]")
+{
+    // Two cubes touching at one corner, (1.1, 1.1, 1.1): not a float, and each cube has its own
+    // vertex there. Before session 21 the rounding took the fans touching there for a crossing
+    // and moved one node a float step away, a contact TetGen merges and aborts on.
+    IndexedSoup s;
+    fixtures::append_part(s, fixtures::cube_surface({0.1, 0.1, 0.1}, 1.0), 0, "a");
+    fixtures::append_part(s, fixtures::cube_surface({1.1, 1.1, 1.1}, 1.0), 1, "b");
+    MeshOptions o;
+    o.size.h = 0.3;
+    o.round_to_float = true;
+    const MeshResult r = mesh_surface(s, o);
+    const Diagnosis d = diagnose(r.surface);
+    CHECK(d.boundary_edges == 0);
+    CHECK(d.nonmanifold_edges == 0);
+    CHECK(r.quality.self_intersecting_pairs == 0);
+    std::size_t at_pinch = 0;
+    for (const Vec3& p : r.surface.positions)
+    {
+        CHECK(p.x == static_cast<double>(static_cast<float>(p.x)));
+        if (glm::length(p - Vec3(1.1)) < 1e-5)
+            ++at_pinch;
+    }
+    CHECK(at_pinch == 2);
+    const ClearanceResult c = find_near_contacts(r.surface);
+    CAPTURE(c.report.count("near_contact_min_distance"));
+    CHECK(c.contacts.empty());
+}
+
+TEST_CASE("mesher: planar_mesh's three pinches stay pinches in float32 (pymeshfix/planar_mesh.ply)",
+          "[mesher][corpus][session21]")
+{
+    const IndexedSoup s = fixtures::repaired_corpus("pymeshfix/planar_mesh.ply");
+    MeshOptions o;
+    o.size.h = 1.1194261;
+    o.round_to_float = true;
+    const MeshResult r = mesh_surface(s, o);
+    const ClearanceResult c = find_near_contacts(r.surface);
+    // What is left are nodes on thin fins of the scan (the two sides 2.6e-7 apart), none a copy
+    // of a pinch: no two vertices are closer than the tolerance without being at one point.
+    std::size_t split_copies = 0;
+    for (const NearContact& k : c.contacts)
+        for (const std::uint32_t u : r.surface.triangles[k.facet])
+            if (glm::length(r.surface.positions[u] - r.surface.positions[k.vertex]) <= c.tolerance)
+                ++split_copies;
+    CAPTURE(c.contacts.size());
+    CHECK(split_copies == 0);
+}
+
+TEST_CASE("mesh quality: crossings are judged by position, pinches touch and coincident facets cross",
+          "[mesher][session21]")
+{
+    // Two cubes sharing a corner by position (own vertices there): the fans only touch.
+    IndexedSoup pinch;
+    fixtures::append_part(pinch, fixtures::cube_surface({0, 0, 0}, 1.0), 0, "a");
+    fixtures::append_part(pinch, fixtures::cube_surface({1, 1, 1}, 1.0), 1, "b");
+    QualityOptions q;
+    q.hausdorff = false;
+    q.h = 1.0;
+    CHECK(evaluate_quality(pinch, pinch, q).self_intersecting_pairs == 0);
+    // Two cubes face to face at x = 1, each with its own vertices there and the same diagonal:
+    // two pairs of facets on the same three points, which the pair test on shared ids skips.
+    IndexedSoup faces;
+    fixtures::append_part(faces, fixtures::cube_surface({0, 0, 0}, 1.0), 0, "a");
+    fixtures::append_part(faces, fixtures::cube_surface({1, 0, 0}, 1.0), 1, "b");
+    CHECK(evaluate_quality(faces, faces, q).self_intersecting_pairs == 2);
 }

@@ -20,6 +20,7 @@
 
 #include "detail/angles.h"
 #include "detail/bvh.h"
+#include "detail/by_position.h"
 #include "detail/flat_map.h"
 #include "detail/untangle.h"
 #include "engine/core/incidence.h"
@@ -5221,11 +5222,36 @@ void Mesher::finish(MeshResult& out)
 // below the float spacing) are meshed clean in double (6 crossing pairs), and the plain rounding
 // of every node made 293. A mesh that the nearest floats keep clean is rounded exactly as before.
 // Returns true if it is (then it has no crossing pair: the caller need not check again).
+// Vertices at one point in double (the nodes of a pinch's fans) are one vertex here: judged on
+// the triangles by position and moved together. Before session 21 each fan touching the other
+// at that point counted as a crossing, and the rounding moved one copy a float step away: a
+// contact TetGen merges and then aborts on (pymeshfix/planar_mesh: three pinches so split).
 bool round_mesh_to_float(MeshResult& cur, Progress& progress)
 {
     auto& P = cur.surface.positions;
-    const auto& T = cur.surface.triangles;
     const std::vector<Vec3> exact = P;
+    const std::vector<std::uint32_t> cid = detail::canonical_ids(exact);
+    const bool copies = detail::has_copies(cid);
+    const std::vector<Tri> original = copies ? cur.surface.triangles : std::vector<Tri>{};
+    std::vector<Tri> joined = copies ? detail::canonical_tris(cur.surface.triangles, cid) : std::vector<Tri>{};
+    std::vector<Tri>& work = copies ? joined : cur.surface.triangles;
+    const auto& T = work;
+    // In a class of more than one vertex (a pinch)?
+    std::vector<char> pinched(copies ? P.size() : 0, 0);
+    for (std::uint32_t v = 0; v < pinched.size(); ++v)
+        if (cid[v] != v)
+            pinched[v] = pinched[cid[v]] = 1;
+    // Back to the mesh's own ids and every copy at its class's position.
+    auto finish_copies = [&]
+    {
+        if (!copies)
+            return;
+        const std::vector<Tri> again = detail::canonical_tris(original, cid);
+        for (std::size_t f = 0; f < work.size(); ++f)
+            cur.surface.triangles[f] = work[f] == again[f] ? original[f] : work[f];
+        for (std::uint32_t v = 0; v < P.size(); ++v)
+            P[v] = P[cid[v]];
+    };
     // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
     // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
     auto nearest = [](const Vec3& x)
@@ -5250,12 +5276,15 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
     }
     cur.report.set_count("float_rounding_bad_nearest", static_cast<double>(bad_nearest));
     if (bad_nearest == 0)
+    {
+        finish_copies();
         return true;
+    }
     for (std::size_t v = 0; v < P.size(); ++v)
         if (movable[v])
             P[v] = exact[v];
     const std::vector<Tri> before = T;
-    const intersect::RoundingOutcome r = intersect::round_to_float(P, cur.surface.triangles, movable, true, progress);
+    const intersect::RoundingOutcome r = intersect::round_to_float(P, work, movable, true, progress);
     for (const std::uint32_t v : r.kept_double)
         P[v] = nearest(P[v]);
     // A needle split whose new edge (between its two pieces) is an edge of the mesh already would
@@ -5272,6 +5301,9 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
             bool ok = f < T.size() && n < T.size();
             for (int k = 0; ok && k < 3; ++k)
                 ok = uses[ukey(T[f][k], T[f][(k + 1) % 3])] <= 2;
+            // A split through a pinch's point: its new facets would name one copy for another.
+            for (int k = 0; ok && copies && k < 3; ++k)
+                ok = !pinched[T[f][k]] && !pinched[T[n][k]];
             if (ok)
             {
                 if (f < cur.patch_of_facet.size() && n < cur.patch_of_facet.size())
@@ -5280,8 +5312,8 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
             }
             if (f < T.size() && n < T.size())
             {
-                cur.surface.triangles[f] = before[f];
-                cur.surface.triangles[n] = before[n];
+                work[f] = before[f];
+                work[n] = before[n];
                 ++splits_undone;
             }
         }
@@ -5496,6 +5528,7 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
     cur.report.set_count("float_rounding_descent_moves", static_cast<double>(descent_moves));
     cur.report.set_count("float_rounding_descent_passes", static_cast<double>(descent_passes));
     cur.report.set_count("float_rounding_descent_tests", static_cast<double>(descent_tests));
+    finish_copies();
     return false;
 }
 
@@ -5643,8 +5676,9 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
             break;
         }
         t = Clock::now();
+        // By position: the fans of a pinch (one node per fan at one point) only touch there.
         const auto crossing = clean_rounded ? std::vector<std::pair<std::uint32_t, std::uint32_t>>{}
-                                            : intersect::self_intersections(cur.surface.positions, cur.surface.triangles);
+                                            : detail::crossings_by_position(cur.surface.positions, cur.surface.triangles);
         // Folds count as crossings: TetGen refuses both.
         const EdgeDefects edge = edge_defects(cur.surface.positions, cur.surface.triangles, nullptr, kMaxFoldDegrees);
         const auto& folds = edge.folds;
@@ -5715,7 +5749,7 @@ MeshResult run(const IndexedSoup& bg, Features features, const MeshOptions& opti
         const detail::UntangleResult u = detail::untangle(ui, best_pairs);
         if (u.moves + u.swaps > 0)
         {
-            best_pairs = intersect::self_intersections(out.surface.positions, out.surface.triangles);
+            best_pairs = detail::crossings_by_position(out.surface.positions, out.surface.triangles);
             best_folds =
                 edge_defects(out.surface.positions, out.surface.triangles, nullptr, kMaxFoldDegrees).folds.size();
         }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "detail/bvh.h"
+#include "detail/by_position.h"
 #include "engine/core/edges.h"
 #include "intersect/arrangement.h"
 
@@ -100,8 +101,10 @@ MeshQuality evaluate_quality(const IndexedSoup& mesh, const IndexedSoup& backgro
                      "triangles that intersect another triangle (not in a shared vertex or edge)", {}, {}};
     if (options.self_intersections && nt > 0)
     {
+        // By position, as a written file is read: the fans of a pinch (vertices at one point)
+        // only touch there.
         const auto pairs = options.known_self_intersections ? *options.known_self_intersections
-                                                            : intersect::self_intersections(P, mesh.triangles);
+                                                            : detail::crossings_by_position(P, mesh.triangles);
         q.self_intersecting_pairs = pairs.size();
         for (const auto& [f, g] : pairs)
         {

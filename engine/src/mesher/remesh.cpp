@@ -14,12 +14,15 @@
 #include "engine/core/error.h"
 #include "intersect/arrangement.h"
 #include "detail/bvh.h"
+#include "detail/by_position.h"
 #include "core/detail/cell_index.h"
 
 namespace engine {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using detail::canonical_ids;
+using detail::canonical_tris;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 constexpr double kPi = 3.14159265358979323846;
@@ -80,39 +83,6 @@ Vec3 to_float(const Vec3& p)
 
 bool is_float(const Vec3& p) { return to_float(p) == p; }
 
-
-// Per vertex the smallest id at the same position. Repaired surfaces may keep distinct
-// vertices at one point (a pinch the repair left by position); the exact pair test is run on
-// these ids, so triangles meeting there only touch, as they do once written.
-std::vector<std::uint32_t> canonical_ids(const std::vector<Vec3>& P)
-{
-    std::vector<std::uint32_t> order(P.size());
-    for (std::uint32_t i = 0; i < order.size(); ++i)
-        order[i] = i;
-    auto less = [&P](std::uint32_t a, std::uint32_t b)
-    {
-        if (P[a].x != P[b].x)
-            return P[a].x < P[b].x;
-        if (P[a].y != P[b].y)
-            return P[a].y < P[b].y;
-        if (P[a].z != P[b].z)
-            return P[a].z < P[b].z;
-        return a < b;
-    };
-    std::sort(order.begin(), order.end(), less);
-    std::vector<std::uint32_t> cid(P.size());
-    for (std::size_t i = 0; i < order.size(); ++i)
-        cid[order[i]] = (i > 0 && P[order[i]] == P[order[i - 1]]) ? cid[order[i - 1]] : order[i];
-    return cid;
-}
-
-std::vector<Tri> canonical_tris(const std::vector<Tri>& T, const std::vector<std::uint32_t>& cid)
-{
-    std::vector<Tri> out(T.size());
-    for (std::size_t f = 0; f < T.size(); ++f)
-        out[f] = {cid[T[f][0]], cid[T[f][1]], cid[T[f][2]]};
-    return out;
-}
 
 // A hierarchy of uniform grids of triangle boxes (cells 1, 4, 16, … times the finest): a
 // triangle goes to the finest level where its box covers at most 64 cells, so a long triangle
@@ -1988,7 +1958,7 @@ void Remesher::finish(RemeshResult& out)
     // The final exact check: crossing pairs, edges not shared by two triangles, folds.
     const auto t = Clock::now();
     const std::vector<Tri> by_position = canonical_tris(s.triangles, canonical_ids(s.positions));
-    const auto pairs = intersect::self_intersections(s.positions, by_position);
+    const auto pairs = detail::crossings_by_position(s.positions, s.triangles); // by position, duplicates too
     // Edges by position too: the written file welds vertices at one point.
     std::size_t not_two_by_position = 0;
     {
