@@ -108,12 +108,7 @@ void print_summary(const std::string& model, const engine::TriangleSoup& raw, co
 // coordinates the file will hold (float32 for binary STL).
 engine::ClearanceResult clearance_as_written(const engine::IndexedSoup& s, bool float32)
 {
-    if (!float32)
-        return engine::find_near_contacts(s);
-    engine::IndexedSoup rounded = s;
-    for (engine::Vec3& p : rounded.positions)
-        p = engine::Vec3(static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z));
-    return engine::find_near_contacts(rounded);
+    return engine::find_near_contacts(s, {.float32 = float32});
 }
 
 void print_clearance(const engine::ClearanceResult& c, const engine::IndexedSoup& s)

@@ -32,7 +32,7 @@ stages = [s["stage"] for s in j["stages"]]
 assert stages == ["read", "weld", "diagnose", "clearance"], stages
 # its cracks: vertices on a neighbour's edge, unwelded (distance 0, a near contact)
 c = j["stages"][3]["counts"]
-assert j["near_contact_vertices"] == c["near_contact_vertices"] > 0 and c["near_contact_min_distance"] == 0, c
+assert j["near_contact_vertices"] == c["near_contact_vertices"] > 0 and c["near_contact_min_distance"] < 1e-14, c
 b = [s for s in j["stages"][2]["flagged"] if s["kind"] == "boundary_edge"][0]
 assert b["count"] == 54 and len(b["ids"]) == 108, b
 PY

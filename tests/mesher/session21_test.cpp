@@ -42,6 +42,15 @@ double point_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c
     return best;
 }
 
+// x as the nearest float (through a volatile: GCC 12 at -O3 may fold a plain double(float(x))).
+double to_float(double x)
+{
+    volatile float f = static_cast<float>(x);
+    return static_cast<double>(f);
+}
+
+Vec3 to_float(const Vec3& p) { return Vec3(to_float(p.x), to_float(p.y), to_float(p.z)); }
+
 // Every vertex's distance to the nearest facet without a corner at its position, by brute force.
 std::vector<double> brute_clearance(const IndexedSoup& s)
 {
@@ -87,6 +96,17 @@ TEST_CASE("clearance: two cubes a hair apart are in contact, a millimetre apart 
             CHECK(c.report.find_flagged("near_contact_vertex") == nullptr);
         }
     }
+}
+
+TEST_CASE("clearance: float32 judges the rounded positions", "[analysis][clearance][session21]")
+{
+    // Cubes 1e-9 apart at x = 10, where the float spacing is 9.5e-7: in double a contact at
+    // every facing corner; in float32 the corners coincide (copies at one point, no contact).
+    IndexedSoup s;
+    fixtures::append_part(s, fixtures::cube_surface({0, 0, 0}, 10.0), 0, "a");
+    fixtures::append_part(s, fixtures::cube_surface({10.0 + 1e-9, 0, 0}, 10.0), 1, "b");
+    CHECK(find_near_contacts(s).contacts.size() == 8);
+    CHECK(find_near_contacts(s, {.float32 = true}).contacts.empty());
 }
 
 TEST_CASE("clearance: copies of one point (a pinch) are no contact, and bad input is refused", "[analysis][clearance][session21]")
@@ -145,14 +165,17 @@ TEST_CASE("mesher: the float rounding keeps the two nodes of a pinch at one poin
     CHECK(d.boundary_edges == 0);
     CHECK(d.nonmanifold_edges == 0);
     CHECK(r.quality.self_intersecting_pairs == 0);
-    std::size_t at_pinch = 0;
+    // Both nodes exactly at the pinch's nearest float, none a float step beside it.
+    const Vec3 pinch = to_float(Vec3(1.1));
+    std::size_t at_pinch = 0, beside = 0;
     for (const Vec3& p : r.surface.positions)
     {
-        CHECK(p.x == static_cast<double>(static_cast<float>(p.x)));
-        if (glm::length(p - Vec3(1.1)) < 1e-5)
-            ++at_pinch;
+        CHECK(p == to_float(p));
+        at_pinch += p == pinch ? 1 : 0;
+        beside += p != pinch && glm::length(p - pinch) < 1e-5 ? 1 : 0;
     }
     CHECK(at_pinch == 2);
+    CHECK(beside == 0);
     const ClearanceResult c = find_near_contacts(r.surface);
     CAPTURE(c.report.count("near_contact_min_distance"));
     CHECK(c.contacts.empty());
@@ -166,16 +189,33 @@ TEST_CASE("mesher: planar_mesh's three pinches stay pinches in float32 (pymeshfi
     o.size.h = 1.1194261;
     o.round_to_float = true;
     const MeshResult r = mesh_surface(s, o);
-    const ClearanceResult c = find_near_contacts(r.surface);
-    // What is left are nodes on thin fins of the scan (the two sides 2.6e-7 apart), none a copy
-    // of a pinch: no two vertices are closer than the tolerance without being at one point.
-    std::size_t split_copies = 0;
-    for (const NearContact& k : c.contacts)
-        for (const std::uint32_t u : r.surface.triangles[k.facet])
-            if (glm::length(r.surface.positions[u] - r.surface.positions[k.vertex]) <= c.tolerance)
-                ++split_copies;
-    CAPTURE(c.contacts.size());
-    CHECK(split_copies == 0);
+    // The repaired surface's pinches: points with more than one vertex.
+    std::vector<Vec3> pinches;
+    {
+        std::vector<Vec3> sorted = s.positions;
+        auto less = [](const Vec3& a, const Vec3& b)
+        { return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z; };
+        std::sort(sorted.begin(), sorted.end(), less);
+        for (std::size_t i = 1; i < sorted.size(); ++i)
+            if (sorted[i] == sorted[i - 1] && (pinches.empty() || pinches.back() != sorted[i]))
+                pinches.push_back(sorted[i]);
+    }
+    CAPTURE(pinches.size());
+    REQUIRE(pinches.size() >= 3);
+    const double diagonal = bounding_box(s.positions).diagonal();
+    for (const Vec3& q : pinches)
+    {
+        // Every output vertex within 1e-6 of the diagonal of the pinch is at one point, and
+        // there are at least two (one per fan). Before session 21 one of them was a float step away.
+        std::vector<Vec3> near;
+        for (const Vec3& p : r.surface.positions)
+            if (glm::length(p - q) < 1e-6 * diagonal)
+                near.push_back(p);
+        CAPTURE(q.x, q.y, q.z, near.size());
+        CHECK(near.size() >= 2);
+        for (const Vec3& p : near)
+            CHECK(p == near.front());
+    }
 }
 
 TEST_CASE("mesh quality: crossings are judged by position, pinches touch and coincident facets cross",

@@ -9,8 +9,28 @@
 
 namespace engine {
 
-ClearanceResult find_near_contacts(const IndexedSoup& surface, const ClearanceOptions& options, Progress& progress)
+namespace {
+
+// Through a volatile float: GCC 12 at -O3 can fold a plain double(float(x)) into x (see
+// intersect::float_value).
+double to_float(double x)
 {
+    volatile float f = static_cast<float>(x);
+    return static_cast<double>(f);
+}
+
+} // namespace
+
+ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOptions& options, Progress& progress)
+{
+    IndexedSoup rounded;
+    if (options.float32) {
+        rounded.positions = input.positions;
+        rounded.triangles = input.triangles;
+        for (Vec3& p : rounded.positions)
+            p = Vec3(to_float(p.x), to_float(p.y), to_float(p.z));
+    }
+    const IndexedSoup& surface = options.float32 ? rounded : input;
     const auto t0 = std::chrono::steady_clock::now();
     if (!(options.relative_tolerance >= 0.0))
         throw InvalidInput("find_near_contacts: the relative tolerance must be >= 0");
@@ -31,6 +51,8 @@ ClearanceResult find_near_contacts(const IndexedSoup& surface, const ClearanceOp
         if (used[v])
             points.push_back(surface.positions[v]);
     out.tolerance = points.empty() ? 0.0 : options.relative_tolerance * bounding_box(points).diagonal();
+    if (!std::isfinite(out.tolerance))
+        throw InvalidInput("find_near_contacts: the surface's bounding box is not finite");
 
     detail::TriangleBvh bvh;
     if (!surface.triangles.empty())
@@ -43,9 +65,9 @@ ClearanceResult find_near_contacts(const IndexedSoup& surface, const ClearanceOp
             progress.throw_if_stopped();
             progress.advance(4096);
         }
-        if (!used[v])
-            continue;
         const Vec3& p = surface.positions[v];
+        if (!used[v] || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            continue;
         near.clear();
         bvh.all_within(p, r2, near);
         NearContact best;
@@ -65,6 +87,8 @@ ClearanceResult find_near_contacts(const IndexedSoup& surface, const ClearanceOp
             out.contacts.push_back(best);
     }
 
+    progress.throw_if_stopped();
+    progress.advance(n % 4096);
     ElementSet vertices{"near_contact_vertex", ElementType::Vertex,
                         "vertices closer than the clearance tolerance to a facet not their own", {}, {}};
     ElementSet facets{"near_contact_facet", ElementType::Facet, "facets such a vertex is near", {}, {}};

@@ -5236,21 +5236,62 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
     std::vector<Tri> joined = copies ? detail::canonical_tris(cur.surface.triangles, cid) : std::vector<Tri>{};
     std::vector<Tri>& work = copies ? joined : cur.surface.triangles;
     const auto& T = work;
-    // In a class of more than one vertex (a pinch)?
-    std::vector<char> pinched(copies ? P.size() : 0, 0);
-    for (std::uint32_t v = 0; v < pinched.size(); ++v)
-        if (cid[v] != v)
-            pinched[v] = pinched[cid[v]] = 1;
-    // Back to the mesh's own ids and every copy at its class's position.
+    // The needle splits kept (facet, neighbour whose patch it took): the only facets the
+    // rounding changes.
+    struct KeptSplit
+    {
+        std::uint32_t f, n, patch_before; // patch_before: f's patch before it took n's
+    };
+    std::vector<KeptSplit> kept_splits;
+    std::size_t pinch_splits_undone = 0;
+    // Back to the mesh's own ids and every copy at its class's position. A split facet's corners
+    // are named by the ids of the two facets it came from (a corner at a pinch by the copy
+    // those facets used); where that is not one id, the split is undone.
     auto finish_copies = [&]
     {
         if (!copies)
             return;
-        const std::vector<Tri> again = detail::canonical_tris(original, cid);
-        for (std::size_t f = 0; f < work.size(); ++f)
-            cur.surface.triangles[f] = work[f] == again[f] ? original[f] : work[f];
+        std::vector<Tri> joined_out = work;
+        cur.surface.triangles = original;
+        for (const auto& [f, n, patch_before] : kept_splits)
+        {
+            bool ok = true;
+            auto own = [&](std::uint32_t c)
+            {
+                std::uint32_t found = invalid_id;
+                for (const Tri* t : {&original[f], &original[n]})
+                    for (const std::uint32_t x : *t)
+                        if (cid[x] == c)
+                        {
+                            if (found != invalid_id && found != x)
+                                ok = false;
+                            found = x;
+                        }
+                if (found == invalid_id)
+                    ok = false;
+                return found;
+            };
+            Tri a{}, b{};
+            for (int k = 0; k < 3; ++k)
+            {
+                a[k] = own(joined_out[f][k]);
+                b[k] = own(joined_out[n][k]);
+            }
+            if (ok)
+            {
+                cur.surface.triangles[f] = a;
+                cur.surface.triangles[n] = b;
+            }
+            else
+            {
+                if (f < cur.patch_of_facet.size())
+                    cur.patch_of_facet[f] = patch_before;
+                ++pinch_splits_undone;
+            }
+        }
         for (std::uint32_t v = 0; v < P.size(); ++v)
             P[v] = P[cid[v]];
+        cur.report.set_count("float_rounding_pinch_splits_undone", static_cast<double>(pinch_splits_undone));
     };
     // Through intersect::float_value (a volatile float): GCC 12 at -O3 folds the plain
     // double(float(x)) on glm vectors into x, and the rounding silently did nothing.
@@ -5301,13 +5342,12 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
             bool ok = f < T.size() && n < T.size();
             for (int k = 0; ok && k < 3; ++k)
                 ok = uses[ukey(T[f][k], T[f][(k + 1) % 3])] <= 2;
-            // A split through a pinch's point: its new facets would name one copy for another.
-            for (int k = 0; ok && copies && k < 3; ++k)
-                ok = !pinched[T[f][k]] && !pinched[T[n][k]];
             if (ok)
             {
+                const std::uint32_t patch_before = f < cur.patch_of_facet.size() ? cur.patch_of_facet[f] : 0;
                 if (f < cur.patch_of_facet.size() && n < cur.patch_of_facet.size())
                     cur.patch_of_facet[f] = cur.patch_of_facet[n];
+                kept_splits.push_back({f, n, patch_before});
                 continue;
             }
             if (f < T.size() && n < T.size())

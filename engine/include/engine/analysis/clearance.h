@@ -25,6 +25,9 @@ struct ClearanceOptions
     //! yardstick has contacts below it (beetle 3.4e-9, planar_mesh 5.7e-9, the mini bed 1e-10),
     //! and thingi10k/68435's mesh, with three contacts at 3.3e-8, is accepted.
     double relative_tolerance = 1e-8;
+    //! Judge the positions rounded to float32 first (what a binary STL holds; the ids and the
+    //! reported distances are those of the rounded surface).
+    bool float32 = false;
 };
 
 struct NearContact

@@ -229,12 +229,13 @@ void TriangleBvh::all_within(const Vec3& p, double max_distance2, std::vector<st
 {
     if (nodes_.empty())
         return;
-    std::uint32_t stack[kStack];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0)
+    // A growing stack: push_children() drops children once its fixed stack is full, which a
+    // nearest-point query survives but an "every facet" query would not.
+    std::vector<std::uint32_t> stack{0};
+    while (!stack.empty())
     {
-        const Node& n = nodes_[stack[--top]];
+        const Node& n = nodes_[stack.back()];
+        stack.pop_back();
         if (box_distance2(p, n.lo, n.hi) > max_distance2)
             continue;
         if (n.count > 0)
@@ -249,7 +250,8 @@ void TriangleBvh::all_within(const Vec3& p, double max_distance2, std::vector<st
             }
             continue;
         }
-        push_children(n, p, stack, top);
+        stack.push_back(n.left);
+        stack.push_back(n.right);
     }
 }
 

@@ -68,26 +68,38 @@ inline std::vector<std::pair<std::uint32_t, std::uint32_t>> crossings_by_positio
         return intersect::self_intersections(P, T);
     const std::vector<Tri> joined = canonical_tris(T, cid);
     auto pairs = intersect::self_intersections(P, joined);
-    std::vector<std::pair<Tri, std::uint32_t>> keyed(joined.size());
+    // Facets on the same three points through different ids (two facets with the same ids are
+    // left to the edge counts, as without copies); degenerate ones are out, as in the pair test.
+    std::vector<std::pair<Tri, std::uint32_t>> keyed;
     for (std::uint32_t f = 0; f < joined.size(); ++f)
     {
+        if (intersect::degenerate(P, joined[f]))
+            continue;
         Tri k = joined[f];
         std::sort(k.begin(), k.end());
-        keyed[f] = {k, f};
+        keyed.emplace_back(k, f);
     }
     std::sort(keyed.begin(), keyed.end());
+    auto sorted_ids = [&T](std::uint32_t f)
+    {
+        Tri k = T[f];
+        std::sort(k.begin(), k.end());
+        return k;
+    };
     for (std::size_t i = 0; i < keyed.size();)
     {
         std::size_t j = i + 1;
         while (j < keyed.size() && keyed[j].first == keyed[i].first)
             ++j;
-        const Tri& k = keyed[i].first;
-        if (k[0] != k[1] && k[1] != k[2]) // a facet collapsed onto a point pair is no duplicate
-            for (std::size_t a = i; a < j; ++a)
-                for (std::size_t b = a + 1; b < j; ++b)
-                    pairs.emplace_back(keyed[a].second, keyed[b].second);
+        for (std::size_t a = i; a < j; ++a)
+            for (std::size_t b = a + 1; b < j; ++b)
+                if (sorted_ids(keyed[a].second) != sorted_ids(keyed[b].second))
+                    pairs.emplace_back(std::min(keyed[a].second, keyed[b].second),
+                                       std::max(keyed[a].second, keyed[b].second));
         i = j;
     }
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     return pairs;
 }
 
