@@ -5,10 +5,12 @@
 //! position. Exact crossing tests do not see these (nothing crosses), yet TetGen merges points
 //! closer than its tolerance (-T, 1e-8 of the bounding-box diagonal) and then aborts on the
 //! facets that nearly overlap ("Found two facets nearly overlap", or an uncaught exception).
-//! Typical causes, all found in the corpus: two bodies whose faces lie one float step apart
-//! (prusa-slicer/PrusaResearch-mini_bed.stl), a flap folded back onto its neighbour at a
-//! dihedral angle of 1e-5° (common3d/beetle.obj), a closed shell of zero thickness, two parts
-//! touching at a point 6e-8 apart. Additive analysis: it changes nothing.
+//! Typical causes, all found in the corpus: the two nodes of a pinch a float step apart (the
+//! mesher's float rounding before session 21, pymeshfix/planar_mesh.ply), a fin of the input
+//! thinner than the tolerance, a closed shell of zero thickness and two parts touching at a
+//! point 6e-8 apart (common3d/beetle.obj's repair), slivers folded 2e-5° onto their neighbours
+//! where the union cut two nearly coincident faces (prusa-slicer/PrusaResearch-mini_bed.stl).
+//! Additive analysis: it changes nothing.
 #include <cstdint>
 #include <vector>
 
