@@ -104,13 +104,6 @@ void print_summary(const std::string& model, const engine::TriangleSoup& raw, co
                                    : "has defects");
 }
 
-// Vertices closer to a facet not their own than a volume mesher resolves (clearance.h), in the
-// coordinates the file will hold (float32 for binary STL).
-engine::ClearanceResult clearance_as_written(const engine::IndexedSoup& s, bool float32)
-{
-    return engine::find_near_contacts(s, {.float32 = float32});
-}
-
 void print_clearance(const engine::ClearanceResult& c, const engine::IndexedSoup& s)
 {
     if (c.contacts.empty())
@@ -184,7 +177,8 @@ int run_repair_command(const CommonOptions& o, const std::string& out_path, cons
                 "facets, %zu self-intersecting pairs\n",
                 float32_file ? ", float32" : "", d.boundary_edges, d.nonmanifold_edges, d.inconsistent_edges,
                 d.degenerate_facets, d.self_intersecting_pairs);
-    const engine::ClearanceResult clearance = clearance_as_written(run.surface, float32_file);
+    // Vertices nearer a facet not their own than TetGen resolves, in the coordinates the file holds.
+    const engine::ClearanceResult clearance = engine::find_near_contacts(run.surface, {.float32 = float32_file});
     print_clearance(clearance, run.surface);
     // A stage that gave up (the union's child died, or its work bound refused a scrambled
     // soup) passed the surface through: say why, not only what is left.
@@ -290,7 +284,7 @@ int run_mesh_command(const CommonOptions& o, const MeshCommandOptions& m)
     for (const auto& w : mesh.report.warnings)
         std::printf("  warning: %s\n", w.c_str());
     const engine::ClearanceResult clearance =
-        clearance_as_written(mesh.surface, format == engine::WriteFormat::StlBinary);
+        engine::find_near_contacts(mesh.surface, {.float32 = format == engine::WriteFormat::StlBinary});
     print_clearance(clearance, mesh.surface);
     if (!m.report_path.empty()) {
         nlohmann::json j;

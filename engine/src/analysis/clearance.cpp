@@ -6,21 +6,10 @@
 
 #include "engine/core/error.h"
 #include "core/detail/cell_index.h"
+#include "intersect/arrangement.h"
 #include "mesher/detail/bvh.h"
 
 namespace engine {
-
-namespace {
-
-// Through a volatile float: GCC 12 at -O3 can fold a plain double(float(x)) into x (see
-// intersect::float_value).
-double to_float(double x)
-{
-    volatile float f = static_cast<float>(x);
-    return static_cast<double>(f);
-}
-
-} // namespace
 
 ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOptions& options, Progress& progress)
 {
@@ -28,8 +17,9 @@ ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOpti
     if (options.float32) {
         rounded.positions = input.positions;
         rounded.triangles = input.triangles;
+        // Through intersect::float_value (a volatile float): GCC folds a plain double(float(x)).
         for (Vec3& p : rounded.positions)
-            p = Vec3(to_float(p.x), to_float(p.y), to_float(p.z));
+            p = Vec3(intersect::float_value(p.x), intersect::float_value(p.y), intersect::float_value(p.z));
     }
     const IndexedSoup& surface = options.float32 ? rounded : input;
     const auto t0 = std::chrono::steady_clock::now();

@@ -1957,8 +1957,9 @@ void Remesher::finish(RemeshResult& out)
             p = to_float(p);
     // The final exact check: crossing pairs, edges not shared by two triangles, folds.
     const auto t = Clock::now();
-    const std::vector<Tri> by_position = canonical_tris(s.triangles, canonical_ids(s.positions));
-    const auto pairs = detail::crossings_by_position(s.positions, s.triangles); // by position, duplicates too
+    const std::vector<std::uint32_t> cid = canonical_ids(s.positions);
+    const std::vector<Tri> by_position = canonical_tris(s.triangles, cid);
+    const auto pairs = detail::crossings_by_position(s.positions, s.triangles, cid); // duplicates too
     // Edges by position too: the written file welds vertices at one point.
     std::size_t not_two_by_position = 0;
     {

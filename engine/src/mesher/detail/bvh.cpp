@@ -229,11 +229,9 @@ void TriangleBvh::all_within(const Vec3& p, double max_distance2, std::vector<st
 {
     if (nodes_.empty())
         return;
-    // A growing stack (push_children() drops children once its fixed stack is full, which a
-    // nearest-point query survives but an "every facet" query would not), kept per thread so
-    // that a query allocates nothing (it was a third of the query's time on 157 k facets).
-    thread_local std::vector<std::uint32_t> stack;
-    stack.assign(1, 0);
+    // A growing stack: push_children() drops children once its fixed stack is full, which a
+    // nearest-point query survives but an "every facet" query would not.
+    std::vector<std::uint32_t> stack{0};
     while (!stack.empty())
     {
         const Node& n = nodes_[stack.back()];

@@ -60,10 +60,10 @@ inline bool has_copies(const std::vector<std::uint32_t>& cid)
 //! one vertex (the fans of a pinch only touch there), and two facets on the same three points
 //! (two bodies' faces that came to coincide) are a pair as well, which the pair test on shared
 //! ids would skip. Without copies this is self_intersections(P, T).
-inline std::vector<std::pair<std::uint32_t, std::uint32_t>> crossings_by_position(const std::vector<Vec3>& P,
-                                                                                const std::vector<Tri>& T)
+//! \p cid: canonical_ids(P), where the caller has it already.
+inline std::vector<std::pair<std::uint32_t, std::uint32_t>>
+crossings_by_position(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std::vector<std::uint32_t>& cid)
 {
-    const std::vector<std::uint32_t> cid = canonical_ids(P);
     if (!has_copies(cid))
         return intersect::self_intersections(P, T);
     const std::vector<Tri> joined = canonical_tris(T, cid);
@@ -101,6 +101,12 @@ inline std::vector<std::pair<std::uint32_t, std::uint32_t>> crossings_by_positio
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     return pairs;
+}
+
+inline std::vector<std::pair<std::uint32_t, std::uint32_t>> crossings_by_position(const std::vector<Vec3>& P,
+                                                                                const std::vector<Tri>& T)
+{
+    return crossings_by_position(P, T, canonical_ids(P));
 }
 
 } // namespace engine::detail
