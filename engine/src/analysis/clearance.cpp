@@ -65,10 +65,7 @@ ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOpti
     const double cell = std::max(edges ? 2.0 * edge_sum / static_cast<double>(edges) : 1.0, 8.0 * tol);
     const bool grid_ok = std::isfinite(cell) && cell > 0.0;
     auto index = [cell](double q) { return detail::cell_floor(q / cell); };
-    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-        return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
-               static_cast<std::uint64_t>(z & 0x1fffff);
-    };
+    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) { return detail::cell_key(x, y, z); };
     std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
     entries.reserve(2 * surface.triangles.size());
     std::vector<std::uint32_t> big;

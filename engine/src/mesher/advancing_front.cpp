@@ -911,8 +911,7 @@ private:
         for (std::int64_t i = a[0]; i <= b[0]; ++i)
             for (std::int64_t j = a[1]; j <= b[1]; ++j)
                 for (std::int64_t k = a[2]; k <= b[2]; ++k)
-                    f((static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
-                      static_cast<std::uint64_t>(k & 0x1fffff));
+                    f(::engine::detail::cell_key(i, j, k));
     }
     bool guard_spans_many(const Vec3& blo, const Vec3& bhi) const
     {
@@ -3925,11 +3924,7 @@ void Mesher::guard_build()
     const double scell = std::max(radii[radii.size() / 2], 1e-9 * (1.0 + glm::length(lo)));
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> sgrid;
     std::vector<std::uint32_t> sbig;
-    auto skey = [&](std::int64_t i, std::int64_t j, std::int64_t k)
-    {
-        return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
-               static_cast<std::uint64_t>(k & 0x1fffff);
-    };
+    auto skey = [](std::int64_t i, std::int64_t j, std::int64_t k) { return ::engine::detail::cell_key(i, j, k); };
     auto scoord = [&](double x, int k) { return ::engine::detail::cell_floor((x - lo[k]) / scell); };
     for (std::uint32_t i = 0; i < seeds.size(); ++i)
     {
@@ -4946,11 +4941,7 @@ std::size_t Mesher::insert_pass(bool strict)
     // triangle is not inserted anyway.
     const double cell = std::max(size_.h_max, 1e-300);
     auto ccoord = [&](double x) { return ::engine::detail::cell_floor(x / cell); };
-    auto ckey = [&](std::int64_t i, std::int64_t j, std::int64_t k)
-    {
-        return (static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
-               static_cast<std::uint64_t>(k & 0x1fffff);
-    };
+    auto ckey = [](std::int64_t i, std::int64_t j, std::int64_t k) { return ::engine::detail::cell_key(i, j, k); };
     for (int round = 0; round < 4 && !pending.empty(); ++round)
     {
         prog_.throw_if_stopped();
@@ -5404,11 +5395,7 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
             b.hi += Vec3(grow);
             return b;
         };
-        auto key = [](std::int64_t x, std::int64_t y, std::int64_t z)
-        {
-            return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
-                   static_cast<std::uint64_t>(z & 0x1fffff);
-        };
+        auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) { return ::engine::detail::cell_key(x, y, z); };
         // Only the triangles near the bad ones go in the grid.
         std::vector<char> region(T.size(), 0);
         std::vector<std::uint32_t> suspects;

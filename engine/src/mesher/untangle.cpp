@@ -142,8 +142,7 @@ private:
         for (std::int64_t i = a[0]; i <= b[0]; ++i)
             for (std::int64_t j = a[1]; j <= b[1]; ++j)
                 for (std::int64_t k = a[2]; k <= b[2]; ++k)
-                    f((static_cast<std::uint64_t>(i & 0x1fffff) << 42) | (static_cast<std::uint64_t>(j & 0x1fffff) << 21) |
-                      static_cast<std::uint64_t>(k & 0x1fffff));
+                    f(::engine::detail::cell_key(i, j, k));
     }
 
     const std::vector<Vec3>& V_;

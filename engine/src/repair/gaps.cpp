@@ -629,8 +629,7 @@ private:
         for (long long x = x0; x <= x1; ++x)
             for (long long y = y0; y <= y1; ++y)
                 for (long long z = z0; z <= z1; ++z)
-                    f(((static_cast<std::uint64_t>(x) & 0x1fffff) << 42) |
-                      ((static_cast<std::uint64_t>(y) & 0x1fffff) << 21) | (static_cast<std::uint64_t>(z) & 0x1fffff));
+                    f(detail::cell_key(x, y, z));
         return true;
     }
 };

@@ -30,4 +30,12 @@ inline int cell_floor_int(double q)
                                                                : 0.0);
 }
 
+//! A 64-bit hash key of a grid cell: the low 21 bits of each index (indices that wrap share a
+//! key; a grid built on it only gets extra candidates there).
+inline std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z)
+{
+    return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) | (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
+           static_cast<std::uint64_t>(z & 0x1fffff);
+}
+
 } // namespace engine::detail
