@@ -95,3 +95,9 @@ add_executable(mesher_session21_tests session21_test.cpp)
 target_link_libraries(mesher_session21_tests PRIVATE surfmend::engine test_support Catch2::Catch2WithMain surfmend_warnings)
 target_compile_definitions(mesher_session21_tests PRIVATE SURFMEND_SHARED_DIR="${SURFMEND_SHARED_DIR}")
 catch_discover_tests(mesher_session21_tests PROPERTIES TIMEOUT 300)
+
+# Session 22: the multi-level grid of the other patches' triangles.
+add_executable(mesher_session22_tests session22_test.cpp)
+target_include_directories(mesher_session22_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine/src)
+target_link_libraries(mesher_session22_tests PRIVATE surfmend::engine Catch2::Catch2WithMain surfmend_warnings)
+catch_discover_tests(mesher_session22_tests PROPERTIES TIMEOUT 300)

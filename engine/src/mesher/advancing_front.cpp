@@ -22,6 +22,7 @@
 #include "detail/bvh.h"
 #include "detail/by_position.h"
 #include "detail/flat_map.h"
+#include "detail/level_grid.h"
 #include "detail/untangle.h"
 #include "engine/core/incidence.h"
 #include "engine/core/error.h"
@@ -640,14 +641,14 @@ private:
     mutable std::uint64_t made_visits_ = 0; // triangles the two tests below looked at
     std::uint64_t made_visit_cap_ = 0;      // fallback_fill's budget of those visits
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
-    // Triangles of the patches meshed before this one, in a hashed grid (cell ocell_, keyed by
-    // cell coordinates; triangles over more than 64 cells in obig_): a new triangle of this
-    // patch must not cross them (two patches close together, or meeting at an acute angle).
-    detail::FlatEdgeMap ohead_; // cell key -> its last entry + 1 (0: none)
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> oent_; // (triangle, next entry + 1)
-    std::vector<std::uint32_t> obig_;
+    // Triangles of the patches meshed before this one, in a multi-level hashed grid (coarsest
+    // cells ocell_ = 2 h, detail/level_grid.h): a new triangle of this patch must not cross
+    // them (two patches close together, or meeting at an acute angle).
+    detail::LevelGrid other_;
     double ocell_ = 0.0;
-    mutable std::uint64_t other_tests_ = 0, other_refused_ = 0;
+    mutable std::vector<std::uint32_t> ostamp_; // per triangle: the last query that saw it
+    mutable std::uint32_t onow_ = 0;
+    mutable std::uint64_t other_tests_ = 0, other_refused_ = 0, other_candidates_ = 0, other_queries_ = 0;
     std::uint64_t front_work_ = 0; // gathered front edges and nodes over the front steps
     bool other_off_ = false; // the ear clipping's second try of each pass: without that test
     template <class F>
@@ -661,21 +662,6 @@ private:
     }
     void other_insert(std::size_t first_tri);
     bool crosses_other(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
-    // Calls f(key) for the key of every grid cell the box [lo, hi] overlaps; returns true as
-    // soon as f does.
-    template <class F>
-    bool for_other_cells(const Vec3& lo, const Vec3& hi, F&& f) const
-    {
-        const auto cell = [&](double x) { return ::engine::detail::cell_floor(x / ocell_); };
-        const auto key = [](std::int64_t c) { return static_cast<std::uint64_t>(c + (1 << 20)) & 0x1fffff; };
-        const std::int64_t x0 = cell(lo.x), x1 = cell(hi.x), y0 = cell(lo.y), y1 = cell(hi.y), z0 = cell(lo.z), z1 = cell(hi.z);
-        for (std::int64_t z = z0; z <= z1; ++z)
-            for (std::int64_t y = y0; y <= y1; ++y)
-                for (std::int64_t x = x0; x <= x1; ++x)
-                    if (f(key(x) | key(y) << 21 | key(z) << 42))
-                        return true;
-        return false;
-    }
     template <class F>
     bool for_made_near(const Vec3& p, double r, F&& f) const;
     std::uint32_t front_add(std::uint32_t a, std::uint32_t b);
@@ -852,7 +838,11 @@ private:
     {
         double cell = 0.0;
         Vec3 lo{0.0};
-        std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+        // cell key -> its last entry + 1 in ent (0: none); ent: (triangle, next entry + 1). A
+        // flat map and one entry pool (session 22: a map of vectors made guard_insert 7 % of
+        // the Artillery-x1 bed's run).
+        detail::FlatEdgeMap head;
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> ent;
         std::vector<std::uint32_t> big; // boxes over more than 4 cells on an axis: met by every query
         std::vector<std::uint32_t> stamp;
         std::uint32_t now = 0;
@@ -1287,7 +1277,7 @@ void Mesher::setup_grid(std::uint32_t patch)
 
 void Mesher::other_insert(std::size_t first_tri)
 {
-    if (!(ocell_ > 0.0))
+    if (!other_.enabled())
         return;
     for (std::size_t t = first_tri; t < tris_.size(); ++t)
     {
@@ -1299,29 +1289,24 @@ void Mesher::other_insert(std::size_t first_tri)
             lo = glm::min(lo, pos_[tris_[t][k]]);
             hi = glm::max(hi, pos_[tris_[t][k]]);
         }
-        double cells = 1.0;
-        for (int k = 0; k < 3; ++k)
-            cells *= std::floor(hi[k] / ocell_) - std::floor(lo[k] / ocell_) + 1.0;
-        if (!(cells <= 64.0))
-        {
-            obig_.push_back(static_cast<std::uint32_t>(t));
-            continue;
-        }
-        for_other_cells(lo, hi, [&](std::uint64_t key)
-        {
-            std::uint32_t& head = ohead_[key];
-            oent_.push_back({static_cast<std::uint32_t>(t), head});
-            head = static_cast<std::uint32_t>(oent_.size());
-            return false;
-        });
+        other_.insert(static_cast<std::uint32_t>(t), lo, hi);
     }
 }
 
 bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
 {
     // Exact: the triangle t crosses a live triangle of a patch meshed before this one.
-    if (other_off_ || (oent_.empty() && obig_.empty()))
+    if (other_off_ || other_.empty())
         return false;
+    ++other_queries_;
+    // The grid may hand a triangle over more than once (it lies in several cells): test it once.
+    if (ostamp_.size() < tris_.size())
+        ostamp_.resize(tris_.size() + tris_.size() / 2 + 16, 0);
+    if (++onow_ == 0)
+    {
+        std::fill(ostamp_.begin(), ostamp_.end(), 0);
+        onow_ = 1;
+    }
     Vec3 lo = pos_[t[0]], hi = lo;
     for (int k = 1; k < 3; ++k)
     {
@@ -1331,6 +1316,10 @@ bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
     auto test = [&](std::uint32_t u)
     {
         ++made_visits_; // counts against the ear clipping's budget of these visits
+        ++other_candidates_;
+        if (ostamp_[u] == onow_)
+            return false;
+        ostamp_[u] = onow_;
         if (!talive_[u] || tpatch_[u] == patch_)
             return false;
         const Tri& v = tris_[u];
@@ -1359,29 +1348,7 @@ bool Mesher::crosses_other(const Tri& t, std::vector<std::uint32_t>* all) const
             all->push_back(u);
         return !all;
     };
-    for (const std::uint32_t u : obig_)
-        if (test(u))
-            return true;
-    double cells = 1.0;
-    for (int k = 0; k < 3; ++k)
-        cells *= std::floor(hi[k] / ocell_) - std::floor(lo[k] / ocell_) + 1.0;
-    if (cells > 4096.0)
-    {
-        // A huge candidate (a last-resort ear across a large loop): every entry (the ear
-        // clipping's visit budget bounds how often).
-        for (const auto& [u, next] : oent_)
-            if (test(u))
-                return true;
-        return all && !all->empty();
-    }
-    if (for_other_cells(lo, hi, [&](std::uint64_t key)
-        {
-            const std::uint32_t* head = ohead_.find(key);
-            for (std::uint32_t e = head ? *head : 0; e != 0; e = oent_[e - 1].second)
-                if (test(oent_[e - 1].first))
-                    return true;
-            return false;
-        }))
+    if (other_.query(lo, hi, test))
         return true;
     return all && !all->empty();
 }
@@ -1970,7 +1937,7 @@ bool Mesher::advance(std::uint32_t id)
             // Nor on (or a triangle over) the part of the patch that is meshed already.
             bool ok = valid(a, b, invalid_id, pa, pb, pnew, true, newp, n) &&
                       !on_made_triangle(newp, (A + B + newp) / 3.0, 0.1 * s);
-            if (ok && check_other && !(oent_.empty() && obig_.empty()))
+            if (ok && check_other && !other_.empty())
             {
                 pos_.push_back(newp);
                 const bool crossing = crosses_other({a, b, static_cast<std::uint32_t>(pos_.size() - 1)});
@@ -3031,6 +2998,7 @@ void Mesher::mesh_patches()
         if (!std::isfinite(ocell_) || !(ext / ocell_ < 1e6))
             ocell_ = 0.0;
     }
+    other_.reset(ocell_);
     for (std::uint32_t p = 0; p < feat_.patch_count; ++p)
     {
         prog_.throw_if_stopped();
@@ -3038,6 +3006,8 @@ void Mesher::mesh_patches()
         mesh_patch(p);
         other_insert(first);
     }
+    report_.set_count("other_patch_queries", static_cast<double>(other_queries_));
+    report_.set_count("other_patch_candidates", static_cast<double>(other_candidates_));
     report_.set_count("other_patch_tests", static_cast<double>(other_tests_));
     report_.set_count("other_patch_refusals", static_cast<double>(other_refused_));
 }
@@ -3970,7 +3940,8 @@ void Mesher::guard_build()
         guard_on_ = false;
         return;
     }
-    guard_.cells.reserve(2 * len.size());
+    guard_.head.reserve(2 * len.size());
+    guard_.ent.reserve(4 * len.size());
     for (std::uint32_t t = 0; t < tris_.size(); ++t)
         if (talive_[t])
             guard_insert(t);
@@ -4001,7 +3972,12 @@ void Mesher::guard_insert(std::uint32_t t)
     if (guard_spans_many(blo, bhi))
         guard_.big.push_back(t);
     else
-        guard_cells(blo, bhi, [&](std::uint64_t key) { guard_.cells[key].push_back(t); });
+        guard_cells(blo, bhi, [&](std::uint64_t key)
+        {
+            std::uint32_t& h = guard_.head[key];
+            guard_.ent.push_back({t, h});
+            h = static_cast<std::uint32_t>(guard_.ent.size());
+        });
 }
 
 bool Mesher::guard_apart(const Tri& T, const Tri& U) const
@@ -4128,19 +4104,17 @@ std::size_t Mesher::guard_count(const Tri* cand, std::size_t n, const std::uint3
         double ncells = 1.0;
         for (int k = 0; k < 3; ++k)
             ncells *= std::floor((bhi[k] - guard_.lo[k]) / guard_.cell) - std::floor((blo[k] - guard_.lo[k]) / guard_.cell) + 1.0;
-        if (!(ncells <= 4096.0) || ncells > double(guard_.cells.size()))
+        if (!(ncells <= 4096.0) || ncells > double(guard_.head.size()))
         {
-            for (const auto& [key, list] : guard_.cells)
-                for (const std::uint32_t u : list)
-                    test(u);
+            for (const auto& [u, next] : guard_.ent)
+                test(u);
             continue;
         }
         guard_cells(blo, bhi, [&](std::uint64_t key)
         {
-            const auto it = guard_.cells.find(key);
-            if (it != guard_.cells.end())
-                for (const std::uint32_t u : it->second)
-                    test(u);
+            const std::uint32_t* h = guard_.head.find(key);
+            for (std::uint32_t e = h ? *h : 0; e != 0; e = guard_.ent[e - 1].second)
+                test(guard_.ent[e - 1].first);
         });
     }
     return hits;
