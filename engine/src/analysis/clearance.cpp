@@ -65,7 +65,6 @@ ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOpti
     const double cell = std::max(edges ? 2.0 * edge_sum / static_cast<double>(edges) : 1.0, 8.0 * tol);
     const bool grid_ok = std::isfinite(cell) && cell > 0.0;
     auto index = [cell](double q) { return detail::cell_floor(q / cell); };
-    auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) { return detail::cell_key(x, y, z); };
     std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;
     entries.reserve(2 * surface.triangles.size());
     std::vector<std::uint32_t> big;
@@ -84,7 +83,7 @@ ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOpti
         for (std::int64_t x = x0; x <= x1; ++x)
             for (std::int64_t y = y0; y <= y1; ++y)
                 for (std::int64_t z = z0; z <= z1; ++z)
-                    entries.emplace_back(key(x, y, z), f);
+                    entries.emplace_back(detail::cell_key(x, y, z), f);
     }
     std::sort(entries.begin(), entries.end());
     detail::TriangleBvh big_bvh;
@@ -99,7 +98,7 @@ ClearanceResult find_near_contacts(const IndexedSoup& input, const ClearanceOpti
     for (std::uint32_t v = 0; v < n; ++v) {
         const Vec3& p = surface.positions[v];
         if (used[v] && grid_ok && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
-            cells_of_vertices.emplace_back(key(index(p.x), index(p.y), index(p.z)), v);
+            cells_of_vertices.emplace_back(detail::cell_key(index(p.x), index(p.y), index(p.z)), v);
     }
     std::sort(cells_of_vertices.begin(), cells_of_vertices.end());
     std::vector<std::uint32_t> near;

@@ -642,10 +642,9 @@ private:
     std::uint64_t made_visit_cap_ = 0;      // fallback_fill's budget of those visits
     bool crosses_made(const Tri& t, std::vector<std::uint32_t>* all = nullptr) const;
     // Triangles of the patches meshed before this one, in a multi-level hashed grid (coarsest
-    // cells ocell_ = 2 h, detail/level_grid.h): a new triangle of this patch must not cross
-    // them (two patches close together, or meeting at an acute angle).
+    // cells 2 h, detail/level_grid.h): a new triangle of this patch must not cross them (two
+    // patches close together, or meeting at an acute angle).
     detail::LevelGrid other_;
-    double ocell_ = 0.0;
     mutable std::vector<std::uint32_t> ostamp_; // per triangle: the last query that saw it
     mutable std::uint32_t onow_ = 0;
     mutable std::uint64_t other_tests_ = 0, other_refused_ = 0, other_candidates_ = 0, other_queries_ = 0;
@@ -2983,8 +2982,10 @@ void Mesher::mesh_patches()
 {
     prog_.begin_phase("fronts", 0);
     ecount_.reserve(4 * pos_.size() + 1024);
-    // The other patches' grid: cells of the target size (at least a thousandth of the model's
-    // extent, so a tiny h cannot make the keys wrap).
+    // The other patches' grid: coarsest cells twice the target size, at least a thousandth of
+    // the model's extent (its finest level is 1/1024 of that; indices past the 21-bit keys
+    // there only share lists, detail/level_grid.h).
+    double ocell = 0.0;
     if (opt_.check_other_patches)
     {
         Vec3 lo(1e300), hi(-1e300);
@@ -2994,11 +2995,11 @@ void Mesher::mesh_patches()
             hi = glm::max(hi, p);
         }
         const double ext = bg_.positions.empty() ? 0.0 : std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
-        ocell_ = std::max({2.0 * size_.h, 1e-3 * ext, 1e-300});
-        if (!std::isfinite(ocell_) || !(ext / ocell_ < 1e6))
-            ocell_ = 0.0;
+        ocell = std::max({2.0 * size_.h, 1e-3 * ext, 1e-300});
+        if (!std::isfinite(ocell) || !(ext / ocell < 1e6))
+            ocell = 0.0;
     }
-    other_.reset(ocell_);
+    other_.reset(ocell);
     for (std::uint32_t p = 0; p < feat_.patch_count; ++p)
     {
         prog_.throw_if_stopped();
@@ -3894,7 +3895,6 @@ void Mesher::guard_build()
     const double scell = std::max(radii[radii.size() / 2], 1e-9 * (1.0 + glm::length(lo)));
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> sgrid;
     std::vector<std::uint32_t> sbig;
-    auto skey = [](std::int64_t i, std::int64_t j, std::int64_t k) { return ::engine::detail::cell_key(i, j, k); };
     auto scoord = [&](double x, int k) { return ::engine::detail::cell_floor((x - lo[k]) / scell); };
     for (std::uint32_t i = 0; i < seeds.size(); ++i)
     {
@@ -3911,7 +3911,7 @@ void Mesher::guard_build()
         for (std::int64_t x = a[0]; x <= b[0]; ++x)
             for (std::int64_t y = a[1]; y <= b[1]; ++y)
                 for (std::int64_t z = a[2]; z <= b[2]; ++z)
-                    sgrid[skey(x, y, z)].push_back(i);
+                    sgrid[::engine::detail::cell_key(x, y, z)].push_back(i);
     }
     risk_.assign(pos_.size(), 0);
     std::size_t nrisk = 0;
@@ -3928,7 +3928,7 @@ void Mesher::guard_build()
             if ((r = near(i)))
                 break;
         if (!r)
-            if (const auto it = sgrid.find(skey(scoord(p.x, 0), scoord(p.y, 1), scoord(p.z, 2))); it != sgrid.end())
+            if (const auto it = sgrid.find(::engine::detail::cell_key(scoord(p.x, 0), scoord(p.y, 1), scoord(p.z, 2))); it != sgrid.end())
                 for (const std::uint32_t i : it->second)
                     if ((r = near(i)))
                         break;
@@ -4915,7 +4915,6 @@ std::size_t Mesher::insert_pass(bool strict)
     // triangle is not inserted anyway.
     const double cell = std::max(size_.h_max, 1e-300);
     auto ccoord = [&](double x) { return ::engine::detail::cell_floor(x / cell); };
-    auto ckey = [](std::int64_t i, std::int64_t j, std::int64_t k) { return ::engine::detail::cell_key(i, j, k); };
     for (int round = 0; round < 4 && !pending.empty(); ++round)
     {
         prog_.throw_if_stopped();
@@ -4927,11 +4926,11 @@ std::size_t Mesher::insert_pass(bool strict)
             for (std::int64_t dx = -1; dx <= 1; ++dx)
                 for (std::int64_t dy = -1; dy <= 1; ++dy)
                     for (std::int64_t dz = -1; dz <= 1; ++dz)
-                        cells.insert(ckey(cx + dx, cy + dy, cz + dz));
+                        cells.insert(::engine::detail::cell_key(cx + dx, cy + dy, cz + dz));
         }
         std::vector<std::uint8_t> reach(pos_.size(), 0);
         for (std::uint32_t v = 0; v < pos_.size(); ++v)
-            reach[v] = cells.count(ckey(ccoord(pos_[v].x), ccoord(pos_[v].y), ccoord(pos_[v].z))) > 0;
+            reach[v] = cells.count(::engine::detail::cell_key(ccoord(pos_[v].x), ccoord(pos_[v].y), ccoord(pos_[v].z))) > 0;
         std::vector<std::uint32_t> near;
         for (std::uint32_t t = 0; t < tris_.size(); ++t)
             if (talive_[t] && (reach[tris_[t][0]] || reach[tris_[t][1]] || reach[tris_[t][2]]))
@@ -5369,7 +5368,6 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
             b.hi += Vec3(grow);
             return b;
         };
-        auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) { return ::engine::detail::cell_key(x, y, z); };
         // Only the triangles near the bad ones go in the grid.
         std::vector<char> region(T.size(), 0);
         std::vector<std::uint32_t> suspects;
@@ -5402,7 +5400,7 @@ bool round_mesh_to_float(MeshResult& cur, Progress& progress)
             for (std::int64_t x = x0; x <= x1; ++x)
                 for (std::int64_t y = y0; y <= y1; ++y)
                     for (std::int64_t z = z0; z <= z1; ++z)
-                        fn(key(x, y, z));
+                        fn(::engine::detail::cell_key(x, y, z));
             return true;
         };
         std::vector<std::uint32_t> big; // boxes over too many cells: checked against every query

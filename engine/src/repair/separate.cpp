@@ -110,7 +110,6 @@ crossings_near(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std:
     const double cell = extent[extent.size() / 2];
     if (!(cell > 0.0))
         return intersect::self_intersections(P, T, &subset);
-    auto key = [](long long x, long long y, long long z) { return detail::cell_key(x, y, z); };
     // Clamped before the conversion: a cell index beyond ±2^40 (coordinates 1e34 over cells of
     // 1e-30 in a fuzzed file) would overflow long long, undefined behaviour (UBSan, session 15).
     // Clamped boxes still span more than the limit or share a cell: more candidates, none lost.
@@ -125,7 +124,7 @@ crossings_near(const std::vector<Vec3>& P, const std::vector<Tri>& T, const std:
         for (long long x = x0; x <= x1; ++x)
             for (long long y = y0; y <= y1; ++y)
                 for (long long z = z0; z <= z1; ++z)
-                    if (f(key(x, y, z)))
+                    if (f(detail::cell_key(x, y, z)))
                         return true;
         return true;
     };
